@@ -1,0 +1,2 @@
+//! no_std fuzzy inference.
+#![cfg_attr(not(test), no_std)]

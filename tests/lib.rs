@@ -1,0 +1,1 @@
+//! Integration tests: the paper's claims, checked on the simulator.
