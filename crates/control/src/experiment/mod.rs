@@ -1,0 +1,409 @@
+//! The experiments of the paper's Table 1, on the simulator (std).
+//!
+//! **Protocol** (DESIGN §5). A move goes from `target − step` (1°, the index step) to the
+//! target, at rest at both ends, and the final error is read at the end of a 1.5 s window.
+//! Targets come in three position classes picked from the static friction profile `T_s(θ)` of
+//! the control worm (see [`classes`]): where friction increases with position, where it
+//! decreases, and at random. Each class has `K` targets, each target `M` repeated moves with
+//! fresh per-move friction variation. Every controller sees exactly the same moves: the seed of
+//! a move depends on the class, target and repeat, never on the controller or the thread.
+//!
+//! PDF is tuned as in the paper: its pole is chosen at one friction-increase position
+//! ([`tune_pdf`]) and then used unchanged everywhere.
+
+pub mod classes;
+pub mod stats;
+pub mod table;
+
+use crate::{
+    Controller, fuzzy1, fuzzy2, pd, pdf,
+    run::{MoveResult, Runner},
+    sim::Sim,
+    telemetry::{Discard, Sink},
+};
+use classes::PositionClass;
+use rayon::prelude::*;
+use twinworm_plant::{Params, Plant};
+
+pub use stats::Stats;
+pub use table::Table;
+
+/// The controllers compared in Table 1.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// Fixed-gain PD with real-axis poles.
+    Pd,
+    /// One-variable fuzzy adjustable PD.
+    Fuzzy1,
+    /// Two-variable fuzzy adjustable PD (the paper's "Fuzzy").
+    Fuzzy2,
+    /// PDF, tuned at one friction-increase position.
+    Pdf,
+}
+
+impl ControllerKind {
+    /// All four, in table order.
+    pub const ALL: [Self; 4] = [Self::Pd, Self::Fuzzy1, Self::Fuzzy2, Self::Pdf];
+
+    /// Short name for tables and the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Pd => "pd",
+            Self::Fuzzy1 => "fuzzy1",
+            Self::Fuzzy2 => "fuzzy2",
+            Self::Pdf => "pdf",
+        }
+    }
+}
+
+impl core::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl core::str::FromStr for ControllerKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("unknown controller `{s}` (expected pd, fuzzy1, fuzzy2 or pdf)"))
+    }
+}
+
+/// The four controller configurations (f64 on the host).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controllers {
+    /// Fixed-gain PD.
+    pub pd: pd::Config<f64>,
+    /// One-variable fuzzy PD.
+    pub fuzzy1: fuzzy1::Config<f64>,
+    /// Two-variable fuzzy PD.
+    pub fuzzy2: fuzzy2::Config<f64>,
+    /// PDF (its pole is replaced by [`tune_pdf`] in [`run_table`]).
+    pub pdf: pdf::Config<f64>,
+}
+
+impl Default for Controllers {
+    fn default() -> Self {
+        Self {
+            pd: pd::Config::default(),
+            fuzzy1: fuzzy1::Config::default(),
+            fuzzy2: fuzzy2::Config::default(),
+            pdf: pdf::Config::default(),
+        }
+    }
+}
+
+impl Controllers {
+    /// The same configurations designed for inertia `inertia` (kg·m²), e.g. an identified one.
+    pub fn with_inertia(mut self, inertia: f64) -> Self {
+        self.pd.inertia = inertia;
+        self.fuzzy1.pd.inertia = inertia;
+        self.fuzzy2.pd.inertia = inertia;
+        self.pdf.inertia = inertia;
+        self
+    }
+
+    /// Checks every configuration.
+    pub fn validate(&self) -> Result<(), crate::ConfigError> {
+        self.pd.validate()?;
+        self.fuzzy1.validate()?;
+        self.fuzzy2.validate()?;
+        self.pdf.validate()
+    }
+}
+
+/// Move geometry and repetition counts of the protocol.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Protocol {
+    /// Index step before each target, rad. Default 1° (π/180).
+    pub step: f64,
+    /// Move window, s. Default 1.5.
+    pub window: f64,
+    /// Targets per class (`K`). Default 10.
+    pub targets_per_class: usize,
+    /// Moves per target (`M`). Default 10.
+    pub repeats: usize,
+    /// Seed of target selection and of every move's friction variation.
+    pub seed: u64,
+}
+
+impl Default for Protocol {
+    fn default() -> Self {
+        Self {
+            step: core::f64::consts::PI / 180.0,
+            window: 1.5,
+            targets_per_class: 10,
+            repeats: 10,
+            seed: 1,
+        }
+    }
+}
+
+/// An invalid experiment setup.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExperimentError {
+    /// A plant parameter is invalid.
+    Plant(twinworm_plant::ParamError),
+    /// A controller parameter is invalid.
+    Controller(crate::ConfigError),
+    /// A protocol field is out of range (named).
+    Protocol(&'static str),
+}
+
+impl core::fmt::Display for ExperimentError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Plant(e) => write!(f, "{e}"),
+            Self::Controller(e) => write!(f, "{e}"),
+            Self::Protocol(field) => write!(f, "invalid protocol parameter `{field}`"),
+        }
+    }
+}
+
+impl std::error::Error for ExperimentError {}
+
+impl From<twinworm_plant::ParamError> for ExperimentError {
+    fn from(e: twinworm_plant::ParamError) -> Self {
+        Self::Plant(e)
+    }
+}
+
+impl From<crate::ConfigError> for ExperimentError {
+    fn from(e: crate::ConfigError) -> Self {
+        Self::Controller(e)
+    }
+}
+
+impl Protocol {
+    /// Checks the geometry and counts.
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return Err(ExperimentError::Protocol("step"));
+        }
+        if !(self.window.is_finite() && self.window > 0.0 && self.window < 3600.0) {
+            return Err(ExperimentError::Protocol("window"));
+        }
+        if self.targets_per_class == 0 {
+            return Err(ExperimentError::Protocol("targets_per_class"));
+        }
+        if self.repeats == 0 {
+            return Err(ExperimentError::Protocol("repeats"));
+        }
+        Ok(())
+    }
+
+    fn ticks(&self, period: f64) -> u32 {
+        (self.window / period).round() as u32
+    }
+}
+
+/// One planned move: where, and with which seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoveSpec {
+    /// Position class of the target.
+    pub class: PositionClass,
+    /// Index of the target within its class.
+    pub target_index: usize,
+    /// Repeat number.
+    pub repeat: usize,
+    /// Target angle, rad.
+    pub target: f64,
+    /// Seed of the plant for this move.
+    pub seed: u64,
+}
+
+/// SplitMix64 finaliser: a seed for each move that depends only on its coordinates.
+pub fn mix_seed(seed: u64, a: u64, b: u64, c: u64) -> u64 {
+    let mut z = seed
+        ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ b.wrapping_mul(0xBF58_476D_1CE4_E5B9)
+        ^ c.wrapping_mul(0x94D0_49BB_1331_11EB);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Runs one move of `kind` on a fresh plant, recording into `sink`.
+pub fn run_move<S: Sink<f64>>(
+    params: &Params,
+    controllers: &Controllers,
+    kind: ControllerKind,
+    protocol: &Protocol,
+    spec: &MoveSpec,
+    sink: &mut S,
+) -> Result<MoveResult<f64>, ExperimentError> {
+    let mut plant = Plant::new(*params, spec.seed)?;
+    let q = plant.rad_per_count();
+    let target_counts = (spec.target / q).round() as i64;
+    plant.reset_to(target_counts as f64 * q - protocol.step);
+    plant.begin_move();
+    let ticks = protocol.ticks(plant.period());
+    let mut sim = Sim::new(plant);
+    let mut runner = Runner::default();
+    let result = match kind {
+        ControllerKind::Pd => drive(
+            &mut runner,
+            &mut sim,
+            controllers.pd.build()?,
+            target_counts,
+            ticks,
+            sink,
+        ),
+        ControllerKind::Fuzzy1 => drive(
+            &mut runner,
+            &mut sim,
+            controllers.fuzzy1.build()?,
+            target_counts,
+            ticks,
+            sink,
+        ),
+        ControllerKind::Fuzzy2 => drive(
+            &mut runner,
+            &mut sim,
+            controllers.fuzzy2.build()?,
+            target_counts,
+            ticks,
+            sink,
+        ),
+        ControllerKind::Pdf => drive(
+            &mut runner,
+            &mut sim,
+            controllers.pdf.build()?,
+            target_counts,
+            ticks,
+            sink,
+        ),
+    };
+    Ok(result)
+}
+
+fn drive<C: Controller<f64>, S: Sink<f64>>(
+    runner: &mut Runner<f64>,
+    sim: &mut Sim,
+    mut controller: C,
+    target: i64,
+    ticks: u32,
+    sink: &mut S,
+) -> MoveResult<f64> {
+    // A failing sink never changes the move; experiments keep the result.
+    match runner.run_move(sim, &mut controller, target, ticks, sink) {
+        Ok(r) => r,
+        Err(failure) => failure.result,
+    }
+}
+
+/// The moves of the protocol, in table order: class, target, repeat.
+pub fn plan(params: &Params, protocol: &Protocol) -> Result<Vec<MoveSpec>, ExperimentError> {
+    protocol.validate()?;
+    params.validate()?;
+    let mut specs = Vec::new();
+    for (ci, class) in PositionClass::ALL.into_iter().enumerate() {
+        let targets = classes::select(
+            params,
+            class,
+            protocol.targets_per_class,
+            mix_seed(protocol.seed, 0xC1A55, ci as u64, 0),
+        );
+        for (ti, &target) in targets.iter().enumerate() {
+            for repeat in 0..protocol.repeats {
+                let seed = mix_seed(protocol.seed, ci as u64 + 1, ti as u64, repeat as u64);
+                specs.push(MoveSpec {
+                    class,
+                    target_index: ti,
+                    repeat,
+                    target,
+                    seed,
+                });
+            }
+        }
+    }
+    Ok(specs)
+}
+
+/// Candidate PDF poles searched by [`tune_pdf`], rad/s.
+pub const PDF_POLES: [f64; 11] = [
+    20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 100.0, 110.0, 120.0,
+];
+
+/// Tunes the PDF pole at the first friction-increase target, as the paper tuned PDF "for
+/// that position": each candidate of [`PDF_POLES`] runs the `M` repeats there, and the pole with
+/// the smallest `mean|e| + average deviation` wins (ties: the smaller pole).
+pub fn tune_pdf(
+    params: &Params,
+    controllers: &Controllers,
+    protocol: &Protocol,
+) -> Result<f64, ExperimentError> {
+    let specs: Vec<MoveSpec> = plan(params, protocol)?
+        .into_iter()
+        .filter(|s| s.class == PositionClass::FrictionIncrease && s.target_index == 0)
+        .collect();
+    let scores: Vec<(f64, f64)> = PDF_POLES
+        .par_iter()
+        .map(|&pole| {
+            let mut c = *controllers;
+            c.pdf.pole = pole;
+            let errors: Result<Vec<i64>, ExperimentError> = specs
+                .iter()
+                .map(|s| {
+                    run_move(params, &c, ControllerKind::Pdf, protocol, s, &mut Discard)
+                        .map(|r| r.final_error)
+                })
+                .collect();
+            errors.map(|e| {
+                let s = Stats::from_errors(&e);
+                (pole, s.mean_abs + s.average_deviation)
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let best = scores
+        .iter()
+        .fold(scores[0], |best, &c| if c.1 < best.1 { c } else { best });
+    Ok(best.0)
+}
+
+/// Runs the whole Table 1: tunes PDF, then every move of every controller, in parallel.
+///
+/// `progress` is called once per finished move (from worker threads). The result is the same
+/// whatever the number of threads.
+pub fn run_table(
+    params: &Params,
+    controllers: &Controllers,
+    protocol: &Protocol,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Table, ExperimentError> {
+    controllers.validate()?;
+    let mut controllers = *controllers;
+    controllers.pdf.pole = tune_pdf(params, &controllers, protocol)?;
+    let specs = plan(params, protocol)?;
+    let jobs: Vec<(ControllerKind, MoveSpec)> = ControllerKind::ALL
+        .into_iter()
+        .flat_map(|k| specs.iter().map(move |s| (k, *s)))
+        .collect();
+    let results: Vec<MoveResult<f64>> = jobs
+        .par_iter()
+        .map(|(kind, spec)| {
+            let r = run_move(params, &controllers, *kind, protocol, spec, &mut Discard);
+            progress();
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(Table::from_results(
+        &jobs,
+        &results,
+        protocol,
+        controllers.pdf.pole,
+        params.period(),
+    ))
+}
+
+/// Number of moves [`run_table`] runs (for a progress bar), including the PDF tuning.
+pub fn move_count(protocol: &Protocol) -> u64 {
+    let per_controller = PositionClass::ALL.len() * protocol.targets_per_class * protocol.repeats;
+    (per_controller * ControllerKind::ALL.len()) as u64
+}

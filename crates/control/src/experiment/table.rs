@@ -1,0 +1,184 @@
+//! The Table 1 result: statistics per position class and controller, beside the paper's.
+
+use super::{ControllerKind, MoveSpec, Protocol, Stats, classes::PositionClass};
+use crate::run::MoveResult;
+use core::fmt::Write as _;
+
+/// One cell group of the table.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Row {
+    /// Position class.
+    pub class: PositionClass,
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Its statistics, counts.
+    pub stats: Stats,
+}
+
+/// The paper's Table 1 (counts, "1 pulse = 6.48″"): (class, avg deviation, average) for the
+/// two-variable fuzzy controller and for PDF.
+pub const PAPER: [(PositionClass, [f64; 2], [f64; 2]); 3] = [
+    // class, [fuzzy avg dev, fuzzy average], [pdf avg dev, pdf average]
+    (PositionClass::FrictionIncrease, [1.88, 2.4], [1.14, 1.1]),
+    (PositionClass::FrictionDecrease, [3.72, -9.1], [9.22, -13.3]),
+    (PositionClass::Random, [3.72, -6.4], [21.2, -17.0]),
+];
+
+/// The simulated Table 1.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Table {
+    /// The protocol that produced it.
+    pub protocol: Protocol,
+    /// PDF pole chosen by tuning, rad/s.
+    pub pdf_pole: f64,
+    /// One row per class and controller, in table order.
+    pub rows: Vec<Row>,
+}
+
+/// Whether the two-variable fuzzy controller beats PDF in one class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Verdict {
+    /// Smaller |average| error.
+    pub more_accurate: bool,
+    /// Smaller average deviation.
+    pub more_repeatable: bool,
+}
+
+impl Table {
+    pub(super) fn from_results(
+        jobs: &[(ControllerKind, MoveSpec)],
+        results: &[MoveResult<f64>],
+        protocol: &Protocol,
+        pdf_pole: f64,
+        period: f64,
+    ) -> Self {
+        let mut rows = Vec::new();
+        for class in PositionClass::ALL {
+            for controller in ControllerKind::ALL {
+                let moves: Vec<MoveResult<f64>> = jobs
+                    .iter()
+                    .zip(results)
+                    .filter(|((k, s), _)| *k == controller && s.class == class)
+                    .map(|(_, r)| *r)
+                    .collect();
+                rows.push(Row {
+                    class,
+                    controller,
+                    stats: Stats::from_moves(&moves, period),
+                });
+            }
+        }
+        Self {
+            protocol: *protocol,
+            pdf_pole,
+            rows,
+        }
+    }
+
+    /// The statistics of one class and controller.
+    pub fn get(&self, class: PositionClass, controller: ControllerKind) -> Option<&Stats> {
+        self.rows
+            .iter()
+            .find(|r| r.class == class && r.controller == controller)
+            .map(|r| &r.stats)
+    }
+
+    /// Whether fuzzy-2 beats PDF in `class` on the simulator.
+    pub fn verdict(&self, class: PositionClass) -> Option<Verdict> {
+        let f = self.get(class, ControllerKind::Fuzzy2)?;
+        let p = self.get(class, ControllerKind::Pdf)?;
+        Some(Verdict {
+            more_accurate: f.mean.abs() < p.mean.abs(),
+            more_repeatable: f.average_deviation < p.average_deviation,
+        })
+    }
+
+    /// The paper's verdict in `class`.
+    pub fn paper_verdict(class: PositionClass) -> Verdict {
+        let (_, f, p) = PAPER
+            .iter()
+            .find(|(c, _, _)| *c == class)
+            .copied()
+            .unwrap_or((class, [0.0; 2], [0.0; 2]));
+        Verdict {
+            more_accurate: f[1].abs() < p[1].abs(),
+            more_repeatable: f[0] < p[0],
+        }
+    }
+
+    /// Renders the table as fixed-precision text, the paper's numbers beside the simulated.
+    pub fn render(&self) -> String {
+        let mut out = String::new();
+        let p = &self.protocol;
+        let _ = writeln!(
+            out,
+            "Table 1, simulated: final position error in counts (1 count = 6.48\"), {} targets x {} moves per class, \
+             seed {}, PDF pole {:.0} rad/s (tuned at one friction-increase position)",
+            p.targets_per_class, p.repeats, p.seed, self.pdf_pole
+        );
+        let _ = writeln!(
+            out,
+            "{:<18} {:<7} {:>8} {:>8} {:>7} {:>7} {:>6} {:>6} {:>8} | {:>8} {:>8}",
+            "position",
+            "ctrl",
+            "avg dev",
+            "average",
+            "max|e|",
+            "<=1 %",
+            "cycles",
+            "faults",
+            "settle s",
+            "paper ad",
+            "paper av"
+        );
+        for row in &self.rows {
+            let s = &row.stats;
+            let paper = PAPER
+                .iter()
+                .find(|(c, _, _)| *c == row.class)
+                .and_then(|(_, f, pdf)| match row.controller {
+                    ControllerKind::Fuzzy2 => Some(*f),
+                    ControllerKind::Pdf => Some(*pdf),
+                    _ => None,
+                });
+            let (pad, pav) = paper.map_or(("-".to_string(), "-".to_string()), |v| {
+                (format!("{:.2}", v[0]), format!("{:.1}", v[1]))
+            });
+            let settle = s
+                .mean_settling
+                .map_or("-".to_string(), |t| format!("{t:.3}"));
+            let _ = writeln!(
+                out,
+                "{:<18} {:<7} {:>8.2} {:>8.2} {:>7} {:>7.1} {:>6} {:>6} {:>8} | {:>8} {:>8}",
+                row.class.title(),
+                row.controller.name(),
+                s.average_deviation,
+                s.mean,
+                s.max_abs,
+                100.0 * s.within_one,
+                s.limit_cycles,
+                s.faults,
+                settle,
+                pad,
+                pav
+            );
+        }
+        let _ = writeln!(out, "\nfuzzy2 vs PDF, class by class (simulated | paper):");
+        for class in PositionClass::ALL {
+            if let Some(v) = self.verdict(class) {
+                let pv = Self::paper_verdict(class);
+                let yn = |b: bool| if b { "yes" } else { "no" };
+                let _ = writeln!(
+                    out,
+                    "  {:<18} fuzzy2 more accurate: {:>3} | {:>3};  more repeatable: {:>3} | {:>3}",
+                    class.title(),
+                    yn(v.more_accurate),
+                    yn(pv.more_accurate),
+                    yn(v.more_repeatable),
+                    yn(pv.more_repeatable)
+                );
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,208 @@
+//! A fault-injecting wrapper around any [`Hardware`], for testing how a control loop fails.
+//!
+//! The injector counts periods by encoder reads (one read per period) and, from the scheduled
+//! period on, applies one [`Fault`]. Seeded faults make test runs repeatable.
+//!
+//! ```
+//! use twinworm_control::hw::{ErrorKind, Error, Hardware, fault::{Fault, FaultInjector}};
+//! use twinworm_control::hw::mock::{Mock, Transaction};
+//!
+//! let expected = [Transaction::read(7)];
+//! let mut hw = FaultInjector::new(Mock::<f64>::new(&expected), Fault::ReadError, 1);
+//! assert_eq!(hw.read_counts().ok(), Some(7)); // period 0: healthy
+//! assert_eq!(hw.read_counts().map_err(|e| e.kind()), Err(ErrorKind::Encoder)); // period 1
+//! ```
+
+use super::{Disturb, Disturbance, Error, ErrorKind, ErrorType, Hardware};
+use crate::Real;
+
+/// The fault to inject.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Fault {
+    /// Every encoder read fails with [`ErrorKind::Encoder`].
+    ReadError,
+    /// Every torque write fails with [`ErrorKind::Actuator`].
+    WriteError,
+    /// The encoder freezes at its last good reading (a slipped coupling, a dead counter).
+    StuckEncoder,
+    /// The command path between controller and DAC corrupts every torque to NaN; the
+    /// driver refuses it with [`ErrorKind::InvalidCommand`] and nothing reaches the actuator.
+    NanCommand,
+    /// Friction jumps by this factor (a seizing bearing, a chip in the mesh), once.
+    FrictionJump(f64),
+}
+
+/// Error of a [`FaultInjector`]: an injected fault or the wrapped hardware's own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultError<E> {
+    /// A fault the injector made up.
+    Injected(ErrorKind),
+    /// An error of the wrapped hardware.
+    Inner(E),
+}
+
+impl<E: core::fmt::Debug> core::fmt::Display for FaultError<E> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Injected(kind) => write!(f, "injected fault: {kind}"),
+            Self::Inner(e) => write!(f, "{e:?}"),
+        }
+    }
+}
+
+impl<E: core::fmt::Debug> core::error::Error for FaultError<E> {}
+
+impl<E: Error> Error for FaultError<E> {
+    fn kind(&self) -> ErrorKind {
+        match self {
+            Self::Injected(kind) => *kind,
+            Self::Inner(e) => e.kind(),
+        }
+    }
+}
+
+/// Wraps `H` and injects `fault` from period `at_period` (zero-based) on.
+#[derive(Debug, Clone)]
+pub struct FaultInjector<H> {
+    inner: H,
+    fault: Fault,
+    at_period: u32,
+    period: u32,
+    reads: u32,
+    last_good_counts: Option<i64>,
+    jumped: bool,
+}
+
+impl<H> FaultInjector<H> {
+    /// Injects `fault` into `inner` from period `at_period` (counted by encoder reads) on.
+    pub const fn new(inner: H, fault: Fault, at_period: u32) -> Self {
+        Self {
+            inner,
+            fault,
+            at_period,
+            period: 0,
+            reads: 0,
+            last_good_counts: None,
+            jumped: false,
+        }
+    }
+
+    /// Whether the fault is active in the current period.
+    pub fn is_active(&self) -> bool {
+        self.period >= self.at_period
+    }
+
+    /// The wrapped hardware.
+    pub fn inner(&self) -> &H {
+        &self.inner
+    }
+
+    /// Gives the wrapped hardware back.
+    pub fn into_inner(self) -> H {
+        self.inner
+    }
+}
+
+impl<H: ErrorType> ErrorType for FaultInjector<H> {
+    type Error = FaultError<H::Error>;
+}
+
+impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
+    fn read_counts(&mut self) -> Result<i64, Self::Error> {
+        // The first read is period 0; each further read starts the next period.
+        if self.reads > 0 {
+            self.period = self.period.saturating_add(1);
+        }
+        self.reads = self.reads.saturating_add(1);
+        let active = self.is_active();
+        if active && self.fault == Fault::ReadError {
+            return Err(FaultError::Injected(ErrorKind::Encoder));
+        }
+        if active && !self.jumped {
+            if let Fault::FrictionJump(scale) = self.fault {
+                self.inner.disturb(Disturbance::FrictionScale(scale));
+                self.jumped = true;
+            }
+        }
+        let counts = self.inner.read_counts().map_err(FaultError::Inner)?;
+        if active && self.fault == Fault::StuckEncoder {
+            return Ok(*self.last_good_counts.get_or_insert(counts));
+        }
+        self.last_good_counts = Some(counts);
+        Ok(counts)
+    }
+
+    fn write_torque(&mut self, torque_nm: F) -> Result<(), Self::Error> {
+        let active = self.is_active();
+        match self.fault {
+            Fault::WriteError if active => Err(FaultError::Injected(ErrorKind::Actuator)),
+            Fault::NanCommand if active => Err(FaultError::Injected(ErrorKind::InvalidCommand)),
+            _ => self
+                .inner
+                .write_torque(torque_nm)
+                .map_err(FaultError::Inner),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hw::mock::{Mock, Transaction};
+
+    #[test]
+    fn stuck_encoder_repeats_the_last_good_reading() {
+        let expected = [
+            Transaction::read(5),
+            Transaction::read(6),
+            Transaction::read(9),
+        ];
+        let mut hw = FaultInjector::new(Mock::<f64>::new(&expected), Fault::StuckEncoder, 1);
+        assert_eq!(hw.read_counts(), Ok(5));
+        assert_eq!(hw.read_counts(), Ok(5));
+        assert_eq!(hw.read_counts(), Ok(5));
+        assert_eq!(hw.inner().done(), Ok(()));
+    }
+
+    #[test]
+    fn nan_command_is_refused_before_the_actuator() {
+        let expected = [Transaction::read(0)];
+        let mut hw = FaultInjector::new(Mock::new(&expected), Fault::NanCommand, 0);
+        assert_eq!(hw.read_counts(), Ok(0));
+        assert_eq!(
+            hw.write_torque(1.0f32),
+            Err(FaultError::Injected(ErrorKind::InvalidCommand))
+        );
+        assert_eq!(hw.inner().done(), Ok(()));
+    }
+
+    #[test]
+    fn friction_jump_is_applied_once_at_its_period() {
+        let expected = [
+            Transaction::read(0),
+            Transaction::read(0),
+            Transaction::read(0),
+        ];
+        let mut hw = FaultInjector::new(Mock::<f64>::new(&expected), Fault::FrictionJump(3.0), 1);
+        assert_eq!(hw.read_counts(), Ok(0));
+        assert_eq!(hw.inner().last_disturbance(), None);
+        assert_eq!(hw.read_counts(), Ok(0));
+        assert_eq!(
+            hw.inner().last_disturbance(),
+            Some(Disturbance::FrictionScale(3.0))
+        );
+        assert_eq!(hw.read_counts(), Ok(0));
+        assert_eq!(hw.inner().done(), Ok(()));
+    }
+
+    #[test]
+    fn write_error_is_an_actuator_fault() {
+        let expected: [Transaction<f64>; 0] = [];
+        let mut hw = FaultInjector::new(Mock::new(&expected), Fault::WriteError, 0);
+        assert_eq!(
+            hw.write_torque(0.0f64).map_err(|e| e.kind()),
+            Err(ErrorKind::Actuator)
+        );
+    }
+}

@@ -1,0 +1,65 @@
+//! The twin-worm simulator as [`Hardware`]: the same controller code drives it and a board.
+//!
+//! A write holds the torque for one control period and advances the plant by that period; the
+//! next read returns the encoder at the end of it. The simulator cannot fail
+//! (`Error = Infallible`); a non-finite command reaches its DAC as code 0 (zero torque), as a
+//! saturating float-to-integer conversion would — the loop's supervisor never writes one.
+
+use crate::{
+    Real,
+    hw::{Disturb, Disturbance, ErrorType, Hardware},
+};
+use core::convert::Infallible;
+use twinworm_plant::Plant;
+
+/// The simulated index table.
+#[derive(Debug, Clone)]
+pub struct Sim {
+    plant: Plant,
+}
+
+impl Sim {
+    /// Wraps a plant.
+    pub fn new(plant: Plant) -> Self {
+        Self { plant }
+    }
+    /// The plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+    /// The plant, to move it or change its state between moves.
+    pub fn plant_mut(&mut self) -> &mut Plant {
+        &mut self.plant
+    }
+    /// Gives the plant back.
+    pub fn into_inner(self) -> Plant {
+        self.plant
+    }
+}
+
+impl ErrorType for Sim {
+    type Error = Infallible;
+}
+
+impl<F: Real> Hardware<F> for Sim {
+    #[inline]
+    fn read_counts(&mut self) -> Result<i64, Infallible> {
+        Ok(self.plant.counts())
+    }
+
+    #[inline]
+    fn write_torque(&mut self, torque_nm: F) -> Result<(), Infallible> {
+        let torque = torque_nm.to_f64();
+        self.plant
+            .step(if torque.is_finite() { torque } else { 0.0 });
+        Ok(())
+    }
+}
+
+impl Disturb for Sim {
+    fn disturb(&mut self, disturbance: Disturbance) {
+        match disturbance {
+            Disturbance::FrictionScale(scale) => self.plant.scale_friction(scale),
+        }
+    }
+}

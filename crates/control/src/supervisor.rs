@@ -1,0 +1,124 @@
+//! The fault latch: hardware errors, non-finite commands, runaway and stall.
+//!
+//! Once a fault is latched the loop commands zero torque in the same tick and every tick
+//! after, until [`Supervisor::clear`] is called by the application. Detection rules:
+//! - **hardware**: any error of `read_counts` or `write_torque` (kind kept);
+//! - **non-finite**: the controller produced NaN or ±∞ (never written to the actuator);
+//! - **runaway**: `|target − counts|` above `max_error_counts`, or `|ω̂|` above `max_velocity`;
+//! - **stall**: the command sits at the torque limit while the encoder has not moved for
+//!   `stall_ticks` periods (a jammed mechanism, a seized bearing, or a frozen encoder).
+
+use crate::{Real, axis::Saturation, controller::Output, hw::ErrorKind};
+
+/// Why the loop stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FaultCause {
+    /// The hardware reported an error.
+    Hardware(ErrorKind),
+    /// The controller computed a NaN or infinite torque.
+    NonFinite,
+    /// The error or the velocity left its bound.
+    Runaway,
+    /// Saturated torque without encoder motion for too long.
+    Stall,
+}
+
+impl core::fmt::Display for FaultCause {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Hardware(kind) => write!(f, "hardware fault: {kind}"),
+            Self::NonFinite => f.write_str("non-finite torque command"),
+            Self::Runaway => f.write_str("runaway: error or velocity out of bounds"),
+            Self::Stall => f.write_str("stall: saturated torque without motion"),
+        }
+    }
+}
+
+/// Bounds the supervisor enforces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits<F> {
+    /// Largest tolerated `|target − counts|`, counts. Default 20 000 (≈ 36°).
+    pub max_error_counts: i64,
+    /// Largest tolerated `|ω̂|`, rad/s. Default 10.
+    pub max_velocity: F,
+    /// Periods at the torque limit without encoder motion before a stall fault. Default 300.
+    pub stall_ticks: u32,
+}
+
+impl<F: Real> Default for Limits<F> {
+    fn default() -> Self {
+        Self {
+            max_error_counts: 20_000,
+            max_velocity: F::of(10.0),
+            stall_ticks: 300,
+        }
+    }
+}
+
+/// Latches the first fault and keeps it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Supervisor<F> {
+    /// The bounds in force.
+    pub limits: Limits<F>,
+    fault: Option<FaultCause>,
+    stalled_for: u32,
+    last_counts: Option<i64>,
+}
+
+impl<F: Real> Default for Supervisor<F> {
+    fn default() -> Self {
+        Self::new(Limits::default())
+    }
+}
+
+impl<F: Real> Supervisor<F> {
+    /// A healthy supervisor enforcing `limits`.
+    pub const fn new(limits: Limits<F>) -> Self {
+        Self {
+            limits,
+            fault: None,
+            stalled_for: 0,
+            last_counts: None,
+        }
+    }
+
+    /// The latched fault, if any.
+    pub fn fault(&self) -> Option<FaultCause> {
+        self.fault
+    }
+
+    /// Latches `cause` unless a fault is latched already; returns the latched one.
+    pub fn latch(&mut self, cause: FaultCause) -> FaultCause {
+        *self.fault.get_or_insert(cause)
+    }
+
+    /// Forgets the fault (the operator has fixed the cause).
+    pub fn clear(&mut self) {
+        self.fault = None;
+        self.stalled_for = 0;
+    }
+
+    /// Checks a tick's reading and command; latches and returns a fault if one shows.
+    pub fn check(&mut self, target: i64, counts: i64, out: &Output<F>) -> Option<FaultCause> {
+        if !out.torque.is_finite() {
+            return Some(self.latch(FaultCause::NonFinite));
+        }
+        let runaway = target.saturating_sub(counts).unsigned_abs()
+            > self.limits.max_error_counts.unsigned_abs()
+            || !(out.velocity.abs() <= self.limits.max_velocity);
+        if runaway {
+            return Some(self.latch(FaultCause::Runaway));
+        }
+        let moved = self.last_counts != Some(counts);
+        self.last_counts = Some(counts);
+        if out.saturation != Saturation::None && !moved {
+            self.stalled_for = self.stalled_for.saturating_add(1);
+        } else {
+            self.stalled_for = 0;
+        }
+        if self.stalled_for >= self.limits.stall_ticks {
+            return Some(self.latch(FaultCause::Stall));
+        }
+        None
+    }
+}
