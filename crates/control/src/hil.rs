@@ -86,18 +86,18 @@ pub const WINDOW_TICKS: u32 = 1_500;
 /// (`experiment::plan` with default plant parameters and protocol, first repeat), with
 /// their seeds. `tests/firmware.rs` checks that they still are.
 pub const MOVES: [Move; 12] = [
-    Move { class: Class::FrictionIncrease, target: 0, seed: 0 },
-    Move { class: Class::FrictionIncrease, target: 0, seed: 0 },
-    Move { class: Class::FrictionIncrease, target: 0, seed: 0 },
-    Move { class: Class::FrictionIncrease, target: 0, seed: 0 },
-    Move { class: Class::FrictionDecrease, target: 0, seed: 0 },
-    Move { class: Class::FrictionDecrease, target: 0, seed: 0 },
-    Move { class: Class::FrictionDecrease, target: 0, seed: 0 },
-    Move { class: Class::FrictionDecrease, target: 0, seed: 0 },
-    Move { class: Class::Random, target: 0, seed: 0 },
-    Move { class: Class::Random, target: 0, seed: 0 },
-    Move { class: Class::Random, target: 0, seed: 0 },
-    Move { class: Class::Random, target: 0, seed: 0 },
+    Move { class: Class::FrictionIncrease, target: 188993, seed: 0xe4d971771b652c20 },
+    Move { class: Class::FrictionIncrease, target: 37882, seed: 0xeb29b9e7717c5856 },
+    Move { class: Class::FrictionIncrease, target: 153438, seed: 0x6a0f2ab8f01a288a },
+    Move { class: Class::FrictionIncrease, target: 13438, seed: 0x8012e556796f4352 },
+    Move { class: Class::FrictionDecrease, target: 63021, seed: 0xbeeb8da1658eec67 },
+    Move { class: Class::FrictionDecrease, target: 118576, seed: 0x46e538622227ed58 },
+    Move { class: Class::FrictionDecrease, target: 187465, seed: 0x48bad9426337c31d },
+    Move { class: Class::FrictionDecrease, target: 23021, seed: 0x1f8a9604d093bf0a },
+    Move { class: Class::Random, target: 126147, seed: 0x382ff84cb27281e9 },
+    Move { class: Class::Random, target: 7633, seed: 0xa508a16505731f5e },
+    Move { class: Class::Random, target: 34249, seed: 0x71e9aa1924215ff7 },
+    Move { class: Class::Random, target: 123322, seed: 0x218bc92c37556ad3 },
 ];
 
 /// What one move ended with.

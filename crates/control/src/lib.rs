@@ -49,6 +49,9 @@ pub mod schedule;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
+#[cfg(feature = "sim")]
+#[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
+pub mod hil;
 pub mod supervisor;
 pub mod telemetry;
 

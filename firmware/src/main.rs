@@ -1,0 +1,112 @@
+//! twinworm on an emulated Cortex-M4F: the two-variable fuzzy adjustable PD drives the
+//! twin-worm plant simulated on the chip, through the same `Hardware` trait a board implements.
+//!
+//! It runs the scenario of `twinworm_control::hil` (12 moves of the Table 1 protocol, `f32`
+//! controller), prints one line per move and a summary line — integers and hexadecimal only,
+//! exactly the lines the host prints for the same scenario — then its measurements:
+//!
+//! - `budget stack ...`: the stack high-water mark (the free RAM is painted at boot and scanned
+//!   at the end);
+//! - `budget systick ...`: the SysTick calibration against a loop of known length;
+//! - `budget tick ...`: instructions per controller update (fuzzy-2 + PD, without the plant),
+//!   from SysTick read around every update. They are instructions only under QEMU's
+//!   `-icount shift=0` (the runner in `.cargo/config.toml` sets it).
+//!
+//! QEMU exits with status 0 when every move ran without a latched fault, 1 otherwise, on a
+//! panic, or on a HardFault.
+#![no_std]
+#![no_main]
+
+mod stack;
+mod ticks;
+
+use cortex_m_rt::{ExceptionFrame, entry, exception};
+use cortex_m_semihosting::{debug, hprintln};
+use panic_semihosting as _;
+use twinworm_control::hil;
+
+#[entry]
+fn main() -> ! {
+    let painted = stack::paint();
+    let Some(peripherals) = cortex_m::Peripherals::take() else {
+        fail("core peripherals already taken");
+    };
+    let clock = ticks::Clock::start(peripherals.SYST);
+    let calibration = clock.calibrate();
+
+    hprintln!(
+        "twinworm firmware: {} moves of the Table 1 protocol, fuzzy-2 PD in f32",
+        hil::MOVES.len()
+    );
+    let mut probe = ticks::UpdateProbe::new(&clock);
+    let summary = match hil::run_moves(&hil::MOVES, &mut probe, |report| hprintln!("{}", report)) {
+        Ok(summary) => summary,
+        Err(e) => {
+            hprintln!("error: {}", e);
+            fail("the scenario could not run");
+        }
+    };
+    hprintln!("{}", summary);
+
+    let used = stack::high_water_mark();
+    hprintln!("budget stack used={} painted={}", used, painted);
+    hprintln!(
+        "budget systick loop_instructions={} ticks={} instructions_per_tick_x1000={}",
+        calibration.instructions,
+        calibration.ticks,
+        calibration.per_tick_x1000()
+    );
+    let probe_overhead = clock.probe_overhead(&calibration);
+    let stats = probe.stats();
+    hprintln!(
+        "budget tick updates={} mean={} min={} max={} probe_overhead={} (instructions)",
+        stats.updates,
+        calibration.instructions_of(stats.total_ticks) / stats.updates.max(1),
+        calibration.instructions_of(stats.min_ticks),
+        calibration.instructions_of(stats.max_ticks),
+        probe_overhead
+    );
+
+    if summary.faults == 0 {
+        hprintln!("ok");
+        debug::exit(debug::EXIT_SUCCESS);
+    } else {
+        fail("a move latched a fault");
+    }
+    // Only reached when not under a semihosting debugger (a real board): park.
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Prints `why` and ends the run with failure.
+fn fail(why: &str) -> ! {
+    hprintln!("FAILED: {}", why);
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// A HardFault (bad memory access, undefined instruction, ...) ends the run with failure instead
+/// of spinning forever (the default handler's behaviour).
+// cortex-m-rt requires the handler to be declared `unsafe fn`; its body does nothing unsafe.
+#[allow(unsafe_code)]
+#[exception]
+unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
+    hprintln!(
+        "HardFault at pc={:#010x} lr={:#010x}",
+        frame.pc(),
+        frame.lr()
+    );
+    fail("hard fault");
+}
+
+/// Any other exception or interrupt: none is enabled, so one firing is a failure.
+// As for `HardFault`: `unsafe fn` is the macro's required signature, the body is safe.
+#[allow(unsafe_code)]
+#[exception]
+unsafe fn DefaultHandler(irqn: i16) {
+    hprintln!("unexpected exception {}", irqn);
+    fail("unexpected exception");
+}

@@ -1,0 +1,151 @@
+//! Instruction counts from SysTick under QEMU's `-icount shift=0`.
+//!
+//! With `-icount shift=0` QEMU advances virtual time by exactly 1 ns per instruction, and the
+//! mps2-an386 SysTick counts its 25 MHz core clock in that virtual time: one SysTick tick is
+//! 40 instructions. [`Clock::calibrate`] checks that factor against `cortex_m::asm::delay`,
+//! whose loop (`subs; bne`) is a known number of instructions. Without `-icount` the counts
+//! follow the host's wall clock and mean nothing.
+//!
+//! SysTick is a 24-bit down-counter: an interval is `(start − end) mod 2^24` ticks, valid up to
+//! 2^24 ticks (671 million instructions), far more than one controller update.
+
+use cortex_m::peripheral::{SYST, syst::SystClkSource};
+use twinworm_control::hil::Probe;
+
+const RELOAD: u32 = 0x00FF_FFFF;
+
+/// The free-running SysTick counter.
+pub struct Clock {
+    _syst: SYST,
+}
+
+/// Result of [`Clock::calibrate`]: a loop of `instructions` instructions took `ticks` ticks.
+pub struct Calibration {
+    /// Instructions executed by the calibration loop.
+    pub instructions: u64,
+    /// SysTick ticks it took.
+    pub ticks: u64,
+}
+
+impl Calibration {
+    /// Instructions per SysTick tick, ×1000 (40 000 expected under `-icount shift=0`).
+    pub fn per_tick_x1000(&self) -> u64 {
+        self.instructions * 1000 / self.ticks.max(1)
+    }
+
+    /// `ticks` converted to instructions with the calibrated factor.
+    pub fn instructions_of(&self, ticks: u64) -> u64 {
+        ticks * self.instructions / self.ticks.max(1)
+    }
+}
+
+impl Clock {
+    /// Starts SysTick free-running on the core clock, without its interrupt.
+    pub fn start(mut syst: SYST) -> Self {
+        syst.disable_interrupt();
+        syst.set_clock_source(SystClkSource::Core);
+        syst.set_reload(RELOAD);
+        syst.clear_current();
+        syst.enable_counter();
+        Self { _syst: syst }
+    }
+
+    /// The current counter value.
+    #[inline(always)]
+    pub fn now(&self) -> u32 {
+        SYST::get_current()
+    }
+
+    /// Ticks elapsed from `start` (a [`Clock::now`] value) to now.
+    #[inline(always)]
+    pub fn since(&self, start: u32) -> u32 {
+        start.wrapping_sub(self.now()) & RELOAD
+    }
+
+    /// Times `cortex_m::asm::delay(N)`: `N + 1` turns of a two-instruction loop.
+    pub fn calibrate(&self) -> Calibration {
+        const N: u32 = 2_000_000;
+        let start = self.now();
+        cortex_m::asm::delay(N);
+        let ticks = self.since(start);
+        Calibration {
+            instructions: 2 * (u64::from(N) + 1),
+            ticks: u64::from(ticks),
+        }
+    }
+
+    /// Average instructions of an empty measurement (the two SysTick reads and the
+    /// bookkeeping of [`UpdateProbe`]), over many repetitions to beat the 40-instruction grain.
+    pub fn probe_overhead(&self, calibration: &Calibration) -> u64 {
+        const N: u64 = 10_000;
+        let mut probe = UpdateProbe::new(self);
+        for _ in 0..N {
+            core::hint::black_box(&mut probe).enter();
+            core::hint::black_box(&mut probe).leave();
+        }
+        calibration.instructions_of(probe.stats().total_ticks) / N
+    }
+}
+
+/// Totals of the measured updates, in SysTick ticks.
+#[derive(Clone, Copy)]
+pub struct Stats {
+    /// Updates measured.
+    pub updates: u64,
+    /// Sum of their ticks.
+    pub total_ticks: u64,
+    /// Fewest ticks of one update.
+    pub min_ticks: u64,
+    /// Most ticks of one update.
+    pub max_ticks: u64,
+}
+
+/// Reads SysTick around every controller update of the scenario.
+pub struct UpdateProbe<'a> {
+    clock: &'a Clock,
+    start: u32,
+    stats: Stats,
+}
+
+impl<'a> UpdateProbe<'a> {
+    /// A probe with nothing measured yet.
+    pub fn new(clock: &'a Clock) -> Self {
+        let stats = Stats {
+            updates: 0,
+            total_ticks: 0,
+            min_ticks: u64::MAX,
+            max_ticks: 0,
+        };
+        Self {
+            clock,
+            start: 0,
+            stats,
+        }
+    }
+
+    /// What was measured.
+    pub fn stats(&self) -> Stats {
+        let mut s = self.stats;
+        if s.updates == 0 {
+            s.min_ticks = 0;
+        }
+        s
+    }
+}
+
+impl Probe for UpdateProbe<'_> {
+    #[inline(always)]
+    fn enter(&mut self) {
+        self.start = self.clock.now();
+    }
+    #[inline(always)]
+    fn leave(&mut self) {
+        // Read the clock first: the bookkeeping below is outside the measured interval.
+        let ticks = u64::from(self.clock.since(self.start));
+        let s = &mut self.stats;
+        s.updates += 1;
+        s.total_ticks += ticks;
+        s.min_ticks = s.min_ticks.min(ticks);
+        s.max_ticks = s.max_ticks.max(ticks);
+    }
+}

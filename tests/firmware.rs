@@ -1,0 +1,168 @@
+//! The firmware and the host compute the same bits.
+//!
+//! The scenario of `twinworm_control::hil` (12 moves of the Table 1 protocol, fuzzy-2 PD in
+//! `f32`, plant in `f64`) runs here on the host and, in `firmware/`, on QEMU's emulated
+//! Cortex-M4F. Both print the same lines — per move the final error in counts, the final `Kp`
+//! as `f32` bits and an FNV-1a hash of every tick's counts and torque bits; then a hash of the
+//! whole scenario — and this test checks that they are equal, character for character.
+//!
+//! Where the firmware's output comes from, in order:
+//! 1. the file named by `TWINWORM_FIRMWARE_OUTPUT`, if set (it must exist);
+//! 2. otherwise, when `qemu-system-arm` is installed: `cargo build --release` in `firmware/`
+//!    (a no-op when `scripts/firmware` has just built it), then `firmware/target/qemu.out`
+//!    if `scripts/firmware` wrote it with exit status 0 after the ELF was last built, else a
+//!    fresh QEMU run (same command line as `scripts/firmware`), whose output is kept there;
+//! 3. without QEMU the comparison is skipped with a message on stderr (`scripts/firmware`
+//!    installs QEMU, and the README's test command runs it first); the host half still runs.
+
+use std::{
+    fs,
+    path::{Path, PathBuf},
+    process::{Command, Stdio},
+    time::SystemTime,
+};
+use twinworm_control::{
+    experiment::{Protocol, classes::PositionClass, plan},
+    hil,
+};
+use twinworm_plant::{Params, Plant};
+
+/// The lines the host prints for the scenario: one per move, then the summary.
+fn host_lines() -> Vec<String> {
+    let mut lines = Vec::new();
+    let summary = hil::run_scenario(|m| lines.push(m.to_string())).expect("the scenario runs");
+    lines.push(summary.to_string());
+    lines
+}
+
+/// The comparable lines of a firmware console: moves and summary, without the measurements.
+fn result_lines(console: &str) -> Vec<String> {
+    console
+        .lines()
+        .filter(|l| l.starts_with("move ") || l.starts_with("scenario "))
+        .map(str::to_owned)
+        .collect()
+}
+
+#[test]
+fn the_scenario_is_the_start_of_the_table_1_plan() {
+    let params = Params::default();
+    let specs = plan(&params, &Protocol::default()).expect("default plan");
+    let q = Plant::new(params, 0).expect("default plant").rad_per_count();
+    let classes = [
+        (PositionClass::FrictionIncrease, hil::Class::FrictionIncrease),
+        (PositionClass::FrictionDecrease, hil::Class::FrictionDecrease),
+        (PositionClass::Random, hil::Class::Random),
+    ];
+    let mut expected = Vec::new();
+    for (class, hil_class) in classes {
+        for s in specs.iter().filter(|s| s.class == class && s.repeat == 0).take(4) {
+            let target = (s.target / q).round() as i64;
+            expected.push(hil::Move { class: hil_class, target, seed: s.seed });
+        }
+    }
+    assert_eq!(hil::MOVES.as_slice(), expected.as_slice());
+    assert_eq!(f64::from(hil::WINDOW_TICKS) * params.period(), Protocol::default().window);
+    assert_eq!(hil::STEP, Protocol::default().step);
+}
+
+#[test]
+fn the_host_scenario_runs_without_faults_and_reaches_the_targets() {
+    let mut reports = Vec::new();
+    let summary = hil::run_scenario(|m| reports.push(*m)).expect("the scenario runs");
+    assert_eq!((summary.moves, summary.faults), (hil::MOVES.len() as u32, 0));
+    for r in &reports {
+        assert!(r.final_error.abs() <= 2, "{r}");
+    }
+    // Deterministic: a second run gives the same bits.
+    assert_eq!(hil::run_scenario(|_| ()).expect("runs again"), summary);
+}
+
+#[test]
+fn firmware_output_is_bit_identical_to_the_host() {
+    let Some(console) = firmware_console() else {
+        eprintln!(
+            "firmware comparison skipped: qemu-system-arm is not installed \
+             (scripts/firmware installs it; the README's test command runs scripts/firmware)"
+        );
+        return;
+    };
+    let host = host_lines();
+    let firmware = result_lines(&console);
+    assert!(
+        console.lines().any(|l| l == "ok"),
+        "the firmware did not finish cleanly:\n{console}"
+    );
+    assert_eq!(firmware.len(), host.len(), "firmware console:\n{console}");
+    for (i, (f, h)) in firmware.iter().zip(&host).enumerate() {
+        assert_eq!(f, h, "line {i} differs (firmware first, host second)");
+    }
+}
+
+fn firmware_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("firmware")
+}
+
+/// The firmware's console output (see the module docs), or `None` without QEMU.
+fn firmware_console() -> Option<String> {
+    if let Some(path) = std::env::var_os("TWINWORM_FIRMWARE_OUTPUT") {
+        let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("reading {}: {e}", path.to_string_lossy()));
+        return Some(text);
+    }
+    if !on_path("qemu-system-arm") {
+        return None;
+    }
+    let dir = firmware_dir();
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut build = Command::new(cargo);
+    build.args(["build", "--release", "--locked"]).current_dir(&dir);
+    // The firmware workspace has its own target and flags; nothing of this build may leak in.
+    for var in [
+        "CARGO_TARGET_DIR",
+        "CARGO_BUILD_TARGET",
+        "RUSTFLAGS",
+        "CARGO_ENCODED_RUSTFLAGS",
+        "CARGO_MAKEFLAGS",
+        "MAKEFLAGS",
+        "MFLAGS",
+    ] {
+        build.env_remove(var);
+    }
+    let status = build.status().expect("running cargo for the firmware");
+    assert!(status.success(), "building the firmware failed: {status}");
+
+    let elf = dir.join("target/thumbv7em-none-eabihf/release/twinworm-firmware");
+    let out = dir.join("target/qemu.out");
+    let status_file = dir.join("target/qemu.status");
+    let built = modified(&elf).expect("the firmware ELF exists after the build");
+    let fresh = |p: &Path| modified(p).is_some_and(|t| t >= built);
+    if fresh(&out) && fresh(&status_file) && fs::read_to_string(&status_file).is_ok_and(|s| s.trim() == "0") {
+        return Some(fs::read_to_string(&out).expect("reading qemu.out"));
+    }
+
+    let console = fs::File::create(&out).expect("creating qemu.out");
+    let status = Command::new("timeout")
+        .arg("240")
+        .args(["qemu-system-arm", "-cpu", "cortex-m4", "-machine", "mps2-an386", "-nographic"])
+        .args(["-icount", "shift=0", "-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(&elf)
+        .stdin(Stdio::null())
+        .stdout(console.try_clone().expect("dup qemu.out"))
+        .stderr(console)
+        .status()
+        .expect("running qemu-system-arm");
+    let code = status.code().unwrap_or(-1);
+    fs::write(&status_file, format!("{code}\n")).expect("writing qemu.status");
+    let text = fs::read_to_string(&out).expect("reading qemu.out");
+    assert_eq!(code, 0, "QEMU exited with status {code} (124: timed out); console:\n{text}");
+    Some(text)
+}
+
+fn modified(path: &Path) -> Option<SystemTime> {
+    fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+fn on_path(program: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|dir| dir.join(program).is_file()))
+}
