@@ -7,3 +7,5 @@
 pub use twinworm_control as control;
 pub use twinworm_fuzzy as fuzzy;
 pub use twinworm_plant as plant;
+
+pub mod surface;

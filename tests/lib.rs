@@ -1,1 +1,10 @@
-//! Integration tests: the paper's claims, checked on the simulator.
+//! Integration tests: the paper's claims, and DESIGN's, checked on the simulator.
+//!
+//! One test crate (`tests/lib.rs` plus modules), so the simulator and the controllers are
+//! compiled once for all of them.
+
+mod common;
+mod determinism;
+mod faults;
+mod fuzzy2_claims;
+mod pd_claims;

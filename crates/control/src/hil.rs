@@ -86,18 +86,66 @@ pub const WINDOW_TICKS: u32 = 1_500;
 /// (`experiment::plan` with default plant parameters and protocol, first repeat), with
 /// their seeds. `tests/firmware.rs` checks that they still are.
 pub const MOVES: [Move; 12] = [
-    Move { class: Class::FrictionIncrease, target: 188993, seed: 0xe4d971771b652c20 },
-    Move { class: Class::FrictionIncrease, target: 37882, seed: 0xeb29b9e7717c5856 },
-    Move { class: Class::FrictionIncrease, target: 153438, seed: 0x6a0f2ab8f01a288a },
-    Move { class: Class::FrictionIncrease, target: 13438, seed: 0x8012e556796f4352 },
-    Move { class: Class::FrictionDecrease, target: 63021, seed: 0xbeeb8da1658eec67 },
-    Move { class: Class::FrictionDecrease, target: 118576, seed: 0x46e538622227ed58 },
-    Move { class: Class::FrictionDecrease, target: 187465, seed: 0x48bad9426337c31d },
-    Move { class: Class::FrictionDecrease, target: 23021, seed: 0x1f8a9604d093bf0a },
-    Move { class: Class::Random, target: 126147, seed: 0x382ff84cb27281e9 },
-    Move { class: Class::Random, target: 7633, seed: 0xa508a16505731f5e },
-    Move { class: Class::Random, target: 34249, seed: 0x71e9aa1924215ff7 },
-    Move { class: Class::Random, target: 123322, seed: 0x218bc92c37556ad3 },
+    Move {
+        class: Class::FrictionIncrease,
+        target: 188993,
+        seed: 0xe4d971771b652c20,
+    },
+    Move {
+        class: Class::FrictionIncrease,
+        target: 37882,
+        seed: 0xeb29b9e7717c5856,
+    },
+    Move {
+        class: Class::FrictionIncrease,
+        target: 153438,
+        seed: 0x6a0f2ab8f01a288a,
+    },
+    Move {
+        class: Class::FrictionIncrease,
+        target: 13438,
+        seed: 0x8012e556796f4352,
+    },
+    Move {
+        class: Class::FrictionDecrease,
+        target: 63021,
+        seed: 0xbeeb8da1658eec67,
+    },
+    Move {
+        class: Class::FrictionDecrease,
+        target: 118576,
+        seed: 0x46e538622227ed58,
+    },
+    Move {
+        class: Class::FrictionDecrease,
+        target: 187465,
+        seed: 0x48bad9426337c31d,
+    },
+    Move {
+        class: Class::FrictionDecrease,
+        target: 23021,
+        seed: 0x1f8a9604d093bf0a,
+    },
+    Move {
+        class: Class::Random,
+        target: 126147,
+        seed: 0x382ff84cb27281e9,
+    },
+    Move {
+        class: Class::Random,
+        target: 7633,
+        seed: 0xa508a16505731f5e,
+    },
+    Move {
+        class: Class::Random,
+        target: 34249,
+        seed: 0x71e9aa1924215ff7,
+    },
+    Move {
+        class: Class::Random,
+        target: 123322,
+        seed: 0x218bc92c37556ad3,
+    },
 ];
 
 /// What one move ended with.
@@ -158,7 +206,11 @@ pub struct ScenarioReport {
 impl core::fmt::Display for ScenarioReport {
     /// `scenario moves=12 faults=0 hash=0x0123456789abcdef`
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "scenario moves={} faults={} hash={:#018x}", self.moves, self.faults, self.hash)
+        write!(
+            f,
+            "scenario moves={} faults={} hash={:#018x}",
+            self.moves, self.faults, self.hash
+        )
     }
 }
 
@@ -232,7 +284,11 @@ pub fn run_moves<P: Probe + ?Sized>(
     let params = Params::default();
     let config = fuzzy2::Config::<f32>::default();
     let mut scenario = Fnv1a::new();
-    let mut summary = ScenarioReport { moves: 0, faults: 0, hash: 0 };
+    let mut summary = ScenarioReport {
+        moves: 0,
+        faults: 0,
+        hash: 0,
+    };
     for (index, spec) in moves.iter().enumerate() {
         let report = run_move(index as u32, spec, &params, &config, probe)?;
         scenario.write(&report.hash.to_le_bytes());
@@ -258,10 +314,19 @@ fn run_move<P: Probe + ?Sized>(
     plant.reset_to(spec.target as f64 * q - STEP);
     plant.begin_move();
     let mut sim = Sim::new(plant);
-    let mut controller = Probed { inner: config.build()?, probe };
+    let mut controller = Probed {
+        inner: config.build()?,
+        probe,
+    };
     let mut hash = TrajectoryHash(Fnv1a::new());
     let mut runner = Runner::<f32>::default();
-    let result = match runner.run_move(&mut sim, &mut controller, spec.target, WINDOW_TICKS, &mut hash) {
+    let result = match runner.run_move(
+        &mut sim,
+        &mut controller,
+        spec.target,
+        WINDOW_TICKS,
+        &mut hash,
+    ) {
         Ok(result) => result,
         Err(failure) => match failure.error {},
     };
@@ -377,7 +442,11 @@ mod tests {
     fn reports_print_integers_only() {
         let report = MoveReport {
             index: 3,
-            spec: Move { class: Class::Random, target: -12, seed: 7 },
+            spec: Move {
+                class: Class::Random,
+                target: -12,
+                seed: 7,
+            },
             final_error: -1,
             final_kp_bits: 0x4000_0000,
             hash: 0xabc,
@@ -388,7 +457,14 @@ mod tests {
             "move  3 random target=-12 error=-1 kp=0x40000000 hash=0x0000000000000abc fault=stall: saturated torque without motion"
         );
         assert_eq!(report.final_kp(), 2.0);
-        let summary = ScenarioReport { moves: 12, faults: 0, hash: 1 };
-        assert_eq!(summary.to_string(), "scenario moves=12 faults=0 hash=0x0000000000000001");
+        let summary = ScenarioReport {
+            moves: 12,
+            faults: 0,
+            hash: 1,
+        };
+        assert_eq!(
+            summary.to_string(),
+            "scenario moves=12 faults=0 hash=0x0000000000000001"
+        );
     }
 }

@@ -106,7 +106,11 @@ pub trait Hardware<F: Real>: ErrorType {
     /// [`ErrorKind::InvalidCommand`]; they may saturate finite commands to their range.
     fn write_torque(&mut self, torque_nm: F) -> Result<(), Self::Error>;
 
-    /// Commands zero torque.
+    /// Brings the actuator to zero torque by the most direct means the board has.
+    ///
+    /// The loop calls it on every fault. A board with an amplifier enable line should drop
+    /// it here, so the stop does not depend on the command path that may have failed; the
+    /// default writes a zero command.
     fn stop(&mut self) -> Result<(), Self::Error> {
         self.write_torque(F::zero())
     }

@@ -41,6 +41,9 @@ mod real;
 pub mod experiment;
 pub mod fuzzy1;
 pub mod fuzzy2;
+#[cfg(feature = "sim")]
+#[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
+pub mod hil;
 pub mod hw;
 pub mod pd;
 pub mod pdf;
@@ -49,9 +52,6 @@ pub mod schedule;
 #[cfg(feature = "sim")]
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod sim;
-#[cfg(feature = "sim")]
-#[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
-pub mod hil;
 pub mod supervisor;
 pub mod telemetry;
 

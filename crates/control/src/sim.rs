@@ -10,38 +10,38 @@ use crate::{
     hw::{Disturb, Disturbance, ErrorType, Hardware},
 };
 use core::convert::Infallible;
-use twinworm_plant::Plant;
+use twinworm_plant::{Friction, Karnopp, Plant};
 
-/// The simulated index table.
+/// The simulated index table, with friction model `M` (Karnopp by default).
 #[derive(Debug, Clone)]
-pub struct Sim {
-    plant: Plant,
+pub struct Sim<M: Friction = Karnopp> {
+    plant: Plant<M>,
 }
 
-impl Sim {
+impl<M: Friction> Sim<M> {
     /// Wraps a plant.
-    pub fn new(plant: Plant) -> Self {
+    pub fn new(plant: Plant<M>) -> Self {
         Self { plant }
     }
     /// The plant.
-    pub fn plant(&self) -> &Plant {
+    pub fn plant(&self) -> &Plant<M> {
         &self.plant
     }
     /// The plant, to move it or change its state between moves.
-    pub fn plant_mut(&mut self) -> &mut Plant {
+    pub fn plant_mut(&mut self) -> &mut Plant<M> {
         &mut self.plant
     }
     /// Gives the plant back.
-    pub fn into_inner(self) -> Plant {
+    pub fn into_inner(self) -> Plant<M> {
         self.plant
     }
 }
 
-impl ErrorType for Sim {
+impl<M: Friction> ErrorType for Sim<M> {
     type Error = Infallible;
 }
 
-impl<F: Real> Hardware<F> for Sim {
+impl<F: Real, M: Friction> Hardware<F> for Sim<M> {
     #[inline]
     fn read_counts(&mut self) -> Result<i64, Infallible> {
         Ok(self.plant.counts())
@@ -56,7 +56,7 @@ impl<F: Real> Hardware<F> for Sim {
     }
 }
 
-impl Disturb for Sim {
+impl<M: Friction> Disturb for Sim<M> {
     fn disturb(&mut self, disturbance: Disturbance) {
         match disturbance {
             Disturbance::FrictionScale(scale) => self.plant.scale_friction(scale),

@@ -41,7 +41,8 @@ pub struct Limits<F> {
     pub max_error_counts: i64,
     /// Largest tolerated `|ω̂|`, rad/s. Default 10.
     pub max_velocity: F,
-    /// Periods at the torque limit without encoder motion before a stall fault. Default 300.
+    /// Periods at the torque limit without encoder motion before a stall fault. Default 50:
+    /// at the limit (≫ breakaway torque) a healthy table moves a count within a period or two.
     pub stall_ticks: u32,
 }
 
@@ -50,7 +51,7 @@ impl<F: Real> Default for Limits<F> {
         Self {
             max_error_counts: 20_000,
             max_velocity: F::of(10.0),
-            stall_ticks: 300,
+            stall_ticks: 50,
         }
     }
 }

@@ -398,7 +398,7 @@ pub fn run_table(
         &results,
         protocol,
         controllers.pdf.pole,
-        params.period(),
+        params.period,
     ))
 }
 

@@ -144,6 +144,15 @@ impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
                 .map_err(FaultError::Inner),
         }
     }
+
+    /// The stop path is separate from the command path (an amplifier disable): it works under
+    /// every fault but a dead actuator.
+    fn stop(&mut self) -> Result<(), Self::Error> {
+        if self.fault == Fault::WriteError && self.is_active() {
+            return Err(FaultError::Injected(ErrorKind::Actuator));
+        }
+        self.inner.stop().map_err(FaultError::Inner)
+    }
 }
 
 #[cfg(test)]
