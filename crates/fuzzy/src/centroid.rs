@@ -1,0 +1,493 @@
+//! Exact centroid of the aggregated output set, in closed form.
+//!
+//! The aggregated set `μ(y) = max_k min(h_k, μ_k(y))` is piecewise linear. Its centroid
+//! `ȳ = ∫ y μ dy / ∫ μ dy` over the universe is computed without sampling:
+//!
+//! 1. At construction the vertices of all terms, clamped into the universe, are sorted once.
+//!    Between two consecutive vertices (a *segment*) every term is one straight line. Segments no
+//!    term covers are dropped, so there are at most `4M − 1`.
+//! 2. Per evaluation each segment is split further at the clip points (`μ_k = h_k`) and at the
+//!    crossings of the clipped terms; on each resulting piece `μ` is linear, and a piece from
+//!    `(y1, f1)` to `(y2, f2)` with `h = y2 − y1` contributes exactly
+//!
+//!    ```text
+//!    area   = h (f1 + f2) / 2
+//!    moment = h (y1 (2 f1 + f2) + y2 (f1 + 2 f2)) / 6
+//!    ```
+//!
+//! The splitting depends on what covers a segment, decided once at construction:
+//!
+//! * one term (`One`): a single clip point;
+//! * one falling and one rising term (`Cross`, every segment of a triangular partition such as
+//!   the paper's): `max(g1, g2)` with `g1 = min(h1, l1)` non-increasing and `g2 = min(h2, l2)`
+//!   non-decreasing equals `g1` up to one meeting point `t*` and `g2` after it. From
+//!   `g1 ≥ g2 ⟺ (h1 ≥ h2 ∨ l2 ≤ h1) ∧ (l1 ≥ h2 ∨ l1 ≥ l2)`, each a half-line in `t`, the
+//!   meeting point is `t* = min(A, max(t[l1=l2], t[l1=h2]))` with `A = 1` if `h1 ≥ h2`, else
+//!   `t[l2=h1]`. With the clip points `c1`, `c2` the pieces are, in order,
+//!   `[0, min(c1,t*)]` flat at `h1`, then `l1` up to `t*`, then `l2` up to `max(c2,t*)`, then
+//!   flat at `h2`: no sorting and no branch on the data;
+//! * anything else (`General`: more than two terms, two rising, a plateau beside an edge): the
+//!   clip points are sorted and the upper envelope of the lines between them is walked, from the
+//!   highest line at the left end to each first crossing by a steeper one.
+//!
+//! The reciprocals of all slopes are cached, so an evaluation divides only once, for `ȳ`.
+//! Error bound: the result is exact up to rounding, a few ulps of the universe width in `f64`
+//! (the tests compare it with an independent 2^20-cell integral to 1e-9; see `defuzz`).
+
+use crate::membership::Term;
+use crate::real::{Real, clamp, clamp01, max, min, recip_or_zero};
+
+/// What covers a segment, hence how it is integrated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// Nothing (unused slot).
+    Empty,
+    /// Term `k1` only.
+    One,
+    /// Term `k1` falls, term `k2` rises.
+    Cross,
+    /// Anything else.
+    General,
+}
+
+/// A segment `[x0, x1]` in local coordinates `t = (x − x0)/w ∈ [0, 1]`, with the lines
+/// `l1(t) = p0 + t·dp` of term `k1` and `l2(t) = q0 + t·dq` of term `k2`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment<F> {
+    kind: Kind,
+    k1: usize,
+    k2: usize,
+    x0: F,
+    x1: F,
+    w: F,
+    p0: F,
+    dp: F,
+    /// `1/dp` (0 if `dp == 0`).
+    ip: F,
+    q0: F,
+    dq: F,
+    /// `1/dq`.
+    iq: F,
+    /// `1/(dq − dp)`.
+    ipq: F,
+}
+
+impl<F: Real> Segment<F> {
+    fn empty() -> Self {
+        let z = F::zero();
+        Self {
+            kind: Kind::Empty,
+            k1: 0,
+            k2: 0,
+            x0: z,
+            x1: z,
+            w: z,
+            p0: z,
+            dp: z,
+            ip: z,
+            q0: z,
+            dq: z,
+            iq: z,
+            ipq: z,
+        }
+    }
+}
+
+/// The precomputed segments of an output variable. Capacity `4M` (held as `[[_; 4]; M]`, since
+/// `4 * M` is not a stable const-generic expression); at most `4M − 1` are used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Segments<F, const M: usize> {
+    segs: [[Segment<F>; 4]; M],
+    len: usize,
+}
+
+/// `2∫μ dt` and `6∫tμ dt` of one piece from `(ta, fa)` to `(tb, fb)` (the factors 2 and 6 are
+/// divided out once at the end).
+#[inline(always)]
+fn piece<F: Real>(ta: F, fa: F, tb: F, fb: F) -> (F, F) {
+    let h = tb - ta;
+    (
+        h * (fa + fb),
+        h * (ta * (fa + fa + fb) + tb * (fa + fb + fb)),
+    )
+}
+
+impl<F: Real, const M: usize> Segments<F, M> {
+    /// Segments of `terms` over the universe `[lo, hi]`. With `fast == false` every segment
+    /// uses the general walk (for testing the fast kernels against it).
+    pub(crate) fn new(lo: F, hi: F, terms: &[Term<F>; M], fast: bool) -> Self {
+        let mut xs = [[lo; 4]; M];
+        for (row, t) in xs.iter_mut().zip(terms) {
+            *row = t.vertices().map(|v| clamp(v, lo, hi));
+        }
+        let xs = xs.as_flattened_mut();
+        // Insertion sort: 4M values, once.
+        for i in 1..xs.len() {
+            let mut j = i;
+            while j > 0 && xs[j] < xs[j - 1] {
+                xs.swap(j, j - 1);
+                j -= 1;
+            }
+        }
+        let mut n = 0;
+        for i in 0..xs.len() {
+            if n == 0 || xs[i] > xs[n - 1] {
+                xs[n] = xs[i];
+                n += 1;
+            }
+        }
+
+        let mut out = Self {
+            segs: [[Segment::empty(); 4]; M],
+            len: 0,
+        };
+        for i in 1..n {
+            let (x0, x1) = (xs[i - 1], xs[i]);
+            let mid = (x0 + x1) * F::of(0.5);
+            let mut seg = Segment {
+                x0,
+                x1,
+                w: x1 - x0,
+                ..Segment::empty()
+            };
+            let mut count = 0;
+            for (k, t) in terms.iter().enumerate() {
+                if !(t.a() < mid && mid < t.d()) {
+                    continue;
+                }
+                let (v0, v1) = t.line_on(x0, x1);
+                if count == 0 {
+                    (seg.k1, seg.p0, seg.dp) = (k, v0, v1 - v0);
+                } else if count == 1 {
+                    (seg.k2, seg.q0, seg.dq) = (k, v0, v1 - v0);
+                }
+                count += 1;
+            }
+            seg.kind = match count {
+                0 => continue,
+                1 => Kind::One,
+                2 if seg.dp < F::zero() && seg.dq > F::zero() => Kind::Cross,
+                2 if seg.dp > F::zero() && seg.dq < F::zero() => {
+                    (seg.k1, seg.k2) = (seg.k2, seg.k1);
+                    (seg.p0, seg.q0) = (seg.q0, seg.p0);
+                    (seg.dp, seg.dq) = (seg.dq, seg.dp);
+                    Kind::Cross
+                }
+                _ => Kind::General,
+            };
+            if !fast {
+                seg.kind = Kind::General;
+            }
+            seg.ip = recip_or_zero(seg.dp);
+            seg.iq = recip_or_zero(seg.dq);
+            seg.ipq = recip_or_zero(seg.dq - seg.dp);
+            // At most n − 1 <= 4M − 1 segments, so the slot exists.
+            if let Some(slot) = out.segs.as_flattened_mut().get_mut(out.len) {
+                *slot = seg;
+                out.len += 1;
+            }
+        }
+        out
+    }
+
+    /// `(2·area, 6·moment)` of the aggregated set for clip levels `levels` (each in `[0, 1]`).
+    #[inline]
+    pub(crate) fn integrate(&self, terms: &[Term<F>; M], levels: &[F; M]) -> (F, F) {
+        let level = |k: usize| levels.get(k).copied().unwrap_or(F::zero());
+        let three = F::of(3.0);
+        let (mut area2, mut moment6) = (F::zero(), F::zero());
+        for s in self.segs.as_flattened().iter().take(self.len) {
+            let (a2, t6) = match s.kind {
+                Kind::Empty => continue,
+                Kind::One => one(s, level(s.k1)),
+                Kind::Cross => cross(s, level(s.k1), level(s.k2)),
+                Kind::General => general(s, terms, levels),
+            };
+            // x = x0 + w·t: ∫μ dx = w∫μ dt, ∫xμ dx = w·x0∫μ dt + w²∫tμ dt.
+            area2 = area2 + s.w * a2;
+            moment6 = moment6 + s.w * (three * s.x0 * a2 + s.w * t6);
+        }
+        (area2, moment6)
+    }
+}
+
+/// One term: `min(h, l1)` bends only at its clip point.
+#[inline(always)]
+fn one<F: Real>(s: &Segment<F>, h: F) -> (F, F) {
+    let c = clamp01((h - s.p0) * s.ip);
+    let g0 = min(h, s.p0);
+    let gc = min(h, s.p0 + c * s.dp);
+    let g1 = min(h, s.p0 + s.dp);
+    let (a, m) = piece(F::zero(), g0, c, gc);
+    let (b, n) = piece(c, gc, F::one(), g1);
+    (a + b, m + n)
+}
+
+/// A falling term 1 and a rising term 2; see the module docs.
+#[inline(always)]
+fn cross<F: Real>(s: &Segment<F>, h1: F, h2: F) -> (F, F) {
+    let one = F::one();
+    let c1 = clamp01((h1 - s.p0) * s.ip);
+    let c2 = clamp01((h2 - s.q0) * s.iq);
+    let t_l1_l2 = (s.p0 - s.q0) * s.ipq;
+    let t_l1_h2 = (h2 - s.p0) * s.ip;
+    let t_l2_h1 = (h1 - s.q0) * s.iq;
+    let bound = if h1 >= h2 { one } else { t_l2_h1 };
+    let ts = clamp01(min(bound, max(t_l1_l2, t_l1_h2)));
+    let a = min(c1, ts);
+    let b = max(c2, ts);
+    let fa = s.p0 + a * s.dp;
+    let f1 = s.p0 + ts * s.dp;
+    let f2 = s.q0 + ts * s.dq;
+    let fb = s.q0 + b * s.dq;
+    let (two, three) = (one + one, F::of(3.0));
+    let (pa, pm) = piece(a, fa, ts, f1);
+    let (qa, qm) = piece(ts, f2, b, fb);
+    let area2 = two * h1 * a + pa + qa + two * h2 * (one - b);
+    let moment6 = three * h1 * a * a + pm + qm + three * h2 * (one - b) * (one + b);
+    (area2, moment6)
+}
+
+/// Any number of terms: sort the clip points, walk the envelope of the lines between them.
+fn general<F: Real, const M: usize>(
+    s: &Segment<F>,
+    terms: &[Term<F>; M],
+    levels: &[F; M],
+) -> (F, F) {
+    let zero = F::zero();
+    let mid = (s.x0 + s.x1) * F::of(0.5);
+    let (mut h, mut v0, mut dv) = ([zero; M], [zero; M], [zero; M]);
+    let mut n = 0;
+    for (t, &level) in terms.iter().zip(levels) {
+        if level > zero && t.a() < mid && mid < t.d() {
+            let (a, b) = t.line_on(s.x0, s.x1);
+            (h[n], v0[n], dv[n]) = (level, a, b - a);
+            n += 1;
+        }
+    }
+
+    // Clip points strictly inside (0, 1), sorted by insertion.
+    let mut cuts = [zero; M];
+    let mut nc = 0;
+    for i in 0..n {
+        let (e0, e1) = (v0[i] - h[i], v0[i] + dv[i] - h[i]);
+        if (e0 < zero && e1 > zero) || (e0 > zero && e1 < zero) {
+            let t = clamp01((h[i] - v0[i]) / dv[i]);
+            let mut j = nc;
+            while j > 0 && cuts[j - 1] > t {
+                cuts[j] = cuts[j - 1];
+                j -= 1;
+            }
+            cuts[j] = t;
+            nc += 1;
+        }
+    }
+
+    let (mut area2, mut moment6) = (zero, zero);
+    let mut ta = zero;
+    for tb in cuts.iter().take(nc).copied().chain([F::one()]) {
+        if tb > ta {
+            let (a, m) = envelope(&h, &v0, &dv, n, ta, tb);
+            area2 = area2 + a;
+            moment6 = moment6 + m;
+            ta = tb;
+        }
+    }
+    (area2, moment6)
+}
+
+/// The integral of the upper envelope of the clipped lines on `[ta, tb]`, where none of them
+/// bends: each is the straight segment from `ga` to `gb`. Uses the first `n` lines.
+fn envelope<F: Real, const M: usize>(
+    h: &[F; M],
+    v0: &[F; M],
+    dv: &[F; M],
+    n: usize,
+    ta: F,
+    tb: F,
+) -> (F, F) {
+    let zero = F::zero();
+    let n = n.min(M);
+    let (mut ga, mut d) = ([zero; M], [zero; M]);
+    for i in 0..n {
+        ga[i] = min(h[i], v0[i] + ta * dv[i]);
+        d[i] = min(h[i], v0[i] + tb * dv[i]) - ga[i];
+    }
+    if n == 0 {
+        return (zero, zero);
+    }
+    // Start on the highest line at the left end, the steepest among equals.
+    let mut cur = 0;
+    for i in 1..n {
+        if ga[i] > ga[cur] || (ga[i] == ga[cur] && d[i] > d[cur]) {
+            cur = i;
+        }
+    }
+    let span = tb - ta;
+    let (mut area2, mut moment6) = (zero, zero);
+    let mut u = zero;
+    // Each switch goes to a strictly steeper line, so there are at most n pieces.
+    for _ in 0..n {
+        let mut best = F::one();
+        let mut next = None;
+        for j in 0..n {
+            if d[j] > d[cur] {
+                let uc = (ga[cur] - ga[j]) / (d[j] - d[cur]);
+                if uc < best {
+                    best = uc;
+                    next = Some(j);
+                }
+            }
+        }
+        let end = max(best, u);
+        let (fa, fb) = (ga[cur] + u * d[cur], ga[cur] + end * d[cur]);
+        let (a, m) = piece(ta + u * span, fa, ta + end * span, fb);
+        area2 = area2 + a;
+        moment6 = moment6 + m;
+        match next {
+            Some(j) => (u, cur) = (end, j),
+            None => break,
+        }
+    }
+    (area2, moment6)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn paper_terms() -> [Term<f64>; 3] {
+        [
+            Term::triangle(0.0, 0.0, 0.5).unwrap(),
+            Term::triangle(0.0, 0.5, 1.0).unwrap(),
+            Term::triangle(0.5, 1.0, 1.0).unwrap(),
+        ]
+    }
+
+    fn centroid<const M: usize>(s: &Segments<f64, M>, t: &[Term<f64>; M], h: &[f64; M]) -> f64 {
+        let (a2, m6) = s.integrate(t, h);
+        m6 / (3.0 * a2)
+    }
+
+    #[test]
+    fn paper_output_has_two_cross_segments() {
+        let t = paper_terms();
+        let s = Segments::new(0.0, 1.0, &t, true);
+        assert_eq!(s.len, 2);
+        let kinds: Vec<_> = s.segs.as_flattened()[..2].iter().map(|s| s.kind).collect();
+        assert_eq!(kinds, [Kind::Cross, Kind::Cross]);
+    }
+
+    #[test]
+    fn full_levels_give_term_areas() {
+        let t = paper_terms();
+        let s = Segments::new(0.0, 1.0, &t, true);
+        // Only "small" at full height: the shoulder triangle, area 1/4, centroid 1/6.
+        let (a2, m6) = s.integrate(&t, &[1.0, 0.0, 0.0]);
+        assert!((a2 / 2.0 - 0.25).abs() < 1e-15);
+        assert!((m6 / (3.0 * a2) - 1.0 / 6.0).abs() < 1e-15);
+        // Everything at full height: max(1 − 2y, 2y) on [0, .5] and its mirror image, area 3/4.
+        let (a2, m6) = s.integrate(&t, &[1.0, 1.0, 1.0]);
+        assert!((a2 / 2.0 - 0.75).abs() < 1e-15);
+        assert!((m6 / (3.0 * a2) - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn hand_computed_two_level_case() {
+        // small at 0.6, medium at 0.4 (the paper's input (0, -0.8)): 169/410.
+        let t = paper_terms();
+        let s = Segments::new(0.0, 1.0, &t, true);
+        assert!((centroid(&s, &t, &[0.6, 0.4, 0.0]) - 169.0 / 410.0).abs() < 1e-15);
+        let g = Segments::new(0.0, 1.0, &t, false);
+        assert!((centroid(&g, &t, &[0.6, 0.4, 0.0]) - 169.0 / 410.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn terms_beyond_the_universe_are_cut() {
+        // A triangle (-1, 0, 1) seen on [0, 1] is the falling half only: centroid 1/3.
+        let t = [Term::triangle(-1.0, 0.0, 1.0).unwrap()];
+        let s = Segments::new(0.0, 1.0, &t, true);
+        assert_eq!(s.len, 1);
+        assert!((centroid(&s, &t, &[1.0]) - 1.0 / 3.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn overlapping_terms_use_the_general_walk() {
+        // Three terms over one segment.
+        let t = [
+            Term::trapezoid(0.0, 0.0, 1.0, 1.0).unwrap(),
+            Term::triangle(0.0, 1.0, 1.0).unwrap(),
+            Term::triangle(0.0, 0.0, 1.0).unwrap(),
+        ];
+        let s = Segments::new(0.0, 1.0, &t, true);
+        assert_eq!(s.segs[0][0].kind, Kind::General);
+        // Levels 0.2 flat, rising clipped at 0.8, falling clipped at 0.6.
+        // μ = max(0.2, min(0.8, t), min(0.6, 1 − t)): 0.6 on [0, 0.4], 1 − t to 0.5, t to 0.8,
+        // 0.8 to 1.
+        let (a2, m6): (f64, f64) = s.integrate(&t, &[0.2, 0.8, 0.6]);
+        let area: f64 = 0.6 * 0.4 + 0.1 * (0.6 + 0.5) / 2.0 + 0.3 * (0.5 + 0.8) / 2.0 + 0.8 * 0.2;
+        assert!((a2 / 2.0 - area).abs() < 1e-15, "{} vs {area}", a2 / 2.0);
+        let moment: f64 = 0.6 * 0.4 * 0.2
+            + 0.1 * (0.4 * (1.2 + 0.5) + 0.5 * (0.6 + 1.0)) / 6.0
+            + 0.3 * (0.5 * (1.0 + 0.8) + 0.8 * (0.5 + 1.6)) / 6.0
+            + 0.8 * 0.2 * 0.9;
+        assert!((m6 / 6.0 - moment).abs() < 1e-15);
+    }
+
+    #[test]
+    fn singletons_have_no_area() {
+        let t = [Term::triangle(0.5, 0.5, 0.5).unwrap()];
+        let s = Segments::new(0.0, 1.0, &t, true);
+        assert_eq!(s.integrate(&t, &[1.0]), (0.0, 0.0));
+    }
+
+    /// Output terms with vertices on a 1/16 grid of [0, 1]: shoulders, plateaus, overlaps of
+    /// any depth.
+    pub(crate) fn grid_terms() -> impl Strategy<Value = [Term<f64>; 4]> {
+        proptest::array::uniform4(proptest::array::uniform4(0u8..=16)).prop_map(|vs| {
+            vs.map(|mut v| {
+                v.sort_unstable();
+                let f = v.map(|x| f64::from(x) / 16.0);
+                Term::trapezoid(f[0], f[1], f[2], f[3]).unwrap()
+            })
+        })
+    }
+
+    fn levels() -> impl Strategy<Value = [f64; 4]> {
+        proptest::array::uniform4(prop_oneof![Just(0.0), Just(1.0), 0.0f64..=1.0])
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// The branch-free kernels agree with the general walk.
+        #[test]
+        fn fast_kernels_match_the_general_walk(t in grid_terms(), h in levels()) {
+            let fast = Segments::new(0.0, 1.0, &t, true).integrate(&t, &h);
+            let slow = Segments::new(0.0, 1.0, &t, false).integrate(&t, &h);
+            prop_assert!((fast.0 - slow.0).abs() < 1e-14, "{fast:?} {slow:?}");
+            prop_assert!((fast.1 - slow.1).abs() < 1e-14, "{fast:?} {slow:?}");
+        }
+
+        /// A Ruspini partition with random peaks exercises only `Cross` segments.
+        #[test]
+        fn random_partitions_match_the_general_walk(
+            mut p in proptest::array::uniform3(0.05f64..0.95),
+            h in proptest::array::uniform5(0.0f64..=1.0),
+        ) {
+            p.sort_by(f64::total_cmp);
+            let peaks = [0.0, p[0], p[1], p[2], 1.0];
+            let t: [Term<f64>; 5] = core::array::from_fn(|i| {
+                let a = peaks[i.saturating_sub(1)];
+                let c = peaks[(i + 1).min(4)];
+                Term::triangle(a, peaks[i], c).unwrap()
+            });
+            let fast = Segments::new(0.0, 1.0, &t, true);
+            prop_assert!(fast.segs.as_flattened()[..fast.len].iter().all(|s| s.kind == Kind::Cross));
+            let slow = Segments::new(0.0, 1.0, &t, false);
+            let (f, s) = (fast.integrate(&t, &h), slow.integrate(&t, &h));
+            prop_assert!((f.0 - s.0).abs() < 1e-14 && (f.1 - s.1).abs() < 1e-14, "{f:?} {s:?}");
+        }
+    }
+}

@@ -1,0 +1,190 @@
+//! One-input Mamdani systems over a 1-D rule table.
+
+use crate::defuzz::Output;
+use crate::real::Real;
+use crate::rules::Table1;
+use crate::system::{
+    Config, Error, aggregate, check_config, check_consequent, check_weight, finish,
+};
+use crate::variable::Variable;
+
+/// A Mamdani system with one input (`N` terms) and an output with `M` terms, and rules
+/// `IF x is i THEN y is table[i]`. The strength of rule `i` is `w_i · μ_i(x)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mamdani1<F, const N: usize, const M: usize> {
+    input: Variable<F, N>,
+    output: Output<F, M>,
+    rules: Table1<F, N>,
+    config: Config<F>,
+}
+
+/// Everything one evaluation of a [`Mamdani1`] computed, for logs and plots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trace1<F, const N: usize, const M: usize> {
+    /// Membership of the input in each of its terms.
+    pub degrees: [F; N],
+    /// Weighted firing strength of every rule (`0` where the table has none).
+    pub strengths: [F; N],
+    /// Clip level of every output term.
+    pub levels: [F; M],
+    /// The result, as [`Mamdani1::evaluate`] returns it (fallback applied).
+    pub output: Option<F>,
+}
+
+impl<F: Real, const N: usize, const M: usize> Trace1<F, N, M> {
+    /// Whether any rule fired (some clip level is positive).
+    pub fn fired(&self) -> bool {
+        self.levels.iter().any(|&h| h > F::zero())
+    }
+}
+
+impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
+    /// Builds a system, checking the rule indices, the weights and the options.
+    ///
+    /// ```
+    /// use twinworm_fuzzy::{Config, Mamdani1, Table1, Term, Variable};
+    /// let x = Variable::new(0.0, 1.0, [Term::<f64>::triangle(0.0, 0.0, 1.0)?, Term::triangle(0.0, 1.0, 1.0)?])?;
+    /// let y = Variable::new(0.0, 1.0, [Term::triangle(0.0, 0.0, 1.0)?, Term::triangle(0.0, 1.0, 1.0)?])?;
+    /// let sys = Mamdani1::new(x, y, Table1::new([Some(1), Some(0)]), Config::default())?;
+    /// let y0 = sys.evaluate(0.0).ok_or("no rule fired")?;
+    /// assert!((y0 - 2.0 / 3.0).abs() < 1e-15);
+    /// # Ok::<(), Box<dyn core::error::Error>>(())
+    /// ```
+    pub fn new(
+        input: Variable<F, N>,
+        output: Variable<F, M>,
+        rules: Table1<F, N>,
+        config: Config<F>,
+    ) -> Result<Self, Error> {
+        check_config(&config)?;
+        for (i, cell) in rules.consequents().iter().enumerate() {
+            if let Some(t) = *cell {
+                check_consequent(i, t, M)?;
+            }
+            check_weight(i, rules.weights().map(|w| w[i]))?;
+        }
+        Ok(Self::from_valid(input, output, rules, config))
+    }
+
+    /// A system from parts already known to be valid.
+    pub(crate) fn from_valid(
+        input: Variable<F, N>,
+        output: Variable<F, M>,
+        rules: Table1<F, N>,
+        config: Config<F>,
+    ) -> Self {
+        Self {
+            input,
+            output: Output::new(output),
+            rules,
+            config,
+        }
+    }
+
+    /// The crisp output for input `x` (clamped into its universe); `None` if no rule fired and
+    /// no fallback is configured. Never NaN, never panics.
+    #[inline]
+    pub fn evaluate(&self, x: F) -> Option<F> {
+        finish(&self.output, &self.levels(x), &self.config)
+    }
+
+    /// The clip level of every output term for input `x`.
+    #[inline]
+    pub fn levels(&self, x: F) -> [F; M] {
+        let d = self.input.fuzzify(x);
+        let mut levels = [F::zero(); M];
+        self.fire(&d, |_, term, s| aggregate(&mut levels, term, s));
+        levels
+    }
+
+    /// Evaluates and returns every intermediate result.
+    pub fn trace(&self, x: F) -> Trace1<F, N, M> {
+        let degrees = self.input.fuzzify(x);
+        let mut levels = [F::zero(); M];
+        let mut strengths = [F::zero(); N];
+        self.fire(&degrees, |i, term, s| {
+            strengths[i] = s;
+            aggregate(&mut levels, term, s);
+        });
+        Trace1 {
+            degrees,
+            strengths,
+            levels,
+            output: finish(&self.output, &levels, &self.config),
+        }
+    }
+
+    /// Calls `f(i, consequent, strength)` for every input term that has a rule.
+    #[inline(always)]
+    fn fire(&self, d: &[F; N], mut f: impl FnMut(usize, u8, F)) {
+        let cells = self.rules.consequents();
+        for (i, (cell, &x)) in cells.iter().zip(d).enumerate() {
+            if let Some(t) = *cell {
+                let w = self.rules.weights().map_or(F::one(), |w| w[i]);
+                f(i, t, x * w);
+            }
+        }
+    }
+
+    /// The input variable.
+    pub fn input(&self) -> &Variable<F, N> {
+        &self.input
+    }
+    /// The output variable.
+    pub fn output(&self) -> &Output<F, M> {
+        &self.output
+    }
+    /// The rule table.
+    pub fn rules(&self) -> &Table1<F, N> {
+        &self.rules
+    }
+    /// The inference options.
+    pub fn config(&self) -> &Config<F> {
+        &self.config
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper;
+
+    #[test]
+    fn rejects_bad_rules() {
+        let (x, y) = (paper::error::<f64>(), paper::delta_kp::<f64>());
+        assert_eq!(
+            Mamdani1::new(
+                x,
+                y,
+                Table1::new([Some(0), Some(5), None]),
+                Config::default()
+            ),
+            Err(Error::Consequent { rule: 1, term: 5 })
+        );
+        let rules = Table1::new([Some(0), None, None]).with_weights([1.0, 1.0, f64::NAN]);
+        assert_eq!(
+            Mamdani1::new(x, y, rules, Config::default()),
+            Err(Error::Weight { rule: 2 })
+        );
+    }
+
+    #[test]
+    fn trace_and_weights() {
+        let (x, y) = (paper::error::<f64>(), paper::delta_kp::<f64>());
+        let rules = Table1::new(paper::ONE_INPUT_RULES).with_weights([1.0, 0.5, 0.25]);
+        let sys = Mamdani1::new(x, y, rules, Config::default()).unwrap();
+        let t = sys.trace(0.75);
+        assert_eq!(t.degrees, [0.0, 0.5, 0.5]);
+        assert_eq!(t.strengths, [0.0, 0.25, 0.125]);
+        assert_eq!(t.levels, [0.125, 0.25, 0.0]);
+        assert!(t.fired());
+        assert_eq!(t.output, sys.evaluate(0.75));
+    }
+
+    #[test]
+    fn nan_input_fires_nothing() {
+        let sys = paper::one_input::<f64>();
+        assert_eq!(sys.evaluate(f64::NAN), None);
+        assert!(!sys.trace(f64::NAN).fired());
+    }
+}

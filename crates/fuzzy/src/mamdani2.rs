@@ -1,0 +1,266 @@
+//! Two-input Mamdani systems over a 2-D rule table.
+
+use crate::defuzz::Output;
+use crate::real::Real;
+use crate::rules::Table2;
+use crate::system::{
+    Config, Error, aggregate, check_config, check_consequent, check_weight, finish,
+};
+use crate::variable::Variable;
+
+/// A Mamdani system with inputs `A` (`NA` terms) and `B` (`NB` terms), output `M` terms, and
+/// rules `IF A is i AND B is j THEN y is table[i][j]`.
+///
+/// The firing strength of cell `(i, j)` is `w_ij · AND(μ_Ai(a), μ_Bj(b))`; the clip level of
+/// output term `k` is the largest strength among the cells that conclude `k`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mamdani2<F, const NA: usize, const NB: usize, const M: usize> {
+    a: Variable<F, NA>,
+    b: Variable<F, NB>,
+    output: Output<F, M>,
+    rules: Table2<F, NA, NB>,
+    config: Config<F>,
+}
+
+/// Everything one evaluation of a [`Mamdani2`] computed, for logs and plots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trace2<F, const NA: usize, const NB: usize, const M: usize> {
+    /// Membership of input `a` in each of its terms.
+    pub degrees_a: [F; NA],
+    /// Membership of input `b` in each of its terms.
+    pub degrees_b: [F; NB],
+    /// Weighted firing strength of every cell (`0` where the table has no rule).
+    pub strengths: [[F; NB]; NA],
+    /// Clip level of every output term.
+    pub levels: [F; M],
+    /// The result, as [`Mamdani2::evaluate`] returns it (fallback applied).
+    pub output: Option<F>,
+}
+
+impl<F: Real, const NA: usize, const NB: usize, const M: usize> Trace2<F, NA, NB, M> {
+    /// Whether any rule fired (some clip level is positive).
+    pub fn fired(&self) -> bool {
+        self.levels.iter().any(|&h| h > F::zero())
+    }
+}
+
+impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, NB, M> {
+    /// Builds a system, checking the rule indices, the weights and the options.
+    ///
+    /// ```
+    /// use twinworm_fuzzy::{Config, Mamdani2, Table2, Term, Variable};
+    /// let lh = || -> Result<_, twinworm_fuzzy::membership::Error> {
+    ///     Ok([Term::<f64>::triangle(0.0, 0.0, 1.0)?, Term::triangle(0.0, 1.0, 1.0)?])
+    /// };
+    /// let a = Variable::new(0.0, 1.0, lh()?)?;
+    /// let b = Variable::new(0.0, 1.0, lh()?)?;
+    /// let y = Variable::new(0.0, 1.0, lh()?)?;
+    /// // Low AND low -> low, high AND high -> high, nothing otherwise.
+    /// let rules = Table2::new([[Some(0), None], [None, Some(1)]]);
+    /// let sys = Mamdani2::new(a, b, y, rules, Config::default())?;
+    /// let high = sys.evaluate(1.0, 1.0).ok_or("no rule fired")?;
+    /// assert!((high - 2.0 / 3.0).abs() < 1e-15); // centroid of the triangle (0, 1, 1)
+    /// assert_eq!(sys.evaluate(0.0, 1.0), None); // no rule fired
+    /// # Ok::<(), Box<dyn core::error::Error>>(())
+    /// ```
+    pub fn new(
+        a: Variable<F, NA>,
+        b: Variable<F, NB>,
+        output: Variable<F, M>,
+        rules: Table2<F, NA, NB>,
+        config: Config<F>,
+    ) -> Result<Self, Error> {
+        check_config(&config)?;
+        for (i, row) in rules.consequents().iter().enumerate() {
+            for (j, cell) in row.iter().enumerate() {
+                let rule = i * NB + j;
+                if let Some(t) = *cell {
+                    check_consequent(rule, t, M)?;
+                }
+                check_weight(rule, rules.weights().map(|w| w[i][j]))?;
+            }
+        }
+        Ok(Self::from_valid(a, b, output, rules, config))
+    }
+
+    /// A system from parts already known to be valid.
+    pub(crate) fn from_valid(
+        a: Variable<F, NA>,
+        b: Variable<F, NB>,
+        output: Variable<F, M>,
+        rules: Table2<F, NA, NB>,
+        config: Config<F>,
+    ) -> Self {
+        Self {
+            a,
+            b,
+            output: Output::new(output),
+            rules,
+            config,
+        }
+    }
+
+    /// The crisp output for inputs `a`, `b` (clamped into their universes); `None` if no rule
+    /// fired and no fallback is configured. Never NaN, never panics.
+    #[inline]
+    pub fn evaluate(&self, a: F, b: F) -> Option<F> {
+        finish(&self.output, &self.levels(a, b), &self.config)
+    }
+
+    /// The clip level of every output term for inputs `a`, `b`.
+    #[inline]
+    pub fn levels(&self, a: F, b: F) -> [F; M] {
+        let (da, db) = (self.a.fuzzify(a), self.b.fuzzify(b));
+        let mut levels = [F::zero(); M];
+        self.fire(&da, &db, |_, _, term, s| aggregate(&mut levels, term, s));
+        levels
+    }
+
+    /// Evaluates and returns every intermediate result.
+    pub fn trace(&self, a: F, b: F) -> Trace2<F, NA, NB, M> {
+        let (da, db) = (self.a.fuzzify(a), self.b.fuzzify(b));
+        let mut levels = [F::zero(); M];
+        let mut strengths = [[F::zero(); NB]; NA];
+        self.fire(&da, &db, |i, j, term, s| {
+            strengths[i][j] = s;
+            aggregate(&mut levels, term, s);
+        });
+        Trace2 {
+            degrees_a: da,
+            degrees_b: db,
+            strengths,
+            levels,
+            output: finish(&self.output, &levels, &self.config),
+        }
+    }
+
+    /// Calls `f(i, j, consequent, strength)` for every cell that holds a rule.
+    #[inline(always)]
+    fn fire(&self, da: &[F; NA], db: &[F; NB], mut f: impl FnMut(usize, usize, u8, F)) {
+        let and = self.config.and;
+        let cells = self.rules.consequents();
+        match self.rules.weights() {
+            None => {
+                for (i, (row, &x)) in cells.iter().zip(da).enumerate() {
+                    for (j, (cell, &y)) in row.iter().zip(db).enumerate() {
+                        if let Some(t) = *cell {
+                            f(i, j, t, and.apply(x, y));
+                        }
+                    }
+                }
+            }
+            Some(w) => {
+                for (i, ((row, wr), &x)) in cells.iter().zip(w).zip(da).enumerate() {
+                    for (j, ((cell, &wij), &y)) in row.iter().zip(wr).zip(db).enumerate() {
+                        if let Some(t) = *cell {
+                            f(i, j, t, and.apply(x, y) * wij);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Input `a`.
+    pub fn input_a(&self) -> &Variable<F, NA> {
+        &self.a
+    }
+    /// Input `b`.
+    pub fn input_b(&self) -> &Variable<F, NB> {
+        &self.b
+    }
+    /// The output variable.
+    pub fn output(&self) -> &Output<F, M> {
+        &self.output
+    }
+    /// The rule table.
+    pub fn rules(&self) -> &Table2<F, NA, NB> {
+        &self.rules
+    }
+    /// The inference options.
+    pub fn config(&self) -> &Config<F> {
+        &self.config
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper;
+    use crate::system::And;
+
+    fn parts() -> (Variable<f64, 3>, Variable<f64, 5>, Variable<f64, 3>) {
+        (paper::error(), paper::velocity(), paper::delta_kp())
+    }
+
+    #[test]
+    fn rejects_bad_consequents_and_weights() {
+        let (a, b, y) = parts();
+        let mut table = paper::TWO_INPUT_RULES;
+        table[2][4] = Some(3);
+        assert_eq!(
+            Mamdani2::new(a, b, y, Table2::new(table), Config::default()),
+            Err(Error::Consequent { rule: 14, term: 3 })
+        );
+        let mut w = [[1.0; 5]; 3];
+        w[1][2] = -0.1;
+        let rules = Table2::new(paper::TWO_INPUT_RULES).with_weights(w);
+        assert_eq!(
+            Mamdani2::new(a, b, y, rules, Config::default()),
+            Err(Error::Weight { rule: 7 })
+        );
+    }
+
+    #[test]
+    fn weights_scale_the_strengths() {
+        let (a, b, y) = parts();
+        let rules = Table2::new(paper::TWO_INPUT_RULES).with_weights([[0.5; 5]; 3]);
+        let sys = Mamdani2::new(a, b, y, rules, Config::default()).unwrap();
+        // (0.5, 0): medium AND S, both 1, weight 0.5.
+        assert_eq!(sys.levels(0.5, 0.0), [0.0, 0.5, 0.0]);
+        assert_eq!(sys.trace(0.5, 0.0).strengths[1][2], 0.5);
+    }
+
+    #[test]
+    fn product_and() {
+        let (a, b, y) = parts();
+        let config = Config {
+            and: And::Product,
+            ..Config::default()
+        };
+        let sys = Mamdani2::new(a, b, y, Table2::new(paper::TWO_INPUT_RULES), config).unwrap();
+        // (0.3, 0.6): small 0.4, medium 0.6; PM 0.8, PL 0.2.
+        let l = sys.levels(0.3, 0.6);
+        assert!((l[0] - 0.08).abs() < 1e-15 && (l[1] - 0.48).abs() < 1e-15 && l[2] == 0.0);
+    }
+
+    #[test]
+    fn trace_reports_every_cell() {
+        let sys = paper::two_input::<f64>();
+        let t = sys.trace(0.3, 0.6);
+        assert!(t.fired());
+        assert!((t.degrees_a[0] - 0.4).abs() < 1e-15);
+        assert!((t.degrees_b[3] - 0.8).abs() < 1e-15);
+        // medium AND PM -> medium at min(0.6, 0.8).
+        assert!((t.strengths[1][3] - 0.6).abs() < 1e-15);
+        // small AND PM has no rule.
+        assert_eq!(t.strengths[0][3], 0.0);
+        assert_eq!(t.output, sys.evaluate(0.3, 0.6));
+        let none = sys.trace(0.0, 0.0);
+        assert!(!none.fired());
+        assert_eq!(none.output, None);
+    }
+
+    #[test]
+    fn fallback_replaces_no_rule_fired() {
+        let (a, b, y) = parts();
+        let config = Config {
+            fallback: Some(0.0),
+            ..Config::default()
+        };
+        let sys = Mamdani2::new(a, b, y, Table2::new(paper::TWO_INPUT_RULES), config).unwrap();
+        assert_eq!(sys.evaluate(0.0, 0.0), Some(0.0));
+        assert_eq!(sys.evaluate(f64::NAN, 0.3), Some(0.0));
+        assert_eq!(sys.evaluate(0.5, 0.0), Some(0.5));
+    }
+}

@@ -1,0 +1,429 @@
+//! The paper's two rule bases, ready to use, on normalised universes.
+//!
+//! *A Fuzzy Adjustable Controller for an Antibacklash Twin Worm Index Mechanism*, section 3:
+//!
+//! * **One input**, the normalised steady-state error `E ∈ [0, 1]`:
+//!   E small → δKp large, E medium → δKp medium, E large → δKp small.
+//! * **Two inputs**, the normalised error `e ∈ [0, 1]` and the normalised approach velocity
+//!   `v ∈ [−1, 1]` (positive towards the target), eight rules, "no adjustment for other
+//!   conditions" (`None`):
+//!
+//! | error \ velocity | NL    | NM     | S      | PM     | PL     |
+//! |------------------|-------|--------|--------|--------|--------|
+//! | small            | small | medium | –      | –      | small  |
+//! | medium           | –     | –      | medium | medium | medium |
+//! | large            | –     | –      | small  | –      | small  |
+//!
+//! Memberships (triangles `(a, b, c)`, shoulders at the ends of each universe):
+//! error and `E` small/medium/large = `(0, 0, .5)`, `(0, .5, 1)`, `(.5, 1, 1)` on `[0, 1]`;
+//! velocity NL/NM/S/PM/PL peaked at `−1, −.5, 0, .5, 1` with half-width `.5` on `[−1, 1]`;
+//! δKp small/medium/large = `(0, 0, .5)`, `(0, .5, 1)`, `(.5, 1, 1)` on `[0, 1]`.
+//! Inference is min-AND, min-implication, max-aggregation, exact centroid.
+//!
+//! ```
+//! use twinworm_fuzzy::paper;
+//! let fuzzy = paper::two_input::<f64>();
+//! let dkp = fuzzy.evaluate(0.3, 0.6).ok_or("no rule fired")?; // 631/1290
+//! assert!((dkp - 631.0 / 1290.0).abs() < 1e-12);
+//! assert_eq!(fuzzy.evaluate(0.0, 0.0), None); // at the target and still: no adjustment
+//! # Ok::<(), &str>(())
+//! ```
+
+use crate::mamdani1::{Mamdani1, Trace1};
+use crate::mamdani2::{Mamdani2, Trace2};
+use crate::membership::Term;
+use crate::real::Real;
+use crate::rules::{Table1, Table2, TermIndex};
+use crate::system::{Config, Error};
+use crate::variable::Variable;
+
+/// Term index of "small" (error, `E`, δKp).
+pub const SMALL: TermIndex = 0;
+/// Term index of "medium" (error, `E`, δKp).
+pub const MEDIUM: TermIndex = 1;
+/// Term index of "large" (error, `E`, δKp).
+pub const LARGE: TermIndex = 2;
+/// Velocity term "negative large".
+pub const NL: TermIndex = 0;
+/// Velocity term "negative medium".
+pub const NM: TermIndex = 1;
+/// Velocity term "small".
+pub const S: TermIndex = 2;
+/// Velocity term "positive medium".
+pub const PM: TermIndex = 3;
+/// Velocity term "positive large".
+pub const PL: TermIndex = 4;
+
+/// The one-input rules, indexed by the term of `E`.
+pub const ONE_INPUT_RULES: [Option<TermIndex>; 3] = [Some(LARGE), Some(MEDIUM), Some(SMALL)];
+
+/// The eight two-input rules, `[error term][velocity term]`.
+pub const TWO_INPUT_RULES: [[Option<TermIndex>; 5]; 3] = [
+    //   NL           NM            S             PM            PL
+    [Some(SMALL), Some(MEDIUM), None, None, Some(SMALL)], // error small
+    [None, None, Some(MEDIUM), Some(MEDIUM), Some(MEDIUM)], // error medium
+    [None, None, Some(SMALL), None, Some(SMALL)],         // error large
+];
+
+/// A triangle from constants known to be ordered.
+fn tri<F: Real>(a: f64, b: f64, c: f64) -> Term<F> {
+    Term::from_valid(F::of(a), F::of(b), F::of(b), F::of(c))
+}
+
+/// small/medium/large on `[0, 1]`.
+fn three<F: Real>() -> Variable<F, 3> {
+    Variable::from_valid(
+        F::zero(),
+        F::one(),
+        [tri(0.0, 0.0, 0.5), tri(0.0, 0.5, 1.0), tri(0.5, 1.0, 1.0)],
+    )
+}
+
+/// The normalised error (and the one-input `E`): small, medium, large on `[0, 1]`.
+pub fn error<F: Real>() -> Variable<F, 3> {
+    three()
+}
+
+/// The normalised approach velocity: NL, NM, S, PM, PL on `[−1, 1]`.
+pub fn velocity<F: Real>() -> Variable<F, 5> {
+    Variable::from_valid(
+        -F::one(),
+        F::one(),
+        [
+            tri(-1.0, -1.0, -0.5),
+            tri(-1.0, -0.5, 0.0),
+            tri(-0.5, 0.0, 0.5),
+            tri(0.0, 0.5, 1.0),
+            tri(0.5, 1.0, 1.0),
+        ],
+    )
+}
+
+/// The normalised gain change δKp: small, medium, large on `[0, 1]`.
+pub fn delta_kp<F: Real>() -> Variable<F, 3> {
+    three()
+}
+
+/// The paper's one-input system, `E ↦ δKp`.
+pub fn one_input<F: Real>() -> OneInput<F> {
+    OneInput::default()
+}
+
+/// The paper's two-input system, `(error, velocity) ↦ δKp`.
+pub fn two_input<F: Real>() -> TwoInput<F> {
+    TwoInput::default()
+}
+
+/// The paper's one-input system (see the module docs); [`Default`] uses [`Config::default`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OneInput<F>(Mamdani1<F, 3, 3>);
+
+impl<F: Real> Default for OneInput<F> {
+    fn default() -> Self {
+        Self(Mamdani1::from_valid(
+            error(),
+            delta_kp(),
+            Table1::new(ONE_INPUT_RULES),
+            Config::default(),
+        ))
+    }
+}
+
+impl<F: Real> OneInput<F> {
+    /// The paper's rules with other inference options (for example a fallback of `0`).
+    pub fn with_config(config: Config<F>) -> Result<Self, Error> {
+        Mamdani1::new(error(), delta_kp(), Table1::new(ONE_INPUT_RULES), config).map(Self)
+    }
+
+    /// Normalised δKp for the normalised steady-state error `e = |E|/E_max` (clamped into
+    /// `[0, 1]`). Every `e` fires a rule, so this is `Some` except for NaN (`None`).
+    #[inline]
+    pub fn evaluate(&self, e: F) -> Option<F> {
+        self.0.evaluate(e)
+    }
+
+    /// Every intermediate result of [`OneInput::evaluate`].
+    pub fn trace(&self, e: F) -> Trace1<F, 3, 3> {
+        self.0.trace(e)
+    }
+
+    /// The underlying system.
+    pub fn system(&self) -> &Mamdani1<F, 3, 3> {
+        &self.0
+    }
+
+    /// The underlying system, by value.
+    pub fn into_inner(self) -> Mamdani1<F, 3, 3> {
+        self.0
+    }
+}
+
+/// The paper's two-input system (see the module docs); [`Default`] uses [`Config::default`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwoInput<F>(Mamdani2<F, 3, 5, 3>);
+
+impl<F: Real> Default for TwoInput<F> {
+    fn default() -> Self {
+        Self(Mamdani2::from_valid(
+            error(),
+            velocity(),
+            delta_kp(),
+            Table2::new(TWO_INPUT_RULES),
+            Config::default(),
+        ))
+    }
+}
+
+impl<F: Real> TwoInput<F> {
+    /// The paper's rules with other inference options (for example a fallback of `0`).
+    pub fn with_config(config: Config<F>) -> Result<Self, Error> {
+        Mamdani2::new(
+            error(),
+            velocity(),
+            delta_kp(),
+            Table2::new(TWO_INPUT_RULES),
+            config,
+        )
+        .map(Self)
+    }
+
+    /// Normalised δKp for the normalised error `error = |e|/E_max ∈ [0, 1]` and approach
+    /// velocity `velocity = ω̂·sgn(e)/V_max ∈ [−1, 1]` (both clamped); `None` when no rule fires
+    /// ("no adjustment"), also for a NaN input.
+    #[inline]
+    pub fn evaluate(&self, error: F, velocity: F) -> Option<F> {
+        self.0.evaluate(error, velocity)
+    }
+
+    /// Every intermediate result of [`TwoInput::evaluate`].
+    pub fn trace(&self, error: F, velocity: F) -> Trace2<F, 3, 5, 3> {
+        self.0.trace(error, velocity)
+    }
+
+    /// The underlying system.
+    pub fn system(&self) -> &Mamdani2<F, 3, 5, 3> {
+        &self.0
+    }
+
+    /// The underlying system, by value.
+    pub fn into_inner(self) -> Mamdani2<F, 3, 5, 3> {
+        self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::defuzz::Defuzzifier;
+    use crate::testing::{Rng, isclose, reference_centroid, trapezoid};
+
+    /// (error, velocity) -> δKp, computed by hand from the memberships and the eight rules.
+    const HAND: &[(f64, f64, Option<f64>)] = &[
+        (0.0, -0.8, Some(169.0 / 410.0)),
+        (0.3, 0.6, Some(631.0 / 1290.0)),
+        (0.4, -0.8, Some(271.0 / 570.0)),
+        (0.5, 0.0, Some(0.5)),
+        (1.0, 1.0, Some(1.0 / 6.0)),
+        (0.0, 0.0, None),
+    ];
+
+    #[test]
+    fn two_input_hand_values() {
+        let f64s = two_input::<f64>();
+        let f32s = two_input::<f32>();
+        for &(e, v, want) in HAND {
+            let got = f64s.evaluate(e, v);
+            match (got, want) {
+                (Some(g), Some(w)) => assert!(isclose(g, w, 0.0, 1e-15), "({e}, {v}): {g} vs {w}"),
+                _ => assert_eq!(got, want, "({e}, {v})"),
+            }
+            let got = f32s.evaluate(e as f32, v as f32).map(f64::from);
+            match (got, want) {
+                (Some(g), Some(w)) => {
+                    assert!(isclose(g, w, 0.0, 1e-6), "f32 ({e}, {v}): {g} vs {w}")
+                }
+                _ => assert_eq!(got, want, "f32 ({e}, {v})"),
+            }
+        }
+    }
+
+    #[test]
+    fn one_input_hand_values() {
+        let s = one_input::<f64>();
+        // E = 0: only "small" -> δKp large at 1: centroid of (.5, 1, 1).
+        assert!(isclose(s.evaluate(0.0).unwrap(), 5.0 / 6.0, 0.0, 1e-15));
+        assert!(isclose(s.evaluate(0.5).unwrap(), 0.5, 0.0, 1e-15));
+        assert!(isclose(s.evaluate(1.0).unwrap(), 1.0 / 6.0, 0.0, 1e-15));
+        // E = 0.25: large and medium at 0.5 each.
+        assert!(isclose(s.evaluate(0.25).unwrap(), 47.0 / 84.0, 0.0, 1e-15));
+        // Out of range clamps, NaN fires nothing.
+        assert_eq!(s.evaluate(-3.0), s.evaluate(0.0));
+        assert_eq!(s.evaluate(f64::NAN), None);
+    }
+
+    #[test]
+    fn nan_inputs_fire_no_rule() {
+        let s = two_input::<f64>();
+        assert_eq!(s.evaluate(f64::NAN, 0.3), None);
+        assert_eq!(s.evaluate(0.3, f64::NAN), None);
+        assert!(!s.trace(f64::NAN, f64::NAN).fired());
+        let z = TwoInput::with_config(Config {
+            fallback: Some(0.0),
+            ..Config::default()
+        })
+        .unwrap();
+        assert_eq!(z.evaluate(f64::NAN, 0.3), Some(0.0));
+    }
+
+    #[test]
+    fn ready_constructors_equal_the_checked_path() {
+        assert_eq!(
+            TwoInput::<f64>::with_config(Config::default()),
+            Ok(two_input())
+        );
+        assert_eq!(
+            OneInput::<f32>::with_config(Config::default()),
+            Ok(one_input())
+        );
+        let v = velocity::<f64>();
+        let checked = Variable::new(
+            -1.0,
+            1.0,
+            [
+                Term::triangle(-1.0, -1.0, -0.5).unwrap(),
+                Term::triangle(-1.0, -0.5, 0.0).unwrap(),
+                Term::triangle(-0.5, 0.0, 0.5).unwrap(),
+                Term::triangle(0.0, 0.5, 1.0).unwrap(),
+                Term::triangle(0.5, 1.0, 1.0).unwrap(),
+            ],
+        );
+        assert_eq!(checked, Ok(v));
+    }
+
+    #[test]
+    fn exactly_eight_rules() {
+        let n = TWO_INPUT_RULES
+            .iter()
+            .flatten()
+            .filter(|c| c.is_some())
+            .count();
+        assert_eq!(n, 8);
+    }
+
+    #[test]
+    fn types_are_copy_send_sync() {
+        fn check<T: Copy + Clone + core::fmt::Debug + PartialEq + Send + Sync>() {}
+        check::<TwoInput<f64>>();
+        check::<TwoInput<f32>>();
+        check::<OneInput<f32>>();
+        check::<Trace2<f64, 3, 5, 3>>();
+        check::<crate::MamdaniN<f32, 2, 5, 3, 8>>();
+        check::<crate::system::Error>();
+    }
+
+    /// The clip levels of the two-input system, computed from the raw membership parameters
+    /// with divisions: independent of the engine except for the rule table.
+    fn reference_levels(e: f64, v: f64) -> [f64; 3] {
+        let tri = |a: f64, b: f64, c: f64, x: f64| trapezoid(&[a, b, b, c], x);
+        let (e, v) = (e.clamp(0.0, 1.0), v.clamp(-1.0, 1.0));
+        let de = [
+            tri(0.0, 0.0, 0.5, e),
+            tri(0.0, 0.5, 1.0, e),
+            tri(0.5, 1.0, 1.0, e),
+        ];
+        let dv: Vec<f64> = [-1.0, -0.5, 0.0, 0.5, 1.0]
+            .iter()
+            .map(|&p: &f64| tri((p - 0.5).max(-1.0), p, (p + 0.5).min(1.0), v))
+            .collect();
+        let mut levels = [0.0f64; 3];
+        for (i, row) in TWO_INPUT_RULES.iter().enumerate() {
+            for (j, cell) in row.iter().enumerate() {
+                if let Some(k) = *cell {
+                    levels[k as usize] = levels[k as usize].max(de[i].min(dv[j]));
+                }
+            }
+        }
+        levels
+    }
+
+    /// The exact centroid against the independent 2^20-cell integral at 1000 random inputs
+    /// at which some rule fires.
+    #[test]
+    fn exact_centroid_matches_reference_integral() {
+        let sys = two_input::<f64>();
+        let dkp = [
+            [0.0, 0.0, 0.0, 0.5],
+            [0.0, 0.5, 0.5, 1.0],
+            [0.5, 1.0, 1.0, 1.0],
+        ];
+        let mut rng = Rng::new(0x7477_6f72_6d32);
+        let (mut worst, mut cases, mut none) = (0.0f64, 0, 0);
+        while cases < 1000 {
+            let (e, v) = (rng.unit(), rng.range(-1.0, 1.0));
+            let levels = reference_levels(e, v);
+            let reference = reference_centroid(&dkp, &levels, 0.0, 1.0);
+            let exact = sys.evaluate(e, v);
+            match (exact, reference) {
+                (Some(x), Some(r)) => {
+                    worst = worst.max((x - r).abs());
+                    cases += 1;
+                }
+                (None, None) => none += 1,
+                other => panic!("({e}, {v}): {other:?}"),
+            }
+        }
+        println!(
+            "paper two-input: max |exact - reference| = {worst:.3e} over {cases} inputs ({none} without a rule)"
+        );
+        assert!(worst < 1e-9, "{worst}");
+    }
+
+    /// f32 and f64 see the same (f32-representable) inputs and agree within f32 precision.
+    #[test]
+    fn f32_agrees_with_f64() {
+        let (s32, s64) = (two_input::<f32>(), two_input::<f64>());
+        let (o32, o64) = (one_input::<f32>(), one_input::<f64>());
+        let mut rng = Rng::new(32);
+        let mut worst = 0.0f64;
+        for _ in 0..100_000 {
+            let (e, v) = (rng.range(-0.1, 1.1) as f32, rng.range(-1.1, 1.1) as f32);
+            let (a, b) = (s32.evaluate(e, v), s64.evaluate(f64::from(e), f64::from(v)));
+            assert_eq!(a.is_some(), b.is_some(), "({e}, {v})");
+            if let (Some(a), Some(b)) = (a, b) {
+                worst = worst.max((f64::from(a) - b).abs());
+            }
+            let (a, b) = (o32.evaluate(e), o64.evaluate(f64::from(e)));
+            worst = worst.max((f64::from(a.unwrap()) - b.unwrap()).abs());
+        }
+        println!("f32 vs f64: max deviation {worst:.3e}");
+        assert!(worst < 16.0 * f64::from(f32::EPSILON), "{worst}");
+    }
+
+    #[test]
+    fn other_defuzzifiers_on_the_paper_system() {
+        let sampled = TwoInput::with_config(Config {
+            defuzzifier: Defuzzifier::Sampled { points: 1001 },
+            ..Config::default()
+        })
+        .unwrap();
+        let exact = two_input::<f64>();
+        let mut rng = Rng::new(5);
+        for _ in 0..200 {
+            let (e, v) = (rng.unit(), rng.range(-1.0, 1.0));
+            if let (Some(x), Some(s)) = (exact.evaluate(e, v), sampled.evaluate(e, v)) {
+                assert!((x - s).abs() < 2e-3, "({e}, {v}): {x} vs {s}");
+            }
+        }
+        let wa = TwoInput::with_config(Config {
+            defuzzifier: Defuzzifier::WeightedAverage,
+            ..Config::default()
+        })
+        .unwrap();
+        assert!(isclose(
+            wa.evaluate(1.0, 1.0).unwrap(),
+            1.0 / 6.0,
+            0.0,
+            1e-15
+        ));
+    }
+}
