@@ -1,0 +1,553 @@
+//! Friction of the twin-worm mechanism: the [`Friction`] trait, the Karnopp model (default)
+//! and an ideal [`Frictionless`] mechanism.
+//!
+//! # Twin-worm power flow
+//!
+//! Worm A drives the wheel while the wheel torque `T_in` is positive, worm B while it is
+//! negative ([`Worm::carrying`]); at `T_in = 0` the last control worm stays in mesh. The control
+//! worm's profiles set the friction; the load worm's slipping torque clutch adds a constant
+//! drag `T_pre`. With the move factor `s` (per-move variation × injected jump):
+//!
+//! ```text
+//! T_s,eff(θ) = s·(T_s,w(θ) + T_pre)      T_d,eff(θ) = s·(T_d,w(θ) + T_pre)      w = control worm
+//! ```
+//!
+//! # Karnopp (1985), zero-velocity band `DV`
+//!
+//! ```text
+//! |ω| <  DV:  T_fric = clamp(T_in, −T_s,eff(θ), +T_s,eff(θ));  ω reset to 0 while |T_in| ≤ T_s,eff
+//! |ω| ≥ DV:  T_fric = T_d,eff(θ)·sgn(ω) + B·ω
+//! J·ω' = T_in − T_fric,   θ' = ω
+//! ```
+//!
+//! The model is integrated event by event (see the crate docs): stuck periods cost no
+//! integration at all, band crossings are located inside the period, and `ω` is exactly 0
+//! while stuck.
+
+use crate::hybrid::{self, Hybrid};
+use crate::params::{FrictionParams, Params};
+use crate::profile::{Local, Profile};
+
+/// One of the two worms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Worm {
+    /// Control worm for positive wheel torque.
+    A,
+    /// Control worm for negative wheel torque.
+    B,
+}
+
+impl Worm {
+    /// The control worm for the wheel torque `torque`: A if positive, B if negative,
+    /// `previous` at zero (or NaN).
+    ///
+    /// ```
+    /// use twinworm_plant::Worm;
+    /// assert_eq!(Worm::carrying(1.0, Worm::B), Worm::A);
+    /// assert_eq!(Worm::carrying(-1.0, Worm::A), Worm::B);
+    /// assert_eq!(Worm::carrying(0.0, Worm::B), Worm::B);
+    /// ```
+    pub fn carrying(torque: f64, previous: Self) -> Self {
+        if torque > 0.0 {
+            Self::A
+        } else if torque < 0.0 {
+            Self::B
+        } else {
+            previous
+        }
+    }
+
+    pub(crate) const fn index(self) -> usize {
+        match self {
+            Self::A => 0,
+            Self::B => 1,
+        }
+    }
+}
+
+/// Contact state at the end of a period.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Contact {
+    /// Held by static friction: `ω = 0` exactly (LuGre: `|ω| < DV`, presliding).
+    Stuck,
+    /// Moving (sliding, or breaking away inside the band).
+    Sliding,
+}
+
+/// Position and velocity of the worm wheel.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Motion {
+    /// Angle `θ`, rad (multi-turn).
+    pub theta: f64,
+    /// Velocity `ω`, rad/s.
+    pub omega: f64,
+}
+
+/// A friction law together with the integrator its discontinuities need.
+///
+/// The plant calls [`Friction::advance`] once per control period with the torque held by the
+/// actuator; the model integrates `J·ω' = T_in − T_fric`, `θ' = ω` over that period itself,
+/// because where the law is discontinuous (sticking) only the model knows how to step.
+/// Implementations must be deterministic: the same calls give the same bits.
+pub trait Friction {
+    /// The model for `params` (already validated).
+    fn from_params(params: &Params) -> Self
+    where
+        Self: Sized;
+
+    /// Advances `motion` by `dt` s under the constant wheel torque `drive` (N·m).
+    fn advance(&mut self, motion: &mut Motion, drive: f64, dt: f64) -> Contact;
+
+    /// Brings internal friction state to rest (the wheel was placed somewhere).
+    fn settle(&mut self);
+
+    /// Sets the move factor `s ≥ 0` multiplying all friction.
+    fn set_scale(&mut self, scale: f64);
+
+    /// The control worm (the one that carried the last nonzero torque).
+    fn worm(&self) -> Worm;
+
+    /// Effective breakaway friction `T_s,eff(θ)` of `worm`, N·m.
+    fn static_friction(&self, worm: Worm, theta: f64) -> f64;
+
+    /// Effective Coulomb (dynamic) friction `T_d,eff(θ)` of `worm`, N·m.
+    fn dynamic_friction(&self, worm: Worm, theta: f64) -> f64;
+
+    /// The friction parameters the model uses.
+    fn params(&self) -> &FrictionParams;
+}
+
+/// Profiles of both worms, the preload drag and the move factor: the part every model shares.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TwinWorm {
+    pub(crate) params: FrictionParams,
+    pub(crate) scale: f64,
+    /// Nominal upper bound of any friction of each worm (static or dynamic, preload included).
+    bound: [f64; 2],
+}
+
+/// Which profile of a worm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    Static,
+    Dynamic,
+}
+
+impl TwinWorm {
+    pub(crate) fn new(params: &FrictionParams) -> Self {
+        let bound = |w: Worm| {
+            let p = params.worm(w);
+            p.static_friction
+                .upper_bound()
+                .max(p.dynamic_friction.upper_bound())
+                + params.preload_drag
+        };
+        Self {
+            params: *params,
+            scale: 1.0,
+            bound: [bound(Worm::A), bound(Worm::B)],
+        }
+    }
+
+    pub(crate) fn profile(&self, worm: Worm, kind: Kind) -> &Profile {
+        let w = self.params.worm(worm);
+        match kind {
+            Kind::Static => &w.static_friction,
+            Kind::Dynamic => &w.dynamic_friction,
+        }
+    }
+
+    /// `s·(T(θ) + T_pre)`, exact (libm).
+    pub(crate) fn value(&self, worm: Worm, kind: Kind, theta: f64) -> f64 {
+        self.scale * (self.profile(worm, kind).value(theta) + self.params.preload_drag)
+    }
+
+    /// Local expansion of `s·(T(θ) + T_pre)` around `base`.
+    pub(crate) fn local(&self, worm: Worm, kind: Kind, base: f64) -> Local {
+        Local::new(
+            self.profile(worm, kind),
+            base,
+            self.scale,
+            self.params.preload_drag,
+        )
+    }
+
+    /// Upper bound of `|T_fric|` (Coulomb part) for `worm`, N·m.
+    pub(crate) fn force_bound(&self, worm: Worm) -> f64 {
+        self.scale * self.bound[worm.index()]
+    }
+}
+
+/// The Karnopp stick-slip model (default): see the module docs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Karnopp {
+    core: Hybrid,
+}
+
+/// Sliding law of Karnopp: the Coulomb level `T_d,eff(θ)`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Coulomb;
+
+impl hybrid::SlidingLaw for Coulomb {
+    const USES_STATIC: bool = false;
+    #[inline]
+    fn magnitude(&self, _ts: f64, td: f64, _speed: f64) -> f64 {
+        td
+    }
+    #[inline]
+    fn max_step(&self, _speed: f64, _accel_bound: f64) -> f64 {
+        f64::INFINITY
+    }
+}
+
+impl Friction for Karnopp {
+    fn from_params(params: &Params) -> Self {
+        Self {
+            core: Hybrid::new(params),
+        }
+    }
+    fn advance(&mut self, motion: &mut Motion, drive: f64, dt: f64) -> Contact {
+        self.core.advance(&Coulomb, motion, drive, dt)
+    }
+    fn settle(&mut self) {}
+    fn set_scale(&mut self, scale: f64) {
+        self.core.set_scale(scale);
+    }
+    fn worm(&self) -> Worm {
+        self.core.worm()
+    }
+    fn static_friction(&self, worm: Worm, theta: f64) -> f64 {
+        self.core.worms.value(worm, Kind::Static, theta)
+    }
+    fn dynamic_friction(&self, worm: Worm, theta: f64) -> f64 {
+        self.core.worms.value(worm, Kind::Dynamic, theta)
+    }
+    fn params(&self) -> &FrictionParams {
+        &self.core.worms.params
+    }
+}
+
+/// An ideal mechanism without friction: `J·ω' = T_in`, integrated exactly
+/// (`θ += ω·dt + T_in·dt²/(2J)`). For tests and inertia identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frictionless {
+    params: FrictionParams,
+    inv_inertia: f64,
+    worm: Worm,
+}
+
+impl Friction for Frictionless {
+    fn from_params(params: &Params) -> Self {
+        Self {
+            params: params.friction,
+            inv_inertia: 1.0 / params.inertia,
+            worm: Worm::A,
+        }
+    }
+    fn advance(&mut self, motion: &mut Motion, drive: f64, dt: f64) -> Contact {
+        self.worm = Worm::carrying(drive, self.worm);
+        let a = drive * self.inv_inertia;
+        motion.theta += dt * (motion.omega + 0.5 * a * dt);
+        motion.omega += a * dt;
+        if motion.omega == 0.0 {
+            Contact::Stuck
+        } else {
+            Contact::Sliding
+        }
+    }
+    fn settle(&mut self) {}
+    fn set_scale(&mut self, _scale: f64) {}
+    fn worm(&self) -> Worm {
+        self.worm
+    }
+    fn static_friction(&self, _worm: Worm, _theta: f64) -> f64 {
+        0.0
+    }
+    fn dynamic_friction(&self, _worm: Worm, _theta: f64) -> f64 {
+        0.0
+    }
+    fn params(&self) -> &FrictionParams {
+        &self.params
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{design_static, flat};
+    use crate::{Plant, RAD_PER_COUNT};
+    use proptest::prelude::{prop_assert, prop_assert_eq, proptest};
+
+    const STEP: f64 = 0.087890625;
+
+    /// 20 angles spread over a revolution, away from any special point.
+    fn angles() -> impl Iterator<Item = f64> {
+        (0..20).map(|i| 0.0123 + f64::from(i) * core::f64::consts::TAU / 20.0)
+    }
+
+    #[test]
+    fn torque_below_static_friction_never_moves_the_wheel() {
+        for theta in angles() {
+            for (sign, worm) in [(1.0, Worm::A), (-1.0, Worm::B)] {
+                let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
+                plant.reset_to(theta);
+                let c0 = plant.counts();
+                // The DAC rounds to the nearest level: this applies at most T_s − STEP/2.
+                let u = sign * (design_static(worm, theta) - STEP);
+                for _ in 0..10_000 {
+                    let m = plant.step(u);
+                    assert!(m.torque.abs() < design_static(worm, theta));
+                    assert_eq!((m.contact, m.omega, m.theta), (Contact::Stuck, 0.0, theta));
+                }
+                assert_eq!(
+                    plant.counts(),
+                    c0,
+                    "θ = {theta}, {worm:?}: moved after 10 s"
+                );
+                assert_eq!(plant.worm(), worm);
+            }
+        }
+    }
+
+    #[test]
+    fn torque_just_above_static_friction_breaks_away() {
+        for theta in angles() {
+            for (sign, worm) in [(1.0, Worm::A), (-1.0, Worm::B)] {
+                let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
+                plant.reset_to(theta);
+                // Applies the first or second DAC level above T_s.
+                let m = plant.step(sign * (design_static(worm, theta) + STEP));
+                assert!(m.torque.abs() > design_static(worm, theta));
+                assert!(m.torque.abs() <= design_static(worm, theta) + 1.5 * STEP);
+                assert_eq!(m.contact, Contact::Sliding);
+                assert!(
+                    sign * m.omega > 0.0 && sign * (m.theta - theta) > 0.0,
+                    "θ = {theta}"
+                );
+            }
+        }
+    }
+
+    /// From rest under `T > T_s` (flat profiles): the band phase accelerates at
+    /// `(T − T_s)/J` until `ω = DV`, then the slide at `(T − T_d)/J`. Closed form in the test.
+    #[test]
+    fn breakaway_then_slide_follow_the_closed_form() {
+        let (ts, td, t_in) = (9.0, 7.2, 20.0);
+        let p = flat(ts, td);
+        let (j, dv) = (p.inertia, p.friction.zero_velocity_band);
+        let mut plant = Plant::new(p, 0).unwrap();
+        let (a_band, a_slide) = ((t_in - ts) / j, (t_in - td) / j);
+        let t_b = dv / a_band;
+        let theta_b = 0.5 * a_band * t_b * t_b;
+        for n in 1..=500 {
+            let m = plant.step(t_in);
+            let t = f64::from(n) * 1e-3;
+            let s = t - t_b;
+            let (theta, omega) = (theta_b + dv * s + 0.5 * a_slide * s * s, dv + a_slide * s);
+            assert!(
+                (m.theta - theta).abs() <= 1e-13 + 1e-12 * theta,
+                "{n}: {} vs {theta}",
+                m.theta
+            );
+            assert!((m.omega - omega).abs() <= 1e-12 * omega, "{n}");
+        }
+    }
+
+    #[test]
+    fn sliding_acceleration_is_torque_minus_dynamic_friction_over_inertia() {
+        let (ts, td) = (9.0, 7.2);
+        for t_in in [7.5, 9.5, 30.0, -12.0] {
+            let mut plant = Plant::new(flat(ts, td), 0).unwrap();
+            let sign: f64 = if t_in > 0.0 { 1.0 } else { -1.0 };
+            plant.set_motion(0.0, sign * 0.3);
+            let w0 = plant.step(t_in).omega;
+            for _ in 0..99 {
+                plant.step(t_in);
+            }
+            let w1 = plant.step(t_in).omega;
+            let a = (w1 - w0) / 0.1;
+            let expected = (t_in - sign * td) / plant.inertia();
+            assert!(
+                (a - expected).abs() < 1e-9 * expected.abs(),
+                "{t_in}: {a} vs {expected}"
+            );
+        }
+    }
+
+    /// A slide decelerating under `T < T_d` stops where the closed form says (ω reaches `DV`
+    /// at `t* = (ω0 − DV)/a`), then holds `ω = 0` exactly: no chattering through zero.
+    #[test]
+    fn decelerating_slide_stops_at_the_located_event_and_stays_stuck() {
+        let (ts, td, t_in, w0) = (9.0, 7.2, 3.0, 0.05);
+        let p = flat(ts, td);
+        let (j, dv) = (p.inertia, p.friction.zero_velocity_band);
+        let mut plant = Plant::new(p, 0).unwrap();
+        plant.set_motion(0.0, w0);
+        let a = (td - t_in) / j;
+        let t_stop = (w0 - dv) / a;
+        let theta_stop = w0 * t_stop - 0.5 * a * t_stop * t_stop;
+        let stop_period = (t_stop / 1e-3).ceil() as u32;
+        for n in 1..=2000u32 {
+            let m = plant.step(t_in);
+            if n < stop_period {
+                assert_eq!(m.contact, Contact::Sliding, "{n}");
+            } else {
+                assert_eq!((m.contact, m.omega), (Contact::Stuck, 0.0), "{n}");
+                assert!(
+                    (m.theta - theta_stop).abs() < 1e-15,
+                    "{n}: {} vs {theta_stop}",
+                    m.theta
+                );
+            }
+        }
+    }
+
+    /// Sliding forward under a strong reverse torque: decelerate at `(T + T_d)/J` down to `DV`,
+    /// cross the band at `(T + T_s)/J`, slide back at `(T + T_d)/J`. Closed form in the test.
+    #[test]
+    fn reversal_crosses_the_band_and_slides_back() {
+        let (ts, td, t_in, w0) = (9.0, 7.2, -20.0, 0.01);
+        let p = flat(ts, td);
+        let (j, dv) = (p.inertia, p.friction.zero_velocity_band);
+        let mut plant = Plant::new(p, 0).unwrap();
+        plant.set_motion(0.0, w0);
+        // Band: the clamp holds against the drive, T_fric = sgn(T)·T_s = −T_s.
+        let (a1, a2) = ((t_in - td) / j, (t_in + ts) / j);
+        let t1 = (dv - w0) / a1;
+        let th1 = w0 * t1 + 0.5 * a1 * t1 * t1;
+        let t2 = -2.0 * dv / a2;
+        let th2 = th1 + dv * t2 + 0.5 * a2 * t2 * t2;
+        let a3 = (t_in + td) / j;
+        for n in 1..=50 {
+            let m = plant.step(t_in);
+            let s = f64::from(n) * 1e-3 - t1 - t2;
+            assert!(s > 0.0);
+            let theta = th2 - dv * s + 0.5 * a3 * s * s;
+            assert!(
+                (m.theta - theta).abs() < 1e-15 + 1e-12 * theta.abs(),
+                "{n}: {} vs {theta}",
+                m.theta
+            );
+            assert_eq!(m.worm, Worm::B);
+        }
+    }
+
+    /// Slow ramps from rest at 100 angles: the torque at which the wheel first moves is the
+    /// first DAC level above the DESIGN §3 profile (within one DAC step), both worms.
+    #[test]
+    fn breakaway_torque_from_slow_ramps_matches_the_static_profile() {
+        for i in 0..100 {
+            let theta = 0.0371 + f64::from(i) * core::f64::consts::TAU / 100.0;
+            for (sign, worm) in [(1.0, Worm::A), (-1.0, Worm::B)] {
+                let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
+                plant.reset_to(theta);
+                let ts = design_static(worm, theta);
+                // A quarter of a DAC step per period: each level is held for ~4 periods.
+                let mut u = ts - 10.0 * STEP;
+                let breakaway = loop {
+                    let m = plant.step(sign * u);
+                    if m.omega != 0.0 {
+                        break m.torque.abs();
+                    }
+                    assert_eq!(m.theta, theta);
+                    u += 0.25 * STEP;
+                };
+                let excess = breakaway - ts;
+                assert!(
+                    excess > 0.0 && excess <= STEP,
+                    "θ = {theta} {worm:?}: {breakaway} vs {ts}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn worms_follow_the_sign_of_the_torque_and_differ() {
+        let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
+        plant.reset_to(0.2);
+        assert_eq!(plant.step(1.0).worm, Worm::A);
+        let a = plant.static_friction_at(0.2);
+        assert_eq!(
+            plant.step(0.0).worm,
+            Worm::A,
+            "zero torque keeps the last worm"
+        );
+        assert_eq!(plant.step(-1.0).worm, Worm::B);
+        let b = plant.static_friction_at(0.2);
+        assert!((a - design_static(Worm::A, 0.2)).abs() < 1e-12);
+        assert!((b - design_static(Worm::B, 0.2)).abs() < 1e-12);
+        assert!((a - b).abs() > 0.1);
+        assert_eq!(plant.step(0.0).worm, Worm::B);
+    }
+
+    #[test]
+    fn injected_friction_jump_holds_a_wheel_that_would_move() {
+        let theta = 1.0;
+        let u = 1.5 * design_static(Worm::A, theta);
+        let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
+        plant.reset_to(theta);
+        plant.scale_friction(2.0);
+        assert_eq!(plant.friction_scale(), 2.0);
+        assert_eq!(plant.step(u).contact, Contact::Stuck);
+        plant.scale_friction(1.0);
+        assert_eq!(plant.step(u).contact, Contact::Sliding);
+        plant.scale_friction(f64::NAN);
+        assert_eq!(plant.friction_scale(), 1.0, "NaN is ignored");
+    }
+
+    #[test]
+    fn zero_friction_karnopp_is_frictionless_while_driven() {
+        let p = Params {
+            friction: FrictionParams::NONE,
+            ..flat(0.0, 0.0)
+        };
+        let mut plant = Plant::new(p, 0).unwrap();
+        for _ in 0..100 {
+            plant.step(3.0);
+        }
+        let t: f64 = 0.1;
+        let theta = 3.0 * t * t / (2.0 * p.inertia);
+        assert!((plant.state().theta - theta).abs() < 1e-12 * theta);
+    }
+
+    #[test]
+    fn frictionless_model_reports_no_friction() {
+        let mut plant = Plant::<Frictionless>::with_model(Params::DEFAULT, 0).unwrap();
+        assert_eq!(plant.static_friction_at(0.3), 0.0);
+        assert_eq!(plant.step(-1.0).worm, Worm::B);
+        assert_eq!(plant.step(0.0).contact, Contact::Sliding);
+    }
+
+    proptest! {
+        /// With zero input the kinetic energy never grows, and the wheel ends exactly stuck
+        /// (the slowest deceleration is `min T_d,eff / J` ≥ 3.5 rad/s²).
+        #[test]
+        fn zero_input_never_increases_energy(theta in 0.0f64..6.3, omega in -2.0f64..2.0) {
+            let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
+            plant.set_motion(theta, omega);
+            let mut energy = omega * omega;
+            for _ in 0..700 {
+                let m = plant.step(0.0);
+                prop_assert!(m.omega * m.omega <= energy);
+                energy = m.omega * m.omega;
+            }
+            prop_assert_eq!(plant.state().omega, 0.0);
+        }
+
+        /// Any torque below the local static friction leaves a resting wheel exactly where it is.
+        #[test]
+        fn resting_wheel_holds_below_breakaway(theta in -20.0f64..20.0, frac in -0.99f64..0.99) {
+            let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
+            plant.reset_to(theta);
+            let worm = if frac >= 0.0 { Worm::A } else { Worm::B };
+            let u = frac * (design_static(worm, theta) - STEP);
+            for _ in 0..50 {
+                let m = plant.step(u);
+                prop_assert_eq!(m.theta, theta);
+                prop_assert_eq!(m.omega, 0.0);
+            }
+            prop_assert_eq!(plant.counts(), crate::Encoder::new(200_000, 0.0).counts(theta));
+            prop_assert!(RAD_PER_COUNT > 0.0);
+        }
+    }
+}

@@ -1,0 +1,625 @@
+//! Parameters of the simulated mechanism: units, defaults, validation.
+//!
+//! Every value is SI at the worm wheel (the table) unless its doc says otherwise. The defaults
+//! are plausible values for a 90:1 index table (DESIGN §3), not the paper's (it gives none).
+//! Build a [`Params`] from [`Params::DEFAULT`] (or `Default`) by value, change fields, and call
+//! [`Params::validate`]; [`Plant`](crate::Plant) constructors validate again.
+
+use crate::friction::Worm;
+use crate::profile::{Harmonic, Profile, difference_lower_bound};
+use core::fmt;
+
+/// An invalid parameter, naming the field (dotted path from [`Params`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamError {
+    /// NaN or infinite.
+    NotFinite(&'static str),
+    /// Zero or negative where a positive value is needed (inertia, period, gains, band...).
+    NotPositive(&'static str),
+    /// Negative where zero is allowed (drag, viscous coefficient, noise...).
+    Negative(&'static str),
+    /// Outside its documented range (DAC bits, harmonic order, variation...).
+    OutOfRange(&'static str),
+    /// A `min`/`max` pair in the wrong order (the DAC voltage range).
+    InvertedLimits(&'static str),
+    /// A friction profile that can become negative (`m < Σ|aᵢ|`).
+    NegativeFriction(&'static str),
+    /// A worm whose dynamic friction may exceed its static friction (plus `B·DV`) somewhere.
+    DynamicAboveStatic(&'static str),
+    /// An integration sub-step too long for the stiffness it must resolve (LuGre).
+    StepTooLarge(&'static str),
+}
+
+impl ParamError {
+    /// The offending field.
+    pub const fn field(&self) -> &'static str {
+        match *self {
+            Self::NotFinite(f)
+            | Self::NotPositive(f)
+            | Self::Negative(f)
+            | Self::OutOfRange(f)
+            | Self::InvertedLimits(f)
+            | Self::NegativeFriction(f)
+            | Self::DynamicAboveStatic(f)
+            | Self::StepTooLarge(f) => f,
+        }
+    }
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self {
+            Self::NotFinite(_) => "must be finite",
+            Self::NotPositive(_) => "must be positive",
+            Self::Negative(_) => "must not be negative",
+            Self::OutOfRange(_) => "is out of range",
+            Self::InvertedLimits(_) => "has its lower limit at or above its upper limit",
+            Self::NegativeFriction(_) => "can become negative (mean below the sum of amplitudes)",
+            Self::DynamicAboveStatic(_) => "has dynamic friction that may exceed static friction",
+            Self::StepTooLarge(_) => "is too long for the stiffness it integrates",
+        };
+        write!(f, "{} {what}", self.field())
+    }
+}
+
+impl core::error::Error for ParamError {}
+
+/// Resolution of the DAC.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DacResolution {
+    /// A real converter of `n` bits (1..=24), offset binary over `[dac_min_v, dac_max_v)`.
+    Bits(u8),
+    /// An ideal, unquantised converter (tests, identification references).
+    Continuous,
+}
+
+/// The actuator chain: command → DAC → linear amplifier and motor → gear → wheel torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActuatorParams {
+    /// DAC resolution. Default 12 bits.
+    pub dac: DacResolution,
+    /// Lowest DAC output (code 0), V. Default −10 V.
+    pub dac_min_v: f64,
+    /// Upper end of the DAC range, V: code `2ⁿ` would reach it. Default +10 V.
+    pub dac_max_v: f64,
+    /// Motor shaft torque per DAC volt (amplifier transconductance × torque constant), N·m/V.
+    /// Default 0.2 N·m/V: ±10 V gives ±2 N·m at the motor.
+    pub motor_gain: f64,
+    /// Worm gear ratio `N` (motor turns per wheel turn). Default 90.
+    pub gear_ratio: f64,
+    /// Saturation of the wheel torque, ±N·m. Default 180 N·m (±2 N·m at the motor × 90).
+    pub torque_limit: f64,
+}
+
+impl ActuatorParams {
+    /// The defaults above: one DAC step is `18 N·m/V × 20 V / 4096 = 0.087890625 N·m`.
+    pub const DEFAULT: Self = Self {
+        dac: DacResolution::Bits(12),
+        dac_min_v: -10.0,
+        dac_max_v: 10.0,
+        motor_gain: 0.2,
+        gear_ratio: 90.0,
+        torque_limit: 180.0,
+    };
+
+    fn validate(&self) -> Result<(), ParamError> {
+        if let DacResolution::Bits(n) = self.dac
+            && !(1..=24).contains(&n)
+        {
+            return Err(ParamError::OutOfRange("actuator.dac"));
+        }
+        finite(self.dac_min_v, "actuator.dac_min_v")?;
+        finite(self.dac_max_v, "actuator.dac_max_v")?;
+        if self.dac_min_v >= self.dac_max_v {
+            return Err(ParamError::InvertedLimits("actuator.dac_min_v"));
+        }
+        positive(self.motor_gain, "actuator.motor_gain")?;
+        positive(self.gear_ratio, "actuator.gear_ratio")?;
+        positive(self.torque_limit, "actuator.torque_limit")
+    }
+}
+
+/// The encoder on the worm wheel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EncoderParams {
+    /// Counts per wheel revolution. Default 200,000 (50,000 lines × 4; 1 count = 6.48″).
+    pub counts_per_rev: u32,
+    /// Additive Gaussian read noise, counts (1σ), drawn per period. Default 0 (off).
+    pub noise: f64,
+}
+
+impl EncoderParams {
+    /// The defaults above.
+    pub const DEFAULT: Self = Self {
+        counts_per_rev: crate::encoder::COUNTS_PER_REV,
+        noise: 0.0,
+    };
+
+    fn validate(&self) -> Result<(), ParamError> {
+        if self.counts_per_rev == 0 {
+            return Err(ParamError::NotPositive("encoder.counts_per_rev"));
+        }
+        non_negative(self.noise, "encoder.noise")
+    }
+}
+
+/// Static and dynamic friction profiles of one worm (when it is the control worm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WormFriction {
+    /// Static (breakaway) friction `T_s(θ)`, N·m.
+    pub static_friction: Profile,
+    /// Dynamic (sliding, Coulomb) friction `T_d(θ)`, N·m.
+    pub dynamic_friction: Profile,
+}
+
+/// Friction of the twin-worm mechanism, shared by every [`Friction`](crate::Friction) model.
+///
+/// The total friction of the control worm `w` is `s·(T_s,w(θ) + T_pre)` (static) and
+/// `s·(T_d,w(θ) + T_pre)` (dynamic), `s` the per-move variation times any injected jump.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrictionParams {
+    /// Worm A: the control worm while the wheel torque is positive.
+    pub worm_a: WormFriction,
+    /// Worm B: the control worm while the wheel torque is negative.
+    pub worm_b: WormFriction,
+    /// `T_pre`: drag of the load worm's slipping torque clutch (the antibacklash preload),
+    /// N·m, added to both static and dynamic friction. Default 0.5 N·m.
+    pub preload_drag: f64,
+    /// Viscous coefficient `B`, N·m·s/rad (LuGre's `σ2`). Default 0, as the paper.
+    pub viscous: f64,
+    /// Karnopp zero-velocity band `DV`, rad/s: `|ω| < DV` counts as zero velocity. Default
+    /// 1e-4 rad/s (0.003 counts per 1 ms period). The integrator locates band crossings
+    /// exactly, so `DV` needs no `h·T_max/J` margin; see the crate docs.
+    pub zero_velocity_band: f64,
+    /// Per-move friction variation, relative, 1σ: [`Plant::begin_move`](crate::Plant::begin_move)
+    /// draws `s = 1 + variation·N(0, 1)` (clamped at 0). Default 0.02. Range `[0, 0.5]`.
+    pub variation: f64,
+}
+
+/// `T_s0`, mean static friction of the worm mesh, N·m.
+const TS0: f64 = 9.0;
+/// `T_d / T_s`.
+const DYNAMIC_RATIO: f64 = 0.8;
+/// Teeth of the default wheel.
+const TEETH: u16 = 90;
+
+const fn default_static(phi1: f64, phi_z: f64, phi_2z: f64) -> Profile {
+    Profile::new(
+        TS0,
+        [
+            Harmonic::new(1, 0.15 * TS0, phi1),
+            Harmonic::new(TEETH, 0.10 * TS0, phi_z),
+            Harmonic::new(2 * TEETH, 0.03 * TS0, phi_2z),
+        ],
+    )
+}
+
+impl FrictionParams {
+    /// DESIGN §3: `T_s(θ) = 9·[1 + 0.15 cos(θ−φ1) + 0.10 cos(90θ−φZ) + 0.03 cos(180θ−φ2Z)]`,
+    /// `T_d = 0.8·T_s`. Worm A: `φ = (0.5, 1.2, 2.6)` rad. Worm B meshes on the opposite side
+    /// of the wheel, so its eccentricity phase is `0.5 + π`; its tooth phases are
+    /// `(2.9, 0.4)` rad. The phases are plausible fixed choices, not measured values.
+    pub const DEFAULT: Self = {
+        let a = default_static(0.5, 1.2, 2.6);
+        let b = default_static(0.5 + core::f64::consts::PI, 2.9, 0.4);
+        Self {
+            worm_a: WormFriction {
+                static_friction: a,
+                dynamic_friction: a.scaled(DYNAMIC_RATIO),
+            },
+            worm_b: WormFriction {
+                static_friction: b,
+                dynamic_friction: b.scaled(DYNAMIC_RATIO),
+            },
+            preload_drag: 0.5,
+            viscous: 0.0,
+            zero_velocity_band: 1e-4,
+            variation: 0.02,
+        }
+    };
+
+    /// No friction anywhere (useful with [`Karnopp`](crate::Karnopp) only to test the band;
+    /// use [`Frictionless`](crate::Frictionless) for an ideal mechanism).
+    pub const NONE: Self = Self {
+        worm_a: WormFriction {
+            static_friction: Profile::ZERO,
+            dynamic_friction: Profile::ZERO,
+        },
+        worm_b: WormFriction {
+            static_friction: Profile::ZERO,
+            dynamic_friction: Profile::ZERO,
+        },
+        preload_drag: 0.0,
+        viscous: 0.0,
+        zero_velocity_band: 1e-4,
+        variation: 0.0,
+    };
+
+    /// The profiles of `worm`.
+    pub const fn worm(&self, worm: Worm) -> &WormFriction {
+        match worm {
+            Worm::A => &self.worm_a,
+            Worm::B => &self.worm_b,
+        }
+    }
+
+    /// Nominal static friction `T_s,w(θ) + T_pre` of `worm` (no variation), N·m.
+    pub fn static_friction(&self, worm: Worm, theta: f64) -> f64 {
+        self.worm(worm).static_friction.value(theta) + self.preload_drag
+    }
+
+    /// Its slope `dT_s,w/dθ`, N·m/rad.
+    pub fn static_slope(&self, worm: Worm, theta: f64) -> f64 {
+        self.worm(worm).static_friction.slope(theta)
+    }
+
+    /// Nominal dynamic friction `T_d,w(θ) + T_pre` of `worm` (no variation), N·m.
+    pub fn dynamic_friction(&self, worm: Worm, theta: f64) -> f64 {
+        self.worm(worm).dynamic_friction.value(theta) + self.preload_drag
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        let profiles = [
+            (
+                &self.worm_a.static_friction,
+                "friction.worm_a.static_friction",
+            ),
+            (
+                &self.worm_a.dynamic_friction,
+                "friction.worm_a.dynamic_friction",
+            ),
+            (
+                &self.worm_b.static_friction,
+                "friction.worm_b.static_friction",
+            ),
+            (
+                &self.worm_b.dynamic_friction,
+                "friction.worm_b.dynamic_friction",
+            ),
+        ];
+        for (p, field) in profiles {
+            p.check(field)?;
+        }
+        non_negative(self.preload_drag, "friction.preload_drag")?;
+        non_negative(self.viscous, "friction.viscous")?;
+        positive(self.zero_velocity_band, "friction.zero_velocity_band")?;
+        finite(self.variation, "friction.variation")?;
+        if !(0.0..=0.5).contains(&self.variation) {
+            return Err(ParamError::OutOfRange("friction.variation"));
+        }
+        // The stick-slip integrator relies on T_d + B·DV ≤ T_s at every angle: otherwise the
+        // wheel could neither stick nor slide at the edge of the band.
+        let margin = self.viscous * self.zero_velocity_band;
+        for (w, field) in [
+            (&self.worm_a, "friction.worm_a"),
+            (&self.worm_b, "friction.worm_b"),
+        ] {
+            if difference_lower_bound(&w.static_friction, &w.dynamic_friction) < margin {
+                return Err(ParamError::DynamicAboveStatic(field));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Parameters of the [`LuGre`](crate::LuGre) model (Canudas de Wit et al. 1995), at the wheel.
+///
+/// `F_s(θ)` and `F_c(θ)` are the static and dynamic profiles of [`FrictionParams`]; `σ2` is
+/// [`FrictionParams::viscous`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LuGreParams {
+    /// Bristle stiffness `σ0`, N·m/rad. Default 3e5: ~1 count of presliding at breakaway.
+    pub stiffness: f64,
+    /// Bristle damping `σ1`, N·m·s/rad. Default 700 (`≈ √(σ0·J)`, damping ratio ½).
+    pub damping: f64,
+    /// Stribeck velocity `v_s`, rad/s. Default 0.01.
+    pub stribeck_velocity: f64,
+    /// Longest integration sub-step, s. Default 10 µs (100 per 1 ms period).
+    pub substep: f64,
+}
+
+impl LuGreParams {
+    /// The defaults above.
+    pub const DEFAULT: Self = Self {
+        stiffness: 3e5,
+        damping: 700.0,
+        stribeck_velocity: 0.01,
+        substep: 1e-5,
+    };
+
+    fn validate(&self, inertia: f64, viscous: f64) -> Result<(), ParamError> {
+        positive(self.stiffness, "lugre.stiffness")?;
+        non_negative(self.damping, "lugre.damping")?;
+        positive(self.stribeck_velocity, "lugre.stribeck_velocity")?;
+        positive(self.substep, "lugre.substep")?;
+        // Symplectic Euler on the bristle oscillator is stable for h·ω_n < 2 and
+        // h·(σ1 + σ2)/J < 2; keep a factor of two in hand.
+        let h = self.substep;
+        if h * libm::sqrt(self.stiffness / inertia) > 1.0
+            || h * (self.damping + viscous) / inertia > 1.0
+        {
+            return Err(ParamError::StepTooLarge("lugre.substep"));
+        }
+        Ok(())
+    }
+}
+
+/// Parameters of the [`Stribeck`](crate::Stribeck) model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StribeckParams {
+    /// Stribeck velocity `v_s`, rad/s. Default 0.01.
+    pub stribeck_velocity: f64,
+}
+
+impl StribeckParams {
+    /// The default above.
+    pub const DEFAULT: Self = Self {
+        stribeck_velocity: 0.01,
+    };
+
+    fn validate(&self) -> Result<(), ParamError> {
+        positive(self.stribeck_velocity, "stribeck.stribeck_velocity")
+    }
+}
+
+/// Every parameter of the plant.
+///
+/// ```
+/// use twinworm_plant::{ParamError, Params};
+/// let mut p = Params::default();
+/// assert_eq!(p.inertia, 1.62);
+/// p.inertia = 0.0;
+/// assert_eq!(p.validate(), Err(ParamError::NotPositive("inertia")));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    /// Inertia `J` at the wheel, kg·m². Default 1.62 (2e-4 kg·m² at the motor × 90²).
+    pub inertia: f64,
+    /// Control period: one [`Plant::step`](crate::Plant::step) advances it, s. Default 1 ms.
+    pub period: f64,
+    /// Teeth `Z` of the worm wheel: the meshing order of the default profiles. Default 90.
+    pub teeth: u16,
+    /// DAC, amplifier, motor and gear.
+    pub actuator: ActuatorParams,
+    /// Encoder on the wheel.
+    pub encoder: EncoderParams,
+    /// Friction profiles, preload, viscous term, Karnopp band, per-move variation.
+    pub friction: FrictionParams,
+    /// Extra parameters of the LuGre model.
+    pub lugre: LuGreParams,
+    /// Extra parameters of the Stribeck model.
+    pub stribeck: StribeckParams,
+}
+
+impl Params {
+    /// DESIGN §3 defaults.
+    pub const DEFAULT: Self = Self {
+        inertia: 1.62,
+        period: 1e-3,
+        teeth: TEETH,
+        actuator: ActuatorParams::DEFAULT,
+        encoder: EncoderParams::DEFAULT,
+        friction: FrictionParams::DEFAULT,
+        lugre: LuGreParams::DEFAULT,
+        stribeck: StribeckParams::DEFAULT,
+    };
+
+    /// Checks every field; the error names the first bad one.
+    ///
+    /// # Errors
+    /// A [`ParamError`] naming the field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive(self.inertia, "inertia")?;
+        positive(self.period, "period")?;
+        if self.teeth == 0 {
+            return Err(ParamError::NotPositive("teeth"));
+        }
+        self.actuator.validate()?;
+        self.encoder.validate()?;
+        self.friction.validate()?;
+        self.lugre.validate(self.inertia, self.friction.viscous)?;
+        self.stribeck.validate()
+    }
+
+    /// Teeth `Z` of the wheel.
+    pub const fn teeth(&self) -> u16 {
+        self.teeth
+    }
+
+    /// Nominal static friction of worm A (the control worm of a positive move) at `theta`,
+    /// preload included, no variation, N·m. See [`FrictionParams::static_friction`].
+    pub fn nominal_static_friction(&self, theta: f64) -> f64 {
+        self.friction.static_friction(Worm::A, theta)
+    }
+
+    /// Its slope `dT_s/dθ` (worm A), N·m/rad.
+    pub fn nominal_static_slope(&self, theta: f64) -> f64 {
+        self.friction.static_slope(Worm::A, theta)
+    }
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+fn finite(x: f64, field: &'static str) -> Result<(), ParamError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError::NotFinite(field))
+    }
+}
+
+fn positive(x: f64, field: &'static str) -> Result<(), ParamError> {
+    finite(x, field)?;
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::NotPositive(field))
+    }
+}
+
+fn non_negative(x: f64, field: &'static str) -> Result<(), ParamError> {
+    finite(x, field)?;
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::Negative(field))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        assert_eq!(Params::DEFAULT.validate(), Ok(()));
+        assert_eq!(Params::default(), Params::DEFAULT);
+    }
+
+    #[test]
+    fn default_profile_is_the_design_formula() {
+        let f = FrictionParams::DEFAULT;
+        for i in 0..100 {
+            let th = 0.0631 * f64::from(i);
+            let ts = 9.0
+                * (1.0
+                    + 0.15 * (th - 0.5).cos()
+                    + 0.10 * (90.0 * th - 1.2).cos()
+                    + 0.03 * (180.0 * th - 2.6).cos());
+            assert!((f.static_friction(Worm::A, th) - (ts + 0.5)).abs() < 1e-12);
+            assert!((f.dynamic_friction(Worm::A, th) - (0.8 * ts + 0.5)).abs() < 1e-12);
+        }
+    }
+
+    /// Each case breaks one field and expects the error that names it.
+    #[test]
+    fn validation_names_the_bad_field() {
+        type Edit = fn(&mut Params);
+        let cases: [(Edit, ParamError); 24] = [
+            (|p| p.inertia = f64::NAN, ParamError::NotFinite("inertia")),
+            (|p| p.inertia = -1.0, ParamError::NotPositive("inertia")),
+            (|p| p.period = 0.0, ParamError::NotPositive("period")),
+            (
+                |p| p.period = f64::INFINITY,
+                ParamError::NotFinite("period"),
+            ),
+            (|p| p.teeth = 0, ParamError::NotPositive("teeth")),
+            (
+                |p| p.actuator.dac = DacResolution::Bits(0),
+                ParamError::OutOfRange("actuator.dac"),
+            ),
+            (
+                |p| p.actuator.dac = DacResolution::Bits(25),
+                ParamError::OutOfRange("actuator.dac"),
+            ),
+            (
+                |p| p.actuator.dac_min_v = 10.0,
+                ParamError::InvertedLimits("actuator.dac_min_v"),
+            ),
+            (
+                |p| p.actuator.dac_max_v = f64::NAN,
+                ParamError::NotFinite("actuator.dac_max_v"),
+            ),
+            (
+                |p| p.actuator.motor_gain = 0.0,
+                ParamError::NotPositive("actuator.motor_gain"),
+            ),
+            (
+                |p| p.actuator.gear_ratio = -90.0,
+                ParamError::NotPositive("actuator.gear_ratio"),
+            ),
+            (
+                |p| p.actuator.torque_limit = 0.0,
+                ParamError::NotPositive("actuator.torque_limit"),
+            ),
+            (
+                |p| p.encoder.counts_per_rev = 0,
+                ParamError::NotPositive("encoder.counts_per_rev"),
+            ),
+            (
+                |p| p.encoder.noise = -0.1,
+                ParamError::Negative("encoder.noise"),
+            ),
+            (
+                |p| p.friction.worm_b.static_friction = Profile::constant(f64::NAN),
+                ParamError::NotFinite("friction.worm_b.static_friction"),
+            ),
+            (
+                |p| {
+                    p.friction.worm_a.dynamic_friction =
+                        Profile::new(1.0, [Harmonic::new(1, 2.0, 0.0)])
+                },
+                ParamError::NegativeFriction("friction.worm_a.dynamic_friction"),
+            ),
+            (
+                |p| {
+                    p.friction.worm_a.dynamic_friction =
+                        p.friction.worm_a.static_friction.scaled(1.01)
+                },
+                ParamError::DynamicAboveStatic("friction.worm_a"),
+            ),
+            (
+                |p| p.friction.preload_drag = -0.5,
+                ParamError::Negative("friction.preload_drag"),
+            ),
+            (
+                |p| p.friction.viscous = f64::NAN,
+                ParamError::NotFinite("friction.viscous"),
+            ),
+            (
+                |p| p.friction.zero_velocity_band = 0.0,
+                ParamError::NotPositive("friction.zero_velocity_band"),
+            ),
+            (
+                |p| p.friction.variation = 0.6,
+                ParamError::OutOfRange("friction.variation"),
+            ),
+            (
+                |p| p.lugre.substep = 1e-2,
+                ParamError::StepTooLarge("lugre.substep"),
+            ),
+            (
+                |p| p.lugre.stiffness = 0.0,
+                ParamError::NotPositive("lugre.stiffness"),
+            ),
+            (
+                |p| p.stribeck.stribeck_velocity = -1.0,
+                ParamError::NotPositive("stribeck.stribeck_velocity"),
+            ),
+        ];
+        for (edit, expected) in cases {
+            let mut p = Params::DEFAULT;
+            edit(&mut p);
+            assert_eq!(p.validate(), Err(expected));
+            assert_eq!(p.validate().unwrap_err().field(), expected.field());
+        }
+    }
+
+    #[test]
+    fn viscous_margin_is_required_at_the_band_edge() {
+        let mut p = Params::DEFAULT;
+        let same = p.friction.worm_a.static_friction;
+        p.friction.worm_a.dynamic_friction = same;
+        p.friction.worm_b.dynamic_friction = p.friction.worm_b.static_friction;
+        assert_eq!(
+            p.validate(),
+            Ok(()),
+            "T_d = T_s is allowed without viscous friction"
+        );
+        p.friction.viscous = 1.0;
+        assert_eq!(
+            p.validate(),
+            Err(ParamError::DynamicAboveStatic("friction.worm_a"))
+        );
+    }
+
+    #[test]
+    fn errors_display_the_field() {
+        let text = format!("{}", ParamError::NotPositive("inertia"));
+        assert_eq!(text, "inertia must be positive");
+    }
+}
