@@ -48,21 +48,40 @@ fn result_lines(console: &str) -> Vec<String> {
 fn the_scenario_is_the_start_of_the_table_1_plan() {
     let params = Params::default();
     let specs = plan(&params, &Protocol::default()).expect("default plan");
-    let q = Plant::new(params, 0).expect("default plant").rad_per_count();
+    let q = Plant::new(params, 0)
+        .expect("default plant")
+        .rad_per_count();
     let classes = [
-        (PositionClass::FrictionIncrease, hil::Class::FrictionIncrease),
-        (PositionClass::FrictionDecrease, hil::Class::FrictionDecrease),
+        (
+            PositionClass::FrictionIncrease,
+            hil::Class::FrictionIncrease,
+        ),
+        (
+            PositionClass::FrictionDecrease,
+            hil::Class::FrictionDecrease,
+        ),
         (PositionClass::Random, hil::Class::Random),
     ];
     let mut expected = Vec::new();
     for (class, hil_class) in classes {
-        for s in specs.iter().filter(|s| s.class == class && s.repeat == 0).take(4) {
+        for s in specs
+            .iter()
+            .filter(|s| s.class == class && s.repeat == 0)
+            .take(4)
+        {
             let target = (s.target / q).round() as i64;
-            expected.push(hil::Move { class: hil_class, target, seed: s.seed });
+            expected.push(hil::Move {
+                class: hil_class,
+                target,
+                seed: s.seed,
+            });
         }
     }
     assert_eq!(hil::MOVES.as_slice(), expected.as_slice());
-    assert_eq!(f64::from(hil::WINDOW_TICKS) * params.period(), Protocol::default().window);
+    assert_eq!(
+        f64::from(hil::WINDOW_TICKS) * params.period,
+        Protocol::default().window
+    );
     assert_eq!(hil::STEP, Protocol::default().step);
 }
 
@@ -70,7 +89,10 @@ fn the_scenario_is_the_start_of_the_table_1_plan() {
 fn the_host_scenario_runs_without_faults_and_reaches_the_targets() {
     let mut reports = Vec::new();
     let summary = hil::run_scenario(|m| reports.push(*m)).expect("the scenario runs");
-    assert_eq!((summary.moves, summary.faults), (hil::MOVES.len() as u32, 0));
+    assert_eq!(
+        (summary.moves, summary.faults),
+        (hil::MOVES.len() as u32, 0)
+    );
     for r in &reports {
         assert!(r.final_error.abs() <= 2, "{r}");
     }
@@ -106,7 +128,8 @@ fn firmware_dir() -> PathBuf {
 /// The firmware's console output (see the module docs), or `None` without QEMU.
 fn firmware_console() -> Option<String> {
     if let Some(path) = std::env::var_os("TWINWORM_FIRMWARE_OUTPUT") {
-        let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("reading {}: {e}", path.to_string_lossy()));
+        let text = fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("reading {}: {e}", path.to_string_lossy()));
         return Some(text);
     }
     if !on_path("qemu-system-arm") {
@@ -115,7 +138,9 @@ fn firmware_console() -> Option<String> {
     let dir = firmware_dir();
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut build = Command::new(cargo);
-    build.args(["build", "--release", "--locked"]).current_dir(&dir);
+    build
+        .args(["build", "--release", "--locked"])
+        .current_dir(&dir);
     // The firmware workspace has its own target and flags; nothing of this build may leak in.
     for var in [
         "CARGO_TARGET_DIR",
@@ -136,15 +161,31 @@ fn firmware_console() -> Option<String> {
     let status_file = dir.join("target/qemu.status");
     let built = modified(&elf).expect("the firmware ELF exists after the build");
     let fresh = |p: &Path| modified(p).is_some_and(|t| t >= built);
-    if fresh(&out) && fresh(&status_file) && fs::read_to_string(&status_file).is_ok_and(|s| s.trim() == "0") {
+    if fresh(&out)
+        && fresh(&status_file)
+        && fs::read_to_string(&status_file).is_ok_and(|s| s.trim() == "0")
+    {
         return Some(fs::read_to_string(&out).expect("reading qemu.out"));
     }
 
     let console = fs::File::create(&out).expect("creating qemu.out");
     let status = Command::new("timeout")
         .arg("240")
-        .args(["qemu-system-arm", "-cpu", "cortex-m4", "-machine", "mps2-an386", "-nographic"])
-        .args(["-icount", "shift=0", "-semihosting-config", "enable=on,target=native", "-kernel"])
+        .args([
+            "qemu-system-arm",
+            "-cpu",
+            "cortex-m4",
+            "-machine",
+            "mps2-an386",
+            "-nographic",
+        ])
+        .args([
+            "-icount",
+            "shift=0",
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-kernel",
+        ])
         .arg(&elf)
         .stdin(Stdio::null())
         .stdout(console.try_clone().expect("dup qemu.out"))
@@ -154,7 +195,10 @@ fn firmware_console() -> Option<String> {
     let code = status.code().unwrap_or(-1);
     fs::write(&status_file, format!("{code}\n")).expect("writing qemu.status");
     let text = fs::read_to_string(&out).expect("reading qemu.out");
-    assert_eq!(code, 0, "QEMU exited with status {code} (124: timed out); console:\n{text}");
+    assert_eq!(
+        code, 0,
+        "QEMU exited with status {code} (124: timed out); console:\n{text}"
+    );
     Some(text)
 }
 

@@ -20,9 +20,13 @@
 mod stack;
 mod ticks;
 
+#[cfg(feature = "profile")]
+use core::hint::black_box;
 use cortex_m_rt::{ExceptionFrame, entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
 use panic_semihosting as _;
+#[cfg(feature = "profile")]
+use twinworm_control::fuzzy2;
 use twinworm_control::hil;
 
 #[entry]
@@ -67,6 +71,9 @@ fn main() -> ! {
         probe_overhead
     );
 
+    #[cfg(feature = "profile")]
+    profile(&clock, &calibration, &summary);
+
     if summary.faults == 0 {
         hprintln!("ok");
         debug::exit(debug::EXIT_SUCCESS);
@@ -77,6 +84,70 @@ fn main() -> ! {
     loop {
         cortex_m::asm::wfi();
     }
+}
+
+/// Where the instructions of an update go: the scenario once more with the rule base timed on
+/// its own (its bits must not change), and the cost of single operations of the tick.
+///
+/// Only with the `profile` feature: the second scenario is a second copy of the whole loop in
+/// flash, which would distort the flash budget of the default build.
+#[cfg(feature = "profile")]
+fn profile(clock: &ticks::Clock, calibration: &ticks::Calibration, summary: &hil::ScenarioReport) {
+    let rules = twinworm_fuzzy::paper::two_input::<f32>();
+    let probe = ticks::UpdateProbe::new(clock);
+    let timed = |e: f32, v: f32| {
+        probe.start();
+        let out = evaluate_out_of_line(&rules, e, v);
+        probe.stop();
+        out
+    };
+    let config = fuzzy2::Config::<f32>::default().with_rules(timed);
+    match hil::run_moves_with(&hil::MOVES, config, &mut hil::NoProbe, |_| ()) {
+        Ok(again) if again == *summary => {}
+        _ => fail("timing the rule base changed the scenario"),
+    }
+    let fuzzy = probe.stats();
+    let levels = clock.cost_of(calibration, 1000, |i| {
+        let e = (i % 100) as f32 * 0.01;
+        black_box(rules.system().levels(black_box(e), black_box(0.5 - e)));
+    });
+    let evaluate = clock.cost_of(calibration, 1000, |i| {
+        let e = (i % 100) as f32 * 0.01;
+        black_box(rules.evaluate(black_box(e), black_box(0.5 - e)));
+    });
+    let sqrtf = clock.cost_of(calibration, 1000, |i| {
+        black_box(libm::sqrtf(black_box(i as f32 + 1.0e4)));
+    });
+    let i64_to_f32 = clock.cost_of(calibration, 1000, |i| {
+        black_box(black_box(i64::from(i) - 500) as f32);
+    });
+    let i32_to_f32 = clock.cost_of(calibration, 1000, |i| {
+        black_box(black_box(i as i32 - 500) as f32);
+    });
+    hprintln!(
+        "profile fuzzy_evaluate_in_scenario mean={} max={}; sweep: evaluate={} of which levels={} (instructions)",
+        calibration.instructions_of(fuzzy.total_ticks) / fuzzy.updates.max(1),
+        calibration.instructions_of(fuzzy.max_ticks),
+        evaluate,
+        levels
+    );
+    hprintln!(
+        "profile sqrtf={} i64_to_f32={} i32_to_f32={} (instructions)",
+        sqrtf,
+        i64_to_f32,
+        i32_to_f32
+    );
+}
+
+/// The rule base as a real call, so that the probe around it times it alone.
+#[cfg(feature = "profile")]
+#[inline(never)]
+fn evaluate_out_of_line(
+    rules: &twinworm_fuzzy::paper::TwoInput<f32>,
+    e: f32,
+    v: f32,
+) -> Option<f32> {
+    rules.evaluate(e, v)
 }
 
 /// Prints `why` and ends the run with failure.

@@ -9,6 +9,7 @@
 //! SysTick is a 24-bit down-counter: an interval is `(start − end) mod 2^24` ticks, valid up to
 //! 2^24 ticks (671 million instructions), far more than one controller update.
 
+use core::cell::Cell;
 use cortex_m::peripheral::{SYST, syst::SystClkSource};
 use twinworm_control::hil::Probe;
 
@@ -78,12 +79,32 @@ impl Clock {
     /// bookkeeping of [`UpdateProbe`]), over many repetitions to beat the 40-instruction grain.
     pub fn probe_overhead(&self, calibration: &Calibration) -> u64 {
         const N: u64 = 10_000;
-        let mut probe = UpdateProbe::new(self);
+        let probe = UpdateProbe::new(self);
         for _ in 0..N {
-            core::hint::black_box(&mut probe).enter();
-            core::hint::black_box(&mut probe).leave();
+            core::hint::black_box(&probe).start();
+            core::hint::black_box(&probe).stop();
         }
         calibration.instructions_of(probe.stats().total_ticks) / N
+    }
+}
+
+impl Clock {
+    #[cfg(feature = "profile")]
+    /// Average instructions of one call of `f`, from `n` calls in a loop, less the loop itself
+    /// (the same loop around an empty closure). `f` gets the iteration number; pass it through
+    /// `black_box` so the calls cannot be folded.
+    pub fn cost_of(&self, calibration: &Calibration, n: u32, mut f: impl FnMut(u32)) -> u64 {
+        let start = self.now();
+        for i in 0..n {
+            f(core::hint::black_box(i));
+        }
+        let with = u64::from(self.since(start));
+        let start = self.now();
+        for i in 0..n {
+            core::hint::black_box(i);
+        }
+        let without = u64::from(self.since(start));
+        calibration.instructions_of(with.saturating_sub(without)) / u64::from(n.max(1))
     }
 }
 
@@ -100,11 +121,14 @@ pub struct Stats {
     pub max_ticks: u64,
 }
 
-/// Reads SysTick around every controller update of the scenario.
+/// Reads SysTick around a piece of code, many times, and keeps the totals.
+///
+/// It works through `&self` (the counters are [`Cell`]s) so that a closure given to the
+/// controller as its rule base can time the rule base alone.
 pub struct UpdateProbe<'a> {
     clock: &'a Clock,
-    start: u32,
-    stats: Stats,
+    start: Cell<u32>,
+    stats: Cell<Stats>,
 }
 
 impl<'a> UpdateProbe<'a> {
@@ -118,34 +142,47 @@ impl<'a> UpdateProbe<'a> {
         };
         Self {
             clock,
-            start: 0,
-            stats,
+            start: Cell::new(0),
+            stats: Cell::new(stats),
         }
     }
 
     /// What was measured.
     pub fn stats(&self) -> Stats {
-        let mut s = self.stats;
+        let mut s = self.stats.get();
         if s.updates == 0 {
             s.min_ticks = 0;
         }
         s
+    }
+
+    /// Starts one measurement.
+    #[inline(always)]
+    pub fn start(&self) {
+        self.start.set(self.clock.now());
+    }
+
+    /// Ends it.
+    #[inline(always)]
+    pub fn stop(&self) {
+        // Read the clock first: the bookkeeping below is outside the measured interval.
+        let ticks = u64::from(self.clock.since(self.start.get()));
+        let mut s = self.stats.get();
+        s.updates += 1;
+        s.total_ticks += ticks;
+        s.min_ticks = s.min_ticks.min(ticks);
+        s.max_ticks = s.max_ticks.max(ticks);
+        self.stats.set(s);
     }
 }
 
 impl Probe for UpdateProbe<'_> {
     #[inline(always)]
     fn enter(&mut self) {
-        self.start = self.clock.now();
+        self.start();
     }
     #[inline(always)]
     fn leave(&mut self) {
-        // Read the clock first: the bookkeeping below is outside the measured interval.
-        let ticks = u64::from(self.clock.since(self.start));
-        let s = &mut self.stats;
-        s.updates += 1;
-        s.total_ticks += ticks;
-        s.min_ticks = s.min_ticks.min(ticks);
-        s.max_ticks = s.max_ticks.max(ticks);
+        self.stop();
     }
 }

@@ -36,6 +36,7 @@
 use crate::{
     ConfigError, Controller, Output, fuzzy2,
     run::Runner,
+    schedule::Schedule2,
     sim::Sim,
     supervisor::FaultCause,
     telemetry::{Sample, Sink},
@@ -279,10 +280,32 @@ pub fn run_scenario(on_move: impl FnMut(&MoveReport)) -> Result<ScenarioReport, 
 pub fn run_moves<P: Probe + ?Sized>(
     moves: &[Move],
     probe: &mut P,
+    on_move: impl FnMut(&MoveReport),
+) -> Result<ScenarioReport, Error> {
+    run_moves_with(moves, fuzzy2::Config::<f32>::default(), probe, on_move)
+}
+
+/// [`run_moves`] with another configuration of the fuzzy-2 PD, e.g. a rule base wrapped to
+/// time it, or a different tuning.
+///
+/// ```
+/// use twinworm_control::{fuzzy2, hil};
+///
+/// // The paper's rules behind a closure: the same bits as the default configuration.
+/// let rules = twinworm_fuzzy::paper::two_input::<f32>();
+/// let config = fuzzy2::Config::<f32>::default().with_rules(|e: f32, v: f32| rules.evaluate(e, v));
+/// let moves = &hil::MOVES[..1];
+/// let wrapped = hil::run_moves_with(moves, config, &mut hil::NoProbe, |_| ())?;
+/// assert_eq!(wrapped, hil::run_moves(moves, &mut hil::NoProbe, |_| ())?);
+/// # Ok::<(), hil::Error>(())
+/// ```
+pub fn run_moves_with<R: Schedule2<f32> + Clone, P: Probe + ?Sized>(
+    moves: &[Move],
+    config: fuzzy2::Config<f32, R>,
+    probe: &mut P,
     mut on_move: impl FnMut(&MoveReport),
 ) -> Result<ScenarioReport, Error> {
     let params = Params::default();
-    let config = fuzzy2::Config::<f32>::default();
     let mut scenario = Fnv1a::new();
     let mut summary = ScenarioReport {
         moves: 0,
@@ -290,7 +313,7 @@ pub fn run_moves<P: Probe + ?Sized>(
         hash: 0,
     };
     for (index, spec) in moves.iter().enumerate() {
-        let report = run_move(index as u32, spec, &params, &config, probe)?;
+        let report = run_move(index as u32, spec, &params, config.clone(), probe)?;
         scenario.write(&report.hash.to_le_bytes());
         scenario.write(&report.final_error.to_le_bytes());
         scenario.write(&report.final_kp_bits.to_le_bytes());
@@ -302,11 +325,11 @@ pub fn run_moves<P: Probe + ?Sized>(
     Ok(summary)
 }
 
-fn run_move<P: Probe + ?Sized>(
+fn run_move<R: Schedule2<f32>, P: Probe + ?Sized>(
     index: u32,
     spec: &Move,
     params: &Params,
-    config: &fuzzy2::Config<f32>,
+    config: fuzzy2::Config<f32, R>,
     probe: &mut P,
 ) -> Result<MoveReport, Error> {
     let mut plant = Plant::new(*params, spec.seed)?;
