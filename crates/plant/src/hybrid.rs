@@ -244,35 +244,36 @@ impl Hybrid {
             };
             let net = |x: f64| d * drive - ls.eval(os + x);
 
+            // An event already due at the start (rounding at a phase change) ends the phase.
+            let (g0, n0) = if slide {
+                (d * w0 - dv, 1.0)
+            } else {
+                (1.0, net(0.0))
+            };
+            if g0 < 0.0 {
+                return Outcome::Edge;
+            }
+            if n0 <= 0.0 {
+                return Outcome::Held;
+            }
+            let (dx, w1) = rk4(&acc, w0, h);
             if slide {
-                let g0 = d * w0 - dv;
-                if g0 < 0.0 {
-                    return Outcome::Edge;
-                }
-                let (dx, w1) = rk4(&acc, w0, h);
                 let gh = d * w1 - dv;
                 if gh <= 0.0 {
-                    let tau = locate(|t| d * rk4(&acc, w0, t).1 - dv, h, g0, gh);
+                    let tau = locate(|t| d * rk4_cold(&acc, w0, t).1 - dv, h, g0, gh);
                     finish(m, rem, &acc, tau);
                     return Outcome::Edge;
                 }
-                m.theta += dx;
-                m.omega = w1;
             } else {
-                let n0 = net(0.0);
-                if n0 <= 0.0 {
-                    return Outcome::Held;
-                }
-                let (dx, w1) = rk4(&acc, w0, h);
                 let (nh, eh) = (net(dx), dv - d * w1);
                 if nh <= 0.0 || eh <= 0.0 {
                     let held = if nh <= 0.0 {
-                        locate(|t| net(rk4(&acc, w0, t).0), h, n0, nh)
+                        locate(|t| net(rk4_cold(&acc, w0, t).0), h, n0, nh)
                     } else {
                         f64::INFINITY
                     };
                     let edge = if eh <= 0.0 {
-                        locate(|t| dv - d * rk4(&acc, w0, t).1, h, dv - d * w0, eh)
+                        locate(|t| dv - d * rk4_cold(&acc, w0, t).1, h, dv - d * w0, eh)
                     } else {
                         f64::INFINITY
                     };
@@ -284,9 +285,9 @@ impl Hybrid {
                     finish(m, rem, &acc, tau);
                     return outcome;
                 }
-                m.theta += dx;
-                m.omega = w1;
             }
+            m.theta += dx;
+            m.omega = w1;
             *rem -= h;
         }
         Outcome::Elapsed
@@ -295,7 +296,7 @@ impl Hybrid {
 
 /// Takes the RK4 step of length `tau` that ends at a located event.
 fn finish(m: &mut Motion, rem: &mut f64, acc: &impl Fn(f64, f64) -> f64, tau: f64) {
-    let (dx, w) = rk4(acc, m.omega, tau);
+    let (dx, w) = rk4_cold(acc, m.omega, tau);
     m.theta += dx;
     m.omega = w;
     *rem = (*rem - tau).max(0.0);
@@ -328,6 +329,12 @@ fn rk4(acc: &impl Fn(f64, f64) -> f64, w0: f64, h: f64) -> (f64, f64) {
         h6 * (w0 + 2.0 * (w2 + w3) + w4),
         w0 + h6 * (a1 + 2.0 * (a2 + a3) + a4),
     )
+}
+
+/// [`rk4`] out of line, for the rare event searches: keeps the flash image small on the MCU.
+#[inline(never)]
+fn rk4_cold(acc: &impl Fn(f64, f64) -> f64, w0: f64, h: f64) -> (f64, f64) {
+    rk4(acc, w0, h)
 }
 
 /// The first `τ ∈ (0, h]` with `g(τ) ≤ 0`, given `g(0) = g0 ≥ 0 ≥ g(h) = gh`, by the Illinois

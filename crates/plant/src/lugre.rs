@@ -147,3 +147,103 @@ impl Friction for LuGre {
         &self.worms.params
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::flat;
+    use crate::{LuGreParams, Plant};
+
+    /// The stick-slip experiment of Canudas de Wit et al. (1995), section on stick-slip: a unit
+    /// mass with `F_s = 1.5`, `F_c = 1`, `σ0 = 1e5`, `σ1 = √1e5`, `σ2 = 0.4`, `v_s = 0.001`
+    /// pulled through a spring `k = 2` whose end moves at 0.1 (here rotary: rad, N·m, kg·m²).
+    /// The paper shows periodic stick-slip: the spring force climbs while the mass sticks,
+    /// the mass breaks away near `F_s`, slips faster than the pull, and sticks again. Checked:
+    /// at least 4 slips in 40 s, each breaking away at a spring force within 5 % of `F_s`,
+    /// peak slip velocity above twice the pull velocity, near-zero velocity while sticking,
+    /// and cycles of equal length (within 2 %) once the first one is over.
+    #[test]
+    fn reproduces_the_stick_slip_of_the_1995_paper() {
+        let mut p = flat(1.5, 1.0);
+        p.inertia = 1.0;
+        p.friction.viscous = 0.4;
+        p.lugre = LuGreParams {
+            stiffness: 1e5,
+            damping: 1e5f64.sqrt(),
+            stribeck_velocity: 1e-3,
+            substep: 1e-5,
+        };
+        let mut plant = Plant::<LuGre>::with_model(p, 0).unwrap();
+        let (k, v_pull) = (2.0, 0.1);
+        let mut sliding = false;
+        let mut ended = f64::INFINITY;
+        let (mut starts, mut breakaway, mut peak) = (Vec::new(), Vec::new(), Vec::new());
+        let mut stuck_speed: f64 = 0.0;
+        let mut force = 0.0;
+        for n in 0..40_000u32 {
+            let t = f64::from(n) * p.period;
+            force = k * (v_pull * t - plant.state().theta);
+            let m = plant.step(force);
+            if !sliding && m.omega > 0.5 * v_pull {
+                sliding = true;
+                starts.push(m.time);
+                breakaway.push(force);
+                peak.push(m.omega);
+            } else if sliding && m.omega < 0.1 * v_pull {
+                sliding = false;
+                ended = m.time;
+            }
+            if sliding {
+                let last = peak.len() - 1;
+                peak[last] = peak[last].max(m.omega);
+            } else if m.time > ended + 0.5 && force < 1.3 {
+                // Well inside a stick phase: after the slip has died out, before breakaway.
+                stuck_speed = stuck_speed.max(m.omega.abs());
+            }
+        }
+        assert!(force.is_finite());
+        assert!(starts.len() >= 4, "slips at {starts:?}");
+        for &f in &breakaway {
+            assert!(
+                (f - 1.5).abs() < 0.075,
+                "breakaway at {f} (F_s = 1.5): {breakaway:?}"
+            );
+        }
+        for &v in &peak {
+            assert!(v > 2.0 * v_pull, "peak slip speed {v}");
+        }
+        assert!(
+            stuck_speed < 0.01 * v_pull,
+            "creep while stuck {stuck_speed}"
+        );
+        let periods: Vec<f64> = starts.windows(2).map(|w| w[1] - w[0]).collect();
+        for w in periods.windows(2) {
+            assert!(
+                (w[1] - w[0]).abs() < 0.02 * w[0],
+                "cycle lengths {periods:?}"
+            );
+        }
+    }
+
+    /// Below breakaway, LuGre only deflects its bristles: at rest `F = σ0·z` must balance the
+    /// torque, so the steady deflection is `z = T/σ0` (independent of the integration). The
+    /// wheel moves by that plus the small creep `∫σ0|v|z/g dt` while the bristles load.
+    #[test]
+    fn presliding_deflection_is_torque_over_stiffness() {
+        let p = crate::Params::DEFAULT;
+        let mut plant = Plant::<LuGre>::with_model(p, 0).unwrap();
+        plant.reset_to(0.5);
+        let t_in = 5.0 * 0.087890625;
+        let mut m = plant.step(t_in);
+        for _ in 0..2000 {
+            m = plant.step(t_in);
+        }
+        let z = plant.friction().bristle();
+        assert!((z - t_in / p.lugre.stiffness).abs() < 1e-6 * z, "{z}");
+        let moved = m.theta - 0.5;
+        assert!(z <= moved && moved < 1.1 * z, "moved {moved}, z {z}");
+        assert_eq!(m.contact, Contact::Stuck);
+        plant.reset_to(0.0);
+        assert_eq!(plant.friction().bristle(), 0.0);
+    }
+}

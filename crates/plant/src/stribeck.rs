@@ -8,7 +8,7 @@
 //! ```
 //!
 //! Integrated by the same event-driven scheme as [`Karnopp`](crate::Karnopp). Below `7·v_s`
-//! the RK4 step is also limited so that the speed changes by at most `v_s/5` per step (the
+//! the RK4 step is also limited so that the speed changes by at most `v_s/10` per step (the
 //! curve is resolved); above, the speed stays beyond `6·v_s`, where `exp(−36) < 3e-16`
 //! leaves the Coulomb level, and the step is limited by the friction expansion only. For
 //! `(ω/v_s)² > 40` the exponential is skipped (`exp(−40) ≈ 4e-18`, below an ulp of `F`).
@@ -32,7 +32,7 @@ struct Curve {
 
 impl Curve {
     /// Fraction of `v_s` the speed may change in one step in the curved region.
-    const RESOLUTION: f64 = 0.2;
+    const RESOLUTION: f64 = 0.1;
 }
 
 impl SlidingLaw for Curve {
@@ -99,5 +99,67 @@ impl Friction for Stribeck {
     }
     fn params(&self) -> &FrictionParams {
         &self.core.worms.params
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Plant;
+    use crate::testing::flat;
+
+    fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: u32) -> f64 {
+        let h = (b - a) / f64::from(n);
+        let inner: f64 = (1..n)
+            .map(|i| f(a + f64::from(i) * h) * if i % 2 == 1 { 4.0 } else { 2.0 })
+            .sum();
+        (f(a) + inner + f(b)) * h / 3.0
+    }
+
+    /// Coasting from `ω0` with no torque on flat profiles: `J·ω' = −F(ω)` until `ω = DV`, so
+    /// the stop takes `∫ J/F dω` and travels `∫ Jω/F dω` over `[DV, ω0]` (Simpson in the test).
+    #[test]
+    fn coasting_stop_matches_the_quadrature_of_the_curve() {
+        let (ts, td, vs, w0) = (9.0, 7.2, 0.01, 0.1);
+        let p = flat(ts, td);
+        let (j, dv) = (p.inertia, p.friction.zero_velocity_band);
+        let curve = |w: f64| td + (ts - td) * (-(w / vs) * (w / vs)).exp();
+        let t_stop = simpson(|w| j / curve(w), dv, w0, 200_000);
+        let distance = simpson(|w| j * w / curve(w), dv, w0, 200_000);
+        let mut plant = Plant::<Stribeck>::with_model(p, 0).unwrap();
+        plant.set_motion(0.0, w0);
+        let stop_period = (t_stop / p.period).ceil() as u32;
+        for n in 1..=stop_period + 100 {
+            let m = plant.step(0.0);
+            assert_eq!(m.contact == Contact::Stuck, n >= stop_period, "{n}");
+        }
+        let theta = plant.state().theta;
+        assert!(
+            (theta - distance).abs() < 1e-9 * distance,
+            "{theta} vs {distance}"
+        );
+    }
+
+    #[test]
+    fn curve_falls_from_static_to_coulomb() {
+        let p = Params::DEFAULT;
+        let s = Stribeck::from_params(&p);
+        let (ts, td) = (
+            s.static_friction(Worm::A, 0.4),
+            s.dynamic_friction(Worm::A, 0.4),
+        );
+        assert!((s.curve(Worm::A, 0.4, 0.0) - ts).abs() < 1e-12);
+        assert!(
+            (s.curve(Worm::A, 0.4, -0.01) - (td + (ts - td) / core::f64::consts::E)).abs() < 1e-12
+        );
+        assert_eq!(s.curve(Worm::A, 0.4, 1.0), td);
+    }
+
+    #[test]
+    fn breakaway_is_at_the_static_level_as_in_karnopp() {
+        let p = flat(9.0, 7.2);
+        let mut plant = Plant::<Stribeck>::with_model(p, 0).unwrap();
+        assert_eq!(plant.step(8.99).contact, Contact::Stuck);
+        assert_eq!(plant.step(9.01).contact, Contact::Sliding);
     }
 }
