@@ -2,6 +2,13 @@
 //!
 //! A sink may fail (a full disk, a closed socket); the loop keeps controlling the table — the
 //! table's safety never depends on logging — and hands the first error back to the caller.
+//!
+//! Sinks here: [`Discard`], a `Vec` of samples (std), and, with the `telemetry` feature,
+//! `mcap::McapSink`, which writes MCAP files that Foxglove and Python's `mcap` read.
+
+#[cfg(feature = "telemetry")]
+#[cfg_attr(docsrs, doc(cfg(feature = "telemetry")))]
+pub mod mcap;
 
 use crate::{controller::Output, supervisor::FaultCause};
 

@@ -1,0 +1,528 @@
+//! MCAP telemetry: a [`Sink`] that writes every tick, every move summary and the run's
+//! configuration to an MCAP file, and a reader for it (std feature `telemetry`).
+//!
+//! # Format
+//!
+//! An [MCAP](https://mcap.dev) file with JSON messages (`message_encoding = "json"`) whose
+//! channels carry JSON schemas (`encoding = "jsonschema"`), so Foxglove lists and plots every
+//! field and Python's `mcap` package reads it with nothing but `json.loads`. Channels:
+//!
+//! | topic | schema | one message per |
+//! |---|---|---|
+//! | `/twinworm/config` | `twinworm.Config` | log ([`RunConfig`]: plant, controllers, protocol, seed, version) |
+//! | `/twinworm/sample` | `twinworm.Sample` | control tick ([`SampleMessage`]) |
+//! | `/twinworm/move` | `twinworm.Move` | move ([`MoveMessage`]) |
+//!
+//! (Identification adds its own channels, see `crate::identify`.)
+//!
+//! **Log time is simulated time**, in ns: the moves of a log are laid end to end on one clock
+//! that starts at 0, and tick `k` of a move is logged `k·T` after the move's start (the
+//! plant's own clock of that move, whose every move starts from a fresh plant at t = 0).
+//! Publish time equals log time; sequence numbers count the messages of the log from 0.
+//!
+//! **Durability.** Messages go into zstd-compressed chunks (1 MiB uncompressed by default).
+//! The configuration is flushed in a chunk of its own and every move summary ends a chunk
+//! ([`McapSink::end_move`]), so a process killed mid-run leaves a file whose complete chunks —
+//! at least every finished move — still read (see [`read::Recording::truncated`]).
+//!
+//! **Errors.** Every write returns a [`TelemetryError`]; the loop keeps controlling and hands
+//! it back ([`crate::run::SinkFailure`]). Nothing is ever dropped silently.
+//!
+//! ```
+//! use twinworm_control::{pd, run::Runner, sim::Sim, telemetry::mcap::{McapSink, MoveLabel, RunConfig, read}};
+//! use twinworm_plant::{Params, Plant};
+//!
+//! let params = Params::default();
+//! let mut sink = McapSink::new(std::io::Cursor::new(Vec::new()), &RunConfig::new("doc").with_plant(&params))?;
+//! let mut sim = Sim::new(Plant::new(params, 1)?);
+//! let mut controller = pd::Config::default().build()?;
+//! sink.begin_move(&MoveLabel::new("pd"));
+//! let result = Runner::default().run_move(&mut sim, &mut controller, 100, 50, &mut sink)?;
+//! sink.end_move(&result)?;
+//! let bytes = sink.finish()?.into_inner();
+//! let log = read::Recording::from_bytes(&bytes)?;
+//! assert_eq!(log.samples.len(), 50);
+//! assert_eq!(log.moves[0].final_error, result.final_error);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod config;
+pub mod read;
+pub mod schema;
+
+pub use config::{RunConfig, controllers_json, params_json, profile_json};
+pub use schema::{
+    CONFIG_TOPIC, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC, SampleMessage, SaturationTag, WormTag,
+};
+
+use super::{Sample, Sink};
+use crate::run::MoveResult;
+use serde::Serialize;
+use std::{
+    collections::BTreeMap,
+    fs::File,
+    io::{BufWriter, Seek, Write},
+    path::Path,
+};
+
+/// A failed write of an MCAP log.
+#[derive(Debug)]
+pub enum TelemetryError {
+    /// The file could not be created or written.
+    Io(std::io::Error),
+    /// The MCAP writer failed (it wraps I/O errors of chunk writes, too).
+    Mcap(::mcap::McapError),
+    /// A message could not be encoded as JSON.
+    Json(serde_json::Error),
+}
+
+impl core::fmt::Display for TelemetryError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Io(e) => write!(f, "cannot write the MCAP log: {e}"),
+            Self::Mcap(::mcap::McapError::Io(e)) => write!(f, "cannot write the MCAP log: {e}"),
+            Self::Mcap(e) => write!(f, "cannot write the MCAP log: {e}"),
+            Self::Json(e) => write!(f, "cannot encode a log message as JSON: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for TelemetryError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Io(e) => Some(e),
+            Self::Mcap(e) => Some(e),
+            Self::Json(e) => Some(e),
+        }
+    }
+}
+
+impl From<std::io::Error> for TelemetryError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
+}
+
+impl From<::mcap::McapError> for TelemetryError {
+    fn from(e: ::mcap::McapError) -> Self {
+        Self::Mcap(e)
+    }
+}
+
+impl From<serde_json::Error> for TelemetryError {
+    fn from(e: serde_json::Error) -> Self {
+        Self::Json(e)
+    }
+}
+
+/// Chunking and compression of a log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// Uncompressed size at which a chunk is closed, bytes. Default 1 MiB.
+    pub chunk_size: u64,
+    /// Compress chunks with zstd (default) or store them uncompressed.
+    pub compression: Compression,
+}
+
+/// Chunk compression.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Compression {
+    /// zstd, default level, single-threaded (Foxglove and Python's `mcap` read it).
+    #[default]
+    Zstd,
+    /// Uncompressed chunks.
+    None,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            chunk_size: 1 << 20,
+            compression: Compression::Zstd,
+        }
+    }
+}
+
+/// A channel of a [`Log`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ChannelId(u16);
+
+/// A general JSON-over-MCAP writer: channels with JSON schemas, messages at given log times.
+///
+/// [`McapSink`] builds the twinworm channels on it; identification adds its own.
+pub struct Log<W: Write + Seek> {
+    writer: ::mcap::Writer<W>,
+    buf: Vec<u8>,
+    sequence: u32,
+}
+
+impl<W: Write + Seek> core::fmt::Debug for Log<W> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Log")
+            .field("sequence", &self.sequence)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Log<BufWriter<File>> {
+    /// Creates (or truncates) the file at `path`.
+    pub fn create(path: &Path, options: &Options) -> Result<Self, TelemetryError> {
+        let file = File::create(path)?;
+        Self::with_options(BufWriter::new(file), options)
+    }
+}
+
+impl<W: Write + Seek> Log<W> {
+    /// A log with the default [`Options`] writing into `w`.
+    pub fn new(w: W) -> Result<Self, TelemetryError> {
+        Self::with_options(w, &Options::default())
+    }
+
+    /// A log with `options` writing into `w` (the MCAP header is written at once).
+    pub fn with_options(w: W, options: &Options) -> Result<Self, TelemetryError> {
+        let compression = match options.compression {
+            Compression::Zstd => Some(::mcap::Compression::Zstd),
+            Compression::None => None,
+        };
+        let writer = ::mcap::WriteOptions::new()
+            .profile("")
+            .library(concat!("twinworm-control/", env!("CARGO_PKG_VERSION")))
+            .compression(compression)
+            // In-line compression: deterministic cost, no worker threads per file.
+            .compression_threads(0)
+            .chunk_size(Some(options.chunk_size.max(1)))
+            .create(w)?;
+        Ok(Self {
+            writer,
+            buf: Vec::with_capacity(1024),
+            sequence: 0,
+        })
+    }
+
+    /// Adds a channel `topic` of JSON messages with the JSON schema `schema` named
+    /// `schema_name`.
+    pub fn channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema: &serde_json::Value,
+    ) -> Result<ChannelId, TelemetryError> {
+        let schema_bytes = serde_json::to_vec(schema)?;
+        let schema_id = self
+            .writer
+            .add_schema(schema_name, "jsonschema", &schema_bytes)?;
+        let id = self
+            .writer
+            .add_channel(schema_id, topic, "json", &BTreeMap::new())?;
+        Ok(ChannelId(id))
+    }
+
+    /// Writes `message` as JSON on `channel` at `log_time_ns` (ns of simulated time).
+    pub fn write<T: Serialize + ?Sized>(
+        &mut self,
+        channel: ChannelId,
+        log_time_ns: u64,
+        message: &T,
+    ) -> Result<(), TelemetryError> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, message)?;
+        let header = ::mcap::records::MessageHeader {
+            channel_id: channel.0,
+            sequence: self.sequence,
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        self.writer.write_to_known_channel(&header, &self.buf)?;
+        self.sequence = self.sequence.wrapping_add(1);
+        Ok(())
+    }
+
+    /// Closes the current chunk and flushes it to the underlying writer: everything written so
+    /// far survives the process being killed.
+    pub fn flush(&mut self) -> Result<(), TelemetryError> {
+        self.writer.flush()?;
+        Ok(())
+    }
+
+    /// Writes the summary, footer and end magic and returns the underlying writer, flushed.
+    pub fn finish(self) -> Result<W, TelemetryError> {
+        let mut writer = self.writer;
+        writer.finish()?;
+        let mut w = writer.into_inner();
+        w.flush()?;
+        Ok(w)
+    }
+}
+
+/// What a move is, for its summary on `/twinworm/move`.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct MoveLabel {
+    /// Controller name.
+    pub controller: String,
+    /// Table 1 position class, if any.
+    pub class: Option<String>,
+    /// Index of the target within its class.
+    pub target_index: Option<u32>,
+    /// Repeat number.
+    pub repeat: Option<u32>,
+    /// Plant seed of the move.
+    pub seed: Option<u64>,
+}
+
+impl MoveLabel {
+    /// A move of `controller` with nothing else known.
+    pub fn new(controller: &str) -> Self {
+        Self {
+            controller: controller.to_string(),
+            ..Self::default()
+        }
+    }
+
+    /// The label of a Table 1 move.
+    pub fn of_spec(
+        kind: crate::experiment::ControllerKind,
+        spec: &crate::experiment::MoveSpec,
+    ) -> Self {
+        let class = serde_json::to_value(spec.class)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string));
+        Self {
+            controller: kind.name().to_string(),
+            class,
+            target_index: u32::try_from(spec.target_index).ok(),
+            repeat: u32::try_from(spec.repeat).ok(),
+            seed: Some(spec.seed),
+        }
+    }
+}
+
+/// The runner's [`Sink`] writing an MCAP log: samples, move summaries and the configuration.
+///
+/// Call [`McapSink::begin_move`] before and [`McapSink::end_move`] after each
+/// [`crate::run::Runner::run_move`]; samples recorded without them still get a monotonic log
+/// time (a tick index that does not grow starts a new move) but no summary.
+pub struct McapSink<W: Write + Seek> {
+    log: Log<W>,
+    sample: ChannelId,
+    summary: ChannelId,
+    period_ns: u64,
+    rad_per_count: f64,
+    /// Log time of tick 0 of the current move, ns.
+    origin_ns: u64,
+    last_tick: Option<u32>,
+    move_index: u32,
+    label: MoveLabel,
+    worm: Option<WormTag>,
+    ended: bool,
+}
+
+impl<W: Write + Seek> core::fmt::Debug for McapSink<W> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("McapSink")
+            .field("move_index", &self.move_index)
+            .field("origin_ns", &self.origin_ns)
+            .finish_non_exhaustive()
+    }
+}
+
+impl McapSink<BufWriter<File>> {
+    /// Creates the log file at `path` and writes `config` to it.
+    pub fn create(path: &Path, config: &RunConfig) -> Result<Self, TelemetryError> {
+        let file = File::create(path)?;
+        Self::with_options(BufWriter::new(file), config, &Options::default())
+    }
+}
+
+/// Seconds to integer nanoseconds (non-finite or negative: 0).
+fn nanos(seconds: f64) -> u64 {
+    if seconds.is_finite() && seconds > 0.0 {
+        (seconds * 1e9).round() as u64
+    } else {
+        0
+    }
+}
+
+impl<W: Write + Seek> McapSink<W> {
+    /// A sink writing into `w` with the default [`Options`]; writes `config` at once.
+    pub fn new(w: W, config: &RunConfig) -> Result<Self, TelemetryError> {
+        Self::with_options(w, config, &Options::default())
+    }
+
+    /// A sink writing into `w` with `options`; writes `config` in a chunk of its own.
+    ///
+    /// The period and encoder resolution of `config` turn ticks into log times and counts
+    /// into radians.
+    pub fn with_options(w: W, config: &RunConfig, options: &Options) -> Result<Self, TelemetryError> {
+        let mut log = Log::with_options(w, options)?;
+        let cfg = log.channel(CONFIG_TOPIC, schema::CONFIG_SCHEMA, &schema::config_schema())?;
+        let sample = log.channel(SAMPLE_TOPIC, schema::SAMPLE_SCHEMA, &schema::sample_schema())?;
+        let summary = log.channel(MOVE_TOPIC, schema::MOVE_SCHEMA, &schema::move_schema())?;
+        log.write(cfg, 0, &config.to_json())?;
+        log.flush()?;
+        Ok(Self {
+            log,
+            sample,
+            summary,
+            period_ns: nanos(config.period).max(1),
+            rad_per_count: config.rad_per_count,
+            origin_ns: 0,
+            last_tick: None,
+            move_index: 0,
+            label: MoveLabel::default(),
+            worm: None,
+            ended: true,
+        })
+    }
+
+    /// The underlying log, to add channels of one's own.
+    pub fn log_mut(&mut self) -> &mut Log<W> {
+        &mut self.log
+    }
+
+    /// Log time of the next move's first tick, ns of simulated time.
+    pub fn clock_ns(&self) -> u64 {
+        self.next_origin()
+    }
+
+    fn next_origin(&self) -> u64 {
+        match self.last_tick {
+            Some(t) => self
+                .origin_ns
+                .saturating_add((u64::from(t) + 1).saturating_mul(self.period_ns)),
+            None => self.origin_ns,
+        }
+    }
+
+    /// Starts a move labelled `label`: its ticks follow the previous move's on the log clock.
+    pub fn begin_move(&mut self, label: &MoveLabel) {
+        if !self.ended {
+            // The previous move had no summary: count it anyway so indices stay unique.
+            self.move_index = self.move_index.saturating_add(1);
+        }
+        self.origin_ns = self.next_origin();
+        self.last_tick = None;
+        self.label = label.clone();
+        self.worm = None;
+        self.ended = false;
+    }
+
+    /// Writes the summary of the move that just ran and flushes its chunk to the file.
+    pub fn end_move(&mut self, result: &MoveResult<f64>) -> Result<(), TelemetryError> {
+        let period = self.period_ns as f64 * 1e-9;
+        let end_ns = self
+            .origin_ns
+            .saturating_add(u64::from(result.ticks).saturating_mul(self.period_ns));
+        let message = MoveMessage {
+            move_index: self.move_index,
+            controller: self.label.controller.clone(),
+            class: self.label.class.clone(),
+            target_index: self.label.target_index,
+            repeat: self.label.repeat,
+            seed: self.label.seed,
+            start_time: self.origin_ns as f64 * 1e-9,
+            target: result.target,
+            final_counts: result.final_counts,
+            final_error: result.final_error,
+            settling_tick: result.settling_tick,
+            settling_time: result.settling_tick.map(|t| f64::from(t) * period),
+            overshoot: result.overshoot,
+            limit_cycle: result.limit_cycle,
+            final_kp: result.final_kp,
+            fault: result.fault.map(|(_, cause)| cause.to_string()),
+            fault_tick: result.fault.map(|(tick, _)| tick),
+            ticks: result.ticks,
+        };
+        self.log.write(self.summary, end_ns, &message)?;
+        self.log.flush()?;
+        // The next move starts where this window ended.
+        self.last_tick = result.ticks.checked_sub(1).or(self.last_tick);
+        self.move_index = self.move_index.saturating_add(1);
+        self.ended = true;
+        Ok(())
+    }
+
+    /// Writes the summary and footer and returns the writer, flushed.
+    pub fn finish(self) -> Result<W, TelemetryError> {
+        self.log.finish()
+    }
+}
+
+impl<W: Write + Seek> Sink<f64> for McapSink<W> {
+    type Error = TelemetryError;
+
+    fn record(&mut self, s: &Sample<f64>) -> Result<(), TelemetryError> {
+        if self.ended {
+            // Samples outside begin_move/end_move: an unlabelled move.
+            self.begin_move(&MoveLabel::default());
+        } else if self.last_tick.is_some_and(|last| s.tick <= last) {
+            // The tick index restarted: a new move without begin_move.
+            let label = self.label.clone();
+            self.begin_move(&label);
+        }
+        let time_ns = self
+            .origin_ns
+            .saturating_add(u64::from(s.tick).saturating_mul(self.period_ns));
+        self.last_tick = Some(s.tick);
+        let o = &s.output;
+        self.worm = WormTag::carrying(o.torque, self.worm);
+        let message = SampleRef {
+            move_index: self.move_index,
+            tick: s.tick,
+            time: time_ns as f64 * 1e-9,
+            target: s.target,
+            counts: s.counts,
+            position: s.counts as f64 * self.rad_per_count,
+            error_counts: s.target.saturating_sub(s.counts),
+            error: o.error,
+            velocity: o.velocity,
+            torque: o.torque,
+            p: o.p,
+            d: o.d,
+            i: o.i,
+            kp: o.kp,
+            kd: o.kd,
+            delta_kp: o.delta_kp,
+            saturation: o.saturation.into(),
+            worm: self.worm,
+            fault: s.fault.map(FaultText),
+        };
+        self.log.write(self.sample, time_ns, &message)
+    }
+}
+
+/// [`SampleMessage`] as written: no allocation per tick.
+#[derive(Serialize)]
+struct SampleRef {
+    #[serde(rename = "move")]
+    move_index: u32,
+    tick: u32,
+    time: f64,
+    target: i64,
+    counts: i64,
+    position: f64,
+    error_counts: i64,
+    error: f64,
+    velocity: f64,
+    torque: f64,
+    p: f64,
+    d: f64,
+    i: f64,
+    kp: f64,
+    kd: f64,
+    delta_kp: f64,
+    saturation: SaturationTag,
+    worm: Option<WormTag>,
+    fault: Option<FaultText>,
+}
+
+/// A fault cause serialised through its `Display`.
+struct FaultText(crate::supervisor::FaultCause);
+
+impl Serialize for FaultText {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(&self.0)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,239 @@
+//! The configuration message: every parameter a run depends on, as JSON.
+//!
+//! The plant and controller parameter structs are `no_std` and carry no serde derives, so
+//! they are written out field by field here, with the same names as in Rust.
+
+use crate::{
+    axis::Axis,
+    experiment::{Controllers, Protocol},
+    pd,
+};
+use serde_json::{Value, json};
+use twinworm_plant::{DacResolution, Params, Profile, WormFriction};
+
+/// What a log records about its run (`/twinworm/config`).
+///
+/// ```
+/// use twinworm_control::telemetry::mcap::RunConfig;
+/// let config = RunConfig::new("simulate").with_seed(7);
+/// let json = config.to_json();
+/// assert_eq!(json["kind"], "simulate");
+/// assert_eq!(json["seed"], 7);
+/// assert_eq!(json["crate_version"], env!("CARGO_PKG_VERSION"));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// What produced the log (`simulate`, `reproduce`, `identify`, ...).
+    pub kind: String,
+    /// Seed of the run.
+    pub seed: Option<u64>,
+    /// Control period, s. Default 1 ms.
+    pub period: f64,
+    /// Encoder resolution, rad per count. Default `2π/200 000`.
+    pub rad_per_count: f64,
+    /// The true plant (the simulator's parameters).
+    pub plant: Option<Params>,
+    /// The design model the controllers and position classes were built from.
+    pub design: Option<Params>,
+    /// Controller configurations.
+    pub controllers: Option<Controllers>,
+    /// Table 1 protocol.
+    pub protocol: Option<Protocol>,
+    /// Anything else, as JSON (merged in under `extra`).
+    pub extra: Option<Value>,
+}
+
+impl RunConfig {
+    /// A configuration of kind `kind` with the default axis and nothing else.
+    pub fn new(kind: &str) -> Self {
+        let axis = Axis::<f64>::default();
+        Self {
+            kind: kind.to_string(),
+            seed: None,
+            period: axis.period,
+            rad_per_count: axis.rad_per_count,
+            plant: None,
+            design: None,
+            controllers: None,
+            protocol: None,
+            extra: None,
+        }
+    }
+
+    /// Sets the seed.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = Some(seed);
+        self
+    }
+
+    /// Sets the true plant, and the period and resolution from it.
+    pub fn with_plant(mut self, plant: &Params) -> Self {
+        self.period = plant.period;
+        self.rad_per_count = core::f64::consts::TAU / f64::from(plant.encoder.counts_per_rev.max(1));
+        self.plant = Some(*plant);
+        self
+    }
+
+    /// Sets the design model.
+    pub fn with_design(mut self, design: &Params) -> Self {
+        self.design = Some(*design);
+        self
+    }
+
+    /// Sets the controller configurations.
+    pub fn with_controllers(mut self, controllers: &Controllers) -> Self {
+        self.controllers = Some(*controllers);
+        self
+    }
+
+    /// Sets the protocol.
+    pub fn with_protocol(mut self, protocol: &Protocol) -> Self {
+        self.protocol = Some(*protocol);
+        self
+    }
+
+    /// The JSON object written to `/twinworm/config`.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "crate_version": env!("CARGO_PKG_VERSION"),
+            "kind": self.kind,
+            "seed": self.seed,
+            "period": self.period,
+            "rad_per_count": self.rad_per_count,
+            "plant": self.plant.as_ref().map(params_json),
+            "design": self.design.as_ref().map(params_json),
+            "controllers": self.controllers.as_ref().map(controllers_json),
+            "protocol": self.protocol.as_ref().and_then(|p| serde_json::to_value(p).ok()),
+            "extra": self.extra,
+        })
+    }
+}
+
+/// A friction profile `m + Σ aᵢ·cos(kᵢθ − φᵢ)` as `{mean, harmonics: [{order, amplitude,
+/// phase}]}` (N·m, rad).
+pub fn profile_json(p: &Profile) -> Value {
+    let harmonics: Vec<Value> = p
+        .harmonics()
+        .iter()
+        .map(|h| json!({ "order": h.order, "amplitude": h.amplitude, "phase": h.phase }))
+        .collect();
+    json!({ "mean": p.mean(), "harmonics": harmonics })
+}
+
+fn worm_json(w: &WormFriction) -> Value {
+    json!({
+        "static_friction": profile_json(&w.static_friction),
+        "dynamic_friction": profile_json(&w.dynamic_friction),
+    })
+}
+
+/// Every plant parameter, with the field names of [`Params`].
+pub fn params_json(p: &Params) -> Value {
+    let dac = match p.actuator.dac {
+        DacResolution::Bits(n) => json!({ "bits": n }),
+        DacResolution::Continuous => json!("continuous"),
+    };
+    json!({
+        "inertia": p.inertia,
+        "period": p.period,
+        "teeth": p.teeth,
+        "actuator": {
+            "dac": dac,
+            "dac_min_v": p.actuator.dac_min_v,
+            "dac_max_v": p.actuator.dac_max_v,
+            "motor_gain": p.actuator.motor_gain,
+            "gear_ratio": p.actuator.gear_ratio,
+            "torque_limit": p.actuator.torque_limit,
+        },
+        "encoder": {
+            "counts_per_rev": p.encoder.counts_per_rev,
+            "noise": p.encoder.noise,
+        },
+        "friction": {
+            "worm_a": worm_json(&p.friction.worm_a),
+            "worm_b": worm_json(&p.friction.worm_b),
+            "preload_drag": p.friction.preload_drag,
+            "viscous": p.friction.viscous,
+            "zero_velocity_band": p.friction.zero_velocity_band,
+            "variation": p.friction.variation,
+        },
+        "lugre": {
+            "stiffness": p.lugre.stiffness,
+            "damping": p.lugre.damping,
+            "stribeck_velocity": p.lugre.stribeck_velocity,
+            "substep": p.lugre.substep,
+        },
+        "stribeck": { "stribeck_velocity": p.stribeck.stribeck_velocity },
+    })
+}
+
+fn axis_json(a: &Axis<f64>) -> Value {
+    json!({
+        "period": a.period,
+        "rad_per_count": a.rad_per_count,
+        "torque_limit": a.torque_limit,
+        "velocity_filter_tau": a.velocity_filter_tau,
+    })
+}
+
+fn pd_json(c: &pd::Config<f64>) -> Value {
+    json!({
+        "inertia": c.inertia,
+        "omega_n": c.omega_n,
+        "zeta": c.zeta,
+        "axis": axis_json(&c.axis),
+    })
+}
+
+/// The four controller configurations, with the field names of their `Config` structs (the
+/// rule bases are the paper's and are named, not listed).
+pub fn controllers_json(c: &Controllers) -> Value {
+    json!({
+        "pd": pd_json(&c.pd),
+        "fuzzy1": {
+            "pd": pd_json(&c.fuzzy1.pd),
+            "error_scale_counts": c.fuzzy1.error_scale_counts,
+            "gain_step": c.fuzzy1.gain_step,
+            "still_ticks": c.fuzzy1.still_ticks,
+            "max_adjustments": c.fuzzy1.max_adjustments,
+            "kp_max_ratio": c.fuzzy1.kp_max_ratio,
+            "rules": "paper, one input (3 rules)",
+        },
+        "fuzzy2": {
+            "pd": pd_json(&c.fuzzy2.pd),
+            "error_scale_counts": c.fuzzy2.error_scale_counts,
+            "velocity_scale": c.fuzzy2.velocity_scale,
+            "gain_step": c.fuzzy2.gain_step,
+            "kp_max_ratio": c.fuzzy2.kp_max_ratio,
+            "rules": "paper, two inputs (8 rules)",
+        },
+        "pdf": {
+            "inertia": c.pdf.inertia,
+            "pole": c.pdf.pole,
+            "axis": axis_json(&c.pdf.axis),
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn params_json_names_every_profile_term() {
+        let v = params_json(&Params::default());
+        let a = &v["friction"]["worm_a"]["static_friction"];
+        assert_eq!(a["mean"], 9.0);
+        assert_eq!(a["harmonics"][1]["order"], 90);
+        assert_eq!(v["inertia"], 1.62);
+        assert_eq!(v["actuator"]["dac"]["bits"], 12);
+    }
+
+    #[test]
+    fn controllers_json_has_the_gains_that_matter() {
+        let v = controllers_json(&Controllers::default().with_inertia(2.0));
+        assert_eq!(v["pd"]["inertia"], 2.0);
+        assert_eq!(v["fuzzy2"]["pd"]["inertia"], 2.0);
+        assert_eq!(v["pdf"]["pole"], 60.0);
+    }
+}

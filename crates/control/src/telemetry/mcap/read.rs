@@ -1,0 +1,380 @@
+//! Reading twinworm MCAP logs back: every message, in file order, with clear errors.
+//!
+//! A log that stops short (a killed process, a truncated copy) is not an error: everything
+//! in its complete chunks is returned and [`Recording::truncated`] says why reading stopped.
+//! A file that is not MCAP at all, or a message that does not decode, is an error that names
+//! the problem. No input makes the reader panic.
+
+use super::schema::{CONFIG_TOPIC, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC, SampleMessage};
+use std::path::Path;
+
+/// Why a log could not be read.
+#[derive(Debug)]
+pub enum ReadError {
+    /// The file could not be read.
+    Io(std::io::Error),
+    /// The bytes are not an MCAP file (the reason, e.g. a bad magic number).
+    NotMcap(String),
+    /// A channel the caller needs is absent (`present` lists the topics that are there).
+    MissingChannel {
+        /// The topic looked for.
+        topic: String,
+        /// The topics the log has.
+        present: Vec<String>,
+    },
+    /// A message did not decode as its schema says.
+    Decode {
+        /// Its topic.
+        topic: String,
+        /// Its sequence number.
+        sequence: u32,
+        /// What was wrong.
+        error: String,
+    },
+}
+
+impl core::fmt::Display for ReadError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Io(e) => write!(f, "cannot read the log: {e}"),
+            Self::NotMcap(why) => write!(f, "not an MCAP file: {why}"),
+            Self::MissingChannel { topic, present } => {
+                write!(f, "the log has no channel `{topic}`")?;
+                if present.is_empty() {
+                    write!(f, " (it has no channels at all)")
+                } else {
+                    write!(f, " (channels present: {})", present.join(", "))
+                }
+            }
+            Self::Decode {
+                topic,
+                sequence,
+                error,
+            } => write!(f, "message {sequence} on `{topic}` does not decode: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for ReadError {}
+
+impl From<std::io::Error> for ReadError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
+}
+
+/// One channel of a log.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChannelSummary {
+    /// Topic.
+    pub topic: String,
+    /// Schema name (empty if none).
+    pub schema: String,
+    /// Schema encoding (`jsonschema` for twinworm logs).
+    pub schema_encoding: String,
+    /// Message encoding (`json` for twinworm logs).
+    pub message_encoding: String,
+    /// Messages read.
+    pub messages: u64,
+    /// Log time of its first and last message, ns.
+    pub span_ns: Option<(u64, u64)>,
+}
+
+/// One message as the scan hands it out.
+#[derive(Debug, Clone, Copy)]
+pub struct RawMessage<'a> {
+    /// Its channel's topic.
+    pub topic: &'a str,
+    /// Sequence number.
+    pub sequence: u32,
+    /// Log time, ns.
+    pub log_time: u64,
+    /// The JSON payload.
+    pub data: &'a [u8],
+}
+
+/// What a scan saw besides the messages.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Scan {
+    /// Channels in order of first appearance.
+    pub channels: Vec<ChannelSummary>,
+    /// Log time of the first and last message, ns.
+    pub span_ns: Option<(u64, u64)>,
+    /// Why reading stopped before the end of a complete file, if it did.
+    pub truncated: Option<String>,
+}
+
+impl Scan {
+    /// The channel `topic`, or an error naming it.
+    pub fn require(&self, topic: &str) -> Result<&ChannelSummary, ReadError> {
+        self.channels
+            .iter()
+            .find(|c| c.topic == topic)
+            .ok_or_else(|| ReadError::MissingChannel {
+                topic: topic.to_string(),
+                present: self.channels.iter().map(|c| c.topic.clone()).collect(),
+            })
+    }
+}
+
+fn widen(span: &mut Option<(u64, u64)>, t: u64) {
+    *span = Some(match *span {
+        None => (t, t),
+        Some((a, b)) => (a.min(t), b.max(t)),
+    });
+}
+
+/// Reads every message of `bytes` in file order, handing each to `on_message`.
+///
+/// # Errors
+/// [`ReadError::NotMcap`] when `bytes` do not start as an MCAP file; the first error of
+/// `on_message`. A file that ends early is not an error (see [`Scan::truncated`]).
+pub fn scan(
+    bytes: &[u8],
+    mut on_message: impl FnMut(RawMessage<'_>) -> Result<(), ReadError>,
+) -> Result<Scan, ReadError> {
+    if bytes.len() < ::mcap::MAGIC.len() || !bytes.starts_with(::mcap::MAGIC) {
+        return Err(ReadError::NotMcap(if bytes.is_empty() {
+            "the file is empty".to_string()
+        } else {
+            "it does not start with the MCAP magic bytes".to_string()
+        }));
+    }
+    let mut out = Scan::default();
+    let stream = match ::mcap::MessageStream::new(bytes) {
+        Ok(s) => s,
+        Err(e) => return Err(ReadError::NotMcap(e.to_string())),
+    };
+    for item in stream {
+        let message = match item {
+            Ok(m) => m,
+            Err(e) => {
+                out.truncated = Some(e.to_string());
+                break;
+            }
+        };
+        let channel = &message.channel;
+        let index = match out.channels.iter().position(|c| c.topic == channel.topic) {
+            Some(i) => i,
+            None => {
+                let (schema, schema_encoding) = channel
+                    .schema
+                    .as_ref()
+                    .map_or((String::new(), String::new()), |s| {
+                        (s.name.clone(), s.encoding.clone())
+                    });
+                out.channels.push(ChannelSummary {
+                    topic: channel.topic.clone(),
+                    schema,
+                    schema_encoding,
+                    message_encoding: channel.message_encoding.clone(),
+                    messages: 0,
+                    span_ns: None,
+                });
+                out.channels.len() - 1
+            }
+        };
+        let summary = &mut out.channels[index];
+        summary.messages += 1;
+        widen(&mut summary.span_ns, message.log_time);
+        widen(&mut out.span_ns, message.log_time);
+        on_message(RawMessage {
+            topic: &channel.topic,
+            sequence: message.sequence,
+            log_time: message.log_time,
+            data: &message.data,
+        })?;
+    }
+    Ok(out)
+}
+
+/// Decodes a JSON message, naming its topic and sequence on failure.
+pub fn decode<T: serde::de::DeserializeOwned>(m: &RawMessage<'_>) -> Result<T, ReadError> {
+    serde_json::from_slice(m.data).map_err(|e| ReadError::Decode {
+        topic: m.topic.to_string(),
+        sequence: m.sequence,
+        error: e.to_string(),
+    })
+}
+
+/// A twinworm log read back.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Recording {
+    /// What the scan saw: channels, time span, truncation.
+    pub scan: Scan,
+    /// The configuration message, if present.
+    pub config: Option<serde_json::Value>,
+    /// Every sample, in file order (empty when read with `keep_samples = false`).
+    pub samples: Vec<SampleMessage>,
+    /// Every move summary, in file order.
+    pub moves: Vec<MoveMessage>,
+    /// Why reading stopped early, if it did (copied from the scan).
+    pub truncated: Option<String>,
+}
+
+impl Recording {
+    /// Reads the log at `path`, samples included.
+    pub fn open(path: &Path) -> Result<Self, ReadError> {
+        Self::from_bytes(&std::fs::read(path)?)
+    }
+
+    /// Reads the log at `path` without keeping the samples (they are still counted and
+    /// decoded): enough for [`Recording::render`].
+    pub fn open_summary(path: &Path) -> Result<Self, ReadError> {
+        Self::parse(&std::fs::read(path)?, false)
+    }
+
+    /// Reads a log held in memory, samples included.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, ReadError> {
+        Self::parse(bytes, true)
+    }
+
+    /// Reads a log; `keep_samples = false` drops the samples after decoding them.
+    pub fn parse(bytes: &[u8], keep_samples: bool) -> Result<Self, ReadError> {
+        let mut config = None;
+        let mut samples = Vec::new();
+        let mut moves = Vec::new();
+        let scan = scan(bytes, |m| {
+            match m.topic {
+                SAMPLE_TOPIC => {
+                    let s: SampleMessage = decode(&m)?;
+                    if keep_samples {
+                        samples.push(s);
+                    }
+                }
+                MOVE_TOPIC => moves.push(decode(&m)?),
+                CONFIG_TOPIC => config = Some(decode(&m)?),
+                _ => {}
+            }
+            Ok(())
+        })?;
+        let truncated = scan.truncated.clone();
+        Ok(Self {
+            scan,
+            config,
+            samples,
+            moves,
+            truncated,
+        })
+    }
+
+    /// Checks that the three twinworm channels are present.
+    pub fn require_run_channels(&self) -> Result<(), ReadError> {
+        for topic in [CONFIG_TOPIC, SAMPLE_TOPIC, MOVE_TOPIC] {
+            self.scan.require(topic)?;
+        }
+        Ok(())
+    }
+
+    /// A text summary: channels, message counts, time span, per-move results.
+    ///
+    /// Moves are listed one per line up to `max_moves`, and always grouped by controller and
+    /// position class.
+    pub fn render(&self, max_moves: usize) -> String {
+        use core::fmt::Write as _;
+        let mut out = String::new();
+        let secs = |ns: u64| ns as f64 * 1e-9;
+        if let Some(c) = &self.config {
+            let _ = writeln!(
+                out,
+                "run: {} (twinworm {}), seed {}",
+                c["kind"].as_str().unwrap_or("?"),
+                c["crate_version"].as_str().unwrap_or("?"),
+                c["seed"].as_u64().map_or("-".to_string(), |s| s.to_string())
+            );
+        } else {
+            let _ = writeln!(out, "run: no configuration message");
+        }
+        let _ = writeln!(
+            out,
+            "{:<32} {:<26} {:>9} {:>12} {:>12}",
+            "channel", "schema", "messages", "first s", "last s"
+        );
+        for c in &self.scan.channels {
+            let (a, b) = c.span_ns.map_or(("-".into(), "-".into()), |(a, b)| {
+                (format!("{:.3}", secs(a)), format!("{:.3}", secs(b)))
+            });
+            let _ = writeln!(
+                out,
+                "{:<32} {:<26} {:>9} {:>12} {:>12}",
+                c.topic, c.schema, c.messages, a, b
+            );
+        }
+        match self.scan.span_ns {
+            Some((a, b)) => {
+                let _ = writeln!(
+                    out,
+                    "time span: {:.3} s to {:.3} s of simulated time ({:.3} s)",
+                    secs(a),
+                    secs(b),
+                    secs(b - a)
+                );
+            }
+            None => {
+                let _ = writeln!(out, "time span: no messages");
+            }
+        }
+        if let Some(why) = &self.truncated {
+            let _ = writeln!(
+                out,
+                "TRUNCATED: reading stopped early ({why}); the messages above are those of the complete chunks"
+            );
+        }
+        let _ = writeln!(out, "moves: {}", self.moves.len());
+        if !self.moves.is_empty() && self.moves.len() <= max_moves {
+            let _ = writeln!(
+                out,
+                "{:>5} {:<8} {:<18} {:>10} {:>6} {:>9} {:>6} {:>5}  fault",
+                "move", "ctrl", "class", "target", "error", "settle s", "overs", "cycle"
+            );
+            for m in &self.moves {
+                let _ = writeln!(
+                    out,
+                    "{:>5} {:<8} {:<18} {:>10} {:>6} {:>9} {:>6} {:>5}  {}",
+                    m.move_index,
+                    m.controller,
+                    m.class.as_deref().unwrap_or("-"),
+                    m.target,
+                    m.final_error,
+                    m.settling_time.map_or("-".into(), |t| format!("{t:.3}")),
+                    m.overshoot,
+                    if m.limit_cycle { "yes" } else { "no" },
+                    m.fault.as_deref().unwrap_or("-")
+                );
+            }
+        }
+        if !self.moves.is_empty() {
+            let _ = writeln!(
+                out,
+                "{:<8} {:<18} {:>6} {:>9} {:>9} {:>7} {:>7}",
+                "ctrl", "class", "moves", "average", "mean|e|", "max|e|", "<=1 %"
+            );
+            let mut groups: Vec<(&str, &str, Vec<i64>)> = Vec::new();
+            for m in &self.moves {
+                let class = m.class.as_deref().unwrap_or("-");
+                match groups
+                    .iter_mut()
+                    .find(|(c, k, _)| *c == m.controller && *k == class)
+                {
+                    Some(g) => g.2.push(m.final_error),
+                    None => groups.push((&m.controller, class, vec![m.final_error])),
+                }
+            }
+            for (controller, class, errors) in groups {
+                let n = errors.len() as f64;
+                let _ = writeln!(
+                    out,
+                    "{:<8} {:<18} {:>6} {:>9.2} {:>9.2} {:>7} {:>7.1}",
+                    controller,
+                    class,
+                    errors.len(),
+                    errors.iter().sum::<i64>() as f64 / n,
+                    errors.iter().map(|e| e.unsigned_abs() as f64).sum::<f64>() / n,
+                    errors.iter().map(|e| e.unsigned_abs()).max().unwrap_or(0),
+                    100.0 * errors.iter().filter(|e| e.abs() <= 1).count() as f64 / n
+                );
+            }
+        }
+        out
+    }
+}
