@@ -1,6 +1,10 @@
 //! Latency benchmarks: `cargo bench --bench latency`.
+//!
+//! One criterion target with a module per crate; IDs are `crate/what`.
 use criterion::criterion_main;
 
+mod control;
 mod fuzzy;
+mod plant;
 
-criterion_main!(fuzzy::benches);
+criterion_main!(fuzzy::benches, plant::benches, control::benches);

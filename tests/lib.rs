@@ -6,5 +6,6 @@
 mod common;
 mod determinism;
 mod faults;
+mod firmware;
 mod fuzzy2_claims;
 mod pd_claims;

@@ -1,0 +1,65 @@
+//! Controller ticks and the closed loop.
+//!
+//! Inputs vary per iteration (a seeded table of encoder readings around the target), so the
+//! compiler can fold nothing; each tick sees a new reading, as on the table.
+
+use criterion::{BatchSize, Criterion, Throughput, criterion_group};
+use rand::{Rng, SeedableRng, rngs::SmallRng};
+use std::hint::black_box;
+use twinworm::control::{Controller, fuzzy2, pd, pdf, run::Runner, sim::Sim, telemetry::Discard};
+use twinworm::plant::{Params, Plant};
+
+/// Encoder readings within ±40 counts of the target 0, moving by a few counts per tick.
+fn readings() -> Vec<i64> {
+    let mut rng = SmallRng::seed_from_u64(0);
+    let mut c = 0i64;
+    (0..1024)
+        .map(|_| {
+            c = (c + rng.random_range(-3..=3)).clamp(-40, 40);
+            c
+        })
+        .collect()
+}
+
+fn tick<C: Controller<f64>>(c: &mut Criterion, id: &str, mut controller: C) {
+    let readings = readings();
+    controller.set_target(0);
+    let mut i = 0;
+    c.bench_function(id, |b| {
+        b.iter(|| {
+            i = (i + 1) & 1023;
+            black_box(controller.update(black_box(readings[i])))
+        })
+    });
+}
+
+fn ticks(c: &mut Criterion) {
+    tick(c, "control/tick_pd", pd::Config::default().build().unwrap());
+    tick(c, "control/tick_fuzzy2", fuzzy2::Config::default().build().unwrap());
+    tick(c, "control/tick_pdf", pdf::Config::default().build().unwrap());
+}
+
+fn closed_loop(c: &mut Criterion) {
+    let mut group = c.benchmark_group("loop");
+    group.throughput(Throughput::Elements(1500));
+    let mut seed = 0u64;
+    group.bench_function("fuzzy2_move_1500_ticks", |b| {
+        b.iter_batched(
+            || {
+                seed += 1;
+                let mut plant = Plant::new(Params::default(), seed).unwrap();
+                let target = (seed as i64 * 7919) % 200_000;
+                plant.reset_to(target as f64 * plant.rad_per_count() - 1f64.to_radians());
+                plant.begin_move();
+                (Sim::new(plant), fuzzy2::Config::<f64>::default().build().unwrap(), target)
+            },
+            |(mut sim, mut controller, target)| {
+                black_box(Runner::default().run_move(&mut sim, &mut controller, target, 1500, &mut Discard))
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    group.finish();
+}
+
+criterion_group!(benches, ticks, closed_loop);
