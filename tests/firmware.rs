@@ -77,7 +77,19 @@ fn the_scenario_is_the_start_of_the_table_1_plan() {
             });
         }
     }
-    assert_eq!(hil::MOVES.as_slice(), expected.as_slice());
+    let listing: String = expected
+        .iter()
+        .map(|m| {
+            format!(
+                "    Move {{ class: Class::{:?}, target: {}, seed: {:#018x} }},\n",
+                m.class, m.target, m.seed
+            )
+        })
+        .collect();
+    assert!(
+        hil::MOVES.as_slice() == expected.as_slice(),
+        "hil::MOVES no longer matches the Table 1 plan; paste into crates/control/src/hil.rs:\n{listing}"
+    );
     assert_eq!(
         f64::from(hil::WINDOW_TICKS) * params.period,
         Protocol::default().window
