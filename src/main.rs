@@ -4,7 +4,8 @@ use clap::{Parser, Subcommand};
 use std::{path::PathBuf, process::ExitCode};
 use twinworm::{
     control::experiment::{
-        self, ControllerKind, Controllers, MoveSpec, Protocol, classes::PositionClass,
+        self, ControllerKind, Controllers, FrictionModel, MoveSpec, Protocol,
+        classes::PositionClass,
     },
     plant::Params,
 };
@@ -30,6 +31,9 @@ enum Command {
         /// Targets per position class (K).
         #[arg(long, default_value_t = 10)]
         targets: usize,
+        /// Friction model of the simulated plant: karnopp (the paper's), stribeck or lugre.
+        #[arg(long, default_value = "karnopp")]
+        friction: FrictionModel,
         /// Also write the table as JSON to this file.
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
@@ -54,6 +58,9 @@ enum Command {
         /// Seed of the per-move friction variation.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Friction model of the simulated plant: karnopp, stribeck or lugre.
+        #[arg(long, default_value = "karnopp")]
+        friction: FrictionModel,
         /// PDF pole, rad/s (PDF only).
         #[arg(long, default_value_t = 60.0)]
         pdf_pole: f64,
@@ -78,6 +85,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             seed,
             repeats,
             targets,
+            friction,
             json,
             quiet,
         } => {
@@ -85,6 +93,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                 seed,
                 repeats,
                 targets_per_class: targets,
+                friction,
                 ..Protocol::default()
             };
             protocol.validate()?;
@@ -121,12 +130,14 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             step_deg,
             window,
             seed,
+            friction,
             pdf_pole,
         } => {
             let protocol = Protocol {
                 step: step_deg.to_radians(),
                 window,
                 seed,
+                friction,
                 ..Protocol::default()
             };
             protocol.validate()?;

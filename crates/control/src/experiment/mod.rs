@@ -23,7 +23,7 @@ use crate::{
 };
 use classes::PositionClass;
 use rayon::prelude::*;
-use twinworm_plant::{Params, Plant};
+use twinworm_plant::{Friction, Karnopp, LuGre, Params, Plant, Stribeck};
 
 pub use stats::Stats;
 pub use table::Table;
@@ -131,6 +131,47 @@ pub struct Protocol {
     pub repeats: usize,
     /// Seed of target selection and of every move's friction variation.
     pub seed: u64,
+    /// Friction model of the simulated plant. Default Karnopp (the paper's).
+    #[serde(default)]
+    pub friction: FrictionModel,
+}
+
+/// Which friction law the simulated plant runs (all share the position-dependent profiles).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrictionModel {
+    /// Karnopp stick-slip with Coulomb sliding friction: the paper's simulation model.
+    #[default]
+    Karnopp,
+    /// Karnopp sticking with a Stribeck curve while sliding (friction falls with speed).
+    Stribeck,
+    /// LuGre (Canudas de Wit 1995): bristle presliding, Stribeck, frictional memory.
+    LuGre,
+}
+
+impl FrictionModel {
+    /// Name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Karnopp => "karnopp",
+            Self::Stribeck => "stribeck",
+            Self::LuGre => "lugre",
+        }
+    }
+}
+
+impl core::str::FromStr for FrictionModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        [Self::Karnopp, Self::Stribeck, Self::LuGre]
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| {
+                format!("unknown friction model `{s}` (expected karnopp, stribeck or lugre)")
+            })
+    }
 }
 
 impl Default for Protocol {
@@ -141,6 +182,7 @@ impl Default for Protocol {
             targets_per_class: 10,
             repeats: 10,
             seed: 1,
+            friction: FrictionModel::Karnopp,
         }
     }
 }
@@ -238,7 +280,28 @@ pub fn run_move<S: Sink<f64>>(
     spec: &MoveSpec,
     sink: &mut S,
 ) -> Result<MoveResult<f64>, ExperimentError> {
-    let mut plant = Plant::new(*params, spec.seed)?;
+    match protocol.friction {
+        FrictionModel::Karnopp => {
+            run_move_on::<Karnopp, S>(params, controllers, kind, protocol, spec, sink)
+        }
+        FrictionModel::Stribeck => {
+            run_move_on::<Stribeck, S>(params, controllers, kind, protocol, spec, sink)
+        }
+        FrictionModel::LuGre => {
+            run_move_on::<LuGre, S>(params, controllers, kind, protocol, spec, sink)
+        }
+    }
+}
+
+fn run_move_on<M: Friction, S: Sink<f64>>(
+    params: &Params,
+    controllers: &Controllers,
+    kind: ControllerKind,
+    protocol: &Protocol,
+    spec: &MoveSpec,
+    sink: &mut S,
+) -> Result<MoveResult<f64>, ExperimentError> {
+    let mut plant = Plant::<M>::with_model(*params, spec.seed)?;
     let q = plant.rad_per_count();
     let target_counts = (spec.target / q).round() as i64;
     plant.reset_to(target_counts as f64 * q - protocol.step);
@@ -283,9 +346,9 @@ pub fn run_move<S: Sink<f64>>(
     Ok(result)
 }
 
-fn drive<C: Controller<f64>, S: Sink<f64>>(
+fn drive<C: Controller<f64>, M: Friction, S: Sink<f64>>(
     runner: &mut Runner<f64>,
-    sim: &mut Sim,
+    sim: &mut Sim<M>,
     mut controller: C,
     target: i64,
     ticks: u32,

@@ -35,13 +35,47 @@ pub struct Table {
     pub rows: Vec<Row>,
 }
 
+/// How fuzzy-2 compares with PDF on one figure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Comparison {
+    /// Fuzzy-2's figure is smaller (better).
+    Better,
+    /// Equal to within 0.005 counts.
+    Tie,
+    /// Fuzzy-2's figure is larger (worse).
+    Worse,
+}
+
+impl Comparison {
+    /// Compares two figures where smaller is better.
+    pub fn of(fuzzy: f64, pdf: f64) -> Self {
+        if (fuzzy - pdf).abs() < 0.005 {
+            Self::Tie
+        } else if fuzzy < pdf {
+            Self::Better
+        } else {
+            Self::Worse
+        }
+    }
+
+    /// One word for tables.
+    pub fn word(self) -> &'static str {
+        match self {
+            Self::Better => "better",
+            Self::Tie => "tie",
+            Self::Worse => "worse",
+        }
+    }
+}
+
 /// Whether the two-variable fuzzy controller beats PDF in one class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Verdict {
-    /// Smaller |average| error.
-    pub more_accurate: bool,
-    /// Smaller average deviation.
-    pub more_repeatable: bool,
+    /// On |average| error (accuracy).
+    pub accuracy: Comparison,
+    /// On average deviation (repeatability).
+    pub repeatability: Comparison,
 }
 
 impl Table {
@@ -88,8 +122,8 @@ impl Table {
         let f = self.get(class, ControllerKind::Fuzzy2)?;
         let p = self.get(class, ControllerKind::Pdf)?;
         Some(Verdict {
-            more_accurate: f.mean.abs() < p.mean.abs(),
-            more_repeatable: f.average_deviation < p.average_deviation,
+            accuracy: Comparison::of(f.mean.abs(), p.mean.abs()),
+            repeatability: Comparison::of(f.average_deviation, p.average_deviation),
         })
     }
 
@@ -101,8 +135,8 @@ impl Table {
             .copied()
             .unwrap_or((class, [0.0; 2], [0.0; 2]));
         Verdict {
-            more_accurate: f[1].abs() < p[1].abs(),
-            more_repeatable: f[0] < p[0],
+            accuracy: Comparison::of(f[1].abs(), p[1].abs()),
+            repeatability: Comparison::of(f[0], p[0]),
         }
     }
 
@@ -113,8 +147,12 @@ impl Table {
         let _ = writeln!(
             out,
             "Table 1, simulated: final position error in counts (1 count = 6.48\"), {} targets x {} moves per class, \
-             seed {}, PDF pole {:.0} rad/s (tuned at one friction-increase position)",
-            p.targets_per_class, p.repeats, p.seed, self.pdf_pole
+             seed {}, {} friction, PDF pole {:.0} rad/s (tuned at one friction-increase position)",
+            p.targets_per_class,
+            p.repeats,
+            p.seed,
+            p.friction.name(),
+            self.pdf_pole
         );
         let _ = writeln!(
             out,
@@ -167,15 +205,14 @@ impl Table {
         for class in PositionClass::ALL {
             if let Some(v) = self.verdict(class) {
                 let pv = Self::paper_verdict(class);
-                let yn = |b: bool| if b { "yes" } else { "no" };
                 let _ = writeln!(
                     out,
-                    "  {:<18} fuzzy2 more accurate: {:>3} | {:>3};  more repeatable: {:>3} | {:>3}",
+                    "  {:<18} accuracy: {:>6} | {:>6};  repeatability: {:>6} | {:>6}",
                     class.title(),
-                    yn(v.more_accurate),
-                    yn(pv.more_accurate),
-                    yn(v.more_repeatable),
-                    yn(pv.more_repeatable)
+                    v.accuracy.word(),
+                    pv.accuracy.word(),
+                    v.repeatability.word(),
+                    pv.repeatability.word()
                 );
             }
         }
