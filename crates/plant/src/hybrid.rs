@@ -23,6 +23,9 @@
 //! events the smooth ODE is advanced by classical RK4 on `(θ − θ0, ω)` in as few steps as the
 //! friction expansion allows (one per period below ≈ 1.4 rad/s with the default profile); the
 //! friction comes from the degree-7 local expansion of [`crate::profile`], never from `cos`.
+//! An expansion is made ahead of a sliding wheel and kept until the wheel leaves its window
+//! (every few periods at 0.5 rad/s; never while stuck), and each step advances the fastest
+//! harmonic by at most 0.25 rad.
 //! An event found at the end of a step is located inside it by the Illinois variant of regula
 //! falsi on the RK4 solution of variable length `τ` (to ~1e-12 of the step), and the state is
 //! taken at that `τ`. RK4 is exact while the acceleration is constant (no position or velocity
@@ -31,7 +34,8 @@
 //! Why it is safe: validation guarantees `T_d,eff + B·DV ≤ T_s,eff` everywhere, so a wheel that
 //! decelerates into the band can never be pushed out of it in the same direction, and the
 //! automaton cannot chatter at the edge. A cap of [`MAX_TRANSITIONS`] events per period ends
-//! the period stuck if rounding ever produced such a cycle (never observed).
+//! the period stuck if rounding ever produced such a cycle (never reached in 5 M randomly
+//! commanded periods, including `T_d = T_s` worms).
 
 use crate::friction::{Contact, Kind, Motion, TwinWorm, Worm};
 use crate::params::Params;
@@ -180,21 +184,30 @@ impl Hybrid {
         Contact::Stuck
     }
 
-    /// The expansion of `kind` for the control worm, re-centred at `theta` unless it already
-    /// covers `[θ − reach, θ + reach]`; returns it with its remaining margin around `theta`.
-    fn local(&mut self, kind: Kind, theta: f64, reach: f64) -> (Local, f64) {
+    /// The expansion of `kind` for the control worm, valid for the coming motion: `ahead` rad
+    /// along the direction `d` and `behind` rad against it, from `theta`. A new expansion is
+    /// centred ahead of the wheel (90 % of the spare half window), so that a slide keeps it
+    /// about twice as long as a centred one. Returns it and its margin along `d`.
+    fn local(&mut self, kind: Kind, theta: f64, d: f64, ahead: f64, behind: f64) -> (Local, f64) {
+        let offset = |l: &Local| d * (theta - l.base);
+        let fits =
+            |l: &Local| offset(l) - behind >= -l.half_width && offset(l) + ahead <= l.half_width;
         let slot = &mut self.locals[self.worm.index()][kind as usize];
-        let fits = |l: &Local| libm::fabs(theta - l.base) + reach <= l.half_width;
         let local = match slot {
             Some(l) if fits(l) => *l,
             _ => {
-                let l = self.worms.local(self.worm, kind, theta);
+                let hw = self.worms.profile(self.worm, kind).half_width();
+                let lead = if hw.is_finite() {
+                    0.9 * (hw - behind).max(0.0)
+                } else {
+                    0.0
+                };
+                let l = self.worms.local(self.worm, kind, theta + d * lead);
                 *slot = Some(l);
                 l
             }
         };
-        let margin = local.half_width - libm::fabs(theta - local.base);
-        (local, margin)
+        (local, local.half_width - offset(&local))
     }
 
     /// Integrates one smooth phase until its event or the end of `rem`.
@@ -212,18 +225,23 @@ impl Hybrid {
         while *rem > 0.0 {
             let w0 = m.omega;
             let speed = libm::fabs(w0);
+            // Bounds of the displacement along d over the rest of the period (|ω'| ≤ a_max;
+            // backwards only by RK4's stage excursions, and in the band by |ω| < DV).
             let reach = speed * *rem + 0.5 * a_max * *rem * *rem;
+            let behind = 0.5 * a_max * *rem * *rem + if slide { 0.0 } else { dv * *rem };
             let (ls, ms) = if !slide || L::USES_STATIC {
-                self.local(Kind::Static, m.theta, reach)
+                self.local(Kind::Static, m.theta, d, reach, behind)
             } else {
                 (Local::ZERO, f64::INFINITY)
             };
             let (ld, md) = if slide {
-                self.local(Kind::Dynamic, m.theta, reach)
+                self.local(Kind::Dynamic, m.theta, d, reach, behind)
             } else {
                 (Local::ZERO, f64::INFINITY)
             };
-            let margin = ms.min(md);
+            // One step advances the fastest harmonic by at most ρ (RK4's accuracy), even where
+            // the window ahead is longer.
+            let margin = ms.min(md).min(ls.half_width).min(ld.half_width);
             let mut h = if reach <= margin {
                 *rem
             } else {

@@ -192,6 +192,17 @@ impl Profile {
         self.harmonics().iter().map(|h| h.order).max().unwrap_or(0)
     }
 
+    /// Half width `ρ/k_max` of the window in which the local expansion is used, rad (`∞` for a
+    /// flat profile).
+    pub(crate) fn half_width(&self) -> f64 {
+        let k_max = self.max_order();
+        if k_max == 0 {
+            f64::INFINITY
+        } else {
+            WINDOW_PHASE / f64::from(k_max)
+        }
+    }
+
     fn amplitude_sum(&self) -> f64 {
         self.harmonics()
             .iter()
