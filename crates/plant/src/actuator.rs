@@ -1,16 +1,4 @@
-//! The actuator chain: torque command → DAC → amplifier and motor → gear → wheel torque.
-//!
-//! ```text
-//! V*  = u / (N·K)                         ideal DAC voltage for the command u (N·m at the wheel)
-//! c   = round(clamp((V* − V_min)/LSB, 0, 2ⁿ − 1)),   LSB = (V_max − V_min)/2ⁿ, ties to even
-//! V   = V_min + c·LSB                     (Continuous: V = clamp(V*, V_min, V_max))
-//! T_in = clamp(N·K·V, −T_max, T_max)
-//! ```
-//!
-//! `K` is the motor torque per volt (amplifier × torque constant), `N` the gear ratio. With the
-//! defaults (±10 V, 12 bits, K = 0.2 N·m/V, N = 90) one code is 0.087890625 N·m at the wheel,
-//! code 2048 is exactly 0 V, and the DAC range itself saturates the torque at −180 /
-//! +179.912 N·m. A NaN command is treated as 0 N·m.
+//! The actuator chain: see [`Actuator`].
 
 use crate::params::{ActuatorParams, DacResolution};
 
@@ -27,7 +15,19 @@ pub struct Drive {
     pub saturated: bool,
 }
 
-/// The DAC, amplifier, motor and gear of [`ActuatorParams`].
+/// The DAC, amplifier, motor and gear of [`ActuatorParams`]:
+///
+/// ```text
+/// V*  = u / (N·K)                         ideal DAC voltage for the command u (N·m at the wheel)
+/// c   = round(clamp((V* − V_min)/LSB, 0, 2ⁿ − 1)),   LSB = (V_max − V_min)/2ⁿ, ties to even
+/// V   = V_min + c·LSB                     (Continuous: V = clamp(V*, V_min, V_max))
+/// T_in = clamp(N·K·V, −T_max, T_max)
+/// ```
+///
+/// `K` is the motor torque per volt (amplifier × torque constant), `N` the gear ratio. With the
+/// defaults (±10 V, 12 bits, K = 0.2 N·m/V, N = 90) one code is 0.087890625 N·m at the wheel,
+/// code 2048 is exactly 0 V, and the DAC range itself saturates the torque at −180 /
+/// +179.912 N·m. A NaN command is treated as 0 N·m.
 ///
 /// ```
 /// use twinworm_plant::{Actuator, ActuatorParams};

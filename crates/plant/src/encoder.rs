@@ -1,10 +1,4 @@
-//! The incremental encoder on the worm wheel: multi-turn `i64` counts.
-//!
-//! A count is `c(θ) = ⌊θ/q⌋` with `q = 2π/counts_per_rev`, so negative angles floor towards
-//! −∞ (`θ = −q/2` reads −1, not 0). The floor is made exact with respect to
-//! [`Encoder::theta_of`]: `c` is the largest integer with `theta_of(c) ≤ θ`, so
-//! `counts(theta_of(c)) == c` for every count (no off-by-one from rounding `θ·(1/q)`).
-//! With read noise `σ > 0` the reading is `⌊θ/q + σ·N(0,1)⌋`.
+//! The incremental encoder on the worm wheel: see [`Encoder`].
 
 use crate::rng::Rng;
 use core::f64::consts::TAU;
@@ -16,6 +10,14 @@ pub const COUNTS_PER_REV: u32 = 200_000;
 pub const RAD_PER_COUNT: f64 = TAU / COUNTS_PER_REV as f64;
 
 /// An encoder of `counts_per_rev` counts per wheel revolution.
+///
+/// The incremental encoder on the worm wheel: multi-turn `i64` counts.
+///
+/// A count is `c(θ) = ⌊θ/q⌋` with `q = 2π/counts_per_rev`, so negative angles floor towards
+/// −∞ (`θ = −q/2` reads −1, not 0). The floor is made exact with respect to
+/// [`Encoder::theta_of`]: `c` is the largest integer with `theta_of(c) ≤ θ`, so
+/// `counts(theta_of(c)) == c` for every count (no off-by-one from rounding `θ·(1/q)`).
+/// With read noise `σ > 0` the reading is `⌊θ/q + σ·N(0,1)⌋`.
 ///
 /// ```
 /// use twinworm_plant::{Encoder, RAD_PER_COUNT};

@@ -1,34 +1,20 @@
-//! Friction of the twin-worm mechanism: the [`Friction`] trait, the Karnopp model (default)
-//! and an ideal [`Frictionless`] mechanism.
-//!
-//! # Twin-worm power flow
-//!
-//! Worm A drives the wheel while the wheel torque `T_in` is positive, worm B while it is
-//! negative ([`Worm::carrying`]); at `T_in = 0` the last control worm stays in mesh. The control
-//! worm's profiles set the friction; the load worm's slipping torque clutch adds a constant
-//! drag `T_pre`. With the move factor `s` (per-move variation × injected jump):
-//!
-//! ```text
-//! T_s,eff(θ) = s·(T_s,w(θ) + T_pre)      T_d,eff(θ) = s·(T_d,w(θ) + T_pre)      w = control worm
-//! ```
-//!
-//! # Karnopp (1985), zero-velocity band `DV`
-//!
-//! ```text
-//! |ω| <  DV:  T_fric = clamp(T_in, −T_s,eff(θ), +T_s,eff(θ));  ω reset to 0 while |T_in| ≤ T_s,eff
-//! |ω| ≥ DV:  T_fric = T_d,eff(θ)·sgn(ω) + B·ω
-//! J·ω' = T_in − T_fric,   θ' = ω
-//! ```
-//!
-//! The model is integrated event by event (see the crate docs): stuck periods cost no
-//! integration at all, band crossings are located inside the period, and `ω` is exactly 0
-//! while stuck.
+//! Friction of the twin-worm mechanism: the [`Friction`] trait, the [`Karnopp`] model
+//! (default) and an ideal [`Frictionless`] mechanism.
 
 use crate::hybrid::{self, Hybrid};
 use crate::params::{FrictionParams, Params};
 use crate::profile::{Local, Profile};
 
-/// One of the two worms.
+/// One of the two worms (twin-worm power flow).
+///
+/// Worm A drives the wheel while the wheel torque `T_in` is positive, worm B while it is
+/// negative ([`Worm::carrying`]); at `T_in = 0` the last control worm stays in mesh. The control
+/// worm's profiles set the friction; the load worm's slipping torque clutch adds a constant
+/// drag `T_pre`. With the move factor `s` (per-move variation × injected jump):
+///
+/// ```text
+/// T_s,eff(θ) = s·(T_s,w(θ) + T_pre)      T_d,eff(θ) = s·(T_d,w(θ) + T_pre)      w = control worm
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Worm {
     /// Control worm for positive wheel torque.
@@ -178,7 +164,26 @@ impl TwinWorm {
     }
 }
 
-/// The Karnopp stick-slip model (default): see the module docs.
+/// Karnopp (1985) stick-slip friction with the zero-velocity band `DV` (default model):
+///
+/// ```text
+/// |ω| <  DV:  T_fric = clamp(T_in, −T_s,eff(θ), +T_s,eff(θ));  ω reset to 0 while |T_in| ≤ T_s,eff
+/// |ω| ≥ DV:  T_fric = T_d,eff(θ)·sgn(ω) + B·ω
+/// J·ω' = T_in − T_fric,   θ' = ω
+/// ```
+///
+/// The model is integrated event by event (see the crate docs): stuck periods cost no
+/// integration at all, band crossings are located inside the period, and `ω` is exactly 0
+/// while stuck. [`Plant::new`](crate::Plant::new) uses it.
+///
+/// ```
+/// use twinworm_plant::{Contact, Params, Plant, Worm};
+/// let mut plant = Plant::new(Params::default(), 0)?;
+/// let ts = plant.nominal_static_friction(Worm::B, 0.0);
+/// assert_eq!(plant.step(-(ts - 0.1)).contact, Contact::Stuck);
+/// assert_eq!(plant.step(-(ts + 0.1)).contact, Contact::Sliding);
+/// # Ok::<(), twinworm_plant::ParamError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Karnopp {
     core: Hybrid,

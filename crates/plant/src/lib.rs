@@ -73,8 +73,10 @@
 //! - a **sliding** period is usually one RK4 step; the friction comes from a degree-7 Taylor
 //!   expansion of the profile (one `sincos` per harmonic, re-expanded only when the wheel
 //!   leaves a window of `0.25/k_max` rad), so no `cos` is evaluated per step;
-//! - `DV` needs no `h·T_max/J` margin (there is no fixed `h` to jump over the band); its
-//!   default 1e-4 rad/s is kept small so the band's breakaway creep stays below 0.01 count.
+//! - `DV` needs no `h·T_max/J` margin (there is no fixed `h` that could jump over the band);
+//!   its default 1e-4 rad/s is kept small because the band is a model artefact: a wheel breaking
+//!   away under the net torque `ΔT` creeps `J·DV²/(2ΔT)` at full static friction before it slides,
+//!   0.006 counts for half a DAC step (and ω snaps from `DV` to 0 when it stops).
 //!
 //! Accuracy (checked by the tests against independent references):
 //!
@@ -89,7 +91,7 @@
 //! - events are located to 1e-12 of the step (sub-picosecond).
 //!
 //! [`LuGre`] is stiff and smooth; it uses fixed sub-steps (default 10 µs) with an implicit
-//! bristle update (see its module).
+//! bristle update (see its docs).
 //!
 //! # Determinism
 //!

@@ -1,27 +1,37 @@
-//! The LuGre dynamic friction model (Canudas de Wit, Olsson, Åström & Lischinsky, "A new model
-//! for control of systems with friction", IEEE TAC 40(3), 1995), position dependent.
-//!
-//! ```text
-//! z' = v − σ0·|v|·z / g(θ, v)
-//! g(θ, v) = F_c(θ) + (F_s(θ) − F_c(θ))·exp(−(v/v_s)²)        F_s = T_s,eff, F_c = T_d,eff
-//! T_fric = σ0·z + σ1·z' + σ2·v                                v = ω, σ2 = B
-//! ```
-//!
-//! # Integration
-//!
-//! Fixed sub-steps of `h ≤ lugre.substep` (default 10 µs, 100 per period). The bristle state
-//! is stiff (`σ0·|v|/g` reaches 1e5 1/s at 3 rad/s), so each sub-step takes `z` by implicit
-//! Euler with `v` frozen, `z₁ = (z + h·v)/(1 + h·σ0|v|/g)` (unconditionally stable, keeps
-//! `|z| ≤ g/σ0`), then the wheel by symplectic Euler. Validation keeps `h·√(σ0/J) ≤ 1` and
-//! `h·(σ1 + σ2)/J ≤ 1`, well inside the stability limit 2 of the bristle oscillator. The
-//! scheme is first order: good for the qualitative stick-slip of the 1995 paper, not a
-//! reference solution. Contact is reported `Stuck` while `|ω| < DV` (presliding).
+//! The LuGre dynamic friction model: see [`LuGre`].
 
 use crate::friction::{Contact, Friction, Kind, Motion, TwinWorm, Worm};
 use crate::params::{FrictionParams, Params};
 use crate::profile::Local;
 
-/// The LuGre model (see the module docs).
+/// The LuGre dynamic friction model (Canudas de Wit, Olsson, Åström & Lischinsky, "A new model
+/// for control of systems with friction", IEEE TAC 40(3), 1995), position dependent.
+///
+/// ```text
+/// z' = v − σ0·|v|·z / g(θ, v)
+/// g(θ, v) = F_c(θ) + (F_s(θ) − F_c(θ))·exp(−(v/v_s)²)        F_s = T_s,eff, F_c = T_d,eff
+/// T_fric = σ0·z + σ1·z' + σ2·v                                v = ω, σ2 = B
+/// ```
+///
+/// # Integration
+///
+/// Fixed sub-steps of `h ≤ lugre.substep` (default 10 µs, 100 per period). The bristle state
+/// is stiff (`σ0·|v|/g` reaches 1e5 1/s at 3 rad/s), so each sub-step takes `z` by implicit
+/// Euler with `v` frozen, `z₁ = (z + h·v)/(1 + h·σ0|v|/g)` (unconditionally stable, keeps
+/// `|z| ≤ g/σ0`), then the wheel by symplectic Euler. Validation keeps `h·√(σ0/J) ≤ 1` and
+/// `h·(σ1 + σ2)/J ≤ 1`, well inside the stability limit 2 of the bristle oscillator. The
+/// scheme is first order: good for the qualitative stick-slip of the 1995 paper, not a
+/// reference solution. Contact is reported `Stuck` while `|ω| < DV` (presliding).
+///
+/// ```
+/// use twinworm_plant::{Contact, LuGre, Params, Plant};
+/// let mut plant = Plant::<LuGre>::with_model(Params::default(), 0)?;
+/// // Far below breakaway: the bristles deflect, ring for a few ms, and hold.
+/// let m = (0..50).map(|_| plant.step(2.0)).last().unwrap();
+/// assert_eq!(m.contact, Contact::Stuck);
+/// assert!(m.theta > 0.0 && m.theta < 1e-5);
+/// # Ok::<(), twinworm_plant::ParamError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LuGre {
     worms: TwinWorm,

@@ -1,23 +1,23 @@
-//! A Stribeck curve with the Karnopp band: friction that falls from the static to the Coulomb
-//! level as the speed rises.
-//!
-//! ```text
-//! |ω| <  DV:  as Karnopp (stuck / breakaway against T_s,eff(θ))
-//! |ω| ≥ DV:  T_fric = F(θ, ω)·sgn(ω) + B·ω,
-//!             F(θ, ω) = T_d,eff(θ) + (T_s,eff(θ) − T_d,eff(θ))·exp(−(ω/v_s)²)
-//! ```
-//!
-//! Integrated by the same event-driven scheme as [`Karnopp`](crate::Karnopp). Below `7·v_s`
-//! the RK4 step is also limited so that the speed changes by at most `v_s/10` per step (the
-//! curve is resolved); above, the speed stays beyond `6·v_s`, where `exp(−36) < 3e-16`
-//! leaves the Coulomb level, and the step is limited by the friction expansion only. For
-//! `(ω/v_s)² > 40` the exponential is skipped (`exp(−40) ≈ 4e-18`, below an ulp of `F`).
+//! The Stribeck-curve model: see [`Stribeck`].
 
 use crate::friction::{Contact, Friction, Kind, Motion, Worm};
 use crate::hybrid::{Hybrid, SlidingLaw};
 use crate::params::{FrictionParams, Params};
 
-/// The Stribeck-curve model (see the module docs).
+/// A Stribeck curve with the Karnopp band: friction that falls from the static to the Coulomb
+/// level as the speed rises.
+///
+/// ```text
+/// |ω| <  DV:  as Karnopp (stuck / breakaway against T_s,eff(θ))
+/// |ω| ≥ DV:  T_fric = F(θ, ω)·sgn(ω) + B·ω,
+///             F(θ, ω) = T_d,eff(θ) + (T_s,eff(θ) − T_d,eff(θ))·exp(−(ω/v_s)²)
+/// ```
+///
+/// Integrated by the same event-driven scheme as [`Karnopp`](crate::Karnopp). Below `7·v_s`
+/// the RK4 step is also limited so that the speed changes by at most `v_s/10` per step (the
+/// curve is resolved); above, the speed stays beyond `6·v_s`, where `exp(−36) < 3e-16`
+/// leaves the Coulomb level, and the step is limited by the friction expansion only. For
+/// `(ω/v_s)² > 40` the exponential is skipped (`exp(−40) ≈ 4e-18`, below an ulp of `F`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stribeck {
     core: Hybrid,
