@@ -83,8 +83,8 @@ pub(crate) struct Hybrid {
     viscous: f64,
     inv_inertia: f64,
     worm: Worm,
-    /// Local expansions, `[worm][static, dynamic]`.
-    locals: [[Option<Local>; 2]; 2],
+    /// Local expansions of the control worm's `[static, dynamic]` profiles.
+    locals: [Option<Local>; 2],
     /// Cached breakaway threshold per worm: `(θ, T_s,eff(θ))`.
     threshold: [Option<(f64, f64)>; 2],
 }
@@ -102,14 +102,14 @@ impl Hybrid {
             viscous: params.friction.viscous,
             inv_inertia: 1.0 / params.inertia,
             worm: Worm::A,
-            locals: [[None; 2]; 2],
+            locals: [None; 2],
             threshold: [None; 2],
         }
     }
 
     pub(crate) fn set_scale(&mut self, scale: f64) {
         self.worms.scale = scale;
-        self.locals = [[None; 2]; 2];
+        self.locals = [None; 2];
         self.threshold = [None; 2];
     }
 
@@ -150,7 +150,12 @@ impl Hybrid {
         drive: f64,
         dt: f64,
     ) -> Contact {
-        self.worm = Worm::carrying(drive, self.worm);
+        let worm = Worm::carrying(drive, self.worm);
+        if worm != self.worm {
+            // The expansions belong to the control worm (two slots keep the state small).
+            self.worm = worm;
+            self.locals = [None; 2];
+        }
         let mut phase = if libm::fabs(m.omega) >= self.dv {
             Phase::Slide(sign(m.omega))
         } else {
@@ -192,7 +197,7 @@ impl Hybrid {
         let offset = |l: &Local| d * (theta - l.base);
         let fits =
             |l: &Local| offset(l) - behind >= -l.half_width && offset(l) + ahead <= l.half_width;
-        let slot = &mut self.locals[self.worm.index()][kind as usize];
+        let slot = &mut self.locals[kind as usize];
         let local = match slot {
             Some(l) if fits(l) => *l,
             _ => {

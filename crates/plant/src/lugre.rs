@@ -44,8 +44,8 @@ pub struct LuGre {
     dv: f64,
     z: f64,
     worm: Worm,
-    /// `[worm][static, dynamic]`.
-    locals: [[Option<Local>; 2]; 2],
+    /// Local expansions of the control worm's `[static, dynamic]` profiles.
+    locals: [Option<Local>; 2],
 }
 
 impl LuGre {
@@ -55,7 +55,7 @@ impl LuGre {
     }
 
     fn local(&mut self, kind: Kind, theta: f64) -> Local {
-        let slot = &mut self.locals[self.worm.index()][kind as usize];
+        let slot = &mut self.locals[kind as usize];
         match slot {
             Some(l) if l.covers(theta) => *l,
             _ => {
@@ -81,12 +81,17 @@ impl Friction for LuGre {
             dv: params.friction.zero_velocity_band,
             z: 0.0,
             worm: Worm::A,
-            locals: [[None; 2]; 2],
+            locals: [None; 2],
         }
     }
 
     fn advance(&mut self, motion: &mut Motion, drive: f64, dt: f64) -> Contact {
-        self.worm = Worm::carrying(drive, self.worm);
+        let worm = Worm::carrying(drive, self.worm);
+        if worm != self.worm {
+            // The expansions belong to the control worm (two slots keep the state small).
+            self.worm = worm;
+            self.locals = [None; 2];
+        }
         let n = libm::ceil(dt / self.substep).max(1.0);
         let h = dt / n;
         let inv_h = n / dt;
@@ -138,7 +143,7 @@ impl Friction for LuGre {
 
     fn set_scale(&mut self, scale: f64) {
         self.worms.scale = scale;
-        self.locals = [[None; 2]; 2];
+        self.locals = [None; 2];
     }
 
     fn worm(&self) -> Worm {
