@@ -60,6 +60,9 @@ struct Segment<F> {
     x0: F,
     x1: F,
     w: F,
+    /// `3·x0·w` and `w²`, for the change of variable `t → x`.
+    x0w3: F,
+    ww: F,
     p0: F,
     dp: F,
     /// `1/dp` (0 if `dp == 0`).
@@ -68,8 +71,8 @@ struct Segment<F> {
     dq: F,
     /// `1/dq`.
     iq: F,
-    /// `1/(dq − dp)`.
-    ipq: F,
+    /// Where `l1 = l2`, `(p0 − q0)/(dq − dp)`.
+    tx: F,
 }
 
 impl<F: Real> Segment<F> {
@@ -82,13 +85,15 @@ impl<F: Real> Segment<F> {
             x0: z,
             x1: z,
             w: z,
+            x0w3: z,
+            ww: z,
             p0: z,
             dp: z,
             ip: z,
             q0: z,
             dq: z,
             iq: z,
-            ipq: z,
+            tx: z,
         }
     }
 }
@@ -113,12 +118,16 @@ fn piece<F: Real>(ta: F, fa: F, tb: F, fb: F) -> (F, F) {
 }
 
 impl<F: Real, const M: usize> Segments<F, M> {
-    /// Segments of `terms` over the universe `[lo, hi]`. With `fast == false` every segment
-    /// uses the general walk (for testing the fast kernels against it).
-    pub(crate) fn new(lo: F, hi: F, terms: &[Term<F>; M], fast: bool) -> Self {
+    /// Segments of the `active` ones among `terms` over the universe `[lo, hi]`; the others
+    /// must always have level 0 (a system leaves out the terms no rule concludes). With
+    /// `fast == false` every segment uses the general walk (to test the fast kernels).
+    pub(crate) fn new(lo: F, hi: F, terms: &[Term<F>; M], active: &[bool; M], fast: bool) -> Self {
+        // Inactive terms add only `lo`, which is a breakpoint anyway.
         let mut xs = [[lo; 4]; M];
-        for (row, t) in xs.iter_mut().zip(terms) {
-            *row = t.vertices().map(|v| clamp(v, lo, hi));
+        for ((row, t), &on) in xs.iter_mut().zip(terms).zip(active) {
+            if on {
+                *row = t.vertices().map(|v| clamp(v, lo, hi));
+            }
         }
         let xs = xs.as_flattened_mut();
         // Insertion sort: 4M values, once.
@@ -151,8 +160,8 @@ impl<F: Real, const M: usize> Segments<F, M> {
                 ..Segment::empty()
             };
             let mut count = 0;
-            for (k, t) in terms.iter().enumerate() {
-                if !(t.a() < mid && mid < t.d()) {
+            for (k, (t, &on)) in terms.iter().zip(active).enumerate() {
+                if !(on && t.a() < mid && mid < t.d()) {
                     continue;
                 }
                 let (v0, v1) = t.line_on(x0, x1);
@@ -178,9 +187,11 @@ impl<F: Real, const M: usize> Segments<F, M> {
             if !fast {
                 seg.kind = Kind::General;
             }
+            seg.x0w3 = F::of(3.0) * seg.x0 * seg.w;
+            seg.ww = seg.w * seg.w;
             seg.ip = recip_or_zero(seg.dp);
             seg.iq = recip_or_zero(seg.dq);
-            seg.ipq = recip_or_zero(seg.dq - seg.dp);
+            seg.tx = (seg.p0 - seg.q0) * recip_or_zero(seg.dq - seg.dp);
             // At most n − 1 <= 4M − 1 segments, so the slot exists.
             if let Some(slot) = out.segs.as_flattened_mut().get_mut(out.len) {
                 *slot = seg;
@@ -194,7 +205,6 @@ impl<F: Real, const M: usize> Segments<F, M> {
     #[inline]
     pub(crate) fn integrate(&self, terms: &[Term<F>; M], levels: &[F; M]) -> (F, F) {
         let level = |k: usize| levels.get(k).copied().unwrap_or(F::zero());
-        let three = F::of(3.0);
         let (mut area2, mut moment6) = (F::zero(), F::zero());
         for s in self.segs.as_flattened().iter().take(self.len) {
             let (a2, t6) = match s.kind {
@@ -205,7 +215,7 @@ impl<F: Real, const M: usize> Segments<F, M> {
             };
             // x = x0 + w·t: ∫μ dx = w∫μ dt, ∫xμ dx = w·x0∫μ dt + w²∫tμ dt.
             area2 = area2 + s.w * a2;
-            moment6 = moment6 + s.w * (three * s.x0 * a2 + s.w * t6);
+            moment6 = moment6 + (s.x0w3 * a2 + s.ww * t6);
         }
         (area2, moment6)
     }
@@ -229,7 +239,7 @@ fn cross<F: Real>(s: &Segment<F>, h1: F, h2: F) -> (F, F) {
     let one = F::one();
     let c1 = clamp01((h1 - s.p0) * s.ip);
     let c2 = clamp01((h2 - s.q0) * s.iq);
-    let t_l1_l2 = (s.p0 - s.q0) * s.ipq;
+    let t_l1_l2 = s.tx;
     let t_l1_h2 = (h2 - s.p0) * s.ip;
     let t_l2_h1 = (h1 - s.q0) * s.iq;
     let bound = if h1 >= h2 { one } else { t_l2_h1 };
@@ -373,7 +383,7 @@ pub(crate) mod tests {
     #[test]
     fn paper_output_has_two_cross_segments() {
         let t = paper_terms();
-        let s = Segments::new(0.0, 1.0, &t, true);
+        let s = Segments::new(0.0, 1.0, &t, &[true; _], true);
         assert_eq!(s.len, 2);
         let kinds: Vec<_> = s.segs.as_flattened()[..2].iter().map(|s| s.kind).collect();
         assert_eq!(kinds, [Kind::Cross, Kind::Cross]);
@@ -382,7 +392,7 @@ pub(crate) mod tests {
     #[test]
     fn full_levels_give_term_areas() {
         let t = paper_terms();
-        let s = Segments::new(0.0, 1.0, &t, true);
+        let s = Segments::new(0.0, 1.0, &t, &[true; _], true);
         // Only "small" at full height: the shoulder triangle, area 1/4, centroid 1/6.
         let (a2, m6) = s.integrate(&t, &[1.0, 0.0, 0.0]);
         assert!((a2 / 2.0 - 0.25).abs() < 1e-15);
@@ -397,9 +407,9 @@ pub(crate) mod tests {
     fn hand_computed_two_level_case() {
         // small at 0.6, medium at 0.4 (the paper's input (0, -0.8)): 169/410.
         let t = paper_terms();
-        let s = Segments::new(0.0, 1.0, &t, true);
+        let s = Segments::new(0.0, 1.0, &t, &[true; _], true);
         assert!((centroid(&s, &t, &[0.6, 0.4, 0.0]) - 169.0 / 410.0).abs() < 1e-15);
-        let g = Segments::new(0.0, 1.0, &t, false);
+        let g = Segments::new(0.0, 1.0, &t, &[true; _], false);
         assert!((centroid(&g, &t, &[0.6, 0.4, 0.0]) - 169.0 / 410.0).abs() < 1e-15);
     }
 
@@ -407,7 +417,7 @@ pub(crate) mod tests {
     fn terms_beyond_the_universe_are_cut() {
         // A triangle (-1, 0, 1) seen on [0, 1] is the falling half only: centroid 1/3.
         let t = [Term::triangle(-1.0, 0.0, 1.0).unwrap()];
-        let s = Segments::new(0.0, 1.0, &t, true);
+        let s = Segments::new(0.0, 1.0, &t, &[true; _], true);
         assert_eq!(s.len, 1);
         assert!((centroid(&s, &t, &[1.0]) - 1.0 / 3.0).abs() < 1e-15);
     }
@@ -420,7 +430,7 @@ pub(crate) mod tests {
             Term::triangle(0.0, 1.0, 1.0).unwrap(),
             Term::triangle(0.0, 0.0, 1.0).unwrap(),
         ];
-        let s = Segments::new(0.0, 1.0, &t, true);
+        let s = Segments::new(0.0, 1.0, &t, &[true; _], true);
         assert_eq!(s.segs[0][0].kind, Kind::General);
         // Levels 0.2 flat, rising clipped at 0.8, falling clipped at 0.6.
         // μ = max(0.2, min(0.8, t), min(0.6, 1 − t)): 0.6 on [0, 0.4], 1 − t to 0.5, t to 0.8,
@@ -436,9 +446,25 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn inactive_terms_are_left_out() {
+        // Without "large", the right half is "medium" alone.
+        let t = paper_terms();
+        let s = Segments::new(0.0, 1.0, &t, &[true, true, false], true);
+        let kinds: Vec<_> = s.segs.as_flattened()[..s.len]
+            .iter()
+            .map(|s| s.kind)
+            .collect();
+        assert_eq!(kinds, [Kind::Cross, Kind::One]);
+        let full = Segments::new(0.0, 1.0, &t, &[true; 3], true);
+        let h = [0.3, 0.7, 0.0];
+        let (a, b) = (s.integrate(&t, &h), full.integrate(&t, &h));
+        assert!((a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-15);
+    }
+
+    #[test]
     fn singletons_have_no_area() {
         let t = [Term::triangle(0.5, 0.5, 0.5).unwrap()];
-        let s = Segments::new(0.0, 1.0, &t, true);
+        let s = Segments::new(0.0, 1.0, &t, &[true; _], true);
         assert_eq!(s.integrate(&t, &[1.0]), (0.0, 0.0));
     }
 
@@ -464,8 +490,8 @@ pub(crate) mod tests {
         /// The branch-free kernels agree with the general walk.
         #[test]
         fn fast_kernels_match_the_general_walk(t in grid_terms(), h in levels()) {
-            let fast = Segments::new(0.0, 1.0, &t, true).integrate(&t, &h);
-            let slow = Segments::new(0.0, 1.0, &t, false).integrate(&t, &h);
+            let fast = Segments::new(0.0, 1.0, &t, &[true; _], true).integrate(&t, &h);
+            let slow = Segments::new(0.0, 1.0, &t, &[true; _], false).integrate(&t, &h);
             prop_assert!((fast.0 - slow.0).abs() < 1e-14, "{fast:?} {slow:?}");
             prop_assert!((fast.1 - slow.1).abs() < 1e-14, "{fast:?} {slow:?}");
         }
@@ -483,9 +509,9 @@ pub(crate) mod tests {
                 let c = peaks[(i + 1).min(4)];
                 Term::triangle(a, peaks[i], c).unwrap()
             });
-            let fast = Segments::new(0.0, 1.0, &t, true);
+            let fast = Segments::new(0.0, 1.0, &t, &[true; _], true);
             prop_assert!(fast.segs.as_flattened()[..fast.len].iter().all(|s| s.kind == Kind::Cross));
-            let slow = Segments::new(0.0, 1.0, &t, false);
+            let slow = Segments::new(0.0, 1.0, &t, &[true; _], false);
             let (f, s) = (fast.integrate(&t, &h), slow.integrate(&t, &h));
             prop_assert!((f.0 - s.0).abs() < 1e-14 && (f.1 - s.1).abs() < 1e-14, "{f:?} {s:?}");
         }

@@ -62,10 +62,16 @@ impl<F: Real, const M: usize> Output<F, M> {
     /// # Ok::<(), Box<dyn core::error::Error>>(())
     /// ```
     pub fn new(variable: Variable<F, M>) -> Self {
+        Self::with_active(variable, &[true; M])
+    }
+
+    /// An output whose terms marked `false` are known to keep level 0 (no rule concludes them):
+    /// they are left out of the exact centroid's segments, which makes it cheaper.
+    pub(crate) fn with_active(variable: Variable<F, M>, active: &[bool; M]) -> Self {
         let terms = variable.terms();
         Self {
             centroids: terms.map(|t| t.centroid()),
-            segments: Segments::new(variable.lo(), variable.hi(), terms, true),
+            segments: Segments::new(variable.lo(), variable.hi(), terms, active, true),
             variable,
         }
     }
@@ -84,22 +90,31 @@ impl<F: Real, const M: usize> Output<F, M> {
     /// Defuzzifies with `method`; `None` if no level is positive.
     #[inline]
     pub fn defuzzify(&self, levels: &[F; M], method: Defuzzifier) -> Option<F> {
+        self.defuzzify_valid(&levels.map(clamp01), method)
+    }
+
+    /// [`Output::defuzzify`] for levels already in `[0, 1]` (as inference produces them).
+    #[inline(always)]
+    pub(crate) fn defuzzify_valid(&self, levels: &[F; M], method: Defuzzifier) -> Option<F> {
         match method {
-            Defuzzifier::Centroid => self.centroid(levels),
+            Defuzzifier::Centroid => self.centroid_valid(levels),
             Defuzzifier::Sampled { points } => self.sampled_centroid(levels, points),
-            Defuzzifier::WeightedAverage => self.weighted_average(levels),
+            Defuzzifier::WeightedAverage => self.weighted(levels),
         }
     }
 
     /// The exact centroid; `None` if no level is positive.
-    #[inline]
     pub fn centroid(&self, levels: &[F; M]) -> Option<F> {
-        let levels = levels.map(clamp01);
-        let (area2, moment6) = self.segments.integrate(self.variable.terms(), &levels);
+        self.centroid_valid(&levels.map(clamp01))
+    }
+
+    #[inline]
+    fn centroid_valid(&self, levels: &[F; M]) -> Option<F> {
+        let (area2, moment6) = self.segments.integrate(self.variable.terms(), levels);
         if area2 > F::zero() {
             Some(self.within(moment6 / (F::of(3.0) * area2)))
         } else {
-            self.weighted(&levels)
+            self.weighted(levels)
         }
     }
 

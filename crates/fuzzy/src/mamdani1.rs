@@ -4,7 +4,7 @@ use crate::defuzz::Output;
 use crate::real::Real;
 use crate::rules::Table1;
 use crate::system::{
-    Config, Error, aggregate, check_config, check_consequent, check_weight, finish,
+    Config, Error, check_config, check_consequent, check_weight, finish, masked_max,
 };
 use crate::variable::Variable;
 
@@ -16,6 +16,8 @@ pub struct Mamdani1<F, const N: usize, const M: usize> {
     output: Output<F, M>,
     rules: Table1<F, N>,
     config: Config<F>,
+    /// `gains[k][i]`: the weight of rule `i` if it concludes output term `k`, else 0.
+    gains: [[F; N]; M],
 }
 
 /// Everything one evaluation of a [`Mamdani1`] computed, for logs and plots.
@@ -73,11 +75,18 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
         rules: Table1<F, N>,
         config: Config<F>,
     ) -> Self {
+        let mut gains = [[F::zero(); N]; M];
+        for (i, cell) in rules.consequents().iter().enumerate() {
+            if let Some(g) = cell.and_then(|k| gains.get_mut(usize::from(k))) {
+                g[i] = rules.weights().map_or(F::one(), |w| w[i]);
+            }
+        }
         Self {
             input,
-            output: Output::new(output),
+            output: Output::with_active(output, &gains.map(|g| g.iter().any(|&w| w > F::zero()))),
             rules,
             config,
+            gains,
         }
     }
 
@@ -91,21 +100,19 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
     /// The clip level of every output term for input `x`.
     #[inline]
     pub fn levels(&self, x: F) -> [F; M] {
-        let d = self.input.fuzzify(x);
-        let mut levels = [F::zero(); M];
-        self.fire(&d, |_, term, s| aggregate(&mut levels, term, s));
-        levels
+        self.levels_of(&self.input.fuzzify(x))
     }
 
     /// Evaluates and returns every intermediate result.
     pub fn trace(&self, x: F) -> Trace1<F, N, M> {
         let degrees = self.input.fuzzify(x);
-        let mut levels = [F::zero(); M];
+        let levels = self.levels_of(&degrees);
         let mut strengths = [F::zero(); N];
-        self.fire(&degrees, |i, term, s| {
-            strengths[i] = s;
-            aggregate(&mut levels, term, s);
-        });
+        for (i, cell) in self.rules.consequents().iter().enumerate() {
+            if cell.is_some() {
+                strengths[i] = degrees[i] * self.rules.weights().map_or(F::one(), |w| w[i]);
+            }
+        }
         Trace1 {
             degrees,
             strengths,
@@ -114,16 +121,14 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
         }
     }
 
-    /// Calls `f(i, consequent, strength)` for every input term that has a rule.
+    /// Clip levels from the degrees (with one input, a rule's strength is its degree).
     #[inline(always)]
-    fn fire(&self, d: &[F; N], mut f: impl FnMut(usize, u8, F)) {
-        let cells = self.rules.consequents();
-        for (i, (cell, &x)) in cells.iter().zip(d).enumerate() {
-            if let Some(t) = *cell {
-                let w = self.rules.weights().map_or(F::one(), |w| w[i]);
-                f(i, t, x * w);
-            }
+    fn levels_of(&self, d: &[F; N]) -> [F; M] {
+        let mut levels = [F::zero(); M];
+        for (l, g) in levels.iter_mut().zip(&self.gains) {
+            *l = masked_max(g, d);
         }
+        levels
     }
 
     /// The input variable.
@@ -131,8 +136,8 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
         &self.input
     }
     /// The output variable.
-    pub fn output(&self) -> &Output<F, M> {
-        &self.output
+    pub fn output(&self) -> &Variable<F, M> {
+        self.output.variable()
     }
     /// The rule table.
     pub fn rules(&self) -> &Table1<F, N> {

@@ -3,9 +3,7 @@
 use crate::defuzz::Output;
 use crate::real::Real;
 use crate::rules::Table2;
-use crate::system::{
-    Config, Error, aggregate, check_config, check_consequent, check_weight, finish,
-};
+use crate::system::{And, Config, Error, check_config, check_consequent, check_weight, finish};
 use crate::variable::Variable;
 
 /// A Mamdani system with inputs `A` (`NA` terms) and `B` (`NB` terms), output `M` terms, and
@@ -20,6 +18,19 @@ pub struct Mamdani2<F, const NA: usize, const NB: usize, const M: usize> {
     output: Output<F, M>,
     rules: Table2<F, NA, NB>,
     config: Config<F>,
+    /// The cells that hold a rule, grouped by consequent (the first `ends[0]` conclude term 0,
+    /// the next up to `ends[1]` term 1, …), so that inference touches only real rules.
+    cells: [[Cell<F>; NB]; NA],
+    ends: [usize; M],
+}
+
+/// A compiled rule of a [`Table2`]: the row `i`, the column `j` and the weight `w` (1 if the
+/// table has none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cell<F> {
+    i: usize,
+    j: usize,
+    w: F,
 }
 
 /// Everything one evaluation of a [`Mamdani2`] computed, for logs and plots.
@@ -91,12 +102,39 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
         rules: Table2<F, NA, NB>,
         config: Config<F>,
     ) -> Self {
+        let blank = Cell {
+            i: 0,
+            j: 0,
+            w: F::zero(),
+        };
+        let mut cells = [[blank; NB]; NA];
+        let mut ends = [0; M];
+        let mut active = [false; M];
+        let mut n = 0;
+        for (k, (end, on)) in ends.iter_mut().zip(&mut active).enumerate() {
+            for (i, row) in rules.consequents().iter().enumerate() {
+                for (j, cell) in row.iter().enumerate() {
+                    if cell.map(usize::from) != Some(k) {
+                        continue;
+                    }
+                    let w = rules.weights().map_or(F::one(), |w| w[i][j]);
+                    if let Some(slot) = cells.as_flattened_mut().get_mut(n) {
+                        *slot = Cell { i, j, w };
+                        n += 1;
+                    }
+                    *on |= w > F::zero();
+                }
+            }
+            *end = n;
+        }
         Self {
             a,
             b,
-            output: Output::new(output),
+            output: Output::with_active(output, &active),
             rules,
             config,
+            cells,
+            ends,
         }
     }
 
@@ -111,53 +149,59 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
     #[inline]
     pub fn levels(&self, a: F, b: F) -> [F; M] {
         let (da, db) = (self.a.fuzzify(a), self.b.fuzzify(b));
+        // One match outside the loop, so that each variant is a straight loop.
+        match self.config.and {
+            And::Min => self.fire(&da, &db, crate::real::min),
+            And::Product => self.fire(&da, &db, |x, y| x * y),
+        }
+    }
+
+    /// Mamdani aggregation over the compiled rules: `h_k = max_{rules → k} w · AND(μ_i, μ_j)`.
+    #[inline(always)]
+    fn fire(&self, da: &[F; NA], db: &[F; NB], and: impl Fn(F, F) -> F) -> [F; M] {
+        let cells = self.cells.as_flattened();
         let mut levels = [F::zero(); M];
-        self.fire(&da, &db, |_, _, term, s| aggregate(&mut levels, term, s));
+        let mut start = 0;
+        for (level, &end) in levels.iter_mut().zip(&self.ends) {
+            let mut h = F::zero();
+            for c in cells.get(start..end).unwrap_or_default() {
+                // The indices are in range by construction; `get` keeps this panic-free.
+                let x = da.get(c.i).copied().unwrap_or(F::zero());
+                let y = db.get(c.j).copied().unwrap_or(F::zero());
+                h = crate::real::max(h, and(x, y) * c.w);
+            }
+            *level = h;
+            start = end;
+        }
         levels
     }
 
     /// Evaluates and returns every intermediate result.
     pub fn trace(&self, a: F, b: F) -> Trace2<F, NA, NB, M> {
-        let (da, db) = (self.a.fuzzify(a), self.b.fuzzify(b));
-        let mut levels = [F::zero(); M];
+        let (degrees_a, degrees_b) = (self.a.fuzzify(a), self.b.fuzzify(b));
+        let and = self.config.and;
         let mut strengths = [[F::zero(); NB]; NA];
-        self.fire(&da, &db, |i, j, term, s| {
-            strengths[i][j] = s;
-            aggregate(&mut levels, term, s);
-        });
+        for c in self
+            .cells
+            .as_flattened()
+            .iter()
+            .take(self.ends.last().copied().unwrap_or(0))
+        {
+            if let (Some(s), Some(&x), Some(&y)) = (
+                strengths.get_mut(c.i).and_then(|r| r.get_mut(c.j)),
+                degrees_a.get(c.i),
+                degrees_b.get(c.j),
+            ) {
+                *s = and.apply(x, y) * c.w;
+            }
+        }
+        let levels = self.levels(a, b);
         Trace2 {
-            degrees_a: da,
-            degrees_b: db,
+            degrees_a,
+            degrees_b,
             strengths,
             levels,
             output: finish(&self.output, &levels, &self.config),
-        }
-    }
-
-    /// Calls `f(i, j, consequent, strength)` for every cell that holds a rule.
-    #[inline(always)]
-    fn fire(&self, da: &[F; NA], db: &[F; NB], mut f: impl FnMut(usize, usize, u8, F)) {
-        let and = self.config.and;
-        let cells = self.rules.consequents();
-        match self.rules.weights() {
-            None => {
-                for (i, (row, &x)) in cells.iter().zip(da).enumerate() {
-                    for (j, (cell, &y)) in row.iter().zip(db).enumerate() {
-                        if let Some(t) = *cell {
-                            f(i, j, t, and.apply(x, y));
-                        }
-                    }
-                }
-            }
-            Some(w) => {
-                for (i, ((row, wr), &x)) in cells.iter().zip(w).zip(da).enumerate() {
-                    for (j, ((cell, &wij), &y)) in row.iter().zip(wr).zip(db).enumerate() {
-                        if let Some(t) = *cell {
-                            f(i, j, t, and.apply(x, y) * wij);
-                        }
-                    }
-                }
-            }
         }
     }
 
@@ -170,8 +214,8 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
         &self.b
     }
     /// The output variable.
-    pub fn output(&self) -> &Output<F, M> {
-        &self.output
+    pub fn output(&self) -> &Variable<F, M> {
+        self.output.variable()
     }
     /// The rule table.
     pub fn rules(&self) -> &Table2<F, NA, NB> {
@@ -187,7 +231,6 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
 mod tests {
     use super::*;
     use crate::paper;
-    use crate::system::And;
 
     fn parts() -> (Variable<f64, 3>, Variable<f64, 5>, Variable<f64, 3>) {
         (paper::error(), paper::velocity(), paper::delta_kp())

@@ -4,7 +4,7 @@ use crate::defuzz::Output;
 use crate::real::Real;
 use crate::rules::RuleList;
 use crate::system::{
-    Config, Error, aggregate, check_config, check_consequent, check_weight, finish,
+    Config, Error, check_config, check_consequent, check_weight, finish, masked_max,
 };
 use crate::variable::Variable;
 
@@ -19,6 +19,8 @@ pub struct MamdaniN<F, const I: usize, const T: usize, const M: usize, const R: 
     output: Output<F, M>,
     rules: RuleList<F, I, R>,
     config: Config<F>,
+    /// `gains[k][r]`: the weight of rule `r` if it concludes output term `k`, else 0.
+    gains: [[F; R]; M],
 }
 
 /// Everything one evaluation of a [`MamdaniN`] computed, for logs and plots.
@@ -89,11 +91,18 @@ impl<F: Real, const I: usize, const T: usize, const M: usize, const R: usize>
                 return Err(Error::NoAntecedent { rule: r });
             }
         }
+        let mut gains = [[F::zero(); R]; M];
+        for (r, rule) in rules.rules().iter().enumerate() {
+            if let Some(g) = gains.get_mut(usize::from(rule.consequent())) {
+                g[r] = rule.weight().unwrap_or(F::one());
+            }
+        }
         Ok(Self {
             inputs,
-            output: Output::new(output),
+            output: Output::with_active(output, &gains.map(|g| g.iter().any(|&w| w > F::zero()))),
             rules,
             config,
+            gains,
         })
     }
 
@@ -106,33 +115,48 @@ impl<F: Real, const I: usize, const T: usize, const M: usize, const R: usize>
 
     /// The clip level of every output term.
     pub fn levels(&self, x: [F; I]) -> [F; M] {
-        let degrees = self.fuzzify(x);
-        let mut levels = [F::zero(); M];
-        for rule in self.rules.rules() {
-            aggregate(
-                &mut levels,
-                rule.consequent(),
-                self.strength(rule, &degrees),
-            );
-        }
-        levels
+        self.levels_of(&self.raw_strengths(&self.fuzzify(x)))
     }
 
     /// Evaluates and returns every intermediate result.
     pub fn trace(&self, x: [F; I]) -> TraceN<F, I, T, M, R> {
         let degrees = self.fuzzify(x);
-        let mut levels = [F::zero(); M];
-        let strengths = self.rules.rules().map(|rule| {
-            let s = self.strength(&rule, &degrees);
-            aggregate(&mut levels, rule.consequent(), s);
-            s
-        });
+        let raw = self.raw_strengths(&degrees);
+        let levels = self.levels_of(&raw);
+        let mut strengths = raw;
+        for (s, rule) in strengths.iter_mut().zip(self.rules.rules()) {
+            *s = rule.weight().map_or(*s, |w| *s * w);
+        }
         TraceN {
             degrees,
             strengths,
             levels,
             output: finish(&self.output, &levels, &self.config),
         }
+    }
+
+    fn levels_of(&self, s: &[F; R]) -> [F; M] {
+        let mut levels = [F::zero(); M];
+        for (l, g) in levels.iter_mut().zip(&self.gains) {
+            *l = masked_max(g, s);
+        }
+        levels
+    }
+
+    /// The unweighted strength of every rule.
+    fn raw_strengths(&self, degrees: &[[F; T]; I]) -> [F; R] {
+        let and = self.config.and;
+        self.rules.rules().map(|rule| {
+            let mut s = F::one();
+            for (a, row) in rule.antecedents().iter().zip(degrees) {
+                if let Some(term) = *a {
+                    // Checked at construction; `get` keeps the impossible miss panic-free.
+                    let d = row.get(usize::from(term)).copied().unwrap_or(F::zero());
+                    s = and.apply(s, d);
+                }
+            }
+            s
+        })
     }
 
     fn fuzzify(&self, x: [F; I]) -> [[F; T]; I] {
@@ -143,26 +167,13 @@ impl<F: Real, const I: usize, const T: usize, const M: usize, const R: usize>
         d
     }
 
-    fn strength(&self, rule: &crate::rules::Rule<F, I>, degrees: &[[F; T]; I]) -> F {
-        let and = self.config.and;
-        let mut s = F::one();
-        for (a, row) in rule.antecedents().iter().zip(degrees) {
-            if let Some(term) = *a {
-                // Checked at construction; `get` keeps the impossible miss panic-free.
-                let d = row.get(usize::from(term)).copied().unwrap_or(F::zero());
-                s = and.apply(s, d);
-            }
-        }
-        rule.weight().map_or(s, |w| s * w)
-    }
-
     /// The inputs.
     pub fn inputs(&self) -> &[Variable<F, T>; I] {
         &self.inputs
     }
     /// The output variable.
-    pub fn output(&self) -> &Output<F, M> {
-        &self.output
+    pub fn output(&self) -> &Variable<F, M> {
+        self.output.variable()
     }
     /// The rule list.
     pub fn rules(&self) -> &RuleList<F, I, R> {

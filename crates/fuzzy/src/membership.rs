@@ -20,7 +20,7 @@
 
 use core::fmt;
 
-use crate::real::{Real, clamp01, min, recip_or_zero};
+use crate::real::{Real, clamp01, min};
 
 /// Why a membership function was rejected. Each variant names the offending parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -177,17 +177,43 @@ fn validate<F: Real>(params: &[(&'static str, F)]) -> Result<(), Error> {
 }
 
 /// A term of a linguistic variable: a trapezoid (a triangle is one with `b == c`) with cached
-/// edge reciprocals, so that evaluating it costs two multiplications and no division.
+/// edges in affine form, so that evaluating it costs no division and no branch.
+///
+/// The rising edge is `rise(x) = (x − a)·s + o` and the falling edge `fall(x) = (d − x)·s' + o'`,
+/// and `μ(x) = clamp(min(rise, fall), 0, 1)`. For a sloped edge `o = 0` and `s = 1/(b − a)`,
+/// rounded up until `(b − a)·s >= 1`, so that the edge reaches exactly `1` at its peak and the
+/// clamp makes the plateau exactly `1`. A shoulder (`a == b`) is a step: `s` is the largest
+/// finite value and `o = 1`, so `rise = 1` at `a` and `rise <= 0` left of it, except within
+/// `1/F::MAX` (`5.6e-309` in `f64`, `2.9e-39` in `f32`) of `a`, where the step is a steep ramp.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Term<F> {
     a: F,
     b: F,
     c: F,
     d: F,
-    /// `1/(b − a)`, or `0` for a left shoulder.
-    inv_rise: F,
-    /// `1/(d − c)`, or `0` for a right shoulder.
-    inv_fall: F,
+    rise_slope: F,
+    rise_offset: F,
+    fall_slope: F,
+    fall_offset: F,
+}
+
+/// Slope and offset of an edge of width `w >= 0`; see [`Term`].
+fn edge<F: Real>(w: F) -> (F, F) {
+    let big = F::max_value();
+    if w > F::zero() {
+        let mut s = min(w.recip(), big);
+        // 1/w is within an ulp of the exact reciprocal; two nudges always suffice.
+        for _ in 0..2 {
+            if w * s < F::one() {
+                s = min(s + s * F::epsilon(), big);
+            }
+        }
+        if w * s >= F::one() {
+            return (s, F::zero());
+        }
+    }
+    // A shoulder, or an edge narrower than 1/F::MAX: a step.
+    (big, F::one())
 }
 
 impl<F: Real> Term<F> {
@@ -203,13 +229,17 @@ impl<F: Real> Term<F> {
 
     /// A term from parameters already known to be valid (finite, ordered).
     pub(crate) fn from_valid(a: F, b: F, c: F, d: F) -> Self {
+        let (rise_slope, rise_offset) = edge(b - a);
+        let (fall_slope, fall_offset) = edge(d - c);
         Self {
             a,
             b,
             c,
             d,
-            inv_rise: recip_or_zero(b - a),
-            inv_fall: recip_or_zero(d - c),
+            rise_slope,
+            rise_offset,
+            fall_slope,
+            fall_offset,
         }
     }
 
@@ -276,36 +306,23 @@ impl<F: Real> Term<F> {
     /// assert_eq!(large.membership(f64::NAN), 0.0);
     /// # Ok::<(), twinworm_fuzzy::membership::Error>(())
     /// ```
-    #[inline]
+    #[inline(always)]
     pub fn membership(&self, x: F) -> F {
-        let (rise, fall) = self.edges(x);
-        // Clamping each edge before the minimum maps a NaN from `±∞ · 0` to `0`.
-        min(clamp01(rise), clamp01(fall))
+        // Slopes are positive and finite, so ±∞ gives ±∞ edges (never ∞ · 0), and a NaN x
+        // makes both edges NaN, which the clamp maps to 0.
+        clamp01(min(self.rise(x), self.fall(x)))
     }
 
-    /// [`Term::membership`] for an `x` that is finite or NaN (not `±∞`): one clamp fewer.
+    /// The rising edge at `x` (`>= 1` from `b` on).
     #[inline(always)]
-    pub(crate) fn membership_finite(&self, x: F) -> F {
-        let (rise, fall) = self.edges(x);
-        // For finite x both edges are finite; a NaN x makes both NaN and the clamp gives 0.
-        clamp01(min(rise, fall))
+    fn rise(&self, x: F) -> F {
+        (x - self.a) * self.rise_slope + self.rise_offset
     }
 
-    /// The two edge lines at `x`, each replaced by `1` on its side of the plateau.
-    /// The comparisons are written so that a NaN `x` takes the arithmetic branch.
+    /// The falling edge at `x` (`>= 1` up to `c`).
     #[inline(always)]
-    fn edges(&self, x: F) -> (F, F) {
-        let rise = if x >= self.b {
-            F::one()
-        } else {
-            (x - self.a) * self.inv_rise
-        };
-        let fall = if x <= self.c {
-            F::one()
-        } else {
-            (self.d - x) * self.inv_fall
-        };
-        (rise, fall)
+    fn fall(&self, x: F) -> F {
+        (self.d - x) * self.fall_slope + self.fall_offset
     }
 
     /// The membership on the open interval `(x0, x1)`, which contains none of the vertices, as
@@ -316,11 +333,11 @@ impl<F: Real> Term<F> {
         if !(mid > self.a && mid < self.d) {
             (F::zero(), F::zero())
         } else if mid < self.b {
-            ((x0 - self.a) * self.inv_rise, (x1 - self.a) * self.inv_rise)
+            (clamp01(self.rise(x0)), clamp01(self.rise(x1)))
         } else if mid <= self.c {
             (F::one(), F::one())
         } else {
-            ((self.d - x0) * self.inv_fall, (self.d - x1) * self.inv_fall)
+            (clamp01(self.fall(x0)), clamp01(self.fall(x1)))
         }
     }
 }
@@ -420,7 +437,6 @@ mod tests {
             for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                 assert_eq!(t.membership(x), 0.0, "{t:?} at {x}");
             }
-            assert_eq!(t.membership_finite(f64::NAN), 0.0);
         }
     }
 
@@ -523,9 +539,11 @@ mod tests {
         }
 
         #[test]
-        fn finite_fast_path_matches(v in ordered(4), x in -12.0f64..12.0) {
-            let t = Term::trapezoid(v[0], v[1], v[2], v[3]).unwrap();
-            prop_assert_eq!(t.membership(x), t.membership_finite(x));
+        fn edges_reach_exactly_one_at_the_peak(a in -10.0f64..10.0, w in 1e-300f64..10.0) {
+            let t = Term::triangle(a, a + w, a + 2.0 * w).unwrap();
+            prop_assert_eq!(t.membership(a + w), 1.0);
+            let t32 = Term::triangle(a as f32, (a + w) as f32, (a + 2.0 * w) as f32).unwrap();
+            prop_assert_eq!(t32.membership((a + w) as f32), 1.0);
         }
     }
 }

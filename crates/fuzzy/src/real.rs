@@ -40,25 +40,50 @@ pub(crate) fn max<F: Real>(a: F, b: F) -> F {
 }
 
 /// `x` clamped into `[0, 1]`; NaN gives `0`.
+///
+/// Where `minnum`/`maxnum` are single instructions (x86 SSE2, AArch64) this is
+/// `min(max(x, 0), 1)` with them: written as two selects, LLVM merges the selects with constant
+/// arms into a data-dependent branch tree on x86, which mispredicts on varying inputs. Elsewhere
+/// (the Cortex-M4F, where `fmaxf` is a library call) it is two compare-and-selects, which
+/// become conditionally executed moves.
 #[inline(always)]
 pub(crate) fn clamp01<F: Real>(x: F) -> F {
-    if x > F::zero() {
-        if x < F::one() { x } else { F::one() }
-    } else {
-        F::zero()
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64", target_arch = "aarch64"))]
+    {
+        clamp01_minmax(x)
+    }
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64", target_arch = "aarch64")))]
+    {
+        clamp01_select(x)
     }
 }
 
-/// `x` clamped into `[lo, hi]` (`lo <= hi`); NaN stays NaN.
+/// [`clamp01`] by `maxnum`/`minnum` (NaN-ignoring, so NaN gives `0`).
+#[inline(always)]
+#[cfg_attr(
+    not(any(target_arch = "x86", target_arch = "x86_64", target_arch = "aarch64")),
+    allow(dead_code)
+)]
+fn clamp01_minmax<F: Real>(x: F) -> F {
+    FloatCore::min(FloatCore::max(x, F::zero()), F::one())
+}
+
+/// [`clamp01`] by compare and select.
+#[inline(always)]
+#[cfg_attr(
+    any(target_arch = "x86", target_arch = "x86_64", target_arch = "aarch64"),
+    allow(dead_code)
+)]
+fn clamp01_select<F: Real>(x: F) -> F {
+    let x = if x > F::zero() { x } else { F::zero() };
+    if x < F::one() { x } else { F::one() }
+}
+
+/// `x` clamped into `[lo, hi]` (`lo <= hi`); NaN stays NaN. Two independent selects.
 #[inline(always)]
 pub(crate) fn clamp<F: Real>(x: F, lo: F, hi: F) -> F {
-    if x < lo {
-        lo
-    } else if x > hi {
-        hi
-    } else {
-        x
-    }
+    let x = if x < lo { lo } else { x };
+    if x > hi { hi } else { x }
 }
 
 /// `1 / x` for `x > 0`, capped at the largest finite value so that `0 · (1/x)` stays `0`;
@@ -89,11 +114,18 @@ mod tests {
 
     #[test]
     fn clamp01_maps_nan_to_zero() {
-        assert_eq!(clamp01(f64::NAN), 0.0);
-        assert_eq!(clamp01(-0.5f32), 0.0);
-        assert_eq!(clamp01(1.5f32), 1.0);
-        assert_eq!(clamp01(0.25f64), 0.25);
-        assert_eq!(clamp01(f64::INFINITY), 1.0);
+        for f in [clamp01::<f64>, clamp01_minmax::<f64>, clamp01_select::<f64>] {
+            assert_eq!(f(f64::NAN), 0.0);
+            assert_eq!(f(-0.5), 0.0);
+            assert_eq!(f(1.5), 1.0);
+            assert_eq!(f(0.25), 0.25);
+            assert_eq!(f(f64::INFINITY), 1.0);
+            assert_eq!(f(f64::NEG_INFINITY), 0.0);
+        }
+        for f in [clamp01::<f32>, clamp01_minmax::<f32>, clamp01_select::<f32>] {
+            assert_eq!(f(f32::NAN), 0.0);
+            assert_eq!(f(0.75), 0.75);
+        }
     }
 
     #[test]

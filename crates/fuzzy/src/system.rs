@@ -9,7 +9,7 @@
 use core::fmt;
 
 use crate::defuzz::{Defuzzifier, Output};
-use crate::real::Real;
+use crate::real::{Real, max};
 use crate::rules::TermIndex;
 
 /// The fuzzy AND of the antecedents of a rule.
@@ -161,22 +161,43 @@ pub(crate) fn finish<F: Real, const M: usize>(
     config: &Config<F>,
 ) -> Option<F> {
     output
-        .defuzzify(levels, config.defuzzifier)
+        .defuzzify_valid(levels, config.defuzzifier)
         .or(config.fallback)
 }
 
-/// `levels[term] = max(levels[term], strength)`: Mamdani aggregation. The index was checked
-/// when the system was built; `get_mut` keeps the unreachable out-of-range case panic-free.
+/// Mamdani aggregation, `max_r g[r] · s[r]`: the strengths `s` of all rules, each scaled by its
+/// gain `g[r]` towards one output term (its weight if it concludes the term, else 0).
+///
+/// Branch-free and with four independent running maxima, so that the dependency chain is a
+/// quarter of the rule count; `max` is exact, so the grouping does not change the result.
 #[inline(always)]
-pub(crate) fn aggregate<F: Real>(levels: &mut [F], term: TermIndex, strength: F) {
-    if let Some(l) = levels.get_mut(usize::from(term)) {
-        *l = crate::real::max(*l, strength);
+pub(crate) fn masked_max<F: Real>(g: &[F], s: &[F]) -> F {
+    let mut acc = [F::zero(); 4];
+    let (gc, sc) = (g.chunks_exact(4), s.chunks_exact(4));
+    let (gr, sr) = (gc.remainder(), sc.remainder());
+    for (gg, ss) in gc.zip(sc) {
+        for ((a, &x), &y) in acc.iter_mut().zip(gg).zip(ss) {
+            *a = max(*a, x * y);
+        }
     }
+    for ((a, &x), &y) in acc.iter_mut().zip(gr).zip(sr) {
+        *a = max(*a, x * y);
+    }
+    max(max(acc[0], acc[1]), max(acc[2], acc[3]))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn masked_max_picks_the_strongest_gained_rule() {
+        let s = [0.1, 0.9, 0.5, 0.7, 0.3, 0.8];
+        assert_eq!(masked_max(&[1.0, 0.0, 1.0, 0.0, 1.0, 0.0], &s), 0.5);
+        assert_eq!(masked_max(&[0.0, 0.0, 0.0, 0.0, 0.0, 1.0], &s), 0.8);
+        assert_eq!(masked_max(&[0.0, 0.5, 0.0, 0.0, 0.0, 0.0], &s), 0.45);
+        assert_eq!(masked_max::<f64>(&[], &[]), 0.0);
+    }
 
     #[test]
     fn and_variants() {

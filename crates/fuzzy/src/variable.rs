@@ -101,8 +101,11 @@ impl<F: Real, const N: usize> Variable<F, N> {
     #[inline]
     pub fn fuzzify(&self, x: F) -> [F; N] {
         let x = self.clamp(x);
-        // After the clamp x is finite or NaN, which is what the fast path handles.
-        self.terms.map(|t| t.membership_finite(x))
+        let mut out = [F::zero(); N];
+        for (o, t) in out.iter_mut().zip(&self.terms) {
+            *o = t.membership(x);
+        }
+        out
     }
 }
 
