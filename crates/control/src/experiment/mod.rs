@@ -402,7 +402,19 @@ pub fn tune_pdf(
     controllers: &Controllers,
     protocol: &Protocol,
 ) -> Result<f64, ExperimentError> {
-    let specs: Vec<MoveSpec> = plan(params, protocol)?
+    tune_pdf_with_design(params, params, controllers, protocol)
+}
+
+/// [`tune_pdf`] with the tuning position picked from the design model `design` (e.g. an
+/// identified one) while the moves run on the true `plant`.
+pub fn tune_pdf_with_design(
+    plant: &Params,
+    design: &Params,
+    controllers: &Controllers,
+    protocol: &Protocol,
+) -> Result<f64, ExperimentError> {
+    let params = plant;
+    let specs: Vec<MoveSpec> = plan(design, protocol)?
         .into_iter()
         .filter(|s| s.class == PositionClass::FrictionIncrease && s.target_index == 0)
         .collect();
@@ -440,10 +452,36 @@ pub fn run_table(
     protocol: &Protocol,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Table, ExperimentError> {
+    run_designed_table(params, params, controllers, protocol, progress)
+}
+
+/// Table 1 as the paper ran it: the moves run on the true `plant`, but everything the
+/// experimenter chooses comes from the design model `design` (an identified model, see
+/// `crate::model`): the position classes from its static friction profile, the controllers'
+/// inertia (`controllers.with_inertia(design.inertia)`), and the PDF tuning position.
+pub fn run_table_with_design(
+    plant: &Params,
+    design: &Params,
+    controllers: &Controllers,
+    protocol: &Protocol,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Table, ExperimentError> {
+    let controllers = controllers.with_inertia(design.inertia);
+    run_designed_table(plant, design, &controllers, protocol, progress)
+}
+
+fn run_designed_table(
+    plant: &Params,
+    design: &Params,
+    controllers: &Controllers,
+    protocol: &Protocol,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Table, ExperimentError> {
+    let params = plant;
     controllers.validate()?;
     let mut controllers = *controllers;
-    controllers.pdf.pole = tune_pdf(params, &controllers, protocol)?;
-    let specs = plan(params, protocol)?;
+    controllers.pdf.pole = tune_pdf_with_design(params, design, &controllers, protocol)?;
+    let specs = plan(design, protocol)?;
     let jobs: Vec<(ControllerKind, MoveSpec)> = ControllerKind::ALL
         .into_iter()
         .flat_map(|k| specs.iter().map(move |s| (k, *s)))
