@@ -99,7 +99,7 @@ impl Actuator {
             DacResolution::Bits(_) => {
                 let x = (ideal - self.v_min) * self.codes_per_volt;
                 let top = f64::from(self.max_code);
-                let code = round_half_even(x.clamp(0.0, top));
+                let code = round_half_even(clamp(x, 0.0, top));
                 (
                     Some(code as u32),
                     self.v_min + code * self.lsb,
@@ -107,12 +107,12 @@ impl Actuator {
                 )
             }
             DacResolution::Continuous => {
-                let v = ideal.clamp(self.v_min, self.v_max);
+                let v = clamp(ideal, self.v_min, self.v_max);
                 (None, v, v != ideal)
             }
         };
         let raw_torque = self.wheel_gain * volts;
-        let torque = raw_torque.clamp(-self.torque_limit, self.torque_limit);
+        let torque = clamp(raw_torque, -self.torque_limit, self.torque_limit);
         saturated |= torque != raw_torque;
         Drive {
             code,
@@ -129,6 +129,23 @@ impl Actuator {
 fn round_half_even(x: f64) -> f64 {
     const MAGIC: f64 = 4_503_599_627_370_496.0; // 2^52
     (x + MAGIC) - MAGIC
+}
+
+
+/// `x` clamped into `[lo, hi]` by compare and select.
+///
+/// Not `f64::clamp`: its `lo <= hi` assertion formats floats when it fails, and that pulls
+/// core's float formatting (~16 KB) into a firmware image. `lo <= hi` holds here by
+/// validation, and `x` is never NaN (`drive` maps a NaN command to 0).
+#[inline(always)]
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
 }
 
 #[cfg(test)]
