@@ -352,10 +352,22 @@ impl<W: Write + Seek> McapSink<W> {
     ///
     /// The period and encoder resolution of `config` turn ticks into log times and counts
     /// into radians.
-    pub fn with_options(w: W, config: &RunConfig, options: &Options) -> Result<Self, TelemetryError> {
+    pub fn with_options(
+        w: W,
+        config: &RunConfig,
+        options: &Options,
+    ) -> Result<Self, TelemetryError> {
         let mut log = Log::with_options(w, options)?;
-        let cfg = log.channel(CONFIG_TOPIC, schema::CONFIG_SCHEMA, &schema::config_schema())?;
-        let sample = log.channel(SAMPLE_TOPIC, schema::SAMPLE_SCHEMA, &schema::sample_schema())?;
+        let cfg = log.channel(
+            CONFIG_TOPIC,
+            schema::CONFIG_SCHEMA,
+            &schema::config_schema(),
+        )?;
+        let sample = log.channel(
+            SAMPLE_TOPIC,
+            schema::SAMPLE_SCHEMA,
+            &schema::sample_schema(),
+        )?;
         let summary = log.channel(MOVE_TOPIC, schema::MOVE_SCHEMA, &schema::move_schema())?;
         log.write(cfg, 0, &config.to_json())?;
         log.flush()?;

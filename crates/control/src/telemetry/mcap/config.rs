@@ -69,7 +69,8 @@ impl RunConfig {
     /// Sets the true plant, and the period and resolution from it.
     pub fn with_plant(mut self, plant: &Params) -> Self {
         self.period = plant.period;
-        self.rad_per_count = core::f64::consts::TAU / f64::from(plant.encoder.counts_per_rev.max(1));
+        self.rad_per_count =
+            core::f64::consts::TAU / f64::from(plant.encoder.counts_per_rev.max(1));
         self.plant = Some(*plant);
         self
     }

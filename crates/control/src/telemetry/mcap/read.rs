@@ -50,7 +50,10 @@ impl core::fmt::Display for ReadError {
                 topic,
                 sequence,
                 error,
-            } => write!(f, "message {sequence} on `{topic}` does not decode: {error}"),
+            } => write!(
+                f,
+                "message {sequence} on `{topic}` does not decode: {error}"
+            ),
         }
     }
 }
@@ -280,7 +283,9 @@ impl Recording {
                 "run: {} (twinworm {}), seed {}",
                 c["kind"].as_str().unwrap_or("?"),
                 c["crate_version"].as_str().unwrap_or("?"),
-                c["seed"].as_u64().map_or("-".to_string(), |s| s.to_string())
+                c["seed"]
+                    .as_u64()
+                    .map_or("-".to_string(), |s| s.to_string())
             );
         } else {
             let _ = writeln!(out, "run: no configuration message");

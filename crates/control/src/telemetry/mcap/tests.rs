@@ -76,7 +76,10 @@ fn every_sample_reads_back_in_order_with_its_values() {
     }
     assert_eq!(log.moves.len(), 3);
     for (m, r) in log.moves.iter().zip(&results) {
-        assert_eq!((m.final_error, m.target, m.ticks), (r.final_error, r.target, r.ticks));
+        assert_eq!(
+            (m.final_error, m.target, m.ticks),
+            (r.final_error, r.target, r.ticks)
+        );
         assert_eq!(m.controller, "pd");
     }
     let config = log.config.unwrap();
@@ -125,7 +128,10 @@ fn a_truncated_file_yields_its_complete_chunks_in_order() {
         }
         previous = n;
     }
-    assert!(distinct > 5, "chunks did not come back one by one ({distinct})");
+    assert!(
+        distinct > 5,
+        "chunks did not come back one by one ({distinct})"
+    );
     // Cut just before the footer: every sample is there.
     let log = Recording::from_bytes(&bytes[..bytes.len() - 1]).unwrap();
     assert_eq!(log.samples.len(), samples.len());
@@ -190,7 +196,10 @@ fn a_write_failure_reaches_the_caller() {
     impl Write for Full {
         fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
             if self.file.position() + b.len() as u64 > self.room {
-                return Err(std::io::Error::new(std::io::ErrorKind::StorageFull, "disk full"));
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::StorageFull,
+                    "disk full",
+                ));
             }
             self.file.write(b)
         }
@@ -219,7 +228,11 @@ fn a_write_failure_reaches_the_caller() {
         .run_move(&mut sim, &mut c, 500, 1000, &mut sink)
         .unwrap_err();
     assert_eq!(failure.result.ticks, 1000, "the move went on");
-    assert!(failure.error.to_string().contains("disk full"), "{}", failure.error);
+    assert!(
+        failure.error.to_string().contains("disk full"),
+        "{}",
+        failure.error
+    );
     // The failure sticks: later writes fail too, they never panic.
     assert!(sink.end_move(&failure.result).is_err());
     assert!(sink.finish().is_err());
@@ -249,7 +262,10 @@ fn a_log_without_the_run_channels_names_the_missing_one() {
     let err = rec.require_run_channels().unwrap_err();
     let text = err.to_string();
     assert!(text.contains("/twinworm/sample"), "{text}");
-    assert!(text.contains("channels present: /twinworm/config"), "{text}");
+    assert!(
+        text.contains("channels present: /twinworm/config"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -258,15 +274,25 @@ fn a_message_that_does_not_match_its_schema_is_an_error() {
     let ch = log
         .channel(SAMPLE_TOPIC, "twinworm.Sample", &schema::sample_schema())
         .unwrap();
-    log.write(ch, 0, &serde_json::json!({ "tick": "three" })).unwrap();
+    log.write(ch, 0, &serde_json::json!({ "tick": "three" }))
+        .unwrap();
     let bytes = log.finish().unwrap().into_inner();
     let err = Recording::from_bytes(&bytes).unwrap_err();
-    assert!(matches!(err, ReadError::Decode { ref topic, .. } if topic == SAMPLE_TOPIC), "{err}");
+    assert!(
+        matches!(err, ReadError::Decode { ref topic, .. } if topic == SAMPLE_TOPIC),
+        "{err}"
+    );
 }
 
 #[test]
 fn corrupted_bytes_never_panic() {
-    let (bytes, _, _) = write_log(1, &Options { chunk_size: 8192, ..Options::default() });
+    let (bytes, _, _) = write_log(
+        1,
+        &Options {
+            chunk_size: 8192,
+            ..Options::default()
+        },
+    );
     let mut state = 0x1234_5678_9abc_def0u64;
     for _ in 0..300 {
         state ^= state << 13;
@@ -295,7 +321,10 @@ fn nan_terms_survive_as_nan() {
     let bytes = sink.finish().unwrap().into_inner();
     let log = Recording::from_bytes(&bytes).unwrap();
     assert!(log.samples[0].p.is_nan());
-    assert_eq!(log.samples[0].fault.as_deref(), Some("non-finite torque command"));
+    assert_eq!(
+        log.samples[0].fault.as_deref(),
+        Some("non-finite torque command")
+    );
     // Samples without begin_move/end_move: an unlabelled move 0.
     assert_eq!(log.samples[0].move_index, 0);
 }
@@ -307,6 +336,9 @@ fn render_lists_channels_span_and_moves() {
     assert!(text.contains("/twinworm/sample"), "{text}");
     assert!(text.contains(&format!("{:>9}", 2 * TICKS)), "{text}");
     assert!(text.contains("moves: 2"), "{text}");
-    assert!(text.contains(&format!("{:>6}", results[1].final_error)), "{text}");
+    assert!(
+        text.contains(&format!("{:>6}", results[1].final_error)),
+        "{text}"
+    );
     assert!(text.contains("time span: 0.000 s to 0.600 s"), "{text}");
 }

@@ -1,0 +1,365 @@
+//! System identification of the index table through the [`Hardware`] trait (std feature
+//! `identify`): the same code runs on the simulator and on a board.
+//!
+//! The paper designs its controller "by using system parameters obtained from
+//! identification" for the model `T_in = J·θ'' + T_fric(θ)`. Three experiments, in order, each
+//! using what the previous one found:
+//!
+//! 1. **Inertia from torque pulses of two amplitudes.** From rest at the same position and in
+//!    the same direction, constant torques `u₁ < u₂` until the wheel has travelled `s_max`.
+//!    While sliding, `½J·ω(s)² = u·s − F(s)`, `F(s) = ∫₀ˢ T_d` being the same for both pulses
+//!    over the same travel whatever the friction profile, so a straight-line fit
+//!    `ω² = α·s + β` of each pulse over the common travel gives `J = 2(u₂ − u₁)/(α₂ − α₁)`.
+//!    Velocities are count differences over one period at the mid-period position. Pairs at
+//!    several positions in both directions are averaged; their spread is the standard error.
+//! 2. **Dynamic friction from slow constant-velocity sweeps in both directions.** A PID
+//!    tracking loop (triple pole, designed with the identified `J`) follows a ramp
+//!    `θ_ref = θ₀ ± v·t` over a whole revolution; while sliding,
+//!    `T_d(θ) = ±(u − J·θ̈)`, with `θ̈` from a wide second difference of the counts.
+//!    Positive velocity identifies worm A (positive torque), negative worm B.
+//! 3. **Static friction from torque ramps to breakaway at many positions.** From rest, a
+//!    quick ramp to a fraction of the identified `T_d(θ)`, then a slow ramp (default 20 N·m/s)
+//!    until the encoder moves; the breakaway period is located by fitting the motion onset
+//!    (`0` before, `c·(k − k_b)²` after) and `T_s(θ)` is the torque there. The wheel is then
+//!    pushed on by a small step and stopped; one revolution is covered per direction.
+//!
+//! Every profile is fitted by least squares with harmonics chosen from the data (see
+//! [`fourier`]); the result is a [`Model`] with a goodness-of-fit [`Report`]. The experiments
+//! are recorded in a [`Trace`] (and, optionally, an MCAP log: [`log`]), and the analysis
+//! ([`analyze`]) needs nothing else, so a log read back gives the same model.
+//!
+//! Units: rad, rad/s, N·m, kg·m², s at the worm wheel; counts only at the encoder.
+//!
+//! [`Report`]: crate::model::Report
+
+mod analysis;
+mod experiments;
+pub mod fourier;
+pub mod log;
+mod trace;
+
+pub use analysis::{InertiaEstimate, analyze};
+pub use trace::{Segment, SegmentKind, Trace, TraceLog};
+
+use crate::{
+    hw::{ErrorKind, Hardware},
+    model::{Model, ModelError},
+    telemetry::mcap::{TelemetryError, read::ReadError},
+};
+use serde::{Deserialize, Serialize};
+
+/// Torque pulses for the inertia.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PulseConfig {
+    /// The two torques, N·m (`0 <` first `<` second `≤` torque limit). Default 60 and 120.
+    pub amplitudes: [f64; 2],
+    /// Travel of each pulse, rad. Default 0.1.
+    pub travel: f64,
+    /// Start positions (each in both directions). Default 3.
+    pub positions: u32,
+    /// Longest pulse, s, before the experiment gives up. Default 0.5.
+    pub max_duration: f64,
+}
+
+/// Constant-velocity sweeps for the dynamic friction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SweepConfig {
+    /// Sweep speed, rad/s. Default 0.1 (a revolution in 63 s).
+    pub velocity: f64,
+    /// Revolutions measured per direction. Default 1.
+    pub revolutions: f64,
+    /// Time to reach the speed, s. Default 0.5.
+    pub ramp: f64,
+    /// Time at speed before measuring, s. Default 0.5.
+    pub settle: f64,
+    /// Triple pole of the PID tracking loop, rad/s. Default 50.
+    pub pole: f64,
+}
+
+/// Torque ramps to breakaway for the static friction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BreakawayConfig {
+    /// Nominal push between tests, rad. Default 0.005 (≈ 900 tests per revolution).
+    pub spacing: f64,
+    /// Revolutions covered per direction. Default 1.
+    pub revolutions: f64,
+    /// Slope of the slow ramp, N·m/s. Default 20.
+    pub ramp_rate: f64,
+    /// The quick ramp goes to this fraction of the identified `T_d(θ)`. Default 0.8.
+    pub start_fraction: f64,
+    /// Motion that counts as breakaway (twice in a row), counts. Default 6.
+    pub motion_counts: u32,
+    /// Periods at rest before each ramp. Default 30.
+    pub rest_ticks: u32,
+    /// Periods at zero torque after each push. Default 100.
+    pub stop_ticks: u32,
+    /// Most tests per direction. Default 3000.
+    pub max_tests: u32,
+}
+
+/// Harmonic selection and fitting.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FitConfig {
+    /// Most harmonics per profile (at most `MAX_HARMONICS` = 4). Default 4.
+    pub max_harmonics: usize,
+    /// Highest order scanned, cycles per revolution. Default 400.
+    pub max_order: u16,
+    /// An order is chosen when its amplitude exceeds this many noise floors. Default 8.
+    pub threshold: f64,
+    /// ... and this fraction of the mean level. Default 0.002.
+    pub min_relative: f64,
+}
+
+impl Default for FitConfig {
+    fn default() -> Self {
+        Self {
+            max_harmonics: 4,
+            max_order: 400,
+            threshold: 8.0,
+            min_relative: 0.002,
+        }
+    }
+}
+
+/// Everything the identification needs to know and may be told.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Config {
+    /// Control period, s. Default 1 ms.
+    pub period: f64,
+    /// Encoder resolution, rad per count. Default `2π/200 000`.
+    pub rad_per_count: f64,
+    /// Largest torque commanded, N·m. Default 180.
+    pub torque_limit: f64,
+    /// A rough inertia for positioning before `J` is known, kg·m² (a factor of 2 off is
+    /// fine). Default 1.0.
+    pub inertia_guess: f64,
+    /// Teeth of the wheel, copied into the model (hardware data). Default 90.
+    pub teeth: u16,
+    /// Inertia pulses.
+    pub pulse: PulseConfig,
+    /// Dynamic friction sweeps.
+    pub sweep: SweepConfig,
+    /// Static friction ramps.
+    pub breakaway: BreakawayConfig,
+    /// Profile fits.
+    pub fit: FitConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            period: 1e-3,
+            rad_per_count: core::f64::consts::TAU / 200_000.0,
+            torque_limit: 180.0,
+            inertia_guess: 1.0,
+            teeth: 90,
+            pulse: PulseConfig {
+                amplitudes: [60.0, 120.0],
+                travel: 0.1,
+                positions: 3,
+                max_duration: 0.5,
+            },
+            sweep: SweepConfig {
+                velocity: 0.1,
+                revolutions: 1.0,
+                ramp: 0.5,
+                settle: 0.5,
+                pole: 50.0,
+            },
+            breakaway: BreakawayConfig {
+                spacing: 0.005,
+                revolutions: 1.0,
+                ramp_rate: 10.0,
+                start_fraction: 0.9,
+                motion_counts: 6,
+                rest_ticks: 30,
+                stop_ticks: 100,
+                max_tests: 3000,
+            },
+            fit: FitConfig::default(),
+        }
+    }
+}
+
+impl Config {
+    /// The defaults for the plant `params` (its period, encoder, torque limit and teeth).
+    pub fn for_plant(params: &twinworm_plant::Params) -> Self {
+        Self {
+            period: params.period,
+            rad_per_count: core::f64::consts::TAU / f64::from(params.encoder.counts_per_rev.max(1)),
+            torque_limit: params.actuator.torque_limit,
+            teeth: params.teeth,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), IdentifyError> {
+        let positive = |x: f64, field: &'static str| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(IdentifyError::Config(field))
+            }
+        };
+        positive(self.period, "period")?;
+        positive(self.rad_per_count, "rad_per_count")?;
+        positive(self.torque_limit, "torque_limit")?;
+        positive(self.inertia_guess, "inertia_guess")?;
+        if self.teeth == 0 {
+            return Err(IdentifyError::Config("teeth"));
+        }
+        let [a, b] = self.pulse.amplitudes;
+        positive(a, "pulse.amplitudes")?;
+        if !(b.is_finite() && b > a && b <= self.torque_limit) {
+            return Err(IdentifyError::Config("pulse.amplitudes"));
+        }
+        positive(self.pulse.travel, "pulse.travel")?;
+        positive(self.pulse.max_duration, "pulse.max_duration")?;
+        if self.pulse.positions == 0 {
+            return Err(IdentifyError::Config("pulse.positions"));
+        }
+        positive(self.sweep.velocity, "sweep.velocity")?;
+        positive(self.sweep.revolutions, "sweep.revolutions")?;
+        positive(self.sweep.ramp, "sweep.ramp")?;
+        positive(self.sweep.settle, "sweep.settle")?;
+        positive(self.sweep.pole, "sweep.pole")?;
+        positive(self.breakaway.spacing, "breakaway.spacing")?;
+        positive(self.breakaway.revolutions, "breakaway.revolutions")?;
+        positive(self.breakaway.ramp_rate, "breakaway.ramp_rate")?;
+        if !(0.0..1.0).contains(&self.breakaway.start_fraction) {
+            return Err(IdentifyError::Config("breakaway.start_fraction"));
+        }
+        if self.breakaway.motion_counts == 0 {
+            return Err(IdentifyError::Config("breakaway.motion_counts"));
+        }
+        if self.breakaway.rest_ticks == 0 {
+            return Err(IdentifyError::Config("breakaway.rest_ticks"));
+        }
+        if self.breakaway.max_tests == 0 {
+            return Err(IdentifyError::Config("breakaway.max_tests"));
+        }
+        if self.fit.max_harmonics > twinworm_plant::MAX_HARMONICS {
+            return Err(IdentifyError::Config("fit.max_harmonics"));
+        }
+        if self.fit.max_order == 0 {
+            return Err(IdentifyError::Config("fit.max_order"));
+        }
+        positive(self.fit.threshold, "fit.threshold")?;
+        if !(self.fit.min_relative.is_finite() && self.fit.min_relative >= 0.0) {
+            return Err(IdentifyError::Config("fit.min_relative"));
+        }
+        Ok(())
+    }
+}
+
+/// Why an identification failed.
+#[derive(Debug)]
+pub enum IdentifyError {
+    /// A configuration field is out of its domain (named).
+    Config(&'static str),
+    /// The hardware failed (the table was told to stop).
+    Hardware(ErrorKind),
+    /// An experiment could not be carried out (why, and where).
+    Experiment(String),
+    /// The data did not support a fit.
+    Fit(&'static str),
+    /// A recorded run is inconsistent (why).
+    Inconsistent(&'static str),
+    /// Writing the log failed.
+    Log(TelemetryError),
+    /// Reading the log failed.
+    Read(ReadError),
+    /// The identified model is not usable.
+    Model(ModelError),
+}
+
+impl core::fmt::Display for IdentifyError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Config(field) => write!(f, "invalid identification parameter `{field}`"),
+            Self::Hardware(kind) => write!(f, "identification stopped: {kind}"),
+            Self::Experiment(why) => write!(f, "identification experiment failed: {why}"),
+            Self::Fit(why) => write!(f, "identification fit failed: {why}"),
+            Self::Inconsistent(why) => write!(f, "identification record is inconsistent: {why}"),
+            Self::Log(e) => write!(f, "identification log: {e}"),
+            Self::Read(e) => write!(f, "identification log: {e}"),
+            Self::Model(e) => write!(f, "identified model: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for IdentifyError {}
+
+impl From<ReadError> for IdentifyError {
+    fn from(e: ReadError) -> Self {
+        Self::Read(e)
+    }
+}
+
+/// What an identification found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identification {
+    /// The model (with its goodness-of-fit report), ready for a model file.
+    pub model: Model,
+    /// The inertia estimate in detail.
+    pub inertia: InertiaEstimate,
+}
+
+/// Runs the three experiments on `hw` and identifies the model; `log` receives every period.
+///
+/// The table must be free to turn (several revolutions each way). It is left at rest with
+/// zero torque, also after an error.
+///
+/// # Errors
+/// A bad `config`, a hardware error, an experiment that could not be done (a pulse that did
+/// not move, no breakaway below the torque limit), a failed fit or a failed log write.
+pub fn run<H: Hardware<f64> + ?Sized>(
+    hw: &mut H,
+    config: &Config,
+    log: Option<&mut dyn TraceLog>,
+) -> Result<Identification, IdentifyError> {
+    config.validate()?;
+    let mut bench = trace::Bench::new(
+        hw,
+        config.period,
+        config.rad_per_count,
+        config.torque_limit,
+        log,
+    );
+    let result = (|| {
+        experiments::inertia_pulses(&mut bench, config)?;
+        let inertia = analysis::inertia(&bench.trace, config)?;
+        experiments::sweeps(&mut bench, config, inertia.value)?;
+        let dynamic = analysis::dynamic(&bench.trace, inertia.value, &config.fit)?;
+        experiments::breakaways(
+            &mut bench,
+            config,
+            [&dynamic[0].profile, &dynamic[1].profile],
+        )?;
+        Ok::<(), IdentifyError>(())
+    })();
+    if let Err(e) = result {
+        let _ = bench.finish();
+        return Err(e);
+    }
+    let trace = bench.finish()?;
+    analyze(&trace, config)
+}
+
+/// Identifies the simulated plant `params` (seed `seed`, friction at its nominal level: no
+/// per-move variation is drawn), with [`Config::for_plant`] adjusted by `adjust`.
+pub fn run_on_sim(
+    params: &twinworm_plant::Params,
+    seed: u64,
+    config: &Config,
+    log: Option<&mut dyn TraceLog>,
+) -> Result<Identification, IdentifyError> {
+    let plant = twinworm_plant::Plant::new(*params, seed)
+        .map_err(|e| IdentifyError::Experiment(format!("invalid plant: {e}")))?;
+    let mut sim = crate::sim::Sim::new(plant);
+    run(&mut sim, config, log)
+}
+
+#[cfg(test)]
+mod tests;

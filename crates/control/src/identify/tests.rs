@@ -1,0 +1,152 @@
+use super::*;
+use crate::{
+    hw::fault::{Fault, FaultInjector},
+    sim::Sim,
+    telemetry::mcap::{Log, Options},
+};
+use std::io::Cursor;
+use twinworm_plant::{Frictionless, Params, Plant};
+
+/// A cheaper run for tests that check plumbing, not accuracy: fast sweeps, sparse ramps.
+fn quick(params: &Params) -> Config {
+    let mut c = Config::for_plant(params);
+    c.sweep.velocity = 0.4;
+    c.breakaway.spacing = 0.02;
+    c.pulse.positions = 1;
+    c
+}
+
+#[test]
+fn config_validation_names_the_field() {
+    let mut c = Config::default();
+    c.pulse.amplitudes = [60.0, 50.0];
+    assert!(matches!(
+        c.validate(),
+        Err(IdentifyError::Config("pulse.amplitudes"))
+    ));
+    let mut c = Config::default();
+    c.sweep.velocity = f64::NAN;
+    assert!(matches!(
+        c.validate(),
+        Err(IdentifyError::Config("sweep.velocity"))
+    ));
+    let mut c = Config::default();
+    c.fit.max_harmonics = 9;
+    let text = c.validate().unwrap_err().to_string();
+    assert_eq!(text, "invalid identification parameter `fit.max_harmonics`");
+}
+
+#[test]
+fn inertia_of_a_frictionless_wheel() {
+    let params = Params::default();
+    let mut sim = Sim::new(Plant::<Frictionless>::with_model(params, 0).unwrap());
+    let config = Config::for_plant(&params);
+    let mut bench = trace::Bench::new(&mut sim, 1e-3, config.rad_per_count, 180.0, None);
+    experiments::inertia_pulses(&mut bench, &config).unwrap();
+    let j = analysis::inertia(&bench.trace, &config).unwrap();
+    assert_eq!(j.pairs, 2 * config.pulse.positions as usize);
+    // Only the DAC's quantisation of the two torques (±0.044 N·m each) remains.
+    assert!((j.value / 1.62 - 1.0).abs() < 2e-3, "{j:?}");
+}
+
+/// Forwards to `H` and remembers the last torque written.
+struct LastTorque<H>(H, Option<f64>);
+
+impl<H: crate::hw::ErrorType> crate::hw::ErrorType for LastTorque<H> {
+    type Error = H::Error;
+}
+
+impl<H: crate::hw::Hardware<f64>> crate::hw::Hardware<f64> for LastTorque<H> {
+    fn read_counts(&mut self) -> Result<i64, H::Error> {
+        self.0.read_counts()
+    }
+    fn write_torque(&mut self, torque: f64) -> Result<(), H::Error> {
+        self.1 = Some(torque);
+        self.0.write_torque(torque)
+    }
+}
+
+#[test]
+fn a_hardware_error_stops_the_run_and_is_reported() {
+    let params = Params::default();
+    let sim = Sim::new(Plant::new(params, 0).unwrap());
+    let mut hw = LastTorque(FaultInjector::new(sim, Fault::ReadError, 500), None);
+    let err = run(&mut hw, &quick(&params), None).unwrap_err();
+    assert!(
+        matches!(err, IdentifyError::Hardware(crate::hw::ErrorKind::Encoder)),
+        "{err}"
+    );
+    assert_eq!(hw.1, Some(0.0), "the table was not told to stop");
+}
+
+#[test]
+fn a_table_that_does_not_turn_is_an_experiment_error() {
+    let params = Params::default();
+    let sim = Sim::new(Plant::new(params, 0).unwrap());
+    let mut hw = FaultInjector::new(sim, Fault::StuckEncoder, 60);
+    let err = run(&mut hw, &quick(&params), None).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("did not travel") && text.contains("free to turn"),
+        "{text}"
+    );
+}
+
+/// Runs the quick identification with an MCAP log; returns it and the log's bytes.
+fn logged_run(params: &Params) -> (Identification, Vec<u8>) {
+    let config = quick(params);
+    let log = Log::with_options(Cursor::new(Vec::new()), &Options::default()).unwrap();
+    let mut trace_log = log::McapTraceLog::new(log, &config, Some(params)).unwrap();
+    let id = run_on_sim(params, 5, &config, Some(&mut trace_log)).unwrap();
+    trace_log.write_model(0, &id.model).unwrap();
+    (id, trace_log.finish().unwrap().into_inner())
+}
+
+#[test]
+fn a_log_replays_to_the_same_model() {
+    let mut params = Params::default();
+    params.encoder.noise = 0.5;
+    let (live, bytes) = logged_run(&params);
+    let (config, trace) = log::read_trace(&bytes).unwrap();
+    assert_eq!(config, quick(&params));
+    let replayed = analyze(&trace, &config).unwrap();
+    assert_eq!(replayed, live);
+    // Cut short: what is left reads, and the analysis says what is missing.
+    let (_, partial) = log::read_trace(&bytes[..bytes.len() / 2]).unwrap();
+    assert!(partial.counts.len() < trace.counts.len());
+    assert_eq!(trace.counts[..partial.counts.len()], partial.counts[..]);
+    let err = analyze(&partial, &config).unwrap_err().to_string();
+    assert!(err.contains("in one of the two directions"), "{err}");
+}
+
+#[test]
+fn a_run_log_is_not_an_identification_log() {
+    use crate::telemetry::mcap::{McapSink, RunConfig};
+    let sink = McapSink::new(Cursor::new(Vec::new()), &RunConfig::new("x")).unwrap();
+    let bytes = sink.finish().unwrap().into_inner();
+    let err = log::read_trace(&bytes).unwrap_err().to_string();
+    assert!(
+        err.contains("no channel `/twinworm/identify/config`"),
+        "{err}"
+    );
+    let err = log::read_trace(b"not a log").unwrap_err().to_string();
+    assert!(err.contains("not an MCAP file"), "{err}");
+}
+
+#[test]
+fn an_inconsistent_trace_is_refused() {
+    let trace = Trace {
+        period: 1e-3,
+        rad_per_count: 1e-5,
+        counts: vec![0; 10],
+        torque: vec![0.0; 10],
+        segments: vec![Segment {
+            index: 0,
+            kind: SegmentKind::Other,
+            start: 0,
+            len: 5,
+        }],
+    };
+    let err = analyze(&trace, &Config::default()).unwrap_err();
+    assert!(matches!(err, IdentifyError::Inconsistent(_)), "{err}");
+}

@@ -1,0 +1,288 @@
+//! The record of an identification run, and the bench that drives the hardware and keeps it.
+//!
+//! Every control period `k` of an identification run is one read of the encoder (`counts[k]`)
+//! followed by one torque command (`torque[k]`, N·m, held until the next period). The run is
+//! cut into labelled [`Segment`]s; the analysis looks only at the labelled pulses, sweeps and
+//! ramps, and needs nothing but this record — so it gives the same result live and replayed
+//! from an MCAP log.
+
+use super::IdentifyError;
+use crate::hw::{Error as _, Hardware};
+use crate::telemetry::mcap::TelemetryError;
+use serde::{Deserialize, Serialize};
+
+/// What a stretch of the run was doing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum SegmentKind {
+    /// Positioning, braking, waiting: not analysed.
+    Other,
+    /// A constant torque `amplitude` (N·m, signed) from rest; pulses of the same `pair` start
+    /// from the same position in the same direction.
+    Pulse {
+        /// Pair index.
+        pair: u32,
+        /// Torque, N·m (its sign is the direction).
+        amplitude: f64,
+    },
+    /// Tracking at the constant velocity `velocity` (rad/s, signed).
+    Sweep {
+        /// Reference velocity, rad/s.
+        velocity: f64,
+    },
+    /// `rest` periods at zero torque, then a torque ramp in `direction` (±1) until the wheel
+    /// breaks away; the segment ends at the reading that detected the motion.
+    Breakaway {
+        /// `+1` (worm A) or `−1` (worm B).
+        direction: i8,
+        /// Periods at rest before the ramp.
+        rest: u32,
+    },
+}
+
+/// A labelled stretch of periods `start..start + len`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    /// Index of the segment in the run.
+    pub index: u32,
+    /// What it was doing.
+    #[serde(flatten)]
+    pub kind: SegmentKind,
+    /// First period.
+    pub start: u64,
+    /// Periods.
+    pub len: u64,
+}
+
+/// The whole record of a run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trace {
+    /// Control period, s.
+    pub period: f64,
+    /// Encoder resolution, rad per count.
+    pub rad_per_count: f64,
+    /// Encoder reading of each period, counts.
+    pub counts: Vec<i64>,
+    /// Torque commanded in each period, N·m.
+    pub torque: Vec<f64>,
+    /// The segments, in order, covering every period.
+    pub segments: Vec<Segment>,
+}
+
+impl Trace {
+    /// The readings of `seg`, plus the one that follows it when there is one, counts.
+    pub fn readings(&self, seg: &Segment) -> &[i64] {
+        let a = usize::try_from(seg.start)
+            .unwrap_or(usize::MAX)
+            .min(self.counts.len());
+        let b = usize::try_from(seg.start.saturating_add(seg.len).saturating_add(1))
+            .unwrap_or(usize::MAX)
+            .min(self.counts.len());
+        &self.counts[a..b.max(a)]
+    }
+
+    /// The torques commanded during `seg`, N·m.
+    pub fn torques(&self, seg: &Segment) -> &[f64] {
+        let a = usize::try_from(seg.start)
+            .unwrap_or(usize::MAX)
+            .min(self.torque.len());
+        let b = usize::try_from(seg.start.saturating_add(seg.len))
+            .unwrap_or(usize::MAX)
+            .min(self.torque.len());
+        &self.torque[a..b.max(a)]
+    }
+
+    /// Checks that the segments tile the periods and that the arrays agree.
+    pub fn check(&self) -> Result<(), IdentifyError> {
+        let bad = |why: &'static str| Err(IdentifyError::Inconsistent(why));
+        if self.counts.len() != self.torque.len() {
+            return bad("readings and torques differ in number");
+        }
+        if !(self.period.is_finite() && self.period > 0.0) {
+            return bad("period is not a positive number");
+        }
+        if !(self.rad_per_count.is_finite() && self.rad_per_count > 0.0) {
+            return bad("rad_per_count is not a positive number");
+        }
+        let mut next = 0u64;
+        for s in &self.segments {
+            if s.start != next || s.len == 0 {
+                return bad("segments do not tile the periods");
+            }
+            next = s.start.saturating_add(s.len);
+        }
+        if next != self.counts.len() as u64 {
+            return bad("segments do not cover every period");
+        }
+        if self.torque.iter().any(|u| !u.is_finite()) {
+            return bad("a torque is not finite");
+        }
+        Ok(())
+    }
+}
+
+/// Receives the run as it happens (an MCAP log, see [`super::log`]).
+pub trait TraceLog {
+    /// Period `index` of segment `segment`: the reading and the command.
+    fn tick(
+        &mut self,
+        index: u64,
+        segment: u32,
+        counts: i64,
+        torque: f64,
+    ) -> Result<(), TelemetryError>;
+    /// A segment has ended.
+    fn segment(&mut self, segment: &Segment) -> Result<(), TelemetryError>;
+    /// An experiment has ended (a good moment to make the log durable).
+    fn checkpoint(&mut self) -> Result<(), TelemetryError>;
+}
+
+/// Drives the hardware one period at a time and records everything.
+pub(crate) struct Bench<'a, 'l, H: Hardware<f64> + ?Sized> {
+    hw: &'a mut H,
+    log: Option<&'l mut dyn TraceLog>,
+    pub(crate) trace: Trace,
+    torque_limit: f64,
+    kind: SegmentKind,
+    start: u64,
+    pending: Option<i64>,
+}
+
+impl<'a, 'l, H: Hardware<f64> + ?Sized> Bench<'a, 'l, H> {
+    pub(crate) fn new(
+        hw: &'a mut H,
+        period: f64,
+        rad_per_count: f64,
+        torque_limit: f64,
+        log: Option<&'l mut dyn TraceLog>,
+    ) -> Self {
+        Self {
+            hw,
+            log,
+            trace: Trace {
+                period,
+                rad_per_count,
+                ..Trace::default()
+            },
+            torque_limit,
+            kind: SegmentKind::Other,
+            start: 0,
+            pending: None,
+        }
+    }
+
+    fn now(&self) -> u64 {
+        self.trace.counts.len() as u64
+    }
+
+    /// Ends the current segment (if it has periods) and starts one of `kind`.
+    pub(crate) fn segment(&mut self, kind: SegmentKind) -> Result<(), IdentifyError> {
+        let len = self.now() - self.start;
+        if len > 0 {
+            let seg = Segment {
+                index: self.trace.segments.len() as u32,
+                kind: self.kind,
+                start: self.start,
+                len,
+            };
+            self.trace.segments.push(seg);
+            if let Some(log) = self.log.as_mut() {
+                log.segment(&seg).map_err(IdentifyError::Log)?;
+            }
+        }
+        self.kind = kind;
+        self.start = self.now();
+        Ok(())
+    }
+
+    /// Reads the encoder for this period (counts).
+    pub(crate) fn read(&mut self) -> Result<i64, IdentifyError> {
+        if let Some(c) = self.pending {
+            return Ok(c);
+        }
+        match self.hw.read_counts() {
+            Ok(c) => {
+                self.pending = Some(c);
+                Ok(c)
+            }
+            Err(e) => {
+                let _ = self.hw.stop();
+                Err(IdentifyError::Hardware(e.kind()))
+            }
+        }
+    }
+
+    /// Commands `torque` (N·m, clipped to the limit) for this period and records it.
+    pub(crate) fn write(&mut self, torque: f64) -> Result<(), IdentifyError> {
+        let counts = self.read()?;
+        if !torque.is_finite() {
+            let _ = self.hw.stop();
+            return Err(IdentifyError::Experiment(
+                "the identification computed a non-finite torque".into(),
+            ));
+        }
+        let u = torque.clamp(-self.torque_limit, self.torque_limit);
+        if let Err(e) = self.hw.write_torque(u) {
+            let _ = self.hw.stop();
+            return Err(IdentifyError::Hardware(e.kind()));
+        }
+        self.pending = None;
+        let index = self.now();
+        self.trace.counts.push(counts);
+        self.trace.torque.push(u);
+        if let Some(log) = self.log.as_mut() {
+            let segment = self.trace.segments.len() as u32;
+            log.tick(index, segment, counts, u)
+                .map_err(IdentifyError::Log)?;
+        }
+        Ok(())
+    }
+
+    /// One period: read, compute the torque from the reading, write. Returns the reading.
+    pub(crate) fn tick(&mut self, f: impl FnOnce(i64) -> f64) -> Result<i64, IdentifyError> {
+        let c = self.read()?;
+        self.write(f(c))?;
+        Ok(c)
+    }
+
+    /// `n` periods at zero torque in the current segment.
+    pub(crate) fn hold_zero(&mut self, n: u32) -> Result<(), IdentifyError> {
+        for _ in 0..n {
+            self.tick(|_| 0.0)?;
+        }
+        Ok(())
+    }
+
+    /// Marks the end of an experiment in the log.
+    pub(crate) fn checkpoint(&mut self) -> Result<(), IdentifyError> {
+        self.segment(SegmentKind::Other)?;
+        if let Some(log) = self.log.as_mut() {
+            log.checkpoint().map_err(IdentifyError::Log)?;
+        }
+        Ok(())
+    }
+
+    /// Stops the table and returns the record.
+    pub(crate) fn finish(mut self) -> Result<Trace, IdentifyError> {
+        self.segment(SegmentKind::Other)?;
+        if let Err(e) = self.hw.stop() {
+            return Err(IdentifyError::Hardware(e.kind()));
+        }
+        if let Some(log) = self.log.as_mut() {
+            log.checkpoint().map_err(IdentifyError::Log)?;
+        }
+        Ok(self.trace)
+    }
+
+    pub(crate) fn period(&self) -> f64 {
+        self.trace.period
+    }
+
+    pub(crate) fn rad_per_count(&self) -> f64 {
+        self.trace.rad_per_count
+    }
+
+    pub(crate) fn torque_limit(&self) -> f64 {
+        self.torque_limit
+    }
+}

@@ -1,0 +1,427 @@
+//! The identified model: the part of the plant parameters that the controllers and the
+//! experiments are designed from, as a TOML file (std feature `identify`).
+//!
+//! The paper designs its controller "by using system parameters obtained from
+//! identification". A [`Model`] holds exactly those: the inertia `J` (for `Kd = 2ζ·sqrt(J·Kp)`
+//! and the PDF gains) and, per worm, the static and dynamic friction profiles
+//! `T(θ) = m + Σ aᵢ·cos(kᵢθ − φᵢ)` (for the position classes of Table 1 and the friction
+//! levels). Profiles include the load worm's preload drag: a model has no separate `T_pre`.
+//! Everything else (period, encoder, actuator) is hardware data, not identified, and comes
+//! from a base [`Params`] in [`Model::to_params`].
+//!
+//! ```toml
+//! format = 1
+//! inertia = 1.6203          # kg·m² at the worm wheel
+//! teeth = 90                # teeth of the wheel (hardware data, not identified)
+//!
+//! [worm_a.static_friction]  # N·m; worm A carries positive torque
+//! mean = 9.5
+//! harmonics = [
+//!     { order = 1, amplitude = 1.35, phase = 0.5 },    # amplitude N·m, phase rad
+//!     { order = 90, amplitude = 0.9, phase = 1.2 },
+//! ]
+//! # ... worm_a.dynamic_friction, worm_b.static_friction, worm_b.dynamic_friction
+//! ```
+//!
+//! A missing field, a NaN, a harmonic of order 0, or a profile that can become negative is an
+//! error naming the field, e.g. `worm_b.static_friction.harmonics[1].amplitude is not finite`.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use twinworm_plant::{Harmonic, MAX_HARMONICS, ParamError, Params, Profile, WormFriction};
+
+/// Version of the model file format this crate writes and reads.
+pub const FORMAT: u32 = 1;
+
+/// One term `amplitude·cos(order·θ − phase)` of a profile.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HarmonicModel {
+    /// Cycles per wheel revolution (≥ 1).
+    pub order: u16,
+    /// Amplitude, N·m.
+    pub amplitude: f64,
+    /// Phase, rad.
+    pub phase: f64,
+}
+
+/// A friction profile `mean + Σ amplitude·cos(order·θ − phase)`, N·m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProfileModel {
+    /// Mean level, N·m (preload drag included).
+    pub mean: f64,
+    /// At most [`MAX_HARMONICS`] harmonics.
+    #[serde(default)]
+    pub harmonics: Vec<HarmonicModel>,
+}
+
+impl ProfileModel {
+    /// The model of `profile` plus a constant `offset` (N·m) added to its mean.
+    pub fn of_profile(profile: &Profile, offset: f64) -> Self {
+        Self {
+            mean: profile.mean() + offset,
+            harmonics: profile
+                .harmonics()
+                .iter()
+                .map(|h| HarmonicModel {
+                    order: h.order,
+                    amplitude: h.amplitude,
+                    phase: h.phase,
+                })
+                .collect(),
+        }
+    }
+
+    /// As a plant [`Profile`] (call [`Model::validate`] first for a clear error).
+    pub fn to_profile(&self) -> Result<Profile, ParamError> {
+        let harmonics: Vec<Harmonic> = self
+            .harmonics
+            .iter()
+            .map(|h| Harmonic::new(h.order, h.amplitude, h.phase))
+            .collect();
+        Profile::from_slice(self.mean, &harmonics)
+    }
+
+    /// `T(θ)`, N·m.
+    pub fn value(&self, theta: f64) -> f64 {
+        self.harmonics.iter().fold(self.mean, |acc, h| {
+            acc + h.amplitude * (f64::from(h.order) * theta - h.phase).cos()
+        })
+    }
+
+    fn validate(&self, field: &str) -> Result<(), ModelError> {
+        finite(self.mean, &format!("{field}.mean"))?;
+        if self.harmonics.len() > MAX_HARMONICS {
+            return Err(ModelError::Invalid {
+                field: format!("{field}.harmonics"),
+                problem: "has more harmonics than a profile holds (4)",
+            });
+        }
+        for (i, h) in self.harmonics.iter().enumerate() {
+            let at = format!("{field}.harmonics[{i}]");
+            if h.order == 0 {
+                return Err(ModelError::Invalid {
+                    field: format!("{at}.order"),
+                    problem: "must be at least 1",
+                });
+            }
+            finite(h.amplitude, &format!("{at}.amplitude"))?;
+            finite(h.phase, &format!("{at}.phase"))?;
+        }
+        let sum: f64 = self.harmonics.iter().map(|h| h.amplitude.abs()).sum();
+        if self.mean - sum < 0.0 {
+            return Err(ModelError::Invalid {
+                field: field.to_string(),
+                problem: "can become negative (mean below the sum of amplitudes)",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Static and dynamic friction of one worm, when it is the control worm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WormModel {
+    /// Breakaway friction `T_s(θ)`.
+    pub static_friction: ProfileModel,
+    /// Sliding (Coulomb) friction `T_d(θ)`.
+    pub dynamic_friction: ProfileModel,
+}
+
+/// Goodness of fit of one profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitReport {
+    /// Samples fitted.
+    pub samples: usize,
+    /// Orders chosen from the data, strongest first.
+    pub orders: Vec<u16>,
+    /// RMS of the residuals, N·m.
+    pub rms_residual: f64,
+    /// Coefficient of determination `1 − SS_res/SS_tot`.
+    pub r_squared: f64,
+    /// Median single-order amplitude of the last residual scan, N·m: the noise floor the
+    /// chosen harmonics stood out of.
+    pub noise_floor: f64,
+}
+
+/// How well the identification went (informational; not needed to use the model).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// Pulse pairs behind the inertia.
+    pub inertia_pairs: usize,
+    /// Standard error of the inertia, kg·m².
+    pub inertia_std_error: f64,
+    /// Static friction of worm A.
+    pub worm_a_static: FitReport,
+    /// Dynamic friction of worm A.
+    pub worm_a_dynamic: FitReport,
+    /// Static friction of worm B.
+    pub worm_b_static: FitReport,
+    /// Dynamic friction of worm B.
+    pub worm_b_dynamic: FitReport,
+}
+
+/// The identified model (see the module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Model {
+    /// File format version ([`FORMAT`]).
+    pub format: u32,
+    /// Inertia `J` at the worm wheel, kg·m².
+    pub inertia: f64,
+    /// Teeth `Z` of the wheel (hardware data: the meshing period of the position classes).
+    pub teeth: u16,
+    /// Worm A: the control worm for positive torque.
+    pub worm_a: WormModel,
+    /// Worm B: the control worm for negative torque.
+    pub worm_b: WormModel,
+    /// Goodness of fit, when the model came from an identification.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub report: Option<Report>,
+}
+
+/// A model file that cannot be used.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelError {
+    /// The file could not be read or written.
+    Io(String),
+    /// Not valid TOML, or a field missing or of the wrong type (the parser's message names it).
+    Parse(String),
+    /// A field is NaN or infinite.
+    NotFinite(String),
+    /// A field is out of its domain.
+    Invalid {
+        /// Dotted path of the field.
+        field: String,
+        /// What is wrong.
+        problem: &'static str,
+    },
+}
+
+impl core::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Io(e) => write!(f, "model file: {e}"),
+            Self::Parse(e) => write!(f, "model file: {}", e.trim_end()),
+            Self::NotFinite(field) => write!(f, "model file: `{field}` is not finite"),
+            Self::Invalid { field, problem } => write!(f, "model file: `{field}` {problem}"),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+fn finite(x: f64, field: &str) -> Result<(), ModelError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::NotFinite(field.to_string()))
+    }
+}
+
+impl Model {
+    /// The model of known plant parameters (the "true model"): `J` and the four profiles with
+    /// the preload drag folded into their means.
+    pub fn of_params(params: &Params) -> Self {
+        let pre = params.friction.preload_drag;
+        let worm = |w: &WormFriction| WormModel {
+            static_friction: ProfileModel::of_profile(&w.static_friction, pre),
+            dynamic_friction: ProfileModel::of_profile(&w.dynamic_friction, pre),
+        };
+        Self {
+            format: FORMAT,
+            inertia: params.inertia,
+            teeth: params.teeth,
+            worm_a: worm(&params.friction.worm_a),
+            worm_b: worm(&params.friction.worm_b),
+            report: None,
+        }
+    }
+
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        if self.format != FORMAT {
+            return Err(ModelError::Invalid {
+                field: "format".into(),
+                problem: "is not a model format this version reads (1)",
+            });
+        }
+        finite(self.inertia, "inertia")?;
+        if self.inertia <= 0.0 {
+            return Err(ModelError::Invalid {
+                field: "inertia".into(),
+                problem: "must be positive",
+            });
+        }
+        if self.teeth == 0 {
+            return Err(ModelError::Invalid {
+                field: "teeth".into(),
+                problem: "must be at least 1",
+            });
+        }
+        for (name, w) in [("worm_a", &self.worm_a), ("worm_b", &self.worm_b)] {
+            w.static_friction
+                .validate(&format!("{name}.static_friction"))?;
+            w.dynamic_friction
+                .validate(&format!("{name}.dynamic_friction"))?;
+        }
+        Ok(())
+    }
+
+    /// The design parameters: `base` (period, encoder, actuator, friction model options) with
+    /// this model's inertia, teeth and profiles, and no separate preload drag.
+    ///
+    /// # Errors
+    /// The first invalid field of the model, or of the resulting parameters (for instance
+    /// dynamic friction above static friction somewhere), named as in the model file.
+    pub fn to_params(&self, base: &Params) -> Result<Params, ModelError> {
+        self.validate()?;
+        let worm = |w: &WormModel, name: &str| -> Result<WormFriction, ModelError> {
+            let conv = |p: &ProfileModel, kind: &str| {
+                p.to_profile().map_err(|_| ModelError::Invalid {
+                    field: format!("{name}.{kind}"),
+                    problem: "is not a valid profile",
+                })
+            };
+            Ok(WormFriction {
+                static_friction: conv(&w.static_friction, "static_friction")?,
+                dynamic_friction: conv(&w.dynamic_friction, "dynamic_friction")?,
+            })
+        };
+        let mut p = *base;
+        p.inertia = self.inertia;
+        p.teeth = self.teeth;
+        p.friction.worm_a = worm(&self.worm_a, "worm_a")?;
+        p.friction.worm_b = worm(&self.worm_b, "worm_b")?;
+        p.friction.preload_drag = 0.0;
+        p.validate().map_err(|e| ModelError::Invalid {
+            field: e.field().trim_start_matches("friction.").to_string(),
+            problem: match e {
+                ParamError::DynamicAboveStatic(_) => {
+                    "has dynamic friction above static friction somewhere"
+                }
+                ParamError::NegativeFriction(_) => "can become negative",
+                _ => "is out of range",
+            },
+        })?;
+        Ok(p)
+    }
+
+    /// Parses and validates a model from TOML text.
+    pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
+        let model: Self = toml::from_str(text).map_err(|e| ModelError::Parse(e.to_string()))?;
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// The model as TOML text.
+    pub fn to_toml_string(&self) -> Result<String, ModelError> {
+        let body = toml::to_string(self).map_err(|e| ModelError::Parse(e.to_string()))?;
+        Ok(format!(
+            "# twinworm identified model (twinworm-control {}).\n\
+             # Units: inertia kg*m^2 at the worm wheel; friction N*m; phases rad.\n\
+             # Profiles: T(theta) = mean + sum amplitude*cos(order*theta - phase), preload included.\n\
+             # Worm A carries positive torque, worm B negative.\n{body}",
+            env!("CARGO_PKG_VERSION")
+        ))
+    }
+
+    /// Reads and validates the model file at `path`.
+    pub fn load(path: &Path) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ModelError::Io(format!("cannot read {}: {e}", path.display())))?;
+        Self::from_toml_str(&text)
+    }
+
+    /// Writes the model file at `path`.
+    pub fn save(&self, path: &Path) -> Result<(), ModelError> {
+        std::fs::write(path, self.to_toml_string()?)
+            .map_err(|e| ModelError::Io(format!("cannot write {}: {e}", path.display())))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_true_model_round_trips_through_toml() {
+        let m = Model::of_params(&Params::default());
+        let text = m.to_toml_string().unwrap();
+        assert_eq!(Model::from_toml_str(&text).unwrap(), m);
+        assert!(text.contains("inertia = 1.62"), "{text}");
+    }
+
+    #[test]
+    fn design_params_reproduce_the_nominal_friction() {
+        let truth = Params::default();
+        let p = Model::of_params(&truth)
+            .to_params(&Params::default())
+            .unwrap();
+        for i in 0..200 {
+            let th = 0.031 * f64::from(i);
+            let (a, b) = (
+                p.nominal_static_friction(th),
+                truth.nominal_static_friction(th),
+            );
+            assert!((a - b).abs() < 1e-12, "{a} {b}");
+        }
+        assert_eq!(p.friction.preload_drag, 0.0);
+    }
+
+    fn without(text: &str, line_start: &str) -> String {
+        text.lines()
+            .filter(|l| !l.starts_with(line_start))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn a_missing_field_is_named() {
+        let text = Model::of_params(&Params::default())
+            .to_toml_string()
+            .unwrap();
+        let err = Model::from_toml_str(&without(&text, "inertia")).unwrap_err();
+        assert!(matches!(err, ModelError::Parse(_)));
+        assert!(err.to_string().contains("missing field `inertia`"), "{err}");
+    }
+
+    #[test]
+    fn a_nan_field_is_named() {
+        let text = Model::of_params(&Params::default())
+            .to_toml_string()
+            .unwrap();
+        let err =
+            Model::from_toml_str(&text.replace("inertia = 1.62", "inertia = nan")).unwrap_err();
+        assert_eq!(err, ModelError::NotFinite("inertia".into()));
+        let mut m = Model::of_params(&Params::default());
+        m.worm_b.static_friction.harmonics[1].amplitude = f64::NAN;
+        let text = m.to_toml_string().unwrap();
+        let err = Model::from_toml_str(&text).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "model file: `worm_b.static_friction.harmonics[1].amplitude` is not finite"
+        );
+    }
+
+    #[test]
+    fn dynamic_above_static_is_refused_by_worm() {
+        let mut m = Model::of_params(&Params::default());
+        m.worm_a.dynamic_friction.mean = m.worm_a.static_friction.mean * 1.5;
+        let err = m.to_params(&Params::default()).unwrap_err();
+        assert!(err.to_string().contains("`worm_a`"), "{err}");
+    }
+
+    #[test]
+    fn garbage_is_a_parse_error_not_a_panic() {
+        for text in [
+            "",
+            "inertia = ",
+            "[worm_a",
+            "format = 1\ninertia = \"heavy\"",
+        ] {
+            assert!(
+                matches!(Model::from_toml_str(text), Err(ModelError::Parse(_))),
+                "{text}"
+            );
+        }
+    }
+}
