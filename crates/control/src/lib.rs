@@ -45,6 +45,12 @@ pub mod fuzzy2;
 #[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
 pub mod hil;
 pub mod hw;
+#[cfg(feature = "identify")]
+#[cfg_attr(docsrs, doc(cfg(feature = "identify")))]
+pub mod identify;
+#[cfg(feature = "identify")]
+#[cfg_attr(docsrs, doc(cfg(feature = "identify")))]
+pub mod model;
 pub mod pd;
 pub mod pdf;
 pub mod run;
