@@ -131,7 +131,6 @@ fn round_half_even(x: f64) -> f64 {
     (x + MAGIC) - MAGIC
 }
 
-
 /// `x` clamped into `[lo, hi]` by compare and select.
 ///
 /// Not `f64::clamp`: its `lo <= hi` assertion formats floats when it fails, and that pulls

@@ -466,6 +466,78 @@ mod tests {
         }
     }
 
+    /// The DESIGN §3 discrete form written out in the test: 1 µs sub-steps, the band test and
+    /// clamp per sub-step, `ω` reset while stuck, std `cos` for the profile (worm by the sign of
+    /// the torque). `DV = 1e-3 ≥ h·T_max/J`, as that scheme needs. Returns `(θ, ω)`.
+    fn design_discrete_period(theta: &mut f64, omega: &mut f64, torque: f64, worm: Worm, dv: f64) {
+        let (h, j) = (1e-6, 1.62);
+        for _ in 0..1000 {
+            let f = if omega.abs() < dv {
+                let ts = design_static(worm, *theta);
+                if torque.abs() <= ts {
+                    *omega = 0.0;
+                    continue;
+                }
+                ts * torque.signum()
+            } else {
+                crate::testing::design_dynamic(worm, *theta) * omega.signum()
+            };
+            let a = (torque - f) / j;
+            *theta += *omega * h + 0.5 * a * h * h;
+            *omega += a * h;
+        }
+    }
+
+    /// PD moves (on the true state, ideal DAC) through breakaway, saturated acceleration,
+    /// slide, stop and stuck tail agree with the naive 1 µs discrete form to 1e-8 rad (3e-4
+    /// counts). With light damping they also overshoot, brake on worm B and reverse; there
+    /// the naive form mis-times each band crossing by up to a sub-step while the friction
+    /// jumps by `T_s + T_d` (from opposing the motion to opposing the drive), ~1e-5 rad/s per
+    /// reversal, which the loop carries on: agreement to 5e-7 rad (0.016 counts).
+    #[test]
+    fn pd_moves_match_the_design_discrete_form_with_tiny_substeps() {
+        let mut p = Params::DEFAULT;
+        p.actuator.dac = crate::DacResolution::Continuous;
+        p.friction.zero_velocity_band = 1e-3;
+        for (kp, kd, tolerance) in [(16_200.0, 324.0, 1e-8), (16_200.0, 40.0, 5e-7)] {
+            let mut worst: f64 = 0.0;
+            for start in [0.2, 1.9, 3.3, 5.0] {
+                let target = start + 1f64.to_radians();
+                let mut plant = Plant::new(p, 0).unwrap();
+                plant.reset_to(start);
+                let (mut th, mut om, mut worm) = (start, 0.0, Worm::A);
+                let (mut on_b, mut backwards) = (false, false);
+                for _ in 0..400 {
+                    let s = plant.state();
+                    let m = plant.step(kp * (target - s.theta) - kd * s.omega);
+                    // The actuator saturates at ±180 N·m.
+                    let u = (kp * (target - th) - kd * om).clamp(-180.0, 180.0);
+                    worm = Worm::carrying(u, worm);
+                    design_discrete_period(
+                        &mut th,
+                        &mut om,
+                        u,
+                        worm,
+                        p.friction.zero_velocity_band,
+                    );
+                    worst = worst.max((m.theta - th).abs());
+                    on_b |= m.worm == Worm::B && m.contact == Contact::Sliding;
+                    backwards |= m.omega < 0.0;
+                }
+                assert_eq!(plant.state().omega, 0.0, "the move ends stuck");
+                assert_eq!(
+                    on_b && backwards,
+                    kd < 100.0,
+                    "light damping overshoots, stiff does not"
+                );
+            }
+            assert!(
+                worst < tolerance,
+                "Kd = {kd}: largest difference {worst} rad"
+            );
+        }
+    }
+
     #[test]
     fn worms_follow_the_sign_of_the_torque_and_differ() {
         let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
