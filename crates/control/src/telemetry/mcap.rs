@@ -74,6 +74,8 @@ pub enum TelemetryError {
     Mcap(::mcap::McapError),
     /// A message could not be encoded as JSON.
     Json(serde_json::Error),
+    /// An earlier write of this log failed (its message); nothing after it was written.
+    Earlier(String),
 }
 
 impl core::fmt::Display for TelemetryError {
@@ -83,6 +85,7 @@ impl core::fmt::Display for TelemetryError {
             Self::Mcap(::mcap::McapError::Io(e)) => write!(f, "cannot write the MCAP log: {e}"),
             Self::Mcap(e) => write!(f, "cannot write the MCAP log: {e}"),
             Self::Json(e) => write!(f, "cannot encode a log message as JSON: {e}"),
+            Self::Earlier(e) => write!(f, "{e} (the log is cut short there)"),
         }
     }
 }
@@ -93,6 +96,7 @@ impl std::error::Error for TelemetryError {
             Self::Io(e) => Some(e),
             Self::Mcap(e) => Some(e),
             Self::Json(e) => Some(e),
+            Self::Earlier(_) => None,
         }
     }
 }
@@ -314,6 +318,9 @@ pub struct McapSink<W: Write + Seek> {
     label: MoveLabel,
     worm: Option<WormTag>,
     ended: bool,
+    /// The first failed write: the runner may drop a sink error (the move goes on), so the
+    /// sink keeps it for `end_move` and `finish`.
+    failed: Option<String>,
 }
 
 impl<W: Write + Seek> core::fmt::Debug for McapSink<W> {
@@ -383,6 +390,7 @@ impl<W: Write + Seek> McapSink<W> {
             label: MoveLabel::default(),
             worm: None,
             ended: true,
+            failed: None,
         })
     }
 
@@ -419,7 +427,11 @@ impl<W: Write + Seek> McapSink<W> {
     }
 
     /// Writes the summary of the move that just ran and flushes its chunk to the file.
+    ///
+    /// # Errors
+    /// The first write error of the move (or of this call).
     pub fn end_move(&mut self, result: &MoveResult<f64>) -> Result<(), TelemetryError> {
+        self.check()?;
         let period = self.period_ns as f64 * 1e-9;
         let end_ns = self
             .origin_ns
@@ -444,8 +456,11 @@ impl<W: Write + Seek> McapSink<W> {
             fault_tick: result.fault.map(|(tick, _)| tick),
             ticks: result.ticks,
         };
-        self.log.write(self.summary, end_ns, &message)?;
-        self.log.flush()?;
+        let written = self
+            .log
+            .write(self.summary, end_ns, &message)
+            .and_then(|()| self.log.flush());
+        self.remember(written)?;
         // The next move starts where this window ended.
         self.last_tick = result.ticks.checked_sub(1).or(self.last_tick);
         self.move_index = self.move_index.saturating_add(1);
@@ -454,8 +469,31 @@ impl<W: Write + Seek> McapSink<W> {
     }
 
     /// Writes the summary and footer and returns the writer, flushed.
+    ///
+    /// # Errors
+    /// The first write error of the log, or of this call.
     pub fn finish(self) -> Result<W, TelemetryError> {
+        self.check()?;
         self.log.finish()
+    }
+
+    /// The first write error so far, if any.
+    pub fn error(&self) -> Option<&str> {
+        self.failed.as_deref()
+    }
+
+    fn check(&self) -> Result<(), TelemetryError> {
+        match &self.failed {
+            Some(e) => Err(TelemetryError::Earlier(e.clone())),
+            None => Ok(()),
+        }
+    }
+
+    fn remember(&mut self, r: Result<(), TelemetryError>) -> Result<(), TelemetryError> {
+        if let Err(e) = &r {
+            self.failed.get_or_insert_with(|| e.to_string());
+        }
+        r
     }
 }
 
@@ -498,7 +536,12 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
             worm: self.worm,
             fault: s.fault.map(FaultText),
         };
-        self.log.write(self.sample, time_ns, &message)
+        if self.failed.is_some() {
+            // Keep the log a clean prefix: nothing after the first failure.
+            return self.check();
+        }
+        let written = self.log.write(self.sample, time_ns, &message);
+        self.remember(written)
     }
 }
 

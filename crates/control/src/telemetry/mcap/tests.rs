@@ -233,9 +233,16 @@ fn a_write_failure_reaches_the_caller() {
         "{}",
         failure.error
     );
-    // The failure sticks: later writes fail too, they never panic.
-    assert!(sink.end_move(&failure.result).is_err());
-    assert!(sink.finish().is_err());
+    // The failure sticks: later writes fail too, naming the first error, and never panic.
+    let later = sink.end_move(&failure.result).unwrap_err().to_string();
+    assert!(later.contains("disk full"), "{later}");
+    assert!(sink.error().is_some_and(|e| e.contains("disk full")));
+    let last = sink
+        .finish()
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(last.contains("disk full"), "{last}");
 }
 
 #[test]
