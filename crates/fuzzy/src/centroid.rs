@@ -67,8 +67,13 @@ struct Segment<F> {
     dp: F,
     /// `1/dp` (0 if `dp == 0`).
     ip: F,
+    /// `l1(1)` and `max(l1(0), l1(1))`.
+    p1: F,
+    pmax: F,
     q0: F,
     dq: F,
+    /// `l2(1)`.
+    q1: F,
     /// `1/dq`.
     iq: F,
     /// Where `l1 = l2`, `(p0 − q0)/(dq − dp)`.
@@ -90,8 +95,11 @@ impl<F: Real> Segment<F> {
             p0: z,
             dp: z,
             ip: z,
+            p1: z,
+            pmax: z,
             q0: z,
             dq: z,
+            q1: z,
             iq: z,
             tx: z,
         }
@@ -166,9 +174,9 @@ impl<F: Real, const M: usize> Segments<F, M> {
                 }
                 let (v0, v1) = t.line_on(x0, x1);
                 if count == 0 {
-                    (seg.k1, seg.p0, seg.dp) = (k, v0, v1 - v0);
+                    (seg.k1, seg.p0, seg.dp, seg.p1) = (k, v0, v1 - v0, v1);
                 } else if count == 1 {
-                    (seg.k2, seg.q0, seg.dq) = (k, v0, v1 - v0);
+                    (seg.k2, seg.q0, seg.dq, seg.q1) = (k, v0, v1 - v0, v1);
                 }
                 count += 1;
             }
@@ -180,6 +188,7 @@ impl<F: Real, const M: usize> Segments<F, M> {
                     (seg.k1, seg.k2) = (seg.k2, seg.k1);
                     (seg.p0, seg.q0) = (seg.q0, seg.p0);
                     (seg.dp, seg.dq) = (seg.dq, seg.dp);
+                    (seg.p1, seg.q1) = (seg.q1, seg.p1);
                     Kind::Cross
                 }
                 _ => Kind::General,
@@ -187,6 +196,7 @@ impl<F: Real, const M: usize> Segments<F, M> {
             if !fast {
                 seg.kind = Kind::General;
             }
+            seg.pmax = max(seg.p0, seg.p1);
             seg.x0w3 = F::of(3.0) * seg.x0 * seg.w;
             seg.ww = seg.w * seg.w;
             seg.ip = recip_or_zero(seg.dp);
@@ -221,44 +231,58 @@ impl<F: Real, const M: usize> Segments<F, M> {
     }
 }
 
-/// One term: `min(h, l1)` bends only at its clip point.
+/// One term: `min(h, l1)` bends only at its clip point `c`. Its value there is
+/// `min(h, max(l1(0), l1(1)))` whichever way the line runs (`h` if `c` is inside, the end value
+/// if the clip point lies beyond it), so no product on the critical path is needed for it.
 #[inline(always)]
 fn one<F: Real>(s: &Segment<F>, h: F) -> (F, F) {
+    let one = F::one();
     let c = clamp01((h - s.p0) * s.ip);
     let g0 = min(h, s.p0);
-    let gc = min(h, s.p0 + c * s.dp);
-    let g1 = min(h, s.p0 + s.dp);
-    let (a, m) = piece(F::zero(), g0, c, gc);
-    let (b, n) = piece(c, gc, F::one(), g1);
-    (a + b, m + n)
+    let gc = min(h, s.pmax);
+    let g1 = min(h, s.p1);
+    let rest = one - c;
+    let area2 = c * (g0 + gc) + rest * (gc + g1);
+    let moment6 = c * c * (g0 + gc + gc) + rest * (c * (gc + gc + g1) + (gc + g1 + g1));
+    (area2, moment6)
 }
 
 /// A falling term 1 and a rising term 2; see the module docs.
+///
+/// The value at the end of the flat part of term 1 is `min(h1, l1(0))`: `h1` if the clip point
+/// `a` is positive, `l1(0)` if the line starts below `h1` (then `a = 0`); likewise
+/// `min(h2, l2(1))` at the start of the flat part of term 2. Only `l1(t*)` and `l2(t*)` need
+/// the meeting point.
 #[inline(always)]
 fn cross<F: Real>(s: &Segment<F>, h1: F, h2: F) -> (F, F) {
-    let one = F::one();
-    let c1 = clamp01((h1 - s.p0) * s.ip);
-    let c2 = clamp01((h2 - s.q0) * s.iq);
-    let t_l1_l2 = s.tx;
+    let (zero, one) = (F::zero(), F::one());
+    let c1 = (h1 - s.p0) * s.ip;
+    let c2 = (h2 - s.q0) * s.iq;
     let t_l1_h2 = (h2 - s.p0) * s.ip;
     let t_l2_h1 = (h1 - s.q0) * s.iq;
     let bound = if h1 >= h2 { one } else { t_l2_h1 };
-    let ts = clamp01(min(bound, max(t_l1_l2, t_l1_h2)));
-    let a = min(c1, ts);
-    let b = max(c2, ts);
-    let fa = s.p0 + a * s.dp;
+    let ts = clamp01(min(bound, max(s.tx, t_l1_h2)));
+    // a = clamp(c1, 0, 1) capped at ts, b = clamp(c2, 0, 1) raised to ts.
+    let a = min(max(c1, zero), ts);
+    let b = max(min(c2, one), ts);
+    let fa = min(h1, s.p0);
+    let fb = min(h2, s.q1);
     let f1 = s.p0 + ts * s.dp;
     let f2 = s.q0 + ts * s.dq;
-    let fb = s.q0 + b * s.dq;
-    let (two, three) = (one + one, F::of(3.0));
-    let (pa, pm) = piece(a, fa, ts, f1);
-    let (qa, qm) = piece(ts, f2, b, fb);
-    let area2 = two * h1 * a + pa + qa + two * h2 * (one - b);
-    let moment6 = three * h1 * a * a + pm + qm + three * h2 * (one - b) * (one + b);
+    let (d1, s1) = (ts - a, fa + f1);
+    let (d2, s2) = (b - ts, f2 + fb);
+    let rest = one - b;
+    let (h1a, h2r) = (h1 * a, h2 * rest);
+    let area2 = (h1a + h1a + d1 * s1) + (d2 * s2 + (h2r + h2r));
+    let m1 = d1 * ((a + ts) * s1 + (a * fa + ts * f1));
+    let m2 = d2 * ((ts + b) * s2 + (ts * f2 + b * fb));
+    let three = F::of(3.0);
+    let moment6 = (three * h1a * a + m1) + (m2 + three * h2r * (one + b));
     (area2, moment6)
 }
 
 /// Any number of terms: sort the clip points, walk the envelope of the lines between them.
+#[inline(never)]
 fn general<F: Real, const M: usize>(
     s: &Segment<F>,
     terms: &[Term<F>; M],

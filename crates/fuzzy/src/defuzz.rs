@@ -108,7 +108,7 @@ impl<F: Real, const M: usize> Output<F, M> {
         self.centroid_valid(&levels.map(clamp01))
     }
 
-    #[inline]
+    #[inline(always)]
     fn centroid_valid(&self, levels: &[F; M]) -> Option<F> {
         let (area2, moment6) = self.segments.integrate(self.variable.terms(), levels);
         if area2 > F::zero() {

@@ -97,9 +97,11 @@ pub(crate) fn reference_centroid(
     const SUB: usize = 1 << 10;
     const BEND: f64 = 1e-12;
     // (a, 1/(b − a), d, 1/(d − c), level); a shoulder has an infinite slope.
+    // Terms at level 0 add nothing to the maximum and are left out.
     let terms: Vec<[f64; 5]> = params
         .iter()
         .zip(levels)
+        .filter(|&(_, &h)| h > 0.0)
         .map(|(&[a, b, c, d], &h)| [a, 1.0 / (b - a), d, 1.0 / (d - c), h])
         .collect();
     // Plain compare-and-select (NaN never occurs away from the vertices): it vectorises.
@@ -110,7 +112,6 @@ pub(crate) fn reference_centroid(
     };
     let mu = |y: f64| terms.iter().fold(0.0f64, |m, t| gt(m, one(y, t)));
     let h = (hi - lo) / CELLS as f64;
-    let mid = |i: isize| lo + (i as f64 + 0.5) * h;
     let (mut area, mut moment) = (Sum::default(), Sum::default());
     // Samples of one block of cells plus two on each side (for the second differences).
     let mut ys = [0.0f64; BLOCK + 4];
@@ -118,9 +119,12 @@ pub(crate) fn reference_centroid(
     let mut bend = [0.0f64; BLOCK + 2];
     let mut mask = [0.0f64; BLOCK];
     let mut refine = Vec::new();
+    // Sample j of a block starting at cell `start` lies at lo + start·h + offsets[j].
+    let offsets: Vec<f64> = (0..BLOCK + 4).map(|j| (j as f64 - 1.5) * h).collect();
     for start in (0..CELLS).step_by(BLOCK) {
-        for (j, y) in ys.iter_mut().enumerate() {
-            *y = mid(start as isize + j as isize - 2);
+        let base = lo + start as f64 * h;
+        for (y, &o) in ys.iter_mut().zip(&offsets) {
+            *y = base + o;
         }
         f.fill(0.0);
         for t in &terms {
