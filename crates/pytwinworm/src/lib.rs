@@ -1,8 +1,57 @@
-//! Python bindings of twinworm.
+//! Python bindings of twinworm: the native module `pytwinworm._pytwinworm`.
 //!
-//! This crate will become the native module `pytwinworm._pytwinworm` of the maturin package
-//! `pytwinworm` (pyo3 + numpy, abi3): the fuzzy engine, the plant, the controllers, the Table 1
-//! experiment and telemetry reading, with numpy arrays in and out. Until then it only
-//! re-exports the engine so that the crate boundary exists.
+//! The maturin package `pytwinworm` (see `pyproject.toml` and `python/pytwinworm/`) wraps this
+//! module in a pure-Python package. Each file keeps its logic in plain Rust functions and types,
+//! with thin `#[pyclass]`/`#[pyfunction]` wrappers on top:
+//!
+//! - [`fuzzy`]: `Mamdani` systems of any size over the const-generic engine of
+//!   `twinworm-fuzzy`, and the paper's two rule bases (which run `twinworm_fuzzy::paper`);
+//! - [`plant`]: `Plant`, every parameter of `twinworm-plant` by keyword, and the friction model;
+//! - [`control`]: the controller configurations `PD`, `Fuzzy1`, `Fuzzy2`, `PDF`;
+//! - [`sim`]: one simulated move, every tick recorded (`simulate`);
+//! - [`experiment`]: the paper's Table 1 (`run_table`);
+//! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it.
+//!
+//! Long calls (`evaluate_many`, `simulate`, `run_table`) release the GIL. No code path panics
+//! on bad input: everything is checked and reported as `ValueError` first.
+//!
+//! Build it with `pip install ./crates/pytwinworm`; `scripts/python-test` runs its tests.
 
-pub use twinworm_fuzzy as fuzzy;
+pub mod control;
+pub mod convert;
+pub mod experiment;
+pub mod fuzzy;
+pub mod plant;
+pub mod sim;
+
+use pyo3::prelude::*;
+
+/// The native module; `pytwinworm/__init__.py` re-exports it.
+#[pymodule]
+mod _pytwinworm {
+    use pyo3::prelude::*;
+
+    #[pymodule_export]
+    use crate::fuzzy::{
+        PyMamdani, paper_one_input, paper_two_input, reference_paper_one_input,
+        reference_paper_two_input,
+    };
+
+    #[pymodule_export]
+    use crate::plant::PyPlant;
+
+    #[pymodule_export]
+    use crate::control::{PyFuzzy1, PyFuzzy2, PyPd, PyPdf};
+
+    #[pymodule_export]
+    use crate::sim::simulate_columns;
+
+    #[pymodule_export]
+    use crate::experiment::{paper_table, reference_run_move, render_table, run_table_json};
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        Ok(())
+    }
+}

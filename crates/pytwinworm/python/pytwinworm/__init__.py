@@ -1,0 +1,57 @@
+"""twinworm from Python: fuzzy adjustable PD control of an antibacklash twin-worm index table.
+
+The Rust crates do the work (``twinworm-fuzzy``, ``twinworm-plant``, ``twinworm-control``);
+this package gives them numpy arrays in and out:
+
+- :mod:`pytwinworm.fuzzy`: Mamdani systems with an exact centroid, the paper's rule bases;
+- :class:`Plant` (every parameter by keyword), the controllers :class:`PD`, :class:`Fuzzy1`,
+  :class:`Fuzzy2`, :class:`PDF`, and :func:`simulate`, which returns a :class:`Trace`;
+- :func:`run_table`: the paper's Table 1 on the simulator, as a :class:`Table`;
+- :mod:`pytwinworm.plot` (extra ``plot``): the figures; ``python -m pytwinworm report OUTDIR``.
+
+Units are SI at the worm wheel (rad, rad/s, N·m, s). Bad arguments raise ``ValueError``
+naming the argument (an unknown keyword, as in any Python call, ``TypeError``); no Rust panic
+reaches Python. Every object pickles; long calls release the GIL.
+
+>>> import pytwinworm as tw
+>>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=1.5, seed=1)
+>>> abs(t.final_error) <= 1
+True
+"""
+
+from __future__ import annotations
+
+import abc
+
+from . import _pytwinworm
+from . import fuzzy
+from ._pytwinworm import PD, PDF, Fuzzy1, Fuzzy2, Plant
+from .experiment import Table, run_table
+from .sim import Trace, simulate
+
+__version__: str = _pytwinworm.__version__
+
+
+class Controller(abc.ABC):
+    """Any of the controller configurations (:class:`PD`, :class:`Fuzzy1`,
+    :class:`Fuzzy2`, :class:`PDF`), for ``isinstance`` checks."""
+
+
+for _cls in (PD, Fuzzy1, Fuzzy2, PDF):
+    Controller.register(_cls)
+del _cls
+
+__all__ = [
+    "PD",
+    "PDF",
+    "Controller",
+    "Fuzzy1",
+    "Fuzzy2",
+    "Plant",
+    "Table",
+    "Trace",
+    "__version__",
+    "fuzzy",
+    "run_table",
+    "simulate",
+]

@@ -1,0 +1,201 @@
+"""Type stubs of the native module ``pytwinworm._pytwinworm`` (Rust, pyo3 + numpy).
+
+Use it through the package: ``pytwinworm``, ``pytwinworm.fuzzy``.
+"""
+
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_ArrayLike = npt.ArrayLike
+_Float = Union[float, int, np.floating, np.integer]
+_Params = Union[Tuple[float, float, float], Tuple[float, float, float, float], Sequence[float]]
+_Variable = Tuple[str, Tuple[float, float], Mapping[str, _Params]]
+_Rule = Union[
+    Tuple[Sequence[Optional[str]], str],
+    Tuple[Sequence[Optional[str]], str, float],
+    Tuple[str, str],
+    Tuple[str, str, float],
+]
+
+class RuleTrace(TypedDict):
+    inputs: Dict[str, float]
+    degrees: List[Dict[str, float]]
+    strengths: List[float]
+    levels: Dict[str, float]
+    output: Optional[float]
+    fired: bool
+
+class Mamdani:
+    """A Mamdani fuzzy system; see ``pytwinworm.fuzzy``."""
+
+    def __init__(
+        self,
+        inputs: Sequence[_Variable],
+        output: _Variable,
+        rules: Sequence[_Rule],
+        no_rule: Optional[float] = None,
+        defuzzifier: str = "centroid",
+        and_: str = "min",
+    ) -> None: ...
+    def evaluate(self, *inputs: _Float) -> Optional[float]: ...
+    def evaluate_many(self, *arrays: _ArrayLike) -> npt.NDArray[np.float64]: ...
+    def trace(self, *inputs: _Float) -> RuleTrace: ...
+    def membership(self, variable: str, term: str, x: _ArrayLike) -> npt.NDArray[np.float64]: ...
+    def output_membership(
+        self, levels: Union[Mapping[str, float], Sequence[float]], y: _ArrayLike
+    ) -> npt.NDArray[np.float64]: ...
+    def with_options(
+        self, *, no_rule: Optional[float] = ..., defuzzifier: str = ..., and_: str = ...
+    ) -> "Mamdani": ...
+    @property
+    def inputs(self) -> List[Tuple[str, Tuple[float, float], Dict[str, Tuple[float, ...]]]]: ...
+    @property
+    def output(self) -> Tuple[str, Tuple[float, float], Dict[str, Tuple[float, ...]]]: ...
+    @property
+    def rules(self) -> List[Tuple[Any, ...]]: ...
+    @property
+    def input_names(self) -> List[str]: ...
+    @property
+    def no_rule(self) -> Optional[float]: ...
+    @property
+    def defuzzifier(self) -> str: ...
+    @property
+    def and_(self) -> str: ...
+    @property
+    def paper(self) -> Optional[str]: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, ...]: ...
+
+def paper_one_input(
+    no_rule: Optional[float] = None, defuzzifier: Optional[str] = None, and_: Optional[str] = None
+) -> Mamdani: ...
+def paper_two_input(
+    no_rule: Optional[float] = None, defuzzifier: Optional[str] = None, and_: Optional[str] = None
+) -> Mamdani: ...
+def reference_paper_one_input(error: float) -> Optional[float]: ...
+def reference_paper_two_input(error: float, velocity: float) -> Optional[float]: ...
+
+_Profile = Union[float, Tuple[float, Sequence[Tuple[int, float, float]]]]
+
+class Plant:
+    """The simulated twin-worm index table: parameters by keyword and the friction model."""
+
+    PARAMETERS: List[Tuple[str, str]]
+    model: str
+    rad_per_count: float
+    inertia: float
+    period: float
+    teeth: int
+    dac_bits: Optional[int]
+    dac_min_v: float
+    dac_max_v: float
+    motor_gain: float
+    gear_ratio: float
+    torque_limit: float
+    counts_per_rev: int
+    encoder_noise: float
+    static_friction_a: Tuple[float, Tuple[Tuple[int, float, float], ...]]
+    dynamic_friction_a: Tuple[float, Tuple[Tuple[int, float, float], ...]]
+    static_friction_b: Tuple[float, Tuple[Tuple[int, float, float], ...]]
+    dynamic_friction_b: Tuple[float, Tuple[Tuple[int, float, float], ...]]
+    preload_drag: float
+    viscous: float
+    zero_velocity_band: float
+    variation: float
+    lugre_stiffness: float
+    lugre_damping: float
+    lugre_stribeck_velocity: float
+    lugre_substep: float
+    stribeck_velocity: float
+
+    def __init__(self, *, model: str = "karnopp", **params: Any) -> None: ...
+    def replace(self, **params: Any) -> "Plant": ...
+    def params(self) -> Dict[str, Any]: ...
+    def static_friction(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
+    def dynamic_friction(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
+    def static_slope(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
+    def class_targets(self, position_class: str, k: int = 10, seed: int = 1) -> List[float]: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class _ControllerBase:
+    PARAMETERS: List[str]
+    kind: str
+    kp0: Optional[float]
+    period: float
+    rad_per_count: float
+    torque_limit: float
+    velocity_filter_tau: float
+    inertia: float
+    def params(self) -> Dict[str, Any]: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class PD(_ControllerBase):
+    omega_n: float
+    zeta: float
+    def __init__(self, **params: Any) -> None: ...
+    def replace(self, **params: Any) -> "PD": ...
+
+class Fuzzy1(_ControllerBase):
+    omega_n: float
+    zeta: float
+    error_scale_counts: float
+    gain_step: float
+    still_ticks: int
+    max_adjustments: int
+    kp_max_ratio: float
+    rules: Mamdani
+    def __init__(self, **params: Any) -> None: ...
+    def replace(self, **params: Any) -> "Fuzzy1": ...
+
+class Fuzzy2(_ControllerBase):
+    omega_n: float
+    zeta: float
+    error_scale_counts: float
+    velocity_scale: float
+    gain_step: float
+    kp_max_ratio: float
+    rules: Mamdani
+    def __init__(self, **params: Any) -> None: ...
+    def replace(self, **params: Any) -> "Fuzzy2": ...
+
+class PDF(_ControllerBase):
+    pole: float
+    def __init__(self, **params: Any) -> None: ...
+    def replace(self, **params: Any) -> "PDF": ...
+
+def simulate_columns(
+    plant: Plant,
+    controller: Union[PD, Fuzzy1, Fuzzy2, PDF],
+    target: float,
+    duration: Optional[float] = None,
+    seed: Optional[int] = None,
+    *,
+    step: Optional[float] = None,
+    start: Optional[float] = None,
+) -> Dict[str, Any]: ...
+def run_table_json(
+    plant: Optional[Plant] = None,
+    controllers: Optional[Mapping[str, Any]] = None,
+    *,
+    targets_per_class: Optional[int] = None,
+    repeats: Optional[int] = None,
+    seed: Optional[int] = None,
+    step: Optional[float] = None,
+    window: Optional[float] = None,
+    progress: Optional[Callable[[int, int], Any]] = None,
+) -> str: ...
+def render_table(json: str) -> str: ...
+def paper_table() -> List[Tuple[str, Tuple[float, float], Tuple[float, float]]]: ...
+def reference_run_move(
+    controller: str,
+    target: float,
+    step: float,
+    window: float,
+    seed: int,
+    pdf_pole: float = 60.0,
+    friction: str = "karnopp",
+) -> Dict[str, Any]: ...

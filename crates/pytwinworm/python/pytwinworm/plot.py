@@ -1,0 +1,167 @@
+"""Figures (extra ``plot``, matplotlib): the fuzzy surface, a move's response with Kp over
+time (the paper's Fig. 2 and Fig. 4), the friction profile, Table 1 as bars.
+
+Every function draws into ``ax`` (or a new figure) and returns the ``Figure``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _optional
+from . import _pytwinworm as _native
+from .experiment import CLASSES, CONTROLLERS, Table
+from .fuzzy import Mamdani, paper_two_input
+from .sim import Trace
+
+__all__ = ["fuzzy_surface", "memberships", "response", "friction_profile", "table_bars"]
+
+_LABELS = {"pd": "PD", "fuzzy1": "fuzzy (1 input)", "fuzzy2": "fuzzy (2 inputs)",
+           "pdf": "PDF"}
+
+
+def _axes(ax: Any, nrows: int = 1, **kw: Any) -> Any:
+    plt = _optional.pyplot()
+    if ax is not None:
+        return ax.figure, ax
+    fig, axes = plt.subplots(nrows, 1, **kw)
+    return fig, axes
+
+
+def fuzzy_surface(system: Optional[Mamdani] = None, n: int = 201, ax: Any = None) -> Any:
+    """The output of a two-input system over its input universes (default: the paper's
+    rules), as a colour map; white where no rule fires (``no_rule=None``)."""
+    system = system or paper_two_input()
+    if len(system.input_names) != 2:
+        raise ValueError(f"system: expected two inputs, got {len(system.input_names)}")
+    (na, (alo, ahi), _), (nb, (blo, bhi), _) = system.inputs
+    a = np.linspace(alo, ahi, n)
+    b = np.linspace(blo, bhi, n)
+    A, B = np.meshgrid(a, b, indexing="ij")
+    Z = system.evaluate_many(A, B)
+    fig, ax = _axes(ax, figsize=(6.4, 4.8))
+    out_name, (olo, ohi), _ = system.output
+    mesh = ax.pcolormesh(B, A, np.ma.masked_invalid(Z), shading="auto", cmap="viridis",
+                         vmin=olo, vmax=ohi)
+    fig.colorbar(mesh, ax=ax, label=out_name)
+    ax.set_xlabel(nb)
+    ax.set_ylabel(na)
+    ax.set_title(f"{out_name} = f({na}, {nb}), {system.defuzzifier}")
+    return fig
+
+
+def memberships(system: Optional[Mamdani] = None, n: int = 401) -> Any:
+    """The membership functions of every input and the output, one panel each."""
+    plt = _optional.pyplot()
+    system = system or paper_two_input()
+    variables = list(system.inputs) + [system.output]
+    fig, axes = plt.subplots(len(variables), 1, figsize=(6.4, 1.9 * len(variables)),
+                             squeeze=False)
+    for ax, (name, (lo, hi), terms) in zip(axes[:, 0], variables):
+        x = np.linspace(lo, hi, n)
+        for term in terms:
+            ax.plot(x, system.membership(name, term, x), label=term)
+        ax.set_ylabel(name)
+        ax.set_ylim(-0.05, 1.05)
+        ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def response(traces: Union[Trace, Sequence[Trace]], labels: Optional[Sequence[str]] = None,
+             ax: Any = None) -> Any:
+    """A move's response: the error in counts over time, and ``Kp`` over time in units of
+    ``Kp0`` (the paper's Fig. 2 and Fig. 4), one line per trace."""
+    plt = _optional.pyplot()
+    if isinstance(traces, Trace):
+        traces = [traces]
+    if ax is None:
+        fig, (ax_e, ax_k) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.6))
+    else:
+        ax_e, ax_k = ax
+        fig = ax_e.figure
+    for k, t in enumerate(traces):
+        label = labels[k] if labels else _LABELS.get(t.controller.kind, t.controller.kind)
+        ax_e.plot(t.time, t.error_counts, label=f"{label}: final {t.final_error} counts")
+        kp0 = t.controller.kp0
+        if kp0:
+            ax_k.plot(t.time, t.kp / kp0, label=label)
+    ax_e.axhline(0.0, color="0.5", lw=0.8)
+    ax_e.set_ylabel("error, counts")
+    ymax = max(30.0, max(float(np.abs(t.error_counts[len(t) // 10:]).max(initial=0))
+                         for t in traces) * 1.2)
+    ax_e.set_ylim(-ymax, ymax)
+    ax_e.legend(fontsize="small")
+    ax_k.set_ylabel("Kp / Kp0")
+    ax_k.set_xlabel("time, s")
+    ax_k.legend(fontsize="small")
+    t0 = traces[0]
+    ax_e.set_title(f"move to {math.degrees(t0.target):.3f}° ({t0.summary['target_counts']} "
+                   f"counts), 1 count = 6.48\"")
+    fig.tight_layout()
+    return fig
+
+
+def friction_profile(plant: Optional["_native.Plant"] = None, span: Optional[Sequence[float]] = None,
+                     n: int = 4000, targets: int = 0, ax: Any = None) -> Any:
+    """Static and dynamic friction over the wheel angle ``span`` (rad; default three tooth
+    pitches from 1 rad, ``(0, 2π)`` for the whole revolution). With ``targets > 0`` the
+    friction-increase and -decrease targets of Table 1 inside the span are marked."""
+    plant = plant or _native.Plant()
+    if span is None:
+        pitch = 2 * math.pi / plant.teeth
+        span = (1.0, 1.0 + 3 * pitch)
+    lo, hi = float(span[0]), float(span[1])
+    theta = np.linspace(lo, hi, n)
+    fig, ax = _axes(ax, figsize=(7.0, 4.0))
+    x = np.degrees(theta)
+    ax.plot(x, plant.static_friction(theta, "A"), label="static, worm A")
+    ax.plot(x, plant.dynamic_friction(theta, "A"), label="dynamic, worm A", ls="--")
+    ax.plot(x, plant.static_friction(theta, "B"), label="static, worm B", alpha=0.6)
+    if targets:
+        for cls, marker in (("friction-increase", "^"), ("friction-decrease", "v")):
+            t = np.array(plant.class_targets(cls, targets))
+            t = t[(t >= lo) & (t <= hi)]
+            ax.plot(np.degrees(t), plant.static_friction(t, "A"), marker, ls="", label=cls)
+    ax.set_xlabel("wheel angle, °")
+    ax.set_ylabel("friction torque, N·m")
+    ax.set_title("friction profile (preload included, no per-move variation)")
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def table_bars(table: Table, ax: Any = None) -> Any:
+    """Table 1 as bars: |average| and average deviation (counts) per class and controller,
+    the paper's fuzzy and PDF figures as hatched bars beside them."""
+    plt = _optional.pyplot()
+    if ax is None:
+        fig, (ax_a, ax_d) = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    else:
+        ax_a, ax_d = ax
+        fig = ax_a.figure
+    paper = {(r["class"], r["controller"]): r for r in Table.paper()}
+    series = [(c, False) for c in CONTROLLERS] + [("fuzzy2", True), ("pdf", True)]
+    width = 0.8 / len(series)
+    x = np.arange(len(CLASSES))
+    for axis, key, title in ((ax_a, "mean", "|average|, counts"),
+                             (ax_d, "average_deviation", "average deviation, counts")):
+        for k, (ctrl, is_paper) in enumerate(series):
+            values = []
+            for cls in CLASSES:
+                row = paper.get((cls, ctrl)) if is_paper else table.get(cls, ctrl)
+                values.append(abs(row[key]) if row else np.nan)
+            label = ("paper " if is_paper else "") + _LABELS[ctrl]
+            axis.bar(x + (k - (len(series) - 1) / 2) * width, values, width, label=label,
+                     hatch="//" if is_paper else None, alpha=0.6 if is_paper else 1.0)
+        axis.set_xticks(x)
+        axis.set_xticklabels(CLASSES)
+        axis.set_title(title)
+    ax_a.legend(fontsize="small")
+    fig.suptitle(f"Table 1, simulated ({table.protocol['targets_per_class']} targets x "
+                 f"{table.protocol['repeats']} moves per class) and the paper's")
+    fig.tight_layout()
+    return fig

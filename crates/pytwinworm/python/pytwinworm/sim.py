@@ -1,0 +1,160 @@
+"""One simulated move: :func:`simulate` and its :class:`Trace` of numpy arrays."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, Dict, Optional, Union
+
+import numpy as np
+
+from . import _optional
+from . import _pytwinworm as _native
+
+Controller = Union["_native.PD", "_native.Fuzzy1", "_native.Fuzzy2", "_native.PDF"]
+
+#: The per-tick columns of a :class:`Trace`, in order.
+COLUMNS = (
+    "time",
+    "position",
+    "omega",
+    "counts",
+    "error_counts",
+    "error",
+    "velocity",
+    "torque",
+    "torque_applied",
+    "p",
+    "d",
+    "i",
+    "kp",
+    "kd",
+    "delta_kp",
+    "saturated",
+    "faulted",
+    "static_friction",
+)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Trace:
+    """Every control period of one move, as numpy arrays of equal length (one per tick).
+
+    Units are SI at the worm wheel. Per tick ``k`` (time ``k·T`` from the start of the move):
+
+    - ``time`` (s), ``position`` (true angle, rad) and ``omega`` (true velocity, rad/s) at the
+      encoder read; ``counts`` (encoder) and ``error_counts`` (target − counts);
+    - what the controller computed: ``error`` (rad), ``velocity`` (its estimate, rad/s),
+      ``torque`` (command, N·m), its terms ``p``, ``d``, ``i``, the gains ``kp`` (N·m/rad),
+      ``kd`` (N·m·s/rad) and the fuzzy change ``delta_kp`` of this tick;
+    - ``torque_applied`` (after the DAC and saturation), ``saturated``, ``faulted`` and the
+      effective ``static_friction`` of the control worm (N·m).
+
+    The summary: ``target`` (rad), ``target_counts``, ``final_error`` (counts, at the end of
+    the window), ``settling_time`` (s, ``None`` if never within ±1 count to the end),
+    ``overshoot`` (counts), ``limit_cycle``, ``final_kp``, ``fault`` (``None`` or its cause)
+    and ``variation`` (the per-move friction factor drawn).
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    omega: np.ndarray
+    counts: np.ndarray
+    error_counts: np.ndarray
+    error: np.ndarray
+    velocity: np.ndarray
+    torque: np.ndarray
+    torque_applied: np.ndarray
+    p: np.ndarray
+    d: np.ndarray
+    i: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
+    delta_kp: np.ndarray
+    saturated: np.ndarray
+    faulted: np.ndarray
+    static_friction: np.ndarray
+    summary: Dict[str, Any]
+    plant: "_native.Plant"
+    controller: Any
+    target: float
+    seed: int
+
+    @property
+    def final_error(self) -> int:
+        """Final error, counts."""
+        return int(self.summary["final_error"])
+
+    @property
+    def final_kp(self) -> float:
+        """Proportional gain at the end of the move, N·m/rad."""
+        return float(self.summary["final_kp"])
+
+    @property
+    def settling_time(self) -> Optional[float]:
+        """First time from which ``|e| <= 1`` count held to the end, s (``None``: never)."""
+        return self.summary["settling_time"]
+
+    @property
+    def limit_cycle(self) -> bool:
+        """Whether the move ended in a limit cycle (see ``twinworm_control::run``)."""
+        return bool(self.summary["limit_cycle"])
+
+    def __len__(self) -> int:
+        return len(self.time)
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The per-tick arrays by name."""
+        return {name: getattr(self, name) for name in COLUMNS}
+
+    def to_pandas(self) -> Any:
+        """The per-tick columns as a ``pandas.DataFrame`` indexed by ``time`` (extra
+        ``pandas``); the summary is in ``DataFrame.attrs``."""
+        pd = _optional.pandas()
+        cols = self.columns()
+        frame = pd.DataFrame({k: v for k, v in cols.items() if k != "time"},
+                             index=pd.Index(cols["time"], name="time"))
+        frame.attrs.update(self.summary)
+        frame.attrs["controller"] = self.controller.kind
+        return frame
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"Trace({self.controller.kind}, {len(self)} ticks, target={self.target:.6f} rad "
+            f"({s['target_counts']} counts), final_error={s['final_error']} counts, "
+            f"final_kp={s['final_kp']:.1f}, limit_cycle={s['limit_cycle']}, fault={s['fault']})"
+        )
+
+
+def simulate(
+    plant: "_native.Plant",
+    controller: Controller,
+    target: float,
+    duration: float = 1.5,
+    seed: int = 1,
+    *,
+    step: float = math.pi / 180.0,
+    start: Optional[float] = None,
+) -> Trace:
+    """Simulates one move of ``controller`` on ``plant`` and records every tick.
+
+    The move is the Table 1 one: a fresh plant seeded with ``seed``, at rest ``step`` rad
+    (default 1°) before ``target`` (rad, rounded to a count), or at ``start`` if given, a new
+    per-move friction variation, then ``duration`` s of control. The trajectory equals the
+    Rust ``twinworm_control::experiment::run_move`` bit for bit. The GIL is released.
+
+    >>> import pytwinworm as tw
+    >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=0.5, seed=3)
+    >>> len(t), t.time[1]
+    (500, 0.001)
+
+    Raises:
+        ValueError: naming the argument (non-finite target, duration <= 0, ...).
+    """
+    cols = _native.simulate_columns(plant, controller, target, duration, seed, step=step,
+                                    start=start)
+    summary = cols.pop("summary")
+    summary["target"] = float(target)
+    return Trace(**cols, summary=summary, plant=plant, controller=controller,
+                 target=float(target), seed=int(seed))

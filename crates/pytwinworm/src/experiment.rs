@@ -1,0 +1,313 @@
+//! The paper's Table 1 on the simulator, from Python (`pytwinworm.run_table`).
+//!
+//! The experiment is `twinworm_control::experiment::run_table` itself (rayon in parallel, the
+//! GIL released); the table crosses into Python as its serde JSON, which `pytwinworm.Table`
+//! keeps, so that printing it uses the Rust `Table::render` and pickling is plain data.
+
+use crate::control::{ControllerConfig, controller_config};
+use crate::convert::{integer, number, string, value_error};
+use crate::fuzzy::Engine;
+use crate::plant::{Model, PyPlant};
+use numpy::IntoPyArray;
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::atomic::{AtomicU64, Ordering};
+use twinworm_control::experiment::{
+    self, ControllerKind, Controllers, ExperimentError, FrictionModel, MoveSpec, Protocol, Table,
+    classes::PositionClass,
+};
+use twinworm_control::telemetry::Sample;
+use twinworm_plant::Params;
+
+/// Converts the experiment's error; all of them come from bad arguments.
+fn experiment_error(e: ExperimentError) -> PyErr {
+    match e {
+        ExperimentError::Plant(p) => crate::plant::param_error(p),
+        ExperimentError::Controller(c) => crate::control::config_error(c),
+        ExperimentError::Protocol(field) => {
+            value_error(format!("{field}: invalid protocol parameter"))
+        }
+    }
+}
+
+/// The experiment's four configurations from `{"pd": PD(...), ...}` (missing: defaults).
+fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
+    let mut out = Controllers::default();
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(out);
+    };
+    let d = obj.cast::<PyDict>().map_err(|_| {
+        value_error(format!(
+            "controllers: expected a dict {{\"pd\": PD(...), \"fuzzy1\": ..., \"fuzzy2\": ..., \
+             \"pdf\": ...}} or None, got {}",
+            crate::convert::type_name(obj)
+        ))
+    })?;
+    for (k, v) in d.iter() {
+        let key = string("controllers key", &k)?;
+        let what = format!("controllers[{key:?}]");
+        let config = controller_config(&v).map_err(|e| value_error(format!("{what}: {e}")))?;
+        let custom = || {
+            value_error(format!(
+                "{what}: the Table 1 experiment runs the paper's rule bases; custom `rules` \
+                 work with simulate() only"
+            ))
+        };
+        match (key.as_str(), config) {
+            ("pd", ControllerConfig::Pd(c)) => out.pd = c,
+            ("pdf", ControllerConfig::Pdf(c)) => out.pdf = c,
+            ("fuzzy1", ControllerConfig::Fuzzy1(c)) => match c.rules.engine {
+                Engine::PaperOneInput(p) => out.fuzzy1 = c.clone().with_rules(p),
+                _ => return Err(custom()),
+            },
+            ("fuzzy2", ControllerConfig::Fuzzy2(c)) => match c.rules.engine {
+                Engine::PaperTwoInput(p) => out.fuzzy2 = c.clone().with_rules(p),
+                _ => return Err(custom()),
+            },
+            ("pd" | "pdf" | "fuzzy1" | "fuzzy2", other) => {
+                return Err(value_error(format!(
+                    "{what}: expected a {} controller, got {}",
+                    key,
+                    other.class_name()
+                )));
+            }
+            _ => {
+                return Err(value_error(format!(
+                    "controllers: unknown key {key:?} (expected pd, fuzzy1, fuzzy2, pdf)"
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The plant's parameters and friction model (the experiment has no frictionless model).
+fn plant_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Params, FrictionModel)> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok((Params::DEFAULT, FrictionModel::Karnopp));
+    };
+    let p = obj.cast::<PyPlant>().map_err(|_| {
+        value_error(format!(
+            "plant: expected a pytwinworm.Plant or None, got {}",
+            crate::convert::type_name(obj)
+        ))
+    })?;
+    let p = p.get();
+    let friction = match p.model {
+        Model::Karnopp => FrictionModel::Karnopp,
+        Model::Stribeck => FrictionModel::Stribeck,
+        Model::LuGre => FrictionModel::LuGre,
+        Model::Frictionless => {
+            return Err(value_error(
+                "plant: the Table 1 experiment needs friction (model karnopp, stribeck or \
+                 lugre), got model=\"frictionless\"",
+            ));
+        }
+    };
+    Ok((p.params, friction))
+}
+
+/// The table as JSON, with the verdicts of fuzzy2 against PDF per class, simulated and paper.
+fn table_json(table: &Table) -> PyResult<String> {
+    let mut v = serde_json::to_value(table)
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot serialise the table: {e}")))?;
+    let verdicts: Vec<serde_json::Value> = PositionClass::ALL
+        .iter()
+        .map(|&c| {
+            serde_json::json!({
+                "class": c,
+                "simulated": table.verdict(c),
+                "paper": Table::paper_verdict(c),
+            })
+        })
+        .collect();
+    if let Some(o) = v.as_object_mut() {
+        o.insert("verdicts".into(), verdicts.into());
+    }
+    Ok(v.to_string())
+}
+
+/// Runs the paper's Table 1; returns its JSON (see `pytwinworm.Table`).
+#[pyfunction]
+#[pyo3(signature = (plant=None, controllers=None, *, targets_per_class=None, repeats=None, seed=None, step=None, window=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_table_json<'py>(
+    py: Python<'py>,
+    plant: Option<&Bound<'py, PyAny>>,
+    controllers: Option<&Bound<'py, PyAny>>,
+    targets_per_class: Option<&Bound<'py, PyAny>>,
+    repeats: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    step: Option<&Bound<'py, PyAny>>,
+    window: Option<&Bound<'py, PyAny>>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<String> {
+    let (params, friction) = plant_arg(plant)?;
+    let controllers = controllers_arg(controllers)?;
+    let given = |v: Option<&Bound<'py, PyAny>>| -> Option<Bound<'py, PyAny>> {
+        v.filter(|v| !v.is_none()).cloned()
+    };
+    let d = Protocol::default();
+    let count = |what: &str, v: Option<&Bound<'py, PyAny>>, default: usize| -> PyResult<usize> {
+        given(v).map_or(Ok(default), |v| {
+            integer(what, &v, 1, 100_000).map(|n| n as usize)
+        })
+    };
+    let protocol = Protocol {
+        step: given(step).map_or(Ok(d.step), |s| number("step", &s))?,
+        window: given(window).map_or(Ok(d.window), |w| number("window", &w))?,
+        targets_per_class: count("targets_per_class", targets_per_class, d.targets_per_class)?,
+        repeats: count("repeats", repeats, d.repeats)?,
+        seed: given(seed).map_or(Ok(d.seed), |s| {
+            integer("seed", &s, 0, i128::from(u64::MAX)).map(|n| n as u64)
+        })?,
+        friction,
+    };
+    protocol.validate().map_err(experiment_error)?;
+    controllers
+        .validate()
+        .map_err(crate::control::config_error)?;
+    let progress = progress.filter(|p| !p.is_none());
+    if let Some(p) = progress
+        && !p.is_callable()
+    {
+        return Err(value_error(
+            "progress: expected a callable(done, total) or None",
+        ));
+    }
+    let done = AtomicU64::new(0);
+    let total = experiment::move_count(&protocol);
+    let run = || {
+        experiment::run_table(&params, &controllers, &protocol, &|| {
+            done.fetch_add(1, Ordering::Relaxed);
+        })
+    };
+    let table = match progress {
+        None => py.detach(run),
+        Some(callback) => std::thread::scope(|s| {
+            let worker = s.spawn(run);
+            let mut callback_error = None;
+            loop {
+                let finished = py.detach(|| {
+                    for _ in 0..20 {
+                        if worker.is_finished() {
+                            break;
+                        }
+                        std::thread::sleep(std::time::Duration::from_millis(5));
+                    }
+                    worker.is_finished()
+                });
+                if callback_error.is_none() {
+                    let r = callback
+                        .call1((done.load(Ordering::Relaxed), total))
+                        .and_then(|_| py.check_signals());
+                    callback_error = r.err();
+                }
+                if finished {
+                    break;
+                }
+            }
+            let result = worker
+                .join()
+                .map_err(|_| PyRuntimeError::new_err("the experiment thread panicked"))?;
+            match callback_error {
+                Some(e) => Err(e),
+                None => Ok(result),
+            }
+        })?,
+    }
+    .map_err(experiment_error)?;
+    table_json(&table)
+}
+
+/// Renders a table given as the JSON of `run_table_json` (the Rust `Table::render`).
+#[pyfunction]
+pub fn render_table(json: &str) -> PyResult<String> {
+    let table: Table = serde_json::from_str(json)
+        .map_err(|e| value_error(format!("table: not a Table 1 JSON document ({e})")))?;
+    Ok(table.render())
+}
+
+/// One class of the paper's Table 1: class, fuzzy `(avg dev, average)`, PDF `(avg dev, average)`.
+pub type PaperRow = (&'static str, (f64, f64), (f64, f64));
+
+/// The paper's Table 1, counts.
+#[pyfunction]
+pub fn paper_table() -> Vec<PaperRow> {
+    experiment::table::PAPER
+        .iter()
+        .map(|(c, f, p)| (crate::plant::class_name(*c), (f[0], f[1]), (p[0], p[1])))
+        .collect()
+}
+
+/// Test support: one move run by `experiment::run_move` itself (default plant and
+/// controllers except the PDF pole), recorded by its `Vec` sink.
+#[pyfunction]
+#[pyo3(signature = (controller, target, step, window, seed, pdf_pole=60.0, friction="karnopp"))]
+#[allow(clippy::too_many_arguments)]
+pub fn reference_run_move<'py>(
+    py: Python<'py>,
+    controller: &str,
+    target: f64,
+    step: f64,
+    window: f64,
+    seed: u64,
+    pdf_pole: f64,
+    friction: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let kind: ControllerKind = controller.parse().map_err(value_error)?;
+    let protocol = Protocol {
+        step,
+        window,
+        seed,
+        friction: friction.parse().map_err(value_error)?,
+        ..Protocol::default()
+    };
+    protocol.validate().map_err(experiment_error)?;
+    let mut controllers = Controllers::default();
+    controllers.pdf.pole = pdf_pole;
+    let spec = MoveSpec {
+        class: PositionClass::Random,
+        target_index: 0,
+        repeat: 0,
+        target,
+        seed,
+    };
+    let mut samples: Vec<Sample<f64>> = Vec::new();
+    let r = experiment::run_move(
+        &Params::DEFAULT,
+        &controllers,
+        kind,
+        &protocol,
+        &spec,
+        &mut samples,
+    )
+    .map_err(experiment_error)?;
+    let d = PyDict::new(py);
+    let col = |f: &dyn Fn(&Sample<f64>) -> f64| -> Vec<f64> { samples.iter().map(f).collect() };
+    d.set_item(
+        "counts",
+        samples
+            .iter()
+            .map(|s| s.counts)
+            .collect::<Vec<i64>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item("torque", col(&|s| s.output.torque).into_pyarray(py))?;
+    d.set_item("error", col(&|s| s.output.error).into_pyarray(py))?;
+    d.set_item("velocity", col(&|s| s.output.velocity).into_pyarray(py))?;
+    d.set_item("kp", col(&|s| s.output.kp).into_pyarray(py))?;
+    d.set_item("kd", col(&|s| s.output.kd).into_pyarray(py))?;
+    d.set_item("delta_kp", col(&|s| s.output.delta_kp).into_pyarray(py))?;
+    d.set_item("p", col(&|s| s.output.p).into_pyarray(py))?;
+    d.set_item("d", col(&|s| s.output.d).into_pyarray(py))?;
+    d.set_item("i", col(&|s| s.output.i).into_pyarray(py))?;
+    d.set_item("final_error", r.final_error)?;
+    d.set_item("final_kp", r.final_kp)?;
+    d.set_item("target_counts", r.target)?;
+    d.set_item("overshoot", r.overshoot)?;
+    d.set_item("limit_cycle", r.limit_cycle)?;
+    d.set_item("settling_tick", r.settling_tick)?;
+    Ok(d)
+}

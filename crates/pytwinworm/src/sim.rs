@@ -1,0 +1,335 @@
+//! `pytwinworm.simulate`: one move on the simulator, every tick recorded.
+//!
+//! The move is the one of the Table 1 protocol (`experiment::run_move`): a fresh plant seeded
+//! with `seed`, placed at rest at `target_counts·q − step` (or at `start`), the per-move
+//! friction variation drawn, and a [`Runner`] driving the controller for `round(duration/T)`
+//! periods. A recording wrapper around [`Sim`] notes the true state at each encoder read and
+//! the torque the actuator applies; it forwards every call unchanged, so the trajectory is the
+//! one `experiment::run_move` computes, bit for bit (the Python tests compare the two).
+
+use crate::control::{ControllerConfig, controller_config};
+use crate::convert::{integer, number, type_name, value_error};
+use crate::plant::{Model, PyPlant};
+use core::convert::Infallible;
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use twinworm_control::{
+    Controller, Saturation,
+    hw::{ErrorType, Hardware},
+    run::{MoveResult, Runner},
+    sim::Sim,
+    supervisor::FaultCause,
+    telemetry::Sample,
+};
+use twinworm_plant::{Friction, Frictionless, Karnopp, LuGre, Params, Plant, Stribeck};
+
+/// What the move is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoveSetup {
+    /// Target angle, rad (rounded to the nearest count).
+    pub target: f64,
+    /// Start angle, rad; `None`: `target_counts·q − step`, as the experiments do.
+    pub start: Option<f64>,
+    /// Index step before the target, rad (used when `start` is `None`).
+    pub step: f64,
+    /// Length of the move window, s.
+    pub duration: f64,
+    /// Seed of the plant (per-move friction variation, encoder noise).
+    pub seed: u64,
+}
+
+/// Everything recorded, one entry per control period.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Recording {
+    /// Time of the encoder read, s (from the start of the move).
+    pub time: Vec<f64>,
+    /// True wheel angle at the read, rad.
+    pub position: Vec<f64>,
+    /// True wheel velocity at the read, rad/s.
+    pub omega: Vec<f64>,
+    /// Encoder reading, counts.
+    pub counts: Vec<i64>,
+    /// The controller's output of each tick (torque zeroed under a fault).
+    pub samples: Vec<Sample<f64>>,
+    /// Wheel torque the actuator applied (after the DAC and the saturation), N·m.
+    pub torque_applied: Vec<f64>,
+    /// Effective static friction of the control worm at the read, N·m.
+    pub static_friction: Vec<f64>,
+    /// The summary of the move.
+    pub result: Option<MoveResult<f64>>,
+    /// Target, counts.
+    pub target_counts: i64,
+    /// Per-move friction factor drawn for this move.
+    pub variation: f64,
+    /// Start angle, rad.
+    pub start: f64,
+}
+
+/// The simulator behind the `Hardware` trait, noting the true state as the runner uses it.
+struct Recorder<'a, M: Friction> {
+    sim: Sim<M>,
+    t0: f64,
+    out: &'a mut Recording,
+}
+
+impl<M: Friction> ErrorType for Recorder<'_, M> {
+    type Error = Infallible;
+}
+
+impl<M: Friction> Hardware<f64> for Recorder<'_, M> {
+    fn read_counts(&mut self) -> Result<i64, Infallible> {
+        Hardware::<f64>::read_counts(&mut self.sim)
+    }
+
+    fn write_torque(&mut self, torque_nm: f64) -> Result<(), Infallible> {
+        // Every tick writes exactly once (the command, or zero under a fault), so the state
+        // before the write is the state at that tick's encoder read.
+        let plant = self.sim.plant();
+        let s = plant.state();
+        self.out.time.push(s.time - self.t0);
+        self.out.position.push(s.theta);
+        self.out.omega.push(s.omega);
+        self.out.counts.push(plant.counts());
+        self.out
+            .static_friction
+            .push(plant.static_friction_at(s.theta));
+        // `Sim` sends a non-finite command as zero; the drive is a pure function of it.
+        let command = if torque_nm.is_finite() {
+            torque_nm
+        } else {
+            0.0
+        };
+        self.out
+            .torque_applied
+            .push(plant.actuator().drive(command).torque);
+        Hardware::<f64>::write_torque(&mut self.sim, torque_nm)
+    }
+}
+
+/// Runs the move with friction model `M`.
+fn run_with<M: Friction, C: Controller<f64>>(
+    params: &Params,
+    setup: &MoveSetup,
+    mut controller: C,
+) -> Result<Recording, String> {
+    let mut plant = Plant::<M>::with_model(*params, setup.seed).map_err(|e| e.to_string())?;
+    let q = plant.rad_per_count();
+    let target_counts = (setup.target / q).round() as i64;
+    let start = setup.start.unwrap_or(target_counts as f64 * q - setup.step);
+    plant.reset_to(start);
+    plant.begin_move();
+    let ticks = (setup.duration / plant.period()).round() as u32;
+    let mut out = Recording {
+        target_counts,
+        variation: plant.variation(),
+        start,
+        ..Recording::default()
+    };
+    let t0 = plant.time();
+    let mut samples = Vec::with_capacity(ticks as usize);
+    let result = {
+        let mut hw = Recorder {
+            sim: Sim::new(plant),
+            t0,
+            out: &mut out,
+        };
+        let mut runner = Runner::default();
+        match runner.run_move(&mut hw, &mut controller, target_counts, ticks, &mut samples) {
+            Ok(r) => r,
+            Err(failure) => failure.result,
+        }
+    };
+    out.samples = samples;
+    out.result = Some(result);
+    Ok(out)
+}
+
+fn run_model<C: Controller<f64>>(
+    params: &Params,
+    model: Model,
+    setup: &MoveSetup,
+    controller: C,
+) -> Result<Recording, String> {
+    match model {
+        Model::Karnopp => run_with::<Karnopp, C>(params, setup, controller),
+        Model::LuGre => run_with::<LuGre, C>(params, setup, controller),
+        Model::Stribeck => run_with::<Stribeck, C>(params, setup, controller),
+        Model::Frictionless => run_with::<Frictionless, C>(params, setup, controller),
+    }
+}
+
+/// Checks the move setup; the error names the argument.
+pub fn check_setup(setup: &MoveSetup, period: f64) -> Result<(), String> {
+    if !setup.target.is_finite() || setup.target.abs() > 1e9 {
+        return Err(format!(
+            "target: must be a finite angle in rad, got {}",
+            setup.target
+        ));
+    }
+    if let Some(s) = setup.start
+        && !(s.is_finite() && s.abs() <= 1e9)
+    {
+        return Err(format!("start: must be a finite angle in rad, got {s}"));
+    }
+    if !setup.step.is_finite() || setup.step.abs() > 1e9 {
+        return Err(format!("step: must be finite, got {}", setup.step));
+    }
+    if !(setup.duration.is_finite() && setup.duration > 0.0) {
+        return Err(format!("duration: must be > 0 s, got {}", setup.duration));
+    }
+    let ticks = setup.duration / period;
+    if ticks > 1e8 {
+        return Err(format!(
+            "duration: at most 1e8 control periods per move, got {ticks:.3e}"
+        ));
+    }
+    Ok(())
+}
+
+/// Simulates one move of `controller` on the plant; the error names the argument at fault.
+pub fn simulate(
+    params: &Params,
+    model: Model,
+    controller: &ControllerConfig,
+    setup: &MoveSetup,
+) -> Result<Recording, String> {
+    check_setup(setup, params.period)?;
+    controller.validate().map_err(|e| e.to_string())?;
+    match controller {
+        ControllerConfig::Pd(c) => run_model(params, model, setup, c.build().map_err(s)?),
+        ControllerConfig::Fuzzy1(c) => {
+            run_model(params, model, setup, c.clone().build().map_err(s)?)
+        }
+        ControllerConfig::Fuzzy2(c) => {
+            run_model(params, model, setup, c.clone().build().map_err(s)?)
+        }
+        ControllerConfig::Pdf(c) => run_model(params, model, setup, c.build().map_err(s)?),
+    }
+}
+
+fn s(e: impl core::fmt::Display) -> String {
+    e.to_string()
+}
+
+/// The Python name of a fault cause.
+pub fn fault_name(f: FaultCause) -> String {
+    match f {
+        FaultCause::Hardware(kind) => format!("hardware: {kind}"),
+        FaultCause::NonFinite => "non-finite".into(),
+        FaultCause::Runaway => "runaway".into(),
+        FaultCause::Stall => "stall".into(),
+    }
+}
+
+/// The recording as a dict of numpy arrays plus a ``summary`` dict, for `pytwinworm.Trace`.
+pub fn recording_to_py<'py>(
+    py: Python<'py>,
+    r: &Recording,
+    period: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let col = |f: &dyn Fn(&Sample<f64>) -> f64| -> Vec<f64> { r.samples.iter().map(f).collect() };
+    d.set_item("time", r.time.clone().into_pyarray(py))?;
+    d.set_item("position", r.position.clone().into_pyarray(py))?;
+    d.set_item("omega", r.omega.clone().into_pyarray(py))?;
+    d.set_item("counts", r.counts.clone().into_pyarray(py))?;
+    let errors: Vec<i64> = r
+        .samples
+        .iter()
+        .map(|s| s.target.saturating_sub(s.counts))
+        .collect();
+    d.set_item("error_counts", errors.into_pyarray(py))?;
+    d.set_item("error", col(&|s| s.output.error).into_pyarray(py))?;
+    d.set_item("velocity", col(&|s| s.output.velocity).into_pyarray(py))?;
+    d.set_item("torque", col(&|s| s.output.torque).into_pyarray(py))?;
+    d.set_item("torque_applied", r.torque_applied.clone().into_pyarray(py))?;
+    d.set_item("p", col(&|s| s.output.p).into_pyarray(py))?;
+    d.set_item("d", col(&|s| s.output.d).into_pyarray(py))?;
+    d.set_item("i", col(&|s| s.output.i).into_pyarray(py))?;
+    d.set_item("kp", col(&|s| s.output.kp).into_pyarray(py))?;
+    d.set_item("kd", col(&|s| s.output.kd).into_pyarray(py))?;
+    d.set_item("delta_kp", col(&|s| s.output.delta_kp).into_pyarray(py))?;
+    let sat: Vec<bool> = r
+        .samples
+        .iter()
+        .map(|s| s.output.saturation != Saturation::None)
+        .collect();
+    d.set_item("saturated", sat.into_pyarray(py))?;
+    let faulted: Vec<bool> = r.samples.iter().map(|s| s.fault.is_some()).collect();
+    d.set_item("faulted", faulted.into_pyarray(py))?;
+    d.set_item(
+        "static_friction",
+        r.static_friction.clone().into_pyarray(py),
+    )?;
+
+    let summary = PyDict::new(py);
+    if let Some(m) = r.result {
+        summary.set_item("target_counts", m.target)?;
+        summary.set_item("final_counts", m.final_counts)?;
+        summary.set_item("final_error", m.final_error)?;
+        summary.set_item(
+            "settling_time",
+            m.settling_tick.map(|t| f64::from(t) * period),
+        )?;
+        summary.set_item("overshoot", m.overshoot)?;
+        summary.set_item("limit_cycle", m.limit_cycle)?;
+        summary.set_item("final_kp", m.final_kp)?;
+        summary.set_item("fault", m.fault.map(|(_, c)| fault_name(c)))?;
+        summary.set_item("fault_time", m.fault.map(|(t, _)| f64::from(t) * period))?;
+        summary.set_item("ticks", m.ticks)?;
+    }
+    summary.set_item("variation", r.variation)?;
+    summary.set_item("start", r.start)?;
+    d.set_item("summary", summary)?;
+    Ok(d)
+}
+
+/// Simulates one move; returns the columns for `pytwinworm.Trace` (see `python/sim.py`).
+#[pyfunction]
+#[pyo3(signature = (plant, controller, target, duration=None, seed=None, *, step=None, start=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_columns<'py>(
+    py: Python<'py>,
+    plant: &Bound<'py, PyAny>,
+    controller: &Bound<'py, PyAny>,
+    target: &Bound<'py, PyAny>,
+    duration: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    step: Option<&Bound<'py, PyAny>>,
+    start: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let plant = plant
+        .cast::<PyPlant>()
+        .map_err(|_| {
+            value_error(format!(
+                "plant: expected a pytwinworm.Plant, got {}",
+                type_name(plant)
+            ))
+        })?
+        .get()
+        .clone();
+    let controller = controller_config(controller)?;
+    let opt = |what: &str, v: Option<&Bound<'py, PyAny>>| -> PyResult<Option<f64>> {
+        match v {
+            Some(v) if !v.is_none() => number(what, v).map(Some),
+            _ => Ok(None),
+        }
+    };
+    let setup = MoveSetup {
+        target: number("target", target)?,
+        start: opt("start", start)?,
+        step: opt("step", step)?.unwrap_or(core::f64::consts::PI / 180.0),
+        duration: opt("duration", duration)?.unwrap_or(1.5),
+        seed: match seed {
+            Some(s) if !s.is_none() => integer("seed", s, 0, i128::from(u64::MAX))? as u64,
+            _ => 1,
+        },
+    };
+    let params = plant.params;
+    let model = plant.model;
+    let rec = py
+        .detach(|| simulate(&params, model, &controller, &setup))
+        .map_err(value_error)?;
+    recording_to_py(py, &rec, params.period)
+}
