@@ -35,8 +35,16 @@ fn tick<C: Controller<f64>>(c: &mut Criterion, id: &str, mut controller: C) {
 
 fn ticks(c: &mut Criterion) {
     tick(c, "control/tick_pd", pd::Config::default().build().unwrap());
-    tick(c, "control/tick_fuzzy2", fuzzy2::Config::default().build().unwrap());
-    tick(c, "control/tick_pdf", pdf::Config::default().build().unwrap());
+    tick(
+        c,
+        "control/tick_fuzzy2",
+        fuzzy2::Config::default().build().unwrap(),
+    );
+    tick(
+        c,
+        "control/tick_pdf",
+        pdf::Config::default().build().unwrap(),
+    );
 }
 
 fn closed_loop(c: &mut Criterion) {
@@ -51,10 +59,20 @@ fn closed_loop(c: &mut Criterion) {
                 let target = (seed as i64 * 7919) % 200_000;
                 plant.reset_to(target as f64 * plant.rad_per_count() - 1f64.to_radians());
                 plant.begin_move();
-                (Sim::new(plant), fuzzy2::Config::<f64>::default().build().unwrap(), target)
+                (
+                    Sim::new(plant),
+                    fuzzy2::Config::<f64>::default().build().unwrap(),
+                    target,
+                )
             },
             |(mut sim, mut controller, target)| {
-                black_box(Runner::default().run_move(&mut sim, &mut controller, target, 1500, &mut Discard))
+                black_box(Runner::default().run_move(
+                    &mut sim,
+                    &mut controller,
+                    target,
+                    1500,
+                    &mut Discard,
+                ))
             },
             BatchSize::SmallInput,
         )
