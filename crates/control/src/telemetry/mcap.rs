@@ -49,11 +49,13 @@
 mod config;
 pub mod read;
 pub mod schema;
+mod table;
 
 pub use config::{RunConfig, controllers_json, params_json, profile_json};
 pub use schema::{
     CONFIG_TOPIC, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC, SampleMessage, SaturationTag, WormTag,
 };
+pub use table::{TableLogError, log_table};
 
 use super::{Sample, Sink};
 use crate::run::MoveResult;

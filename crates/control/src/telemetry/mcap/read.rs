@@ -207,7 +207,7 @@ pub struct Recording {
     pub scan: Scan,
     /// The configuration message, if present.
     pub config: Option<serde_json::Value>,
-    /// Every sample, in file order (empty when read with `keep_samples = false`).
+    /// Every sample, in file order (empty when read without `keep_samples`).
     pub samples: Vec<SampleMessage>,
     /// Every move summary, in file order.
     pub moves: Vec<MoveMessage>,
@@ -221,8 +221,8 @@ impl Recording {
         Self::from_bytes(&std::fs::read(path)?)
     }
 
-    /// Reads the log at `path` without keeping the samples (they are still counted and
-    /// decoded): enough for [`Recording::render`].
+    /// Reads the log at `path` without decoding the samples (they are still counted): enough
+    /// for [`Recording::render`], and much faster on long logs.
     pub fn open_summary(path: &Path) -> Result<Self, ReadError> {
         Self::parse(&std::fs::read(path)?, false)
     }
@@ -232,19 +232,14 @@ impl Recording {
         Self::parse(bytes, true)
     }
 
-    /// Reads a log; `keep_samples = false` drops the samples after decoding them.
+    /// Reads a log; with `keep_samples = false` the samples are counted but not decoded.
     pub fn parse(bytes: &[u8], keep_samples: bool) -> Result<Self, ReadError> {
         let mut config = None;
         let mut samples = Vec::new();
         let mut moves = Vec::new();
         let scan = scan(bytes, |m| {
             match m.topic {
-                SAMPLE_TOPIC => {
-                    let s: SampleMessage = decode(&m)?;
-                    if keep_samples {
-                        samples.push(s);
-                    }
-                }
+                SAMPLE_TOPIC if keep_samples => samples.push(decode(&m)?),
                 MOVE_TOPIC => moves.push(decode(&m)?),
                 CONFIG_TOPIC => config = Some(decode(&m)?),
                 _ => {}
