@@ -1,9 +1,10 @@
 //! Plant latency: one control period (`Plant::step`, 1 ms of simulated time) per iteration.
 //!
 //! The command is a closed PD loop (ωn = 100 rad/s, critically damped, on the encoder counts)
-//! whose target alternates between 0 and 1° every 150 periods, so every 150 ms holds a full
-//! move: breakaway, saturated acceleration, sliding, the stop and a stuck tail (about half of
-//! the periods end stuck with the default Karnopp plant). The PD costs a few ns of the time.
+//! whose target alternates between 0 and 1° every 150 periods, with a per-move friction draw,
+//! so every 150 ms holds a full move: breakaway, saturated acceleration, sliding, braking, the
+//! stop and a stuck tail (about a third of the periods end stuck with the default Karnopp
+//! plant). The PD costs a few ns of the time.
 //! Goal (DESIGN §7): the closed loop at ≥ 1 M ticks/s, i.e. the period well under 1 µs.
 
 use criterion::{Criterion, criterion_group};
