@@ -157,6 +157,15 @@ impl<F: Friction> Plant<F> {
 
     /// Places the wheel at rest at `theta_rad` (friction state settled, encoder read without
     /// noise). A non-finite angle is ignored.
+    ///
+    /// ```
+    /// use twinworm_plant::{Params, Plant, RAD_PER_COUNT};
+    /// let mut plant = Plant::new(Params::default(), 0)?;
+    /// plant.reset_to(-2.5 * RAD_PER_COUNT);
+    /// assert_eq!(plant.counts(), -3); // the encoder floors towards −∞
+    /// assert_eq!(plant.state().omega, 0.0);
+    /// # Ok::<(), twinworm_plant::ParamError>(())
+    /// ```
     pub fn reset_to(&mut self, theta_rad: f64) {
         self.set_motion(theta_rad, 0.0);
     }
@@ -176,6 +185,17 @@ impl<F: Friction> Plant<F> {
 
     /// Starts a move: draws the per-move friction factor `1 + σ·N(0,1)` (clamped at 0) from
     /// the seeded generator.
+    ///
+    /// ```
+    /// use twinworm_plant::{Params, Plant, Worm};
+    /// let mut plant = Plant::new(Params::default(), 3)?;
+    /// plant.begin_move();
+    /// let s = plant.variation();
+    /// assert!(s != 1.0 && (s - 1.0).abs() < 0.1); // σ = 2 %
+    /// let nominal = plant.nominal_static_friction(Worm::A, 0.5);
+    /// assert!((plant.static_friction_at(0.5) - s * nominal).abs() < 1e-12);
+    /// # Ok::<(), twinworm_plant::ParamError>(())
+    /// ```
     pub fn begin_move(&mut self) {
         let g = self.move_rng.gaussian();
         self.variation = (1.0 + self.variation_sigma * g).max(0.0);
