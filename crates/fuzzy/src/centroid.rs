@@ -30,9 +30,14 @@
 //!   clip points are sorted and the upper envelope of the lines between them is walked, from the
 //!   highest line at the left end to each first crossing by a steeper one.
 //!
-//! The reciprocals of all slopes are cached, so an evaluation divides only once, for `ȳ`.
-//! Error bound: the result is exact up to rounding, a few ulps of the universe width in `f64`
-//! (the tests compare it with an independent 2^20-cell integral to 1e-9; see `defuzz`).
+//! The reciprocals of the slopes and the crossing `t[l1=l2]` are cached per segment, so the `One`
+//! and `Cross` kernels do not divide: an evaluation divides once, for `ȳ` (the rare `General`
+//! walk divides per clip point and crossing). Segments whose terms no rule concludes are left
+//! out when a system is built, so the paper's two-input output is one `Cross` and one `One`.
+//!
+//! Error bound: the result is exact up to rounding, a few ulps in `f64`. The tests compare it
+//! with an independent `2^20`-cell integral at 1000 inputs of the paper's system and at random
+//! output sets; the largest deviation is below `1e-14` (the test bound is `1e-9`).
 
 use crate::membership::Term;
 use crate::real::{Real, clamp, clamp01, max, min, recip_or_zero};
@@ -518,6 +523,20 @@ pub(crate) mod tests {
             let slow = Segments::new(0.0, 1.0, &t, &[true; _], false).integrate(&t, &h);
             prop_assert!((fast.0 - slow.0).abs() < 1e-14, "{fast:?} {slow:?}");
             prop_assert!((fast.1 - slow.1).abs() < 1e-14, "{fast:?} {slow:?}");
+        }
+
+        /// Leaving out terms that keep level 0 changes nothing.
+        #[test]
+        fn inactive_terms_change_nothing(
+            t in grid_terms(),
+            h in levels(),
+            active in proptest::array::uniform4(any::<bool>()),
+        ) {
+            let h: [f64; 4] = core::array::from_fn(|k| if active[k] { h[k] } else { 0.0 });
+            let pruned = Segments::new(0.0, 1.0, &t, &active, true).integrate(&t, &h);
+            let full = Segments::new(0.0, 1.0, &t, &[true; 4], false).integrate(&t, &h);
+            prop_assert!((pruned.0 - full.0).abs() < 1e-14, "{pruned:?} {full:?}");
+            prop_assert!((pruned.1 - full.1).abs() < 1e-14, "{pruned:?} {full:?}");
         }
 
         /// A Ruspini partition with random peaks exercises only `Cross` segments.

@@ -24,12 +24,13 @@ pub struct Mamdani2<F, const NA: usize, const NB: usize, const M: usize> {
     ends: [usize; M],
 }
 
-/// A compiled rule of a [`Table2`]: the row `i`, the column `j` and the weight `w` (1 if the
-/// table has none).
+/// A compiled rule of a [`Table2`]: the row `i`, the column `j`, the row-major cell index
+/// `r = i·NB + j` and the weight `w` (1 if the table has none).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Cell<F> {
     i: usize,
     j: usize,
+    r: usize,
     w: F,
 }
 
@@ -105,6 +106,7 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
         let blank = Cell {
             i: 0,
             j: 0,
+            r: 0,
             w: F::zero(),
         };
         let mut cells = [[blank; NB]; NA];
@@ -119,7 +121,12 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
                     }
                     let w = rules.weights().map_or(F::one(), |w| w[i][j]);
                     if let Some(slot) = cells.as_flattened_mut().get_mut(n) {
-                        *slot = Cell { i, j, w };
+                        *slot = Cell {
+                            i,
+                            j,
+                            r: i * NB + j,
+                            w,
+                        };
                         n += 1;
                     }
                     *on |= w > F::zero();
@@ -159,16 +166,23 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
     /// Mamdani aggregation over the compiled rules: `h_k = max_{rules → k} w · AND(μ_i, μ_j)`.
     #[inline(always)]
     fn fire(&self, da: &[F; NA], db: &[F; NB], and: impl Fn(F, F) -> F) -> [F; M] {
+        // The AND of every cell first: a short loop the compiler vectorises, cheaper than
+        // gathering two degrees per rule.
+        let mut s = [[F::zero(); NB]; NA];
+        for (row, &x) in s.iter_mut().zip(da) {
+            for (c, &y) in row.iter_mut().zip(db) {
+                *c = and(x, y);
+            }
+        }
+        let s = s.as_flattened();
         let cells = self.cells.as_flattened();
         let mut levels = [F::zero(); M];
         let mut start = 0;
         for (level, &end) in levels.iter_mut().zip(&self.ends) {
             let mut h = F::zero();
             for c in cells.get(start..end).unwrap_or_default() {
-                // The indices are in range by construction; `get` keeps this panic-free.
-                let x = da.get(c.i).copied().unwrap_or(F::zero());
-                let y = db.get(c.j).copied().unwrap_or(F::zero());
-                h = crate::real::max(h, and(x, y) * c.w);
+                // The index is in range by construction; `get` keeps this panic-free.
+                h = crate::real::max(h, s.get(c.r).copied().unwrap_or(F::zero()) * c.w);
             }
             *level = h;
             start = end;

@@ -9,14 +9,14 @@
 //!         ⎩ 0                 otherwise
 //! ```
 //!
-//! and a triangle `(a, b, c)` is the trapezoid `(a, b, b, c)`. The plateau test comes first, so a
-//! shoulder (`a == b` or `c == d`) is exactly `1` at its edge peak and a degenerate set
-//! `a == b == c == d` is a singleton: `1` at `a`, `0` elsewhere. Edge-peaked sets that evaluate to
-//! `0/0` or `0` at their own peak are a known bug in other fuzzy libraries.
+//! and a triangle `(a, b, c)` is the trapezoid `(a, b, b, c)`. A shoulder (`a == b` or `c == d`)
+//! is exactly `1` at its edge peak and a degenerate set `a == b == c == d` is a singleton: `1` at
+//! `a`, `0` elsewhere. (Edge-peaked sets that evaluate to `0/0` or `0` at their own peak are a
+//! known bug in other fuzzy libraries.) Evaluation is `clamp(min(rise, fall), 0, 1)` with both
+//! edges in affine form and no branch; see [`Term`] for how the vertices stay exact.
 //!
 //! Construction validates the parameters ([`Error`]); evaluation never panics and never returns
-//! NaN: NaN input has membership `0`, `±∞` follow the limits (`1` only for a plateau reaching that
-//! far, which a finite trapezoid never does, so `0`).
+//! NaN: NaN input has membership `0`, `±∞` have `0` (a finite trapezoid reaches neither).
 
 use core::fmt;
 
