@@ -37,8 +37,8 @@ impl<F: Friction> Loop<F> {
 
     #[inline]
     fn period(&mut self) -> i64 {
-        if self.tick % HOLD == 0 {
-            self.target = if (self.tick / HOLD) % 2 == 0 {
+        if self.tick.is_multiple_of(HOLD) {
+            self.target = if (self.tick / HOLD).is_multiple_of(2) {
                 1f64.to_radians()
             } else {
                 0.0
