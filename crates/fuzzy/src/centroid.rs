@@ -217,7 +217,7 @@ impl<F: Real, const M: usize> Segments<F, M> {
     }
 
     /// `(2·area, 6·moment)` of the aggregated set for clip levels `levels` (each in `[0, 1]`).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn integrate(&self, terms: &[Term<F>; M], levels: &[F; M]) -> (F, F) {
         let level = |k: usize| levels.get(k).copied().unwrap_or(F::zero());
         let (mut area2, mut moment6) = (F::zero(), F::zero());

@@ -153,7 +153,7 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
     }
 
     /// The clip level of every output term for inputs `a`, `b`.
-    #[inline]
+    #[inline(always)]
     pub fn levels(&self, a: F, b: F) -> [F; M] {
         let (da, db) = (self.a.fuzzify(a), self.b.fuzzify(b));
         // One match outside the loop, so that each variant is a straight loop.
