@@ -9,3 +9,5 @@ mod faults;
 mod firmware;
 mod fuzzy2_claims;
 mod pd_claims;
+mod identify;
+mod telemetry;
