@@ -17,7 +17,10 @@ use twinworm_control::experiment::{
     self, ControllerKind, Controllers, ExperimentError, FrictionModel, MoveSpec, Protocol, Table,
     classes::PositionClass,
 };
-use twinworm_control::telemetry::Sample;
+use twinworm_control::telemetry::{
+    Sample,
+    mcap::{self, McapSink, RunConfig, TelemetryError},
+};
 use twinworm_plant::Params;
 
 /// Converts the experiment's error; all of them come from bad arguments.
@@ -130,7 +133,7 @@ fn table_json(table: &Table) -> PyResult<String> {
 
 /// Runs the paper's Table 1; returns its JSON (see `pytwinworm.Table`).
 #[pyfunction]
-#[pyo3(signature = (plant=None, controllers=None, *, targets_per_class=None, repeats=None, seed=None, step=None, window=None, progress=None))]
+#[pyo3(signature = (plant=None, controllers=None, *, targets_per_class=None, repeats=None, seed=None, step=None, window=None, progress=None, design=None, mcap=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_table_json<'py>(
     py: Python<'py>,
@@ -142,8 +145,24 @@ pub fn run_table_json<'py>(
     step: Option<&Bound<'py, PyAny>>,
     window: Option<&Bound<'py, PyAny>>,
     progress: Option<&Bound<'py, PyAny>>,
+    design: Option<&Bound<'py, PyAny>>,
+    mcap: Option<std::path::PathBuf>,
 ) -> PyResult<String> {
     let (params, friction) = plant_arg(plant)?;
+    let design = match design.filter(|d| !d.is_none()) {
+        None => None,
+        Some(d) => Some(
+            d.cast::<PyPlant>()
+                .map_err(|_| {
+                    value_error(format!(
+                        "design: expected a pytwinworm.Plant or Model, got {}",
+                        crate::convert::type_name(d)
+                    ))
+                })?
+                .get()
+                .params,
+        ),
+    };
     let controllers = controllers_arg(controllers)?;
     let given = |v: Option<&Bound<'py, PyAny>>| -> Option<Bound<'py, PyAny>> {
         v.filter(|v| !v.is_none()).cloned()
@@ -179,9 +198,15 @@ pub fn run_table_json<'py>(
     let done = AtomicU64::new(0);
     let total = experiment::move_count(&protocol);
     let run = || {
-        experiment::run_table(&params, &controllers, &protocol, &|| {
+        let tick = || {
             done.fetch_add(1, Ordering::Relaxed);
-        })
+        };
+        match &design {
+            None => experiment::run_table(&params, &controllers, &protocol, &tick),
+            Some(d) => {
+                experiment::run_table_with_design(&params, d, &controllers, &protocol, &tick)
+            }
+        }
     };
     let table = match progress {
         None => py.detach(run),
@@ -218,7 +243,60 @@ pub fn run_table_json<'py>(
         })?,
     }
     .map_err(experiment_error)?;
+    if let Some(path) = mcap {
+        py.detach(|| {
+            log_moves(
+                &path,
+                &params,
+                design.as_ref(),
+                &controllers,
+                &protocol,
+                table.pdf_pole,
+            )
+        })?;
+    }
     table_json(&table)
+}
+
+/// Writes every move of the table to the MCAP log at `path` (`telemetry::mcap::log_table`),
+/// with the controllers the table used: the design inertia, if any, and the tuned PDF pole.
+fn log_moves(
+    path: &std::path::Path,
+    plant: &Params,
+    design: Option<&Params>,
+    controllers: &Controllers,
+    protocol: &Protocol,
+    pdf_pole: f64,
+) -> PyResult<()> {
+    let mut used = match design {
+        Some(d) => controllers.with_inertia(d.inertia),
+        None => *controllers,
+    };
+    used.pdf.pole = pdf_pole;
+    let mut config = RunConfig::new("run_table")
+        .with_seed(protocol.seed)
+        .with_plant(plant)
+        .with_controllers(&used)
+        .with_protocol(protocol);
+    if let Some(d) = design {
+        config = config.with_design(d);
+    }
+    let at = |e: &TelemetryError| crate::telemetry::write_error(path, e);
+    let mut sink = McapSink::create(path, &config).map_err(|e| at(&e))?;
+    mcap::log_table(
+        &mut sink,
+        plant,
+        design.unwrap_or(plant),
+        &used,
+        protocol,
+        &|| (),
+    )
+    .map_err(|e| match e {
+        mcap::TableLogError::Experiment(e) => experiment_error(e),
+        mcap::TableLogError::Telemetry(e) => at(&e),
+    })?;
+    sink.finish().map_err(|e| at(&e))?;
+    Ok(())
 }
 
 /// Renders a table given as the JSON of `run_table_json` (the Rust `Table::render`).

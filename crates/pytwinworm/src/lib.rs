@@ -10,6 +10,8 @@
 //! - [`control`]: the controller configurations `PD`, `Fuzzy1`, `Fuzzy2`, `PDF`;
 //! - [`sim`]: one simulated move, every tick recorded (`simulate`);
 //! - [`experiment`]: the paper's Table 1 (`run_table`);
+//! - [`telemetry`]: MCAP logs (`read_mcap`, the `mcap=` option of `simulate`/`run_table`);
+//! - [`identify`]: system identification on the simulator and the model file;
 //! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it.
 //!
 //! Long calls (`evaluate_many`, `simulate`, `run_table`) release the GIL. No code path panics
@@ -21,8 +23,10 @@ pub mod control;
 pub mod convert;
 pub mod experiment;
 pub mod fuzzy;
+pub mod identify;
 pub mod plant;
 pub mod sim;
+pub mod telemetry;
 
 use pyo3::prelude::*;
 
@@ -48,6 +52,14 @@ mod _pytwinworm {
 
     #[pymodule_export]
     use crate::experiment::{paper_table, reference_run_move, render_table, run_table_json};
+
+    #[pymodule_export]
+    use crate::telemetry::read_mcap_columns;
+
+    #[pymodule_export]
+    use crate::identify::{
+        identify_json, identify_mcap_json, model_json, model_of_plant, model_to_plant,
+    };
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

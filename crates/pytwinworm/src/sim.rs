@@ -10,17 +10,22 @@
 use crate::control::{ControllerConfig, controller_config};
 use crate::convert::{integer, number, type_name, value_error};
 use crate::plant::{Model, PyPlant};
+use crate::telemetry::{FileSink, Tee};
 use core::convert::Infallible;
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::path::Path;
 use twinworm_control::{
     Controller, Saturation,
     hw::{ErrorType, Hardware},
     run::{MoveResult, Runner},
     sim::Sim,
     supervisor::FaultCause,
-    telemetry::Sample,
+    telemetry::{
+        Sample,
+        mcap::{McapSink, MoveLabel, RunConfig, TelemetryError},
+    },
 };
 use twinworm_plant::{Friction, Frictionless, Karnopp, LuGre, Params, Plant, Stribeck};
 
@@ -37,6 +42,30 @@ pub struct MoveSetup {
     pub duration: f64,
     /// Seed of the plant (per-move friction variation, encoder noise).
     pub seed: u64,
+}
+
+/// Why a simulation failed.
+#[derive(Debug)]
+pub enum SimError {
+    /// A bad argument (the message names it).
+    Argument(String),
+    /// The MCAP log could not be written.
+    Log(std::path::PathBuf, TelemetryError),
+}
+
+impl From<String> for SimError {
+    fn from(s: String) -> Self {
+        Self::Argument(s)
+    }
+}
+
+impl From<SimError> for PyErr {
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::Argument(msg) => value_error(msg),
+            SimError::Log(path, e) => crate::telemetry::write_error(&path, &e),
+        }
+    }
 }
 
 /// Everything recorded, one entry per control period.
@@ -107,13 +136,17 @@ impl<M: Friction> Hardware<f64> for Recorder<'_, M> {
     }
 }
 
-/// Runs the move with friction model `M`.
+/// Runs the move with friction model `M`, logging it into `log` if given.
 fn run_with<M: Friction, C: Controller<f64>>(
     params: &Params,
     setup: &MoveSetup,
     mut controller: C,
-) -> Result<Recording, String> {
-    let mut plant = Plant::<M>::with_model(*params, setup.seed).map_err(|e| e.to_string())?;
+    log: Option<&mut FileSink>,
+) -> Result<Recording, TelemetryError> {
+    let Ok(mut plant) = Plant::<M>::with_model(*params, setup.seed) else {
+        // The parameters were validated with the Plant; nothing else can fail here.
+        return Ok(Recording::default());
+    };
     let q = plant.rad_per_count();
     let target_counts = (setup.target / q).round() as i64;
     let start = setup.start.unwrap_or(target_counts as f64 * q - setup.step);
@@ -127,7 +160,10 @@ fn run_with<M: Friction, C: Controller<f64>>(
         ..Recording::default()
     };
     let t0 = plant.time();
-    let mut samples = Vec::with_capacity(ticks as usize);
+    let mut tee = Tee {
+        samples: Vec::with_capacity(ticks as usize),
+        log,
+    };
     let result = {
         let mut hw = Recorder {
             sim: Sim::new(plant),
@@ -135,12 +171,16 @@ fn run_with<M: Friction, C: Controller<f64>>(
             out: &mut out,
         };
         let mut runner = Runner::default();
-        match runner.run_move(&mut hw, &mut controller, target_counts, ticks, &mut samples) {
+        // A failed log write does not stop the move; the sink keeps the error for end_move.
+        match runner.run_move(&mut hw, &mut controller, target_counts, ticks, &mut tee) {
             Ok(r) => r,
             Err(failure) => failure.result,
         }
     };
-    out.samples = samples;
+    if let Some(log) = tee.log {
+        log.end_move(&result)?;
+    }
+    out.samples = tee.samples;
     out.result = Some(result);
     Ok(out)
 }
@@ -150,12 +190,13 @@ fn run_model<C: Controller<f64>>(
     model: Model,
     setup: &MoveSetup,
     controller: C,
-) -> Result<Recording, String> {
+    log: Option<&mut FileSink>,
+) -> Result<Recording, TelemetryError> {
     match model {
-        Model::Karnopp => run_with::<Karnopp, C>(params, setup, controller),
-        Model::LuGre => run_with::<LuGre, C>(params, setup, controller),
-        Model::Stribeck => run_with::<Stribeck, C>(params, setup, controller),
-        Model::Frictionless => run_with::<Frictionless, C>(params, setup, controller),
+        Model::Karnopp => run_with::<Karnopp, C>(params, setup, controller, log),
+        Model::LuGre => run_with::<LuGre, C>(params, setup, controller, log),
+        Model::Stribeck => run_with::<Stribeck, C>(params, setup, controller, log),
+        Model::Frictionless => run_with::<Frictionless, C>(params, setup, controller, log),
     }
 }
 
@@ -187,25 +228,61 @@ pub fn check_setup(setup: &MoveSetup, period: f64) -> Result<(), String> {
     Ok(())
 }
 
-/// Simulates one move of `controller` on the plant; the error names the argument at fault.
+/// Simulates one move of `controller` on the plant, logging it to the MCAP file `mcap` if
+/// given; the error names the argument at fault.
 pub fn simulate(
     params: &Params,
     model: Model,
     controller: &ControllerConfig,
     setup: &MoveSetup,
-) -> Result<Recording, String> {
+    mcap: Option<&Path>,
+) -> Result<Recording, SimError> {
     check_setup(setup, params.period)?;
     controller.validate().map_err(|e| e.to_string())?;
-    match controller {
-        ControllerConfig::Pd(c) => run_model(params, model, setup, c.build().map_err(s)?),
-        ControllerConfig::Fuzzy1(c) => {
-            run_model(params, model, setup, c.clone().build().map_err(s)?)
+    params.validate().map_err(|e| e.to_string())?;
+    let mut log = match mcap {
+        None => None,
+        Some(path) => {
+            let config = RunConfig::new("simulate")
+                .with_seed(setup.seed)
+                .with_plant(params);
+            let mut sink = McapSink::create(path, &config)
+                .map_err(|e| SimError::Log(path.to_path_buf(), e))?;
+            sink.begin_move(&MoveLabel {
+                seed: Some(setup.seed),
+                ..MoveLabel::new(&controller.class_name().to_lowercase())
+            });
+            Some(sink)
         }
-        ControllerConfig::Fuzzy2(c) => {
-            run_model(params, model, setup, c.clone().build().map_err(s)?)
+    };
+    let at = |e: TelemetryError| SimError::Log(mcap.map(Path::to_path_buf).unwrap_or_default(), e);
+    let rec = match controller {
+        ControllerConfig::Pd(c) => {
+            run_model(params, model, setup, c.build().map_err(s)?, log.as_mut())
         }
-        ControllerConfig::Pdf(c) => run_model(params, model, setup, c.build().map_err(s)?),
+        ControllerConfig::Fuzzy1(c) => run_model(
+            params,
+            model,
+            setup,
+            c.clone().build().map_err(s)?,
+            log.as_mut(),
+        ),
+        ControllerConfig::Fuzzy2(c) => run_model(
+            params,
+            model,
+            setup,
+            c.clone().build().map_err(s)?,
+            log.as_mut(),
+        ),
+        ControllerConfig::Pdf(c) => {
+            run_model(params, model, setup, c.build().map_err(s)?, log.as_mut())
+        }
     }
+    .map_err(at)?;
+    if let Some(sink) = log {
+        sink.finish().map_err(at)?;
+    }
+    Ok(rec)
 }
 
 fn s(e: impl core::fmt::Display) -> String {
@@ -287,7 +364,7 @@ pub fn recording_to_py<'py>(
 
 /// Simulates one move; returns the columns for `pytwinworm.Trace` (see `python/sim.py`).
 #[pyfunction]
-#[pyo3(signature = (plant, controller, target, duration=None, seed=None, *, step=None, start=None))]
+#[pyo3(signature = (plant, controller, target, duration=None, seed=None, *, step=None, start=None, mcap=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_columns<'py>(
     py: Python<'py>,
@@ -298,6 +375,7 @@ pub fn simulate_columns<'py>(
     seed: Option<&Bound<'py, PyAny>>,
     step: Option<&Bound<'py, PyAny>>,
     start: Option<&Bound<'py, PyAny>>,
+    mcap: Option<std::path::PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let plant = plant
         .cast::<PyPlant>()
@@ -328,8 +406,6 @@ pub fn simulate_columns<'py>(
     };
     let params = plant.params;
     let model = plant.model;
-    let rec = py
-        .detach(|| simulate(&params, model, &controller, &setup))
-        .map_err(value_error)?;
+    let rec = py.detach(|| simulate(&params, model, &controller, &setup, mcap.as_deref()))?;
     recording_to_py(py, &rec, params.period)
 }

@@ -7,6 +7,8 @@ this package gives them numpy arrays in and out:
 - :class:`Plant` (every parameter by keyword), the controllers :class:`PD`, :class:`Fuzzy1`,
   :class:`Fuzzy2`, :class:`PDF`, and :func:`simulate`, which returns a :class:`Trace`;
 - :func:`run_table`: the paper's Table 1 on the simulator, as a :class:`Table`;
+- :func:`identify`: system identification on the simulator, the identified :class:`Model`;
+- :func:`read_mcap`: the MCAP logs (``mcap=`` of ``simulate``, ``run_table``, ``identify``);
 - :mod:`pytwinworm.plot` (extra ``plot``): the figures; ``python -m pytwinworm report OUTDIR``.
 
 Units are SI at the worm wheel (rad, rad/s, N·m, s). Bad arguments raise ``ValueError``
@@ -27,7 +29,9 @@ from . import _pytwinworm
 from . import fuzzy
 from ._pytwinworm import PD, PDF, Fuzzy1, Fuzzy2, Plant
 from .experiment import Table, run_table
+from .identify import Identification, Model, identify, identify_mcap
 from .sim import Trace, simulate
+from .telemetry import Log, read_mcap
 
 __version__: str = _pytwinworm.__version__
 
@@ -47,11 +51,17 @@ __all__ = [
     "Controller",
     "Fuzzy1",
     "Fuzzy2",
+    "Identification",
+    "Log",
+    "Model",
     "Plant",
     "Table",
     "Trace",
     "__version__",
     "fuzzy",
+    "identify",
+    "identify_mcap",
+    "read_mcap",
     "run_table",
     "simulate",
 ]

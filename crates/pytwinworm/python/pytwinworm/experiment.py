@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional, Union
 
@@ -149,6 +150,8 @@ def run_table(
     step: float = math.pi / 180.0,
     window: float = 1.5,
     progress: Union[None, bool, Callable[[int, int], Any]] = None,
+    design: Any = None,
+    mcap: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Table:
     """Runs the paper's Table 1 protocol on the simulator (in parallel, GIL released).
 
@@ -162,6 +165,11 @@ def run_table(
             in rad, move window in s).
         progress: ``True`` for a text bar on stderr, or ``callable(done, total)`` called
             about every 0.1 s from the calling thread.
+        design: what the experimenter designs from, as the paper did from identification: a
+            :class:`pytwinworm.identify.Model` (or a ``Plant``). The position classes, the
+            controllers' inertia and the PDF tuning position come from it; the moves run on
+            ``plant``. Default: the plant itself (its true parameters).
+        mcap: also log every move (all ticks) to this MCAP file.
 
     Raises:
         ValueError: naming the argument.
@@ -170,6 +178,11 @@ def run_table(
         progress = _text_progress
     elif progress is False:
         progress = None
+    if design is not None and not isinstance(design, _native.Plant):
+        to_plant = getattr(design, "to_plant", None)
+        if to_plant is None:
+            raise ValueError(f"design: expected a Model or a Plant, got {type(design).__name__}")
+        design = to_plant(plant if plant is not None else _native.Plant())
     doc = _native.run_table_json(
         plant,
         None if controllers is None else dict(controllers),
@@ -179,5 +192,7 @@ def run_table(
         step=step,
         window=window,
         progress=progress,
+        design=design,
+        mcap=None if mcap is None else os.fspath(mcap),
     )
     return Table(doc)

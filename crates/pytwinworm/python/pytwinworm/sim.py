@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from typing import Any, Dict, Optional, Union
 
 import numpy as np
@@ -136,6 +137,7 @@ def simulate(
     *,
     step: float = math.pi / 180.0,
     start: Optional[float] = None,
+    mcap: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Trace:
     """Simulates one move of ``controller`` on ``plant`` and records every tick.
 
@@ -143,6 +145,7 @@ def simulate(
     (default 1°) before ``target`` (rad, rounded to a count), or at ``start`` if given, a new
     per-move friction variation, then ``duration`` s of control. The trajectory equals the
     Rust ``twinworm_control::experiment::run_move`` bit for bit. The GIL is released.
+    With ``mcap``, the move is also logged to that MCAP file (see :func:`read_mcap`).
 
     >>> import pytwinworm as tw
     >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=0.5, seed=3)
@@ -151,9 +154,11 @@ def simulate(
 
     Raises:
         ValueError: naming the argument (non-finite target, duration <= 0, ...).
+        OSError: the MCAP log cannot be written.
     """
     cols = _native.simulate_columns(plant, controller, target, duration, seed, step=step,
-                                    start=start)
+                                    start=start,
+                                    mcap=None if mcap is None else os.fspath(mcap))
     summary = cols.pop("summary")
     summary["target"] = float(target)
     return Trace(**cols, summary=summary, plant=plant, controller=controller,

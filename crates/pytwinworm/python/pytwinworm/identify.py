@@ -1,0 +1,138 @@
+"""System identification on the simulator: :func:`identify`, the identified :class:`Model`.
+
+The experiments of ``twinworm_control::identify`` (inertia from torque pulses of two
+amplitudes, dynamic friction from slow sweeps both ways, static friction from torque ramps to
+breakaway, Fourier fits by least squares) run through the same ``Hardware`` trait as on a
+board; the result is the model file the controllers and Table 1 are designed from.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from typing import Any, Dict, Mapping, Optional, Union
+
+from . import _pytwinworm as _native
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+class Model:
+    """An identified (or true) model: inertia ``J`` and the four friction profiles
+    ``mean + Σ a·cos(k·θ − φ)`` (preload included), as the TOML model file.
+
+    ``inertia``, ``teeth``, ``worm_a``, ``worm_b`` and ``report`` (goodness of fit, or None)
+    read the file's fields; :meth:`to_plant` puts them into a :class:`pytwinworm.Plant`.
+    """
+
+    def __init__(self, toml: str) -> None:
+        self._toml = toml
+        self._data: Dict[str, Any] = json.loads(_native.model_json(toml))
+
+    @classmethod
+    def from_toml(cls, text: str) -> "Model":
+        """A model from the text of a model file (checked: ValueError names the field)."""
+        return cls(text)
+
+    @classmethod
+    def load(cls, path: PathLike) -> "Model":
+        """Reads a model file."""
+        with open(path, encoding="utf-8") as f:
+            return cls(f.read())
+
+    @classmethod
+    def of_plant(cls, plant: "_native.Plant") -> "Model":
+        """The true model of a simulated plant."""
+        return cls(_native.model_of_plant(plant))
+
+    def save(self, path: PathLike) -> None:
+        """Writes the model file."""
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(self._toml)
+
+    def to_toml(self) -> str:
+        """The model file's text."""
+        return self._toml
+
+    def to_dict(self) -> Dict[str, Any]:
+        """Every field, as the model file has them."""
+        return json.loads(json.dumps(self._data))
+
+    def to_plant(self, base: Optional["_native.Plant"] = None) -> "_native.Plant":
+        """``base`` (default ``Plant()``) with this model's inertia and friction profiles
+        (the preload drag set to 0, since the profiles include it)."""
+        return _native.model_to_plant(self._toml, base if base is not None else _native.Plant())
+
+    @property
+    def inertia(self) -> float:
+        """Inertia at the worm wheel, kg·m²."""
+        return float(self._data["inertia"])
+
+    @property
+    def teeth(self) -> int:
+        return int(self._data["teeth"])
+
+    @property
+    def worm_a(self) -> Dict[str, Any]:
+        """Static and dynamic friction profiles of worm A (positive torque)."""
+        return self._data["worm_a"]
+
+    @property
+    def worm_b(self) -> Dict[str, Any]:
+        return self._data["worm_b"]
+
+    @property
+    def report(self) -> Optional[Dict[str, Any]]:
+        return self._data.get("report")
+
+    def __reduce__(self) -> Any:
+        return (Model, (self._toml,))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Model) and self._data == other._data
+
+    def __repr__(self) -> str:
+        return f"Model(inertia={self.inertia:.5f}, teeth={self.teeth})"
+
+
+@dataclasses.dataclass(frozen=True)
+class Identification:
+    """What an identification found: the ``model`` and the inertia estimate in detail
+    (``inertia`` = ``{"value", "std_error", "pairs"}``)."""
+
+    model: Model
+    inertia: Dict[str, Any]
+
+
+def _result(doc: str) -> Identification:
+    data = json.loads(doc)
+    return Identification(model=Model(data["model_toml"]), inertia=data["inertia"])
+
+
+def identify(plant: Optional["_native.Plant"] = None, seed: int = 1, *,
+             config: Optional[Mapping[str, Any]] = None,
+             mcap: Optional[PathLike] = None) -> Identification:
+    """Identifies the simulated ``plant`` (default ``Plant()``) with the three experiments.
+
+    ``config`` overrides fields of ``twinworm_control::identify::Config`` for the plant,
+    nested as its JSON: e.g. ``{"sweep": {"velocity": 0.2}, "pulse": {"positions": 2}}``.
+    ``mcap`` logs every period of the experiments (and the model) to that file. The GIL is
+    released; on the default plant it takes a few seconds.
+
+    Raises:
+        ValueError: an unknown or invalid ``config`` field (named).
+        RuntimeError: an experiment could not be done, or a fit failed.
+        OSError: the log cannot be written.
+    """
+    plant = plant if plant is not None else _native.Plant()
+    doc = _native.identify_json(plant, seed,
+                                None if config is None else json.dumps(dict(config)),
+                                None if mcap is None else os.fspath(mcap))
+    return _result(doc)
+
+
+def identify_mcap(path: PathLike) -> Identification:
+    """Replays the analysis of an identification logged with ``identify(..., mcap=path)``
+    (or the CLI's ``identify --mcap``): the same model from the log alone."""
+    return _result(_native.identify_mcap_json(os.fspath(path)))

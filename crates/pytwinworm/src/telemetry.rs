@@ -1,0 +1,173 @@
+//! MCAP logs from Python: `read_mcap(path)` and the `mcap=` option of `simulate` and
+//! `run_table`, over `twinworm_control::telemetry::mcap` (the format is documented there).
+
+use crate::convert::value_error;
+use numpy::IntoPyArray;
+use pyo3::exceptions::{PyOSError, PyRuntimeError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::{fs::File, io::BufWriter, path::Path};
+use twinworm_control::telemetry::{
+    Sample, Sink,
+    mcap::{
+        CONFIG_TOPIC, MOVE_TOPIC, McapSink, MoveMessage, SAMPLE_TOPIC, SampleMessage,
+        SaturationTag, TelemetryError, WormTag,
+        read::{self, ReadError},
+    },
+};
+
+/// A log file being written.
+pub type FileSink = McapSink<BufWriter<File>>;
+
+/// Maps a write error: I/O problems are `OSError`, the rest `RuntimeError`; the path is named.
+pub fn write_error(path: &Path, e: &TelemetryError) -> PyErr {
+    let msg = format!("mcap: cannot write {}: {e}", path.display());
+    match e {
+        TelemetryError::Io(_) => PyOSError::new_err(msg),
+        _ => PyRuntimeError::new_err(msg),
+    }
+}
+
+/// Maps a read error: an unreadable file is `OSError`, a file that is not a twinworm MCAP log
+/// `ValueError`.
+pub fn read_error(path: &Path, e: &ReadError) -> PyErr {
+    let msg = format!("path: {}: {e}", path.display());
+    match e {
+        ReadError::Io(_) => PyOSError::new_err(msg),
+        _ => value_error(msg),
+    }
+}
+
+/// Records every sample into a `Vec` and, if given, into an MCAP log.
+pub struct Tee<'a> {
+    /// The samples, for the trace.
+    pub samples: Vec<Sample<f64>>,
+    /// The log, if any.
+    pub log: Option<&'a mut FileSink>,
+}
+
+impl Sink<f64> for Tee<'_> {
+    type Error = TelemetryError;
+    fn record(&mut self, sample: &Sample<f64>) -> Result<(), TelemetryError> {
+        self.samples.push(*sample);
+        match &mut self.log {
+            Some(log) => log.record(sample),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Everything a log holds, decoded.
+#[derive(Debug, Default)]
+pub struct Decoded {
+    /// The samples, in file order.
+    pub samples: Vec<SampleMessage>,
+    /// The move summaries.
+    pub moves: Vec<MoveMessage>,
+    /// The configuration message (JSON), if any.
+    pub config: Option<String>,
+    /// Messages of other topics (identification...), as `(topic, log time ns, JSON)`.
+    pub other: Vec<(String, u64, String)>,
+    /// The scan: channels, span, truncation.
+    pub scan: read::Scan,
+}
+
+/// Reads and decodes a log.
+pub fn decode_log(bytes: &[u8]) -> Result<Decoded, ReadError> {
+    let mut d = Decoded::default();
+    let scan = read::scan(bytes, |m| {
+        match m.topic {
+            SAMPLE_TOPIC => d.samples.push(read::decode(&m)?),
+            MOVE_TOPIC => d.moves.push(read::decode(&m)?),
+            CONFIG_TOPIC => d.config = Some(String::from_utf8_lossy(m.data).into_owned()),
+            other => d.other.push((
+                other.to_string(),
+                m.log_time,
+                String::from_utf8_lossy(m.data).into_owned(),
+            )),
+        }
+        Ok(())
+    })?;
+    d.scan = scan;
+    Ok(d)
+}
+
+/// One channel: topic, schema name, message encoding, messages, log time span (ns).
+pub type ChannelRow = (String, String, String, u64, Option<(u64, u64)>);
+
+/// Reads the MCAP log at `path` into plain columns (see `pytwinworm.read_mcap`).
+#[pyfunction]
+pub fn read_mcap_columns<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+) -> PyResult<Bound<'py, PyDict>> {
+    let bytes = std::fs::read(&path)
+        .map_err(|e| PyOSError::new_err(format!("path: cannot read {}: {e}", path.display())))?;
+    let d = py
+        .detach(|| decode_log(&bytes))
+        .map_err(|e| read_error(&path, &e))?;
+    let s = &d.samples;
+    let out = PyDict::new(py);
+    let samples = PyDict::new(py);
+    let f = |g: fn(&SampleMessage) -> f64| s.iter().map(g).collect::<Vec<f64>>();
+    let i = |g: fn(&SampleMessage) -> i64| s.iter().map(g).collect::<Vec<i64>>();
+    samples.set_item("move", i(|m| i64::from(m.move_index)).into_pyarray(py))?;
+    samples.set_item("tick", i(|m| i64::from(m.tick)).into_pyarray(py))?;
+    samples.set_item("time", f(|m| m.time).into_pyarray(py))?;
+    samples.set_item("target", i(|m| m.target).into_pyarray(py))?;
+    samples.set_item("counts", i(|m| m.counts).into_pyarray(py))?;
+    samples.set_item("position", f(|m| m.position).into_pyarray(py))?;
+    samples.set_item("error_counts", i(|m| m.error_counts).into_pyarray(py))?;
+    samples.set_item("error", f(|m| m.error).into_pyarray(py))?;
+    samples.set_item("velocity", f(|m| m.velocity).into_pyarray(py))?;
+    samples.set_item("torque", f(|m| m.torque).into_pyarray(py))?;
+    samples.set_item("p", f(|m| m.p).into_pyarray(py))?;
+    samples.set_item("d", f(|m| m.d).into_pyarray(py))?;
+    samples.set_item("i", f(|m| m.i).into_pyarray(py))?;
+    samples.set_item("kp", f(|m| m.kp).into_pyarray(py))?;
+    samples.set_item("kd", f(|m| m.kd).into_pyarray(py))?;
+    samples.set_item("delta_kp", f(|m| m.delta_kp).into_pyarray(py))?;
+    let saturation: Vec<i8> = s
+        .iter()
+        .map(|m| match m.saturation {
+            SaturationTag::None => 0,
+            SaturationTag::Upper => 1,
+            SaturationTag::Lower => -1,
+        })
+        .collect();
+    samples.set_item("saturation", saturation.into_pyarray(py))?;
+    let worm: Vec<&str> = s
+        .iter()
+        .map(|m| match m.worm {
+            Some(WormTag::A) => "A",
+            Some(WormTag::B) => "B",
+            None => "",
+        })
+        .collect();
+    samples.set_item("worm", worm)?;
+    let fault: Vec<Option<&str>> = s.iter().map(|m| m.fault.as_deref()).collect();
+    samples.set_item("fault", fault)?;
+    out.set_item("samples", samples)?;
+    let moves = serde_json::to_string(&d.moves)
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot re-encode the moves: {e}")))?;
+    out.set_item("moves_json", moves)?;
+    out.set_item("config_json", d.config)?;
+    out.set_item("other", d.other)?;
+    let channels: Vec<ChannelRow> = d
+        .scan
+        .channels
+        .iter()
+        .map(|c| {
+            (
+                c.topic.clone(),
+                c.schema.clone(),
+                c.message_encoding.clone(),
+                c.messages,
+                c.span_ns,
+            )
+        })
+        .collect();
+    out.set_item("channels", channels)?;
+    out.set_item("truncated", d.scan.truncated)?;
+    Ok(out)
+}
