@@ -153,12 +153,13 @@ impl<F: Real, R: Schedule2<F>> Controller<F> for FuzzyPd2<F, R> {
         let v =
             (velocity * error.sign_or_zero() * self.inv_velocity_scale).within(-F::one(), F::one());
         let mut delta_kp = F::zero();
-        if let Some(f) = self.config.rules.delta(e, v) {
-            if f > F::zero() && self.law.kp < self.kp_max {
-                let kp = (self.law.kp + self.step * f).at_most(self.kp_max);
-                delta_kp = kp - self.law.kp;
-                self.law.set_kp(kp);
-            }
+        if let Some(f) = self.config.rules.delta(e, v)
+            && f > F::zero()
+            && self.law.kp < self.kp_max
+        {
+            let kp = (self.law.kp + self.step * f).at_most(self.kp_max);
+            delta_kp = kp - self.law.kp;
+            self.law.set_kp(kp);
         }
         self.law.output(error, velocity, delta_kp)
     }

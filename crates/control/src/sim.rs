@@ -2,8 +2,8 @@
 //!
 //! A write holds the torque for one control period and advances the plant by that period; the
 //! next read returns the encoder at the end of it. The simulator cannot fail
-//! (`Error = Infallible`); a non-finite command reaches its DAC as code 0 (zero torque), as a
-//! saturating float-to-integer conversion would — the loop's supervisor never writes one.
+//! (`Error = Infallible`); a non-finite command is applied as zero torque (the DAC's mid-scale
+//! code) — the loop's supervisor never writes one.
 
 use crate::{
     Real,

@@ -106,7 +106,11 @@ impl<F: Real> Supervisor<F> {
         }
         let runaway = target.saturating_sub(counts).unsigned_abs()
             > self.limits.max_error_counts.unsigned_abs()
-            || !(out.velocity.abs() <= self.limits.max_velocity);
+            // A NaN velocity is a runaway too: it is not within the bound.
+            || !matches!(
+                out.velocity.abs().partial_cmp(&self.limits.max_velocity),
+                Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+            );
         if runaway {
             return Some(self.latch(FaultCause::Runaway));
         }

@@ -76,7 +76,7 @@ impl core::str::FromStr for ControllerKind {
 }
 
 /// The four controller configurations (f64 on the host).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Controllers {
     /// Fixed-gain PD.
     pub pd: pd::Config<f64>,
@@ -86,17 +86,6 @@ pub struct Controllers {
     pub fuzzy2: fuzzy2::Config<f64>,
     /// PDF (its pole is replaced by [`tune_pdf`] in [`run_table`]).
     pub pdf: pdf::Config<f64>,
-}
-
-impl Default for Controllers {
-    fn default() -> Self {
-        Self {
-            pd: pd::Config::default(),
-            fuzzy1: fuzzy1::Config::default(),
-            fuzzy2: fuzzy2::Config::default(),
-            pdf: pdf::Config::default(),
-        }
-    }
 }
 
 impl Controllers {

@@ -119,11 +119,12 @@ impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
         if active && self.fault == Fault::ReadError {
             return Err(FaultError::Injected(ErrorKind::Encoder));
         }
-        if active && !self.jumped {
-            if let Fault::FrictionJump(scale) = self.fault {
-                self.inner.disturb(Disturbance::FrictionScale(scale));
-                self.jumped = true;
-            }
+        if let Fault::FrictionJump(scale) = self.fault
+            && active
+            && !self.jumped
+        {
+            self.inner.disturb(Disturbance::FrictionScale(scale));
+            self.jumped = true;
         }
         let counts = self.inner.read_counts().map_err(FaultError::Inner)?;
         if active && self.fault == Fault::StuckEncoder {
