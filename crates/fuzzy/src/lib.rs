@@ -24,9 +24,17 @@
 //! * **No rule fired**: the result is `None`, or a configured fallback ([`Config::fallback`]);
 //!   never NaN and never a silent mid-range value.
 //!
-//! Shapes live in types (term and rule counts are const generics), values at run time. The
-//! per-evaluation path has no division except the final one of the centroid, and uses
-//! compare-and-select instead of `f32::min`/`max`, which are library calls on the Cortex-M4F.
+//! Shapes live in types (term and rule counts are const generics), values at run time.
+//!
+//! ## Cost and accuracy
+//!
+//! Systems are compiled when built: rules are grouped by consequent, output terms no rule
+//! concludes are left out of the centroid, and all slopes are stored as reciprocals. An
+//! evaluation of the paper's two-input system then has no branch on the data and one division;
+//! it takes about 40 ns in `f64` on a 2-core x86-64 server (`cargo bench --bench latency`),
+//! and uses compare-and-select instead of `f32::min`/`max`, which are library calls on the
+//! Cortex-M4F. The exact centroid agrees with an independent `2^20`-cell integral to better
+//! than `1e-14`; `f32` agrees with `f64` to about `2e-7`.
 //!
 //! ## Example
 //!
