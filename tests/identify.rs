@@ -25,6 +25,9 @@ fn identified() -> &'static Identification {
     })
 }
 
+/// A true profile, N·m at θ rad.
+type Truth<'a> = Box<dyn Fn(f64) -> f64 + 'a>;
+
 /// RMS over a revolution of `model − truth`, N·m.
 fn rms(model: &ProfileModel, truth: impl Fn(f64) -> f64) -> f64 {
     let n = 10_000;
@@ -57,7 +60,7 @@ fn friction_profiles_are_within_five_percent_rms_of_ts0() {
     let f = &p.friction;
     let ts0 = f.worm_a.static_friction.mean();
     let m = &id.model;
-    let cases: [(&str, &ProfileModel, Box<dyn Fn(f64) -> f64>); 4] = [
+    let cases: [(&str, &ProfileModel, Truth<'_>); 4] = [
         (
             "A static",
             &m.worm_a.static_friction,

@@ -8,6 +8,6 @@ mod determinism;
 mod faults;
 mod firmware;
 mod fuzzy2_claims;
-mod pd_claims;
 mod identify;
+mod pd_claims;
 mod telemetry;
