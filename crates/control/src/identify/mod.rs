@@ -18,7 +18,7 @@
 //!    `T_d(θ) = ±(u − J·θ̈)`, with `θ̈` from a wide second difference of the counts.
 //!    Positive velocity identifies worm A (positive torque), negative worm B.
 //! 3. **Static friction from torque ramps to breakaway at many positions.** From rest, a
-//!    quick ramp to a fraction of the identified `T_d(θ)`, then a slow ramp (default 20 N·m/s)
+//!    quick ramp to a fraction of the identified `T_d(θ)`, then a slow ramp (default 10 N·m/s)
 //!    until the encoder moves; the breakaway period is located by fitting the motion onset
 //!    (`0` before, `c·(k − k_b)²` after) and `T_s(θ)` is the torque there. The wheel is then
 //!    pushed on by a small step and stopped; one revolution is covered per direction.
@@ -53,24 +53,24 @@ use serde::{Deserialize, Serialize};
 pub struct PulseConfig {
     /// The two torques, N·m (`0 <` first `<` second `≤` torque limit). Default 60 and 120.
     pub amplitudes: [f64; 2],
-    /// Travel of each pulse, rad. Default 0.1.
+    /// Travel of each pulse, rad (at most 2π). Default 0.1.
     pub travel: f64,
     /// Start positions (each in both directions). Default 3.
     pub positions: u32,
-    /// Longest pulse, s, before the experiment gives up. Default 0.5.
+    /// Longest pulse, s (at most 60), before the experiment gives up. Default 0.5.
     pub max_duration: f64,
 }
 
 /// Constant-velocity sweeps for the dynamic friction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SweepConfig {
-    /// Sweep speed, rad/s. Default 0.1 (a revolution in 63 s).
+    /// Sweep speed, rad/s, in `[10⁻³, 10]`. Default 0.1 (a revolution in 63 s).
     pub velocity: f64,
-    /// Revolutions measured per direction. Default 1.
+    /// Revolutions measured per direction, at most 100. Default 1.
     pub revolutions: f64,
-    /// Time to reach the speed, s. Default 0.5.
+    /// Time to reach the speed, s, at most 60. Default 0.5.
     pub ramp: f64,
-    /// Time at speed before measuring, s. Default 0.5.
+    /// Time at speed before measuring, s, at most 60. Default 0.5.
     pub settle: f64,
     /// Triple pole of the PID tracking loop, rad/s. Default 50.
     pub pole: f64,
@@ -79,13 +79,17 @@ pub struct SweepConfig {
 /// Torque ramps to breakaway for the static friction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BreakawayConfig {
-    /// Nominal push between tests, rad. Default 0.005 (≈ 900 tests per revolution).
+    /// Nominal push between tests, rad. Default 0.005 (the wheel slides a little further:
+    /// ≈ 750 tests per revolution).
     pub spacing: f64,
-    /// Revolutions covered per direction. Default 1.
+    /// Revolutions covered per direction, at most 100. Default 1.
     pub revolutions: f64,
-    /// Slope of the slow ramp, N·m/s. Default 20.
+    /// Slope of the slow ramp, N·m/s, in `[0.1, 10⁴]`. Default 10. `T_s` comes out high by
+    /// this times the creep between exceeding `T_s` and sliding visibly (≈ 5 ms in the
+    /// simulator's Karnopp band: +0.05 N·m).
     pub ramp_rate: f64,
-    /// The quick ramp goes to this fraction of the identified `T_d(θ)`. Default 0.8.
+    /// The quick ramp goes to this fraction of the identified `T_d(θ)`, in `[0, 1)`.
+    /// Default 0.9.
     pub start_fraction: f64,
     /// Motion that counts as breakaway (twice in a row), counts. Default 6.
     pub motion_counts: u32,
@@ -124,9 +128,10 @@ impl Default for FitConfig {
 /// Everything the identification needs to know and may be told.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Config {
-    /// Control period, s. Default 1 ms.
+    /// Control period, s, at most 1. Default 1 ms.
     pub period: f64,
-    /// Encoder resolution, rad per count. Default `2π/200 000`.
+    /// Encoder resolution, rad per count (16 to 2⁴⁰ counts per revolution). Default
+    /// `2π/200 000`.
     pub rad_per_count: f64,
     /// Largest torque commanded, N·m. Default 180.
     pub torque_limit: f64,
@@ -203,7 +208,15 @@ impl Config {
             }
         };
         positive(self.period, "period")?;
+        if self.period > 1.0 {
+            return Err(IdentifyError::Config("period"));
+        }
         positive(self.rad_per_count, "rad_per_count")?;
+        // Between 16 and 2⁴⁰ counts per revolution: every count arithmetic stays in range.
+        let per_rev = core::f64::consts::TAU / self.rad_per_count;
+        if !(16.0..=(1u64 << 40) as f64).contains(&per_rev) {
+            return Err(IdentifyError::Config("rad_per_count"));
+        }
         positive(self.torque_limit, "torque_limit")?;
         positive(self.inertia_guess, "inertia_guess")?;
         if self.teeth == 0 {
@@ -215,18 +228,42 @@ impl Config {
             return Err(IdentifyError::Config("pulse.amplitudes"));
         }
         positive(self.pulse.travel, "pulse.travel")?;
+        if self.pulse.travel > core::f64::consts::TAU {
+            return Err(IdentifyError::Config("pulse.travel"));
+        }
         positive(self.pulse.max_duration, "pulse.max_duration")?;
+        if !(0.0..=60.0).contains(&self.pulse.max_duration) {
+            return Err(IdentifyError::Config("pulse.max_duration"));
+        }
         if self.pulse.positions == 0 {
             return Err(IdentifyError::Config("pulse.positions"));
         }
         positive(self.sweep.velocity, "sweep.velocity")?;
+        if !(1e-3..=10.0).contains(&self.sweep.velocity) {
+            return Err(IdentifyError::Config("sweep.velocity"));
+        }
         positive(self.sweep.revolutions, "sweep.revolutions")?;
+        if self.sweep.revolutions > 100.0 {
+            return Err(IdentifyError::Config("sweep.revolutions"));
+        }
         positive(self.sweep.ramp, "sweep.ramp")?;
+        if !(0.0..=60.0).contains(&self.sweep.ramp) {
+            return Err(IdentifyError::Config("sweep.ramp"));
+        }
         positive(self.sweep.settle, "sweep.settle")?;
+        if !(0.0..=60.0).contains(&self.sweep.settle) {
+            return Err(IdentifyError::Config("sweep.settle"));
+        }
         positive(self.sweep.pole, "sweep.pole")?;
         positive(self.breakaway.spacing, "breakaway.spacing")?;
         positive(self.breakaway.revolutions, "breakaway.revolutions")?;
+        if self.breakaway.revolutions > 100.0 {
+            return Err(IdentifyError::Config("breakaway.revolutions"));
+        }
         positive(self.breakaway.ramp_rate, "breakaway.ramp_rate")?;
+        if !(0.1..=1e4).contains(&self.breakaway.ramp_rate) {
+            return Err(IdentifyError::Config("breakaway.ramp_rate"));
+        }
         if !(0.0..1.0).contains(&self.breakaway.start_fraction) {
             return Err(IdentifyError::Config("breakaway.start_fraction"));
         }
@@ -348,7 +385,7 @@ pub fn run<H: Hardware<f64> + ?Sized>(
 }
 
 /// Identifies the simulated plant `params` (seed `seed`, friction at its nominal level: no
-/// per-move variation is drawn), with [`Config::for_plant`] adjusted by `adjust`.
+/// per-move variation is drawn) with the experiments of `config` (see [`Config::for_plant`]).
 pub fn run_on_sim(
     params: &twinworm_plant::Params,
     seed: u64,

@@ -150,3 +150,40 @@ fn an_inconsistent_trace_is_refused() {
     let err = analyze(&trace, &Config::default()).unwrap_err();
     assert!(matches!(err, IdentifyError::Inconsistent(_)), "{err}");
 }
+
+#[test]
+fn extreme_readings_are_refused_not_overflowed() {
+    let mut trace = Trace {
+        period: 1e-3,
+        rad_per_count: 1e-5,
+        counts: vec![0, i64::MAX, i64::MIN, 0],
+        torque: vec![0.0; 4],
+        segments: vec![Segment {
+            index: 0,
+            kind: SegmentKind::Sweep { velocity: 0.1 },
+            start: 0,
+            len: 4,
+        }],
+    };
+    let err = analyze(&trace, &Config::default()).unwrap_err().to_string();
+    assert!(err.contains("out of range"), "{err}");
+    // A board that reads garbage stops the run with an error.
+    struct Wild;
+    impl crate::hw::ErrorType for Wild {
+        type Error = core::convert::Infallible;
+    }
+    impl crate::hw::Hardware<f64> for Wild {
+        fn read_counts(&mut self) -> Result<i64, Self::Error> {
+            Ok(i64::MIN)
+        }
+        fn write_torque(&mut self, _: f64) -> Result<(), Self::Error> {
+            Ok(())
+        }
+    }
+    let err = run(&mut Wild, &Config::default(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("beyond"), "{err}");
+    trace.counts = vec![0; 4];
+    assert!(analyze(&trace, &Config::default()).is_err());
+}

@@ -11,6 +11,10 @@ use crate::hw::{Error as _, Hardware};
 use crate::telemetry::mcap::TelemetryError;
 use serde::{Deserialize, Serialize};
 
+/// Largest encoder reading accepted, counts (±2⁵²: any difference of two readings, and its
+/// product with a direction, stays exact in `i64` and `f64`).
+pub const MAX_COUNTS: i64 = 1 << 52;
+
 /// What a stretch of the run was doing.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
@@ -117,6 +121,13 @@ impl Trace {
         if self.torque.iter().any(|u| !u.is_finite()) {
             return bad("a torque is not finite");
         }
+        if self
+            .counts
+            .iter()
+            .any(|c| c.unsigned_abs() > MAX_COUNTS as u64)
+        {
+            return bad("an encoder reading is out of range");
+        }
         Ok(())
     }
 }
@@ -201,6 +212,12 @@ impl<'a, 'l, H: Hardware<f64> + ?Sized> Bench<'a, 'l, H> {
             return Ok(c);
         }
         match self.hw.read_counts() {
+            Ok(c) if c.unsigned_abs() > MAX_COUNTS as u64 => {
+                let _ = self.hw.stop();
+                Err(IdentifyError::Experiment(format!(
+                    "the encoder read {c} counts, beyond the ±2^52 the identification accepts"
+                )))
+            }
             Ok(c) => {
                 self.pending = Some(c);
                 Ok(c)

@@ -368,10 +368,10 @@ impl Recording {
                     controller,
                     class,
                     errors.len(),
-                    errors.iter().sum::<i64>() as f64 / n,
+                    errors.iter().map(|&e| e as f64).sum::<f64>() / n,
                     errors.iter().map(|e| e.unsigned_abs() as f64).sum::<f64>() / n,
                     errors.iter().map(|e| e.unsigned_abs()).max().unwrap_or(0),
-                    100.0 * errors.iter().filter(|e| e.abs() <= 1).count() as f64 / n
+                    100.0 * errors.iter().filter(|e| e.unsigned_abs() <= 1).count() as f64 / n
                 );
             }
         }

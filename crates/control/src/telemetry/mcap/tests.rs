@@ -349,3 +349,32 @@ fn render_lists_channels_span_and_moves() {
     );
     assert!(text.contains("time span: 0.000 s to 0.600 s"), "{text}");
 }
+
+#[test]
+fn render_survives_extreme_values() {
+    let m = MoveMessage {
+        move_index: 0,
+        controller: "x".into(),
+        class: None,
+        target_index: None,
+        repeat: None,
+        seed: None,
+        start_time: f64::NAN,
+        target: i64::MAX,
+        final_counts: i64::MIN,
+        final_error: i64::MIN,
+        settling_tick: None,
+        settling_time: None,
+        overshoot: i64::MIN,
+        limit_cycle: false,
+        final_kp: f64::INFINITY,
+        fault: None,
+        fault_tick: None,
+        ticks: u32::MAX,
+    };
+    let rec = Recording {
+        moves: vec![m.clone(), m],
+        ..Recording::default()
+    };
+    assert!(rec.render(5).contains("moves: 2"));
+}
