@@ -117,6 +117,19 @@ fn a_log_replays_to_the_same_model() {
     assert_eq!(trace.counts[..partial.counts.len()], partial.counts[..]);
     let err = analyze(&partial, &config).unwrap_err().to_string();
     assert!(err.contains("in one of the two directions"), "{err}");
+    // Damaged bytes: an error or a (shorter) record, never a panic.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    for _ in 0..20 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let mut damaged = bytes.clone();
+        let at = 8 + (state % 20_000) as usize;
+        damaged[at] ^= 0x5a;
+        if let Ok((config, trace)) = log::read_trace(&damaged) {
+            let _ = analyze(&trace, &config);
+        }
+    }
 }
 
 #[test]
