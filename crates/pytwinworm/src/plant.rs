@@ -178,7 +178,12 @@ fn keyword_of(path: &str) -> String {
 pub fn param_error(e: ParamError) -> PyErr {
     let text = e.to_string();
     let what = text.strip_prefix(e.field()).unwrap_or(&text).trim_start();
-    value_error(format!("{} {what}", keyword_of(e.field())))
+    let keyword = match e {
+        // A pair in the wrong order: either keyword may be the one to fix.
+        ParamError::InvertedLimits("actuator.dac_min_v") => "dac_min_v/dac_max_v".into(),
+        _ => keyword_of(e.field()),
+    };
+    value_error(format!("{keyword} {what}"))
 }
 
 fn profile_to_py<'py>(py: Python<'py>, p: &Profile) -> PyResult<Bound<'py, PyTuple>> {

@@ -185,7 +185,7 @@ def run_table(
         design = to_plant(plant if plant is not None else _native.Plant())
     doc = _native.run_table_json(
         plant,
-        None if controllers is None else dict(controllers),
+        dict(controllers) if isinstance(controllers, Mapping) else controllers,
         targets_per_class=targets_per_class,
         repeats=repeats,
         seed=seed,
