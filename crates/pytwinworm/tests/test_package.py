@@ -69,3 +69,13 @@ def test_public_names():
         assert hasattr(tw, name), name
     assert isinstance(tw.PD(), tw.Controller) and isinstance(tw.PDF(), tw.Controller)
     assert tw.fuzzy.Mamdani is tw._pytwinworm.Mamdani
+
+
+def test_the_readme_example_runs(tmp_path, monkeypatch):
+    readme = (REPO / "crates" / "pytwinworm" / "README.md").read_text(encoding="utf-8")
+    code = readme.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102 - our own README
+    assert isinstance(namespace["table"], tw.Table)
+    assert abs(namespace["t"].final_error) <= 1
