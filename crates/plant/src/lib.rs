@@ -111,6 +111,7 @@ mod plant;
 mod profile;
 mod rng;
 mod stribeck;
+mod trig;
 
 pub use actuator::{Actuator, Drive};
 pub use encoder::{COUNTS_PER_REV, Encoder, RAD_PER_COUNT};

@@ -6,8 +6,10 @@
 //! T(θ) = m + Σᵢ aᵢ·cos(kᵢ·θ − φᵢ)        (N·m; θ in rad at the wheel, kᵢ ≥ 1 integer)
 //! ```
 //!
-//! so it is 2π-periodic. [`Profile::value`] and [`Profile::slope`] evaluate it with `libm`
-//! (bit-identical on every target).
+//! so it is 2π-periodic. [`Profile::value`] and [`Profile::slope`] evaluate it with the
+//! crate's `trig` module: `libm`'s `sin`/`cos` bit for bit for arguments `|kθ − φ|` below
+//! `2²⁰·π/2 ≈ 1.6·10⁶` rad, without `libm`'s 3 KB large-argument reduction (bit-identical on
+//! every target; beyond that range the error is at most `ulp(kθ − φ)`, see `trig`).
 //!
 //! # Local expansion used by the integrators
 //!
@@ -23,7 +25,7 @@
 //! `Σᵢ|aᵢ|·ρ⁸/8! ≈ 3.8e-10·Σᵢ|aᵢ|` (about 1e-10 N·m for the default profile, whose fastest
 //! harmonic is also its smallest). Outside that window the integrator re-expands.
 
-use crate::params::ParamError;
+use crate::{params::ParamError, trig};
 
 /// Most harmonics a [`Profile`] holds (a fixed capacity keeps the plant small and `Copy`).
 pub const MAX_HARMONICS: usize = 4;
@@ -166,14 +168,14 @@ impl Profile {
     /// `T(θ)`, N·m.
     pub fn value(&self, theta: f64) -> f64 {
         self.harmonics().iter().fold(self.mean, |acc, h| {
-            acc + h.amplitude * libm::cos(h.argument(theta))
+            acc + h.amplitude * trig::cos(h.argument(theta))
         })
     }
 
     /// `dT/dθ`, N·m/rad.
     pub fn slope(&self, theta: f64) -> f64 {
         self.harmonics().iter().fold(0.0, |acc, h| {
-            acc - h.amplitude * f64::from(h.order) * libm::sin(h.argument(theta))
+            acc - h.amplitude * f64::from(h.order) * trig::sin(h.argument(theta))
         })
     }
 
@@ -249,8 +251,8 @@ pub(crate) fn difference_lower_bound(s: &Profile, d: &Profile) -> f64 {
         let (mut re, mut im) = (0.0, 0.0);
         for (sign, p) in [(1.0, s), (-1.0, d)] {
             for g in p.harmonics().iter().filter(|g| g.order == h.order) {
-                re += sign * g.amplitude * libm::cos(g.phase);
-                im += sign * g.amplitude * libm::sin(g.phase);
+                re += sign * g.amplitude * trig::cos(g.phase);
+                im += sign * g.amplitude * trig::sin(g.phase);
             }
         }
         bound -= libm::sqrt(re * re + im * im);
@@ -281,7 +283,7 @@ impl Local {
         let mut coef = [0.0; DEGREE + 1];
         coef[0] = scale * (profile.mean + offset);
         for h in profile.harmonics() {
-            let (s, c) = libm::sincos(h.argument(base));
+            let (s, c) = trig::sincos(h.argument(base));
             // j-th derivative of cos(x) is cos, −sin, −cos, sin, repeating.
             let d = [c, -s, -c, s];
             let k = f64::from(h.order);

@@ -2,9 +2,10 @@
 //!
 //! xoshiro256** (Blackman & Vigna 2018, <https://prng.di.unimi.it/>) seeded by expanding a
 //! `u64` with SplitMix64, as its authors recommend. Uniforms take the top 53 bits. Gaussians
-//! use the Box–Muller transform with `libm` (`log`, `sqrt`, `sincos`), producing pairs; the
-//! second value of a pair is kept for the next call. All integer and `libm` operations, hence
-//! bit-identical on the host and the MCU.
+//! use the Box–Muller transform with `libm`'s `log` and `sqrt` and the crate's `sincos` (the
+//! same bits as `libm::sincos` on `[0, 2π)`), producing pairs; the second value of a pair is
+//! kept for the next call. All integer and `libm`-equivalent operations, hence bit-identical
+//! on the host and the MCU.
 
 /// SplitMix64 step (Steele, Lea & Flood 2014): the seed expander.
 #[inline]
@@ -75,7 +76,7 @@ impl Rng {
         let u1 = 1.0 - self.uniform();
         let u2 = self.uniform();
         let r = libm::sqrt(-2.0 * libm::log(u1));
-        let (s, c) = libm::sincos(core::f64::consts::TAU * u2);
+        let (s, c) = crate::trig::sincos(core::f64::consts::TAU * u2);
         self.spare = Some(r * s);
         r * c
     }
