@@ -3,7 +3,7 @@
 Use it through the package: ``pytwinworm``, ``pytwinworm.fuzzy``.
 """
 
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -21,7 +21,8 @@ _Rule = Union[
     Tuple[str, str, float],
 ]
 
-class RuleTrace(TypedDict):
+# Typing only: what ``Mamdani.trace`` returns (a plain dict at run time).
+class _RuleTrace(TypedDict):
     inputs: Dict[str, float]
     degrees: List[Dict[str, float]]
     strengths: List[float]
@@ -29,21 +30,22 @@ class RuleTrace(TypedDict):
     output: Optional[float]
     fired: bool
 
+@final
 class Mamdani:
     """A Mamdani fuzzy system; see ``pytwinworm.fuzzy``."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         inputs: Sequence[_Variable],
         output: _Variable,
         rules: Sequence[_Rule],
         no_rule: Optional[float] = None,
-        defuzzifier: str = "centroid",
-        and_: str = "min",
-    ) -> None: ...
+        defuzzifier: Optional[str] = None,
+        and_: Optional[str] = None,
+    ) -> "Mamdani": ...
     def evaluate(self, *inputs: _Float) -> Optional[float]: ...
     def evaluate_many(self, *arrays: _ArrayLike) -> npt.NDArray[np.float64]: ...
-    def trace(self, *inputs: _Float) -> RuleTrace: ...
+    def trace(self, *inputs: _Float) -> _RuleTrace: ...
     def membership(self, variable: str, term: str, x: _ArrayLike) -> npt.NDArray[np.float64]: ...
     def output_membership(
         self, levels: Union[Mapping[str, float], Sequence[float]], y: _ArrayLike
@@ -67,7 +69,7 @@ class Mamdani:
     def and_(self) -> str: ...
     @property
     def paper(self) -> Optional[str]: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> Tuple[Any, ...]: ...
 
 def paper_one_input(
@@ -81,6 +83,7 @@ def reference_paper_two_input(error: float, velocity: float) -> Optional[float]:
 
 _Profile = Union[float, Tuple[float, Sequence[Tuple[int, float, float]]]]
 
+@final
 class Plant:
     """The simulated twin-worm index table: parameters by keyword and the friction model."""
 
@@ -112,16 +115,19 @@ class Plant:
     lugre_substep: float
     stribeck_velocity: float
 
-    def __init__(self, *, model: str = "karnopp", **params: Any) -> None: ...
+    def __new__(cls, **params: Any) -> "Plant": ...
     def replace(self, **params: Any) -> "Plant": ...
     def params(self) -> Dict[str, Any]: ...
     def static_friction(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
     def dynamic_friction(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
     def static_slope(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
-    def class_targets(self, position_class: str, k: int = 10, seed: int = 1) -> List[float]: ...
-    def __eq__(self, other: object) -> bool: ...
+    def class_targets(
+        self, position_class: str, k: Optional[int] = None, seed: Optional[int] = None
+    ) -> List[float]: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
-class _ControllerBase:
+@final
+class PD:
     PARAMETERS: List[str]
     kind: str
     kp0: Optional[float]
@@ -131,15 +137,24 @@ class _ControllerBase:
     velocity_filter_tau: float
     inertia: float
     def params(self) -> Dict[str, Any]: ...
-    def __eq__(self, other: object) -> bool: ...
-
-class PD(_ControllerBase):
+    def __eq__(self, other: object, /) -> bool: ...
     omega_n: float
     zeta: float
-    def __init__(self, **params: Any) -> None: ...
+    def __new__(cls, **params: Any) -> "PD": ...
     def replace(self, **params: Any) -> "PD": ...
 
-class Fuzzy1(_ControllerBase):
+@final
+class Fuzzy1:
+    PARAMETERS: List[str]
+    kind: str
+    kp0: Optional[float]
+    period: float
+    rad_per_count: float
+    torque_limit: float
+    velocity_filter_tau: float
+    inertia: float
+    def params(self) -> Dict[str, Any]: ...
+    def __eq__(self, other: object, /) -> bool: ...
     omega_n: float
     zeta: float
     error_scale_counts: float
@@ -148,10 +163,21 @@ class Fuzzy1(_ControllerBase):
     max_adjustments: int
     kp_max_ratio: float
     rules: Mamdani
-    def __init__(self, **params: Any) -> None: ...
+    def __new__(cls, **params: Any) -> "Fuzzy1": ...
     def replace(self, **params: Any) -> "Fuzzy1": ...
 
-class Fuzzy2(_ControllerBase):
+@final
+class Fuzzy2:
+    PARAMETERS: List[str]
+    kind: str
+    kp0: Optional[float]
+    period: float
+    rad_per_count: float
+    torque_limit: float
+    velocity_filter_tau: float
+    inertia: float
+    def params(self) -> Dict[str, Any]: ...
+    def __eq__(self, other: object, /) -> bool: ...
     omega_n: float
     zeta: float
     error_scale_counts: float
@@ -159,12 +185,23 @@ class Fuzzy2(_ControllerBase):
     gain_step: float
     kp_max_ratio: float
     rules: Mamdani
-    def __init__(self, **params: Any) -> None: ...
+    def __new__(cls, **params: Any) -> "Fuzzy2": ...
     def replace(self, **params: Any) -> "Fuzzy2": ...
 
-class PDF(_ControllerBase):
+@final
+class PDF:
+    PARAMETERS: List[str]
+    kind: str
+    kp0: Optional[float]
+    period: float
+    rad_per_count: float
+    torque_limit: float
+    velocity_filter_tau: float
+    inertia: float
+    def params(self) -> Dict[str, Any]: ...
+    def __eq__(self, other: object, /) -> bool: ...
     pole: float
-    def __init__(self, **params: Any) -> None: ...
+    def __new__(cls, **params: Any) -> "PDF": ...
     def replace(self, **params: Any) -> "PDF": ...
 
 def simulate_columns(
@@ -176,6 +213,7 @@ def simulate_columns(
     *,
     step: Optional[float] = None,
     start: Optional[float] = None,
+    mcap: Optional[str] = None,
 ) -> Dict[str, Any]: ...
 def run_table_json(
     plant: Optional[Plant] = None,
@@ -187,6 +225,8 @@ def run_table_json(
     step: Optional[float] = None,
     window: Optional[float] = None,
     progress: Optional[Callable[[int, int], Any]] = None,
+    design: Optional[Plant] = None,
+    mcap: Optional[str] = None,
 ) -> str: ...
 def render_table(json: str) -> str: ...
 def paper_table() -> List[Tuple[str, Tuple[float, float], Tuple[float, float]]]: ...
@@ -199,3 +239,11 @@ def reference_run_move(
     pdf_pole: float = 60.0,
     friction: str = "karnopp",
 ) -> Dict[str, Any]: ...
+def read_mcap_columns(path: str) -> Dict[str, Any]: ...
+def identify_json(
+    plant: Plant, seed: int, config_json: Optional[str] = None, mcap: Optional[str] = None
+) -> str: ...
+def identify_mcap_json(path: str) -> str: ...
+def model_json(toml: str) -> str: ...
+def model_of_plant(plant: Plant) -> str: ...
+def model_to_plant(toml: str, base: Plant) -> Plant: ...
