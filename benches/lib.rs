@@ -6,5 +6,11 @@ use criterion::criterion_main;
 mod control;
 mod fuzzy;
 mod plant;
+mod telemetry;
 
-criterion_main!(fuzzy::benches, plant::benches, control::benches);
+criterion_main!(
+    fuzzy::benches,
+    plant::benches,
+    control::benches,
+    telemetry::benches
+);

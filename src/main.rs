@@ -470,7 +470,7 @@ fn log_table(
     pdf_pole: f64,
     quiet: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let mut controllers = Controllers::default().with_inertia(design.inertia);
+    let mut controllers = Controllers::default().designed_for(design);
     controllers.pdf.pole = pdf_pole;
     let config = RunConfig::new("reproduce")
         .with_seed(protocol.seed)

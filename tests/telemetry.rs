@@ -38,7 +38,8 @@ fn a_logged_table_holds_every_move_and_sample_of_the_table() {
         &|| {},
     )
     .unwrap();
-    let mut controllers = Controllers::default().with_inertia(params.inertia);
+    // The controllers the table ran: designed for the model, PDF at its tuned pole.
+    let mut controllers = Controllers::default().designed_for(&params);
     controllers.pdf.pole = table.pdf_pole;
     let path = temp("table.mcap");
     let config = RunConfig::new("test").with_plant(&params);

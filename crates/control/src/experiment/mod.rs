@@ -98,6 +98,30 @@ impl Controllers {
         self
     }
 
+    /// The same configurations designed from a model (nominal or identified), as the paper
+    /// designs "by using system parameters obtained from identification": the inertia sets
+    /// `Kp0 = J·ωn²` and `Kd`; the friction level sets the fuzzy error scale
+    /// `E_max = max_θ T_s(θ) / (Kp0·q)` (counts), the largest stop error a PD with `Kp0` can be
+    /// left with on this model, so "error is large" means "as far as friction can hold a PD".
+    /// With the default model that is ≈ 23.6 counts (DESIGN's hand-tuned value: 20).
+    pub fn designed_for(self, design: &Params) -> Self {
+        let mut c = self.with_inertia(design.inertia);
+        let f = &design.friction;
+        let ts_max = f
+            .worm_a
+            .static_friction
+            .upper_bound()
+            .max(f.worm_b.static_friction.upper_bound())
+            + f.preload_drag;
+        let q = core::f64::consts::TAU / f64::from(design.encoder.counts_per_rev);
+        let e_max = ts_max / (c.pd.kp0() * q);
+        if e_max.is_finite() && e_max > 0.0 {
+            c.fuzzy1.error_scale_counts = e_max;
+            c.fuzzy2.error_scale_counts = e_max;
+        }
+        c
+    }
+
     /// Checks every configuration.
     pub fn validate(&self) -> Result<(), crate::ConfigError> {
         self.pd.validate()?;
@@ -447,7 +471,7 @@ pub fn run_table(
 /// Table 1 as the paper ran it: the moves run on the true `plant`, but everything the
 /// experimenter chooses comes from the design model `design` (an identified model, see
 /// `crate::model`): the position classes from its static friction profile, the controllers'
-/// inertia (`controllers.with_inertia(design.inertia)`), and the PDF tuning position.
+/// inertia and friction level ([`Controllers::designed_for`]), and the PDF tuning position.
 pub fn run_table_with_design(
     plant: &Params,
     design: &Params,
@@ -455,7 +479,7 @@ pub fn run_table_with_design(
     protocol: &Protocol,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Table, ExperimentError> {
-    let controllers = controllers.with_inertia(design.inertia);
+    let controllers = controllers.designed_for(design);
     run_designed_table(plant, design, &controllers, protocol, progress)
 }
 
@@ -496,4 +520,49 @@ fn run_designed_table(
 pub fn move_count(protocol: &Protocol) -> u64 {
     let per_controller = PositionClass::ALL.len() * protocol.targets_per_class * protocol.repeats;
     (per_controller * ControllerKind::ALL.len()) as u64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn design_sets_inertia_and_the_fuzzy_error_scale_from_the_model() {
+        let mut design = Params::default();
+        design.inertia = 2.0;
+        let c = Controllers::default().designed_for(&design);
+        assert_eq!(
+            (c.pd.inertia, c.fuzzy2.pd.inertia, c.pdf.inertia),
+            (2.0, 2.0, 2.0)
+        );
+        // Independent computation: the default profile's peak, A's and B's alike, over Kp0·q.
+        let ts_max = 9.0 * (1.0 + 0.15 + 0.10 + 0.03) + 0.5;
+        let e_max = ts_max / (2.0 * 100.0 * 100.0 * (core::f64::consts::TAU / 200_000.0));
+        assert!(
+            (c.fuzzy2.error_scale_counts - e_max).abs() < 1e-9,
+            "{}",
+            c.fuzzy2.error_scale_counts
+        );
+        assert_eq!(c.fuzzy1.error_scale_counts, c.fuzzy2.error_scale_counts);
+    }
+
+    #[test]
+    fn move_seeds_depend_on_coordinates_only() {
+        assert_eq!(mix_seed(1, 2, 3, 4), mix_seed(1, 2, 3, 4));
+        assert_ne!(mix_seed(1, 2, 3, 4), mix_seed(1, 2, 4, 3));
+    }
+
+    #[test]
+    fn protocol_errors_name_the_field() {
+        let p = Protocol {
+            repeats: 0,
+            ..Protocol::default()
+        };
+        assert_eq!(p.validate(), Err(ExperimentError::Protocol("repeats")));
+        let p = Protocol {
+            window: f64::NAN,
+            ..Protocol::default()
+        };
+        assert_eq!(p.validate(), Err(ExperimentError::Protocol("window")));
+    }
 }
