@@ -14,17 +14,26 @@
 //!
 //! QEMU exits with status 0 when every move ran without a latched fault, 1 otherwise, on a
 //! panic, or on a HardFault.
+//!
+//! The default build does not format with `core::fmt` (3.5 KB of flash saved): lines are
+//! built by [`console::Line`], and the panic handler prints the location and a literal
+//! message only.
+//! The `profile` build still formats with `hprintln!`.
 #![no_std]
 #![no_main]
 
+mod console;
+mod div;
 mod stack;
 mod ticks;
 
+use console::Line;
 #[cfg(feature = "profile")]
 use core::hint::black_box;
 use cortex_m_rt::{ExceptionFrame, entry, exception};
-use cortex_m_semihosting::{debug, hprintln};
-use panic_semihosting as _;
+use cortex_m_semihosting::debug;
+#[cfg(feature = "profile")]
+use cortex_m_semihosting::hprintln;
 #[cfg(feature = "profile")]
 use twinworm_control::fuzzy2;
 use twinworm_control::hil;
@@ -38,44 +47,60 @@ fn main() -> ! {
     let clock = ticks::Clock::start(peripherals.SYST);
     let calibration = clock.calibrate();
 
-    hprintln!(
-        "twinworm firmware: {} moves of the Table 1 protocol, fuzzy-2 PD in f32",
-        hil::MOVES.len()
-    );
+    Line::new()
+        .str("twinworm firmware: ")
+        .uint(hil::MOVES.len() as u64)
+        .str(" moves of the Table 1 protocol, fuzzy-2 PD in f32")
+        .print();
     let mut probe = ticks::UpdateProbe::new(&clock);
-    let summary = match hil::run_moves(&hil::MOVES, &mut probe, |report| hprintln!("{}", report)) {
+    let summary = match hil::run_moves(&hil::MOVES, &mut probe, console::move_line) {
         Ok(summary) => summary,
-        Err(e) => {
-            hprintln!("error: {}", e);
-            fail("the scenario could not run");
-        }
+        // Without `core::fmt` the error's details are not printed here; the host runs the same
+        // scenario with the same code (tests/firmware.rs) and shows them.
+        Err(hil::Error::Plant(_)) => fail("the plant parameters were refused"),
+        Err(hil::Error::Controller(_)) => fail("the controller configuration was refused"),
     };
-    hprintln!("{}", summary);
+    console::scenario_line(&summary);
 
     let used = stack::high_water_mark();
-    hprintln!("budget stack used={} painted={}", used, painted);
-    hprintln!(
-        "budget systick loop_instructions={} ticks={} instructions_per_tick_x1000={}",
-        calibration.instructions,
-        calibration.ticks,
-        calibration.per_tick_x1000()
-    );
+    Line::new()
+        .str("budget stack used=")
+        .uint(used as u64)
+        .str(" painted=")
+        .uint(painted as u64)
+        .print();
+    Line::new()
+        .str("budget systick loop_instructions=")
+        .uint(calibration.instructions)
+        .str(" ticks=")
+        .uint(calibration.ticks)
+        .str(" instructions_per_tick_x1000=")
+        .uint(calibration.per_tick_x1000())
+        .print();
     let probe_overhead = clock.probe_overhead(&calibration);
     let stats = probe.stats();
-    hprintln!(
-        "budget tick updates={} mean={} min={} max={} probe_overhead={} (instructions)",
-        stats.updates,
-        calibration.instructions_of(stats.total_ticks) / stats.updates.max(1),
-        calibration.instructions_of(stats.min_ticks),
-        calibration.instructions_of(stats.max_ticks),
-        probe_overhead
-    );
+    Line::new()
+        .str("budget tick updates=")
+        .uint(stats.updates)
+        .str(" mean=")
+        .uint(div::div(
+            calibration.instructions_of(stats.total_ticks),
+            stats.updates.max(1),
+        ))
+        .str(" min=")
+        .uint(calibration.instructions_of(stats.min_ticks))
+        .str(" max=")
+        .uint(calibration.instructions_of(stats.max_ticks))
+        .str(" probe_overhead=")
+        .uint(probe_overhead)
+        .str(" (instructions)")
+        .print();
 
     #[cfg(feature = "profile")]
     profile(&clock, &calibration, &summary);
 
     if summary.faults == 0 {
-        hprintln!("ok");
+        Line::new().str("ok").print();
         debug::exit(debug::EXIT_SUCCESS);
     } else {
         fail("a move latched a fault");
@@ -126,7 +151,10 @@ fn profile(clock: &ticks::Clock, calibration: &ticks::Calibration, summary: &hil
     });
     hprintln!(
         "profile fuzzy_evaluate_in_scenario mean={} max={}; sweep: evaluate={} of which levels={} (instructions)",
-        calibration.instructions_of(fuzzy.total_ticks) / fuzzy.updates.max(1),
+        div::div(
+            calibration.instructions_of(fuzzy.total_ticks),
+            fuzzy.updates.max(1)
+        ),
         calibration.instructions_of(fuzzy.max_ticks),
         evaluate,
         levels
@@ -152,7 +180,7 @@ fn evaluate_out_of_line(
 
 /// Prints `why` and ends the run with failure.
 fn fail(why: &str) -> ! {
-    hprintln!("FAILED: {}", why);
+    Line::new().str("FAILED: ").str(why).print();
     debug::exit(debug::EXIT_FAILURE);
     loop {
         cortex_m::asm::wfi();
@@ -165,11 +193,12 @@ fn fail(why: &str) -> ! {
 #[allow(unsafe_code)]
 #[exception]
 unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
-    hprintln!(
-        "HardFault at pc={:#010x} lr={:#010x}",
-        frame.pc(),
-        frame.lr()
-    );
+    Line::new()
+        .str("HardFault at pc=")
+        .hex(u64::from(frame.pc()), 8)
+        .str(" lr=")
+        .hex(u64::from(frame.lr()), 8)
+        .print();
     fail("hard fault");
 }
 
@@ -178,6 +207,30 @@ unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
 #[allow(unsafe_code)]
 #[exception]
 unsafe fn DefaultHandler(irqn: i16) {
-    hprintln!("unexpected exception {}", irqn);
+    Line::new()
+        .str("unexpected exception ")
+        .int(i64::from(irqn))
+        .print();
     fail("unexpected exception");
+}
+
+/// A panic prints `panicked at FILE:LINE:COLUMN` and its message when the message is a plain
+/// literal (a formatted message would need `core::fmt`), then ends the run with failure.
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo<'_>) -> ! {
+    let mut line = Line::new();
+    line.str("panicked");
+    if let Some(at) = info.location() {
+        line.str(" at ")
+            .str(at.file())
+            .str(":")
+            .uint(u64::from(at.line()))
+            .str(":")
+            .uint(u64::from(at.column()));
+    }
+    if let Some(message) = info.message().as_str() {
+        line.str(": ").str(message);
+    }
+    line.print();
+    fail("panic");
 }

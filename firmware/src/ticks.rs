@@ -9,6 +9,7 @@
 //! SysTick is a 24-bit down-counter: an interval is `(start − end) mod 2^24` ticks, valid up to
 //! 2^24 ticks (671 million instructions), far more than one controller update.
 
+use crate::div::div;
 use core::cell::Cell;
 use cortex_m::peripheral::{SYST, syst::SystClkSource};
 use twinworm_control::hil::Probe;
@@ -31,12 +32,12 @@ pub struct Calibration {
 impl Calibration {
     /// Instructions per SysTick tick, ×1000 (40 000 expected under `-icount shift=0`).
     pub fn per_tick_x1000(&self) -> u64 {
-        self.instructions * 1000 / self.ticks.max(1)
+        div(self.instructions * 1000, self.ticks.max(1))
     }
 
     /// `ticks` converted to instructions with the calibrated factor.
     pub fn instructions_of(&self, ticks: u64) -> u64 {
-        ticks * self.instructions / self.ticks.max(1)
+        div(ticks * self.instructions, self.ticks.max(1))
     }
 }
 
@@ -84,7 +85,7 @@ impl Clock {
             core::hint::black_box(&probe).start();
             core::hint::black_box(&probe).stop();
         }
-        calibration.instructions_of(probe.stats().total_ticks) / N
+        div(calibration.instructions_of(probe.stats().total_ticks), N)
     }
 }
 
@@ -104,7 +105,10 @@ impl Clock {
             core::hint::black_box(i);
         }
         let without = u64::from(self.since(start));
-        calibration.instructions_of(with.saturating_sub(without)) / u64::from(n.max(1))
+        div(
+            calibration.instructions_of(with.saturating_sub(without)),
+            u64::from(n.max(1)),
+        )
     }
 }
 
