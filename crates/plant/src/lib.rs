@@ -2,8 +2,9 @@
 //!
 //! A rotary index table driven through a 90:1 twin-worm gear (two worms, one-way and torque
 //! clutches, no backlash) whose friction depends on the wheel angle. `no_std`, no allocation,
-//! no `unsafe`, concrete `f64`, every transcendental through `libm`: the same parameters and
-//! seed give the same trajectory bit for bit on the host and on a Cortex-M4F.
+//! no `unsafe`, concrete `f64`, every transcendental in portable software (`libm`, and
+//! `libm`'s own sin/cos without the huge-argument reduction in `trig`): the same parameters
+//! and seed give the same trajectory bit for bit on the host and on a Cortex-M4F.
 //!
 //! ```
 //! use twinworm_plant::{Params, Plant};
@@ -97,7 +98,7 @@
 //!
 //! [`Rng`] (xoshiro256**, seeded by SplitMix64) is the only randomness: one stream for the
 //! per-move variation, an independent one for encoder noise (so turning noise on does not
-//! change the friction drawn). Only IEEE-754 basic operations and `libm` are used; Rust does
+//! change the friction drawn). Only IEEE-754 basic operations and `libm`'s algorithms are used; Rust does
 //! not contract `a·b + c` into FMA, so host and MCU agree bit for bit.
 #![cfg_attr(not(test), no_std)]
 
