@@ -184,6 +184,13 @@ pub fn run_table_json<'py>(
         friction,
     };
     protocol.validate().map_err(experiment_error)?;
+    if protocol.targets_per_class * protocol.repeats > 1_000_000 {
+        return Err(value_error(format!(
+            "targets_per_class x repeats: at most 1,000,000 moves per class and controller, \
+             got {} x {}",
+            protocol.targets_per_class, protocol.repeats
+        )));
+    }
     controllers
         .validate()
         .map_err(crate::control::config_error)?;

@@ -200,6 +200,9 @@ fn run_model<C: Controller<f64>>(
     }
 }
 
+/// Most control periods one simulated move records.
+pub const MAX_TICKS: f64 = 2e6;
+
 /// Checks the move setup; the error names the argument.
 pub fn check_setup(setup: &MoveSetup, period: f64) -> Result<(), String> {
     if !setup.target.is_finite() || setup.target.abs() > 1e9 {
@@ -219,10 +222,11 @@ pub fn check_setup(setup: &MoveSetup, period: f64) -> Result<(), String> {
     if !(setup.duration.is_finite() && setup.duration > 0.0) {
         return Err(format!("duration: must be > 0 s, got {}", setup.duration));
     }
+    // Every period is recorded (~200 bytes): keep a move within a few hundred MB.
     let ticks = setup.duration / period;
-    if ticks > 1e8 {
+    if ticks > MAX_TICKS {
         return Err(format!(
-            "duration: at most 1e8 control periods per move, got {ticks:.3e}"
+            "duration: at most {MAX_TICKS:.0} control periods per move, got {ticks:.3e}"
         ));
     }
     Ok(())

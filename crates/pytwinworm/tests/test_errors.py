@@ -213,7 +213,7 @@ def simulation_cases() -> Iterator[Case]:
     for bad in (NAN, INF, "x", None, 1e12):
         yield f"simulate(target={bad!r})", (lambda b=bad: sim(plant, pd, b)), ValueError, \
             "target"
-    for bad in (0.0, -1.0, NAN, INF, 1e9, "x"):
+    for bad in (0.0, -1.0, NAN, INF, 1e9, 2001.0, "x"):
         yield f"simulate(duration={bad!r})", (lambda b=bad: sim(plant, pd, 1.0, b)), \
             ValueError, "duration"
     for bad in (-1, 1.5, "x", 2**64, True):
@@ -244,6 +244,8 @@ def table_cases() -> Iterator[Case]:
                                                              DESIGN_RULES))}):
         yield f"run_table(controllers={bad!r})"[:60], (lambda b=bad: run(controllers=b)), \
             ValueError, "controllers"
+    yield "run_table(K x M too large)", (lambda: run(targets_per_class=10_000, repeats=10_000)), \
+        ValueError, "targets_per_class"
     yield "run_table(plant=frictionless)", (lambda: run(tw.Plant(model="frictionless"))), \
         ValueError, "plant"
     yield "run_table(plant=5)", (lambda: run(5)), ValueError, "plant"
