@@ -184,7 +184,7 @@ pub fn run_table_json<'py>(
         friction,
     };
     protocol.validate().map_err(experiment_error)?;
-    if protocol.targets_per_class * protocol.repeats > 1_000_000 {
+    if protocol.targets_per_class.saturating_mul(protocol.repeats) > 1_000_000 {
         return Err(value_error(format!(
             "targets_per_class x repeats: at most 1,000,000 moves per class and controller, \
              got {} x {}",
