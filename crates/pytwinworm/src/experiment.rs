@@ -266,7 +266,8 @@ pub fn run_table_json<'py>(
 }
 
 /// Writes every move of the table to the MCAP log at `path` (`telemetry::mcap::log_table`),
-/// with the controllers the table used: the design inertia, if any, and the tuned PDF pole.
+/// with the controllers the table used: designed for the design model, if any
+/// (`Controllers::designed_for`, as `run_table_with_design` does), and the tuned PDF pole.
 fn log_moves(
     path: &std::path::Path,
     plant: &Params,
@@ -276,7 +277,7 @@ fn log_moves(
     pdf_pole: f64,
 ) -> PyResult<()> {
     let mut used = match design {
-        Some(d) => controllers.with_inertia(d.inertia),
+        Some(d) => controllers.designed_for(d),
         None => *controllers,
     };
     used.pdf.pole = pdf_pole;

@@ -91,3 +91,16 @@ def test_identification_finds_the_plant(tmp_path):
     assert again.model == found.model
     log = tw.read_mcap(path)
     assert log.other, "the identification log has its own channels"
+
+
+def test_a_designed_table_log_repeats_the_table(tmp_path):
+    """With a design model the logged moves use the controllers the table used."""
+    path = tmp_path / "designed.mcap"
+    design = tw.Model.of_plant(tw.Plant(inertia=1.7))
+    table = tw.run_table(targets_per_class=1, repeats=2, design=design, mcap=path)
+    log = tw.read_mcap(path)
+    for cls in ("friction-increase", "friction-decrease", "random"):
+        for ctrl in ("pd", "fuzzy1", "fuzzy2", "pdf"):
+            errors = [m["final_error"] for m in log.moves
+                      if m["class"] == cls and m["controller"] == ctrl]
+            assert np.mean(errors) == pytest.approx(table.get(cls, ctrl)["mean"]), (cls, ctrl)

@@ -167,8 +167,9 @@ def run_table(
             about every 0.1 s from the calling thread.
         design: what the experimenter designs from, as the paper did from identification: a
             :class:`pytwinworm.identify.Model` (or a ``Plant``). The position classes, the
-            controllers' inertia and the PDF tuning position come from it; the moves run on
-            ``plant``. Default: the plant itself (its true parameters).
+            controllers' design (inertia, hence Kp0 and Kd, and the fuzzy error scale from
+            its friction) and the PDF tuning position come from it; the moves run on
+            ``plant``. Default: the plant itself, with the controllers as given.
         mcap: also log every move (all ticks) to this MCAP file.
 
     Raises:
