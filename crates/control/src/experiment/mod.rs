@@ -528,8 +528,10 @@ mod tests {
 
     #[test]
     fn design_sets_inertia_and_the_fuzzy_error_scale_from_the_model() {
-        let mut design = Params::default();
-        design.inertia = 2.0;
+        let design = Params {
+            inertia: 2.0,
+            ..Params::default()
+        };
         let c = Controllers::default().designed_for(&design);
         assert_eq!(
             (c.pd.inertia, c.fuzzy2.pd.inertia, c.pdf.inertia),
