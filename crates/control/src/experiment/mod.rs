@@ -322,39 +322,25 @@ fn run_move_on<M: Friction, S: Sink<f64>>(
     let ticks = protocol.ticks(plant.period());
     let mut sim = Sim::new(plant);
     let mut runner = Runner::default();
+    // The arms differ only in which configuration is built; the controller types differ, so
+    // each arm monomorphises `drive` for its own controller.
+    macro_rules! drive_with {
+        ($config:expr) => {
+            drive(
+                &mut runner,
+                &mut sim,
+                $config.build()?,
+                target_counts,
+                ticks,
+                sink,
+            )
+        };
+    }
     let result = match kind {
-        ControllerKind::Pd => drive(
-            &mut runner,
-            &mut sim,
-            controllers.pd.build()?,
-            target_counts,
-            ticks,
-            sink,
-        ),
-        ControllerKind::Fuzzy1 => drive(
-            &mut runner,
-            &mut sim,
-            controllers.fuzzy1.build()?,
-            target_counts,
-            ticks,
-            sink,
-        ),
-        ControllerKind::Fuzzy2 => drive(
-            &mut runner,
-            &mut sim,
-            controllers.fuzzy2.build()?,
-            target_counts,
-            ticks,
-            sink,
-        ),
-        ControllerKind::Pdf => drive(
-            &mut runner,
-            &mut sim,
-            controllers.pdf.build()?,
-            target_counts,
-            ticks,
-            sink,
-        ),
+        ControllerKind::Pd => drive_with!(controllers.pd),
+        ControllerKind::Fuzzy1 => drive_with!(controllers.fuzzy1),
+        ControllerKind::Fuzzy2 => drive_with!(controllers.fuzzy2),
+        ControllerKind::Pdf => drive_with!(controllers.pdf),
     };
     Ok(result)
 }
