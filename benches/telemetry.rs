@@ -11,11 +11,10 @@ use twinworm::control::{
     fuzzy2,
     run::Runner,
     sim::Sim,
-    telemetry::{
-        Sample, Sink,
-        mcap::{Compression, McapSink, Options, RunConfig},
-    },
+    telemetry::{Sample, Sink},
 };
+use twinworm::lab::log::RunConfig;
+use twinworm::mcap::{Compression, McapSink, Options};
 use twinworm::plant::{Params, Plant};
 
 /// A seekable file that keeps nothing.

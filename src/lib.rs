@@ -6,8 +6,12 @@
 //!
 //! - [`fuzzy`]: `no_std` Mamdani inference with the exact centroid, and the paper's rule bases;
 //! - [`plant`]: the deterministic simulator of the twin-worm index mechanism;
-//! - [`control`]: the controllers, the `Hardware` trait, the supervised loop, and (std) the
-//!   Table 1 experiments, identification and MCAP telemetry.
+//! - [`control`]: the board's crate: the controllers, the `Hardware` trait, the supervised
+//!   loop, the telemetry `Sink` and (feature `sim`) the simulator behind `Hardware` with the
+//!   one move protocol;
+//! - [`lab`]: the host laboratory: Table 1 and the other experiments, identification, the
+//!   model file;
+//! - [`mcap`]: MCAP telemetry, written and read.
 //!
 //! One move of the two-variable fuzzy adjustable PD on the simulated table (the README's
 //! example):
@@ -29,6 +33,8 @@
 
 pub use twinworm_control as control;
 pub use twinworm_fuzzy as fuzzy;
+pub use twinworm_lab as lab;
+pub use twinworm_mcap as mcap;
 pub use twinworm_plant as plant;
 
 pub mod surface;

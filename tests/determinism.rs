@@ -1,9 +1,9 @@
 //! The same seed gives the same table, bit for bit, whatever the number of threads.
 
-use twinworm::control::experiment::{Controllers, Protocol, run_table};
+use twinworm::lab::experiment::{Controllers, Protocol, run_table};
 use twinworm::plant::Params;
 
-fn table_with_threads(threads: usize, seed: u64) -> twinworm::control::experiment::Table {
+fn table_with_threads(threads: usize, seed: u64) -> twinworm::lab::experiment::Table {
     let protocol = Protocol {
         targets_per_class: 2,
         repeats: 2,

@@ -21,10 +21,8 @@ use std::{
     process::{Command, Stdio},
     time::SystemTime,
 };
-use twinworm_control::{
-    experiment::{Protocol, classes::PositionClass, plan},
-    hil,
-};
+use twinworm::lab::experiment::{Protocol, classes::PositionClass, plan};
+use twinworm_hil as hil;
 use twinworm_plant::{Params, Plant};
 
 /// The lines the host prints for the scenario: one per move, then the summary.
@@ -51,19 +49,8 @@ fn the_scenario_is_the_start_of_the_table_1_plan() {
     let q = Plant::new(params, 0)
         .expect("default plant")
         .rad_per_count();
-    let classes = [
-        (
-            PositionClass::FrictionIncrease,
-            hil::Class::FrictionIncrease,
-        ),
-        (
-            PositionClass::FrictionDecrease,
-            hil::Class::FrictionDecrease,
-        ),
-        (PositionClass::Random, hil::Class::Random),
-    ];
     let mut expected = Vec::new();
-    for (class, hil_class) in classes {
+    for class in PositionClass::ALL {
         for s in specs
             .iter()
             .filter(|s| s.class == class && s.repeat == 0)
@@ -71,7 +58,7 @@ fn the_scenario_is_the_start_of_the_table_1_plan() {
         {
             let target = (s.target / q).round() as i64;
             expected.push(hil::Move {
-                class: hil_class,
+                class,
                 target,
                 seed: s.seed,
             });
@@ -81,14 +68,14 @@ fn the_scenario_is_the_start_of_the_table_1_plan() {
         .iter()
         .map(|m| {
             format!(
-                "    Move {{ class: Class::{:?}, target: {}, seed: {:#018x} }},\n",
+                "    Move {{ class: PositionClass::{:?}, target: {}, seed: {:#018x} }},\n",
                 m.class, m.target, m.seed
             )
         })
         .collect();
     assert!(
         hil::MOVES.as_slice() == expected.as_slice(),
-        "hil::MOVES no longer matches the Table 1 plan; paste into crates/control/src/hil.rs:\n{listing}"
+        "hil::MOVES no longer matches the Table 1 plan; paste into crates/hil/src/lib.rs:\n{listing}"
     );
     assert_eq!(
         f64::from(hil::WINDOW_TICKS) * params.period,

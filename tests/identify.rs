@@ -2,7 +2,7 @@
 //! the identified model, the Table 1 it designs, and the CLI's model files.
 
 use std::{path::PathBuf, process::Command, sync::OnceLock};
-use twinworm::control::{
+use twinworm::lab::{
     experiment::{self, Controllers, Protocol},
     identify::{self, Identification},
     model::ProfileModel,

@@ -1,10 +1,11 @@
 //! MCAP telemetry end to end: a logged Table 1 read back, and the CLI's logs inspected.
 
 use std::{path::PathBuf, process::Command};
-use twinworm::control::{
+use twinworm::lab::{
     experiment::{self, ControllerKind, Controllers, Protocol},
-    telemetry::mcap::{self, McapSink, RunConfig, read::Recording},
+    log::{self, RunConfig},
 };
+use twinworm::mcap::{McapSink, read::Recording};
 use twinworm::plant::Params;
 
 /// Ticks of the default 1.5 s window.
@@ -38,15 +39,17 @@ fn a_logged_table_holds_every_move_and_sample_of_the_table() {
         &|| {},
     )
     .unwrap();
-    // The controllers the table ran: designed for the model, PDF at its tuned pole.
-    let mut controllers = Controllers::default().designed_for(&params);
-    controllers.pdf.pole = table.pdf_pole;
+    // The same plan, every move run once more into the log.
+    let controllers = Controllers::default().designed_for(&params);
+    let plan = experiment::TablePlan::new(&params, &params, &controllers, &protocol).unwrap();
+    assert_eq!(plan.controllers.pdf.pole, table.pdf_pole);
     let path = temp("table.mcap");
     let config = RunConfig::new("test").with_plant(&params);
     let mut sink = McapSink::create(&path, &config).unwrap();
-    let results =
-        mcap::log_table(&mut sink, &params, &params, &controllers, &protocol, &|| {}).unwrap();
+    let results = log::log_table(&mut sink, &params, &plan, &protocol, &|| {}).unwrap();
     sink.finish().unwrap();
+    // The logged moves give the same table as the unlogged run.
+    assert_eq!(plan.table(&results, &protocol, params.period), table);
     let log = Recording::open(&path).unwrap();
     std::fs::remove_file(&path).unwrap();
 

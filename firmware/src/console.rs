@@ -11,7 +11,8 @@
 //! those impls fails that test.
 
 use cortex_m_semihosting::hio;
-use twinworm_control::{hil, hw::ErrorKind, supervisor::FaultCause};
+use twinworm_control::{hw::ErrorKind, supervisor::FaultCause};
+use twinworm_hil as hil;
 
 /// Longest line: the longest move line with a fault is about 130 bytes.
 const CAPACITY: usize = 160;
@@ -110,7 +111,7 @@ pub fn move_line(report: &hil::MoveReport) {
     line.str("move ")
         .uint_padded(u64::from(report.index), 2)
         .str(" ")
-        .str(report.spec.class.name())
+        .str(report.spec.class.word())
         .str(" target=")
         .int(report.spec.target)
         .str(" error=")

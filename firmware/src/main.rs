@@ -1,7 +1,7 @@
 //! twinworm on an emulated Cortex-M4F: the two-variable fuzzy adjustable PD drives the
 //! twin-worm plant simulated on the chip, through the same `Hardware` trait a board implements.
 //!
-//! It runs the scenario of `twinworm_control::hil` (12 moves of the Table 1 protocol, `f32`
+//! It runs the scenario of `twinworm_hil` (12 moves of the Table 1 protocol, `f32`
 //! controller), prints one line per move and a summary line — integers and hexadecimal only,
 //! exactly the lines the host prints for the same scenario — then its measurements:
 //!
@@ -36,7 +36,7 @@ use cortex_m_semihosting::debug;
 use cortex_m_semihosting::hprintln;
 #[cfg(feature = "profile")]
 use twinworm_control::fuzzy2;
-use twinworm_control::hil;
+use twinworm_hil as hil;
 
 #[entry]
 fn main() -> ! {

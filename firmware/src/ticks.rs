@@ -12,7 +12,7 @@
 use crate::div::div;
 use core::cell::Cell;
 use cortex_m::peripheral::{SYST, syst::SystClkSource};
-use twinworm_control::hil::Probe;
+use twinworm_hil::Probe;
 
 const RELOAD: u32 = 0x00FF_FFFF;
 

@@ -29,28 +29,19 @@
 //! assert_eq!(board.done(), Ok(()));
 //! # Ok::<(), twinworm_control::ConfigError>(())
 //! ```
-#![cfg_attr(not(any(test, feature = "std")), no_std)]
+#![cfg_attr(not(test), no_std)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
+
+#[cfg(feature = "alloc")]
+extern crate alloc;
 
 mod axis;
 mod controller;
 mod real;
 
-#[cfg(feature = "std")]
-#[cfg_attr(docsrs, doc(cfg(feature = "std")))]
-pub mod experiment;
 pub mod fuzzy1;
 pub mod fuzzy2;
-#[cfg(feature = "sim")]
-#[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
-pub mod hil;
 pub mod hw;
-#[cfg(feature = "identify")]
-#[cfg_attr(docsrs, doc(cfg(feature = "identify")))]
-pub mod identify;
-#[cfg(feature = "identify")]
-#[cfg_attr(docsrs, doc(cfg(feature = "identify")))]
-pub mod model;
 pub mod pd;
 pub mod pdf;
 pub mod run;

@@ -124,7 +124,7 @@ pub use params::{
 };
 pub use plant::{Measurement, Plant, State};
 pub use profile::{Harmonic, MAX_HARMONICS, Profile};
-pub use rng::Rng;
+pub use rng::{Rng, SplitMix64, mix64};
 pub use stribeck::Stribeck;
 
 #[cfg(test)]

@@ -135,6 +135,12 @@ impl EncoderParams {
         noise: 0.0,
     };
 
+    /// Wheel angle of one count, rad: `2π / counts_per_rev` (the same bits as the plant's
+    /// encoder).
+    pub fn rad_per_count(&self) -> f64 {
+        crate::encoder::Encoder::new(self.counts_per_rev, 0.0).rad_per_count()
+    }
+
     fn validate(&self) -> Result<(), ParamError> {
         if self.counts_per_rev == 0 {
             return Err(ParamError::NotPositive("encoder.counts_per_rev"));

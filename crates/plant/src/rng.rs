@@ -7,14 +7,52 @@
 //! kept for the next call. All integer and `libm`-equivalent operations, hence bit-identical
 //! on the host and the MCU.
 
-/// SplitMix64 step (Steele, Lea & Flood 2014): the seed expander.
+/// SplitMix64's output function (Steele, Lea & Flood 2014): a bijective 64-bit mixer.
+///
+/// The project's one SplitMix64: the plant's seed expander, the experiments' per-move seeds
+/// and their target shuffles all go through it.
 #[inline]
-pub(crate) fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
+pub const fn mix64(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
+}
+
+/// SplitMix64 step: advances `state` by the golden-ratio increment and mixes it.
+#[inline]
+pub(crate) fn splitmix64(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    mix64(*state)
+}
+
+/// The SplitMix64 generator: tiny, with a 64-bit state, for shuffles and seed streams (the
+/// plant's noise uses the stronger [`Rng`]).
+///
+/// ```
+/// use twinworm_plant::SplitMix64;
+/// let mut g = SplitMix64::new(1234567);
+/// assert_eq!(g.next_u64(), 6457827717110365317); // the reference implementation's first output
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator starting from `seed`.
+    pub const fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// Next 64 random bits.
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        splitmix64(&mut self.0)
+    }
+
+    /// Uniform in `[0, 1)`, multiples of 2⁻⁵³.
+    #[inline]
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
 }
 
 /// xoshiro256** with a cached Box–Muller spare.

@@ -13,14 +13,13 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicU64, Ordering};
-use twinworm_control::experiment::{
+use twinworm_control::telemetry::Sample;
+use twinworm_lab::experiment::{
     self, ControllerKind, Controllers, ExperimentError, FrictionModel, MoveSpec, Protocol, Table,
     classes::PositionClass,
 };
-use twinworm_control::telemetry::{
-    Sample,
-    mcap::{self, McapSink, RunConfig, TelemetryError},
-};
+use twinworm_lab::log::{self as mcap, RunConfig};
+use twinworm_mcap::{McapSink, TelemetryError};
 use twinworm_plant::Params;
 
 /// Converts the experiment's error; all of them come from bad arguments.
@@ -204,15 +203,21 @@ pub fn run_table_json<'py>(
     }
     let done = AtomicU64::new(0);
     let total = experiment::move_count(&protocol);
-    let run = || {
+    // Without a design model the controllers run as given (`experiment::run_table`); with
+    // one they are designed for it (`experiment::run_table_with_design`).
+    let (design_params, used) = match &design {
+        None => (params, controllers),
+        Some(d) => (*d, controllers.designed_for(d)),
+    };
+    let run = || -> Result<Table, TableError> {
         let tick = || {
             done.fetch_add(1, Ordering::Relaxed);
         };
-        match &design {
-            None => experiment::run_table(&params, &controllers, &protocol, &tick),
-            Some(d) => {
-                experiment::run_table_with_design(&params, d, &controllers, &protocol, &tick)
-            }
+        let plan = experiment::TablePlan::new(&params, &design_params, &used, &protocol)?;
+        match &mcap {
+            None => Ok(experiment::run_plan(&params, &plan, &protocol, &tick)?),
+            // Every move is simulated once, logged and tabulated.
+            Some(path) => log_moves(path, &params, design.as_ref(), &plan, &protocol, &tick),
         }
     };
     let table = match progress {
@@ -249,62 +254,54 @@ pub fn run_table_json<'py>(
             }
         })?,
     }
-    .map_err(experiment_error)?;
-    if let Some(path) = mcap {
-        py.detach(|| {
-            log_moves(
-                &path,
-                &params,
-                design.as_ref(),
-                &controllers,
-                &protocol,
-                table.pdf_pole,
-            )
-        })?;
-    }
+    .map_err(|e| match e {
+        TableError::Experiment(e) => experiment_error(e),
+        TableError::Log(path, e) => crate::telemetry::write_error(&path, &e),
+    })?;
     table_json(&table)
 }
 
-/// Writes every move of the table to the MCAP log at `path` (`telemetry::mcap::log_table`),
-/// with the controllers the table used: designed for the design model, if any
-/// (`Controllers::designed_for`, as `run_table_with_design` does), and the tuned PDF pole.
+/// Why a Table 1 run failed.
+enum TableError {
+    /// Bad arguments.
+    Experiment(ExperimentError),
+    /// The log at this path could not be written.
+    Log(std::path::PathBuf, TelemetryError),
+}
+
+impl From<ExperimentError> for TableError {
+    fn from(e: ExperimentError) -> Self {
+        Self::Experiment(e)
+    }
+}
+
+/// Runs every move of `plan` once, writes it to the MCAP log at `path`
+/// (`log::log_table`) and tabulates the results.
 fn log_moves(
     path: &std::path::Path,
     plant: &Params,
     design: Option<&Params>,
-    controllers: &Controllers,
+    plan: &experiment::TablePlan,
     protocol: &Protocol,
-    pdf_pole: f64,
-) -> PyResult<()> {
-    let mut used = match design {
-        Some(d) => controllers.designed_for(d),
-        None => *controllers,
-    };
-    used.pdf.pole = pdf_pole;
+    progress: &(dyn Fn() + Sync),
+) -> Result<Table, TableError> {
     let mut config = RunConfig::new("run_table")
         .with_seed(protocol.seed)
         .with_plant(plant)
-        .with_controllers(&used)
+        .with_controllers(&plan.controllers)
         .with_protocol(protocol);
     if let Some(d) = design {
         config = config.with_design(d);
     }
-    let at = |e: &TelemetryError| crate::telemetry::write_error(path, e);
-    let mut sink = McapSink::create(path, &config).map_err(|e| at(&e))?;
-    mcap::log_table(
-        &mut sink,
-        plant,
-        design.unwrap_or(plant),
-        &used,
-        protocol,
-        &|| (),
-    )
-    .map_err(|e| match e {
-        mcap::TableLogError::Experiment(e) => experiment_error(e),
-        mcap::TableLogError::Telemetry(e) => at(&e),
-    })?;
-    sink.finish().map_err(|e| at(&e))?;
-    Ok(())
+    let at = |e: TelemetryError| TableError::Log(path.to_path_buf(), e);
+    let mut sink = McapSink::create(path, &config).map_err(at)?;
+    let results =
+        mcap::log_table(&mut sink, plant, plan, protocol, progress).map_err(|e| match e {
+            mcap::TableLogError::Experiment(e) => TableError::Experiment(e),
+            mcap::TableLogError::Telemetry(e) => at(e),
+        })?;
+    sink.finish().map_err(at)?;
+    Ok(plan.table(&results, protocol, plant.period))
 }
 
 /// Renders a table given as the JSON of `run_table_json` (the Rust `Table::render`).

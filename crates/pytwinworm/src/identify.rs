@@ -10,9 +10,9 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use twinworm_control::identify::{self, Identification, IdentifyError};
-use twinworm_control::model::{Model, ModelError};
-use twinworm_control::telemetry::mcap;
+use twinworm_lab::identify::{self, Identification, IdentifyError};
+use twinworm_lab::model::{Model, ModelError};
+use twinworm_mcap as mcap;
 use twinworm_plant::Params;
 
 /// Maps an identification error: bad configuration `ValueError`, log I/O `OSError`, a failed

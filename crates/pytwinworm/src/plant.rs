@@ -9,7 +9,7 @@ use crate::convert::{integer, number, sequence, string, type_name, value_error};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use twinworm_control::experiment::classes::{self, PositionClass};
+use twinworm_lab::experiment::classes::{self, PositionClass};
 use twinworm_plant::{DacResolution, Harmonic, MAX_HARMONICS, ParamError, Params, Profile, Worm};
 
 /// The friction model of the simulation.

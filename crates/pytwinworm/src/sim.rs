@@ -1,33 +1,32 @@
 //! `pytwinworm.simulate`: one move on the simulator, every tick recorded.
 //!
-//! The move is the one of the Table 1 protocol (`experiment::run_move`): a fresh plant seeded
-//! with `seed`, placed at rest at `target_counts·q − step` (or at `start`), the per-move
-//! friction variation drawn, and a [`Runner`] driving the controller for `round(duration/T)`
-//! periods. A recording wrapper around [`Sim`] notes the true state at each encoder read and
-//! the torque the actuator applies; it forwards every call unchanged, so the trajectory is the
-//! one `experiment::run_move` computes, bit for bit (the Python tests compare the two).
+//! The move is the one protocol of every experiment ([`Move`]): a fresh plant seeded with
+//! `seed`, placed at rest at `target_counts·q − step` (or at `start`), the per-move friction
+//! variation drawn, and a `Runner` driving the controller for `round(duration/T)` periods. A
+//! recording wrapper around [`Sim`] notes the true state at each encoder read and the torque
+//! the actuator applies; it forwards every call unchanged, so the trajectory is the one the
+//! laboratory's `experiment::run_move` computes, bit for bit (the Python tests compare the
+//! two).
 
 use crate::control::{ControllerConfig, controller_config};
 use crate::convert::{integer, number, type_name, value_error};
 use crate::plant::{Model, PyPlant};
 use crate::telemetry::{FileSink, Tee};
-use core::convert::Infallible;
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::Path;
 use twinworm_control::{
     Controller, Saturation,
-    hw::{ErrorType, Hardware},
-    run::{MoveResult, Runner},
-    sim::Sim,
+    hw::{ErrorKind, ErrorType, Hardware},
+    run::MoveResult,
+    sim::{self, Move, Sim},
     supervisor::FaultCause,
-    telemetry::{
-        Sample,
-        mcap::{McapSink, MoveLabel, RunConfig, TelemetryError},
-    },
+    telemetry::Sample,
 };
-use twinworm_plant::{Friction, Frictionless, Karnopp, LuGre, Params, Plant, Stribeck};
+use twinworm_lab::log::RunConfig;
+use twinworm_mcap::{McapSink, MoveLabel, TelemetryError};
+use twinworm_plant::{Friction, Frictionless, Karnopp, LuGre, Params, Stribeck};
 
 /// What the move is.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,15 +102,15 @@ struct Recorder<'a, M: Friction> {
 }
 
 impl<M: Friction> ErrorType for Recorder<'_, M> {
-    type Error = Infallible;
+    type Error = ErrorKind;
 }
 
 impl<M: Friction> Hardware<f64> for Recorder<'_, M> {
-    fn read_counts(&mut self) -> Result<i64, Infallible> {
+    fn read_counts(&mut self) -> Result<i64, ErrorKind> {
         Hardware::<f64>::read_counts(&mut self.sim)
     }
 
-    fn write_torque(&mut self, torque_nm: f64) -> Result<(), Infallible> {
+    fn write_torque(&mut self, torque_nm: f64) -> Result<(), ErrorKind> {
         // Every tick writes exactly once (the command, or zero under a fault), so the state
         // before the write is the state at that tick's encoder read.
         let plant = self.sim.plant();
@@ -123,15 +122,14 @@ impl<M: Friction> Hardware<f64> for Recorder<'_, M> {
         self.out
             .static_friction
             .push(plant.static_friction_at(s.theta));
-        // `Sim` sends a non-finite command as zero; the drive is a pure function of it.
-        let command = if torque_nm.is_finite() {
-            torque_nm
+        // `Sim` refuses a non-finite command (nothing is applied); the drive is a pure
+        // function of a finite one.
+        let applied = if torque_nm.is_finite() {
+            plant.actuator().drive(torque_nm).torque
         } else {
             0.0
         };
-        self.out
-            .torque_applied
-            .push(plant.actuator().drive(command).torque);
+        self.out.torque_applied.push(applied);
         Hardware::<f64>::write_torque(&mut self.sim, torque_nm)
     }
 }
@@ -143,16 +141,20 @@ fn run_with<M: Friction, C: Controller<f64>>(
     mut controller: C,
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
-    let Ok(mut plant) = Plant::<M>::with_model(*params, setup.seed) else {
+    let q = params.encoder.rad_per_count();
+    let target_counts = (setup.target / q).round() as i64;
+    let one = Move {
+        target: target_counts,
+        step: setup.step,
+        ticks: sim::window_ticks(setup.duration, params.period),
+        seed: setup.seed,
+    };
+    let start = setup.start.unwrap_or(target_counts as f64 * q - setup.step);
+    let Ok(plant) = one.plant_from::<M>(params, start) else {
         // The parameters were validated with the Plant; nothing else can fail here.
         return Ok(Recording::default());
     };
-    let q = plant.rad_per_count();
-    let target_counts = (setup.target / q).round() as i64;
-    let start = setup.start.unwrap_or(target_counts as f64 * q - setup.step);
-    plant.reset_to(start);
-    plant.begin_move();
-    let ticks = (setup.duration / plant.period()).round() as u32;
+    let ticks = one.ticks;
     let mut out = Recording {
         target_counts,
         variation: plant.variation(),
@@ -170,12 +172,8 @@ fn run_with<M: Friction, C: Controller<f64>>(
             t0,
             out: &mut out,
         };
-        let mut runner = Runner::default();
         // A failed log write does not stop the move; the sink keeps the error for end_move.
-        match runner.run_move(&mut hw, &mut controller, target_counts, ticks, &mut tee) {
-            Ok(r) => r,
-            Err(failure) => failure.result,
-        }
+        one.drive(&mut hw, &mut controller, &mut tee)
     };
     if let Some(log) = tee.log {
         log.end_move(&result)?;

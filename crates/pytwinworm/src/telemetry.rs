@@ -7,13 +7,11 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::{fs::File, io::BufWriter, path::Path};
-use twinworm_control::telemetry::{
-    Sample, Sink,
-    mcap::{
-        CONFIG_TOPIC, MOVE_TOPIC, McapSink, MoveMessage, SAMPLE_TOPIC, SampleMessage,
-        SaturationTag, TelemetryError, WormTag,
-        read::{self, ReadError},
-    },
+use twinworm_control::telemetry::{Sample, Sink};
+use twinworm_mcap::{
+    CONFIG_TOPIC, MOVE_TOPIC, McapSink, MoveMessage, SAMPLE_TOPIC, SampleMessage, SaturationTag,
+    TelemetryError, WormTag,
+    read::{self, ReadError},
 };
 
 /// A log file being written.

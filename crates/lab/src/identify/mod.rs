@@ -41,12 +41,10 @@ mod trace;
 pub use analysis::{InertiaEstimate, analyze};
 pub use trace::{Segment, SegmentKind, Trace, TraceLog};
 
-use crate::{
-    hw::{ErrorKind, Hardware},
-    model::{Model, ModelError},
-    telemetry::mcap::{TelemetryError, read::ReadError},
-};
+use crate::model::{Model, ModelError};
 use serde::{Deserialize, Serialize};
+use twinworm_control::hw::{ErrorKind, Hardware};
+use twinworm_mcap::{TelemetryError, read::ReadError};
 
 /// Torque pulses for the inertia.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -394,7 +392,7 @@ pub fn run_on_sim(
 ) -> Result<Identification, IdentifyError> {
     let plant = twinworm_plant::Plant::new(*params, seed)
         .map_err(|e| IdentifyError::Experiment(format!("invalid plant: {e}")))?;
-    let mut sim = crate::sim::Sim::new(plant);
+    let mut sim = twinworm_control::sim::Sim::new(plant);
     run(&mut sim, config, log)
 }
 

@@ -7,9 +7,9 @@
 //! from an MCAP log.
 
 use super::IdentifyError;
-use crate::hw::{Error as _, Hardware};
-use crate::telemetry::mcap::TelemetryError;
 use serde::{Deserialize, Serialize};
+use twinworm_control::hw::{Error as _, Hardware};
+use twinworm_mcap::TelemetryError;
 
 /// Largest encoder reading accepted, counts (±2⁵²: any difference of two readings, and its
 /// product with a direction, stays exact in `i64` and `f64`).

@@ -3,12 +3,8 @@
 //! A sink may fail (a full disk, a closed socket); the loop keeps controlling the table — the
 //! table's safety never depends on logging — and hands the first error back to the caller.
 //!
-//! Sinks here: [`Discard`], a `Vec` of samples (std), and, with the `telemetry` feature,
-//! `mcap::McapSink`, which writes MCAP files that Foxglove and Python's `mcap` read.
-
-#[cfg(feature = "telemetry")]
-#[cfg_attr(docsrs, doc(cfg(feature = "telemetry")))]
-pub mod mcap;
+//! Sinks here: [`Discard`] and, with the `alloc` feature, a `Vec` of samples. The
+//! `twinworm-mcap` crate adds one that writes MCAP files (Foxglove, Python's `mcap`).
 
 use crate::{controller::Output, supervisor::FaultCause};
 
@@ -55,9 +51,9 @@ impl<F, S: Sink<F> + ?Sized> Sink<F> for &mut S {
 }
 
 /// Keeps every sample in memory.
-#[cfg(feature = "std")]
-#[cfg_attr(docsrs, doc(cfg(feature = "std")))]
-impl<F: Copy> Sink<F> for std::vec::Vec<Sample<F>> {
+#[cfg(feature = "alloc")]
+#[cfg_attr(docsrs, doc(cfg(feature = "alloc")))]
+impl<F: Copy> Sink<F> for alloc::vec::Vec<Sample<F>> {
     type Error = core::convert::Infallible;
     fn record(&mut self, sample: &Sample<F>) -> Result<(), Self::Error> {
         self.push(*sample);

@@ -37,12 +37,12 @@ pub enum SaturationTag {
     Lower,
 }
 
-impl From<crate::Saturation> for SaturationTag {
-    fn from(s: crate::Saturation) -> Self {
+impl From<twinworm_control::Saturation> for SaturationTag {
+    fn from(s: twinworm_control::Saturation) -> Self {
         match s {
-            crate::Saturation::None => Self::None,
-            crate::Saturation::Upper => Self::Upper,
-            crate::Saturation::Lower => Self::Lower,
+            twinworm_control::Saturation::None => Self::None,
+            twinworm_control::Saturation::Upper => Self::Upper,
+            twinworm_control::Saturation::Lower => Self::Lower,
         }
     }
 }

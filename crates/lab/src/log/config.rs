@@ -3,18 +3,15 @@
 //! The plant and controller parameter structs are `no_std` and carry no serde derives, so
 //! they are written out field by field here, with the same names as in Rust.
 
-use crate::{
-    axis::Axis,
-    experiment::{Controllers, Protocol},
-    pd,
-};
+use crate::experiment::{Controllers, Protocol};
 use serde_json::{Value, json};
+use twinworm_control::{Axis, pd};
 use twinworm_plant::{DacResolution, Params, Profile, WormFriction};
 
 /// What a log records about its run (`/twinworm/config`).
 ///
 /// ```
-/// use twinworm_control::telemetry::mcap::RunConfig;
+/// use twinworm_lab::log::RunConfig;
 /// let config = RunConfig::new("simulate").with_seed(7);
 /// let json = config.to_json();
 /// assert_eq!(json["kind"], "simulate");
@@ -107,6 +104,18 @@ impl RunConfig {
             "protocol": self.protocol.as_ref().and_then(|p| serde_json::to_value(p).ok()),
             "extra": self.extra,
         })
+    }
+}
+
+impl twinworm_mcap::RunRecord for RunConfig {
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn rad_per_count(&self) -> f64 {
+        self.rad_per_count
+    }
+    fn to_json(&self) -> Value {
+        RunConfig::to_json(self)
     }
 }
 

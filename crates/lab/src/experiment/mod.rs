@@ -15,15 +15,15 @@ pub mod classes;
 pub mod stats;
 pub mod table;
 
-use crate::{
-    Controller, fuzzy1, fuzzy2, pd, pdf,
-    run::{MoveResult, Runner},
-    sim::Sim,
-    telemetry::{Discard, Sink},
-};
 use classes::PositionClass;
 use rayon::prelude::*;
-use twinworm_plant::{Friction, Karnopp, LuGre, Params, Plant, Stribeck};
+use twinworm_control::{
+    fuzzy1, fuzzy2, pd, pdf,
+    run::MoveResult,
+    sim::{self, Move},
+    telemetry::{Discard, Sink},
+};
+use twinworm_plant::{Friction, Karnopp, LuGre, Params, Stribeck};
 
 pub use stats::Stats;
 pub use table::Table;
@@ -123,7 +123,7 @@ impl Controllers {
     }
 
     /// Checks every configuration.
-    pub fn validate(&self) -> Result<(), crate::ConfigError> {
+    pub fn validate(&self) -> Result<(), twinworm_control::ConfigError> {
         self.pd.validate()?;
         self.fuzzy1.validate()?;
         self.fuzzy2.validate()?;
@@ -206,7 +206,7 @@ pub enum ExperimentError {
     /// A plant parameter is invalid.
     Plant(twinworm_plant::ParamError),
     /// A controller parameter is invalid.
-    Controller(crate::ConfigError),
+    Controller(twinworm_control::ConfigError),
     /// A protocol field is out of range (named).
     Protocol(&'static str),
 }
@@ -221,7 +221,15 @@ impl core::fmt::Display for ExperimentError {
     }
 }
 
-impl std::error::Error for ExperimentError {}
+impl std::error::Error for ExperimentError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Plant(e) => Some(e),
+            Self::Controller(e) => Some(e),
+            Self::Protocol(_) => None,
+        }
+    }
+}
 
 impl From<twinworm_plant::ParamError> for ExperimentError {
     fn from(e: twinworm_plant::ParamError) -> Self {
@@ -229,8 +237,8 @@ impl From<twinworm_plant::ParamError> for ExperimentError {
     }
 }
 
-impl From<crate::ConfigError> for ExperimentError {
-    fn from(e: crate::ConfigError) -> Self {
+impl From<twinworm_control::ConfigError> for ExperimentError {
+    fn from(e: twinworm_control::ConfigError) -> Self {
         Self::Controller(e)
     }
 }
@@ -253,8 +261,15 @@ impl Protocol {
         Ok(())
     }
 
-    fn ticks(&self, period: f64) -> u32 {
-        (self.window / period).round() as u32
+    /// The protocol move of `spec` on a plant with control period `period` (s) and encoder
+    /// resolution `rad_per_count`: the target rounded to the nearest count.
+    pub fn move_of(&self, spec: &MoveSpec, period: f64, rad_per_count: f64) -> Move {
+        Move {
+            target: (spec.target / rad_per_count).round() as i64,
+            step: self.step,
+            ticks: sim::window_ticks(self.window, period),
+            seed: spec.seed,
+        }
     }
 }
 
@@ -273,15 +288,14 @@ pub struct MoveSpec {
     pub seed: u64,
 }
 
-/// SplitMix64 finaliser: a seed for each move that depends only on its coordinates.
+/// A seed for each move that depends only on its coordinates: SplitMix64's mixer of the
+/// run's seed and the coordinates, each scaled by an odd constant.
 pub fn mix_seed(seed: u64, a: u64, b: u64, c: u64) -> u64 {
-    let mut z = seed
-        ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ b.wrapping_mul(0xBF58_476D_1CE4_E5B9)
-        ^ c.wrapping_mul(0x94D0_49BB_1331_11EB);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    twinworm_plant::mix64(
+        seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ b.wrapping_mul(0xBF58_476D_1CE4_E5B9)
+            ^ c.wrapping_mul(0x94D0_49BB_1331_11EB),
+    )
 }
 
 /// Runs one move of `kind` on a fresh plant, recording into `sink`.
@@ -314,50 +328,20 @@ fn run_move_on<M: Friction, S: Sink<f64>>(
     spec: &MoveSpec,
     sink: &mut S,
 ) -> Result<MoveResult<f64>, ExperimentError> {
-    let mut plant = Plant::<M>::with_model(*params, spec.seed)?;
-    let q = plant.rad_per_count();
-    let target_counts = (spec.target / q).round() as i64;
-    plant.reset_to(target_counts as f64 * q - protocol.step);
-    plant.begin_move();
-    let ticks = protocol.ticks(plant.period());
-    let mut sim = Sim::new(plant);
-    let mut runner = Runner::default();
+    let one = protocol.move_of(spec, params.period, params.encoder.rad_per_count());
     // The arms differ only in which configuration is built; the controller types differ, so
-    // each arm monomorphises `drive` for its own controller.
-    macro_rules! drive_with {
+    // each arm monomorphises `Move::run` for its own controller.
+    macro_rules! run_with {
         ($config:expr) => {
-            drive(
-                &mut runner,
-                &mut sim,
-                $config.build()?,
-                target_counts,
-                ticks,
-                sink,
-            )
+            one.run::<M, _, _, _>(params, &mut $config.build()?, sink)?
         };
     }
-    let result = match kind {
-        ControllerKind::Pd => drive_with!(controllers.pd),
-        ControllerKind::Fuzzy1 => drive_with!(controllers.fuzzy1),
-        ControllerKind::Fuzzy2 => drive_with!(controllers.fuzzy2),
-        ControllerKind::Pdf => drive_with!(controllers.pdf),
-    };
-    Ok(result)
-}
-
-fn drive<C: Controller<f64>, M: Friction, S: Sink<f64>>(
-    runner: &mut Runner<f64>,
-    sim: &mut Sim<M>,
-    mut controller: C,
-    target: i64,
-    ticks: u32,
-    sink: &mut S,
-) -> MoveResult<f64> {
-    // A failing sink never changes the move; experiments keep the result.
-    match runner.run_move(sim, &mut controller, target, ticks, sink) {
-        Ok(r) => r,
-        Err(failure) => failure.result,
-    }
+    Ok(match kind {
+        ControllerKind::Pd => run_with!(controllers.pd),
+        ControllerKind::Fuzzy1 => run_with!(controllers.fuzzy1),
+        ControllerKind::Fuzzy2 => run_with!(controllers.fuzzy2),
+        ControllerKind::Pdf => run_with!(controllers.pdf),
+    })
 }
 
 /// The moves of the protocol, in table order: class, target, repeat.
@@ -476,30 +460,82 @@ fn run_designed_table(
     protocol: &Protocol,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Table, ExperimentError> {
-    let params = plant;
-    controllers.validate()?;
-    let mut controllers = *controllers;
-    controllers.pdf.pole = tune_pdf_with_design(params, design, &controllers, protocol)?;
-    let specs = plan(design, protocol)?;
-    let jobs: Vec<(ControllerKind, MoveSpec)> = ControllerKind::ALL
-        .into_iter()
-        .flat_map(|k| specs.iter().map(move |s| (k, *s)))
-        .collect();
-    let results: Vec<MoveResult<f64>> = jobs
+    let plan = TablePlan::new(plant, design, controllers, protocol)?;
+    run_plan(plant, &plan, protocol, progress)
+}
+
+/// Runs every move of `plan` on the true `plant` in parallel and tabulates them; `progress` is
+/// called once per finished move (from worker threads).
+pub fn run_plan(
+    plant: &Params,
+    plan: &TablePlan,
+    protocol: &Protocol,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Table, ExperimentError> {
+    let results: Vec<MoveResult<f64>> = plan
+        .jobs
         .par_iter()
         .map(|(kind, spec)| {
-            let r = run_move(params, &controllers, *kind, protocol, spec, &mut Discard);
+            let r = run_move(
+                plant,
+                &plan.controllers,
+                *kind,
+                protocol,
+                spec,
+                &mut Discard,
+            );
             progress();
             r
         })
         .collect::<Result<_, _>>()?;
-    Ok(Table::from_results(
-        &jobs,
-        &results,
-        protocol,
-        controllers.pdf.pole,
-        params.period,
-    ))
+    Ok(plan.table(&results, protocol, plant.period))
+}
+
+/// A Table 1 run ready to go: the controllers with the PDF pole tuned, and every move of
+/// every controller in table order (controller, then class, target, repeat).
+///
+/// [`run_table_with_design`] runs the jobs in parallel and forgets their samples; the
+/// laboratory's `log::log_table` runs the same jobs once each and writes them to a log too,
+/// and both give the same [`Table`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TablePlan {
+    /// The configurations every move is run with (PDF pole tuned).
+    pub controllers: Controllers,
+    /// The moves, in table order.
+    pub jobs: Vec<(ControllerKind, MoveSpec)>,
+}
+
+impl TablePlan {
+    /// Validates `controllers` (already designed), tunes the PDF pole at the first
+    /// friction-increase target of `design` on the true `plant`, and plans the moves from
+    /// `design`.
+    pub fn new(
+        plant: &Params,
+        design: &Params,
+        controllers: &Controllers,
+        protocol: &Protocol,
+    ) -> Result<Self, ExperimentError> {
+        controllers.validate()?;
+        let mut controllers = *controllers;
+        controllers.pdf.pole = tune_pdf_with_design(plant, design, &controllers, protocol)?;
+        let specs = plan(design, protocol)?;
+        let jobs = ControllerKind::ALL
+            .into_iter()
+            .flat_map(|k| specs.iter().map(move |s| (k, *s)))
+            .collect();
+        Ok(Self { controllers, jobs })
+    }
+
+    /// The table of `results`, one per job in order, for a plant of control period `period`.
+    pub fn table(&self, results: &[MoveResult<f64>], protocol: &Protocol, period: f64) -> Table {
+        Table::from_results(
+            &self.jobs,
+            results,
+            protocol,
+            self.controllers.pdf.pole,
+            period,
+        )
+    }
 }
 
 /// Number of moves [`run_table`] runs (for a progress bar), including the PDF tuning.

@@ -1,13 +1,13 @@
 //! Logging the moves of a Table 1 run.
 
-use super::{McapSink, MoveLabel, TelemetryError};
-use crate::{
-    experiment::{self, ControllerKind, Controllers, ExperimentError, MoveSpec, Protocol},
+use crate::experiment::{self, ExperimentError, Protocol, TablePlan};
+use rayon::prelude::*;
+use std::io::{Seek, Write};
+use twinworm_control::{
     run::MoveResult,
     telemetry::{Sample, Sink},
 };
-use rayon::prelude::*;
-use std::io::{Seek, Write};
+use twinworm_mcap::{McapSink, TelemetryError};
 use twinworm_plant::Params;
 
 /// Moves simulated in parallel before their samples are written in order.
@@ -31,12 +31,19 @@ impl core::fmt::Display for TableLogError {
     }
 }
 
-impl std::error::Error for TableLogError {}
+impl std::error::Error for TableLogError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Experiment(e) => Some(e),
+            Self::Telemetry(e) => Some(e),
+        }
+    }
+}
 
-/// Runs every move of the Table 1 protocol and records it into `sink`, in table order
-/// (controller, then class, target, repeat): the moves of
-/// [`experiment::run_table_with_design`] bit for bit when `controllers` are the ones it used
-/// (with the design inertia and the tuned PDF pole, see [`crate::experiment::Table::pdf_pole`]).
+/// Runs every move of a planned Table 1 once and records it into `sink`, in table order
+/// (controller, then class, target, repeat), returning the results in that order: feed them
+/// to [`TablePlan::table`] for the same table as
+/// [`experiment::run_table_with_design`](crate::experiment::run_table_with_design).
 ///
 /// Moves are simulated in parallel batches and written in order; `progress` is called once
 /// per written move.
@@ -46,29 +53,30 @@ impl std::error::Error for TableLogError {}
 pub fn log_table<W: Write + Seek>(
     sink: &mut McapSink<W>,
     plant: &Params,
-    design: &Params,
-    controllers: &Controllers,
+    plan: &TablePlan,
     protocol: &Protocol,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<MoveResult<f64>>, TableLogError> {
-    let specs = experiment::plan(design, protocol).map_err(TableLogError::Experiment)?;
-    let jobs: Vec<(ControllerKind, MoveSpec)> = ControllerKind::ALL
-        .into_iter()
-        .flat_map(|k| specs.iter().map(move |s| (k, *s)))
-        .collect();
-    let mut results = Vec::with_capacity(jobs.len());
-    for batch in jobs.chunks(BATCH) {
+    let mut results = Vec::with_capacity(plan.jobs.len());
+    for batch in plan.jobs.chunks(BATCH) {
         let moves: Vec<(Vec<Sample<f64>>, MoveResult<f64>)> = batch
             .par_iter()
             .map(|(kind, spec)| {
                 let mut samples = Vec::new();
-                experiment::run_move(plant, controllers, *kind, protocol, spec, &mut samples)
-                    .map(|r| (samples, r))
+                experiment::run_move(
+                    plant,
+                    &plan.controllers,
+                    *kind,
+                    protocol,
+                    spec,
+                    &mut samples,
+                )
+                .map(|r| (samples, r))
             })
             .collect::<Result<_, _>>()
             .map_err(TableLogError::Experiment)?;
         for ((kind, spec), (samples, result)) in batch.iter().zip(moves) {
-            sink.begin_move(&MoveLabel::of_spec(*kind, spec));
+            sink.begin_move(&super::move_label(*kind, spec));
             for s in &samples {
                 sink.record(s).map_err(TableLogError::Telemetry)?;
             }

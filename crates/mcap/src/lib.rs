@@ -1,5 +1,9 @@
+//! # twinworm-mcap
+//!
 //! MCAP telemetry: a [`Sink`] that writes every tick, every move summary and the run's
-//! configuration to an MCAP file, and a reader for it (std feature `telemetry`).
+//! configuration to an MCAP file, and a reader for it. It knows the control loop's samples,
+//! not experiments: what a run's configuration holds is the caller's [`RunRecord`] (the
+//! laboratory's `RunConfig`).
 //!
 //! # Format
 //!
@@ -9,11 +13,11 @@
 //!
 //! | topic | schema | one message per |
 //! |---|---|---|
-//! | `/twinworm/config` | `twinworm.Config` | log ([`RunConfig`]: plant, controllers, protocol, seed, version) |
+//! | `/twinworm/config` | `twinworm.Config` | log ([`RunRecord::to_json`]: plant, controllers, protocol, seed, version) |
 //! | `/twinworm/sample` | `twinworm.Sample` | control tick ([`SampleMessage`]) |
 //! | `/twinworm/move` | `twinworm.Move` | move ([`MoveMessage`]) |
 //!
-//! (Identification adds its own channels, see `crate::identify`.)
+//! (Identification adds its own channels, see the laboratory's `identify::log`.)
 //!
 //! **Log time is simulated time**, in ns: the moves of a log are laid end to end on one clock
 //! that starts at 0, and tick `k` of a move is logged `k·T` after the move's start (the
@@ -26,14 +30,22 @@
 //! at least every finished move — still read (see [`read::Recording::truncated`]).
 //!
 //! **Errors.** Every write returns a [`TelemetryError`]; the loop keeps controlling and hands
-//! it back ([`crate::run::SinkFailure`]). Nothing is ever dropped silently.
+//! it back ([`twinworm_control::run::SinkFailure`]). Nothing is ever dropped silently.
 //!
 //! ```
-//! use twinworm_control::{pd, run::Runner, sim::Sim, telemetry::mcap::{McapSink, MoveLabel, RunConfig, read}};
+//! use twinworm_control::{pd, run::Runner, sim::Sim};
+//! use twinworm_mcap::{McapSink, MoveLabel, RunRecord, read};
 //! use twinworm_plant::{Params, Plant};
 //!
+//! /// The configuration of this run: 1 ms period, 200,000 counts per revolution.
+//! struct Doc;
+//! impl RunRecord for Doc {
+//!     fn period(&self) -> f64 { 1e-3 }
+//!     fn rad_per_count(&self) -> f64 { std::f64::consts::TAU / 200_000.0 }
+//!     fn to_json(&self) -> serde_json::Value { serde_json::json!({ "kind": "doc" }) }
+//! }
 //! let params = Params::default();
-//! let mut sink = McapSink::new(std::io::Cursor::new(Vec::new()), &RunConfig::new("doc").with_plant(&params))?;
+//! let mut sink = McapSink::new(std::io::Cursor::new(Vec::new()), &Doc)?;
 //! let mut sim = Sim::new(Plant::new(params, 1)?);
 //! let mut controller = pd::Config::default().build()?;
 //! sink.begin_move(&MoveLabel::new("pd"));
@@ -46,46 +58,61 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-mod config;
 pub mod read;
 pub mod schema;
-mod table;
 
-pub use config::{RunConfig, controllers_json, params_json, profile_json};
 pub use schema::{
     CONFIG_TOPIC, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC, SampleMessage, SaturationTag, WormTag,
 };
-pub use table::{TableLogError, log_table};
 
-use super::{Sample, Sink};
-use crate::run::MoveResult;
 use serde::Serialize;
 use std::{
     collections::BTreeMap,
     fs::File,
     io::{BufWriter, Seek, Write},
     path::Path,
+    sync::Arc,
+};
+use twinworm_control::{
+    run::MoveResult,
+    telemetry::{Sample, Sink},
 };
 
+/// What a log needs to know of its run: the clock and encoder scale that turn ticks into log
+/// times and counts into radians, and the configuration message it opens with.
+pub trait RunRecord {
+    /// Control period, s.
+    fn period(&self) -> f64;
+    /// Encoder resolution, rad per count.
+    fn rad_per_count(&self) -> f64;
+    /// The configuration message (`/twinworm/config`).
+    fn to_json(&self) -> serde_json::Value;
+}
+
 /// A failed write of an MCAP log.
-#[derive(Debug)]
+///
+/// Cheap to clone (the causes are shared), so a sink can keep its first failure and report
+/// it again, cause and all, on every later call.
+#[derive(Debug, Clone)]
 pub enum TelemetryError {
     /// The file could not be created or written.
-    Io(std::io::Error),
+    Io(Arc<std::io::Error>),
     /// The MCAP writer failed (it wraps I/O errors of chunk writes, too).
-    Mcap(::mcap::McapError),
+    Mcap(Arc<::mcap::McapError>),
     /// A message could not be encoded as JSON.
-    Json(serde_json::Error),
-    /// An earlier write of this log failed (its message); nothing after it was written.
-    Earlier(String),
+    Json(Arc<serde_json::Error>),
+    /// An earlier write of this log failed (that error); nothing after it was written.
+    Earlier(Box<TelemetryError>),
 }
 
 impl core::fmt::Display for TelemetryError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             Self::Io(e) => write!(f, "cannot write the MCAP log: {e}"),
-            Self::Mcap(::mcap::McapError::Io(e)) => write!(f, "cannot write the MCAP log: {e}"),
-            Self::Mcap(e) => write!(f, "cannot write the MCAP log: {e}"),
+            Self::Mcap(e) => match &**e {
+                ::mcap::McapError::Io(io) => write!(f, "cannot write the MCAP log: {io}"),
+                e => write!(f, "cannot write the MCAP log: {e}"),
+            },
             Self::Json(e) => write!(f, "cannot encode a log message as JSON: {e}"),
             Self::Earlier(e) => write!(f, "{e} (the log is cut short there)"),
         }
@@ -95,29 +122,29 @@ impl core::fmt::Display for TelemetryError {
 impl std::error::Error for TelemetryError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
-            Self::Io(e) => Some(e),
-            Self::Mcap(e) => Some(e),
-            Self::Json(e) => Some(e),
-            Self::Earlier(_) => None,
+            Self::Io(e) => Some(&**e),
+            Self::Mcap(e) => Some(&**e),
+            Self::Json(e) => Some(&**e),
+            Self::Earlier(e) => Some(&**e),
         }
     }
 }
 
 impl From<std::io::Error> for TelemetryError {
     fn from(e: std::io::Error) -> Self {
-        Self::Io(e)
+        Self::Io(Arc::new(e))
     }
 }
 
 impl From<::mcap::McapError> for TelemetryError {
     fn from(e: ::mcap::McapError) -> Self {
-        Self::Mcap(e)
+        Self::Mcap(Arc::new(e))
     }
 }
 
 impl From<serde_json::Error> for TelemetryError {
     fn from(e: serde_json::Error) -> Self {
-        Self::Json(e)
+        Self::Json(Arc::new(e))
     }
 }
 
@@ -283,23 +310,6 @@ impl MoveLabel {
             ..Self::default()
         }
     }
-
-    /// The label of a Table 1 move.
-    pub fn of_spec(
-        kind: crate::experiment::ControllerKind,
-        spec: &crate::experiment::MoveSpec,
-    ) -> Self {
-        let class = serde_json::to_value(spec.class)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_string));
-        Self {
-            controller: kind.name().to_string(),
-            class,
-            target_index: u32::try_from(spec.target_index).ok(),
-            repeat: u32::try_from(spec.repeat).ok(),
-            seed: Some(spec.seed),
-        }
-    }
 }
 
 /// The runner's [`Sink`] writing an MCAP log: samples, move summaries and the configuration.
@@ -322,7 +332,7 @@ pub struct McapSink<W: Write + Seek> {
     ended: bool,
     /// The first failed write: the runner may drop a sink error (the move goes on), so the
     /// sink keeps it for `end_move` and `finish`.
-    failed: Option<String>,
+    failed: Option<TelemetryError>,
 }
 
 impl<W: Write + Seek> core::fmt::Debug for McapSink<W> {
@@ -336,7 +346,7 @@ impl<W: Write + Seek> core::fmt::Debug for McapSink<W> {
 
 impl McapSink<BufWriter<File>> {
     /// Creates the log file at `path` and writes `config` to it.
-    pub fn create(path: &Path, config: &RunConfig) -> Result<Self, TelemetryError> {
+    pub fn create(path: &Path, config: &dyn RunRecord) -> Result<Self, TelemetryError> {
         let file = File::create(path)?;
         Self::with_options(BufWriter::new(file), config, &Options::default())
     }
@@ -353,7 +363,7 @@ fn nanos(seconds: f64) -> u64 {
 
 impl<W: Write + Seek> McapSink<W> {
     /// A sink writing into `w` with the default [`Options`]; writes `config` at once.
-    pub fn new(w: W, config: &RunConfig) -> Result<Self, TelemetryError> {
+    pub fn new(w: W, config: &dyn RunRecord) -> Result<Self, TelemetryError> {
         Self::with_options(w, config, &Options::default())
     }
 
@@ -363,7 +373,7 @@ impl<W: Write + Seek> McapSink<W> {
     /// into radians.
     pub fn with_options(
         w: W,
-        config: &RunConfig,
+        config: &dyn RunRecord,
         options: &Options,
     ) -> Result<Self, TelemetryError> {
         let mut log = Log::with_options(w, options)?;
@@ -384,8 +394,8 @@ impl<W: Write + Seek> McapSink<W> {
             log,
             sample,
             summary,
-            period_ns: nanos(config.period).max(1),
-            rad_per_count: config.rad_per_count,
+            period_ns: nanos(config.period()).max(1),
+            rad_per_count: config.rad_per_count(),
             origin_ns: 0,
             last_tick: None,
             move_index: 0,
@@ -480,20 +490,20 @@ impl<W: Write + Seek> McapSink<W> {
     }
 
     /// The first write error so far, if any.
-    pub fn error(&self) -> Option<&str> {
-        self.failed.as_deref()
+    pub fn error(&self) -> Option<&TelemetryError> {
+        self.failed.as_ref()
     }
 
     fn check(&self) -> Result<(), TelemetryError> {
         match &self.failed {
-            Some(e) => Err(TelemetryError::Earlier(e.clone())),
+            Some(e) => Err(TelemetryError::Earlier(Box::new(e.clone()))),
             None => Ok(()),
         }
     }
 
     fn remember(&mut self, r: Result<(), TelemetryError>) -> Result<(), TelemetryError> {
         if let Err(e) = &r {
-            self.failed.get_or_insert_with(|| e.to_string());
+            self.failed.get_or_insert_with(|| e.clone());
         }
         r
     }
@@ -573,7 +583,7 @@ struct SampleRef {
 }
 
 /// A fault cause serialised through its `Display`.
-struct FaultText(crate::supervisor::FaultCause);
+struct FaultText(twinworm_control::supervisor::FaultCause);
 
 impl Serialize for FaultText {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {

@@ -44,7 +44,7 @@ impl Stats {
     }
 
     /// Statistics of whole moves; `period` (s) converts settling ticks to seconds.
-    pub fn from_moves(moves: &[crate::run::MoveResult<f64>], period: f64) -> Self {
+    pub fn from_moves(moves: &[twinworm_control::run::MoveResult<f64>], period: f64) -> Self {
         let errors: Vec<i64> = moves.iter().map(|m| m.final_error).collect();
         let settled: Vec<f64> = moves
             .iter()

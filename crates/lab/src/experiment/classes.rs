@@ -6,56 +6,16 @@
 //! its steepest fall ("friction decreases"). `K` of these candidates are drawn without
 //! replacement by a seeded shuffle; "random" targets are uniform over the revolution.
 
-use twinworm_plant::Params;
+use twinworm_plant::{Params, SplitMix64};
 
-/// The three position classes of Table 1.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum PositionClass {
-    /// Where `dT_s/dθ > 0`, steepest.
-    FrictionIncrease,
-    /// Where `dT_s/dθ < 0`, steepest.
-    FrictionDecrease,
-    /// Uniformly random.
-    Random,
-}
-
-impl PositionClass {
-    /// All three, in table order.
-    pub const ALL: [Self; 3] = [Self::FrictionIncrease, Self::FrictionDecrease, Self::Random];
-
-    /// Column title, as in the paper.
-    pub fn title(self) -> &'static str {
-        match self {
-            Self::FrictionIncrease => "Friction increase",
-            Self::FrictionDecrease => "Friction decrease",
-            Self::Random => "Random position",
-        }
-    }
-}
+pub use twinworm_control::sim::PositionClass;
 
 /// Grid points per meshing period.
 const POINTS_PER_PERIOD: usize = 64;
 
-/// A small seeded generator for the shuffle (SplitMix64).
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        super::mix_seed(self.0, 0, 0, 0)
-    }
-    /// Uniform in `[0, 1)`.
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
-
 /// `k` target angles (rad, in `[0, 2π)`) of `class`, drawn with `seed`.
 pub fn select(params: &Params, class: PositionClass, k: usize, seed: u64) -> Vec<f64> {
-    let mut rng = SplitMix(seed);
+    let mut rng = SplitMix64::new(seed);
     let tau = core::f64::consts::TAU;
     if class == PositionClass::Random {
         return (0..k).map(|_| rng.unit() * tau).collect();
@@ -63,7 +23,7 @@ pub fn select(params: &Params, class: PositionClass, k: usize, seed: u64) -> Vec
     let mut candidates = extremal_slopes(params, class);
     // Fisher–Yates, then take the first k (all of them, cycling, if k is larger).
     for i in (1..candidates.len()).rev() {
-        let j = (rng.next() % (i as u64 + 1)) as usize;
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
         candidates.swap(i, j);
     }
     (0..k).map(|i| candidates[i % candidates.len()]).collect()

@@ -5,8 +5,8 @@
 //! every analysis measures from where each test actually started.
 
 use super::{Config, IdentifyError, trace::Bench, trace::SegmentKind};
-use crate::hw::Hardware;
 use core::f64::consts::TAU;
+use twinworm_control::hw::Hardware;
 use twinworm_plant::Profile;
 
 /// Natural frequency of the positioning PD, rad/s.

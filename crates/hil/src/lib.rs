@@ -1,13 +1,16 @@
-//! Hardware in the loop: one fixed scenario, run bit for bit alike on the host and on a
-//! Cortex-M4F.
+//! # twinworm-hil
 //!
-//! The scenario is a fixed list of [`MOVES`] of the Table 1 protocol (DESIGN §5): each move
-//! starts at rest one index step (1°) before its target, on a fresh plant seeded for that move,
-//! and runs a 1.5 s window at a 1 ms period (1 500 ticks). The controller is the two-variable
-//! fuzzy adjustable PD ([`crate::fuzzy2`], default configuration) **in `f32`**, as on the
-//! microcontroller; the simulated table ([`crate::sim::Sim`], `f64` inside) is driven through
-//! the same [`Hardware`](crate::hw::Hardware) trait a board implements, under the loop's
-//! [`Runner`] and its supervisor.
+//! Hardware in the loop: one fixed scenario, run bit for bit alike on the host and on a
+//! Cortex-M4F. Not public API: the firmware (`firmware/`) and the facade's bit-identity
+//! test (`tests/firmware.rs`) share it, and it changes whenever they need it to.
+//!
+//! The scenario is a fixed list of [`MOVES`] of the Table 1 protocol, each run by the one
+//! move protocol ([`sim::Move`]): a fresh plant seeded for that move, at rest one index step
+//! (1°) before its target, then a 1.5 s window at a 1 ms period (1 500 ticks). The controller
+//! is the two-variable fuzzy adjustable PD ([`fuzzy2`], default configuration) **in `f32`**,
+//! as on the microcontroller; the simulated table ([`sim::Sim`], `f64` inside) is driven
+//! through the same [`Hardware`](twinworm_control::hw::Hardware) trait a board implements,
+//! under the loop's `Runner` and its supervisor.
 //!
 //! Each move yields a [`MoveReport`]: the final error in counts, the final `Kp` as `f32` bits,
 //! and a 64-bit FNV-1a hash of its whole trajectory (every tick's encoder counts as `i64` and
@@ -21,7 +24,7 @@
 //! [`Plant`] and one controller).
 //!
 //! ```
-//! use twinworm_control::hil;
+//! use twinworm_hil as hil;
 //!
 //! let first = &hil::MOVES[..1];
 //! let mut lines = Vec::new();
@@ -33,44 +36,23 @@
 //!
 //! [`Display`]: core::fmt::Display
 
-use crate::{
+#![cfg_attr(not(test), no_std)]
+
+use core::convert::Infallible;
+use twinworm_control::{
     ConfigError, Controller, Output, fuzzy2,
-    run::Runner,
     schedule::Schedule2,
-    sim::Sim,
+    sim::{self, PositionClass},
     supervisor::FaultCause,
     telemetry::{Sample, Sink},
 };
-use core::convert::Infallible;
-use twinworm_plant::{ParamError, Params, Plant};
-
-/// Position class of a move (the columns of Table 1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Class {
-    /// Where the static friction rises with position, steepest.
-    FrictionIncrease,
-    /// Where it falls, steepest.
-    FrictionDecrease,
-    /// A uniformly random position.
-    Random,
-}
-
-impl Class {
-    /// One-word name, as printed.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::FrictionIncrease => "increase",
-            Self::FrictionDecrease => "decrease",
-            Self::Random => "random",
-        }
-    }
-}
+use twinworm_plant::{Karnopp, ParamError, Params};
 
 /// One move of the scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Move {
     /// Position class of the target.
-    pub class: Class,
+    pub class: PositionClass,
     /// Target, encoder counts (the protocol's target angle rounded to the nearest count).
     pub target: i64,
     /// Seed of the plant for this move (its per-move friction variation).
@@ -84,66 +66,66 @@ pub const STEP: f64 = core::f64::consts::PI / 180.0;
 pub const WINDOW_TICKS: u32 = 1_500;
 
 /// The scenario: the first four targets of each position class of the Table 1 plan
-/// (`experiment::plan` with default plant parameters and protocol, first repeat), with
-/// their seeds. `tests/firmware.rs` checks that they still are.
+/// (the laboratory's `experiment::plan` with default plant parameters and protocol, first
+/// repeat), with their seeds. `tests/firmware.rs` checks that they still are.
 pub const MOVES: [Move; 12] = [
     Move {
-        class: Class::FrictionIncrease,
+        class: PositionClass::FrictionIncrease,
         target: 188993,
         seed: 0xe4d971771b652c20,
     },
     Move {
-        class: Class::FrictionIncrease,
+        class: PositionClass::FrictionIncrease,
         target: 37882,
         seed: 0xeb29b9e7717c5856,
     },
     Move {
-        class: Class::FrictionIncrease,
+        class: PositionClass::FrictionIncrease,
         target: 153438,
         seed: 0x6a0f2ab8f01a288a,
     },
     Move {
-        class: Class::FrictionIncrease,
+        class: PositionClass::FrictionIncrease,
         target: 13438,
         seed: 0x8012e556796f4352,
     },
     Move {
-        class: Class::FrictionDecrease,
+        class: PositionClass::FrictionDecrease,
         target: 63021,
         seed: 0xbeeb8da1658eec67,
     },
     Move {
-        class: Class::FrictionDecrease,
+        class: PositionClass::FrictionDecrease,
         target: 118576,
         seed: 0x46e538622227ed58,
     },
     Move {
-        class: Class::FrictionDecrease,
+        class: PositionClass::FrictionDecrease,
         target: 187465,
         seed: 0x48bad9426337c31d,
     },
     Move {
-        class: Class::FrictionDecrease,
+        class: PositionClass::FrictionDecrease,
         target: 23021,
         seed: 0x1f8a9604d093bf0a,
     },
     Move {
-        class: Class::Random,
+        class: PositionClass::Random,
         target: 126147,
         seed: 0x382ff84cb27281e9,
     },
     Move {
-        class: Class::Random,
+        class: PositionClass::Random,
         target: 7633,
         seed: 0xa508a16505731f5e,
     },
     Move {
-        class: Class::Random,
+        class: PositionClass::Random,
         target: 34249,
         seed: 0x71e9aa1924215ff7,
     },
     Move {
-        class: Class::Random,
+        class: PositionClass::Random,
         target: 123322,
         seed: 0x218bc92c37556ad3,
     },
@@ -180,7 +162,7 @@ impl core::fmt::Display for MoveReport {
             f,
             "move {:2} {} target={} error={} kp={:#010x} hash={:#018x} fault=",
             self.index,
-            self.spec.class.name(),
+            self.spec.class.word(),
             self.spec.target,
             self.final_error,
             self.final_kp_bits,
@@ -276,7 +258,7 @@ pub fn run_scenario(on_move: impl FnMut(&MoveReport)) -> Result<ScenarioReport, 
 /// after each move.
 ///
 /// Every move gets a fresh plant (default [`Params`], the move's seed) and a freshly built
-/// controller, as in `experiment::run_move`.
+/// controller: the one protocol of [`sim::Move`].
 pub fn run_moves<P: Probe + ?Sized>(
     moves: &[Move],
     probe: &mut P,
@@ -289,7 +271,8 @@ pub fn run_moves<P: Probe + ?Sized>(
 /// time it, or a different tuning.
 ///
 /// ```
-/// use twinworm_control::{fuzzy2, hil};
+/// use twinworm_control::fuzzy2;
+/// use twinworm_hil as hil;
 ///
 /// // The paper's rules behind a closure: the same bits as the default configuration.
 /// let rules = twinworm_fuzzy::paper::two_input::<f32>();
@@ -332,27 +315,18 @@ fn run_move<R: Schedule2<f32>, P: Probe + ?Sized>(
     config: fuzzy2::Config<f32, R>,
     probe: &mut P,
 ) -> Result<MoveReport, Error> {
-    let mut plant = Plant::new(*params, spec.seed)?;
-    let q = plant.rad_per_count();
-    plant.reset_to(spec.target as f64 * q - STEP);
-    plant.begin_move();
-    let mut sim = Sim::new(plant);
+    let one = sim::Move {
+        target: spec.target,
+        step: STEP,
+        ticks: WINDOW_TICKS,
+        seed: spec.seed,
+    };
     let mut controller = Probed {
         inner: config.build()?,
         probe,
     };
     let mut hash = TrajectoryHash(Fnv1a::new());
-    let mut runner = Runner::<f32>::default();
-    let result = match runner.run_move(
-        &mut sim,
-        &mut controller,
-        spec.target,
-        WINDOW_TICKS,
-        &mut hash,
-    ) {
-        Ok(result) => result,
-        Err(failure) => match failure.error {},
-    };
+    let result = one.run::<Karnopp, _, _, _>(params, &mut controller, &mut hash)?;
     Ok(MoveReport {
         index,
         spec: *spec,
@@ -409,7 +383,7 @@ impl Sink<f32> for TrajectoryHash {
 /// target.
 ///
 /// ```
-/// use twinworm_control::hil::Fnv1a;
+/// use twinworm_hil::Fnv1a;
 /// let mut h = Fnv1a::new();
 /// h.write(b"a");
 /// assert_eq!(h.finish(), 0xaf63_dc4c_8601_ec8c); // the published test vector
@@ -466,7 +440,7 @@ mod tests {
         let report = MoveReport {
             index: 3,
             spec: Move {
-                class: Class::Random,
+                class: PositionClass::Random,
                 target: -12,
                 seed: 7,
             },

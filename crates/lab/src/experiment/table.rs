@@ -1,8 +1,8 @@
 //! The Table 1 result: statistics per position class and controller, beside the paper's.
 
 use super::{ControllerKind, MoveSpec, Protocol, Stats, classes::PositionClass};
-use crate::run::MoveResult;
 use core::fmt::Write as _;
+use twinworm_control::run::MoveResult;
 
 /// One cell group of the table.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -1,10 +1,10 @@
 use super::*;
-use crate::{
+use std::io::Cursor;
+use twinworm_control::{
     hw::fault::{Fault, FaultInjector},
     sim::Sim,
-    telemetry::mcap::{Log, Options},
 };
-use std::io::Cursor;
+use twinworm_mcap::{Log, Options};
 use twinworm_plant::{Frictionless, Params, Plant};
 
 /// A cheaper run for tests that check plumbing, not accuracy: fast sweeps, sparse ramps.
@@ -52,11 +52,11 @@ fn inertia_of_a_frictionless_wheel() {
 /// Forwards to `H` and remembers the last torque written.
 struct LastTorque<H>(H, Option<f64>);
 
-impl<H: crate::hw::ErrorType> crate::hw::ErrorType for LastTorque<H> {
+impl<H: twinworm_control::hw::ErrorType> twinworm_control::hw::ErrorType for LastTorque<H> {
     type Error = H::Error;
 }
 
-impl<H: crate::hw::Hardware<f64>> crate::hw::Hardware<f64> for LastTorque<H> {
+impl<H: twinworm_control::hw::Hardware<f64>> twinworm_control::hw::Hardware<f64> for LastTorque<H> {
     fn read_counts(&mut self) -> Result<i64, H::Error> {
         self.0.read_counts()
     }
@@ -73,7 +73,10 @@ fn a_hardware_error_stops_the_run_and_is_reported() {
     let mut hw = LastTorque(FaultInjector::new(sim, Fault::ReadError, 500), None);
     let err = run(&mut hw, &quick(&params), None).unwrap_err();
     assert!(
-        matches!(err, IdentifyError::Hardware(crate::hw::ErrorKind::Encoder)),
+        matches!(
+            err,
+            IdentifyError::Hardware(twinworm_control::hw::ErrorKind::Encoder)
+        ),
         "{err}"
     );
     assert_eq!(hw.1, Some(0.0), "the table was not told to stop");
@@ -134,7 +137,8 @@ fn a_log_replays_to_the_same_model() {
 
 #[test]
 fn a_run_log_is_not_an_identification_log() {
-    use crate::telemetry::mcap::{McapSink, RunConfig};
+    use crate::log::RunConfig;
+    use twinworm_mcap::McapSink;
     let sink = McapSink::new(Cursor::new(Vec::new()), &RunConfig::new("x")).unwrap();
     let bytes = sink.finish().unwrap().into_inner();
     let err = log::read_trace(&bytes).unwrap_err().to_string();
@@ -182,10 +186,10 @@ fn extreme_readings_are_refused_not_overflowed() {
     assert!(err.contains("out of range"), "{err}");
     // A board that reads garbage stops the run with an error.
     struct Wild;
-    impl crate::hw::ErrorType for Wild {
+    impl twinworm_control::hw::ErrorType for Wild {
         type Error = core::convert::Infallible;
     }
-    impl crate::hw::Hardware<f64> for Wild {
+    impl twinworm_control::hw::Hardware<f64> for Wild {
         fn read_counts(&mut self) -> Result<i64, Self::Error> {
             Ok(i64::MIN)
         }

@@ -1,7 +1,7 @@
 use super::read::{ReadError, Recording};
 use super::*;
-use crate::{pd, run::Runner, sim::Sim, telemetry::Sample};
 use std::io::Cursor;
+use twinworm_control::{pd, run::Runner, sim::Sim, telemetry::Sample};
 use twinworm_plant::{Params, Plant};
 
 const TICKS: u32 = 300;
@@ -42,10 +42,30 @@ fn run_moves<W: Write + Seek>(
     (all, results)
 }
 
-fn config() -> RunConfig {
-    RunConfig::new("test")
-        .with_seed(3)
-        .with_plant(&Params::default())
+/// A run's record: the default plant's clock and encoder, a small configuration message.
+struct TestRun {
+    period: f64,
+    rad_per_count: f64,
+}
+
+impl RunRecord for TestRun {
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn rad_per_count(&self) -> f64 {
+        self.rad_per_count
+    }
+    fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({ "kind": "test", "seed": 3, "plant": { "inertia": Params::default().inertia } })
+    }
+}
+
+fn config() -> TestRun {
+    let params = Params::default();
+    TestRun {
+        period: params.period,
+        rad_per_count: params.encoder.rad_per_count(),
+    }
 }
 
 fn write_log(moves: usize, options: &Options) -> (Vec<u8>, Vec<Sample<f64>>, Vec<MoveResult<f64>>) {
@@ -236,7 +256,10 @@ fn a_write_failure_reaches_the_caller() {
     // The failure sticks: later writes fail too, naming the first error, and never panic.
     let later = sink.end_move(&failure.result).unwrap_err().to_string();
     assert!(later.contains("disk full"), "{later}");
-    assert!(sink.error().is_some_and(|e| e.contains("disk full")));
+    assert!(
+        sink.error()
+            .is_some_and(|e| e.to_string().contains("disk full"))
+    );
     let last = sink
         .finish()
         .err()
@@ -263,7 +286,7 @@ fn a_log_without_the_run_channels_names_the_missing_one() {
     let ch = log
         .channel(CONFIG_TOPIC, "twinworm.Config", &schema::config_schema())
         .unwrap();
-    log.write(ch, 0, &RunConfig::new("x").to_json()).unwrap();
+    log.write(ch, 0, &config().to_json()).unwrap();
     let bytes = log.finish().unwrap().into_inner();
     let rec = Recording::from_bytes(&bytes).unwrap();
     let err = rec.require_run_channels().unwrap_err();
@@ -320,8 +343,8 @@ fn nan_terms_survive_as_nan() {
         tick: 0,
         target: 1,
         counts: 0,
-        output: crate::Output::default(),
-        fault: Some(crate::supervisor::FaultCause::NonFinite),
+        output: twinworm_control::Output::default(),
+        fault: Some(twinworm_control::supervisor::FaultCause::NonFinite),
     };
     s.output.p = f64::NAN;
     sink.record(&s).unwrap();

@@ -10,14 +10,14 @@
 //! Log time is simulated time: period `k` at `k·T`.
 
 use super::{Config, IdentifyError, Segment, Trace, TraceLog};
-use crate::model::Model;
-use crate::telemetry::mcap::{
-    ChannelId, Log, TelemetryError, params_json,
-    read::{ReadError, decode, scan},
-};
+use crate::{log::params_json, model::Model};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::io::{Seek, Write};
+use twinworm_mcap::{
+    ChannelId, Log, TelemetryError,
+    read::{ReadError, decode, scan},
+};
 
 /// Topic of the identification configuration.
 pub const CONFIG_TOPIC: &str = "/twinworm/identify/config";

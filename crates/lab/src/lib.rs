@@ -1,0 +1,31 @@
+//! # twinworm-lab
+//!
+//! The host laboratory of twinworm: everything that runs the controllers of
+//! `twinworm-control` on the simulator of `twinworm-plant` to answer a question, and needs
+//! `std` to do it.
+//!
+//! - [`experiment`]: the paper's Table 1 (position classes, repeated moves, statistics, PDF
+//!   tuned at one position), each move run by the one protocol of `twinworm_control::sim::Move`;
+//! - [`identify`]: system identification through the `Hardware` trait (inertia, friction
+//!   profiles), on the simulator or on a board;
+//! - [`model`]: the identified model as a TOML file;
+//! - [`log`]: MCAP records of a run (its configuration, a whole Table 1) on top of the
+//!   experiment-agnostic `twinworm-mcap`.
+//!
+//! Dependencies run one way: `lab → mcap → control → {fuzzy, plant}`; nothing here is needed
+//! on a board.
+//!
+//! ```
+//! use twinworm_lab::experiment::{self, Controllers, Protocol};
+//! use twinworm_plant::Params;
+//!
+//! let protocol = Protocol { targets_per_class: 1, repeats: 1, ..Protocol::default() };
+//! let table = experiment::run_table(&Params::default(), &Controllers::default(), &protocol, &|| ())?;
+//! assert_eq!(table.rows.len(), 12); // 3 classes × 4 controllers
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod experiment;
+pub mod identify;
+pub mod log;
+pub mod model;

@@ -1,0 +1,167 @@
+//! `twinworm identify`: identification of the simulated table, or of a logged run, through
+//! the hardware interface; writes the model file.
+
+use std::path::{Path, PathBuf};
+use twinworm::{
+    lab::identify::{self, Identification},
+    mcap,
+    plant::{Params, Worm},
+};
+
+/// Arguments of `identify`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The model file to write (TOML).
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Also log the identification run to this MCAP file.
+    #[arg(long, value_name = "FILE")]
+    mcap: Option<PathBuf>,
+    /// Do not run the experiments: analyse the run logged in this MCAP file.
+    #[arg(long, value_name = "FILE", conflicts_with = "mcap")]
+    from_mcap: Option<PathBuf>,
+    /// Seed of the simulated plant (encoder noise).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Encoder read noise of the simulated plant, counts (1σ).
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+}
+
+/// Runs `identify`.
+pub fn run(args: Args) -> super::Result {
+    let truth = Params::default();
+    let id = match args.from_mcap {
+        Some(path) => {
+            let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let (config, trace) = identify::log::read_trace(&bytes)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            eprintln!(
+                "analysing {} periods ({} segments) from {}",
+                trace.counts.len(),
+                trace.segments.len(),
+                path.display()
+            );
+            identify::analyze(&trace, &config)?
+        }
+        None => {
+            let mut plant = truth;
+            plant.encoder.noise = args.noise;
+            identify_sim(&plant, args.seed, args.mcap.as_deref())?
+        }
+    };
+    print!("{}", render_identification(&id, &truth));
+    id.model.save(&args.out)?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// Runs the identification on the simulated `plant`, logging it to `mcap` if given.
+pub fn identify_sim(
+    plant: &Params,
+    seed: u64,
+    mcap: Option<&Path>,
+) -> Result<Identification, Box<dyn std::error::Error>> {
+    let config = identify::Config::for_plant(plant);
+    let Some(path) = mcap else {
+        return Ok(identify::run_on_sim(plant, seed, &config, None)?);
+    };
+    let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let log = mcap::Log::create(path, &mcap::Options::default()).map_err(|e| at(&e))?;
+    let mut trace_log =
+        identify::log::McapTraceLog::new(log, &config, Some(plant)).map_err(|e| at(&e))?;
+    let id = identify::run_on_sim(plant, seed, &config, Some(&mut trace_log))?;
+    trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
+    trace_log.finish().map_err(|e| at(&e))?;
+    eprintln!("wrote {}", path.display());
+    Ok(id)
+}
+
+/// The identified values, their goodness of fit, and their errors against the simulator's
+/// true parameters `truth`.
+fn render_identification(id: &Identification, truth: &Params) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let m = &id.model;
+    let _ = writeln!(
+        out,
+        "inertia J       {:.5} kg·m² ± {:.5} ({} pulse pairs); true {:.5}: {:+.3} %",
+        m.inertia,
+        id.inertia.std_error,
+        id.inertia.pairs,
+        truth.inertia,
+        100.0 * (m.inertia / truth.inertia - 1.0)
+    );
+    let ts0 = truth.friction.worm_a.static_friction.mean();
+    let _ = writeln!(
+        out,
+        "{:<18} {:>8} {:<16} {:>8} {:>10} {:>8} | {:>14}",
+        "profile", "mean", "orders", "R²", "rms N·m", "samples", "rms err % Ts0"
+    );
+    let f = &truth.friction;
+    let report = m.report.as_ref();
+    let rows = [
+        (
+            "worm A static",
+            &m.worm_a.static_friction,
+            report.map(|r| &r.worm_a_static),
+            Worm::A,
+            true,
+        ),
+        (
+            "worm A dynamic",
+            &m.worm_a.dynamic_friction,
+            report.map(|r| &r.worm_a_dynamic),
+            Worm::A,
+            false,
+        ),
+        (
+            "worm B static",
+            &m.worm_b.static_friction,
+            report.map(|r| &r.worm_b_static),
+            Worm::B,
+            true,
+        ),
+        (
+            "worm B dynamic",
+            &m.worm_b.dynamic_friction,
+            report.map(|r| &r.worm_b_dynamic),
+            Worm::B,
+            false,
+        ),
+    ];
+    for (name, profile, fit, worm, is_static) in rows {
+        let n = 20_000;
+        let sq: f64 = (0..n)
+            .map(|i| {
+                let th = std::f64::consts::TAU * f64::from(i) / f64::from(n);
+                let t = if is_static {
+                    f.static_friction(worm, th)
+                } else {
+                    f.dynamic_friction(worm, th)
+                };
+                (profile.value(th) - t).powi(2)
+            })
+            .sum();
+        let err = 100.0 * (sq / f64::from(n)).sqrt() / ts0;
+        let orders = profile
+            .harmonics
+            .iter()
+            .map(|h| h.order.to_string())
+            .collect::<Vec<_>>()
+            .join(",");
+        let (r2, rms, samples) = fit.map_or(("-".into(), "-".into(), "-".into()), |r| {
+            (
+                format!("{:.4}", r.r_squared),
+                format!("{:.4}", r.rms_residual),
+                r.samples.to_string(),
+            )
+        });
+        let _ = writeln!(
+            out,
+            "{name:<18} {:>8.4} {orders:<16} {r2:>8} {rms:>10} {samples:>8} | {err:>14.3}",
+            profile.mean
+        );
+    }
+    out
+}

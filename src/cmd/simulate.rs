@@ -1,0 +1,137 @@
+//! `twinworm simulate`: one move of the protocol and its summary.
+
+use std::path::PathBuf;
+use twinworm::{
+    control::{sim::PositionClass, telemetry::Discard},
+    lab::{
+        experiment::{self, ControllerKind, Controllers, FrictionModel, MoveSpec, Protocol},
+        log::RunConfig,
+    },
+    mcap::{McapSink, MoveLabel},
+    plant::Params,
+};
+
+/// Arguments of `simulate`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Controller: pd, fuzzy1, fuzzy2 or pdf.
+    #[arg(long, default_value = "fuzzy2")]
+    controller: ControllerKind,
+    /// Target angle, degrees.
+    #[arg(long, default_value_t = 90.0)]
+    target_deg: f64,
+    /// Index step before the target, degrees.
+    #[arg(long, default_value_t = 1.0)]
+    step_deg: f64,
+    /// Move window, s.
+    #[arg(long, default_value_t = 1.5)]
+    window: f64,
+    /// Seed of the per-move friction variation.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Friction model of the simulated plant: karnopp, stribeck or lugre.
+    #[arg(long, default_value = "karnopp")]
+    friction: FrictionModel,
+    /// PDF pole, rad/s (PDF only).
+    #[arg(long, default_value_t = 60.0)]
+    pdf_pole: f64,
+    /// Also write the move (every tick, its summary, the configuration) to this MCAP log.
+    #[arg(long, value_name = "FILE")]
+    mcap: Option<PathBuf>,
+}
+
+/// Runs `simulate`.
+pub fn run(args: Args) -> super::Result {
+    let Args {
+        controller,
+        target_deg,
+        step_deg,
+        window,
+        seed,
+        friction,
+        pdf_pole,
+        mcap,
+    } = args;
+    let protocol = Protocol {
+        step: step_deg.to_radians(),
+        window,
+        seed,
+        friction,
+        ..Protocol::default()
+    };
+    protocol.validate()?;
+    if !target_deg.is_finite() {
+        return Err("--target-deg must be finite".into());
+    }
+    let mut controllers = Controllers::default();
+    controllers.pdf.pole = pdf_pole;
+    let spec = MoveSpec {
+        class: PositionClass::Random,
+        target_index: 0,
+        repeat: 0,
+        target: target_deg.to_radians(),
+        seed,
+    };
+    let params = Params::default();
+    let r = match &mcap {
+        None => experiment::run_move(
+            &params,
+            &controllers,
+            controller,
+            &protocol,
+            &spec,
+            &mut Discard,
+        )?,
+        Some(path) => {
+            let config = RunConfig::new("simulate")
+                .with_seed(seed)
+                .with_plant(&params)
+                .with_controllers(&controllers)
+                .with_protocol(&protocol);
+            let mut sink =
+                McapSink::create(path, &config).map_err(|e| format!("{}: {e}", path.display()))?;
+            sink.begin_move(&MoveLabel {
+                seed: Some(seed),
+                ..MoveLabel::new(controller.name())
+            });
+            let r = experiment::run_move(
+                &params,
+                &controllers,
+                controller,
+                &protocol,
+                &spec,
+                &mut sink,
+            )?;
+            sink.end_move(&r)
+                .and_then(|()| sink.finish().map(drop))
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            eprintln!("wrote {} ({} ticks)", path.display(), r.ticks);
+            r
+        }
+    };
+    println!("controller      {controller}");
+    println!(
+        "target          {:.4} deg = {} counts",
+        target_deg, r.target
+    );
+    println!("final error     {} counts", r.final_error);
+    match r.settling_tick {
+        Some(t) => println!("settled (±1)    {:.3} s", f64::from(t) * params.period),
+        None => println!("settled (±1)    no"),
+    }
+    println!("overshoot       {} counts", r.overshoot);
+    println!(
+        "limit cycle     {}",
+        if r.limit_cycle { "yes" } else { "no" }
+    );
+    println!(
+        "final Kp        {:.1} N·m/rad ({:.2} × Kp0)",
+        r.final_kp,
+        r.final_kp / controllers.pd.kp0()
+    );
+    match r.fault {
+        Some((tick, cause)) => println!("fault           {cause} at tick {tick}"),
+        None => println!("fault           none"),
+    }
+    Ok(())
+}
