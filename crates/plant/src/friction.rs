@@ -2,72 +2,10 @@
 //! (default) and an ideal [`Frictionless`] mechanism.
 
 use crate::hybrid::{self, Hybrid};
+use crate::motion::{Contact, Motion};
 use crate::params::{FrictionParams, Params};
-use crate::profile::{Local, Profile};
-
-/// One of the two worms (twin-worm power flow).
-///
-/// Worm A drives the wheel while the wheel torque `T_in` is positive, worm B while it is
-/// negative ([`Worm::carrying`]); at `T_in = 0` the last control worm stays in mesh. The control
-/// worm's profiles set the friction; the load worm's slipping torque clutch adds a constant
-/// drag `T_pre`. With the move factor `s` (per-move variation × injected jump):
-///
-/// ```text
-/// T_s,eff(θ) = s·(T_s,w(θ) + T_pre)      T_d,eff(θ) = s·(T_d,w(θ) + T_pre)      w = control worm
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Worm {
-    /// Control worm for positive wheel torque.
-    A,
-    /// Control worm for negative wheel torque.
-    B,
-}
-
-impl Worm {
-    /// The control worm for the wheel torque `torque`: A if positive, B if negative,
-    /// `previous` at zero (or NaN).
-    ///
-    /// ```
-    /// use twinworm_plant::Worm;
-    /// assert_eq!(Worm::carrying(1.0, Worm::B), Worm::A);
-    /// assert_eq!(Worm::carrying(-1.0, Worm::A), Worm::B);
-    /// assert_eq!(Worm::carrying(0.0, Worm::B), Worm::B);
-    /// ```
-    pub fn carrying(torque: f64, previous: Self) -> Self {
-        if torque > 0.0 {
-            Self::A
-        } else if torque < 0.0 {
-            Self::B
-        } else {
-            previous
-        }
-    }
-
-    pub(crate) const fn index(self) -> usize {
-        match self {
-            Self::A => 0,
-            Self::B => 1,
-        }
-    }
-}
-
-/// Contact state at the end of a period.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Contact {
-    /// Held by static friction: `ω = 0` exactly (LuGre: `|ω| < DV`, presliding).
-    Stuck,
-    /// Moving (sliding, or breaking away inside the band).
-    Sliding,
-}
-
-/// Position and velocity of the worm wheel.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Motion {
-    /// Angle `θ`, rad (multi-turn).
-    pub theta: f64,
-    /// Velocity `ω`, rad/s.
-    pub omega: f64,
-}
+use crate::twin::Kind;
+use crate::worm::Worm;
 
 /// A friction law together with the integrator its discontinuities need.
 ///
@@ -101,67 +39,6 @@ pub trait Friction {
 
     /// The friction parameters the model uses.
     fn params(&self) -> &FrictionParams;
-}
-
-/// Profiles of both worms, the preload drag and the move factor: the part every model shares.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct TwinWorm {
-    pub(crate) params: FrictionParams,
-    pub(crate) scale: f64,
-    /// Nominal upper bound of any friction of each worm (static or dynamic, preload included).
-    bound: [f64; 2],
-}
-
-/// Which profile of a worm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Kind {
-    Static,
-    Dynamic,
-}
-
-impl TwinWorm {
-    pub(crate) fn new(params: &FrictionParams) -> Self {
-        let bound = |w: Worm| {
-            let p = params.worm(w);
-            p.static_friction
-                .upper_bound()
-                .max(p.dynamic_friction.upper_bound())
-                + params.preload_drag
-        };
-        Self {
-            params: *params,
-            scale: 1.0,
-            bound: [bound(Worm::A), bound(Worm::B)],
-        }
-    }
-
-    pub(crate) fn profile(&self, worm: Worm, kind: Kind) -> &Profile {
-        let w = self.params.worm(worm);
-        match kind {
-            Kind::Static => &w.static_friction,
-            Kind::Dynamic => &w.dynamic_friction,
-        }
-    }
-
-    /// `s·(T(θ) + T_pre)`, exact (libm).
-    pub(crate) fn value(&self, worm: Worm, kind: Kind, theta: f64) -> f64 {
-        self.scale * (self.profile(worm, kind).value(theta) + self.params.preload_drag)
-    }
-
-    /// Local expansion of `s·(T(θ) + T_pre)` around `base`.
-    pub(crate) fn local(&self, worm: Worm, kind: Kind, base: f64) -> Local {
-        Local::new(
-            self.profile(worm, kind),
-            base,
-            self.scale,
-            self.params.preload_drag,
-        )
-    }
-
-    /// Upper bound of `|T_fric|` (Coulomb part) for `worm`, N·m.
-    pub(crate) fn force_bound(&self, worm: Worm) -> f64 {
-        self.scale * self.bound[worm.index()]
-    }
 }
 
 /// Karnopp (1985) stick-slip friction with the zero-velocity band `DV` (default model):

@@ -37,9 +37,11 @@
 //! the period stuck if rounding ever produced such a cycle (never reached in 5 M randomly
 //! commanded periods, including `T_d = T_s` worms).
 
-use crate::friction::{Contact, Kind, Motion, TwinWorm, Worm};
+use crate::motion::{Contact, Motion};
 use crate::params::Params;
 use crate::profile::Local;
+use crate::twin::{Kind, TwinWorm};
+use crate::worm::Worm;
 
 /// A sliding friction law `F(T_s,eff, T_d,eff, ω)` used in the `Slide` phase.
 pub(crate) trait SlidingLaw {

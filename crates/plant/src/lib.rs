@@ -100,32 +100,59 @@
 //! per-move variation, an independent one for encoder noise (so turning noise on does not
 //! change the friction drawn). Only IEEE-754 basic operations and `libm`'s algorithms are used; Rust does
 //! not contract `a·b + c` into FMA, so host and MCU agree bit for bit.
+//!
+//! # Module layering
+//!
+//! The modules are private (everything public is re-exported here) and import one way only,
+//! from a lower layer to a higher one; no two modules import each other:
+//!
+//! ```text
+//! 0  error (ParamError), worm (Worm), motion (Motion, Contact), trig      import nothing
+//! 1  rng → trig;  profile → error, trig
+//! 2  encoder → rng;  params → error, worm, profile, encoder
+//! 3  actuator → params;  twin (TwinWorm, Kind) → params, profile, worm
+//! 4  hybrid (event-driven integrator) → twin, motion, params, profile, worm
+//! 5  friction (Friction, Karnopp, Frictionless) → hybrid, twin, motion, params, worm
+//! 6  stribeck → friction, hybrid, …;  lugre → friction, twin, …
+//! 7  plant → actuator, encoder, friction, rng, params, error, motion, worm
+//! ```
+//!
+//! Vocabulary that several layers need (a worm, a motion, a contact, a validation error) lives
+//! in its own leaf module rather than next to its first user. Unit tests and the test-only
+//! `testing` module may use anything, and doc links may point anywhere.
 #![cfg_attr(not(test), no_std)]
 
 mod actuator;
 mod encoder;
+mod error;
 mod friction;
 mod hybrid;
 mod lugre;
+mod motion;
 mod params;
 mod plant;
 mod profile;
 mod rng;
 mod stribeck;
 mod trig;
+mod twin;
+mod worm;
 
 pub use actuator::{Actuator, Drive};
 pub use encoder::{COUNTS_PER_REV, Encoder, RAD_PER_COUNT};
-pub use friction::{Contact, Friction, Frictionless, Karnopp, Motion, Worm};
+pub use error::ParamError;
+pub use friction::{Friction, Frictionless, Karnopp};
 pub use lugre::LuGre;
+pub use motion::{Contact, Motion};
 pub use params::{
-    ActuatorParams, DacResolution, EncoderParams, FrictionParams, LuGreParams, ParamError, Params,
+    ActuatorParams, DacResolution, EncoderParams, FrictionParams, LuGreParams, Params,
     StribeckParams, WormFriction,
 };
 pub use plant::{Measurement, Plant, State};
 pub use profile::{Harmonic, MAX_HARMONICS, Profile};
 pub use rng::Rng;
 pub use stribeck::Stribeck;
+pub use worm::Worm;
 
 #[cfg(test)]
 mod testing;

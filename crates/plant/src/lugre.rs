@@ -1,8 +1,11 @@
 //! The LuGre dynamic friction model: see [`LuGre`].
 
-use crate::friction::{Contact, Friction, Kind, Motion, TwinWorm, Worm};
+use crate::friction::Friction;
+use crate::motion::{Contact, Motion};
 use crate::params::{FrictionParams, Params};
 use crate::profile::Local;
+use crate::twin::{Kind, TwinWorm};
+use crate::worm::Worm;
 
 /// The LuGre dynamic friction model (Canudas de Wit, Olsson, Åström & Lischinsky, "A new model
 /// for control of systems with friction", IEEE TAC 40(3), 1995), position dependent.

@@ -2,9 +2,12 @@
 
 use crate::actuator::Actuator;
 use crate::encoder::Encoder;
-use crate::friction::{Contact, Friction, Karnopp, Motion, Worm};
-use crate::params::{ParamError, Params};
+use crate::error::ParamError;
+use crate::friction::{Friction, Karnopp};
+use crate::motion::{Contact, Motion};
+use crate::params::Params;
 use crate::rng::{Rng, splitmix64};
+use crate::worm::Worm;
 
 /// Position, velocity and simulated time.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -25,7 +25,8 @@
 //! `Σᵢ|aᵢ|·ρ⁸/8! ≈ 3.8e-10·Σᵢ|aᵢ|` (about 1e-10 N·m for the default profile, whose fastest
 //! harmonic is also its smallest). Outside that window the integrator re-expands.
 
-use crate::{params::ParamError, trig};
+use crate::error::ParamError;
+use crate::trig;
 
 /// Most harmonics a [`Profile`] holds (a fixed capacity keeps the plant small and `Copy`).
 pub const MAX_HARMONICS: usize = 4;

@@ -1,8 +1,11 @@
 //! The Stribeck-curve model: see [`Stribeck`].
 
-use crate::friction::{Contact, Friction, Kind, Motion, Worm};
+use crate::friction::Friction;
 use crate::hybrid::{Hybrid, SlidingLaw};
+use crate::motion::{Contact, Motion};
 use crate::params::{FrictionParams, Params};
+use crate::twin::Kind;
+use crate::worm::Worm;
 
 /// A Stribeck curve with the Karnopp band: friction that falls from the static to the Coulomb
 /// level as the speed rises.
