@@ -43,6 +43,8 @@ pub struct Measurement {
 
 /// The twin-worm index table: one [`Plant::step`] is one control period.
 ///
+/// `M` is the friction model ([`Friction`]), [`Karnopp`] unless named.
+///
 /// ```
 /// use twinworm_plant::{Contact, Params, Plant};
 /// let mut plant = Plant::new(Params::default(), 42)?;
@@ -57,8 +59,8 @@ pub struct Measurement {
 /// # Ok::<(), twinworm_plant::ParamError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-pub struct Plant<F: Friction = Karnopp> {
-    friction: F,
+pub struct Plant<M: Friction = Karnopp> {
+    friction: M,
     actuator: Actuator,
     encoder: Encoder,
     motion: Motion,
@@ -84,7 +86,7 @@ impl Plant<Karnopp> {
     }
 }
 
-impl<F: Friction> Plant<F> {
+impl<M: Friction> Plant<M> {
     /// Like [`Plant::new`] with another friction model, e.g. `Plant::<LuGre>::with_model`.
     ///
     /// ```
@@ -102,7 +104,7 @@ impl<F: Friction> Plant<F> {
         let encoder = Encoder::new(params.encoder.counts_per_rev, params.encoder.noise);
         let mut noise_seed = seed ^ 0x6A09_E667_F3BC_C909;
         Ok(Self {
-            friction: F::from_params(&params),
+            friction: M::from_params(&params),
             actuator: Actuator::new(&params.actuator),
             encoder,
             motion: Motion::default(),
@@ -269,7 +271,7 @@ impl<F: Friction> Plant<F> {
     }
 
     /// The friction model.
-    pub const fn friction(&self) -> &F {
+    pub const fn friction(&self) -> &M {
         &self.friction
     }
 
@@ -390,10 +392,10 @@ mod tests {
     }
 
     /// A few PD moves with variation and encoder noise, as `(bits of θ, ω, time), counts`.
-    fn trace<F: Friction>(seed: u64) -> Vec<(u64, u64, u64, i64)> {
+    fn trace<M: Friction>(seed: u64) -> Vec<(u64, u64, u64, i64)> {
         let mut p = Params::DEFAULT;
         p.encoder.noise = 0.4;
-        let mut plant = Plant::<F>::with_model(p, seed).unwrap();
+        let mut plant = Plant::<M>::with_model(p, seed).unwrap();
         let q = plant.rad_per_count();
         let mut out = Vec::new();
         for mv in 0..3 {
