@@ -315,7 +315,7 @@ mod tests {
     }
 
     /// Slow ramps from rest at 100 angles: the torque at which the wheel first moves is the
-    /// first DAC level above the DESIGN §3 profile (within one DAC step), both worms.
+    /// first DAC level above the default static profile (within one DAC step), both worms.
     #[test]
     fn breakaway_torque_from_slow_ramps_matches_the_static_profile() {
         for i in 0..100 {
@@ -343,8 +343,8 @@ mod tests {
         }
     }
 
-    /// The DESIGN §3 discrete form written out in the test: 1 µs sub-steps, the band test and
-    /// clamp per sub-step, `ω` reset while stuck, std `cos` for the profile (worm by the sign of
+    /// The textbook discrete Karnopp scheme written out in the test: 1 µs sub-steps, the band
+    /// test and clamp per sub-step, `ω` reset while stuck, std `cos` for the profile (worm by the sign of
     /// the torque). `DV = 1e-3 ≥ h·T_max/J`, as that scheme needs. Returns `(θ, ω)`.
     fn design_discrete_period(theta: &mut f64, omega: &mut f64, torque: f64, worm: Worm, dv: f64) {
         let (h, j) = (1e-6, 1.62);

@@ -409,7 +409,7 @@ mod tests {
     }
 
     /// Slides on the default position-dependent profile, compared with a 1 µs RK4 reference
-    /// that evaluates the DESIGN formula with std `cos` at every stage.
+    /// that evaluates the default profile formula with std `cos` at every stage.
     #[test]
     fn sliding_matches_a_fine_reference_integration() {
         // (θ0, ω0, torque, duration): slow with re-expansions every ~2 periods; fast with

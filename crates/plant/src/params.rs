@@ -1,7 +1,8 @@
 //! Parameters of the simulated mechanism: units, defaults, validation.
 //!
 //! Every value is SI at the worm wheel (the table) unless its doc says otherwise. The defaults
-//! are plausible values for a 90:1 index table (DESIGN §3), not the paper's (it gives none).
+//! are plausible values for a 90:1 index table chosen for this model, not the paper's (it gives
+//! none).
 //! Build a [`Params`] from [`Params::DEFAULT`] (or `Default`) by value, change fields, and call
 //! [`Params::validate`]; [`Plant`](crate::Plant) constructors validate again.
 
@@ -140,7 +141,7 @@ const fn default_static(phi1: f64, phi_z: f64, phi_2z: f64) -> Profile {
 }
 
 impl FrictionParams {
-    /// DESIGN §3: `T_s(θ) = 9·[1 + 0.15 cos(θ−φ1) + 0.10 cos(90θ−φZ) + 0.03 cos(180θ−φ2Z)]`,
+    /// The default profiles: `T_s(θ) = 9·[1 + 0.15 cos(θ−φ1) + 0.10 cos(90θ−φZ) + 0.03 cos(180θ−φ2Z)]`,
     /// `T_d = 0.8·T_s`. Worm A: `φ = (0.5, 1.2, 2.6)` rad. Worm B meshes on the opposite side
     /// of the wheel, so its eccentricity phase is `0.5 + π`; its tooth phases are
     /// `(2.9, 0.4)` rad. The phases are plausible fixed choices, not measured values.
@@ -337,7 +338,7 @@ pub struct Params {
 }
 
 impl Params {
-    /// DESIGN §3 defaults.
+    /// The defaults documented on each field (and on each part's `DEFAULT`).
     pub const DEFAULT: Self = Self {
         inertia: 1.62,
         period: 1e-3,

@@ -1,5 +1,6 @@
 //! Helpers shared by the unit tests: parameter sets and references written out independently
-//! of the crate's own evaluation code (std `cos`, the DESIGN formula typed in again).
+//! of the crate's own evaluation code (std `cos`, the default profile formula of
+//! [`FrictionParams::DEFAULT`](crate::FrictionParams::DEFAULT) typed in again).
 
 use crate::{DacResolution, Params, Profile, Worm};
 
@@ -16,7 +17,8 @@ pub(crate) fn flat(ts: f64, td: f64) -> Params {
     p
 }
 
-/// The default `T_s,w(θ) + T_pre` from DESIGN §3 and the documented default phases.
+/// The default `T_s,w(θ) + T_pre`, typed in from the formula and phases documented on
+/// [`FrictionParams::DEFAULT`](crate::FrictionParams::DEFAULT).
 pub(crate) fn design_static(worm: Worm, theta: f64) -> f64 {
     let (p1, pz, p2z) = match worm {
         Worm::A => (0.5, 1.2, 2.6),
