@@ -37,6 +37,13 @@ pub struct ActuatorParams {
     pub torque_limit: f64,
 }
 
+/// [`ActuatorParams::DEFAULT`].
+impl Default for ActuatorParams {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
 impl ActuatorParams {
     /// The defaults above: one DAC step is `18 N·m/V × 20 V / 4096 = 0.087890625 N·m`.
     pub const DEFAULT: Self = Self {
@@ -72,6 +79,13 @@ pub struct EncoderParams {
     pub counts_per_rev: u32,
     /// Additive Gaussian read noise, counts (1σ), drawn per period. Default 0 (off).
     pub noise: f64,
+}
+
+/// [`EncoderParams::DEFAULT`].
+impl Default for EncoderParams {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
 }
 
 impl EncoderParams {
@@ -138,6 +152,13 @@ const fn default_static(phi1: f64, phi_z: f64, phi_2z: f64) -> Profile {
             Harmonic::new(2 * TEETH, 0.03 * TS0, phi_2z),
         ],
     )
+}
+
+/// [`FrictionParams::DEFAULT`].
+impl Default for FrictionParams {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
 }
 
 impl FrictionParams {
@@ -264,6 +285,13 @@ pub struct LuGreParams {
     pub substep: f64,
 }
 
+/// [`LuGreParams::DEFAULT`].
+impl Default for LuGreParams {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
 impl LuGreParams {
     /// The defaults above.
     pub const DEFAULT: Self = Self {
@@ -295,6 +323,13 @@ impl LuGreParams {
 pub struct StribeckParams {
     /// Stribeck velocity `v_s`, rad/s. Default 0.01.
     pub stribeck_velocity: f64,
+}
+
+/// [`StribeckParams::DEFAULT`].
+impl Default for StribeckParams {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
 }
 
 impl StribeckParams {
