@@ -101,6 +101,12 @@
 //! change the friction drawn). Only IEEE-754 basic operations and `libm`'s algorithms are used; Rust does
 //! not contract `a·b + c` into FMA, so host and MCU agree bit for bit.
 //!
+//! # Features
+//!
+//! - `std` (default): host conveniences only; the simulation is the same without it.
+//! - `serde`: `Serialize`/`Deserialize` for [`Params`] and everything in it, for model files;
+//!   still `no_std`. [`Params`] documents the file format.
+//!
 //! # Module layering
 //!
 //! The modules are private (everything public is re-exported here) and import one way only,

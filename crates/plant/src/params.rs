@@ -12,6 +12,8 @@ use crate::worm::Worm;
 
 /// Resolution of the DAC.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum DacResolution {
     /// A real converter of `n` bits (1..=24), offset binary over `[dac_min_v, dac_max_v)`.
     Bits(u8),
@@ -21,6 +23,8 @@ pub enum DacResolution {
 
 /// The actuator chain: command → DAC → linear amplifier and motor → gear → wheel torque.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ActuatorParams {
     /// DAC resolution. Default 12 bits.
     pub dac: DacResolution,
@@ -74,6 +78,8 @@ impl ActuatorParams {
 
 /// The encoder on the worm wheel.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct EncoderParams {
     /// Counts per wheel revolution. Default 200,000 (50,000 lines × 4; 1 count = 6.48″).
     pub counts_per_rev: u32,
@@ -105,6 +111,8 @@ impl EncoderParams {
 
 /// Static and dynamic friction profiles of one worm (when it is the control worm).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct WormFriction {
     /// Static (breakaway) friction `T_s(θ)`, N·m.
     pub static_friction: Profile,
@@ -117,6 +125,8 @@ pub struct WormFriction {
 /// The total friction of the control worm `w` is `s·(T_s,w(θ) + T_pre)` (static) and
 /// `s·(T_d,w(θ) + T_pre)` (dynamic), `s` the per-move variation times any injected jump.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct FrictionParams {
     /// Worm A: the control worm while the wheel torque is positive.
     pub worm_a: WormFriction,
@@ -274,6 +284,8 @@ impl FrictionParams {
 /// `F_s(θ)` and `F_c(θ)` are the static and dynamic profiles of [`FrictionParams`]; `σ2` is
 /// [`FrictionParams::viscous`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct LuGreParams {
     /// Bristle stiffness `σ0`, N·m/rad. Default 3e5: ~1 count of presliding at breakaway.
     pub stiffness: f64,
@@ -320,6 +332,8 @@ impl LuGreParams {
 
 /// Parameters of the [`Stribeck`](crate::Stribeck) model.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct StribeckParams {
     /// Stribeck velocity `v_s`, rad/s. Default 0.01.
     pub stribeck_velocity: f64,
@@ -352,7 +366,32 @@ impl StribeckParams {
 /// p.inertia = 0.0;
 /// assert_eq!(p.validate(), Err(ParamError::NotPositive("inertia")));
 /// ```
+///
+/// # Model files (feature `serde`)
+///
+/// With the `serde` feature, `Params` and every type in it implement `Serialize` and
+/// `Deserialize`. The keys are the field names (snake_case, as in the validation errors'
+/// dotted paths: `friction.worm_a.static_friction`); enum variants are snake_case too
+/// (`"dac": {"bits": 12}` or `"dac": "continuous"`; a worm is `"a"` or `"b"`). What a file
+/// may leave out follows what has a default:
+///
+/// - `Params` and its parts with a `DEFAULT` (`actuator`, `encoder`, `friction`, `lugre`,
+///   `stribeck`) fill every missing key from it, so a file holds only what differs from the
+///   defaults (`{}` is [`Params::DEFAULT`]).
+/// - A [`WormFriction`], a [`Profile`](crate::Profile) and a [`Harmonic`](crate::Harmonic)
+///   have no default of their own (worm A's and worm B's profiles differ, and half a Fourier
+///   series merged with another is rarely meant), so when one is given all of its keys are
+///   required: `{"mean": 9.0, "harmonics": [{"order": 1, "amplitude": 1.35, "phase": 0.5}]}`;
+///   a flat profile is `{"mean": 9.0, "harmonics": []}`.
+/// - Unknown keys are refused at every level, so a misspelt parameter is an error, never a
+///   silently kept default.
+///
+/// Reading a file does not validate it: call [`Params::validate`] (the [`Plant`](crate::Plant)
+/// constructors do). Floats are written in the shortest form that reads back to the same
+/// bits; a reader must parse them exactly (serde_json: feature `float_roundtrip`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct Params {
     /// Inertia `J` at the wheel, kg·m². Default 1.62 (2e-4 kg·m² at the motor × 90²).
     pub inertia: f64,
@@ -602,5 +641,166 @@ mod tests {
     fn errors_display_the_field() {
         let text = format!("{}", ParamError::NotPositive("inertia"));
         assert_eq!(text, "inertia must be positive");
+    }
+}
+
+#[cfg(all(test, feature = "serde"))]
+mod serde_tests {
+    use super::*;
+
+    /// Every number in `p`, floats as their bits, in a fixed order (the unused harmonic slots
+    /// included, through `Profile`'s `PartialEq` in the callers).
+    fn bits(p: &Params) -> Vec<u64> {
+        let profile = |v: &mut Vec<u64>, pr: &Profile| {
+            v.push(pr.mean().to_bits());
+            for h in pr.harmonics() {
+                v.extend([u64::from(h.order), h.amplitude.to_bits(), h.phase.to_bits()]);
+            }
+        };
+        let a = &p.actuator;
+        let dac = match a.dac {
+            DacResolution::Bits(n) => u64::from(n),
+            DacResolution::Continuous => u64::MAX,
+        };
+        let mut v = vec![
+            p.inertia.to_bits(),
+            p.period.to_bits(),
+            u64::from(p.teeth),
+            dac,
+        ];
+        v.extend(
+            [
+                a.dac_min_v,
+                a.dac_max_v,
+                a.motor_gain,
+                a.gear_ratio,
+                a.torque_limit,
+            ]
+            .map(f64::to_bits),
+        );
+        v.extend([
+            u64::from(p.encoder.counts_per_rev),
+            p.encoder.noise.to_bits(),
+        ]);
+        let f = &p.friction;
+        for w in [&f.worm_a, &f.worm_b] {
+            profile(&mut v, &w.static_friction);
+            profile(&mut v, &w.dynamic_friction);
+        }
+        v.extend([f.preload_drag, f.viscous, f.zero_velocity_band, f.variation].map(f64::to_bits));
+        let l = &p.lugre;
+        v.extend([l.stiffness, l.damping, l.stribeck_velocity, l.substep].map(f64::to_bits));
+        v.push(p.stribeck.stribeck_velocity.to_bits());
+        v
+    }
+
+    #[test]
+    fn default_params_round_trip_through_json_bit_for_bit() {
+        let p = Params::DEFAULT;
+        let json = serde_json::to_string(&p).unwrap();
+        let back: Params = serde_json::from_str(&json).unwrap();
+        assert_eq!(bits(&back), bits(&p));
+        assert_eq!(back, p, "unused harmonic slots too");
+        assert_eq!(serde_json::to_string(&back).unwrap(), json);
+    }
+
+    #[test]
+    fn a_continuous_dac_and_a_flat_profile_round_trip() {
+        let mut p = Params::DEFAULT;
+        p.actuator.dac = DacResolution::Continuous;
+        p.friction.worm_b.dynamic_friction = Profile::constant(-0.0);
+        let back: Params = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
+        assert_eq!(bits(&back), bits(&p));
+        assert_eq!(back, p);
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_at_every_level() {
+        for json in [
+            r#"{"intertia": 2.0}"#,
+            r#"{"friction": {"preload": 0.1}}"#,
+            r#"{"lugre": {"sigma0": 1e5}}"#,
+            r#"{"friction": {"worm_a": {"static_friction": {"mean": 9.0, "harmonics": [],
+                "len": 0}, "dynamic_friction": {"mean": 7.0, "harmonics": []}}}}"#,
+            r#"{"friction": {"worm_a": {"static_friction": {"mean": 9.0, "harmonics":
+                [{"order": 1, "amplitude": 0.1, "phase": 0.0, "phi": 1.0}]},
+                "dynamic_friction": {"mean": 7.0, "harmonics": []}}}}"#,
+        ] {
+            let e = serde_json::from_str::<Params>(json).unwrap_err();
+            assert!(e.to_string().contains("unknown field"), "{json}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_partial_file_fills_the_rest_from_the_defaults() {
+        let p: Params = serde_json::from_str(
+            r#"{"inertia": 2.0, "actuator": {"dac": {"bits": 16}}, "lugre": {"stiffness": 1e5},
+                "friction": {"preload_drag": 0.7,
+                    "worm_b": {"static_friction": {"mean": 9.0, "harmonics": []},
+                               "dynamic_friction": {"mean": 7.0, "harmonics": []}}}}"#,
+        )
+        .unwrap();
+        let mut expected = Params::DEFAULT;
+        expected.inertia = 2.0;
+        expected.actuator.dac = DacResolution::Bits(16);
+        expected.lugre.stiffness = 1e5;
+        expected.friction.preload_drag = 0.7;
+        expected.friction.worm_b = WormFriction {
+            static_friction: Profile::constant(9.0),
+            dynamic_friction: Profile::constant(7.0),
+        };
+        assert_eq!(p, expected);
+        assert_eq!(
+            serde_json::from_str::<Params>("{}").unwrap(),
+            Params::DEFAULT
+        );
+    }
+
+    #[test]
+    fn a_profile_is_never_half_given() {
+        // No default to merge with: a worm or a profile in a file is complete.
+        for json in [
+            r#"{"friction": {"worm_a": {"static_friction": {"mean": 9.0, "harmonics": []}}}}"#,
+            r#"{"friction": {"worm_a": {"static_friction": {"mean": 9.0},
+                "dynamic_friction": {"mean": 7.0, "harmonics": []}}}}"#,
+        ] {
+            let e = serde_json::from_str::<Params>(json).unwrap_err();
+            assert!(e.to_string().contains("missing field"), "{json}: {e}");
+        }
+    }
+
+    #[test]
+    fn enums_are_snake_case() {
+        assert_eq!(
+            serde_json::to_string(&DacResolution::Bits(12)).unwrap(),
+            r#"{"bits":12}"#
+        );
+        assert_eq!(
+            serde_json::to_string(&DacResolution::Continuous).unwrap(),
+            r#""continuous""#
+        );
+        assert_eq!(serde_json::to_string(&Worm::A).unwrap(), r#""a""#);
+        assert_eq!(serde_json::from_str::<Worm>(r#""b""#).unwrap(), Worm::B);
+    }
+
+    /// The top-level keys of a model file, derived from serde: downstream parameter lists
+    /// (bindings, file templates) can be built the same way instead of by hand.
+    #[test]
+    fn top_level_field_names_come_from_serde() {
+        let value = serde_json::to_value(Params::DEFAULT).unwrap();
+        let mut keys: Vec<&str> = value
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        keys.sort_unstable();
+        assert_eq!(
+            keys,
+            [
+                "actuator", "encoder", "friction", "inertia", "lugre", "period", "stribeck",
+                "teeth"
+            ]
+        );
     }
 }

@@ -40,6 +40,8 @@ const INV: [f64; DEGREE + 1] = [1.0, 1.0, 0.5, 1.0 / 3.0, 0.25, 0.2, 1.0 / 6.0, 
 
 /// One term `a·cos(k·θ − φ)` of a [`Profile`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Harmonic {
     /// Order `k`: cycles per revolution of the wheel (≥ 1).
     pub order: u16,
@@ -79,6 +81,11 @@ impl Harmonic {
 /// assert_eq!(half.mean(), 4.5);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(into = "serde_repr::Profile", from = "serde_repr::Profile")
+)]
 pub struct Profile {
     mean: f64,
     harmonics: [Harmonic; MAX_HARMONICS],
@@ -329,6 +336,93 @@ impl Local {
     }
 }
 
+/// The model-file form of a [`Profile`]: the mean and the harmonics in use, as a list.
+///
+/// A `Profile` keeps a fixed array and its length; the file shows neither the length nor the
+/// unused slots, and a list longer than [`MAX_HARMONICS`] is refused while reading (so a
+/// deserialized profile always holds its invariant `len ≤ MAX_HARMONICS`).
+#[cfg(feature = "serde")]
+mod serde_repr {
+    use super::{Harmonic, MAX_HARMONICS};
+    use core::fmt;
+    use serde::de::{Error, SeqAccess, Visitor};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// `{ "mean": m, "harmonics": [{ "order": k, "amplitude": a, "phase": φ }, …] }`; both keys
+    /// are required (a profile in a file is the whole function, never merged with a default).
+    #[derive(Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub(super) struct Profile {
+        mean: f64,
+        harmonics: Harmonics,
+    }
+
+    /// Up to [`MAX_HARMONICS`] harmonics, a sequence of any shorter length in the file.
+    struct Harmonics {
+        all: [Harmonic; MAX_HARMONICS],
+        len: u8,
+    }
+
+    impl From<super::Profile> for Profile {
+        fn from(p: super::Profile) -> Self {
+            Self {
+                mean: p.mean,
+                harmonics: Harmonics {
+                    all: p.harmonics,
+                    len: p.len,
+                },
+            }
+        }
+    }
+
+    impl From<Profile> for super::Profile {
+        fn from(p: Profile) -> Self {
+            Self {
+                mean: p.mean,
+                harmonics: p.harmonics.all,
+                len: p.harmonics.len,
+            }
+        }
+    }
+
+    impl Serialize for Harmonics {
+        fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            serializer.collect_seq(&self.all[..usize::from(self.len)])
+        }
+    }
+
+    impl<'de> Deserialize<'de> for Harmonics {
+        fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+            struct List;
+            impl<'de> Visitor<'de> for List {
+                type Value = Harmonics;
+                fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                    write!(f, "a list of at most {MAX_HARMONICS} harmonics")
+                }
+                fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Harmonics, A::Error> {
+                    // Unused slots hold the same filler as `Profile::new`, so a profile read
+                    // back compares equal to the one written.
+                    let mut all = [Harmonic::UNUSED; MAX_HARMONICS];
+                    let mut len = 0;
+                    while let Some(h) = seq.next_element::<Harmonic>()? {
+                        if len == MAX_HARMONICS {
+                            return Err(A::Error::invalid_length(len + 1, &self));
+                        }
+                        all[len] = h;
+                        len += 1;
+                    }
+                    Ok(Harmonics {
+                        all,
+                        // `len ≤ MAX_HARMONICS = 4` fits a u8.
+                        len: len as u8,
+                    })
+                }
+            }
+            deserializer.deserialize_seq(List)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -447,5 +541,25 @@ mod tests {
             let tau = core::f64::consts::TAU;
             prop_assert!((p.value(theta + tau) - p.value(theta)).abs() < 1e-9);
         }
+    }
+}
+
+#[cfg(all(test, feature = "serde"))]
+mod serde_tests {
+    use super::*;
+
+    #[test]
+    fn more_harmonics_than_a_profile_holds_are_refused() {
+        let h = r#"{"order": 1, "amplitude": 0.1, "phase": 0.0}"#;
+        let list = [h; MAX_HARMONICS + 1].join(",");
+        let json = format!(r#"{{"mean": 9.0, "harmonics": [{list}]}}"#);
+        let e = serde_json::from_str::<Profile>(&json).unwrap_err();
+        assert!(e.to_string().contains("invalid length"), "{e}");
+        let json = format!(
+            r#"{{"mean": 9.0, "harmonics": [{}]}}"#,
+            [h; MAX_HARMONICS].join(",")
+        );
+        let p: Profile = serde_json::from_str(&json).unwrap();
+        assert_eq!(p.harmonics().len(), MAX_HARMONICS);
     }
 }

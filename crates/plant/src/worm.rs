@@ -11,6 +11,8 @@
 /// T_s,eff(θ) = s·(T_s,w(θ) + T_pre)      T_d,eff(θ) = s·(T_d,w(θ) + T_pre)      w = control worm
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Worm {
     /// Control worm for positive wheel torque.
     A,
