@@ -37,9 +37,11 @@
 //! the period stuck if rounding ever produced such a cycle (never reached in 5 M randomly
 //! commanded periods, including `T_d = T_s` worms).
 
-use crate::friction::{Contact, Kind, Motion, TwinWorm, Worm};
+use crate::motion::{Contact, Motion};
 use crate::params::Params;
 use crate::profile::Local;
+use crate::twin::{Kind, TwinWorm};
+use crate::worm::Worm;
 
 /// A sliding friction law `F(T_s,eff, T_d,eff, ω)` used in the `Slide` phase.
 pub(crate) trait SlidingLaw {
@@ -407,7 +409,7 @@ mod tests {
     }
 
     /// Slides on the default position-dependent profile, compared with a 1 µs RK4 reference
-    /// that evaluates the DESIGN formula with std `cos` at every stage.
+    /// that evaluates the default profile formula with std `cos` at every stage.
     #[test]
     fn sliding_matches_a_fine_reference_integration() {
         // (θ0, ω0, torque, duration): slow with re-expansions every ~2 periods; fast with
