@@ -1,6 +1,6 @@
 //! The firmware and the host compute the same bits.
 //!
-//! The scenario of `twinworm_control::hil` (12 moves of the Table 1 protocol, fuzzy-2 PD in
+//! The scenario of `twinworm_hil` (12 moves of the Table 1 protocol, fuzzy-2 PD in
 //! `f32`, plant in `f64`) runs here on the host and, in `firmware/`, on QEMU's emulated
 //! Cortex-M4F. Both print the same lines — per move the final error in counts, the final `Kp`
 //! as `f32` bits and an FNV-1a hash of every tick's counts and torque bits; then a hash of the

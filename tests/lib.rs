@@ -1,4 +1,4 @@
-//! Integration tests: the paper's claims, and DESIGN's, checked on the simulator.
+//! Integration tests: the paper's claims, and those of `docs/design.md`, checked on the simulator.
 //!
 //! One test crate (`tests/lib.rs` plus modules), so the simulator and the controllers are
 //! compiled once for all of them.
@@ -8,6 +8,7 @@ mod determinism;
 mod faults;
 mod firmware;
 mod fuzzy2_claims;
+mod golden;
 mod identify;
 mod pd_claims;
 mod telemetry;

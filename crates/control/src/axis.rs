@@ -4,6 +4,7 @@ use crate::Real;
 
 /// Timing, encoder resolution and actuator range of the axis (SI at the worm wheel).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Axis<F> {
     /// Control period, s. Default 1 ms.
     pub period: F,
@@ -180,6 +181,11 @@ impl<F: Real> Estimator<F> {
 
 /// Which limit, if any, clipped the torque command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
 pub enum Saturation {
     /// The command is inside the range.
     #[default]

@@ -32,6 +32,7 @@ use twinworm_fuzzy::paper::OneInput;
 
 /// Configuration of the one-variable fuzzy adjustable PD.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Config<F, R = OneInput<F>> {
     /// The underlying PD (inertia, `ωn` of `Kp0`, `ζ`, axis).
     pub pd: pd::Config<F>,
@@ -46,6 +47,9 @@ pub struct Config<F, R = OneInput<F>> {
     /// Upper bound of `Kp` as a multiple of `Kp0`. Default 40 (checked for stability).
     pub kp_max_ratio: F,
     /// The rule base: the paper's 3 rules by default.
+    /// Not serialized: a configuration file or log names the paper's rules and reads them back
+    /// as the default.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub rules: R,
 }
 

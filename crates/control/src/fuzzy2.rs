@@ -32,6 +32,7 @@ use twinworm_fuzzy::paper::TwoInput;
 
 /// Configuration of the two-variable fuzzy adjustable PD.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Config<F, R = TwoInput<F>> {
     /// The underlying PD (inertia, `ωn` of `Kp0`, `ζ`, axis).
     pub pd: pd::Config<F>,
@@ -45,6 +46,9 @@ pub struct Config<F, R = TwoInput<F>> {
     /// default `J`, 1 ms and `ζ = 1` loses stability near 48; [`Config::validate`] checks it).
     pub kp_max_ratio: F,
     /// The rule base: the paper's 8 rules by default.
+    /// Not serialized: a configuration file or log names the paper's rules and reads them back
+    /// as the default.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub rules: R,
 }
 

@@ -28,6 +28,7 @@ use crate::{
 
 /// Configuration of a PD loop with real-axis poles.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Config<F> {
     /// Inertia at the worm wheel, kg·m² (identified or nominal). Default 1.62.
     pub inertia: F,

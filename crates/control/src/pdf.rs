@@ -27,6 +27,7 @@ use crate::{
 
 /// Configuration of a PDF controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Config<F> {
     /// Inertia at the worm wheel, kg·m². Default 1.62.
     pub inertia: F,

@@ -36,6 +36,7 @@ impl core::fmt::Display for FaultCause {
 
 /// Bounds the supervisor enforces.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Limits<F> {
     /// Largest tolerated `|target − counts|`, counts. Default 20 000 (≈ 36°).
     pub max_error_counts: i64,

@@ -1,5 +1,5 @@
 //! The identified model: the part of the plant parameters that the controllers and the
-//! experiments are designed from, as a TOML file (std feature `identify`).
+//! experiments are designed from, as a TOML file.
 //!
 //! The paper designs its controller "by using system parameters obtained from
 //! identification". A [`Model`] holds exactly those: the inertia `J` (for `Kd = 2ζ·sqrt(J·Kp)`
@@ -33,25 +33,14 @@ use twinworm_plant::{Harmonic, MAX_HARMONICS, ParamError, Params, Profile, WormF
 /// Version of the model file format this crate writes and reads.
 pub const FORMAT: u32 = 1;
 
-/// One term `amplitude·cos(order·θ − phase)` of a profile.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct HarmonicModel {
-    /// Cycles per wheel revolution (≥ 1).
-    pub order: u16,
-    /// Amplitude, N·m.
-    pub amplitude: f64,
-    /// Phase, rad.
-    pub phase: f64,
-}
-
 /// A friction profile `mean + Σ amplitude·cos(order·θ − phase)`, N·m.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProfileModel {
     /// Mean level, N·m (preload drag included).
     pub mean: f64,
-    /// At most [`MAX_HARMONICS`] harmonics.
+    /// At most [`MAX_HARMONICS`] harmonics (the plant's own [`Harmonic`] terms).
     #[serde(default)]
-    pub harmonics: Vec<HarmonicModel>,
+    pub harmonics: Vec<Harmonic>,
 }
 
 impl ProfileModel {
@@ -59,26 +48,13 @@ impl ProfileModel {
     pub fn of_profile(profile: &Profile, offset: f64) -> Self {
         Self {
             mean: profile.mean() + offset,
-            harmonics: profile
-                .harmonics()
-                .iter()
-                .map(|h| HarmonicModel {
-                    order: h.order,
-                    amplitude: h.amplitude,
-                    phase: h.phase,
-                })
-                .collect(),
+            harmonics: profile.harmonics().to_vec(),
         }
     }
 
     /// As a plant [`Profile`] (call [`Model::validate`] first for a clear error).
     pub fn to_profile(&self) -> Result<Profile, ParamError> {
-        let harmonics: Vec<Harmonic> = self
-            .harmonics
-            .iter()
-            .map(|h| Harmonic::new(h.order, h.amplitude, h.phase))
-            .collect();
-        Profile::from_slice(self.mean, &harmonics)
+        Profile::from_slice(self.mean, &self.harmonics)
     }
 
     /// `T(θ)`, N·m.
@@ -179,12 +155,22 @@ pub struct Model {
 }
 
 /// A model file that cannot be used.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum ModelError {
     /// The file could not be read or written.
-    Io(String),
-    /// Not valid TOML, or a field missing or of the wrong type (the parser's message names it).
-    Parse(String),
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Reading or writing: `read` or `write`.
+        action: &'static str,
+        /// The cause (shared, so the error stays cheap to clone).
+        source: std::sync::Arc<std::io::Error>,
+    },
+    /// Not valid TOML, or a field missing or of the wrong type (the parser's message names
+    /// it).
+    Parse(std::sync::Arc<toml::de::Error>),
+    /// The model could not be written as TOML.
+    Encode(std::sync::Arc<toml::ser::Error>),
     /// A field is NaN or infinite.
     NotFinite(String),
     /// A field is out of its domain.
@@ -199,15 +185,33 @@ pub enum ModelError {
 impl core::fmt::Display for ModelError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            Self::Io(e) => write!(f, "model file: {e}"),
-            Self::Parse(e) => write!(f, "model file: {}", e.trim_end()),
+            Self::Io {
+                path,
+                action,
+                source,
+            } => write!(
+                f,
+                "model file: cannot {action} {}: {source}",
+                path.display()
+            ),
+            Self::Parse(e) => write!(f, "model file: {}", e.to_string().trim_end()),
+            Self::Encode(e) => write!(f, "model file: {e}"),
             Self::NotFinite(field) => write!(f, "model file: `{field}` is not finite"),
             Self::Invalid { field, problem } => write!(f, "model file: `{field}` {problem}"),
         }
     }
 }
 
-impl std::error::Error for ModelError {}
+impl std::error::Error for ModelError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Io { source, .. } => Some(&**source),
+            Self::Parse(e) => Some(&**e),
+            Self::Encode(e) => Some(&**e),
+            Self::NotFinite(_) | Self::Invalid { .. } => None,
+        }
+    }
+}
 
 fn finite(x: f64, field: &str) -> Result<(), ModelError> {
     if x.is_finite() {
@@ -307,16 +311,17 @@ impl Model {
 
     /// Parses and validates a model from TOML text.
     pub fn from_toml_str(text: &str) -> Result<Self, ModelError> {
-        let model: Self = toml::from_str(text).map_err(|e| ModelError::Parse(e.to_string()))?;
+        let model: Self =
+            toml::from_str(text).map_err(|e| ModelError::Parse(std::sync::Arc::new(e)))?;
         model.validate()?;
         Ok(model)
     }
 
     /// The model as TOML text.
     pub fn to_toml_string(&self) -> Result<String, ModelError> {
-        let body = toml::to_string(self).map_err(|e| ModelError::Parse(e.to_string()))?;
+        let body = toml::to_string(self).map_err(|e| ModelError::Encode(std::sync::Arc::new(e)))?;
         Ok(format!(
-            "# twinworm identified model (twinworm-control {}).\n\
+            "# twinworm identified model (twinworm-lab {}).\n\
              # Units: inertia kg*m^2 at the worm wheel; friction N*m; phases rad.\n\
              # Profiles: T(theta) = mean + sum amplitude*cos(order*theta - phase), preload included.\n\
              # Worm A carries positive torque, worm B negative.\n{body}",
@@ -326,15 +331,21 @@ impl Model {
 
     /// Reads and validates the model file at `path`.
     pub fn load(path: &Path) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ModelError::Io(format!("cannot read {}: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+            path: path.to_path_buf(),
+            action: "read",
+            source: std::sync::Arc::new(e),
+        })?;
         Self::from_toml_str(&text)
     }
 
     /// Writes the model file at `path`.
     pub fn save(&self, path: &Path) -> Result<(), ModelError> {
-        std::fs::write(path, self.to_toml_string()?)
-            .map_err(|e| ModelError::Io(format!("cannot write {}: {e}", path.display())))
+        std::fs::write(path, self.to_toml_string()?).map_err(|e| ModelError::Io {
+            path: path.to_path_buf(),
+            action: "write",
+            source: std::sync::Arc::new(e),
+        })
     }
 }
 
@@ -391,7 +402,10 @@ mod tests {
             .unwrap();
         let err =
             Model::from_toml_str(&text.replace("inertia = 1.62", "inertia = nan")).unwrap_err();
-        assert_eq!(err, ModelError::NotFinite("inertia".into()));
+        assert!(
+            matches!(&err, ModelError::NotFinite(f) if f == "inertia"),
+            "{err}"
+        );
         let mut m = Model::of_params(&Params::default());
         m.worm_b.static_friction.harmonics[1].amplitude = f64::NAN;
         let text = m.to_toml_string().unwrap();

@@ -62,7 +62,8 @@ pub mod read;
 pub mod schema;
 
 pub use schema::{
-    CONFIG_TOPIC, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC, SampleMessage, SaturationTag, WormTag,
+    CONFIG_TOPIC, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC, SampleMessage, Saturation, Worm,
+    control_worm,
 };
 
 use serde::Serialize;
@@ -315,7 +316,7 @@ impl MoveLabel {
 /// The runner's [`Sink`] writing an MCAP log: samples, move summaries and the configuration.
 ///
 /// Call [`McapSink::begin_move`] before and [`McapSink::end_move`] after each
-/// [`crate::run::Runner::run_move`]; samples recorded without them still get a monotonic log
+/// [`twinworm_control::run::Runner::run_move`]; samples recorded without them still get a monotonic log
 /// time (a tick index that does not grow starts a new move) but no summary.
 pub struct McapSink<W: Write + Seek> {
     log: Log<W>,
@@ -328,7 +329,7 @@ pub struct McapSink<W: Write + Seek> {
     last_tick: Option<u32>,
     move_index: u32,
     label: MoveLabel,
-    worm: Option<WormTag>,
+    worm: Option<Worm>,
     ended: bool,
     /// The first failed write: the runner may drop a sink error (the move goes on), so the
     /// sink keeps it for `end_move` and `finish`.
@@ -526,7 +527,7 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
             .saturating_add(u64::from(s.tick).saturating_mul(self.period_ns));
         self.last_tick = Some(s.tick);
         let o = &s.output;
-        self.worm = WormTag::carrying(o.torque, self.worm);
+        self.worm = control_worm(o.torque, self.worm);
         let message = SampleRef {
             move_index: self.move_index,
             tick: s.tick,
@@ -544,7 +545,7 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
             kp: o.kp,
             kd: o.kd,
             delta_kp: o.delta_kp,
-            saturation: o.saturation.into(),
+            saturation: o.saturation,
             worm: self.worm,
             fault: s.fault.map(FaultText),
         };
@@ -577,8 +578,8 @@ struct SampleRef {
     kp: f64,
     kd: f64,
     delta_kp: f64,
-    saturation: SaturationTag,
-    worm: Option<WormTag>,
+    saturation: Saturation,
+    worm: Option<Worm>,
     fault: Option<FaultText>,
 }
 

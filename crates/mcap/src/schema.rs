@@ -25,48 +25,19 @@ pub const MOVE_SCHEMA: &str = "twinworm.Move";
 /// Schema name of the configuration.
 pub const CONFIG_SCHEMA: &str = "twinworm.Config";
 
-/// Which limit clipped the torque command (as logged).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SaturationTag {
-    /// Inside the range.
-    None,
-    /// Clipped to `+torque_limit`.
-    Upper,
-    /// Clipped to `−torque_limit`.
-    Lower,
-}
+pub use twinworm_control::Saturation;
+pub use twinworm_plant::Worm;
 
-impl From<twinworm_control::Saturation> for SaturationTag {
-    fn from(s: twinworm_control::Saturation) -> Self {
-        match s {
-            twinworm_control::Saturation::None => Self::None,
-            twinworm_control::Saturation::Upper => Self::Upper,
-            twinworm_control::Saturation::Lower => Self::Lower,
-        }
-    }
-}
-
-/// The control worm (twin-worm power flow: worm A carries positive torque, worm B negative).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum WormTag {
-    /// Positive wheel torque.
-    A,
-    /// Negative wheel torque.
-    B,
-}
-
-impl WormTag {
-    /// The control worm after commanding `torque` (N·m): A if positive, B if negative,
-    /// `previous` at zero or NaN (the last control worm stays in mesh).
-    pub fn carrying(torque: f64, previous: Option<Self>) -> Option<Self> {
-        if torque > 0.0 {
-            Some(Self::A)
-        } else if torque < 0.0 {
-            Some(Self::B)
-        } else {
-            previous
-        }
+/// The control worm after commanding `torque` (N·m), as the twin-worm power flow has it: A
+/// if positive, B if negative, `previous` at zero or NaN (the last control worm stays in
+/// mesh).
+pub fn control_worm(torque: f64, previous: Option<Worm>) -> Option<Worm> {
+    if torque > 0.0 {
+        Some(Worm::A)
+    } else if torque < 0.0 {
+        Some(Worm::B)
+    } else {
+        previous
     }
 }
 
@@ -118,10 +89,10 @@ pub struct SampleMessage {
     #[serde(deserialize_with = "nan_if_null")]
     pub delta_kp: f64,
     /// Which limit clipped the command.
-    pub saturation: SaturationTag,
+    pub saturation: Saturation,
     /// Control worm implied by the commands of this move so far (`null` until the first
     /// nonzero command).
-    pub worm: Option<WormTag>,
+    pub worm: Option<Worm>,
     /// The latched fault, if any (its description).
     pub fault: Option<String>,
 }

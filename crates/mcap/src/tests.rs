@@ -120,7 +120,7 @@ fn positive_torque_means_worm_a() {
     // The PD pushes forwards first: worm A from the first nonzero command on.
     let first = samples.iter().position(|s| s.output.torque != 0.0).unwrap();
     assert!(samples[first].output.torque > 0.0);
-    assert_eq!(log.samples[first].worm, Some(WormTag::A));
+    assert_eq!(log.samples[first].worm, Some(Worm::A));
     assert!(log.samples[..first].iter().all(|s| s.worm.is_none()));
 }
 

@@ -378,7 +378,7 @@ impl StribeckParams {
 /// With the `serde` feature, `Params` and every type in it implement `Serialize` and
 /// `Deserialize`. The keys are the field names (snake_case, as in the validation errors'
 /// dotted paths: `friction.worm_a.static_friction`); enum variants are snake_case too
-/// (`"dac": {"bits": 12}` or `"dac": "continuous"`; a worm is `"a"` or `"b"`). What a file
+/// (`"dac": {"bits": 12}` or `"dac": "continuous"`; a worm is `"A"` or `"B"`, as the logs write it). What a file
 /// may leave out follows what has a default:
 ///
 /// - `Params` and its parts with a `DEFAULT` (`actuator`, `encoder`, `friction`, `lugre`,
@@ -785,8 +785,8 @@ mod serde_tests {
             serde_json::to_string(&DacResolution::Continuous).unwrap(),
             r#""continuous""#
         );
-        assert_eq!(serde_json::to_string(&Worm::A).unwrap(), r#""a""#);
-        assert_eq!(serde_json::from_str::<Worm>(r#""b""#).unwrap(), Worm::B);
+        assert_eq!(serde_json::to_string(&Worm::A).unwrap(), r#""A""#);
+        assert_eq!(serde_json::from_str::<Worm>(r#""B""#).unwrap(), Worm::B);
     }
 
     /// The top-level keys of a model file, derived from serde: downstream parameter lists

@@ -1,6 +1,6 @@
 //! The experiments of the paper's Table 1, on the simulator (std).
 //!
-//! **Protocol** (DESIGN §5). A move goes from `target − step` (1°, the index step) to the
+//! **Protocol** (`docs/design.md` §5). A move goes from `target − step` (1°, the index step) to the
 //! target, at rest at both ends, and the final error is read at the end of a 1.5 s window.
 //! Targets come in three position classes picked from the static friction profile `T_s(θ)` of
 //! the control worm (see [`classes`]): where friction increases with position, where it
@@ -65,18 +65,45 @@ impl core::fmt::Display for ControllerKind {
     }
 }
 
+/// A name on the command line or in a file that names nothing known.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownName {
+    /// What was asked for: `controller`, `friction model`.
+    pub what: &'static str,
+    /// The name given.
+    pub name: String,
+    /// The names that exist, as a sentence (`pd, fuzzy1, fuzzy2 or pdf`).
+    pub expected: &'static str,
+}
+
+impl core::fmt::Display for UnknownName {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "unknown {} `{}` (expected {})",
+            self.what, self.name, self.expected
+        )
+    }
+}
+
+impl std::error::Error for UnknownName {}
+
 impl core::str::FromStr for ControllerKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
         Self::ALL
             .into_iter()
             .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown controller `{s}` (expected pd, fuzzy1, fuzzy2 or pdf)"))
+            .ok_or_else(|| UnknownName {
+                what: "controller",
+                name: s.to_string(),
+                expected: "pd, fuzzy1, fuzzy2 or pdf",
+            })
     }
 }
 
 /// The four controller configurations (f64 on the host).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Controllers {
     /// Fixed-gain PD.
     pub pd: pd::Config<f64>,
@@ -103,7 +130,7 @@ impl Controllers {
     /// `Kp0 = J·ωn²` and `Kd`; the friction level sets the fuzzy error scale
     /// `E_max = max_θ T_s(θ) / (Kp0·q)` (counts), the largest stop error a PD with `Kp0` can be
     /// left with on this model, so "error is large" means "as far as friction can hold a PD".
-    /// With the default model that is ≈ 23.6 counts (DESIGN's hand-tuned value: 20).
+    /// With the default model that is ≈ 23.6 counts (the hand-tuned default of the configuration: 20).
     pub fn designed_for(self, design: &Params) -> Self {
         let mut c = self.with_inertia(design.inertia);
         let f = &design.friction;
@@ -176,13 +203,15 @@ impl FrictionModel {
 }
 
 impl core::str::FromStr for FrictionModel {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
         [Self::Karnopp, Self::Stribeck, Self::LuGre]
             .into_iter()
             .find(|m| m.name() == s)
-            .ok_or_else(|| {
-                format!("unknown friction model `{s}` (expected karnopp, stribeck or lugre)")
+            .ok_or_else(|| UnknownName {
+                what: "friction model",
+                name: s.to_string(),
+                expected: "karnopp, stribeck or lugre",
             })
     }
 }

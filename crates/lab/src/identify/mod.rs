@@ -1,5 +1,5 @@
-//! System identification of the index table through the [`Hardware`] trait (std feature
-//! `identify`): the same code runs on the simulator and on a board.
+//! System identification of the index table through the [`Hardware`] trait: the same code
+//! runs on the simulator and on a board.
 //!
 //! The paper designs its controller "by using system parameters obtained from
 //! identification" for the model `T_in = J·θ'' + T_fric(θ)`. Three experiments, in order, each
@@ -324,7 +324,17 @@ impl core::fmt::Display for IdentifyError {
     }
 }
 
-impl std::error::Error for IdentifyError {}
+impl std::error::Error for IdentifyError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Hardware(kind) => Some(kind),
+            Self::Log(e) => Some(e),
+            Self::Read(e) => Some(e),
+            Self::Model(e) => Some(e),
+            Self::Config(_) | Self::Experiment(_) | Self::Fit(_) | Self::Inconsistent(_) => None,
+        }
+    }
+}
 
 impl From<ReadError> for IdentifyError {
     fn from(e: ReadError) -> Self {

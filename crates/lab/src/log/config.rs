@@ -1,12 +1,13 @@
 //! The configuration message: every parameter a run depends on, as JSON.
 //!
-//! The plant and controller parameter structs are `no_std` and carry no serde derives, so
-//! they are written out field by field here, with the same names as in Rust.
+//! The plant and controller parameters are written by their own serde derives (the `serde`
+//! features of `twinworm-plant` and `twinworm-control`), so the record has the field names of
+//! the Rust structs and a new parameter appears in it without an edit here.
 
 use crate::experiment::{Controllers, Protocol};
 use serde_json::{Value, json};
-use twinworm_control::{Axis, pd};
-use twinworm_plant::{DacResolution, Params, Profile, WormFriction};
+use twinworm_control::Axis;
+use twinworm_plant::Params;
 
 /// What a log records about its run (`/twinworm/config`).
 ///
@@ -119,110 +120,15 @@ impl twinworm_mcap::RunRecord for RunConfig {
     }
 }
 
-/// A friction profile `m + Σ aᵢ·cos(kᵢθ − φᵢ)` as `{mean, harmonics: [{order, amplitude,
-/// phase}]}` (N·m, rad).
-pub fn profile_json(p: &Profile) -> Value {
-    let harmonics: Vec<Value> = p
-        .harmonics()
-        .iter()
-        .map(|h| json!({ "order": h.order, "amplitude": h.amplitude, "phase": h.phase }))
-        .collect();
-    json!({ "mean": p.mean(), "harmonics": harmonics })
-}
-
-fn worm_json(w: &WormFriction) -> Value {
-    json!({
-        "static_friction": profile_json(&w.static_friction),
-        "dynamic_friction": profile_json(&w.dynamic_friction),
-    })
-}
-
-/// Every plant parameter, with the field names of [`Params`].
+/// Every plant parameter, with the field names of [`Params`] (its serde form).
 pub fn params_json(p: &Params) -> Value {
-    let dac = match p.actuator.dac {
-        DacResolution::Bits(n) => json!({ "bits": n }),
-        DacResolution::Continuous => json!("continuous"),
-    };
-    json!({
-        "inertia": p.inertia,
-        "period": p.period,
-        "teeth": p.teeth,
-        "actuator": {
-            "dac": dac,
-            "dac_min_v": p.actuator.dac_min_v,
-            "dac_max_v": p.actuator.dac_max_v,
-            "motor_gain": p.actuator.motor_gain,
-            "gear_ratio": p.actuator.gear_ratio,
-            "torque_limit": p.actuator.torque_limit,
-        },
-        "encoder": {
-            "counts_per_rev": p.encoder.counts_per_rev,
-            "noise": p.encoder.noise,
-        },
-        "friction": {
-            "worm_a": worm_json(&p.friction.worm_a),
-            "worm_b": worm_json(&p.friction.worm_b),
-            "preload_drag": p.friction.preload_drag,
-            "viscous": p.friction.viscous,
-            "zero_velocity_band": p.friction.zero_velocity_band,
-            "variation": p.friction.variation,
-        },
-        "lugre": {
-            "stiffness": p.lugre.stiffness,
-            "damping": p.lugre.damping,
-            "stribeck_velocity": p.lugre.stribeck_velocity,
-            "substep": p.lugre.substep,
-        },
-        "stribeck": { "stribeck_velocity": p.stribeck.stribeck_velocity },
-    })
-}
-
-fn axis_json(a: &Axis<f64>) -> Value {
-    json!({
-        "period": a.period,
-        "rad_per_count": a.rad_per_count,
-        "torque_limit": a.torque_limit,
-        "velocity_filter_tau": a.velocity_filter_tau,
-    })
-}
-
-fn pd_json(c: &pd::Config<f64>) -> Value {
-    json!({
-        "inertia": c.inertia,
-        "omega_n": c.omega_n,
-        "zeta": c.zeta,
-        "axis": axis_json(&c.axis),
-    })
+    serde_json::to_value(p).unwrap_or(Value::Null)
 }
 
 /// The four controller configurations, with the field names of their `Config` structs (the
-/// rule bases are the paper's and are named, not listed).
+/// rule bases are the paper's and are not listed).
 pub fn controllers_json(c: &Controllers) -> Value {
-    json!({
-        "pd": pd_json(&c.pd),
-        "fuzzy1": {
-            "pd": pd_json(&c.fuzzy1.pd),
-            "error_scale_counts": c.fuzzy1.error_scale_counts,
-            "gain_step": c.fuzzy1.gain_step,
-            "still_ticks": c.fuzzy1.still_ticks,
-            "max_adjustments": c.fuzzy1.max_adjustments,
-            "kp_max_ratio": c.fuzzy1.kp_max_ratio,
-            "rules": "paper, one input (3 rules)",
-        },
-        "fuzzy2": {
-            "pd": pd_json(&c.fuzzy2.pd),
-            "error_scale_counts": c.fuzzy2.error_scale_counts,
-            "velocity_scale": c.fuzzy2.velocity_scale,
-            "gain_step": c.fuzzy2.gain_step,
-            "kp_max_ratio": c.fuzzy2.kp_max_ratio,
-            "rules": "paper, two inputs (8 rules)",
-        },
-        "pdf": {
-            "inertia": c.pdf.inertia,
-            "pole": c.pdf.pole,
-            "axis": axis_json(&c.pdf.axis),
-        },
-    })
+    serde_json::to_value(c).unwrap_or(Value::Null)
 }
 
 #[cfg(test)]
@@ -237,6 +143,9 @@ mod tests {
         assert_eq!(a["harmonics"][1]["order"], 90);
         assert_eq!(v["inertia"], 1.62);
         assert_eq!(v["actuator"]["dac"]["bits"], 12);
+        // The record reads back as the same parameters.
+        let back: Params = serde_json::from_value(v).unwrap();
+        assert_eq!(back, Params::default());
     }
 
     #[test]

@@ -7,7 +7,7 @@
 mod config;
 mod table;
 
-pub use config::{RunConfig, controllers_json, params_json, profile_json};
+pub use config::{RunConfig, controllers_json, params_json};
 pub use table::{TableLogError, log_table};
 
 use crate::experiment::{ControllerKind, MoveSpec};
