@@ -5,7 +5,8 @@
 //! so every 150 ms holds a full move: breakaway, saturated acceleration, sliding, braking, the
 //! stop and a stuck tail (about a third of the periods end stuck with the default Karnopp
 //! plant). The PD costs a few ns of the time.
-//! Goal (DESIGN §7): the closed loop at ≥ 1 M ticks/s, i.e. the period well under 1 µs.
+//! Goal (docs/design.md §7): the rigid closed loop at ≥ 10 M ticks/s, i.e. controller tick and
+//! plant period together ≤ 100 ns.
 
 use criterion::{Criterion, criterion_group};
 use std::hint::black_box;

@@ -1,9 +1,11 @@
 //! Torque command to a 12-bit DAC code.
 //!
-//! The chain of the plant model (DESIGN §3): torque at the worm wheel `u` (N·m) → amplifier
-//! input `V = u / (N·K)` volts → DAC code. A 12-bit DAC behind a bipolar output stage spans
-//! `±V_fs` with offset binary: code 0 is `−V_fs`, code 4095 is `+V_fs`, and zero volts falls
-//! between 2047 and 2048. So
+//! The chain of the plant model (docs/design.md §3.2): torque at the worm wheel `u` (N·m) →
+//! amplifier input `V = u / (N·K)` volts → DAC code. A 12-bit DAC behind a bipolar output
+//! stage spans `±V_fs` with offset binary: code 0 is `−V_fs`, code 4095 is `+V_fs`, and zero
+//! volts falls between 2047 and 2048 (the simulated DAC of the plant model instead puts 0 V
+//! exactly at code 2048, one code being 20 V/4096; a real board follows its converter's data
+//! sheet, as here). So
 //!
 //! ```text
 //! code = round(2047.5 · (1 + u / (N·K·V_fs)))   clamped into 0..=4095
