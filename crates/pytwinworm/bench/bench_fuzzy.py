@@ -190,7 +190,7 @@ def main(argv: Optional[List[str]] = None) -> int:
               f"{many / base_many:,.0f}x per array point than {label.split(' (')[0]}")
     goals = [("one evaluate <= 1 us", base_one <= 1e-6),
              ("evaluate_many <= 100 ns per point", base_many <= 100e-9)]
-    print("goals (DESIGN §7): " + "; ".join(f"{g}: {'met' if ok else 'NOT met'}"
+    print("budgets (docs/design.md): " + "; ".join(f"{g}: {'met' if ok else 'NOT met'}"
                                              for g, ok in goals))
     return 0
 

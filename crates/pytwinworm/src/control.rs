@@ -27,11 +27,6 @@ pub enum ControllerConfig {
     Pdf(pdf::Config<f64>),
 }
 
-/// A controller validation error, as a `ValueError` naming the keyword.
-pub fn config_error(e: ConfigError) -> PyErr {
-    value_error(e.to_string())
-}
-
 /// The paper's one-input rule base as a [`System`] (its default options are valid; a
 /// failure would be a bug of the fuzzy crate, reported as `RuntimeError`).
 fn paper_one() -> PyResult<System> {
@@ -324,7 +319,7 @@ macro_rules! controller_class {
                         config.set(&string("keyword", &k)?, &v)?;
                     }
                 }
-                config.validate().map_err(config_error)?;
+                config.validate().map_err(crate::error::Error::from)?;
                 Ok(Self { config })
             }
         }

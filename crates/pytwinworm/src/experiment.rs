@@ -1,11 +1,12 @@
 //! The paper's Table 1 on the simulator, from Python (`pytwinworm.run_table`).
 //!
-//! The experiment is `twinworm_control::experiment::run_table` itself (rayon in parallel, the
+//! The experiment is `twinworm_lab::experiment::run_table` itself (rayon in parallel, the
 //! GIL released); the table crosses into Python as its serde JSON, which `pytwinworm.Table`
 //! keeps, so that printing it uses the Rust `Table::render` and pickling is plain data.
 
 use crate::control::{ControllerConfig, controller_config};
 use crate::convert::{integer, number, string, value_error};
+use crate::error::Error;
 use crate::fuzzy::Engine;
 use crate::plant::{Model, PyPlant};
 use numpy::IntoPyArray;
@@ -15,23 +16,12 @@ use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicU64, Ordering};
 use twinworm_control::telemetry::Sample;
 use twinworm_lab::experiment::{
-    self, ControllerKind, Controllers, ExperimentError, FrictionModel, MoveSpec, Protocol, Table,
+    self, ControllerKind, Controllers, FrictionModel, MoveSpec, Protocol, Table,
     classes::PositionClass,
 };
 use twinworm_lab::log::{self as mcap, RunConfig};
 use twinworm_mcap::{McapSink, TelemetryError};
 use twinworm_plant::Params;
-
-/// Converts the experiment's error; all of them come from bad arguments.
-fn experiment_error(e: ExperimentError) -> PyErr {
-    match e {
-        ExperimentError::Plant(p) => crate::plant::param_error(p),
-        ExperimentError::Controller(c) => crate::control::config_error(c),
-        ExperimentError::Protocol(field) => {
-            value_error(format!("{field}: invalid protocol parameter"))
-        }
-    }
-}
 
 /// The experiment's four configurations from `{"pd": PD(...), ...}` (missing: defaults).
 fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
@@ -87,7 +77,7 @@ fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
 /// The plant's parameters and friction model (the experiment has no frictionless model).
 fn plant_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Params, FrictionModel)> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok((Params::DEFAULT, FrictionModel::Karnopp));
+        return Ok((Params::DEFAULT, FrictionModel::default()));
     };
     let p = obj.cast::<PyPlant>().map_err(|_| {
         value_error(format!(
@@ -97,9 +87,7 @@ fn plant_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Params, FrictionModel)
     })?;
     let p = p.get();
     let friction = match p.model {
-        Model::Karnopp => FrictionModel::Karnopp,
-        Model::Stribeck => FrictionModel::Stribeck,
-        Model::LuGre => FrictionModel::LuGre,
+        Model::Friction(m) => m,
         Model::Frictionless => {
             return Err(value_error(
                 "plant: the Table 1 experiment needs friction (model karnopp, stribeck or \
@@ -182,7 +170,7 @@ pub fn run_table_json<'py>(
         })?,
         friction,
     };
-    protocol.validate().map_err(experiment_error)?;
+    protocol.validate().map_err(Error::from)?;
     if protocol.targets_per_class.saturating_mul(protocol.repeats) > 1_000_000 {
         return Err(value_error(format!(
             "targets_per_class x repeats: at most 1,000,000 moves per class and controller, \
@@ -190,9 +178,7 @@ pub fn run_table_json<'py>(
             protocol.targets_per_class, protocol.repeats
         )));
     }
-    controllers
-        .validate()
-        .map_err(crate::control::config_error)?;
+    controllers.validate().map_err(Error::from)?;
     let progress = progress.filter(|p| !p.is_none());
     if let Some(p) = progress
         && !p.is_callable()
@@ -209,7 +195,7 @@ pub fn run_table_json<'py>(
         None => (params, controllers),
         Some(d) => (*d, controllers.designed_for(d)),
     };
-    let run = || -> Result<Table, TableError> {
+    let run = || -> Result<Table, Error> {
         let tick = || {
             done.fetch_add(1, Ordering::Relaxed);
         };
@@ -253,26 +239,8 @@ pub fn run_table_json<'py>(
                 None => Ok(result),
             }
         })?,
-    }
-    .map_err(|e| match e {
-        TableError::Experiment(e) => experiment_error(e),
-        TableError::Log(path, e) => crate::telemetry::write_error(&path, &e),
-    })?;
+    }?;
     table_json(&table)
-}
-
-/// Why a Table 1 run failed.
-enum TableError {
-    /// Bad arguments.
-    Experiment(ExperimentError),
-    /// The log at this path could not be written.
-    Log(std::path::PathBuf, TelemetryError),
-}
-
-impl From<ExperimentError> for TableError {
-    fn from(e: ExperimentError) -> Self {
-        Self::Experiment(e)
-    }
 }
 
 /// Runs every move of `plan` once, writes it to the MCAP log at `path`
@@ -284,7 +252,7 @@ fn log_moves(
     plan: &experiment::TablePlan,
     protocol: &Protocol,
     progress: &(dyn Fn() + Sync),
-) -> Result<Table, TableError> {
+) -> Result<Table, Error> {
     let mut config = RunConfig::new("run_table")
         .with_seed(protocol.seed)
         .with_plant(plant)
@@ -293,11 +261,11 @@ fn log_moves(
     if let Some(d) = design {
         config = config.with_design(d);
     }
-    let at = |e: TelemetryError| TableError::Log(path.to_path_buf(), e);
+    let at = |e: TelemetryError| Error::Write(path.to_path_buf(), e);
     let mut sink = McapSink::create(path, &config).map_err(at)?;
     let results =
         mcap::log_table(&mut sink, plant, plan, protocol, progress).map_err(|e| match e {
-            mcap::TableLogError::Experiment(e) => TableError::Experiment(e),
+            mcap::TableLogError::Experiment(e) => e.into(),
             mcap::TableLogError::Telemetry(e) => at(e),
         })?;
     sink.finish().map_err(at)?;
@@ -320,7 +288,7 @@ pub type PaperRow = (&'static str, (f64, f64), (f64, f64));
 pub fn paper_table() -> Vec<PaperRow> {
     experiment::table::PAPER
         .iter()
-        .map(|(c, f, p)| (crate::plant::class_name(*c), (f[0], f[1]), (p[0], p[1])))
+        .map(|(c, f, p)| (c.name(), (f[0], f[1]), (p[0], p[1])))
         .collect()
 }
 
@@ -339,15 +307,15 @@ pub fn reference_run_move<'py>(
     pdf_pole: f64,
     friction: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let kind: ControllerKind = controller.parse().map_err(value_error)?;
+    let kind: ControllerKind = controller.parse().map_err(Error::from)?;
     let protocol = Protocol {
         step,
         window,
         seed,
-        friction: friction.parse().map_err(value_error)?,
+        friction: friction.parse().map_err(Error::from)?,
         ..Protocol::default()
     };
-    protocol.validate().map_err(experiment_error)?;
+    protocol.validate().map_err(Error::from)?;
     let mut controllers = Controllers::default();
     controllers.pdf.pole = pdf_pole;
     let spec = MoveSpec {
@@ -366,7 +334,7 @@ pub fn reference_run_move<'py>(
         &spec,
         &mut samples,
     )
-    .map_err(experiment_error)?;
+    .map_err(Error::from)?;
     let d = PyDict::new(py);
     let col = |f: &dyn Fn(&Sample<f64>) -> f64| -> Vec<f64> { samples.iter().map(f).collect() };
     d.set_item(

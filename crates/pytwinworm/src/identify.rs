@@ -1,38 +1,20 @@
 //! System identification from Python (`pytwinworm.identify`), over
-//! `twinworm_control::identify` and the model file of `twinworm_control::model`.
+//! `twinworm_lab::identify` and the model file of `twinworm_lab::model`.
 //!
 //! Results cross as JSON (the crate's serde types) and the model as its TOML text, which the
 //! Python `Model` keeps: plain data that pickles and round-trips through the model file.
 
 use crate::convert::value_error;
-use crate::plant::{PyPlant, param_error};
+use crate::error::Error;
+use crate::plant::PyPlant;
 use pyo3::exceptions::{PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use twinworm_lab::identify::{self, Identification, IdentifyError};
-use twinworm_lab::model::{Model, ModelError};
+use twinworm_lab::identify::{self, Identification};
+use twinworm_lab::model::Model;
 use twinworm_mcap as mcap;
 use twinworm_plant::Params;
-
-/// Maps an identification error: bad configuration `ValueError`, log I/O `OSError`, a failed
-/// experiment or fit `RuntimeError`.
-fn identify_error(e: IdentifyError) -> PyErr {
-    match &e {
-        IdentifyError::Config(field) => value_error(format!("config.{field}: {e}")),
-        IdentifyError::Log(mcap::TelemetryError::Io(_)) => PyOSError::new_err(e.to_string()),
-        IdentifyError::Read(mcap::read::ReadError::Io(_)) => PyOSError::new_err(e.to_string()),
-        IdentifyError::Read(_) | IdentifyError::Inconsistent(_) => value_error(e.to_string()),
-        _ => PyRuntimeError::new_err(e.to_string()),
-    }
-}
-
-fn model_error(e: ModelError) -> PyErr {
-    match e {
-        ModelError::Io(msg) => PyOSError::new_err(msg),
-        other => value_error(other.to_string()),
-    }
-}
 
 /// Overlays `overrides` on `base`, naming any key that `base` does not have.
 fn merge(base: &mut Value, overrides: &Value, path: &str) -> Result<(), String> {
@@ -73,7 +55,7 @@ pub fn config_for(params: &Params, overrides: Option<&str>) -> Result<identify::
 
 /// An identification as JSON: the model (and its TOML text) and the inertia estimate.
 fn identification_json(id: &Identification) -> PyResult<String> {
-    let toml = id.model.to_toml_string().map_err(model_error)?;
+    let toml = id.model.to_toml_string().map_err(Error::from)?;
     let v = serde_json::json!({
         "model": id.model,
         "model_toml": toml,
@@ -109,7 +91,7 @@ pub fn identify_json(
         .clone();
     let params = plant.params;
     let config = config_for(&params, config_json).map_err(value_error)?;
-    config.validate().map_err(identify_error)?;
+    config.validate().map_err(Error::from)?;
     let id = py.detach(|| run(&params, seed, &config, mcap.as_deref()))?;
     identification_json(&id)
 }
@@ -121,16 +103,15 @@ fn run(
     mcap: Option<&Path>,
 ) -> PyResult<Identification> {
     let Some(path) = mcap else {
-        return identify::run_on_sim(params, seed, config, None).map_err(identify_error);
+        return Ok(identify::run_on_sim(params, seed, config, None).map_err(Error::from)?);
     };
-    let at = |e: &mcap::TelemetryError| crate::telemetry::write_error(path, e);
-    let log = mcap::Log::create(path, &mcap::Options::default()).map_err(|e| at(&e))?;
-    let mut trace_log =
-        identify::log::McapTraceLog::new(log, config, Some(params)).map_err(|e| at(&e))?;
+    let at = |e: mcap::TelemetryError| PyErr::from(Error::Write(path.to_path_buf(), e));
+    let log = mcap::Log::create(path, &mcap::Options::default()).map_err(at)?;
+    let mut trace_log = identify::log::McapTraceLog::new(log, config, Some(params)).map_err(at)?;
     let id =
-        identify::run_on_sim(params, seed, config, Some(&mut trace_log)).map_err(identify_error)?;
-    trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
-    trace_log.finish().map_err(|e| at(&e))?;
+        identify::run_on_sim(params, seed, config, Some(&mut trace_log)).map_err(Error::from)?;
+    trace_log.write_model(0, &id.model).map_err(at)?;
+    trace_log.finish().map_err(at)?;
     Ok(id)
 }
 
@@ -144,14 +125,14 @@ pub fn identify_mcap_json(py: Python<'_>, path: PathBuf) -> PyResult<String> {
             let (config, trace) = identify::log::read_trace(&bytes)?;
             identify::analyze(&trace, &config)
         })
-        .map_err(identify_error)?;
+        .map_err(Error::from)?;
     identification_json(&id)
 }
 
 /// Checks a model file's text; returns the model as JSON.
 #[pyfunction]
 pub fn model_json(toml: &str) -> PyResult<String> {
-    let m = Model::from_toml_str(toml).map_err(model_error)?;
+    let m = Model::from_toml_str(toml).map_err(Error::from)?;
     serde_json::to_string(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
@@ -160,14 +141,14 @@ pub fn model_json(toml: &str) -> PyResult<String> {
 pub fn model_of_plant(plant: PyRef<'_, PyPlant>) -> PyResult<String> {
     Model::of_params(&plant.params)
         .to_toml_string()
-        .map_err(model_error)
+        .map_err(|e| Error::from(e).into())
 }
 
 /// The plant `base` with the model's inertia and friction profiles (`Model::to_params`).
 #[pyfunction]
 pub fn model_to_plant(toml: &str, base: PyRef<'_, PyPlant>) -> PyResult<PyPlant> {
-    let m = Model::from_toml_str(toml).map_err(model_error)?;
-    let params = m.to_params(&base.params).map_err(model_error)?;
-    params.validate().map_err(param_error)?;
+    let m = Model::from_toml_str(toml).map_err(Error::from)?;
+    let params = m.to_params(&base.params).map_err(Error::from)?;
+    params.validate().map_err(Error::from)?;
     PyPlant::new_checked(params, base.model)
 }

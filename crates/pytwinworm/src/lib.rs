@@ -12,7 +12,8 @@
 //! - [`experiment`]: the paper's Table 1 (`run_table`);
 //! - [`telemetry`]: MCAP logs (`read_mcap`, the `mcap=` option of `simulate`/`run_table`);
 //! - [`identify`]: system identification on the simulator and the model file;
-//! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it.
+//! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it;
+//! - [`error`]: the one error type, [`error::Error`], and its mapping to Python exceptions.
 //!
 //! Long calls (`evaluate_many`, `simulate`, `run_table`) release the GIL. No code path panics
 //! on bad input: everything is checked and reported as `ValueError` first.
@@ -21,6 +22,7 @@
 
 pub mod control;
 pub mod convert;
+pub mod error;
 pub mod experiment;
 pub mod fuzzy;
 pub mod identify;
@@ -42,13 +44,13 @@ mod _pytwinworm {
     };
 
     #[pymodule_export]
-    use crate::plant::PyPlant;
+    use crate::plant::{PyPlant, plant_serde_fields};
 
     #[pymodule_export]
     use crate::control::{PyFuzzy1, PyFuzzy2, PyPd, PyPdf};
 
     #[pymodule_export]
-    use crate::sim::simulate_columns;
+    use crate::sim::{simulate_columns, write_torque_probe};
 
     #[pymodule_export]
     use crate::experiment::{paper_table, reference_run_move, render_table, run_table_json};

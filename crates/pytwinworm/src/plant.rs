@@ -1,189 +1,319 @@
 //! `pytwinworm.Plant`: the simulated mechanism's parameters and friction model.
 //!
-//! The nested Rust [`Params`] is flattened into one keyword per field (table [`FIELDS`]), so
-//! that `Plant(inertia=2.0, preload_drag=0.3)` reads naturally; a validation error of the
-//! plant crate, which names the Rust field (`actuator.torque_limit`), is reported under the
-//! keyword (`torque_limit`).
+//! The nested Rust [`Params`] is flattened into one keyword per field, so that
+//! `Plant(inertia=2.0, preload_drag=0.3)` reads naturally. The keywords come from the serde
+//! form of `Params` ([`fields`]): adding a field to the plant crate adds its keyword here. A
+//! validation error of the plant crate, which names the serde path (`actuator.torque_limit`),
+//! is reported under the keyword (`torque_limit`); `Plant.PATHS` maps one to the other.
 
 use crate::convert::{integer, number, sequence, string, type_name, value_error};
-use pyo3::exceptions::PyTypeError;
+use crate::error::Error;
+use pyo3::exceptions::{PyAttributeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use twinworm_lab::experiment::classes::{self, PositionClass};
-use twinworm_plant::{DacResolution, Harmonic, MAX_HARMONICS, ParamError, Params, Profile, Worm};
+use serde_json::Value;
+use std::sync::OnceLock;
+use twinworm_control::sim::PositionClass;
+use twinworm_lab::experiment::{FrictionModel, classes};
+use twinworm_plant::{DacResolution, Harmonic, MAX_HARMONICS, Params, Profile, Worm};
 
-/// The friction model of the simulation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The friction model of a simulation: one of the laboratory's [`FrictionModel`]s, or no
+/// friction at all.
+///
+/// Only [`Frictionless`](Self::Frictionless) is pytwinworm's own: the Table 1 experiment
+/// needs friction, so the laboratory's enum has no such variant, while `simulate` can run
+/// the ideal mechanism ([`twinworm_plant::Frictionless`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Model {
-    /// Karnopp stick-slip (the paper's simulation model, the default).
-    #[default]
-    Karnopp,
-    /// LuGre (Canudas de Wit et al. 1995).
-    LuGre,
-    /// Karnopp with a Stribeck sliding curve.
-    Stribeck,
+    /// A friction law of the laboratory (Karnopp, the paper's, by default).
+    Friction(FrictionModel),
     /// No friction at all.
     Frictionless,
 }
 
-impl Model {
-    /// All models with their Python names.
-    pub const ALL: [(Self, &'static str); 4] = [
-        (Self::Karnopp, "karnopp"),
-        (Self::LuGre, "lugre"),
-        (Self::Stribeck, "stribeck"),
-        (Self::Frictionless, "frictionless"),
-    ];
+impl Default for Model {
+    fn default() -> Self {
+        Self::Friction(FrictionModel::default())
+    }
+}
 
-    /// The Python name.
+impl Model {
+    /// The Python name of the frictionless model.
+    const FRICTIONLESS: &'static str = "frictionless";
+
+    /// The Python name: [`FrictionModel::name`], or `"frictionless"`.
     pub fn name(self) -> &'static str {
-        Self::ALL
-            .iter()
-            .find(|(m, _)| *m == self)
-            .map_or("karnopp", |(_, n)| n)
+        match self {
+            Self::Friction(m) => m.name(),
+            Self::Frictionless => Self::FRICTIONLESS,
+        }
     }
 
     /// Parses a Python name.
     pub fn parse(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .iter()
-            .find(|(_, n)| *n == s)
-            .map(|(m, _)| *m)
-            .ok_or_else(|| {
-                format!(
-                    "model: expected \"karnopp\", \"lugre\", \"stribeck\" or \"frictionless\", \
-                     got {s:?}"
-                )
+        if s == Self::FRICTIONLESS {
+            return Ok(Self::Frictionless);
+        }
+        s.parse()
+            .map(Self::Friction)
+            .map_err(|e: <FrictionModel as core::str::FromStr>::Err| {
+                format!("model: {e}; or {:?}", Self::FRICTIONLESS)
             })
     }
 }
 
-/// Python keyword, Rust field path of [`ParamError`], and what it is.
-pub const FIELDS: &[(&str, &str, &str)] = &[
-    ("inertia", "inertia", "inertia J at the wheel, kg·m²"),
-    ("period", "period", "control period, s"),
-    ("teeth", "teeth", "teeth Z of the worm wheel"),
+/// How a parameter's value crosses into Python, told by its default in the serde tree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    /// A float: a Python number, finite.
+    Float,
+    /// An unsigned integer (its width is checked by deserializing).
+    Integer,
+    /// A [`Profile`]: a number (flat) or `(mean, ((order, amplitude, phase), ...))`.
+    Profile,
+    /// A [`DacResolution`]: bits, or `None` for an unquantised converter.
+    Dac,
+}
+
+/// One parameter: its Python keyword and the path of its key in the plant's serde tree (the
+/// model-file key, also the field that [`ParamError`] names).
+#[derive(Debug)]
+pub struct Field {
+    /// The Python keyword.
+    pub keyword: String,
+    /// The dotted serde path, `actuator.torque_limit`.
+    pub path: String,
+    keys: Vec<String>,
+    kind: Kind,
+}
+
+/// Sections of [`Params`] whose keywords carry the section's name (`lugre_stiffness`): their
+/// fields alone would be vague, or clash (`stribeck_velocity`).
+const PREFIXED: &[&str] = &["lugre"];
+
+/// Keywords that are not the rule's of [`fields`]; kept because users and tests know them.
+const RENAMED: &[(&str, &str)] = &[
+    ("actuator.dac", "dac_bits"),
+    ("encoder.noise", "encoder_noise"),
+];
+
+/// What each parameter is, by serde path, for `Plant.PARAMETERS` (help text only: a field
+/// missing here is still a keyword, described by its path). The units and meanings are
+/// those documented on `twinworm_plant::Params`.
+const DESCRIPTIONS: &[(&str, &str)] = &[
+    ("inertia", "inertia J at the wheel, kg·m²"),
+    ("period", "control period, s"),
+    ("teeth", "teeth Z of the worm wheel"),
     (
-        "dac_bits",
         "actuator.dac",
         "DAC resolution in bits (1..=24), None: unquantised",
     ),
-    ("dac_min_v", "actuator.dac_min_v", "lowest DAC output, V"),
+    ("actuator.dac_min_v", "lowest DAC output, V"),
+    ("actuator.dac_max_v", "upper end of the DAC range, V"),
+    ("actuator.motor_gain", "motor torque per DAC volt, N·m/V"),
+    ("actuator.gear_ratio", "worm gear ratio N"),
+    ("actuator.torque_limit", "wheel torque saturation, N·m"),
+    ("encoder.counts_per_rev", "encoder counts per revolution"),
+    ("encoder.noise", "encoder read noise, counts (1σ)"),
     (
-        "dac_max_v",
-        "actuator.dac_max_v",
-        "upper end of the DAC range, V",
-    ),
-    (
-        "motor_gain",
-        "actuator.motor_gain",
-        "motor torque per DAC volt, N·m/V",
-    ),
-    ("gear_ratio", "actuator.gear_ratio", "worm gear ratio N"),
-    (
-        "torque_limit",
-        "actuator.torque_limit",
-        "wheel torque saturation, N·m",
-    ),
-    (
-        "counts_per_rev",
-        "encoder.counts_per_rev",
-        "encoder counts per revolution",
-    ),
-    (
-        "encoder_noise",
-        "encoder.noise",
-        "encoder read noise, counts (1σ)",
-    ),
-    (
-        "static_friction_a",
         "friction.worm_a.static_friction",
         "static friction profile of worm A, (mean, ((order, amplitude, phase), ...)), N·m",
     ),
     (
-        "dynamic_friction_a",
         "friction.worm_a.dynamic_friction",
         "dynamic friction profile of worm A, N·m",
     ),
     (
-        "static_friction_b",
         "friction.worm_b.static_friction",
         "static friction profile of worm B, N·m",
     ),
     (
-        "dynamic_friction_b",
         "friction.worm_b.dynamic_friction",
         "dynamic friction profile of worm B, N·m",
     ),
+    ("friction.preload_drag", "preload drag T_pre, N·m"),
+    ("friction.viscous", "viscous coefficient B, N·m·s/rad"),
     (
-        "preload_drag",
-        "friction.preload_drag",
-        "preload drag T_pre, N·m",
-    ),
-    (
-        "viscous",
-        "friction.viscous",
-        "viscous coefficient B, N·m·s/rad",
-    ),
-    (
-        "zero_velocity_band",
         "friction.zero_velocity_band",
         "Karnopp zero-velocity band DV, rad/s",
     ),
     (
-        "variation",
         "friction.variation",
         "per-move friction variation, relative 1σ",
     ),
+    ("lugre.stiffness", "LuGre bristle stiffness σ0, N·m/rad"),
+    ("lugre.damping", "LuGre bristle damping σ1, N·m·s/rad"),
+    ("lugre.stribeck_velocity", "LuGre Stribeck velocity, rad/s"),
+    ("lugre.substep", "LuGre integration sub-step, s"),
     (
-        "lugre_stiffness",
-        "lugre.stiffness",
-        "LuGre bristle stiffness σ0, N·m/rad",
-    ),
-    (
-        "lugre_damping",
-        "lugre.damping",
-        "LuGre bristle damping σ1, N·m·s/rad",
-    ),
-    (
-        "lugre_stribeck_velocity",
-        "lugre.stribeck_velocity",
-        "LuGre Stribeck velocity, rad/s",
-    ),
-    (
-        "lugre_substep",
-        "lugre.substep",
-        "LuGre integration sub-step, s",
-    ),
-    (
-        "stribeck_velocity",
         "stribeck.stribeck_velocity",
         "Stribeck velocity of the Stribeck model, rad/s",
     ),
 ];
 
-/// The Python keyword(s) of a Rust field path.
-fn keyword_of(path: &str) -> String {
-    if let Some((k, _, _)) = FIELDS.iter().find(|(_, p, _)| *p == path) {
+/// The serde tree of `p` (exact: a `Value` keeps each f64's bits).
+fn tree(p: &Params) -> Value {
+    serde_json::to_value(p).unwrap_or(Value::Null)
+}
+
+/// The key paths of a serializer's JSON text, in the order written (the fields' declaration
+/// order; a `serde_json::Map` would sort them).
+fn key_paths_in_order(json: &str) -> Vec<Vec<String>> {
+    // Per open object or array: the key being written (objects only).
+    let mut stack: Vec<Option<String>> = Vec::new();
+    let mut out = Vec::new();
+    let mut last_string = String::new();
+    let mut chars = json.chars();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' => {
+                last_string.clear();
+                while let Some(c) = chars.next() {
+                    match c {
+                        '"' => break,
+                        '\\' => last_string.extend(chars.next()),
+                        c => last_string.push(c),
+                    }
+                }
+            }
+            '{' | '[' => stack.push(None),
+            '}' | ']' => {
+                stack.pop();
+            }
+            ':' => {
+                if let Some(top) = stack.last_mut() {
+                    *top = Some(core::mem::take(&mut last_string));
+                }
+                out.push(stack.iter().flatten().cloned().collect());
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The keyword of the parameter at `keys` by the rule: the last key; in a worm's friction
+/// (`friction.worm_a.static_friction`) the key and the worm (`static_friction_a`); in a
+/// [`PREFIXED`] section the section and the key; unless [`RENAMED`].
+fn rule_keyword(path: &str, keys: &[String]) -> String {
+    if let Some((_, k)) = RENAMED.iter().find(|(p, _)| *p == path) {
         return (*k).into();
     }
-    match path {
-        "friction.worm_a" => "static_friction_a/dynamic_friction_a".into(),
-        "friction.worm_b" => "static_friction_b/dynamic_friction_b".into(),
-        other => other.into(),
+    let last = keys.last().map_or("", String::as_str);
+    if let [.., worm, _] = keys
+        && let Some(w) = worm.strip_prefix("worm_")
+    {
+        return format!("{last}_{w}");
+    }
+    match keys {
+        [section, _] if PREFIXED.contains(&section.as_str()) => format!("{section}_{last}"),
+        _ => last.into(),
     }
 }
 
-/// A plant validation error, under the Python keyword.
-pub fn param_error(e: ParamError) -> PyErr {
-    let text = e.to_string();
-    let what = text.strip_prefix(e.field()).unwrap_or(&text).trim_start();
-    let keyword = match e {
-        // A pair in the wrong order: either keyword may be the one to fix.
-        ParamError::InvertedLimits("actuator.dac_min_v") => "dac_min_v/dac_max_v".into(),
-        _ => keyword_of(e.field()),
-    };
-    value_error(format!("{keyword} {what}"))
+/// Every parameter of [`Params`], in declaration order, from its serde form: a new field of
+/// the plant crate is a new keyword here with no edit.
+pub fn fields() -> &'static [Field] {
+    static FIELDS: OnceLock<Vec<Field>> = OnceLock::new();
+    FIELDS.get_or_init(|| {
+        let default = tree(&Params::DEFAULT);
+        let text = serde_json::to_string(&Params::DEFAULT).unwrap_or_default();
+        let mut out: Vec<Field> = Vec::new();
+        for keys in key_paths_in_order(&text) {
+            let path = keys.join(".");
+            // Inside a value already taken (a profile's mean, a DAC's bits).
+            if out
+                .iter()
+                .any(|f| path.starts_with(&format!("{}.", f.path)))
+            {
+                continue;
+            }
+            let Some(node) = node(&default, &keys) else {
+                continue;
+            };
+            let kind = match node {
+                Value::Number(n) if n.is_f64() => Kind::Float,
+                Value::Number(_) => Kind::Integer,
+                Value::Object(_) | Value::String(_)
+                    if serde_json::from_value::<Profile>(node.clone()).is_ok() =>
+                {
+                    Kind::Profile
+                }
+                Value::Object(_) | Value::String(_)
+                    if serde_json::from_value::<DacResolution>(node.clone()).is_ok() =>
+                {
+                    Kind::Dac
+                }
+                // A section: its fields follow.
+                _ => continue,
+            };
+            let mut keyword = rule_keyword(&path, &keys);
+            if out.iter().any(|f| f.keyword == keyword) {
+                // Two fields the rule names alike: the later one is spelt out in full.
+                keyword = keys.join("_");
+            }
+            out.push(Field {
+                keyword,
+                path,
+                keys,
+                kind,
+            });
+        }
+        out
+    })
+}
+
+/// The node at `keys` of `tree`.
+fn node<'a>(tree: &'a Value, keys: &[String]) -> Option<&'a Value> {
+    keys.iter().try_fold(tree, |v, k| v.get(k))
+}
+
+fn field(keyword: &str) -> Option<&'static Field> {
+    fields().iter().find(|f| f.keyword == keyword)
+}
+
+/// The Python keyword(s) of a serde path: a parameter's keyword, or those of every parameter
+/// under a section (`friction.worm_a`: `static_friction_a/dynamic_friction_a`).
+pub fn keyword_of(path: &str) -> String {
+    if let Some(f) = fields().iter().find(|f| f.path == path) {
+        return f.keyword.clone();
+    }
+    let under: Vec<&str> = fields()
+        .iter()
+        .filter(|f| f.path.starts_with(&format!("{path}.")))
+        .map(|f| f.keyword.as_str())
+        .collect();
+    if under.is_empty() {
+        path.into()
+    } else {
+        under.join("/")
+    }
+}
+
+/// Every key path of the serde form of `Params::default()`, sections and the keys inside
+/// values included, sorted (for the test that `Plant.PARAMETERS` covers the serde fields).
+#[pyfunction(name = "_plant_serde_fields")]
+pub fn plant_serde_fields() -> Vec<String> {
+    fn walk(v: &Value, prefix: &str, out: &mut std::collections::BTreeSet<String>) {
+        match v {
+            Value::Object(m) => {
+                for (k, v) in m {
+                    let path = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(v, &path, out);
+                    out.insert(path);
+                }
+            }
+            Value::Array(items) => items.iter().for_each(|v| walk(v, prefix, out)),
+            _ => {}
+        }
+    }
+    let mut out = std::collections::BTreeSet::new();
+    walk(&tree(&Params::default()), "", &mut out);
+    out.into_iter().collect()
 }
 
 fn profile_to_py<'py>(py: Python<'py>, p: &Profile) -> PyResult<Bound<'py, PyTuple>> {
@@ -245,101 +375,104 @@ fn profile_from_py(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<Profile> {
     Profile::from_slice(mean, &hs).map_err(|_| value_error(format!("{what}: too many harmonics")))
 }
 
-/// The value of keyword `name` of `p`.
-pub fn get_param<'py>(py: Python<'py>, p: &Params, name: &str) -> PyResult<Bound<'py, PyAny>> {
-    let f =
-        |x: f64| -> PyResult<Bound<'py, PyAny>> { Ok(pyo3::types::PyFloat::new(py, x).into_any()) };
-    match name {
-        "inertia" => f(p.inertia),
-        "period" => f(p.period),
-        "teeth" => Ok(p.teeth.into_pyobject(py)?.into_any()),
-        "dac_bits" => match p.actuator.dac {
-            DacResolution::Bits(n) => Ok(n.into_pyobject(py)?.into_any()),
-            DacResolution::Continuous => Ok(py.None().into_bound(py)),
-        },
-        "dac_min_v" => f(p.actuator.dac_min_v),
-        "dac_max_v" => f(p.actuator.dac_max_v),
-        "motor_gain" => f(p.actuator.motor_gain),
-        "gear_ratio" => f(p.actuator.gear_ratio),
-        "torque_limit" => f(p.actuator.torque_limit),
-        "counts_per_rev" => Ok(p.encoder.counts_per_rev.into_pyobject(py)?.into_any()),
-        "encoder_noise" => f(p.encoder.noise),
-        "static_friction_a" => {
-            Ok(profile_to_py(py, &p.friction.worm_a.static_friction)?.into_any())
-        }
-        "dynamic_friction_a" => {
-            Ok(profile_to_py(py, &p.friction.worm_a.dynamic_friction)?.into_any())
-        }
-        "static_friction_b" => {
-            Ok(profile_to_py(py, &p.friction.worm_b.static_friction)?.into_any())
-        }
-        "dynamic_friction_b" => {
-            Ok(profile_to_py(py, &p.friction.worm_b.dynamic_friction)?.into_any())
-        }
-        "preload_drag" => f(p.friction.preload_drag),
-        "viscous" => f(p.friction.viscous),
-        "zero_velocity_band" => f(p.friction.zero_velocity_band),
-        "variation" => f(p.friction.variation),
-        "lugre_stiffness" => f(p.lugre.stiffness),
-        "lugre_damping" => f(p.lugre.damping),
-        "lugre_stribeck_velocity" => f(p.lugre.stribeck_velocity),
-        "lugre_substep" => f(p.lugre.substep),
-        "stribeck_velocity" => f(p.stribeck.stribeck_velocity),
-        other => Err(pyo3::exceptions::PyAttributeError::new_err(format!(
-            "Plant has no parameter {other:?}"
-        ))),
-    }
+fn internal(e: impl core::fmt::Display) -> PyErr {
+    Error::Internal(format!("plant parameters: {e}")).into()
 }
 
-/// Sets keyword `name` of `p` from `v` (type and shape checked here, values by
-/// [`Params::validate`] afterwards).
-pub fn set_param(p: &mut Params, name: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
-    let x = || number(name, v);
-    match name {
-        "inertia" => p.inertia = x()?,
-        "period" => p.period = x()?,
-        "teeth" => p.teeth = integer(name, v, 0, i128::from(u16::MAX))? as u16,
-        "dac_bits" => {
-            p.actuator.dac = if v.is_none() {
+/// The Python value of parameter `f`, from its node in the serde tree.
+fn to_py<'py>(py: Python<'py>, f: &Field, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match f.kind {
+        Kind::Float => v.as_f64().into_pyobject(py)?.into_any(),
+        Kind::Integer => v.as_u64().into_pyobject(py)?.into_any(),
+        Kind::Profile => {
+            let p: Profile = serde_json::from_value(v.clone()).map_err(internal)?;
+            profile_to_py(py, &p)?.into_any()
+        }
+        Kind::Dac => match serde_json::from_value(v.clone()).map_err(internal)? {
+            DacResolution::Bits(n) => n.into_pyobject(py)?.into_any(),
+            DacResolution::Continuous => py.None().into_bound(py),
+        },
+    })
+}
+
+/// The serde node of parameter `f` from the Python value `v` (type and shape checked here,
+/// widths by deserializing, values by [`Params::validate`] afterwards).
+fn from_py(f: &Field, v: &Bound<'_, PyAny>) -> PyResult<Value> {
+    let name = f.keyword.as_str();
+    let not_finite = || value_error(format!("{name} must be finite"));
+    Ok(match f.kind {
+        Kind::Float => {
+            // JSON has no NaN: refuse it here, as validation would.
+            let x = number(name, v)?;
+            serde_json::Number::from_f64(x)
+                .ok_or_else(not_finite)?
+                .into()
+        }
+        Kind::Integer => integer(name, v, 0, i128::from(u64::MAX))?
+            .try_into()
+            .map(|n: u64| n.into())
+            .map_err(|_| value_error(format!("{name}: out of range")))?,
+        Kind::Profile => {
+            let p = profile_from_py(name, v)?;
+            let finite = p.mean().is_finite()
+                && p.harmonics()
+                    .iter()
+                    .all(|h| h.amplitude.is_finite() && h.phase.is_finite());
+            if !finite {
+                return Err(not_finite());
+            }
+            serde_json::to_value(p).map_err(internal)?
+        }
+        Kind::Dac => {
+            let dac = if v.is_none() {
                 DacResolution::Continuous
             } else {
                 DacResolution::Bits(integer(name, v, 0, 255)? as u8)
-            }
+            };
+            serde_json::to_value(dac).map_err(internal)?
         }
-        "dac_min_v" => p.actuator.dac_min_v = x()?,
-        "dac_max_v" => p.actuator.dac_max_v = x()?,
-        "motor_gain" => p.actuator.motor_gain = x()?,
-        "gear_ratio" => p.actuator.gear_ratio = x()?,
-        "torque_limit" => p.actuator.torque_limit = x()?,
-        "counts_per_rev" => {
-            p.encoder.counts_per_rev = integer(name, v, 0, i128::from(u32::MAX))? as u32
-        }
-        "encoder_noise" => p.encoder.noise = x()?,
-        "static_friction_a" => p.friction.worm_a.static_friction = profile_from_py(name, v)?,
-        "dynamic_friction_a" => p.friction.worm_a.dynamic_friction = profile_from_py(name, v)?,
-        "static_friction_b" => p.friction.worm_b.static_friction = profile_from_py(name, v)?,
-        "dynamic_friction_b" => p.friction.worm_b.dynamic_friction = profile_from_py(name, v)?,
-        "preload_drag" => p.friction.preload_drag = x()?,
-        "viscous" => p.friction.viscous = x()?,
-        "zero_velocity_band" => p.friction.zero_velocity_band = x()?,
-        "variation" => p.friction.variation = x()?,
-        "lugre_stiffness" => p.lugre.stiffness = x()?,
-        "lugre_damping" => p.lugre.damping = x()?,
-        "lugre_stribeck_velocity" => p.lugre.stribeck_velocity = x()?,
-        "lugre_substep" => p.lugre.substep = x()?,
-        "stribeck_velocity" => p.stribeck.stribeck_velocity = x()?,
-        other => {
+    })
+}
+
+/// The value of keyword `name` of `p`.
+pub fn get_param<'py>(py: Python<'py>, p: &Params, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    let f = field(name)
+        .ok_or_else(|| PyAttributeError::new_err(format!("Plant has no parameter {name:?}")))?;
+    let t = tree(p);
+    to_py(py, f, node(&t, &f.keys).unwrap_or(&Value::Null))
+}
+
+/// `p` with the keyword parameters `kw` set (each checked as it is set; values by
+/// [`Params::validate`] afterwards).
+pub fn set_params<'py>(
+    p: &Params,
+    kw: impl IntoIterator<Item = (String, Bound<'py, PyAny>)>,
+) -> PyResult<Params> {
+    let mut t = tree(p);
+    let mut out = *p;
+    for (name, v) in kw {
+        let Some(f) = field(&name) else {
             return Err(PyTypeError::new_err(format!(
-                "Plant() got an unexpected keyword argument {other:?} (parameters: {})",
-                FIELDS
+                "Plant() got an unexpected keyword argument {name:?} (parameters: {})",
+                fields()
                     .iter()
-                    .map(|(k, _, _)| *k)
+                    .map(|f| f.keyword.as_str())
                     .collect::<Vec<_>>()
                     .join(", ")
             )));
+        };
+        let value = from_py(f, &v)?;
+        let mut slot = &mut t;
+        for k in &f.keys {
+            slot = slot
+                .get_mut(k)
+                .ok_or_else(|| internal(format!("no key {:?}", f.path)))?;
         }
+        *slot = value;
+        // Deserializing checks what the Python value cannot show (an integer's width).
+        out = serde_json::from_value(t.clone()).map_err(|e| value_error(format!("{name}: {e}")))?;
     }
-    Ok(())
+    Ok(out)
 }
 
 /// Parses a worm name.
@@ -353,26 +486,22 @@ pub fn worm(obj: &Bound<'_, PyAny>) -> PyResult<Worm> {
     }
 }
 
-/// Parses a position class name.
+/// Parses a position class name: [`PositionClass::name`] (`friction-increase`), or with
+/// underscores (`friction_increase`).
 pub fn position_class(s: &str) -> Result<PositionClass, String> {
-    match s {
-        "friction-increase" | "friction_increase" => Ok(PositionClass::FrictionIncrease),
-        "friction-decrease" | "friction_decrease" => Ok(PositionClass::FrictionDecrease),
-        "random" => Ok(PositionClass::Random),
-        other => Err(format!(
-            "position_class: expected \"friction-increase\", \"friction-decrease\" or \
-             \"random\", got {other:?}"
-        )),
-    }
-}
-
-/// The Python name of a position class.
-pub fn class_name(c: PositionClass) -> &'static str {
-    match c {
-        PositionClass::FrictionIncrease => "friction-increase",
-        PositionClass::FrictionDecrease => "friction-decrease",
-        PositionClass::Random => "random",
-    }
+    PositionClass::ALL
+        .into_iter()
+        .find(|c| c.name() == s || c.name().replace('-', "_") == s)
+        .ok_or_else(|| {
+            let names: Vec<String> = PositionClass::ALL
+                .iter()
+                .map(|c| format!("{:?}", c.name()))
+                .collect();
+            format!(
+                "position_class: expected one of {}, got {s:?}",
+                names.join(", ")
+            )
+        })
 }
 
 /// The simulated twin-worm index table: every parameter of the plant crate by keyword, and
@@ -381,8 +510,8 @@ pub fn class_name(c: PositionClass) -> &'static str {
 /// Args:
 ///     model: ``"karnopp"`` (default, the paper's), ``"lugre"``, ``"stribeck"`` or
 ///         ``"frictionless"``.
-///     **params: any of ``Plant.PARAMETERS`` (defaults: DESIGN §3); friction profiles are a
-///         number (flat) or ``(mean, ((order, amplitude, phase), ...))`` with at most 4
+///     **params: any of ``Plant.PARAMETERS`` (defaults: those of ``twinworm_plant::Params``,
+///         documented there with their units); friction profiles are a number (flat) or ``(mean, ((order, amplitude, phase), ...))`` with at most 4
 ///         harmonics, ``T(θ) = mean + Σ a·cos(k·θ − φ)``.
 ///
 /// Raises:
@@ -404,23 +533,28 @@ pub struct PyPlant {
 impl PyPlant {
     /// A validated plant.
     pub fn new_checked(params: Params, model: Model) -> PyResult<Self> {
-        params.validate().map_err(param_error)?;
+        params.validate().map_err(Error::from)?;
         Ok(Self { params, model })
     }
 
     fn with_kwargs(&self, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut params = self.params;
         let mut model = self.model;
+        let mut changed = Vec::new();
         if let Some(kw) = kwargs {
             for (k, v) in kw.iter() {
                 let key = string("keyword", &k)?;
                 if key == "model" {
                     model = Model::parse(&string("model", &v)?).map_err(value_error)?;
                 } else {
-                    set_param(&mut params, &key, &v)?;
+                    changed.push((key, v));
                 }
             }
         }
+        let params = if changed.is_empty() {
+            self.params
+        } else {
+            set_params(&self.params, changed)?
+        };
         Self::new_checked(params, model)
     }
 }
@@ -440,8 +574,29 @@ impl PyPlant {
     /// The parameter keywords, with what each one is.
     #[classattr]
     #[allow(non_snake_case)]
-    fn PARAMETERS() -> Vec<(&'static str, &'static str)> {
-        FIELDS.iter().map(|(k, _, d)| (*k, *d)).collect()
+    fn PARAMETERS() -> Vec<(String, String)> {
+        fields()
+            .iter()
+            .map(|f| {
+                let what = DESCRIPTIONS
+                    .iter()
+                    .find(|(p, _)| *p == f.path)
+                    .map_or_else(|| f.path.clone(), |(_, d)| (*d).to_string());
+                (f.keyword.clone(), what)
+            })
+            .collect()
+    }
+
+    /// The path of each keyword's key in a model file (``twinworm_plant::Params`` serialized),
+    /// which is also the field a validation error of the plant crate names.
+    #[classattr]
+    #[allow(non_snake_case)]
+    fn PATHS(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let d = PyDict::new(py);
+        for f in fields() {
+            d.set_item(&f.keyword, &f.path)?;
+        }
+        Ok(d)
     }
 
     /// A copy with some parameters (or the model) changed, validated.
@@ -454,8 +609,12 @@ impl PyPlant {
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("model", self.model.name())?;
-        for (k, _, _) in FIELDS {
-            d.set_item(*k, get_param(py, &self.params, k)?)?;
+        let t = tree(&self.params);
+        for f in fields() {
+            d.set_item(
+                &f.keyword,
+                to_py(py, f, node(&t, &f.keys).unwrap_or(&Value::Null))?,
+            )?;
         }
         Ok(d)
     }
@@ -540,15 +699,15 @@ impl PyPlant {
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let default = Params::DEFAULT;
+        let (t, default) = (tree(&self.params), tree(&Params::DEFAULT));
         let mut changed = Vec::new();
         if self.model != Model::default() {
             changed.push(format!("model={:?}", self.model.name()));
         }
-        for (k, _, _) in FIELDS {
-            let v = get_param(py, &self.params, k)?;
-            if !v.eq(get_param(py, &default, k)?)? {
-                changed.push(format!("{k}={}", v.repr()?));
+        for f in fields() {
+            let v = node(&t, &f.keys).unwrap_or(&Value::Null);
+            if Some(v) != node(&default, &f.keys) {
+                changed.push(format!("{}={}", f.keyword, to_py(py, f, v)?.repr()?));
             }
         }
         Ok(format!("Plant({})", changed.join(", ")))

@@ -10,6 +10,7 @@
 
 use crate::control::{ControllerConfig, controller_config};
 use crate::convert::{integer, number, type_name, value_error};
+use crate::error::Error;
 use crate::plant::{Model, PyPlant};
 use crate::telemetry::{FileSink, Tee};
 use numpy::IntoPyArray;
@@ -24,6 +25,7 @@ use twinworm_control::{
     supervisor::FaultCause,
     telemetry::Sample,
 };
+use twinworm_lab::experiment::FrictionModel;
 use twinworm_lab::log::RunConfig;
 use twinworm_mcap::{McapSink, MoveLabel, TelemetryError};
 use twinworm_plant::{Friction, Frictionless, Karnopp, LuGre, Params, Stribeck};
@@ -41,30 +43,6 @@ pub struct MoveSetup {
     pub duration: f64,
     /// Seed of the plant (per-move friction variation, encoder noise).
     pub seed: u64,
-}
-
-/// Why a simulation failed.
-#[derive(Debug)]
-pub enum SimError {
-    /// A bad argument (the message names it).
-    Argument(String),
-    /// The MCAP log could not be written.
-    Log(std::path::PathBuf, TelemetryError),
-}
-
-impl From<String> for SimError {
-    fn from(s: String) -> Self {
-        Self::Argument(s)
-    }
-}
-
-impl From<SimError> for PyErr {
-    fn from(e: SimError) -> Self {
-        match e {
-            SimError::Argument(msg) => value_error(msg),
-            SimError::Log(path, e) => crate::telemetry::write_error(&path, &e),
-        }
-    }
 }
 
 /// Everything recorded, one entry per control period.
@@ -111,8 +89,14 @@ impl<M: Friction> Hardware<f64> for Recorder<'_, M> {
     }
 
     fn write_torque(&mut self, torque_nm: f64) -> Result<(), ErrorKind> {
-        // Every tick writes exactly once (the command, or zero under a fault), so the state
-        // before the write is the state at that tick's encoder read.
+        // A non-finite command is refused, as `Sim` and every `Hardware` refuse it, and not
+        // recorded: the plant does not move, and the runner then commands zero, which is the
+        // tick's one recorded write.
+        if !torque_nm.is_finite() {
+            return Err(ErrorKind::InvalidCommand);
+        }
+        // Every tick writes exactly one accepted command (the controller's, or zero under a
+        // fault), so the state before the write is the state at that tick's encoder read.
         let plant = self.sim.plant();
         let s = plant.state();
         self.out.time.push(s.time - self.t0);
@@ -122,13 +106,7 @@ impl<M: Friction> Hardware<f64> for Recorder<'_, M> {
         self.out
             .static_friction
             .push(plant.static_friction_at(s.theta));
-        // `Sim` refuses a non-finite command (nothing is applied); the drive is a pure
-        // function of a finite one.
-        let applied = if torque_nm.is_finite() {
-            plant.actuator().drive(torque_nm).torque
-        } else {
-            0.0
-        };
+        let applied = plant.actuator().drive(torque_nm).torque;
         self.out.torque_applied.push(applied);
         Hardware::<f64>::write_torque(&mut self.sim, torque_nm)
     }
@@ -191,9 +169,15 @@ fn run_model<C: Controller<f64>>(
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
     match model {
-        Model::Karnopp => run_with::<Karnopp, C>(params, setup, controller, log),
-        Model::LuGre => run_with::<LuGre, C>(params, setup, controller, log),
-        Model::Stribeck => run_with::<Stribeck, C>(params, setup, controller, log),
+        Model::Friction(FrictionModel::Karnopp) => {
+            run_with::<Karnopp, C>(params, setup, controller, log)
+        }
+        Model::Friction(FrictionModel::LuGre) => {
+            run_with::<LuGre, C>(params, setup, controller, log)
+        }
+        Model::Friction(FrictionModel::Stribeck) => {
+            run_with::<Stribeck, C>(params, setup, controller, log)
+        }
         Model::Frictionless => run_with::<Frictionless, C>(params, setup, controller, log),
     }
 }
@@ -238,7 +222,7 @@ pub fn simulate(
     controller: &ControllerConfig,
     setup: &MoveSetup,
     mcap: Option<&Path>,
-) -> Result<Recording, SimError> {
+) -> Result<Recording, Error> {
     check_setup(setup, params.period)?;
     controller.validate().map_err(|e| e.to_string())?;
     params.validate().map_err(|e| e.to_string())?;
@@ -248,8 +232,8 @@ pub fn simulate(
             let config = RunConfig::new("simulate")
                 .with_seed(setup.seed)
                 .with_plant(params);
-            let mut sink = McapSink::create(path, &config)
-                .map_err(|e| SimError::Log(path.to_path_buf(), e))?;
+            let mut sink =
+                McapSink::create(path, &config).map_err(|e| Error::Write(path.to_path_buf(), e))?;
             sink.begin_move(&MoveLabel {
                 seed: Some(setup.seed),
                 ..MoveLabel::new(&controller.class_name().to_lowercase())
@@ -257,7 +241,7 @@ pub fn simulate(
             Some(sink)
         }
     };
-    let at = |e: TelemetryError| SimError::Log(mcap.map(Path::to_path_buf).unwrap_or_default(), e);
+    let at = |e: TelemetryError| Error::Write(mcap.map(Path::to_path_buf).unwrap_or_default(), e);
     let rec = match controller {
         ControllerConfig::Pd(c) => {
             run_model(params, model, setup, c.build().map_err(s)?, log.as_mut())
@@ -410,4 +394,22 @@ pub fn simulate_columns<'py>(
     let model = plant.model;
     let rec = py.detach(|| simulate(&params, model, &controller, &setup, mcap.as_deref()))?;
     recording_to_py(py, &rec, params.period)
+}
+
+/// Writes `torque` once through the recording hardware of `simulate` on a default plant at
+/// rest; returns the refusal (the `ErrorKind` text, `None` if accepted) and how many ticks
+/// were recorded. For the tests: a non-finite command never reaches `write_torque` through
+/// the runner (the supervisor stops the move first), so this is the way to check that the
+/// wrapper refuses it as the `Hardware` contract says.
+#[pyfunction(name = "_write_torque_probe")]
+pub fn write_torque_probe(torque: f64) -> PyResult<(Option<String>, usize)> {
+    let plant = twinworm_plant::Plant::<Karnopp>::new(Params::DEFAULT, 1).map_err(Error::from)?;
+    let mut out = Recording::default();
+    let mut hw = Recorder {
+        t0: plant.time(),
+        sim: Sim::new(plant),
+        out: &mut out,
+    };
+    let refused = hw.write_torque(torque).err().map(|e| e.to_string());
+    Ok((refused, out.time.len()))
 }

@@ -1,40 +1,21 @@
 //! MCAP logs from Python: `read_mcap(path)` and the `mcap=` option of `simulate` and
-//! `run_table`, over `twinworm_control::telemetry::mcap` (the format is documented there).
+//! `run_table`, over `twinworm_mcap` (the format is documented there).
 
-use crate::convert::value_error;
+use crate::error::Error;
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::{fs::File, io::BufWriter, path::Path};
+use std::{fs::File, io::BufWriter};
 use twinworm_control::telemetry::{Sample, Sink};
 use twinworm_mcap::{
-    CONFIG_TOPIC, MOVE_TOPIC, McapSink, MoveMessage, SAMPLE_TOPIC, SampleMessage, SaturationTag,
-    TelemetryError, WormTag,
+    CONFIG_TOPIC, MOVE_TOPIC, McapSink, MoveMessage, SAMPLE_TOPIC, SampleMessage, Saturation,
+    TelemetryError, Worm,
     read::{self, ReadError},
 };
 
 /// A log file being written.
 pub type FileSink = McapSink<BufWriter<File>>;
-
-/// Maps a write error: I/O problems are `OSError`, the rest `RuntimeError`; the path is named.
-pub fn write_error(path: &Path, e: &TelemetryError) -> PyErr {
-    let msg = format!("mcap: cannot write {}: {e}", path.display());
-    match e {
-        TelemetryError::Io(_) => PyOSError::new_err(msg),
-        _ => PyRuntimeError::new_err(msg),
-    }
-}
-
-/// Maps a read error: an unreadable file is `OSError`, a file that is not a twinworm MCAP log
-/// `ValueError`.
-pub fn read_error(path: &Path, e: &ReadError) -> PyErr {
-    let msg = format!("path: {}: {e}", path.display());
-    match e {
-        ReadError::Io(_) => PyOSError::new_err(msg),
-        _ => value_error(msg),
-    }
-}
 
 /// Records every sample into a `Vec` and, if given, into an MCAP log.
 pub struct Tee<'a> {
@@ -103,7 +84,7 @@ pub fn read_mcap_columns<'py>(
         .map_err(|e| PyOSError::new_err(format!("path: cannot read {}: {e}", path.display())))?;
     let d = py
         .detach(|| decode_log(&bytes))
-        .map_err(|e| read_error(&path, &e))?;
+        .map_err(|e| Error::Read(path.clone(), e))?;
     let s = &d.samples;
     let out = PyDict::new(py);
     let samples = PyDict::new(py);
@@ -128,17 +109,19 @@ pub fn read_mcap_columns<'py>(
     let saturation: Vec<i8> = s
         .iter()
         .map(|m| match m.saturation {
-            SaturationTag::None => 0,
-            SaturationTag::Upper => 1,
-            SaturationTag::Lower => -1,
+            Saturation::None => 0,
+            Saturation::Upper => 1,
+            Saturation::Lower => -1,
         })
         .collect();
     samples.set_item("saturation", saturation.into_pyarray(py))?;
+    // The control worm, as `Plant.static_friction(worm=...)` spells it; "" before the first
+    // nonzero torque.
     let worm: Vec<&str> = s
         .iter()
         .map(|m| match m.worm {
-            Some(WormTag::A) => "A",
-            Some(WormTag::B) => "B",
+            Some(Worm::A) => "A",
+            Some(Worm::B) => "B",
             None => "",
         })
         .collect();

@@ -13,13 +13,13 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 
-#: The system of DESIGN §6, verbatim.
-DESIGN_INPUTS = [
+#: The example system at the top of README.md, verbatim.
+README_INPUTS = [
     ("error", (0.0, 1.0), {"small": (0, 0, .5), "medium": (0, .5, 1), "large": (.5, 1, 1)}),
     ("velocity", (-1.0, 1.0), {"NL": (-1, -1, -.5), "S": (-.5, 0, .5), "PL": (.5, 1, 1)}),
 ]
-DESIGN_OUTPUT = ("dkp", (0.0, 1.0), {"small": (0, 0, .5), "medium": (0, .5, 1)})
-DESIGN_RULES = [(("large", "S"), "small"), (("medium", "PL"), "medium")]
+README_OUTPUT = ("dkp", (0.0, 1.0), {"small": (0, 0, .5), "medium": (0, .5, 1)})
+README_RULES = [(("large", "S"), "small"), (("medium", "PL"), "medium")]
 
 
 @pytest.fixture(scope="session")
@@ -34,5 +34,5 @@ def paper1() -> tw.fuzzy.Mamdani:
 
 @pytest.fixture()
 def design() -> tw.fuzzy.Mamdani:
-    return tw.fuzzy.Mamdani(inputs=DESIGN_INPUTS, output=DESIGN_OUTPUT, rules=DESIGN_RULES,
+    return tw.fuzzy.Mamdani(inputs=README_INPUTS, output=README_OUTPUT, rules=README_RULES,
                             no_rule=None, defuzzifier="centroid")

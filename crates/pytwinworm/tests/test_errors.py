@@ -18,22 +18,22 @@ import numpy as np
 import pytest
 
 import pytwinworm as tw
-from conftest import DESIGN_INPUTS, DESIGN_OUTPUT, DESIGN_RULES
+from conftest import README_INPUTS, README_OUTPUT, README_RULES
 
 NAN, INF = float("nan"), float("inf")
 Case = Tuple[str, Callable[[], Any], type, str]
 
 
 def mamdani_cases() -> Iterator[Case]:
-    base = {"inputs": copy.deepcopy(DESIGN_INPUTS), "output": DESIGN_OUTPUT,
-            "rules": list(DESIGN_RULES)}
+    base = {"inputs": copy.deepcopy(README_INPUTS), "output": README_OUTPUT,
+            "rules": list(README_RULES)}
 
     def make(**changes: Any) -> Callable[[], Any]:
         kw = {**copy.deepcopy(base), **changes}
         return lambda: tw.fuzzy.Mamdani(**kw)
 
     def with_input(k: int, value: Any) -> List[Any]:
-        inputs = copy.deepcopy(DESIGN_INPUTS)
+        inputs = copy.deepcopy(README_INPUTS)
         inputs[k] = value
         return inputs
 
@@ -42,7 +42,7 @@ def mamdani_cases() -> Iterator[Case]:
     for bad in (5, "abc", None, (), ("error",), ("error", (0.0, 1.0)),
                 ("error", (0, 1), {}, "extra"), ["x", (0, 1), {"a": (0, 0, 1)}, 1]):
         yield f"inputs[0]={bad!r}", make(inputs=with_input(0, bad)), ValueError, "inputs[0]"
-    name, universe, terms = DESIGN_INPUTS[1]
+    name, universe, terms = README_INPUTS[1]
     for bad_name in (1, None, b"v", ""):
         yield (f"name {bad_name!r}", make(inputs=with_input(1, (bad_name, universe, terms))),
                ValueError, "inputs[1]")
@@ -65,7 +65,7 @@ def mamdani_cases() -> Iterator[Case]:
         t["S"] = params
         yield (f"term params {params!r}", make(inputs=with_input(1, (name, universe, t))),
                ValueError, 'term "S"')
-    for bad in (5, None, ("dkp",), ("dkp", (0, 1)), ("dkp", (1, 0), DESIGN_OUTPUT[2]),
+    for bad in (5, None, ("dkp",), ("dkp", (0, 1)), ("dkp", (1, 0), README_OUTPUT[2]),
                 ("dkp", (0, 1), {"small": (1, 0, 0)}), ("dkp", (0, 1), {}),
                 ("dkp", (0, 1), {"small": (0, NAN, 1)})):
         yield f"output={bad!r}", make(output=bad), ValueError, "output"
@@ -90,7 +90,7 @@ def mamdani_cases() -> Iterator[Case]:
 
 def evaluation_cases() -> Iterator[Case]:
     m = tw.fuzzy.paper_two_input()
-    d = tw.fuzzy.Mamdani(DESIGN_INPUTS, DESIGN_OUTPUT, DESIGN_RULES)
+    d = tw.fuzzy.Mamdani(README_INPUTS, README_OUTPUT, README_RULES)
     for sys_name, s in (("paper", m), ("design", d)):
         for args in ((), (0.5,), (0.5, 0.5, 0.5), ("a", 0.5), (0.5, None), ([0.5], 0.5),
                      (0.5, {}), (True, 0.5), (0.5, "0.5")):
@@ -240,8 +240,8 @@ def table_cases() -> Iterator[Case]:
             yield f"run_table({name}={bad!r})", (lambda n=name, b=bad: run(**{n: b})), \
                 ValueError, name
     for bad in (5, "x", [tw.PD()], {"pd": tw.PDF()}, {"lqr": tw.PD()}, {"pd": 5},
-                {"fuzzy2": tw.Fuzzy2(rules=tw.fuzzy.Mamdani(DESIGN_INPUTS, DESIGN_OUTPUT,
-                                                             DESIGN_RULES))}):
+                {"fuzzy2": tw.Fuzzy2(rules=tw.fuzzy.Mamdani(README_INPUTS, README_OUTPUT,
+                                                             README_RULES))}):
         yield f"run_table(controllers={bad!r})"[:60], (lambda b=bad: run(controllers=b)), \
             ValueError, "controllers"
     yield "run_table(K x M too large)", (lambda: run(targets_per_class=10_000, repeats=10_000)), \
@@ -301,7 +301,7 @@ def test_garbage_never_escapes_as_anything_but_value_or_type_error(name, call, a
     """Each argument position in turn gets every garbage value (the others valid or
     garbage too): the call succeeds or raises ValueError/TypeError, never anything else."""
     valid = {"evaluate": [0.3, 0.6], "evaluate_many": [[0.3], [0.6]], "trace": [0.3, 0.6],
-             "Mamdani": [DESIGN_INPUTS, DESIGN_OUTPUT, DESIGN_RULES, None, "centroid", "min"],
+             "Mamdani": [README_INPUTS, README_OUTPUT, README_RULES, None, "centroid", "min"],
              "simulate": [tw.Plant(), tw.PD(), 1.0], "static_friction": [[0.0], "A"],
              "class_targets": ["random", 2, 1], "paper_two_input": [None, "centroid", "min"]}
     for pos in range(arity):

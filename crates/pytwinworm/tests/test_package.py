@@ -1,4 +1,4 @@
-"""Packaging: version, typing files, the DESIGN §6 example, the command line."""
+"""Packaging: version, typing files, the README example system, the command line."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import sys
 import numpy as np
 
 import pytwinworm as tw
-from conftest import DESIGN_INPUTS, DESIGN_OUTPUT, DESIGN_RULES, REPO
+from conftest import README_INPUTS, README_OUTPUT, README_RULES, REPO
 
 
 def workspace_version() -> str:
@@ -40,8 +40,8 @@ def test_native_module_is_abi3():
         or sys.platform == "win32"
 
 
-def test_the_design_example_runs():
-    m = tw.fuzzy.Mamdani(inputs=DESIGN_INPUTS, output=DESIGN_OUTPUT, rules=DESIGN_RULES,
+def test_the_readme_example_runs():
+    m = tw.fuzzy.Mamdani(inputs=README_INPUTS, output=README_OUTPUT, rules=README_RULES,
                          no_rule=None, defuzzifier="centroid")
     y = m.evaluate(0.3, 0.5)
     assert y is None or isinstance(y, float)
@@ -79,3 +79,44 @@ def test_the_readme_example_runs(tmp_path, monkeypatch):
     exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102 - our own README
     assert isinstance(namespace["table"], tw.Table)
     assert abs(namespace["t"].final_error) <= 1
+
+
+#: The keywords of `Plant` before they were derived from the serde form of `Params`; users
+#: and the other tests spell them so.
+PLANT_KEYWORDS = [
+    "inertia", "period", "teeth", "dac_bits", "dac_min_v", "dac_max_v", "motor_gain",
+    "gear_ratio", "torque_limit", "counts_per_rev", "encoder_noise", "static_friction_a",
+    "dynamic_friction_a", "static_friction_b", "dynamic_friction_b", "preload_drag", "viscous",
+    "zero_velocity_band", "variation", "lugre_stiffness", "lugre_damping",
+    "lugre_stribeck_velocity", "lugre_substep", "stribeck_velocity",
+]
+
+
+def test_plant_parameters_are_the_serde_fields():
+    serde = tw._pytwinworm._plant_serde_fields()
+    keywords = [k for k, _ in tw.Plant.PARAMETERS]
+    assert keywords == list(tw.Plant.PATHS) == PLANT_KEYWORDS
+    assert all(what for _, what in tw.Plant.PARAMETERS)
+    leaves = list(tw.Plant.PATHS.values())
+    assert len(set(leaves)) == len(leaves)
+    assert set(leaves) <= set(serde)
+    # Every serde key is a parameter, a section holding parameters, or inside one parameter's
+    # value (a profile's mean, the DAC's bits); nothing of Params is left without a keyword.
+    for key in serde:
+        inside = [p for p in leaves if key == p or key.startswith(p + ".")]
+        section = [p for p in leaves if p.startswith(key + ".")]
+        assert len(inside) + bool(section) == 1, key
+    # The validation errors name the serde path; the message names the keyword.
+    for keyword, path in tw.Plant.PATHS.items():
+        assert path.split(".")[-1] in keyword or keyword == "dac_bits", (keyword, path)
+
+
+def test_plant_round_trips_every_parameter():
+    p = tw.Plant(dac_bits=None, counts_per_rev=4096, lugre_substep=2e-6, variation=0.0,
+                 static_friction_b=(12.0, ((1, 1.0, 0.2), (90, 0.5, 0.1))))
+    assert tw.Plant(**p.params()) == p
+    assert p.dac_bits is None and p.counts_per_rev == 4096 and p.lugre_substep == 2e-6
+    assert p.static_friction_b == (12.0, ((1, 1.0, 0.2), (90, 0.5, 0.1)))
+    assert repr(p).startswith("Plant(dac_bits=None, counts_per_rev=4096, ")
+    assert repr(tw.Plant()) == "Plant()"
+    assert tw.Plant(model="frictionless").model == "frictionless"

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import pytwinworm as tw
-from conftest import DESIGN_INPUTS, DESIGN_OUTPUT, DESIGN_RULES
+from conftest import README_INPUTS, README_OUTPUT, README_RULES
 
 
 def roundtrip(obj):
@@ -21,7 +21,7 @@ def roundtrip(obj):
 
 
 def test_mamdani_systems(paper2, paper1):
-    custom = tw.fuzzy.Mamdani(DESIGN_INPUTS, DESIGN_OUTPUT, DESIGN_RULES, no_rule=0.0,
+    custom = tw.fuzzy.Mamdani(README_INPUTS, README_OUTPUT, README_RULES, no_rule=0.0,
                               defuzzifier="centroid:101", and_="product")
     x = np.linspace(-0.1, 1.1, 301)
     for m, cols in ((paper2, (x, x - 0.5)), (paper1, (x,)), (custom, (x, x - 0.5)),

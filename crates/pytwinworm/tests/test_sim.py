@@ -149,3 +149,13 @@ def test_long_calls_release_the_gil(paper2):
     finally:
         stop.set()
         thread.join()
+
+
+def test_recording_hardware_refuses_a_non_finite_torque():
+    # The `Hardware` contract: a non-finite command is refused with InvalidCommand and the
+    # plant does not move (the recorder notes nothing; the runner's zero is the tick's write).
+    for bad in (float("nan"), float("inf"), -float("inf")):
+        refused, recorded = tw._pytwinworm._write_torque_probe(bad)
+        assert refused == "torque command is not finite"
+        assert recorded == 0
+    assert tw._pytwinworm._write_torque_probe(1.0) == (None, 1)

@@ -1,6 +1,6 @@
 """System identification on the simulator: :func:`identify`, the identified :class:`Model`.
 
-The experiments of ``twinworm_control::identify`` (inertia from torque pulses of two
+The experiments of ``twinworm_lab::identify`` (inertia from torque pulses of two
 amplitudes, dynamic friction from slow sweeps both ways, static friction from torque ramps to
 breakaway, Fourier fits by least squares) run through the same ``Hardware`` trait as on a
 board; the result is the model file the controllers and Table 1 are designed from.
@@ -115,7 +115,7 @@ def identify(plant: Optional["_native.Plant"] = None, seed: int = 1, *,
              mcap: Optional[PathLike] = None) -> Identification:
     """Identifies the simulated ``plant`` (default ``Plant()``) with the three experiments.
 
-    ``config`` overrides fields of ``twinworm_control::identify::Config`` for the plant,
+    ``config`` overrides fields of ``twinworm_lab::identify::Config`` for the plant,
     nested as its JSON: e.g. ``{"sweep": {"velocity": 0.2}, "pulse": {"positions": 2}}``.
     ``mcap`` logs every period of the experiments (and the model) to that file. The GIL is
     released; on the default plant it takes a few seconds.

@@ -59,7 +59,7 @@ def write_report(outdir: str, *, targets_per_class: int = 10, repeats: int = 10,
     lines = [
         "# twinworm report",
         "",
-        f"Simulated with pytwinworm: plant defaults (DESIGN §3), seed {seed}.",
+        f"Simulated with pytwinworm: default twinworm-plant parameters, seed {seed}.",
         "",
         "## Table 1",
         "",

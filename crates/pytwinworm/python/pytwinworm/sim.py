@@ -144,7 +144,7 @@ def simulate(
     The move is the Table 1 one: a fresh plant seeded with ``seed``, at rest ``step`` rad
     (default 1°) before ``target`` (rad, rounded to a count), or at ``start`` if given, a new
     per-move friction variation, then ``duration`` s of control. The trajectory equals the
-    Rust ``twinworm_control::experiment::run_move`` bit for bit. The GIL is released.
+    Rust ``twinworm_lab::experiment::run_move`` bit for bit. The GIL is released.
     With ``mcap``, the move is also logged to that MCAP file (see :func:`read_mcap`).
 
     >>> import pytwinworm as tw

@@ -3,7 +3,7 @@
 The logs are the ones ``twinworm`` writes (``simulate(..., mcap=path)``,
 ``run_table(..., mcap=path)``, ``identify(..., mcap=path)``, the CLI's ``--mcap``): JSON
 messages with JSON-schema schemas, log time = simulated time. The format is documented in
-``twinworm_control::telemetry::mcap``.
+``twinworm_mcap``.
 """
 
 from __future__ import annotations

@@ -1,0 +1,155 @@
+//! The one error type of the bindings, [`Error`], and its mapping to Python exceptions.
+//!
+//! Every core error converts into [`Error`] with `?` (a `From` impl each), and [`Error`] into
+//! `PyErr` (the orphan rule forbids `From<ParamError> for PyErr` here, so the enum is the
+//! newtype): bad arguments and bad files are `ValueError`, I/O is `OSError`, a failed
+//! experiment or fit `RuntimeError`. Messages name what is at fault: the Python keyword of a
+//! plant parameter, the path of a log, the field of a configuration.
+
+use pyo3::PyErr;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use std::path::PathBuf;
+use twinworm_control::ConfigError;
+use twinworm_lab::experiment::{ExperimentError, UnknownName};
+use twinworm_lab::identify::IdentifyError;
+use twinworm_lab::model::ModelError;
+use twinworm_mcap::TelemetryError;
+use twinworm_mcap::read::ReadError;
+use twinworm_plant::ParamError;
+
+/// Anything that goes wrong in a call of the bindings.
+#[derive(Debug)]
+pub enum Error {
+    /// A bad argument; the message starts with its name (`ValueError`).
+    Argument(String),
+    /// An unknown controller or friction model name (`ValueError`).
+    UnknownName(UnknownName),
+    /// An invalid plant parameter, reported under its Python keyword (`ValueError`).
+    Param(ParamError),
+    /// An invalid controller configuration (`ValueError`).
+    Config(ConfigError),
+    /// An invalid experiment: plant, controller or protocol (`ValueError`).
+    Experiment(ExperimentError),
+    /// Identification: a bad configuration or log (`ValueError`), log I/O (`OSError`), a
+    /// failed experiment or fit (`RuntimeError`).
+    Identify(IdentifyError),
+    /// A model file: unreadable (`OSError`) or invalid (`ValueError`).
+    Model(ModelError),
+    /// The MCAP log at this path could not be written: I/O (`OSError`), else `RuntimeError`.
+    Write(PathBuf, TelemetryError),
+    /// The MCAP log at this path could not be read (`OSError`) or is not a twinworm log
+    /// (`ValueError`).
+    Read(PathBuf, ReadError),
+    /// A bug of the bindings or the crates below, not of the caller (`RuntimeError`).
+    Internal(String),
+}
+
+/// The bindings' result.
+pub type Result<T, E = Error> = core::result::Result<T, E>;
+
+impl From<String> for Error {
+    fn from(msg: String) -> Self {
+        Self::Argument(msg)
+    }
+}
+
+impl From<UnknownName> for Error {
+    fn from(e: UnknownName) -> Self {
+        Self::UnknownName(e)
+    }
+}
+
+impl From<ParamError> for Error {
+    fn from(e: ParamError) -> Self {
+        Self::Param(e)
+    }
+}
+
+impl From<ConfigError> for Error {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+
+impl From<ExperimentError> for Error {
+    fn from(e: ExperimentError) -> Self {
+        match e {
+            // The plant's and the controllers' errors read the same wherever they come from.
+            ExperimentError::Plant(p) => Self::Param(p),
+            ExperimentError::Controller(c) => Self::Config(c),
+            other => Self::Experiment(other),
+        }
+    }
+}
+
+impl From<IdentifyError> for Error {
+    fn from(e: IdentifyError) -> Self {
+        Self::Identify(e)
+    }
+}
+
+impl From<ModelError> for Error {
+    fn from(e: ModelError) -> Self {
+        Self::Model(e)
+    }
+}
+
+/// A plant validation error under the Python keyword of the field: the plant crate names the
+/// model-file path (`actuator.torque_limit`), Python calls it `torque_limit`.
+fn param_message(e: ParamError) -> String {
+    let text = e.to_string();
+    let what = text.strip_prefix(e.field()).unwrap_or(&text).trim_start();
+    let keyword = crate::plant::keyword_of(e.field());
+    let keyword = match e {
+        // A `min`/`max` pair in the wrong order: either keyword may be the one to fix.
+        ParamError::InvertedLimits(min) => match min.replace("_min", "_max") {
+            max if max != min => format!("{keyword}/{}", crate::plant::keyword_of(&max)),
+            _ => keyword,
+        },
+        _ => keyword,
+    };
+    format!("{keyword} {what}")
+}
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Argument(msg) => PyValueError::new_err(msg),
+            Error::UnknownName(e) => PyValueError::new_err(e.to_string()),
+            Error::Param(p) => PyValueError::new_err(param_message(p)),
+            Error::Config(c) => PyValueError::new_err(c.to_string()),
+            Error::Experiment(ExperimentError::Protocol(field)) => {
+                PyValueError::new_err(format!("{field}: invalid protocol parameter"))
+            }
+            Error::Experiment(other) => PyValueError::new_err(other.to_string()),
+            Error::Identify(e) => match &e {
+                IdentifyError::Config(field) => {
+                    PyValueError::new_err(format!("config.{field}: {e}"))
+                }
+                IdentifyError::Log(TelemetryError::Io(_))
+                | IdentifyError::Read(ReadError::Io(_)) => PyOSError::new_err(e.to_string()),
+                IdentifyError::Read(_) | IdentifyError::Inconsistent(_) => {
+                    PyValueError::new_err(e.to_string())
+                }
+                _ => PyRuntimeError::new_err(e.to_string()),
+            },
+            Error::Model(e @ ModelError::Io { .. }) => PyOSError::new_err(e.to_string()),
+            Error::Model(other) => PyValueError::new_err(other.to_string()),
+            Error::Write(path, e) => {
+                let msg = format!("mcap: cannot write {}: {e}", path.display());
+                match e {
+                    TelemetryError::Io(_) => PyOSError::new_err(msg),
+                    _ => PyRuntimeError::new_err(msg),
+                }
+            }
+            Error::Read(path, e) => {
+                let msg = format!("path: {}: {e}", path.display());
+                match e {
+                    ReadError::Io(_) => PyOSError::new_err(msg),
+                    _ => PyValueError::new_err(msg),
+                }
+            }
+            Error::Internal(msg) => PyRuntimeError::new_err(msg),
+        }
+    }
+}
