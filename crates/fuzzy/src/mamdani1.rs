@@ -1,11 +1,10 @@
 //! One-input Mamdani systems over a 1-D rule table.
 
 use crate::defuzz::Output;
+use crate::engine::{Cell, aggregate, group};
 use crate::real::Real;
 use crate::rules::Table1;
-use crate::system::{
-    Config, Error, check_config, check_consequent, check_weight, finish, masked_max,
-};
+use crate::system::{Config, Error, check_config, check_consequent, check_weight, finish};
 use crate::variable::Variable;
 
 /// A Mamdani system with one input (`N` terms) and an output with `M` terms, and rules
@@ -16,8 +15,9 @@ pub struct Mamdani1<F, const N: usize, const M: usize> {
     output: Output<F, M>,
     rules: Table1<F, N>,
     config: Config<F>,
-    /// `gains[k][i]`: the weight of rule `i` if it concludes output term `k`, else 0.
-    gains: [[F; N]; M],
+    /// The rules grouped by consequent (the first `ends[0]` conclude term 0, …).
+    cells: [Cell<F>; N],
+    ends: [usize; M],
 }
 
 /// Everything one evaluation of a [`Mamdani1`] computed, for logs and plots.
@@ -75,18 +75,21 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
         rules: Table1<F, N>,
         config: Config<F>,
     ) -> Self {
-        let mut gains = [[F::zero(); N]; M];
-        for (i, cell) in rules.consequents().iter().enumerate() {
-            if let Some(g) = cell.and_then(|k| gains.get_mut(usize::from(k))) {
-                g[i] = rules.weights().map_or(F::one(), |w| w[i]);
-            }
-        }
+        let mut cells = [Cell::blank(); N];
+        let (mut ends, mut active) = ([0; M], [false; M]);
+        let described = rules
+            .consequents()
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c.map(|c| (c, rules.weights().map_or(F::one(), |w| w[i]))));
+        group(described, &mut cells, &mut ends, &mut active);
         Self {
             input,
-            output: Output::with_active(output, &gains.map(|g| g.iter().any(|&w| w > F::zero()))),
+            output: Output::with_active(output, &active),
             rules,
             config,
-            gains,
+            cells,
+            ends,
         }
     }
 
@@ -125,9 +128,10 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
     #[inline(always)]
     fn levels_of(&self, d: &[F; N]) -> [F; M] {
         let mut levels = [F::zero(); M];
-        for (l, g) in levels.iter_mut().zip(&self.gains) {
-            *l = masked_max(g, d);
-        }
+        aggregate(&self.cells, &self.ends, &mut levels, |i| {
+            // In range by construction; `get` keeps the impossible miss panic-free.
+            d.get(i).copied().unwrap_or(F::zero())
+        });
         levels
     }
 

@@ -1,6 +1,7 @@
 //! Two-input Mamdani systems over a 2-D rule table.
 
 use crate::defuzz::Output;
+use crate::engine::{Cell, aggregate, group};
 use crate::real::Real;
 use crate::rules::Table2;
 use crate::system::{And, Config, Error, check_config, check_consequent, check_weight, finish};
@@ -22,16 +23,6 @@ pub struct Mamdani2<F, const NA: usize, const NB: usize, const M: usize> {
     /// the next up to `ends[1]` term 1, …), so that inference touches only real rules.
     cells: [[Cell<F>; NB]; NA],
     ends: [usize; M],
-}
-
-/// A compiled rule of a [`Table2`]: the row `i`, the column `j`, the row-major cell index
-/// `r = i·NB + j` and the weight `w` (1 if the table has none).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Cell<F> {
-    i: usize,
-    j: usize,
-    r: usize,
-    w: F,
 }
 
 /// Everything one evaluation of a [`Mamdani2`] computed, for logs and plots.
@@ -103,37 +94,15 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
         rules: Table2<F, NA, NB>,
         config: Config<F>,
     ) -> Self {
-        let blank = Cell {
-            i: 0,
-            j: 0,
-            r: 0,
-            w: F::zero(),
-        };
-        let mut cells = [[blank; NB]; NA];
-        let mut ends = [0; M];
-        let mut active = [false; M];
-        let mut n = 0;
-        for (k, (end, on)) in ends.iter_mut().zip(&mut active).enumerate() {
-            for (i, row) in rules.consequents().iter().enumerate() {
-                for (j, cell) in row.iter().enumerate() {
-                    if cell.map(usize::from) != Some(k) {
-                        continue;
-                    }
-                    let w = rules.weights().map_or(F::one(), |w| w[i][j]);
-                    if let Some(slot) = cells.as_flattened_mut().get_mut(n) {
-                        *slot = Cell {
-                            i,
-                            j,
-                            r: i * NB + j,
-                            w,
-                        };
-                        n += 1;
-                    }
-                    *on |= w > F::zero();
-                }
-            }
-            *end = n;
-        }
+        let mut cells = [[Cell::blank(); NB]; NA];
+        let (mut ends, mut active) = ([0; M], [false; M]);
+        // Rule `r = i·NB + j` is cell `(i, j)`: its strength is `s[r]` of `fire`.
+        let described = (0..NA * NB).map(|r| {
+            let (i, j) = (r / NB, r % NB);
+            let c = rules.consequents().get(i).and_then(|row| *row.get(j)?)?;
+            Some((c, rules.weights().map_or(F::one(), |w| w[i][j])))
+        });
+        group(described, cells.as_flattened_mut(), &mut ends, &mut active);
         Self {
             a,
             b,
@@ -175,18 +144,11 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
             }
         }
         let s = s.as_flattened();
-        let cells = self.cells.as_flattened();
         let mut levels = [F::zero(); M];
-        let mut start = 0;
-        for (level, &end) in levels.iter_mut().zip(&self.ends) {
-            let mut h = F::zero();
-            for c in cells.get(start..end).unwrap_or_default() {
-                // The index is in range by construction; `get` keeps this panic-free.
-                h = crate::real::max(h, s.get(c.r).copied().unwrap_or(F::zero()) * c.w);
-            }
-            *level = h;
-            start = end;
-        }
+        aggregate(self.cells.as_flattened(), &self.ends, &mut levels, |r| {
+            // The index is in range by construction; `get` keeps this panic-free.
+            s.get(r).copied().unwrap_or(F::zero())
+        });
         levels
     }
 
@@ -201,12 +163,13 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
             .iter()
             .take(self.ends.last().copied().unwrap_or(0))
         {
+            let (i, j) = (c.rule() / NB, c.rule() % NB);
             if let (Some(s), Some(&x), Some(&y)) = (
-                strengths.get_mut(c.i).and_then(|r| r.get_mut(c.j)),
-                degrees_a.get(c.i),
-                degrees_b.get(c.j),
+                strengths.get_mut(i).and_then(|r| r.get_mut(j)),
+                degrees_a.get(i),
+                degrees_b.get(j),
             ) {
-                *s = and.apply(x, y) * c.w;
+                *s = and.apply(x, y) * c.weight();
             }
         }
         let levels = self.levels(a, b);

@@ -1,11 +1,10 @@
 //! Mamdani systems with any number of inputs over a general rule list.
 
 use crate::defuzz::Output;
+use crate::engine::RuleBase;
 use crate::real::Real;
 use crate::rules::RuleList;
-use crate::system::{
-    Config, Error, check_config, check_consequent, check_weight, finish, masked_max,
-};
+use crate::system::{Config, Error, check_config, finish};
 use crate::variable::Variable;
 
 /// A Mamdani system with `I` inputs of `T` terms each, an output with `M` terms and a list of
@@ -19,8 +18,8 @@ pub struct MamdaniN<F, const I: usize, const T: usize, const M: usize, const R: 
     output: Output<F, M>,
     rules: RuleList<F, I, R>,
     config: Config<F>,
-    /// `gains[k][r]`: the weight of rule `r` if it concludes output term `k`, else 0.
-    gains: [[F; R]; M],
+    /// The rules compiled for the engine's one rule loop.
+    compiled: RuleBase<F, I, R, M>,
 }
 
 /// Everything one evaluation of a [`MamdaniN`] computed, for logs and plots.
@@ -71,38 +70,15 @@ impl<F: Real, const I: usize, const T: usize, const M: usize, const R: usize>
         config: Config<F>,
     ) -> Result<Self, Error> {
         check_config(&config)?;
-        for (r, rule) in rules.rules().iter().enumerate() {
-            check_consequent(r, rule.consequent(), M)?;
-            check_weight(r, rule.weight())?;
-            let mut used = false;
-            for (input, a) in rule.antecedents().iter().enumerate() {
-                if let Some(term) = *a {
-                    if usize::from(term) >= T {
-                        return Err(Error::Antecedent {
-                            rule: r,
-                            input,
-                            term,
-                        });
-                    }
-                    used = true;
-                }
-            }
-            if !used {
-                return Err(Error::NoAntecedent { rule: r });
-            }
-        }
-        let mut gains = [[F::zero(); R]; M];
-        for (r, rule) in rules.rules().iter().enumerate() {
-            if let Some(g) = gains.get_mut(usize::from(rule.consequent())) {
-                g[r] = rule.weight().unwrap_or(F::one());
-            }
-        }
+        let compiled = RuleBase::new(rules.rules(), &[T; I])?;
+        let mut active = [false; M];
+        compiled.active_into(&mut active);
         Ok(Self {
             inputs,
-            output: Output::with_active(output, &gains.map(|g| g.iter().any(|&w| w > F::zero()))),
+            output: Output::with_active(output, &active),
             rules,
             config,
-            gains,
+            compiled,
         })
     }
 
@@ -115,48 +91,27 @@ impl<F: Real, const I: usize, const T: usize, const M: usize, const R: usize>
 
     /// The clip level of every output term.
     pub fn levels(&self, x: [F; I]) -> [F; M] {
-        self.levels_of(&self.raw_strengths(&self.fuzzify(x)))
+        let mut levels = [F::zero(); M];
+        let degrees = self.fuzzify(x);
+        self.compiled
+            .levels(self.config.and, degrees.as_flattened(), &mut levels);
+        levels
     }
 
     /// Evaluates and returns every intermediate result.
     pub fn trace(&self, x: [F; I]) -> TraceN<F, I, T, M, R> {
         let degrees = self.fuzzify(x);
-        let raw = self.raw_strengths(&degrees);
-        let levels = self.levels_of(&raw);
-        let mut strengths = raw;
-        for (s, rule) in strengths.iter_mut().zip(self.rules.rules()) {
-            *s = rule.weight().map_or(*s, |w| *s * w);
-        }
+        let (and, flat) = (self.config.and, degrees.as_flattened());
+        let mut levels = [F::zero(); M];
+        self.compiled.levels(and, flat, &mut levels);
+        let mut strengths = [F::zero(); R];
+        self.compiled.strengths(and, flat, &mut strengths);
         TraceN {
             degrees,
             strengths,
             levels,
             output: finish(&self.output, &levels, &self.config),
         }
-    }
-
-    fn levels_of(&self, s: &[F; R]) -> [F; M] {
-        let mut levels = [F::zero(); M];
-        for (l, g) in levels.iter_mut().zip(&self.gains) {
-            *l = masked_max(g, s);
-        }
-        levels
-    }
-
-    /// The unweighted strength of every rule.
-    fn raw_strengths(&self, degrees: &[[F; T]; I]) -> [F; R] {
-        let and = self.config.and;
-        self.rules.rules().map(|rule| {
-            let mut s = F::one();
-            for (a, row) in rule.antecedents().iter().zip(degrees) {
-                if let Some(term) = *a {
-                    // Checked at construction; `get` keeps the impossible miss panic-free.
-                    let d = row.get(usize::from(term)).copied().unwrap_or(F::zero());
-                    s = and.apply(s, d);
-                }
-            }
-            s
-        })
     }
 
     fn fuzzify(&self, x: [F; I]) -> [[F; T]; I] {

@@ -9,7 +9,7 @@
 use core::fmt;
 
 use crate::defuzz::{Defuzzifier, Output};
-use crate::real::{Real, max};
+use crate::real::Real;
 use crate::rules::TermIndex;
 
 /// The fuzzy AND of the antecedents of a rule.
@@ -83,6 +83,15 @@ pub enum Error {
         /// The term index it names.
         term: TermIndex,
     },
+    /// A rule of a run-time-sized rule list has not one antecedent per input.
+    Inputs {
+        /// The rule.
+        rule: usize,
+        /// The number of inputs.
+        expected: usize,
+        /// The number of antecedents it has.
+        got: usize,
+    },
     /// A rule of a rule list uses no input at all.
     NoAntecedent {
         /// The rule.
@@ -111,6 +120,14 @@ impl fmt::Display for Error {
                     "rule {rule}: term {term} of input {input} does not exist"
                 )
             }
+            Self::Inputs {
+                rule,
+                expected,
+                got,
+            } => write!(
+                f,
+                "rule {rule}: {got} antecedent(s) for {expected} input(s)"
+            ),
             Self::NoAntecedent { rule } => write!(f, "rule {rule} uses no input"),
             Self::Weight { rule } => write!(f, "rule {rule}: weight outside [0, 1]"),
             Self::SampledPoints(n) => {
@@ -165,39 +182,9 @@ pub(crate) fn finish<F: Real, const M: usize>(
         .or(config.fallback)
 }
 
-/// Mamdani aggregation, `max_r g[r] · s[r]`: the strengths `s` of all rules, each scaled by its
-/// gain `g[r]` towards one output term (its weight if it concludes the term, else 0).
-///
-/// Branch-free and with four independent running maxima, so that the dependency chain is a
-/// quarter of the rule count; `max` is exact, so the grouping does not change the result.
-#[inline(always)]
-pub(crate) fn masked_max<F: Real>(g: &[F], s: &[F]) -> F {
-    let mut acc = [F::zero(); 4];
-    let (gc, sc) = (g.chunks_exact(4), s.chunks_exact(4));
-    let (gr, sr) = (gc.remainder(), sc.remainder());
-    for (gg, ss) in gc.zip(sc) {
-        for ((a, &x), &y) in acc.iter_mut().zip(gg).zip(ss) {
-            *a = max(*a, x * y);
-        }
-    }
-    for ((a, &x), &y) in acc.iter_mut().zip(gr).zip(sr) {
-        *a = max(*a, x * y);
-    }
-    max(max(acc[0], acc[1]), max(acc[2], acc[3]))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn masked_max_picks_the_strongest_gained_rule() {
-        let s = [0.1, 0.9, 0.5, 0.7, 0.3, 0.8];
-        assert_eq!(masked_max(&[1.0, 0.0, 1.0, 0.0, 1.0, 0.0], &s), 0.5);
-        assert_eq!(masked_max(&[0.0, 0.0, 0.0, 0.0, 0.0, 1.0], &s), 0.8);
-        assert_eq!(masked_max(&[0.0, 0.5, 0.0, 0.0, 0.0, 0.0], &s), 0.45);
-        assert_eq!(masked_max::<f64>(&[], &[]), 0.0);
-    }
 
     #[test]
     fn and_variants() {
