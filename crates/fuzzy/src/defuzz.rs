@@ -65,9 +65,19 @@ impl<F: Real, const M: usize> Output<F, M> {
         Self::with_active(variable, &[true; M])
     }
 
-    /// An output whose terms marked `false` are known to keep level 0 (no rule concludes them):
-    /// they are left out of the exact centroid's segments, which makes it cheaper.
-    pub(crate) fn with_active(variable: Variable<F, M>, active: &[bool; M]) -> Self {
+    /// An output whose terms marked `false` are known to keep level 0 (no rule concludes them
+    /// with a positive weight): they are left out of the exact centroid's segments, which makes
+    /// it cheaper. The systems of this crate build their outputs so; a positive level of an
+    /// inactive term is ignored by [`Defuzzifier::Centroid`] (the other methods still see it).
+    ///
+    /// ```
+    /// use twinworm_fuzzy::{Output, paper};
+    /// let all = Output::new(paper::delta_kp::<f64>());
+    /// let two = Output::with_active(paper::delta_kp::<f64>(), &[true, true, false]);
+    /// let levels = [0.6, 0.4, 0.0];
+    /// assert_eq!(two.centroid(&levels), all.centroid(&levels));
+    /// ```
+    pub fn with_active(variable: Variable<F, M>, active: &[bool; M]) -> Self {
         let terms = variable.terms();
         Self {
             centroids: terms.map(|t| t.centroid()),

@@ -9,10 +9,10 @@
 //!
 //! A compiled rule list is a [`RuleBaseInner`] over a [`Storage`], in the manner of heapless's
 //! `VecInner<T, S>`: [`RuleBase`] keeps its parts in arrays sized by const generics (it is what a
-//! [`MamdaniN`](crate::MamdaniN) holds), [`RuleBaseView`] borrows them as slices, and with the
-//! `alloc` feature [`RuleBaseVec`] owns them in `Vec`s for systems whose sizes are known only at
-//! run time (the Python bindings). All three run the same code, so a system built either way
-//! from the same rules gives the same bits.
+//! [`MamdaniN`](crate::MamdaniN) holds), [`RuleBaseView`] borrows them as slices, and
+//! [`RuleBaseIn`] keeps them in containers the caller brings (`Vec`s for the Python bindings,
+//! whose systems are sized at run time), so the crate needs no `alloc`. All of them run the same
+//! code, so a system built either way from the same rules gives the same bits.
 //!
 //! The degrees are one flat slice: input `k`'s degrees start after those of the inputs before
 //! it. An antecedent is stored as the offset of its degree in that slice; an input a rule does
@@ -43,6 +43,13 @@ impl<F: Real> Cell<F> {
             rule: 0,
             weight: F::zero(),
         }
+    }
+}
+
+/// A placeholder (rule 0, weight 0), to fill a buffer before [`RuleBaseInner::new_in`].
+impl<F: Real> Default for Cell<F> {
+    fn default() -> Self {
+        Self::blank()
     }
 }
 
@@ -118,7 +125,7 @@ mod sealed {
 }
 
 /// Where a [`RuleBaseInner`] keeps its parts: arrays ([`ArrayStorage`]), borrowed slices
-/// ([`ViewStorage`]) or, with `alloc`, vectors ([`VecStorage`]). Sealed: the parts are
+/// ([`ViewStorage`]) or containers the caller brings ([`SliceStorage`]). Sealed: the parts are
 /// consistent by construction.
 pub trait Storage<F>: sealed::Sealed {
     /// The antecedent offsets, `arity` per rule, in rule order.
@@ -176,29 +183,32 @@ impl<F> Storage<F> for ViewStorage<'_, F> {
     }
 }
 
-/// The parts of a rule base of run-time size, owned.
-#[cfg(feature = "alloc")]
-#[cfg_attr(docsrs, doc(cfg(feature = "alloc")))]
+/// The parts of a rule base of run-time size, in containers the caller brings: anything that
+/// derefs to a slice (`Vec`, `Box<[_]>`, an array, a `&mut [_]`), so the crate itself never
+/// allocates. Built by [`RuleBaseInner::new_in`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct VecStorage<F> {
-    slots: alloc::vec::Vec<usize>,
-    cells: alloc::vec::Vec<Cell<F>>,
-    ends: alloc::vec::Vec<usize>,
+pub struct SliceStorage<S, C, E> {
+    slots: S,
+    cells: C,
+    ends: E,
 }
 
-#[cfg(feature = "alloc")]
-impl<F> sealed::Sealed for VecStorage<F> {}
+impl<S, C, E> sealed::Sealed for SliceStorage<S, C, E> {}
 
-#[cfg(feature = "alloc")]
-impl<F> Storage<F> for VecStorage<F> {
+impl<F, S, C, E> Storage<F> for SliceStorage<S, C, E>
+where
+    S: AsRef<[usize]>,
+    C: AsRef<[Cell<F>]>,
+    E: AsRef<[usize]>,
+{
     fn slots(&self) -> &[usize] {
-        &self.slots
+        self.slots.as_ref()
     }
     fn cells(&self) -> &[Cell<F>] {
-        &self.cells
+        self.cells.as_ref()
     }
     fn ends(&self) -> &[usize] {
-        &self.ends
+        self.ends.as_ref()
     }
 }
 
@@ -218,10 +228,9 @@ pub type RuleBase<F, const I: usize, const R: usize, const M: usize> =
 /// A borrowed rule base of any size ([`RuleBaseInner::as_view`]).
 pub type RuleBaseView<'a, F> = RuleBaseInner<F, ViewStorage<'a, F>>;
 
-/// A rule base whose sizes are known only at run time, in `Vec`s.
-#[cfg(feature = "alloc")]
-#[cfg_attr(docsrs, doc(cfg(feature = "alloc")))]
-pub type RuleBaseVec<F> = RuleBaseInner<F, VecStorage<F>>;
+/// A rule base whose sizes are known only at run time, in the caller's containers
+/// ([`RuleBaseInner::new_in`]).
+pub type RuleBaseIn<F, S, C, E> = RuleBaseInner<F, SliceStorage<S, C, E>>;
 
 /// One rule as [`compile`] reads it.
 pub(crate) trait RuleParts<F> {
@@ -329,48 +338,49 @@ impl<F: Real, const I: usize, const R: usize, const M: usize> RuleBase<F, I, R, 
     }
 }
 
-#[cfg(feature = "alloc")]
-#[cfg_attr(docsrs, doc(cfg(feature = "alloc")))]
-impl<F: Real> RuleBaseVec<F> {
+impl<F, S, C, E> RuleBaseIn<F, S, C, E>
+where
+    F: Real,
+    S: AsRef<[usize]> + AsMut<[usize]>,
+    C: AsRef<[Cell<F>]> + AsMut<[Cell<F>]>,
+    E: AsRef<[usize]> + AsMut<[usize]>,
+{
     /// Compiles `rules`, each `(antecedent term per input or None, consequent, weight)`, for
-    /// inputs with `terms[k]` terms and an output with `outputs` terms, checking every index
-    /// and weight.
+    /// inputs with `terms[k]` terms and an output with `ends.len()` terms, checking every index
+    /// and weight. The containers are overwritten; they must hold `rules.len() · terms.len()`
+    /// slots and `rules.len()` cells ([`Error::Storage`] otherwise); their contents do not
+    /// matter ([`Cell::default`] fills a cell buffer).
     ///
     /// ```
-    /// use twinworm_fuzzy::{And, engine::RuleBaseVec};
+    /// use twinworm_fuzzy::{And, engine::{Cell, RuleBaseIn}};
     /// // Input 0 has 2 terms, input 1 has 3; the output has 2.
-    /// let rules = RuleBaseVec::<f64>::new(&[2, 3], 2, &[
+    /// let rules = [
     ///     (vec![Some(0), Some(2)], 1, None),    // IF x0 is 0 AND x1 is 2 THEN y is 1
     ///     (vec![None, Some(0)], 0, Some(0.5)), // IF x1 is 0 THEN y is 0, weight 0.5
-    /// ])?;
+    /// ];
+    /// let base = RuleBaseIn::new_in(&[2, 3], &rules, vec![0; 4], vec![Cell::default(); 2], vec![0; 2])?;
     /// // Degrees of input 0, then of input 1.
     /// let degrees = [0.25, 0.75, 1.0, 0.0, 0.5];
     /// let mut levels = [0.0; 2];
-    /// rules.levels(And::Min, &degrees, &mut levels);
+    /// base.levels(And::Min, &degrees, &mut levels);
     /// assert_eq!(levels, [0.5, 0.25]);
     /// # Ok::<(), twinworm_fuzzy::SystemError>(())
     /// ```
-    pub fn new<A: AsRef<[Option<TermIndex>]>>(
+    pub fn new_in<A: AsRef<[Option<TermIndex>]>>(
         terms: &[usize],
-        outputs: usize,
         rules: &[(A, TermIndex, Option<F>)],
+        mut slots: S,
+        mut cells: C,
+        mut ends: E,
     ) -> Result<Self, Error> {
-        use alloc::vec;
-        let mut storage = VecStorage {
-            slots: vec![UNUSED; rules.len() * terms.len()],
-            cells: vec![Cell::blank(); rules.len()],
-            ends: vec![0; outputs],
-        };
-        compile(
-            rules,
-            terms,
-            &mut storage.slots,
-            &mut storage.cells,
-            &mut storage.ends,
-        )?;
+        let n = rules.len();
+        if slots.as_ref().len() != n * terms.len() || cells.as_ref().len() != n {
+            return Err(Error::Storage);
+        }
+        compile(rules, terms, slots.as_mut(), cells.as_mut(), ends.as_mut())?;
         Ok(Self {
             arity: terms.len(),
-            storage,
+            storage: SliceStorage { slots, cells, ends },
             _float: PhantomData,
         })
     }
@@ -516,10 +526,26 @@ mod tests {
         );
     }
 
-    #[cfg(feature = "alloc")]
+    type Vecs = RuleBaseIn<f64, Vec<usize>, Vec<Cell<f64>>, Vec<usize>>;
+
+    fn vecs<A: AsRef<[Option<TermIndex>]>>(
+        terms: &[usize],
+        outputs: usize,
+        rules: &[(A, TermIndex, Option<f64>)],
+    ) -> Result<Vecs, Error> {
+        let (n, a) = (rules.len(), terms.len());
+        RuleBaseIn::new_in(
+            terms,
+            rules,
+            vec![0; n * a],
+            vec![Cell::default(); n],
+            vec![0; outputs],
+        )
+    }
+
     #[test]
-    fn vec_storage_checks_the_input_count_and_matches_arrays() {
-        let wrong = RuleBaseVec::<f64>::new(&[2, 2], 2, &[(vec![Some(0)], 0, None)]);
+    fn slice_storage_checks_the_input_count_and_matches_arrays() {
+        let wrong = vecs(&[2, 2], 2, &[(vec![Some(0)], 0, None)]);
         assert_eq!(
             wrong,
             Err(Error::Inputs {
@@ -528,6 +554,14 @@ mod tests {
                 got: 1
             })
         );
+        let short = RuleBaseIn::new_in(
+            &[2],
+            &[([Some(0)], 0, None::<f64>)],
+            [0; 0],
+            [Cell::default()],
+            [0],
+        );
+        assert_eq!(short, Err(Error::Storage));
         let rules = [
             Rule::new([Some(0), Some(1)], 1),
             Rule::new([Some(1), None], 0).with_weight(0.5),
@@ -537,7 +571,7 @@ mod tests {
             .iter()
             .map(|r| (r.antecedents().to_vec(), r.consequent(), r.weight()))
             .collect();
-        let vecs = RuleBaseVec::new(&[2, 2], 2, &parts).unwrap();
+        let vecs = vecs(&[2, 2], 2, &parts).unwrap();
         assert_eq!(arrays.as_view(), vecs.as_view());
     }
 }

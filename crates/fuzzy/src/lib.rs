@@ -64,9 +64,6 @@
 #![cfg_attr(not(test), no_std)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
-#[cfg(feature = "alloc")]
-extern crate alloc;
-
 mod centroid;
 pub mod defuzz;
 pub mod engine;

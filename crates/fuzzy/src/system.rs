@@ -102,6 +102,9 @@ pub enum Error {
         /// The rule.
         rule: usize,
     },
+    /// The containers given for a run-time-sized rule base do not fit the rules
+    /// ([`crate::engine::RuleBaseInner::new_in`]).
+    Storage,
     /// A sampled centroid needs at least 2 points.
     SampledPoints(u32),
     /// The fallback is NaN or infinite.
@@ -134,6 +137,7 @@ impl fmt::Display for Error {
                 write!(f, "sampled centroid needs at least 2 points, got {n}")
             }
             Self::Fallback => f.write_str("fallback is not finite"),
+            Self::Storage => f.write_str("rule base buffers do not fit the rules"),
         }
     }
 }
