@@ -1,18 +1,18 @@
-//! A Mamdani system whose sizes are known only at run time, built from the const-generic parts
-//! of `twinworm-fuzzy`.
+//! A Mamdani system whose sizes are known only at run time, run by the engine of
+//! `twinworm-fuzzy`.
 //!
 //! Python describes a system with any number of inputs and terms, so the sizes cannot be type
-//! parameters here. Rather than re-implement the engine, every variable is a
-//! [`Variable<f64, N>`] and the output an [`Output<f64, M>`] of the fuzzy crate, chosen by a
-//! `match` over `N, M ∈ 1..=MAX_TERMS` (macro-generated); fuzzification and defuzzification
-//! (the exact centroid above all) are the crate's own code. What remains here is the rule loop,
-//! which performs exactly the operations of `Mamdani1`/`Mamdani2`/`MamdaniN`: the strength of a
-//! rule is the [`And`](twinworm_fuzzy::And) of its antecedent degrees, times its weight if it has one, and the clip
-//! level of an output term is the largest strength of its rules (compare-and-select, in any
-//! order). A system built here from the paper's definitions therefore gives the same bits as
-//! `paper::two_input::<f64>()`; the Python tests check that.
+//! parameters here. Nothing of the engine is re-implemented: the rule loop is the crate's
+//! [`RuleBaseIn`] over `Vec`s (the same code as `MamdaniN`'s array-backed rule base), every variable is a
+//! [`Variable<f64, N>`] and the output an [`Output<f64, M>`] of the crate, chosen by a `match`
+//! over `N, M ∈ 1..=MAX_TERMS` (macro-generated), so fuzzification and defuzzification (the
+//! exact centroid above all) are the crate's own code too. What remains here is glue: the flat
+//! degree vector, scratch buffers and the trace in `Vec`s. A system built here from the
+//! paper's definitions therefore gives the same bits as `paper::two_input::<f64>()`; the Python
+//! tests check that.
 
-use twinworm_fuzzy::{Config, Defuzzifier, Output, Term, Variable};
+use twinworm_fuzzy::engine::{Cell, RuleBaseIn};
+use twinworm_fuzzy::{Config, Defuzzifier, Output, SystemError, Term, TermIndex, Variable};
 
 /// Most terms a variable may have (inputs and output alike).
 pub const MAX_TERMS: usize = 16;
@@ -32,7 +32,8 @@ macro_rules! sized {
             )*
         }
 
-        /// An output variable of the fuzzy crate, whatever its number of terms.
+        /// An output variable of the fuzzy crate, prepared for defuzzification, whatever its
+        /// number of terms.
         ///
         /// The variants differ in size (the segments of the exact centroid grow with the
         /// terms), but a system holds one output, behind an `Arc`: boxing would only add an
@@ -86,11 +87,21 @@ macro_rules! sized {
         }
 
         impl AnyOutput {
-            /// The output on `[lo, hi]` with `terms`.
-            pub fn new(lo: f64, hi: f64, terms: &[Term<f64>]) -> Result<Self, BuildError> {
+            /// The output on `[lo, hi]` with `terms`; `active[k] == false` marks a term that
+            /// always keeps level 0 (no rule with a positive weight concludes it), which the
+            /// exact centroid then leaves out, as the crate's systems do.
+            pub fn new(
+                lo: f64,
+                hi: f64,
+                terms: &[Term<f64>],
+                active: &[bool],
+            ) -> Result<Self, BuildError> {
                 match terms.len() {
                     $($n => match <[Term<f64>; $n]>::try_from(terms) {
-                        Ok(t) => Ok(Self::$v(Output::new(Variable::new(lo, hi, t)?))),
+                        Ok(t) => {
+                            let v = Variable::new(lo, hi, t)?;
+                            Ok(Self::$v(Output::with_active(v, &fill_with(active, true))))
+                        }
                         Err(_) => Err(BuildError::TermCount(terms.len())),
                     },)*
                     n => Err(BuildError::TermCount(n)),
@@ -101,14 +112,14 @@ macro_rules! sized {
             #[inline]
             pub fn defuzzify(&self, levels: &[f64], method: Defuzzifier) -> Option<f64> {
                 match self {
-                    $(Self::$v(o) => o.defuzzify(&fill(levels), method),)*
+                    $(Self::$v(o) => o.defuzzify(&fill_with(levels, 0.0), method),)*
                 }
             }
 
             /// The aggregated membership `max_k min(h_k, μ_k(y))` at `y`.
             pub fn membership(&self, levels: &[f64], y: f64) -> f64 {
                 match self {
-                    $(Self::$v(o) => o.membership(&fill(levels), y),)*
+                    $(Self::$v(o) => o.membership(&fill_with(levels, 0.0), y),)*
                 }
             }
         }
@@ -120,11 +131,11 @@ sized!(
     9 => N9, 10 => N10, 11 => N11, 12 => N12, 13 => N13, 14 => N14, 15 => N15, 16 => N16,
 );
 
-/// `levels` as an array of `M` (missing entries 0, extra ones ignored: never a panic).
+/// `values` as an array of `M` (missing entries `missing`, extra ones ignored: never a panic).
 #[inline(always)]
-fn fill<const M: usize>(levels: &[f64]) -> [f64; M] {
-    let mut a = [0.0; M];
-    for (d, s) in a.iter_mut().zip(levels) {
+fn fill_with<T: Copy, const M: usize>(values: &[T], missing: T) -> [T; M] {
+    let mut a = [missing; M];
+    for (d, s) in a.iter_mut().zip(values) {
         *d = *s;
     }
     a
@@ -137,6 +148,14 @@ pub enum BuildError {
     TermCount(usize),
     /// The universe is invalid.
     Universe(twinworm_fuzzy::VariableError),
+    /// The fuzzy crate refused a rule.
+    Rules(SystemError),
+}
+
+impl From<SystemError> for BuildError {
+    fn from(e: SystemError) -> Self {
+        Self::Rules(e)
+    }
 }
 
 impl From<twinworm_fuzzy::VariableError> for BuildError {
@@ -150,46 +169,16 @@ impl core::fmt::Display for BuildError {
         match self {
             Self::TermCount(n) => write!(f, "needs 1 to {MAX_TERMS} terms, got {n}"),
             Self::Universe(e) => write!(f, "{e}"),
+            Self::Rules(e) => write!(f, "{e}"),
         }
     }
 }
+
+/// The crate's rule base, in `Vec`s.
+pub type RuleBaseVec = RuleBaseIn<f64, Vec<usize>, Vec<Cell<f64>>, Vec<usize>>;
 
 /// A rule by indices: `(input, term)` antecedents, the output term and the weight.
 pub type RuleIndices = (Vec<(usize, usize)>, usize, Option<f64>);
-
-/// One rule, by indices: the antecedent terms as offsets into the flat degree vector.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CompiledRule {
-    /// `(input, term)` of every antecedent that takes part (at least one).
-    pub antecedents: Vec<(usize, usize)>,
-    /// Offsets of those degrees in the flat degree vector.
-    offsets: Vec<usize>,
-    /// Output term.
-    pub consequent: usize,
-    /// Weight in `[0, 1]`, if any.
-    pub weight: Option<f64>,
-}
-
-impl CompiledRule {
-    /// A rule; `term_offsets[k]` is where input `k`'s degrees start in the flat vector.
-    pub fn new(
-        antecedents: Vec<(usize, usize)>,
-        consequent: usize,
-        weight: Option<f64>,
-        term_offsets: &[usize],
-    ) -> Self {
-        let offsets = antecedents
-            .iter()
-            .map(|&(k, t)| term_offsets.get(k).copied().unwrap_or(0) + t)
-            .collect();
-        Self {
-            antecedents,
-            offsets,
-            consequent,
-            weight,
-        }
-    }
-}
 
 /// Everything one evaluation computed.
 #[derive(Debug, Clone, PartialEq)]
@@ -204,32 +193,22 @@ pub struct DynTrace {
     pub output: Option<f64>,
 }
 
-/// A Mamdani system of run-time size over the fuzzy crate's variables and output.
-///
-/// Like the crate's systems, it integrates only the output terms that some rule concludes
-/// with a positive weight (the others keep level 0): `Mamdani1`/`Mamdani2`/`MamdaniN` prune
-/// them from the exact centroid's segments (`Output::with_active`), and an output built from
-/// the active terms alone has exactly those segments, so the results agree to the bit.
+/// A Mamdani system of run-time size over the fuzzy crate's variables, rule base and output.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DynMamdani {
     inputs: Vec<AnyVariable>,
     /// Where each input's degrees start in the flat degree vector (plus the total at the end).
     term_offsets: Vec<usize>,
-    /// The output over the active terms only, for defuzzification.
+    /// The output, its inactive terms left out of the exact centroid.
     output: AnyOutput,
-    /// The output over all its terms, for the aggregated membership.
-    full_output: AnyOutput,
-    /// The output term (index into all terms) of each active term.
-    active: Vec<usize>,
     output_terms: usize,
-    /// Rules with their consequents as indices into the active terms.
-    rules: Vec<CompiledRule>,
+    rules: RuleBaseVec,
     config: Config<f64>,
 }
 
 impl DynMamdani {
     /// A system from validated parts (the rules' indices must be in range: [`super::spec`]
-    /// checks them; an index out of range would read a degree of 0, never panic).
+    /// checks them with messages in Python's terms; the crate checks them again).
     pub fn new(
         inputs: Vec<AnyVariable>,
         output_universe: (f64, f64),
@@ -237,46 +216,39 @@ impl DynMamdani {
         rules: Vec<RuleIndices>,
         config: Config<f64>,
     ) -> Result<Self, BuildError> {
-        let (lo, hi) = output_universe;
-        let full_output = AnyOutput::new(lo, hi, output_terms)?;
-        let mut active: Vec<usize> = (0..output_terms.len())
-            .filter(|&k| {
-                rules
-                    .iter()
-                    .any(|(_, c, w)| *c == k && w.is_none_or(|w| w > 0.0))
-            })
-            .collect();
-        if active.is_empty() {
-            // No rule can ever fire: any output gives the same "no rule fired".
-            active = (0..output_terms.len()).collect();
+        let terms: Vec<usize> = inputs.iter().map(|v| v.terms().len()).collect();
+        let mut parts = Vec::with_capacity(rules.len());
+        for (antecedents, consequent, weight) in rules {
+            let mut a: Vec<Option<TermIndex>> = vec![None; terms.len()];
+            for (k, t) in antecedents {
+                let t = TermIndex::try_from(t).map_err(|_| BuildError::TermCount(t))?;
+                if let Some(slot) = a.get_mut(k) {
+                    *slot = Some(t);
+                }
+            }
+            let c =
+                TermIndex::try_from(consequent).map_err(|_| BuildError::TermCount(consequent))?;
+            parts.push((a, c, weight));
         }
-        let active_terms: Vec<Term<f64>> = active
-            .iter()
-            .filter_map(|&k| output_terms.get(k).copied())
-            .collect();
-        let output = AnyOutput::new(lo, hi, &active_terms)?;
+        let (n, m) = (parts.len(), output_terms.len());
+        let slots = vec![0; n * terms.len()];
+        let rules =
+            RuleBaseVec::new_in(&terms, &parts, slots, vec![Cell::default(); n], vec![0; m])?;
+        let mut active = vec![false; output_terms.len()];
+        rules.active_into(&mut active);
+        let (lo, hi) = output_universe;
+        let output = AnyOutput::new(lo, hi, output_terms, &active)?;
         let mut term_offsets = Vec::with_capacity(inputs.len() + 1);
         let mut total = 0;
-        for v in &inputs {
+        for n in &terms {
             term_offsets.push(total);
-            total += v.terms().len();
+            total += n;
         }
         term_offsets.push(total);
-        let rules = rules
-            .into_iter()
-            .map(|(a, c, w)| {
-                // A consequent outside the active terms has weight 0: it can never raise a
-                // level, so it is aimed past the end, where aggregation ignores it.
-                let c = active.iter().position(|&k| k == c).unwrap_or(usize::MAX);
-                CompiledRule::new(a, c, w, &term_offsets)
-            })
-            .collect();
         Ok(Self {
             inputs,
             term_offsets,
             output,
-            full_output,
-            active,
             output_terms: output_terms.len(),
             rules,
             config,
@@ -293,14 +265,14 @@ impl DynMamdani {
         &self.inputs
     }
 
-    /// The output, over all its terms (the aggregated membership of [`AnyOutput::membership`]
-    /// takes one level per term).
-    pub fn full_output(&self) -> &AnyOutput {
-        &self.full_output
+    /// The output (its aggregated membership, [`AnyOutput::membership`], takes one level per
+    /// term).
+    pub fn output(&self) -> &AnyOutput {
+        &self.output
     }
 
-    /// The rules.
-    pub fn rules(&self) -> &[CompiledRule] {
+    /// The compiled rules.
+    pub fn rules(&self) -> &RuleBaseVec {
         &self.rules
     }
 
@@ -313,9 +285,9 @@ impl DynMamdani {
         self.term_offsets.last().copied().unwrap_or(0)
     }
 
-    /// Fuzzifies `x` (one value per input) into `degrees` and aggregates into `levels`.
+    /// Fuzzifies `x` (one value per input; missing inputs keep degree 0) into `degrees`.
     #[inline]
-    fn levels_into(&self, x: &[f64], degrees: &mut [f64], levels: &mut [f64]) {
+    fn fuzzify_into(&self, x: &[f64], degrees: &mut [f64]) {
         for ((v, &xi), w) in self.inputs.iter().zip(x).zip(self.term_offsets.windows(2)) {
             if let [start, end] = *w
                 && let Some(out) = degrees.get_mut(start..end)
@@ -323,31 +295,19 @@ impl DynMamdani {
                 v.fuzzify_into(xi, out);
             }
         }
-        for l in levels.iter_mut() {
-            *l = 0.0;
-        }
-        let and = self.config.and;
-        for rule in &self.rules {
-            let s = strength(rule, degrees, and);
-            if let Some(l) = levels.get_mut(rule.consequent) {
-                // Mamdani aggregation, `max` as the crate writes it.
-                if s > *l {
-                    *l = s;
-                }
-            }
-        }
     }
 
-    /// The crisp output for `x` (one value per input; missing inputs read as NaN); `None` if no
-    /// rule fired and there is no fallback.
+    /// The crisp output for `x` (one value per input); `None` if no rule fired and there is no
+    /// fallback.
     #[inline]
     pub fn evaluate(&self, x: &[f64]) -> Option<f64> {
         let mut stack = [0.0; STACK_DEGREES];
         let mut heap = Vec::new();
         let degrees = self.scratch(&mut stack, &mut heap);
         let mut levels = [0.0; MAX_TERMS];
-        let levels = &mut levels[..self.active.len().min(MAX_TERMS)];
-        self.levels_into(x, degrees, levels);
+        let levels = &mut levels[..self.output_terms.min(MAX_TERMS)];
+        self.fuzzify_into(x, degrees);
+        self.rules.levels(self.config.and, degrees, levels);
         self.finish(levels)
     }
 
@@ -358,13 +318,14 @@ impl DynMamdani {
         let mut heap = Vec::new();
         let degrees = self.scratch(&mut stack, &mut heap);
         let mut levels = [0.0; MAX_TERMS];
-        let levels = &mut levels[..self.active.len().min(MAX_TERMS)];
+        let levels = &mut levels[..self.output_terms.min(MAX_TERMS)];
         let mut x = vec![f64::NAN; self.inputs.len()];
         for (i, o) in out.iter_mut().enumerate() {
             for (xk, col) in x.iter_mut().zip(columns) {
                 *xk = col.get(i).copied().unwrap_or(f64::NAN);
             }
-            self.levels_into(&x, degrees, levels);
+            self.fuzzify_into(&x, degrees);
+            self.rules.levels(self.config.and, degrees, levels);
             *o = self.finish(levels).unwrap_or(f64::NAN);
         }
     }
@@ -372,19 +333,12 @@ impl DynMamdani {
     /// Evaluates and returns every intermediate result.
     pub fn trace(&self, x: &[f64]) -> DynTrace {
         let mut degrees = vec![0.0; self.total_terms()];
-        let mut active_levels = vec![0.0; self.active.len()];
-        self.levels_into(x, &mut degrees, &mut active_levels);
+        self.fuzzify_into(x, &mut degrees);
+        let and = self.config.and;
         let mut levels = vec![0.0; self.output_terms];
-        for (&k, &h) in self.active.iter().zip(&active_levels) {
-            if let Some(l) = levels.get_mut(k) {
-                *l = h;
-            }
-        }
-        let strengths = self
-            .rules
-            .iter()
-            .map(|r| strength(r, &degrees, self.config.and))
-            .collect();
+        self.rules.levels(and, &degrees, &mut levels);
+        let mut strengths = vec![0.0; self.rules.len()];
+        self.rules.strengths(and, &degrees, &mut strengths);
         let per_input = self
             .term_offsets
             .windows(2)
@@ -396,7 +350,7 @@ impl DynMamdani {
         DynTrace {
             degrees: per_input,
             strengths,
-            output: self.finish(&active_levels),
+            output: self.finish(&levels),
             levels,
         }
     }
@@ -407,6 +361,7 @@ impl DynMamdani {
             .or(self.config.fallback)
     }
 
+    /// The flat degree vector, zeroed: on the stack when it fits.
     fn scratch<'a>(
         &self,
         stack: &'a mut [f64; STACK_DEGREES],
@@ -420,16 +375,4 @@ impl DynMamdani {
             heap.as_mut_slice()
         }
     }
-}
-
-/// `w · AND_k μ_k`: the first degree, AND the others in order, times the weight if any.
-#[inline(always)]
-fn strength(rule: &CompiledRule, degrees: &[f64], and: twinworm_fuzzy::And) -> f64 {
-    let mut it = rule
-        .offsets
-        .iter()
-        .map(|&o| degrees.get(o).copied().unwrap_or(0.0));
-    let first = it.next().unwrap_or(0.0);
-    let s = it.fold(first, |s, d| and.apply(s, d));
-    rule.weight.map_or(s, |w| s * w)
 }

@@ -182,7 +182,7 @@ pub fn build(spec: &SystemSpec) -> Result<DynMamdani, String> {
     let universe_error = |e: super::engine::BuildError| {
         format!("output ({:?}), universe ({}, {}): {e}", o.name, o.lo, o.hi)
     };
-    AnyOutput::new(o.lo, o.hi, &out_terms).map_err(universe_error)?;
+    AnyOutput::new(o.lo, o.hi, &out_terms, &[]).map_err(universe_error)?;
     if spec.rules.is_empty() {
         return Err("rules: at least one rule is needed".into());
     }
