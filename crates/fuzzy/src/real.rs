@@ -1,29 +1,102 @@
-//! The float bound of the crate and NaN-aware compare-and-select helpers.
+//! The one float trait of twinworm, and NaN-aware compare-and-select helpers.
+//!
+//! [`FloatCore`] gives `abs`, `min`, `max`, `clamp` without `std`; the engine and the
+//! controllers (`twinworm-control` re-exports this trait as `twinworm_control::Real`) also need a
+//! square root (for `Kd = 2ζ·sqrt(J·Kp)`), `exp` and a few conversions. `sqrt` and `exp` go
+//! through `libm`, so the host and a Cortex-M4F compute the same bits.
 //!
 //! The helpers are plain comparisons, never `f32::min`/`f32::max`: on a Cortex-M4F those become
-//! calls to `fminf`/`fmaxf` (EMBEDDED.md), while a compare-and-select is two instructions. Each
-//! helper says what it does with NaN, because the engine relies on it.
+//! calls to `fminf`/`fmaxf`, while a compare-and-select is two instructions. Each helper says
+//! what it does with NaN, because the engine relies on it.
 
 use core::fmt::Debug;
-use num_traits::{AsPrimitive, float::FloatCore};
+use num_traits::float::FloatCore;
 
-/// A float the engine runs on: `f32` (firmware) or `f64` (host).
+/// A float the engine and the controllers run on: `f32` (firmware) or `f64` (host).
 ///
-/// Blanket-implemented for every [`FloatCore`] type that an `f64` literal converts into, which in
-/// practice means `f32` and `f64`.
-pub trait Real: FloatCore + Debug + Send + Sync + 'static {
+/// Implemented for `f32` and `f64`.
+pub trait Real: FloatCore + Default + Debug + Send + Sync + 'static {
     /// Converts an `f64` constant, rounding to nearest (an `as` cast).
     fn of(x: f64) -> Self;
+    /// Conversion from an encoder count difference, rounding to nearest (an `as` cast).
+    fn of_counts(n: i64) -> Self;
+    /// Widening conversion to `f64` (exact).
+    fn to_f64(self) -> f64;
+    /// Correctly rounded square root (`libm`); NaN for negative inputs.
+    fn sqrt(self) -> Self;
+    /// `e^self` (`libm`). The controllers use it only when a configuration is built, never per
+    /// tick.
+    fn exp(self) -> Self;
+    /// `self` if it is not greater than `hi`, else `hi`, with a plain compare: unlike
+    /// `f32::min` this never becomes a call to `fminf` on the Cortex-M4F. NaN stays NaN.
+    #[inline(always)]
+    fn at_most(self, hi: Self) -> Self {
+        if self > hi { hi } else { self }
+    }
+    /// `self` if it is not less than `lo`, else `lo` (see [`Real::at_most`]). NaN stays NaN.
+    #[inline(always)]
+    fn at_least(self, lo: Self) -> Self {
+        if self < lo { lo } else { self }
+    }
+    /// `self` clamped into `[lo, hi]` by compare and select; NaN stays NaN.
+    #[inline(always)]
+    fn within(self, lo: Self, hi: Self) -> Self {
+        self.at_least(lo).at_most(hi)
+    }
+    /// `+1`, `-1` or `0` (for `0` and NaN): the sign used to orient velocities.
+    #[inline(always)]
+    fn sign_or_zero(self) -> Self {
+        if self > Self::zero() {
+            Self::one()
+        } else if self < Self::zero() {
+            -Self::one()
+        } else {
+            Self::zero()
+        }
+    }
 }
 
-impl<T> Real for T
-where
-    T: FloatCore + Debug + Send + Sync + 'static,
-    f64: AsPrimitive<T>,
-{
+impl Real for f32 {
     #[inline(always)]
-    fn of(x: f64) -> T {
-        x.as_()
+    fn of(x: f64) -> Self {
+        x as f32
+    }
+    #[inline(always)]
+    fn of_counts(n: i64) -> Self {
+        n as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        libm::sqrtf(self)
+    }
+    fn exp(self) -> Self {
+        libm::expf(self)
+    }
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn of(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn of_counts(n: i64) -> Self {
+        n as f64
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        libm::sqrt(self)
+    }
+    fn exp(self) -> Self {
+        libm::exp(self)
     }
 }
 
@@ -142,6 +215,39 @@ mod tests {
         assert_eq!(recip_or_zero(-4.0f64), -0.25);
         assert_eq!(recip_or_zero(f64::from_bits(1)), f64::MAX);
         assert_eq!(recip_or_zero(-f64::from_bits(1)), f64::MIN);
+    }
+
+    #[test]
+    fn clamp_helpers_match_min_max_for_numbers() {
+        for &(x, lo, hi) in &[(0.5f64, 0.0, 1.0), (-3.0, -1.0, 1.0), (7.0, -1.0, 1.0)] {
+            assert_eq!(x.within(lo, hi), x.clamp(lo, hi));
+            assert_eq!(x.at_most(hi), x.min(hi));
+            assert_eq!(x.at_least(lo), x.max(lo));
+        }
+    }
+
+    #[test]
+    fn nan_propagates_through_clamp_helpers() {
+        assert!(f32::NAN.within(0.0, 1.0).is_nan());
+        assert!(f64::NAN.at_most(1.0).is_nan());
+        assert!(f64::NAN.at_least(0.0).is_nan());
+        assert_eq!(f64::NAN.sign_or_zero(), 0.0);
+        assert_eq!((-2.0f32).sign_or_zero(), -1.0);
+    }
+
+    #[test]
+    fn sqrt_is_correctly_rounded_in_both_precisions() {
+        assert_eq!(Real::sqrt(2.0f64), core::f64::consts::SQRT_2);
+        assert_eq!(Real::sqrt(2.0f32), core::f32::consts::SQRT_2);
+        assert!(Real::sqrt(-1.0f64).is_nan());
+    }
+
+    #[test]
+    fn conversions() {
+        assert_eq!(<f32 as Real>::of_counts(-3), -3.0);
+        assert_eq!(<f64 as Real>::of_counts(1 << 60), 2f64.powi(60));
+        assert_eq!(Real::to_f64(0.1f32), f64::from(0.1f32));
+        assert_eq!(Real::exp(0.0f64), 1.0);
     }
 
     #[test]
