@@ -2,7 +2,7 @@
 //!
 //! Inputs come from a seeded table of 1024 points spread over the whole input space (including a
 //! share where no rule fires) and are cycled through, so the compiler can fold nothing and the
-//! branch predictor cannot learn one path. Goal (DESIGN §7): `fuzzy/paper2/exact_f64` ≤ 50 ns.
+//! branch predictor cannot learn one path. Goal: `fuzzy/paper2/exact_f64` ≤ 50 ns.
 
 use criterion::{Criterion, criterion_group};
 use rand::{Rng, SeedableRng, rngs::SmallRng};

@@ -11,7 +11,7 @@
 //!   construction; shoulders (`a == b`, `b == c`) are exactly `1` at their edge peak.
 //! * **Fuzzification** ([`Variable`]): inputs are clamped into the universe `[lo, hi]`; a NaN
 //!   input has membership `0` in every term, so no rule using it fires.
-//! * **Rules** ([`Table1`], [`Table2`], [`RuleList`]): the strength of rule `r` is
+//! * **Rules** ([`RuleTable1`], [`RuleTable2`], [`RuleList`]): the strength of rule `r` is
 //!   `s_r = w_r · AND_k μ_k(x_k)`, with AND = min (default) or product ([`And`]).
 //! * **Implication and aggregation**: min and max, so output term `j` is clipped at
 //!   `h_j = max_{r → j} s_r` and the output set is `μ(y) = max_j min(h_j, μ_j(y))`.
@@ -26,27 +26,42 @@
 //!
 //! Shapes live in types (term and rule counts are const generics), values at run time.
 //!
+//! ## One engine, fixed or run-time sizes
+//!
+//! Every system compiles its rules the same way, grouped by consequent, and one loop aggregates
+//! them ([`engine`]). A rule list is compiled into an [`engine::RuleBaseInner`] over a storage
+//! type, as heapless's `VecInner<T, S>` is: arrays sized by const generics
+//! ([`engine::RuleBase`], what a [`MamdaniN`] holds), a borrowed view
+//! ([`engine::RuleBaseView`]), or containers the caller brings ([`engine::RuleBaseIn`], for
+//! systems sized at run time; the Python bindings keep them in `Vec`s). The crate itself
+//! never allocates and has no `alloc` feature.
+//!
+//! ## Names
+//!
+//! The rule tables are [`RuleTable1`] and [`RuleTable2`] (one and two inputs), so that "table"
+//! alone never competes with the paper's Table 1, the experiment of `twinworm-control`.
+//!
 //! ## Cost and accuracy
 //!
 //! Systems are compiled when built: rules are grouped by consequent, output terms no rule
 //! concludes are left out of the centroid, and all slopes are stored as reciprocals. An
 //! evaluation of the paper's two-input system then has no branch on the data and one division;
 //! it takes about 40 ns in `f64` on a 2-core x86-64 server (`cargo bench --bench latency`),
-//! and uses compare-and-select instead of `f32::min`/`max`, which are library calls on the
-//! Cortex-M4F. The exact centroid agrees with an independent `2^20`-cell integral to better
+//! and uses compare-and-select instead of `f32::min`/`max`, which on a Cortex-M4F are calls to
+//! `fminf`/`fmaxf`. The exact centroid agrees with an independent `2^20`-cell integral to better
 //! than `1e-14`; `f32` agrees with `f64` to about `2e-7`.
 //!
 //! ## Example
 //!
 //! ```
-//! use twinworm_fuzzy::{Config, Mamdani2, Table2, Term, Variable};
+//! use twinworm_fuzzy::{Config, Mamdani2, RuleTable2, Term, Variable};
 //!
 //! let tri = Term::<f64>::triangle;
 //! let error = Variable::new(0.0, 1.0, [tri(0.0, 0.0, 0.5)?, tri(0.0, 0.5, 1.0)?, tri(0.5, 1.0, 1.0)?])?;
 //! let velocity = Variable::new(-1.0, 1.0, [tri(-1.0, -1.0, 0.0)?, tri(-1.0, 0.0, 1.0)?, tri(0.0, 1.0, 1.0)?])?;
 //! let gain = Variable::new(0.0, 1.0, [tri(0.0, 0.0, 0.5)?, tri(0.0, 0.5, 1.0)?, tri(0.5, 1.0, 1.0)?])?;
 //! // Rows: error small/medium/large; columns: velocity negative/zero/positive.
-//! let rules = Table2::new([
+//! let rules = RuleTable2::new([
 //!     [Some(2), Some(2), None],
 //!     [Some(1), Some(1), Some(0)],
 //!     [None, Some(0), Some(0)],
@@ -85,6 +100,6 @@ pub use mamdani1::{Mamdani1, Trace1};
 pub use mamdani2::{Mamdani2, Trace2};
 pub use membership::{Error as MembershipError, Membership, Term, Trapezoid, Triangle};
 pub use real::Real;
-pub use rules::{Rule, RuleList, Table1, Table2, TermIndex};
+pub use rules::{Rule, RuleList, RuleTable1, RuleTable2, TermIndex};
 pub use system::{And, Config, Error as SystemError};
 pub use variable::{Error as VariableError, Variable};

@@ -3,7 +3,7 @@
 use crate::defuzz::Output;
 use crate::engine::{Cell, aggregate, group};
 use crate::real::Real;
-use crate::rules::Table1;
+use crate::rules::RuleTable1;
 use crate::system::{Config, Error, check_config, check_consequent, check_weight, finish};
 use crate::variable::Variable;
 
@@ -13,7 +13,7 @@ use crate::variable::Variable;
 pub struct Mamdani1<F, const N: usize, const M: usize> {
     input: Variable<F, N>,
     output: Output<F, M>,
-    rules: Table1<F, N>,
+    rules: RuleTable1<F, N>,
     config: Config<F>,
     /// The rules grouped by consequent (the first `ends[0]` conclude term 0, …).
     cells: [Cell<F>; N],
@@ -44,10 +44,10 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
     /// Builds a system, checking the rule indices, the weights and the options.
     ///
     /// ```
-    /// use twinworm_fuzzy::{Config, Mamdani1, Table1, Term, Variable};
+    /// use twinworm_fuzzy::{Config, Mamdani1, RuleTable1, Term, Variable};
     /// let x = Variable::new(0.0, 1.0, [Term::<f64>::triangle(0.0, 0.0, 1.0)?, Term::triangle(0.0, 1.0, 1.0)?])?;
     /// let y = Variable::new(0.0, 1.0, [Term::triangle(0.0, 0.0, 1.0)?, Term::triangle(0.0, 1.0, 1.0)?])?;
-    /// let sys = Mamdani1::new(x, y, Table1::new([Some(1), Some(0)]), Config::default())?;
+    /// let sys = Mamdani1::new(x, y, RuleTable1::new([Some(1), Some(0)]), Config::default())?;
     /// let y0 = sys.evaluate(0.0).ok_or("no rule fired")?;
     /// assert!((y0 - 2.0 / 3.0).abs() < 1e-15);
     /// # Ok::<(), Box<dyn core::error::Error>>(())
@@ -55,7 +55,7 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
     pub fn new(
         input: Variable<F, N>,
         output: Variable<F, M>,
-        rules: Table1<F, N>,
+        rules: RuleTable1<F, N>,
         config: Config<F>,
     ) -> Result<Self, Error> {
         check_config(&config)?;
@@ -72,7 +72,7 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
     pub(crate) fn from_valid(
         input: Variable<F, N>,
         output: Variable<F, M>,
-        rules: Table1<F, N>,
+        rules: RuleTable1<F, N>,
         config: Config<F>,
     ) -> Self {
         let mut cells = [Cell::blank(); N];
@@ -144,7 +144,7 @@ impl<F: Real, const N: usize, const M: usize> Mamdani1<F, N, M> {
         self.output.variable()
     }
     /// The rule table.
-    pub fn rules(&self) -> &Table1<F, N> {
+    pub fn rules(&self) -> &RuleTable1<F, N> {
         &self.rules
     }
     /// The inference options.
@@ -165,12 +165,12 @@ mod tests {
             Mamdani1::new(
                 x,
                 y,
-                Table1::new([Some(0), Some(5), None]),
+                RuleTable1::new([Some(0), Some(5), None]),
                 Config::default()
             ),
             Err(Error::Consequent { rule: 1, term: 5 })
         );
-        let rules = Table1::new([Some(0), None, None]).with_weights([1.0, 1.0, f64::NAN]);
+        let rules = RuleTable1::new([Some(0), None, None]).with_weights([1.0, 1.0, f64::NAN]);
         assert_eq!(
             Mamdani1::new(x, y, rules, Config::default()),
             Err(Error::Weight { rule: 2 })
@@ -180,7 +180,7 @@ mod tests {
     #[test]
     fn trace_and_weights() {
         let (x, y) = (paper::error::<f64>(), paper::delta_kp::<f64>());
-        let rules = Table1::new(paper::ONE_INPUT_RULES).with_weights([1.0, 0.5, 0.25]);
+        let rules = RuleTable1::new(paper::ONE_INPUT_RULES).with_weights([1.0, 0.5, 0.25]);
         let sys = Mamdani1::new(x, y, rules, Config::default()).unwrap();
         let t = sys.trace(0.75);
         assert_eq!(t.degrees, [0.0, 0.5, 0.5]);

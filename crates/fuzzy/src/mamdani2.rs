@@ -3,7 +3,7 @@
 use crate::defuzz::Output;
 use crate::engine::{Cell, aggregate, group};
 use crate::real::Real;
-use crate::rules::Table2;
+use crate::rules::RuleTable2;
 use crate::system::{And, Config, Error, check_config, check_consequent, check_weight, finish};
 use crate::variable::Variable;
 
@@ -17,7 +17,7 @@ pub struct Mamdani2<F, const NA: usize, const NB: usize, const M: usize> {
     a: Variable<F, NA>,
     b: Variable<F, NB>,
     output: Output<F, M>,
-    rules: Table2<F, NA, NB>,
+    rules: RuleTable2<F, NA, NB>,
     config: Config<F>,
     /// The cells that hold a rule, grouped by consequent (the first `ends[0]` conclude term 0,
     /// the next up to `ends[1]` term 1, …), so that inference touches only real rules.
@@ -51,7 +51,7 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
     /// Builds a system, checking the rule indices, the weights and the options.
     ///
     /// ```
-    /// use twinworm_fuzzy::{Config, Mamdani2, Table2, Term, Variable};
+    /// use twinworm_fuzzy::{Config, Mamdani2, RuleTable2, Term, Variable};
     /// let lh = || -> Result<_, twinworm_fuzzy::membership::Error> {
     ///     Ok([Term::<f64>::triangle(0.0, 0.0, 1.0)?, Term::triangle(0.0, 1.0, 1.0)?])
     /// };
@@ -59,7 +59,7 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
     /// let b = Variable::new(0.0, 1.0, lh()?)?;
     /// let y = Variable::new(0.0, 1.0, lh()?)?;
     /// // Low AND low -> low, high AND high -> high, nothing otherwise.
-    /// let rules = Table2::new([[Some(0), None], [None, Some(1)]]);
+    /// let rules = RuleTable2::new([[Some(0), None], [None, Some(1)]]);
     /// let sys = Mamdani2::new(a, b, y, rules, Config::default())?;
     /// let high = sys.evaluate(1.0, 1.0).ok_or("no rule fired")?;
     /// assert!((high - 2.0 / 3.0).abs() < 1e-15); // centroid of the triangle (0, 1, 1)
@@ -70,7 +70,7 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
         a: Variable<F, NA>,
         b: Variable<F, NB>,
         output: Variable<F, M>,
-        rules: Table2<F, NA, NB>,
+        rules: RuleTable2<F, NA, NB>,
         config: Config<F>,
     ) -> Result<Self, Error> {
         check_config(&config)?;
@@ -91,7 +91,7 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
         a: Variable<F, NA>,
         b: Variable<F, NB>,
         output: Variable<F, M>,
-        rules: Table2<F, NA, NB>,
+        rules: RuleTable2<F, NA, NB>,
         config: Config<F>,
     ) -> Self {
         let mut cells = [[Cell::blank(); NB]; NA];
@@ -195,7 +195,7 @@ impl<F: Real, const NA: usize, const NB: usize, const M: usize> Mamdani2<F, NA, 
         self.output.variable()
     }
     /// The rule table.
-    pub fn rules(&self) -> &Table2<F, NA, NB> {
+    pub fn rules(&self) -> &RuleTable2<F, NA, NB> {
         &self.rules
     }
     /// The inference options.
@@ -219,12 +219,12 @@ mod tests {
         let mut table = paper::TWO_INPUT_RULES;
         table[2][4] = Some(3);
         assert_eq!(
-            Mamdani2::new(a, b, y, Table2::new(table), Config::default()),
+            Mamdani2::new(a, b, y, RuleTable2::new(table), Config::default()),
             Err(Error::Consequent { rule: 14, term: 3 })
         );
         let mut w = [[1.0; 5]; 3];
         w[1][2] = -0.1;
-        let rules = Table2::new(paper::TWO_INPUT_RULES).with_weights(w);
+        let rules = RuleTable2::new(paper::TWO_INPUT_RULES).with_weights(w);
         assert_eq!(
             Mamdani2::new(a, b, y, rules, Config::default()),
             Err(Error::Weight { rule: 7 })
@@ -234,7 +234,7 @@ mod tests {
     #[test]
     fn weights_scale_the_strengths() {
         let (a, b, y) = parts();
-        let rules = Table2::new(paper::TWO_INPUT_RULES).with_weights([[0.5; 5]; 3]);
+        let rules = RuleTable2::new(paper::TWO_INPUT_RULES).with_weights([[0.5; 5]; 3]);
         let sys = Mamdani2::new(a, b, y, rules, Config::default()).unwrap();
         // (0.5, 0): medium AND S, both 1, weight 0.5.
         assert_eq!(sys.levels(0.5, 0.0), [0.0, 0.5, 0.0]);
@@ -248,7 +248,7 @@ mod tests {
             and: And::Product,
             ..Config::default()
         };
-        let sys = Mamdani2::new(a, b, y, Table2::new(paper::TWO_INPUT_RULES), config).unwrap();
+        let sys = Mamdani2::new(a, b, y, RuleTable2::new(paper::TWO_INPUT_RULES), config).unwrap();
         // (0.3, 0.6): small 0.4, medium 0.6; PM 0.8, PL 0.2.
         let l = sys.levels(0.3, 0.6);
         assert!((l[0] - 0.08).abs() < 1e-15 && (l[1] - 0.48).abs() < 1e-15 && l[2] == 0.0);
@@ -278,7 +278,7 @@ mod tests {
             fallback: Some(0.0),
             ..Config::default()
         };
-        let sys = Mamdani2::new(a, b, y, Table2::new(paper::TWO_INPUT_RULES), config).unwrap();
+        let sys = Mamdani2::new(a, b, y, RuleTable2::new(paper::TWO_INPUT_RULES), config).unwrap();
         assert_eq!(sys.evaluate(0.0, 0.0), Some(0.0));
         assert_eq!(sys.evaluate(f64::NAN, 0.3), Some(0.0));
         assert_eq!(sys.evaluate(0.5, 0.0), Some(0.5));

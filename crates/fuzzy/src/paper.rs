@@ -33,7 +33,7 @@ use crate::mamdani1::{Mamdani1, Trace1};
 use crate::mamdani2::{Mamdani2, Trace2};
 use crate::membership::Term;
 use crate::real::Real;
-use crate::rules::{Table1, Table2, TermIndex};
+use crate::rules::{RuleTable1, RuleTable2, TermIndex};
 use crate::system::{Config, Error};
 use crate::variable::Variable;
 
@@ -123,7 +123,7 @@ impl<F: Real> Default for OneInput<F> {
         Self(Mamdani1::from_valid(
             error(),
             delta_kp(),
-            Table1::new(ONE_INPUT_RULES),
+            RuleTable1::new(ONE_INPUT_RULES),
             Config::default(),
         ))
     }
@@ -132,7 +132,13 @@ impl<F: Real> Default for OneInput<F> {
 impl<F: Real> OneInput<F> {
     /// The paper's rules with other inference options (for example a fallback of `0`).
     pub fn with_config(config: Config<F>) -> Result<Self, Error> {
-        Mamdani1::new(error(), delta_kp(), Table1::new(ONE_INPUT_RULES), config).map(Self)
+        Mamdani1::new(
+            error(),
+            delta_kp(),
+            RuleTable1::new(ONE_INPUT_RULES),
+            config,
+        )
+        .map(Self)
     }
 
     /// Normalised δKp for the normalised steady-state error `e = |E|/E_max` (clamped into
@@ -168,7 +174,7 @@ impl<F: Real> Default for TwoInput<F> {
             error(),
             velocity(),
             delta_kp(),
-            Table2::new(TWO_INPUT_RULES),
+            RuleTable2::new(TWO_INPUT_RULES),
             Config::default(),
         ))
     }
@@ -181,7 +187,7 @@ impl<F: Real> TwoInput<F> {
             error(),
             velocity(),
             delta_kp(),
-            Table2::new(TWO_INPUT_RULES),
+            RuleTable2::new(TWO_INPUT_RULES),
             config,
         )
         .map(Self)

@@ -14,18 +14,18 @@ pub type TermIndex = u8;
 
 /// A one-input rule table: `consequents[i]` is the output term for input term `i`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Table1<F, const N: usize> {
+pub struct RuleTable1<F, const N: usize> {
     consequents: [Option<TermIndex>; N],
     weights: Option<[F; N]>,
 }
 
-impl<F: Copy, const N: usize> Table1<F, N> {
+impl<F: Copy, const N: usize> RuleTable1<F, N> {
     /// A table without weights.
     ///
     /// ```
-    /// use twinworm_fuzzy::Table1;
+    /// use twinworm_fuzzy::RuleTable1;
     /// // E small -> large, E medium -> medium, E large -> small (the paper's one-input rules).
-    /// const RULES: Table1<f64, 3> = Table1::new([Some(2), Some(1), Some(0)]);
+    /// const RULES: RuleTable1<f64, 3> = RuleTable1::new([Some(2), Some(1), Some(0)]);
     /// assert_eq!(RULES.consequents()[0], Some(2));
     /// ```
     pub const fn new(consequents: [Option<TermIndex>; N]) -> Self {
@@ -57,17 +57,17 @@ impl<F: Copy, const N: usize> Table1<F, N> {
 /// A two-input rule table: `consequents[i][j]` is the output term for term `i` of the first
 /// input and term `j` of the second.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Table2<F, const NA: usize, const NB: usize> {
+pub struct RuleTable2<F, const NA: usize, const NB: usize> {
     consequents: [[Option<TermIndex>; NB]; NA],
     weights: Option<[[F; NB]; NA]>,
 }
 
-impl<F: Copy, const NA: usize, const NB: usize> Table2<F, NA, NB> {
+impl<F: Copy, const NA: usize, const NB: usize> RuleTable2<F, NA, NB> {
     /// A table without weights.
     ///
     /// ```
-    /// use twinworm_fuzzy::Table2;
-    /// const RULES: Table2<f32, 2, 2> = Table2::new([[Some(0), None], [None, Some(1)]]);
+    /// use twinworm_fuzzy::RuleTable2;
+    /// const RULES: RuleTable2<f32, 2, 2> = RuleTable2::new([[Some(0), None], [None, Some(1)]]);
     /// assert_eq!(RULES.consequents()[1][1], Some(1));
     /// assert!(RULES.weights().is_none());
     /// ```
@@ -171,8 +171,9 @@ impl<F: Copy, const I: usize, const R: usize> RuleList<F, I, R> {
 mod tests {
     use super::*;
 
-    const T2: Table2<f64, 2, 3> = Table2::new([[Some(0), None, Some(1)], [None, None, Some(2)]])
-        .with_weights([[1.0, 0.0, 0.5], [0.0, 0.0, 0.25]]);
+    const T2: RuleTable2<f64, 2, 3> =
+        RuleTable2::new([[Some(0), None, Some(1)], [None, None, Some(2)]])
+            .with_weights([[1.0, 0.0, 0.5], [0.0, 0.0, 0.25]]);
     static LIST: RuleList<f32, 3, 2> = RuleList::new([
         Rule::new([Some(0), None, Some(1)], 2),
         Rule::new([None, Some(1), None], 0).with_weight(0.5),
@@ -185,7 +186,8 @@ mod tests {
         assert_eq!(LIST.rules()[1].weight(), Some(0.5));
         assert_eq!(LIST.rules()[0].antecedents(), &[Some(0), None, Some(1)]);
         assert_eq!(LIST.rules()[0].consequent(), 2);
-        const T1: Table1<f32, 3> = Table1::new([Some(2), Some(1), Some(0)]).with_weights([1.0; 3]);
+        const T1: RuleTable1<f32, 3> =
+            RuleTable1::new([Some(2), Some(1), Some(0)]).with_weights([1.0; 3]);
         assert_eq!(T1.weights(), Some(&[1.0; 3]));
     }
 }
