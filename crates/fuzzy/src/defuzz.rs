@@ -23,6 +23,7 @@ use crate::variable::Variable;
 
 /// How the aggregated output set becomes a number.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Defuzzifier {
     /// Exact centroid, in closed form.
     #[default]

@@ -41,6 +41,12 @@
 //! The rule tables are [`RuleTable1`] and [`RuleTable2`] (one and two inputs), so that "table"
 //! alone never competes with the paper's Table 1, the experiment of `twinworm-control`.
 //!
+//! ## Features
+//!
+//! * `serde`: `Serialize`/`Deserialize` for [`Config`], [`And`], [`Defuzzifier`] and the
+//!   membership terms ([`Term`], [`Triangle`], [`Trapezoid`] as their parameter tuples,
+//!   validated when read). `no_std`, like the rest of the crate.
+//!
 //! ## Cost and accuracy
 //!
 //! Systems are compiled when built: rules are grouped by consequent, output terms no rule
@@ -89,6 +95,8 @@ pub mod membership;
 pub mod paper;
 mod real;
 pub mod rules;
+#[cfg(all(test, feature = "serde"))]
+mod serde_tests;
 pub mod system;
 #[cfg(test)]
 mod testing;

@@ -63,6 +63,19 @@ pub trait Membership<F> {
 
 /// A validated triangle `(a, b, c)`, `a <= b <= c`, peak `1` at `b`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+// With serde, the vertices as a tuple `(a, b, c)`, validated when read.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(
+        try_from = "[F; 3]",
+        into = "[F; 3]",
+        bound(
+            serialize = "F: Real + serde::Serialize",
+            deserialize = "F: Real + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct Triangle<F> {
     a: F,
     b: F,
@@ -108,6 +121,19 @@ impl<F: Real> Membership<F> for Triangle<F> {
 
 /// A validated trapezoid `(a, b, c, d)`, `a <= b <= c <= d`, plateau `1` on `[b, c]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+// With serde, the vertices as a tuple `(a, b, c, d)`, validated when read.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(
+        try_from = "[F; 4]",
+        into = "[F; 4]",
+        bound(
+            serialize = "F: Real + serde::Serialize",
+            deserialize = "F: Real + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct Trapezoid<F> {
     a: F,
     b: F,
@@ -186,6 +212,20 @@ fn validate<F: Real>(params: &[(&'static str, F)]) -> Result<(), Error> {
 /// finite value and `o = 1`, so `rise = 1` at `a` and `rise <= 0` left of it, except within
 /// `1/F::MAX` (`5.6e-309` in `f64`, `2.9e-39` in `f32`) of `a`, where the step is a steep ramp.
 #[derive(Debug, Clone, Copy, PartialEq)]
+// With serde, the vertices as a tuple `(a, b, c, d)` (a triangle has `b == c`), validated
+// when read; the edge slopes are derived again.
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(
+        try_from = "[F; 4]",
+        into = "[F; 4]",
+        bound(
+            serialize = "F: Real + serde::Serialize",
+            deserialize = "F: Real + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct Term<F> {
     a: F,
     b: F,
@@ -351,6 +391,51 @@ impl<F: Real> From<Triangle<F>> for Term<F> {
 impl<F: Real> From<Trapezoid<F>> for Term<F> {
     fn from(t: Trapezoid<F>) -> Self {
         Self::from_valid(t.a, t.b, t.c, t.d)
+    }
+}
+
+/// The parameters `[a, b, c]`.
+impl<F: Real> From<Triangle<F>> for [F; 3] {
+    fn from(t: Triangle<F>) -> Self {
+        [t.a, t.b, t.c]
+    }
+}
+
+/// The parameters `[a, b, c, d]`.
+impl<F: Real> From<Trapezoid<F>> for [F; 4] {
+    fn from(t: Trapezoid<F>) -> Self {
+        [t.a, t.b, t.c, t.d]
+    }
+}
+
+/// The vertices `[a, b, c, d]`.
+impl<F: Real> From<Term<F>> for [F; 4] {
+    fn from(t: Term<F>) -> Self {
+        t.vertices()
+    }
+}
+
+/// [`Triangle::new`] of `[a, b, c]`.
+impl<F: Real> TryFrom<[F; 3]> for Triangle<F> {
+    type Error = Error;
+    fn try_from([a, b, c]: [F; 3]) -> Result<Self, Error> {
+        Self::new(a, b, c)
+    }
+}
+
+/// [`Trapezoid::new`] of `[a, b, c, d]`.
+impl<F: Real> TryFrom<[F; 4]> for Trapezoid<F> {
+    type Error = Error;
+    fn try_from([a, b, c, d]: [F; 4]) -> Result<Self, Error> {
+        Self::new(a, b, c, d)
+    }
+}
+
+/// [`Term::trapezoid`] of `[a, b, c, d]` (a triangle is `[a, b, b, c]`).
+impl<F: Real> TryFrom<[F; 4]> for Term<F> {
+    type Error = Error;
+    fn try_from([a, b, c, d]: [F; 4]) -> Result<Self, Error> {
+        Self::trapezoid(a, b, c, d)
     }
 }
 

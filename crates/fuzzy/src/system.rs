@@ -14,6 +14,7 @@ use crate::rules::TermIndex;
 
 /// The fuzzy AND of the antecedents of a rule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum And {
     /// `min(μ1, μ2, …)`, Mamdani's choice (and the paper's).
     #[default]
@@ -41,6 +42,7 @@ impl And {
 /// assert_eq!(c.defuzzifier, Defuzzifier::Centroid);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Config<F> {
     /// The fuzzy AND.
     pub and: And,
