@@ -2,7 +2,7 @@
 //!
 //! Every system compiles its rules the same way: the rules are grouped by consequent, each as a
 //! [`Cell`] (the index of its strength and its weight), and the clip level of output term `k` is
-//! `h_k = max_{cells → k} w · s_rule`, [`aggregate`]d by one loop. Where the strengths come from
+//! `h_k = max_{cells → k} w · s_rule`, aggregated by one loop. Where the strengths come from
 //! differs: a [`RuleTable2`](crate::RuleTable2) ANDs every pair of degrees at once (a short loop
 //! the compiler vectorises), a [`RuleTable1`](crate::RuleTable1) has the degrees themselves, and
 //! a rule list ANDs, per rule, the degrees its antecedents name.
