@@ -10,8 +10,10 @@ use crate::variable::Variable;
 /// A Mamdani system with `I` inputs of `T` terms each, an output with `M` terms and a list of
 /// `R` rules. The strength of a rule is `w · AND_k μ_{k, a_k}(x_k)` over the inputs `k` it uses.
 ///
-/// All inputs share the term count `T` because a Rust array of variables must; inputs with fewer
-/// terms can use the [`RuleList`] with their own fuzzification and [`Output::defuzzify`].
+/// All inputs share the term count `T` because a Rust array of variables must. For inputs with
+/// different term counts, compile the rules with each input's count into an
+/// [`engine::RuleBaseIn`](crate::engine::RuleBaseIn), which runs the same rule loop, fuzzify into
+/// one flat slice and defuzzify with [`Output::defuzzify`] (the Python bindings do so).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MamdaniN<F, const I: usize, const T: usize, const M: usize, const R: usize> {
     inputs: [Variable<F, T>; I],
