@@ -21,7 +21,7 @@
 //! QEMU, and the facade's `tests/firmware.rs` checks that they equal the host's.
 //!
 //! Nothing here allocates; the whole scenario lives on the stack (about the size of one
-//! [`Plant`] and one controller).
+//! [`Plant`](twinworm_plant::Plant) and one controller).
 //!
 //! ```
 //! use twinworm_hil as hil;

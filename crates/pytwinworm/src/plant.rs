@@ -76,7 +76,7 @@ enum Kind {
 }
 
 /// One parameter: its Python keyword and the path of its key in the plant's serde tree (the
-/// model-file key, also the field that [`ParamError`] names).
+/// model-file key, also the field that [`twinworm_plant::ParamError`] names).
 #[derive(Debug)]
 pub struct Field {
     /// The Python keyword.
