@@ -103,6 +103,7 @@
 #![cfg_attr(not(test), no_std)]
 
 mod actuator;
+pub mod compliant;
 mod encoder;
 mod friction;
 mod hybrid;
@@ -111,6 +112,7 @@ mod params;
 mod plant;
 mod profile;
 mod rng;
+mod simulator;
 mod stribeck;
 mod trig;
 
@@ -125,6 +127,7 @@ pub use params::{
 pub use plant::{Measurement, Plant, State};
 pub use profile::{Harmonic, MAX_HARMONICS, Profile};
 pub use rng::Rng;
+pub use simulator::Simulator;
 pub use stribeck::Stribeck;
 
 #[cfg(test)]

@@ -1,0 +1,294 @@
+//! The linear three-body chain between events: its vector field, the per-mode transition
+//! matrices, and the Taylor expansion of the exact solution.
+//!
+//! State `x = [θ_r, θ_k, θ_w, ω_r, ω_k, ω_w]` (angles relative to a reference angle the plant
+//! moves along, see [`super::Plant`]). In one contact mode — which bodies are stuck, whether
+//! the clutch is engaged — and with the generalised forces `u = [u_r, u_k, u_w]` held, the
+//! chain is `x' = A·x + B·u` with
+//!
+//! ```text
+//! J_r ω_r' = u_r − e·(k₁(θ_r − θ_k) + c₁(ω_r − ω_k))
+//! J_k ω_k' = u_k + e·(k₁(θ_r − θ_k) + c₁(ω_r − ω_k)) − k₂(θ_k − θ_w) − c₂(ω_k − ω_w) − B·ω_k
+//! J_w ω_w' = u_w + k₂(θ_k − θ_w) + c₂(ω_k − ω_w)
+//! ```
+//!
+//! `e = 1` engaged, 0 in the gap; a stuck body's two rows are zero (it keeps its angle and
+//! `ω = 0`). The input carries the actuator torque, the friction levels and the dead-band
+//! offset `±k₁·b`. The zero-order-hold solution over `h` is `x(h) = Φ·x + Γ·u` with
+//! `[[Φ, Γ], [0, I]] = exp([[A, B], [0, 0]]·h)` (the augmented-matrix trick), precomputed per
+//! mode. Inside a sub-step (event location, the remainder after an event) the solution is
+//! the Taylor series `x(τ) = Σ τⁿ/n!·dₙ`, `d₀ = x`, `d₁ = A·x + B·u`, `dₙ = A·dₙ₋₁`, summed to
+//! [`TERMS`] terms: with `ρ(A)·τ ≤ 1` (the sub-step rule) the tail is below `1/22! ≈ 9e-22`
+//! of the leading term, so both forms are exact to rounding.
+
+use super::expm::{self, Mat};
+
+/// Number of Taylor terms (`d₀ … d₂₁`).
+pub(crate) const TERMS: usize = 22;
+
+/// Rotor, worm group, wheel: body indices.
+pub(crate) const ROTOR: usize = 0;
+/// The worm group.
+pub(crate) const WORMS: usize = 1;
+/// The wheel and table.
+pub(crate) const WHEEL: usize = 2;
+
+/// `[θ_r, θ_k, θ_w, ω_r, ω_k, ω_w]`.
+pub(crate) type X = [f64; 6];
+/// Generalised forces on the three bodies, N·m.
+pub(crate) type U = [f64; 3];
+
+/// Which bodies are stuck and whether the clutch transmits: 16 linear modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Mode {
+    pub(crate) stuck: [bool; 3],
+    pub(crate) engaged: bool,
+}
+
+impl Mode {
+    pub(crate) const fn index(self) -> usize {
+        (self.stuck[0] as usize)
+            | (self.stuck[1] as usize) << 1
+            | (self.stuck[2] as usize) << 2
+            | (self.engaged as usize) << 3
+    }
+
+    const fn from_index(i: usize) -> Self {
+        Self {
+            stuck: [i & 1 != 0, i & 2 != 0, i & 4 != 0],
+            engaged: i & 8 != 0,
+        }
+    }
+}
+
+/// Physical coefficients of the chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Coeffs {
+    pub(crate) inertia: [f64; 3],
+    pub(crate) inv_inertia: [f64; 3],
+    pub(crate) k1: f64,
+    pub(crate) c1: f64,
+    pub(crate) k2: f64,
+    pub(crate) c2: f64,
+    /// Viscous friction of the worm group against the frame, N·m·s/rad.
+    pub(crate) viscous: f64,
+}
+
+impl Coeffs {
+    /// Shaft torque `k₁Δθ + c₁Δω` without the dead-band offset (linear part), N·m.
+    #[inline]
+    pub(crate) fn shaft(&self, x: &X) -> f64 {
+        self.k1 * (x[0] - x[1]) + self.c1 * (x[3] - x[4])
+    }
+
+    /// Mesh torque `T₂ = k₂(θ_k − θ_w) + c₂(ω_k − ω_w)`, N·m.
+    #[inline]
+    pub(crate) fn mesh(&self, x: &X) -> f64 {
+        self.k2 * (x[1] - x[2]) + self.c2 * (x[4] - x[5])
+    }
+
+    /// Net torque on each body from the couplings, the viscous term and `u` (friction levels
+    /// excluded from `u` for stick tests): `J·ω'` as if every body slid.
+    #[inline]
+    pub(crate) fn torques(&self, engaged: bool, x: &X, u: &U) -> [f64; 3] {
+        let t1 = if engaged { self.shaft(x) } else { 0.0 };
+        let t2 = self.mesh(x);
+        [u[0] - t1, u[1] + t1 - t2 - self.viscous * x[4], u[2] + t2]
+    }
+
+    /// `x' = A·x + B·u` in `mode`.
+    #[inline]
+    pub(crate) fn deriv(&self, mode: Mode, x: &X, u: &U) -> X {
+        let t = self.torques(mode.engaged, x, u);
+        let mut d = [0.0; 6];
+        for i in 0..3 {
+            if !mode.stuck[i] {
+                d[i] = x[3 + i];
+                d[3 + i] = t[i] * self.inv_inertia[i];
+            }
+        }
+        d
+    }
+
+    /// The scaled Taylor terms `dₙ/n!` of the solution from `x` under `u` (see module docs).
+    pub(crate) fn taylor(&self, mode: Mode, x: &X, u: &U) -> [X; TERMS] {
+        let mut t = [[0.0; 6]; TERMS];
+        t[0] = *x;
+        t[1] = self.deriv(mode, x, u);
+        for n in 2..TERMS {
+            let mut d = self.deriv(mode, &t[n - 1], &[0.0; 3]);
+            let inv = 1.0 / n as f64;
+            for v in &mut d {
+                *v *= inv;
+            }
+            t[n] = d;
+        }
+        t
+    }
+}
+
+/// Evaluates the Taylor terms at `tau` (Horner).
+#[inline]
+pub(crate) fn eval(terms: &[X; TERMS], tau: f64) -> X {
+    let mut x = terms[TERMS - 1];
+    for n in (0..TERMS - 1).rev() {
+        for (xi, ti) in x.iter_mut().zip(terms[n].iter()) {
+            *xi = *xi * tau + ti;
+        }
+    }
+    x
+}
+
+/// `Φ` and `Γ` of one mode for the sub-step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Transition {
+    phi: [[f64; 6]; 6],
+    gamma: [[f64; 3]; 6],
+}
+
+impl Transition {
+    /// `Φ·x + Γ·u`.
+    #[inline]
+    pub(crate) fn apply(&self, x: &X, u: &U) -> X {
+        let mut y = [0.0; 6];
+        for (yi, (p, g)) in y.iter_mut().zip(self.phi.iter().zip(self.gamma.iter())) {
+            *yi = (p[0] * x[0] + p[1] * x[1] + p[2] * x[2])
+                + (p[3] * x[3] + p[4] * x[4] + p[5] * x[5])
+                + (g[0] * u[0] + g[1] * u[1] + g[2] * u[2]);
+        }
+        y
+    }
+}
+
+/// The 16 transitions for the sub-step `h`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Table {
+    modes: [Transition; 16],
+}
+
+impl Table {
+    pub(crate) fn new(c: &Coeffs, h: f64) -> Self {
+        let modes = core::array::from_fn(|i| {
+            let mode = Mode::from_index(i);
+            // Columns of [[A, B], [0, 0]]·h from the vector field itself, so the table and
+            // the Taylor expansion cannot disagree about the model.
+            let mut m: Mat<9> = [[0.0; 9]; 9];
+            for j in 0..9 {
+                let (mut x, mut u) = ([0.0; 6], [0.0; 3]);
+                if j < 6 {
+                    x[j] = 1.0;
+                } else {
+                    u[j - 6] = 1.0;
+                }
+                let col = c.deriv(mode, &x, &u);
+                for (row, v) in m.iter_mut().zip(col) {
+                    row[j] = v * h;
+                }
+            }
+            let e = expm::expm(&m);
+            let mut phi = [[0.0; 6]; 6];
+            let mut gamma = [[0.0; 3]; 6];
+            for i in 0..6 {
+                phi[i].copy_from_slice(&e[i][..6]);
+                gamma[i].copy_from_slice(&e[i][6..]);
+            }
+            Transition { phi, gamma }
+        });
+        Self { modes }
+    }
+
+    #[inline]
+    pub(crate) fn get(&self, mode: Mode) -> &Transition {
+        &self.modes[mode.index()]
+    }
+}
+
+/// An upper bound of the chain's fastest rate `ρ(A)`, 1/s: the larger of `√(‖M⁻¹K‖∞)` and
+/// `‖M⁻¹C‖∞` (Gershgorin), over the engaged mode (the gap and stuck modes are slower).
+pub(crate) fn rate_bound(c: &Coeffs) -> f64 {
+    let [ir, ik, iw] = c.inv_inertia;
+    let k = (2.0 * c.k1 * ir)
+        .max(2.0 * (c.k1 + c.k2) * ik)
+        .max(2.0 * c.k2 * iw);
+    let d = (2.0 * c.c1 * ir)
+        .max((2.0 * (c.c1 + c.c2) + c.viscous) * ik)
+        .max(2.0 * c.c2 * iw);
+    libm::sqrt(k).max(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn coeffs() -> Coeffs {
+        let inertia = [0.8, 0.5, 0.32];
+        Coeffs {
+            inertia,
+            inv_inertia: inertia.map(|j| 1.0 / j),
+            k1: 5e6,
+            c1: 300.0,
+            k2: 1e6,
+            c2: 100.0,
+            viscous: 2.0,
+        }
+    }
+
+    /// The table (matrix exponential) and the Taylor series are two computations of the same
+    /// solution: they agree to rounding in every mode.
+    #[test]
+    fn table_and_taylor_agree_in_every_mode() {
+        let c = coeffs();
+        let h = 2e-4;
+        assert!(rate_bound(&c) * h <= 1.0);
+        let table = Table::new(&c, h);
+        let x = [3e-5, -1e-5, 2e-6, 0.3, -0.2, 0.1];
+        let u = [40.0, -7.0, 1.5];
+        for i in 0..16 {
+            let mode = Mode::from_index(i);
+            assert_eq!(mode.index(), i);
+            let mut x = x;
+            for s in 0..3 {
+                if mode.stuck[s] {
+                    x[3 + s] = 0.0;
+                }
+            }
+            let a = table.get(mode).apply(&x, &u);
+            let b = eval(&c.taylor(mode, &x, &u), h);
+            for j in 0..6 {
+                let scale = if j < 3 { 1e-4 } else { 1.0 };
+                assert!((a[j] - b[j]).abs() < 1e-13 * scale, "{i} {j}: {a:?} {b:?}");
+            }
+            for s in 0..3 {
+                if mode.stuck[s] {
+                    assert_eq!((a[s], a[3 + s]), (x[s], 0.0));
+                }
+            }
+        }
+    }
+
+    /// A constant torque on the free chain: the centre of mass moves as `T·t²/(2ΣJ)`.
+    #[test]
+    fn centre_of_mass_follows_the_total_torque() {
+        let mut c = coeffs();
+        c.viscous = 0.0;
+        let h = 2e-4;
+        let table = Table::new(&c, h);
+        let mode = Mode {
+            stuck: [false; 3],
+            engaged: true,
+        };
+        let mut x = [0.0; 6];
+        let u = [100.0, 0.0, 0.0];
+        let total: f64 = c.inertia.iter().sum();
+        for n in 1..=50 {
+            x = table.get(mode).apply(&x, &u);
+            let t = f64::from(n) * h;
+            let com: f64 = (0..3).map(|i| c.inertia[i] * x[i]).sum::<f64>() / total;
+            let expected = 100.0 * t * t / (2.0 * total);
+            assert!(
+                (com - expected).abs() < 1e-12 * expected,
+                "{n}: {com} vs {expected}"
+            );
+        }
+    }
+}

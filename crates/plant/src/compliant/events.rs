@@ -1,0 +1,203 @@
+//! Locating an event inside a sub-step: a cheap screen on the end points, and the first root of
+//! the exact solution's Taylor polynomial.
+//!
+//! Every event function `g` (a sliding body's velocity along its direction, a stuck body's
+//! margin to breakaway, the clutch's distance to an edge of the dead band) is affine in the
+//! state, so along the solution it is the polynomial `g(τ) = Σ pₙτⁿ` with `pₙ = g(dₙ/n!)`.
+//!
+//! - Screen ([`dips`]): an event is suspected in `(0, h]` if `g(h) ≤ 0`, or if the cubic
+//!   Hermite interpolant of `g` and `g'` at the two ends dips below 0 inside (a velocity that
+//!   crosses zero and comes back within one sub-step). With `ρ(A)·h ≤ 1` the interpolant errs
+//!   by at most about `h⁴·max|g⁗|/384 ≤ max|g|/384`, so only near-tangent touches shallower
+//!   than that can be missed.
+//! - Location ([`first_root`]): `g` and `g'` are evaluated at 8 points; the first interval whose
+//!   end is `≤ 0`, or whose Hermite interpolant dips, is searched (the minimum by a root of
+//!   `g'`, then the crossing by the Illinois method) to [`TOLERANCE`] of the interval.
+
+use super::chain::TERMS;
+
+/// Relative width at which a bracket counts as located.
+const TOLERANCE: f64 = 1e-13;
+/// Most Illinois iterations for one root.
+const MAX_ITERATIONS: usize = 100;
+/// Scan points per segment.
+const SCAN: usize = 8;
+
+/// `Σ pₙτⁿ` and its derivative (Horner).
+#[inline]
+pub(crate) fn poly(p: &[f64; TERMS], tau: f64) -> (f64, f64) {
+    let mut v = p[TERMS - 1];
+    let mut d = 0.0;
+    for n in (0..TERMS - 1).rev() {
+        d = d * tau + v;
+        v = v * tau + p[n];
+    }
+    (v, d)
+}
+
+/// Whether `g` may reach `≤ 0` in `(0, dt]`, from its values `g0 > 0`, `g1` and slopes `s0`,
+/// `s1` (per second) at the ends: the end value or the Hermite interpolant's interior minimum.
+#[inline]
+pub(crate) fn dips(g0: f64, s0: f64, g1: f64, s1: f64, dt: f64) -> bool {
+    if g1 <= 0.0 {
+        return true;
+    }
+    // A minimum inside needs a falling start and a rising end.
+    if !(s0 < 0.0 && s1 > 0.0) {
+        return false;
+    }
+    let (m0, m1) = (s0 * dt, s1 * dt);
+    // p(t) = a t³ + b t² + m0 t + g0 on t ∈ [0, 1].
+    let a = 2.0 * g0 + m0 - 2.0 * g1 + m1;
+    let b = -3.0 * g0 - 2.0 * m0 + 3.0 * g1 - m1;
+    let p = |t: f64| ((a * t + b) * t + m0) * t + g0;
+    // p'(t) = 3a t² + 2b t + m0; the root where p' turns from negative to positive.
+    let t = if a.abs() < 1e-300 {
+        if b > 0.0 {
+            -m0 / (2.0 * b)
+        } else {
+            return false;
+        }
+    } else {
+        let disc = b * b - 3.0 * a * m0;
+        if disc < 0.0 {
+            return false;
+        }
+        let r = libm::sqrt(disc);
+        // p'' = 6a t + 2b > 0 at the minimum: t = (−b + r)/(3a).
+        (-b + r) / (3.0 * a)
+    };
+    t > 0.0 && t < 1.0 && p(t) < 0.0
+}
+
+/// The first `τ ∈ (0, dt]` with `g(τ) ≤ 0`, `g` the polynomial `p` (with `g(0) ≥ 0`), or
+/// `None`. The result lies on the `g ≤ 0` side of the root.
+pub(crate) fn first_root(p: &[f64; TERMS], dt: f64) -> Option<f64> {
+    let (mut ta, (mut ga, mut sa)) = (0.0, poly(p, 0.0));
+    for j in 1..=SCAN {
+        let tb = dt * j as f64 / SCAN as f64;
+        let (gb, sb) = poly(p, tb);
+        if gb <= 0.0 && ga > 0.0 {
+            return Some(illinois(p, ta, ga, tb, gb));
+        }
+        if gb <= 0.0 {
+            // Only at the start: g(0) = 0, rising (else the event was due at once). Bracket
+            // from the first positive point found by halving towards 0.
+            let mut t = tb;
+            for _ in 0..60 {
+                t *= 0.5;
+                let (g, _) = poly(p, t);
+                if g > 0.0 {
+                    return Some(illinois(p, t, g, tb, gb));
+                }
+            }
+            return Some(t);
+        }
+        if dips(ga.max(f64::MIN_POSITIVE), sa, gb, sb, tb - ta) {
+            // The minimum of g in (ta, tb): the root of g' from negative to positive.
+            let tm = illinois_slope(p, ta, sa, tb, sb);
+            let (gm, _) = poly(p, tm);
+            if gm <= 0.0 {
+                return Some(if ga > 0.0 {
+                    illinois(p, ta, ga, tm, gm)
+                } else {
+                    tm
+                });
+            }
+        }
+        (ta, ga, sa) = (tb, gb, sb);
+    }
+    None
+}
+
+/// Root of `g` in `[a, b]` with `g(a) > 0 ≥ g(b)`, on the `≤ 0` side.
+fn illinois(p: &[f64; TERMS], a: f64, fa: f64, b: f64, fb: f64) -> f64 {
+    bracket(|t| poly(p, t).0, a, fa, b, fb)
+}
+
+/// Root of `g'` in `[a, b]` with `g'(a) < 0 < g'(b)`, taken where `g'` is `≥ 0`.
+fn illinois_slope(p: &[f64; TERMS], a: f64, sa: f64, b: f64, sb: f64) -> f64 {
+    bracket(|t| -poly(p, t).1, a, -sa, b, -sb)
+}
+
+fn bracket(g: impl Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64) -> f64 {
+    let (mut a, mut fa, mut b, mut fb) = (a, fa, b, fb);
+    let tol = TOLERANCE * b.max(1e-300);
+    let mut side = 0i8;
+    for _ in 0..MAX_ITERATIONS {
+        if b - a <= tol || fb == 0.0 {
+            break;
+        }
+        let mut c = b - fb * (b - a) / (fb - fa);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let fc = g(c);
+        if fc <= 0.0 {
+            (b, fb) = (c, fc);
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        } else {
+            (a, fa) = (c, fc);
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p_of(c: &[f64]) -> [f64; TERMS] {
+        let mut p = [0.0; TERMS];
+        p[..c.len()].copy_from_slice(c);
+        p
+    }
+
+    #[test]
+    fn poly_evaluates_value_and_slope() {
+        let p = p_of(&[1.0, -2.0, 3.0]);
+        assert_eq!(poly(&p, 2.0), (1.0 - 4.0 + 12.0, -2.0 + 12.0));
+    }
+
+    #[test]
+    fn finds_a_plain_crossing() {
+        // (t − 0.3)(t + 1) with the sign flipped: positive at 0, root at 0.3.
+        let p = p_of(&[0.3, -0.7, -1.0]);
+        let t = first_root(&p, 1.0).unwrap();
+        assert!((t - 0.3).abs() < 1e-12 && poly(&p, t).0 <= 0.0, "{t}");
+    }
+
+    #[test]
+    fn finds_a_dip_between_scan_points() {
+        // (t − 0.51)² − 1e-4: roots 0.50 and 0.52, both inside one scan interval [0.5, 0.625].
+        let c = 0.51f64;
+        let p = p_of(&[c * c - 1e-4, -2.0 * c, 1.0]);
+        assert!(poly(&p, 0.5).0 >= 0.0 && poly(&p, 0.625).0 > 0.0);
+        let t = first_root(&p, 1.0).unwrap();
+        assert!((t - 0.50).abs() < 1e-11, "{t}");
+    }
+
+    #[test]
+    fn a_start_at_zero_moving_away_is_no_root() {
+        // g(0) = 0 rising: a body that just broke away.
+        let p = p_of(&[0.0, 1.0, -0.1]);
+        assert_eq!(first_root(&p, 1.0), None);
+    }
+
+    #[test]
+    fn screen_sees_ends_and_dips() {
+        assert!(dips(1.0, -1.0, -0.1, -1.0, 1.0));
+        assert!(!dips(1.0, 1.0, 2.0, 1.0, 1.0));
+        // g = (t − 0.5)² − 0.01 on [0, 1]: g0 = g1 = 0.24, slopes ∓1.
+        assert!(dips(0.24, -1.0, 0.24, 1.0, 1.0));
+        // g = (t − 0.5)² + 0.01: no dip.
+        assert!(!dips(0.26, -1.0, 0.26, 1.0, 1.0));
+    }
+}

@@ -1,0 +1,671 @@
+//! The compliant simulator: actuator, three-body chain with friction per body, encoder.
+
+use super::chain::{self, Coeffs, Mode, ROTOR, TERMS, Table, U, WHEEL, WORMS, X};
+use super::events;
+use super::params::Params;
+use crate::actuator::Actuator;
+use crate::encoder::Encoder;
+use crate::friction::{Contact, Kind, TwinWorm, Worm};
+use crate::params::ParamError;
+use crate::profile::Local;
+use crate::rng::{Rng, splitmix64};
+
+/// Fewest sub-steps per control period.
+const MIN_SUBSTEPS: u32 = 4;
+/// Most sub-steps per control period (a stiffer chain is refused).
+const MAX_SUBSTEPS: u32 = 4096;
+/// Most events handled inside one sub-step; the rest of it then runs without event checks.
+const MAX_EVENTS: usize = 32;
+
+/// State of the clutch handover in `Δ = θ_r − θ_k`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Clutch {
+    /// Engaged with `Δ ≥ b` (worm A's clutch drives) or `Δ ≤ −b` (worm B's).
+    Engaged(Worm),
+    /// Inside the dead band `|Δ| < b`: no torque passes.
+    Gap,
+}
+
+/// What one control period produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Simulated time at the end of the period, s.
+    pub time: f64,
+    /// Encoder reading at the end of the period (noise included), counts.
+    pub counts: i64,
+    /// True wheel angle `θ_w`, rad.
+    pub theta: f64,
+    /// True wheel velocity `ω_w`, rad/s.
+    pub omega: f64,
+    /// Torque the actuator applied to the rotor during the period (amplifier offset
+    /// included, cogging excluded), N·m at the wheel.
+    pub torque: f64,
+    /// Whether the command was clipped by the DAC range or the torque limit.
+    pub saturated: bool,
+    /// The control worm at the end of the period.
+    pub worm: Worm,
+    /// Shaft torque `T₁` at the end of the period, N·m.
+    pub shaft_torque: f64,
+    /// Mesh torque `T₂` at the end of the period, N·m.
+    pub mesh_torque: f64,
+    /// Contact of rotor, worm group and wheel at the end of the period.
+    pub contacts: [Contact; 3],
+}
+
+/// The compliant twin-worm index table; one [`Plant::step`] is one control period. See the
+/// [module docs](super) for the model.
+///
+/// ```
+/// use twinworm_plant::Contact;
+/// use twinworm_plant::compliant::{Params, Plant};
+/// let mut plant = Plant::new(Params::default(), 42)?;
+/// plant.reset_to(0.1);
+/// // 5 N·m breaks the rotor away (it carries 10 % of the friction) but only takes up the
+/// // dead band and winds the shaft: the wheel stays.
+/// let m = plant.step(5.0);
+/// assert_eq!(m.contacts[2], Contact::Stuck);
+/// assert_eq!(m.theta, 0.1);
+/// // 60 N·m moves everything.
+/// for _ in 0..5 {
+///     plant.step(60.0);
+/// }
+/// assert!(plant.velocities()[2] > 0.0);
+/// # Ok::<(), twinworm_plant::ParamError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plant {
+    coeffs: Coeffs,
+    table: Table,
+    substeps: u32,
+    substep: f64,
+    period: f64,
+    actuator: Actuator,
+    encoder: Encoder,
+    /// Worm–wheel contact friction: the rigid profiles scaled by the contact share.
+    worms: TwinWorm,
+    /// Nominal `[static, dynamic]` Coulomb levels of rotor and wheel (before the move factor).
+    levels: [[f64; 2]; 3],
+    /// `b`, rad.
+    half_band: f64,
+    offset: f64,
+    cogging: f64,
+    /// Cogging order in the wheel-side rotor angle, `P·N`.
+    cogging_order: f64,
+    /// Angles relative to `reference`, and velocities.
+    x: X,
+    reference: f64,
+    /// Per body: 0 stuck, ±1 sliding direction.
+    dir: [f64; 3],
+    /// `+1`/`−1` engaged on that side, 0 in the gap.
+    side: f64,
+    worm: Worm,
+    /// Local expansions `[worm][static, dynamic]` of the contact friction.
+    locals: [[Option<Local>; 2]; 2],
+    ticks: u64,
+    variation_sigma: f64,
+    variation: f64,
+    jump: f64,
+    counts: i64,
+    move_rng: Rng,
+    noise_rng: Rng,
+}
+
+/// An event that ends a linear phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Event {
+    /// A sliding body's velocity reaches 0.
+    Stop(usize),
+    /// A stuck body's net torque reaches `±T_s` (the sign).
+    Break(usize, f64),
+    /// The clutch leaves its engaged side: `|Δ|` falls to `b`.
+    Release,
+    /// The clutch engages on the side given: `±Δ` rises to `b`.
+    Engage(f64),
+}
+
+/// Friction levels of one segment.
+#[derive(Clone, Copy)]
+struct Levels {
+    stat: [f64; 3],
+    dynamic: [f64; 3],
+}
+
+impl Plant {
+    /// The compliant plant of `params`, at rest at θ = 0, t = 0, with its randomness fixed by
+    /// `seed` (the same streams as the rigid [`crate::Plant`]).
+    ///
+    /// The sub-step is `h = period/n` with the least `n ≥ 4` that keeps `ρ·h ≤ 1`, `ρ` a
+    /// bound of the chain's fastest rate (≈ `√(2(k₁ + k₂)/J_k)`): 5 sub-steps of 200 µs with
+    /// the defaults.
+    ///
+    /// # Errors
+    /// The first invalid parameter ([`Params::validate`]); `StepTooLarge("drive.shaft_stiffness")`
+    /// if the chain would need more than 4096 sub-steps per period.
+    pub fn new(params: Params, seed: u64) -> Result<Self, ParamError> {
+        params.validate()?;
+        let rigid = &params.rigid;
+        let d = &params.drive;
+        let inertia = [d.rotor_inertia, d.worm_inertia, params.wheel_inertia()];
+        let (c1, c2) = params.damping();
+        let coeffs = Coeffs {
+            inertia,
+            inv_inertia: inertia.map(|j| 1.0 / j),
+            k1: d.shaft_stiffness,
+            c1,
+            k2: d.mesh_stiffness,
+            c2,
+            viscous: rigid.friction.viscous,
+        };
+        let rate = chain::rate_bound(&coeffs);
+        let needed = libm::ceil(rate * rigid.period);
+        if needed.is_nan() || needed > f64::from(MAX_SUBSTEPS) {
+            return Err(ParamError::StepTooLarge("drive.shaft_stiffness"));
+        }
+        let substeps = (needed as u32).max(MIN_SUBSTEPS);
+        let substep = rigid.period / f64::from(substeps);
+        // The worm–wheel contact keeps the share of the profiles not given to rotor and wheel;
+        // the preload drag (the load worm's clutch) stays whole on the worm group.
+        let contact_share = 1.0 - d.rotor_friction - d.wheel_friction;
+        let mut contact = rigid.friction;
+        for w in [&mut contact.worm_a, &mut contact.worm_b] {
+            w.static_friction = w.static_friction.scaled(contact_share);
+            w.dynamic_friction = w.dynamic_friction.scaled(contact_share);
+        }
+        let f = &rigid.friction;
+        let mean = |kind: Kind| {
+            let m = |w: &crate::WormFriction| match kind {
+                Kind::Static => w.static_friction.mean(),
+                Kind::Dynamic => w.dynamic_friction.mean(),
+            };
+            0.5 * (m(&f.worm_a) + m(&f.worm_b))
+        };
+        let (ms, md) = (mean(Kind::Static), mean(Kind::Dynamic));
+        let encoder = Encoder::new(rigid.encoder.counts_per_rev, rigid.encoder.noise);
+        let mut noise_seed = seed ^ 0x6A09_E667_F3BC_C909;
+        let mut plant = Self {
+            table: Table::new(&coeffs, substep),
+            coeffs,
+            substeps,
+            substep,
+            period: rigid.period,
+            actuator: Actuator::new(&rigid.actuator),
+            encoder,
+            worms: TwinWorm::new(&contact),
+            levels: [
+                [d.rotor_friction * ms, d.rotor_friction * md],
+                [0.0, 0.0],
+                [d.wheel_friction * ms, d.wheel_friction * md],
+            ],
+            half_band: 0.5 * d.dead_band,
+            offset: d.amplifier_offset,
+            cogging: d.cogging_amplitude,
+            cogging_order: f64::from(d.cogging_periods) * rigid.actuator.gear_ratio,
+            x: [0.0; 6],
+            reference: 0.0,
+            dir: [0.0; 3],
+            side: 0.0,
+            worm: Worm::A,
+            locals: [[None; 2]; 2],
+            ticks: 0,
+            variation_sigma: rigid.friction.variation,
+            variation: 1.0,
+            jump: 1.0,
+            counts: 0,
+            move_rng: Rng::new(seed),
+            noise_rng: Rng::new(splitmix64(&mut noise_seed)),
+        };
+        plant.reset_to(0.0);
+        Ok(plant)
+    }
+
+    /// Holds `command_nm` (N·m at the wheel; NaN counts as 0) through the actuator for one
+    /// period and returns the measurement at its end.
+    pub fn step(&mut self, command_nm: f64) -> Measurement {
+        let drive = self.actuator.drive(command_nm);
+        let torque = drive.torque + self.offset;
+        self.rebase();
+        if !self.held(torque) {
+            for _ in 0..self.substeps {
+                self.advance(torque);
+            }
+        }
+        self.ticks += 1;
+        self.counts = self.encoder.read(self.wheel_angle(), &mut self.noise_rng);
+        Measurement {
+            time: self.time(),
+            counts: self.counts,
+            theta: self.wheel_angle(),
+            omega: self.x[5],
+            torque,
+            saturated: drive.saturated,
+            worm: self.worm,
+            shaft_torque: self.shaft_torque(),
+            mesh_torque: self.mesh_torque(),
+            contacts: self.contacts(),
+        }
+    }
+
+    /// Moves the reference to the wheel so that the relative angles stay small (their
+    /// rounding then resolves the spring deflections to ~1e-18 rad).
+    fn rebase(&mut self) {
+        let shift = self.x[WHEEL];
+        if shift != 0.0 {
+            self.reference += shift;
+            for i in 0..3 {
+                self.x[i] -= shift;
+            }
+        }
+    }
+
+    /// Whether the whole chain is stuck and stays so for the period (nothing then moves, so
+    /// the test at the start holds throughout).
+    fn held(&mut self, torque: f64) -> bool {
+        if self.dir != [0.0; 3] {
+            return false;
+        }
+        let ext = self.external(torque, &self.x);
+        let n = self.coeffs.torques(self.side != 0.0, &self.x, &ext);
+        self.update_worm();
+        (0..3).all(|i| libm::fabs(n[i]) <= self.static_level(i))
+    }
+
+    /// The control worm follows the sign of the shaft torque while engaged.
+    fn update_worm(&mut self) {
+        if self.side != 0.0 {
+            self.worm = Worm::carrying(self.shaft_torque(), self.worm);
+        }
+    }
+
+    /// Forces on the bodies other than friction: actuator, cogging, dead-band offset.
+    fn external(&self, torque: f64, x: &X) -> U {
+        let cog = if self.cogging > 0.0 {
+            self.cogging * libm::sin(self.cogging_order * (self.reference + x[ROTOR]))
+        } else {
+            0.0
+        };
+        let offset = self.side * self.coeffs.k1 * self.half_band;
+        [torque + cog + offset, -offset, 0.0]
+    }
+
+    fn scale(&self) -> f64 {
+        self.variation * self.jump
+    }
+
+    /// The contact friction of the control worm at the wheel angle `theta`, from the cached
+    /// expansion (remade when the wheel leaves its window).
+    fn contact_friction(&mut self, kind: Kind, theta: f64) -> f64 {
+        let slot = &mut self.locals[self.worm.index()][kind as usize];
+        let local = match slot {
+            Some(l) if l.covers(theta) => *l,
+            _ => {
+                let l = self.worms.local(self.worm, kind, theta);
+                *slot = Some(l);
+                l
+            }
+        };
+        local.eval(theta - local.base)
+    }
+
+    /// Breakaway level `T_s` of body `i` now, N·m.
+    fn static_level(&mut self, i: usize) -> f64 {
+        if i == WORMS {
+            let theta = self.wheel_angle();
+            self.contact_friction(Kind::Static, theta)
+        } else {
+            self.scale() * self.levels[i][0]
+        }
+    }
+
+    /// Friction levels for a segment of `dt`: breakaway levels now, Coulomb levels at the
+    /// wheel angle predicted for the middle of the segment (midpoint rule).
+    fn levels(&mut self, dt: f64) -> Levels {
+        let s = self.scale();
+        let mid = self.wheel_angle() + 0.5 * dt * self.x[5];
+        let mut stat = [s * self.levels[0][0], 0.0, s * self.levels[2][0]];
+        let mut dynamic = [s * self.levels[0][1], 0.0, s * self.levels[2][1]];
+        stat[WORMS] = self.static_level(WORMS);
+        if self.dir[WORMS] != 0.0 {
+            dynamic[WORMS] = self.contact_friction(Kind::Dynamic, mid);
+        }
+        Levels { stat, dynamic }
+    }
+
+    fn mode(&self) -> Mode {
+        Mode {
+            stuck: self.dir.map(|d| d == 0.0),
+            engaged: self.side != 0.0,
+        }
+    }
+
+    /// One sub-step.
+    fn advance(&mut self, torque: f64) {
+        let mut rem = self.substep;
+        let mut full = true;
+        for _ in 0..MAX_EVENTS {
+            match self.segment(torque, rem, full, true) {
+                None => return,
+                Some(tau) => {
+                    // A transition due at the very start keeps the table usable.
+                    if tau > 0.0 {
+                        rem -= tau;
+                        full = false;
+                    }
+                    if rem <= 0.0 {
+                        return;
+                    }
+                }
+            }
+        }
+        // Rounding kept producing events: finish the sub-step in the current mode.
+        self.segment(torque, rem, false, false);
+    }
+
+    /// Advances one linear phase by `dt` (the table's sub-step if `full`); returns the time of
+    /// the event that ended it early (the transition applied), or `None`.
+    fn segment(&mut self, torque: f64, dt: f64, full: bool, check: bool) -> Option<f64> {
+        self.update_worm();
+        let lv = self.levels(dt);
+        let mode = self.mode();
+        let x0 = self.x;
+        let ext = self.external(torque, &x0);
+        let mut u = ext;
+        for ((ui, d), f) in u.iter_mut().zip(self.dir).zip(lv.dynamic) {
+            *ui -= d * f;
+        }
+        let c = self.coeffs;
+        let mut terms: Option<[X; TERMS]> = None;
+        let x1 = if full {
+            self.table.get(mode).apply(&x0, &u)
+        } else {
+            let t = c.taylor(mode, &x0, &u);
+            let x1 = chain::eval(&t, dt);
+            terms = Some(t);
+            x1
+        };
+        if !check {
+            self.x = x1;
+            return None;
+        }
+        let f0 = c.deriv(mode, &x0, &u);
+        let f1 = c.deriv(mode, &x1, &u);
+        let mut list = [Event::Release; 8];
+        let mut n = 0;
+        for i in 0..3 {
+            if self.dir[i] != 0.0 {
+                if lv.stat[i] > 0.0 || lv.dynamic[i] > 0.0 {
+                    list[n] = Event::Stop(i);
+                    n += 1;
+                }
+            } else {
+                list[n] = Event::Break(i, 1.0);
+                list[n + 1] = Event::Break(i, -1.0);
+                n += 2;
+            }
+        }
+        if self.half_band > 0.0 {
+            if self.side != 0.0 {
+                list[n] = Event::Release;
+                n += 1;
+            } else {
+                list[n] = Event::Engage(1.0);
+                list[n + 1] = Event::Engage(-1.0);
+                n += 2;
+            }
+        }
+        let (dir, side, band) = (self.dir, self.side, self.half_band);
+        let g = |e: Event, x: &X, affine: bool| -> f64 {
+            let zero = [0.0; 3];
+            match e {
+                Event::Stop(i) => dir[i] * x[3 + i],
+                Event::Break(i, s) => {
+                    let t = c.torques(mode.engaged, x, if affine { &ext } else { &zero })[i];
+                    (if affine { lv.stat[i] } else { 0.0 }) - s * t
+                }
+                Event::Release => side * (x[0] - x[1]) - if affine { band } else { 0.0 },
+                Event::Engage(s) => (if affine { band } else { 0.0 }) - s * (x[0] - x[1]),
+            }
+        };
+        let mut best: Option<(f64, Event)> = None;
+        for &e in &list[..n] {
+            let (g0, s0) = (g(e, &x0, true), g(e, &f0, false));
+            if g0 < 0.0 || (g0 == 0.0 && s0 < 0.0) {
+                self.transition(e, torque);
+                return Some(0.0);
+            }
+            let (g1, s1) = (g(e, &x1, true), g(e, &f1, false));
+            if !events::dips(g0, s0, g1, s1, dt) {
+                continue;
+            }
+            let t = terms.get_or_insert_with(|| c.taylor(mode, &x0, &u));
+            let mut p = [0.0; TERMS];
+            p[0] = g0;
+            for k in 1..TERMS {
+                p[k] = g(e, &t[k], false);
+            }
+            if let Some(tau) = events::first_root(&p, dt)
+                && best.is_none_or(|(b, _)| tau < b)
+            {
+                best = Some((tau, e));
+            }
+        }
+        match (best, terms) {
+            (Some((tau, e)), Some(t)) if tau < dt || !full => {
+                self.x = chain::eval(&t, tau);
+                self.transition(e, torque);
+                Some(tau)
+            }
+            (Some((_, e)), _) => {
+                // At the very end of a full sub-step: take the table's end state.
+                self.x = x1;
+                self.transition(e, torque);
+                None
+            }
+            _ => {
+                self.x = x1;
+                None
+            }
+        }
+    }
+
+    /// Applies the mode change of `e` at the current state.
+    fn transition(&mut self, e: Event, torque: f64) {
+        match e {
+            Event::Stop(i) => {
+                self.x[3 + i] = 0.0;
+                self.update_worm();
+                let ext = self.external(torque, &self.x);
+                let net = self.coeffs.torques(self.side != 0.0, &self.x, &ext)[i];
+                let ts = {
+                    self.dir[i] = 0.0;
+                    self.static_level(i)
+                };
+                if libm::fabs(net) > ts {
+                    self.dir[i] = if net > 0.0 { 1.0 } else { -1.0 };
+                }
+            }
+            Event::Break(i, s) => self.dir[i] = s,
+            Event::Release => self.side = 0.0,
+            Event::Engage(s) => self.side = s,
+        }
+    }
+
+    /// The last encoder reading (the noiseless count after construction or a reset).
+    pub const fn counts(&self) -> i64 {
+        self.counts
+    }
+
+    /// Simulated time, s: periods stepped × period (resets do not rewind it).
+    pub fn time(&self) -> f64 {
+        self.ticks as f64 * self.period
+    }
+
+    /// Places the chain at rest at `theta_rad`, springs relaxed (the clutch in the middle of
+    /// its dead band), every body stuck; the encoder is read without noise. A non-finite angle
+    /// is ignored.
+    pub fn reset_to(&mut self, theta_rad: f64) {
+        self.set_bodies([theta_rad; 3], [0.0; 3]);
+    }
+
+    /// Places rotor, worm group and wheel at `angles` (rad) moving at `velocities` (rad/s): a
+    /// body at rest counts as stuck (it breaks away at the next step if its net torque exceeds
+    /// its static friction), a moving one slides. The clutch state follows `θ_r − θ_k`.
+    /// Non-finite values are ignored.
+    ///
+    /// ```
+    /// use twinworm_plant::compliant::{Clutch, Params, Plant};
+    /// let mut plant = Plant::new(Params::default(), 0)?;
+    /// plant.set_bodies([1e-3, 0.0, 0.0], [0.0; 3]);
+    /// assert_eq!(plant.clutch(), Clutch::Engaged(twinworm_plant::Worm::A));
+    /// let t1 = 5e6 * (1e-3 - 1.5 * plant.rad_per_count()); // k₁(Δ − b)
+    /// assert!((plant.shaft_torque() - t1).abs() < 1e-6 * t1);
+    /// # Ok::<(), twinworm_plant::ParamError>(())
+    /// ```
+    pub fn set_bodies(&mut self, angles: [f64; 3], velocities: [f64; 3]) {
+        if !(angles.iter().chain(&velocities).all(|v| v.is_finite())) {
+            return;
+        }
+        self.reference = angles[WHEEL];
+        for i in 0..3 {
+            self.x[i] = angles[i] - self.reference;
+            self.x[3 + i] = velocities[i];
+            self.dir[i] = if velocities[i] > 0.0 {
+                1.0
+            } else if velocities[i] < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+        }
+        let delta = self.x[0] - self.x[1];
+        self.side = if delta >= self.half_band && delta > 0.0 {
+            1.0
+        } else if delta <= -self.half_band && delta < 0.0 {
+            -1.0
+        } else if self.half_band == 0.0 {
+            // No dead band: the coupling is a plain spring, always engaged.
+            1.0
+        } else {
+            0.0
+        };
+        self.update_worm();
+        self.counts = self.encoder.counts(self.wheel_angle());
+    }
+
+    /// Starts a move: draws the per-move friction factor `1 + σ·N(0,1)` (clamped at 0), as the
+    /// rigid plant does from the same stream.
+    pub fn begin_move(&mut self) {
+        let g = self.move_rng.gaussian();
+        self.variation = (1.0 + self.variation_sigma * g).max(0.0);
+        self.apply_scale();
+    }
+
+    /// Multiplies all friction by `factor` (1 = none) on top of the move variation, until
+    /// changed again. Negative factors count as 0; NaN is ignored.
+    pub fn scale_friction(&mut self, factor: f64) {
+        if !factor.is_nan() {
+            self.jump = factor.max(0.0);
+            self.apply_scale();
+        }
+    }
+
+    fn apply_scale(&mut self) {
+        self.worms.scale = self.scale();
+        self.locals = [[None; 2]; 2];
+    }
+
+    /// The per-move factor drawn by the last [`Plant::begin_move`] (1 before any).
+    pub const fn variation(&self) -> f64 {
+        self.variation
+    }
+
+    /// Control period, s.
+    pub const fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// Integration sub-step `h`, s (a divisor of the period).
+    pub const fn substep(&self) -> f64 {
+        self.substep
+    }
+
+    /// Wheel angle of one encoder count, rad.
+    pub const fn rad_per_count(&self) -> f64 {
+        self.encoder.rad_per_count()
+    }
+
+    /// The actuator (DAC step, limits).
+    pub const fn actuator(&self) -> &Actuator {
+        &self.actuator
+    }
+
+    /// Wheel angle `θ_w`, rad (the encoder's).
+    pub fn wheel_angle(&self) -> f64 {
+        self.reference + self.x[WHEEL]
+    }
+
+    /// Worm-group angle `θ_k` (at the wheel), rad.
+    pub fn worm_angle(&self) -> f64 {
+        self.reference + self.x[WORMS]
+    }
+
+    /// Rotor angle `θ_r` (at the wheel), rad.
+    pub fn rotor_angle(&self) -> f64 {
+        self.reference + self.x[ROTOR]
+    }
+
+    /// `[θ_r, θ_k, θ_w]`, rad.
+    pub fn angles(&self) -> [f64; 3] {
+        [self.rotor_angle(), self.worm_angle(), self.wheel_angle()]
+    }
+
+    /// `[ω_r, ω_k, ω_w]`, rad/s.
+    pub fn velocities(&self) -> [f64; 3] {
+        [self.x[3], self.x[4], self.x[5]]
+    }
+
+    /// Inertias `[J_r, J_k, J_w]`, kg·m².
+    pub const fn inertias(&self) -> [f64; 3] {
+        self.coeffs.inertia
+    }
+
+    /// Shaft torque `T₁ = k₁·dz(θ_r − θ_k, b) + c₁(ω_r − ω_k)` (0 in the gap), N·m.
+    pub fn shaft_torque(&self) -> f64 {
+        if self.side == 0.0 {
+            0.0
+        } else {
+            self.coeffs.shaft(&self.x) - self.side * self.coeffs.k1 * self.half_band
+        }
+    }
+
+    /// Mesh torque `T₂ = k₂(θ_k − θ_w) + c₂(ω_k − ω_w)`, N·m.
+    pub fn mesh_torque(&self) -> f64 {
+        self.coeffs.mesh(&self.x)
+    }
+
+    /// The control worm: the sign of `T₁` while engaged (A for positive), kept in the gap.
+    pub const fn worm(&self) -> Worm {
+        self.worm
+    }
+
+    /// The clutch handover state.
+    pub fn clutch(&self) -> Clutch {
+        if self.side > 0.0 {
+            Clutch::Engaged(Worm::A)
+        } else if self.side < 0.0 {
+            Clutch::Engaged(Worm::B)
+        } else {
+            Clutch::Gap
+        }
+    }
+
+    /// Stuck or sliding, per body (rotor, worm group, wheel).
+    pub fn contacts(&self) -> [Contact; 3] {
+        self.dir.map(|d| {
+            if d == 0.0 {
+                Contact::Stuck
+            } else {
+                Contact::Sliding
+            }
+        })
+    }
+}
