@@ -18,13 +18,15 @@
 //! `[[Φ, Γ], [0, I]] = exp([[A, B], [0, 0]]·h)` (the augmented-matrix trick), precomputed per
 //! mode. Inside a sub-step (event location, the remainder after an event) the solution is
 //! the Taylor series `x(τ) = Σ τⁿ/n!·dₙ`, `d₀ = x`, `d₁ = A·x + B·u`, `dₙ = A·dₙ₋₁`, summed to
-//! [`TERMS`] terms: with `ρ(A)·τ ≤ 1` (the sub-step rule) the tail is below `1/22! ≈ 9e-22`
-//! of the leading term, so both forms are exact to rounding.
+//! the first `n` terms with `(ρτ)ⁿ/n! ≤ 2⁻⁵⁶` ([`terms_for`]; at most [`TERMS`] = 26 for the
+//! sub-step rule `ρ·h ≤ 2`, `ρ` a bound of the fastest rate), so the tail is below an ulp of
+//! the leading term and both forms are exact to rounding (the largest term is at most
+//! `2²/2! = 2` times the state, so the sum loses at most a bit to cancellation).
 
 use super::expm::{self, Mat};
 
-/// Number of Taylor terms (`d₀ … d₂₁`).
-pub(crate) const TERMS: usize = 22;
+/// Most Taylor terms (`d₀ … d₂₅`): enough for `ρ·τ ≤ 2`.
+pub(crate) const TERMS: usize = 26;
 
 /// Rotor, worm group, wheel: body indices.
 pub(crate) const ROTOR: usize = 0;
@@ -110,29 +112,56 @@ impl Coeffs {
         d
     }
 
-    /// The scaled Taylor terms `dₙ/n!` of the solution from `x` under `u` (see module docs).
-    pub(crate) fn taylor(&self, mode: Mode, x: &X, u: &U) -> [X; TERMS] {
-        let mut t = [[0.0; 6]; TERMS];
-        t[0] = *x;
-        t[1] = self.deriv(mode, x, u);
-        for n in 2..TERMS {
-            let mut d = self.deriv(mode, &t[n - 1], &[0.0; 3]);
-            let inv = 1.0 / n as f64;
+    /// The scaled Taylor terms `dₙ/n!`, `n < terms.len()`, of the solution from `x` under `u`
+    /// (see module docs).
+    pub(crate) fn taylor(&self, mode: Mode, x: &X, u: &U, terms: &mut [X]) {
+        terms[0] = *x;
+        if terms.len() > 1 {
+            terms[1] = self.deriv(mode, x, u);
+        }
+        for n in 2..terms.len() {
+            let mut d = self.deriv(mode, &terms[n - 1], &[0.0; 3]);
+            let inv = INV[n];
             for v in &mut d {
                 *v *= inv;
             }
-            t[n] = d;
+            terms[n] = d;
         }
-        t
     }
+}
+
+/// `1/n` for the Taylor recursion.
+const INV: [f64; TERMS] = {
+    let mut t = [0.0; TERMS];
+    let mut n = 1;
+    while n < TERMS {
+        t[n] = 1.0 / n as f64;
+        n += 1;
+    }
+    t
+};
+
+/// Terms needed over a segment with `ρ·τ = r ≤ 2`: the first `n` with `rⁿ/n! ≤ 2⁻⁵⁶`, so the
+/// tail (bounded by `e^r` times it) stays below an ulp of the leading term.
+#[inline]
+pub(crate) fn terms_for(r: f64) -> usize {
+    let mut term = 1.0;
+    for n in 1..TERMS {
+        term *= r * INV[n];
+        if term <= 1.4e-17 {
+            return n + 1;
+        }
+    }
+    TERMS
 }
 
 /// Evaluates the Taylor terms at `tau` (Horner).
 #[inline]
-pub(crate) fn eval(terms: &[X; TERMS], tau: f64) -> X {
-    let mut x = terms[TERMS - 1];
-    for n in (0..TERMS - 1).rev() {
-        for (xi, ti) in x.iter_mut().zip(terms[n].iter()) {
+pub(crate) fn eval(terms: &[X], tau: f64) -> X {
+    let n = terms.len();
+    let mut x = terms[n - 1];
+    for t in terms[..n - 1].iter().rev() {
+        for (xi, ti) in x.iter_mut().zip(t.iter()) {
             *xi = *xi * tau + ti;
         }
     }
@@ -238,8 +267,8 @@ mod tests {
     #[test]
     fn table_and_taylor_agree_in_every_mode() {
         let c = coeffs();
-        let h = 2e-4;
-        assert!(rate_bound(&c) * h <= 1.0);
+        let h = 4e-4;
+        assert!(rate_bound(&c) * h <= 2.0);
         let table = Table::new(&c, h);
         let x = [3e-5, -1e-5, 2e-6, 0.3, -0.2, 0.1];
         let u = [40.0, -7.0, 1.5];
@@ -253,7 +282,9 @@ mod tests {
                 }
             }
             let a = table.get(mode).apply(&x, &u);
-            let b = eval(&c.taylor(mode, &x, &u), h);
+            let mut t = [[0.0; 6]; TERMS];
+            c.taylor(mode, &x, &u, &mut t);
+            let b = eval(&t, h);
             for j in 0..6 {
                 let scale = if j < 3 { 1e-4 } else { 1.0 };
                 assert!((a[j] - b[j]).abs() < 1e-13 * scale, "{i} {j}: {a:?} {b:?}");

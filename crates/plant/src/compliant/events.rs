@@ -7,32 +7,40 @@
 //!
 //! - Screen ([`dips`]): an event is suspected in `(0, h]` if `g(h) ≤ 0`, or if the cubic
 //!   Hermite interpolant of `g` and `g'` at the two ends dips below 0 inside (a velocity that
-//!   crosses zero and comes back within one sub-step). With `ρ(A)·h ≤ 1` the interpolant errs
-//!   by at most about `h⁴·max|g⁗|/384 ≤ max|g|/384`, so only near-tangent touches shallower
-//!   than that can be missed.
-//! - Location ([`first_root`]): `g` and `g'` are evaluated at 8 points; the first interval whose
-//!   end is `≤ 0`, or whose Hermite interpolant dips, is searched (the minimum by a root of
-//!   `g'`, then the crossing by the Illinois method) to [`TOLERANCE`] of the interval.
-
-use super::chain::TERMS;
+//!   crosses zero and comes back within one sub-step). With `ρ(A)·h ≤ 2` (the sub-step rule;
+//!   1.4 for the defaults) the interpolant errs by at most about `(ρh)⁴/384·max|g|` (1 % with
+//!   the defaults), so only near-tangent touches shallower than that can be missed; they are
+//!   grazing stops whose velocity barely changes sign.
+//! - Location ([`first_root`]): `g` and `g'` are evaluated at 4 points; the first interval whose
+//!   end is `≤ 0`, or whose Hermite interpolant dips, is searched (the minimum by the Illinois
+//!   method on `g'`, then the crossing by bracketed Newton) to [`TOLERANCE`] of the segment.
 
 /// Relative width at which a bracket counts as located.
 const TOLERANCE: f64 = 1e-13;
 /// Most Illinois iterations for one root.
 const MAX_ITERATIONS: usize = 100;
 /// Scan points per segment.
-const SCAN: usize = 8;
+const SCAN: usize = 4;
 
-/// `Σ pₙτⁿ` and its derivative (Horner).
+/// `Σ pₙτⁿ` and its derivative, by Horner's rule in `τ²` on the even and odd parts (four
+/// independent chains of half the length: the evaluation is latency bound).
 #[inline]
-pub(crate) fn poly(p: &[f64; TERMS], tau: f64) -> (f64, f64) {
-    let mut v = p[TERMS - 1];
-    let mut d = 0.0;
-    for n in (0..TERMS - 1).rev() {
-        d = d * tau + v;
-        v = v * tau + p[n];
+pub(crate) fn poly(p: &[f64], tau: f64) -> (f64, f64) {
+    let n = p.len();
+    let s = tau * tau;
+    let (mut ve, mut vo, mut de, mut dod) = (0.0, 0.0, 0.0, 0.0);
+    for k in (0..n.div_ceil(2)).rev() {
+        let i = 2 * k;
+        ve = ve * s + p[i];
+        if i + 1 < n {
+            vo = vo * s + p[i + 1];
+            de = de * s + (i + 1) as f64 * p[i + 1];
+        }
+        if i + 2 < n {
+            dod = dod * s + (i + 2) as f64 * p[i + 2];
+        }
     }
-    (v, d)
+    (ve + tau * vo, de + tau * dod)
 }
 
 /// Whether `g` may reach `≤ 0` in `(0, dt]`, from its values `g0 > 0`, `g1` and slopes `s0`,
@@ -72,13 +80,13 @@ pub(crate) fn dips(g0: f64, s0: f64, g1: f64, s1: f64, dt: f64) -> bool {
 
 /// The first `τ ∈ (0, dt]` with `g(τ) ≤ 0`, `g` the polynomial `p` (with `g(0) ≥ 0`), or
 /// `None`. The result lies on the `g ≤ 0` side of the root.
-pub(crate) fn first_root(p: &[f64; TERMS], dt: f64) -> Option<f64> {
+pub(crate) fn first_root(p: &[f64], dt: f64) -> Option<f64> {
     let (mut ta, (mut ga, mut sa)) = (0.0, poly(p, 0.0));
     for j in 1..=SCAN {
         let tb = dt * j as f64 / SCAN as f64;
         let (gb, sb) = poly(p, tb);
         if gb <= 0.0 && ga > 0.0 {
-            return Some(illinois(p, ta, ga, tb, gb));
+            return Some(newton(p, ta, ga, tb, gb));
         }
         if gb <= 0.0 {
             // Only at the start: g(0) = 0, rising (else the event was due at once). Bracket
@@ -88,7 +96,7 @@ pub(crate) fn first_root(p: &[f64; TERMS], dt: f64) -> Option<f64> {
                 t *= 0.5;
                 let (g, _) = poly(p, t);
                 if g > 0.0 {
-                    return Some(illinois(p, t, g, tb, gb));
+                    return Some(newton(p, t, g, tb, gb));
                 }
             }
             return Some(t);
@@ -99,7 +107,7 @@ pub(crate) fn first_root(p: &[f64; TERMS], dt: f64) -> Option<f64> {
             let (gm, _) = poly(p, tm);
             if gm <= 0.0 {
                 return Some(if ga > 0.0 {
-                    illinois(p, ta, ga, tm, gm)
+                    newton(p, ta, ga, tm, gm)
                 } else {
                     tm
                 });
@@ -110,13 +118,49 @@ pub(crate) fn first_root(p: &[f64; TERMS], dt: f64) -> Option<f64> {
     None
 }
 
-/// Root of `g` in `[a, b]` with `g(a) > 0 ≥ g(b)`, on the `≤ 0` side.
-fn illinois(p: &[f64; TERMS], a: f64, fa: f64, b: f64, fb: f64) -> f64 {
-    bracket(|t| poly(p, t).0, a, fa, b, fb)
+/// Root of `g` in `[a, b]` with `g(a) > 0 ≥ g(b)`, on the `≤ 0` side: Newton's method on the
+/// polynomial, kept inside the shrinking bracket (bisection when a step would leave it).
+fn newton(p: &[f64], a: f64, fa: f64, b: f64, fb: f64) -> f64 {
+    let (mut a, mut b) = (a, b);
+    let tol = TOLERANCE * b.max(1e-300);
+    let mut x = b - fb * (b - a) / (fb - fa);
+    if !(x > a && x < b) {
+        x = 0.5 * (a + b);
+    }
+    for _ in 0..MAX_ITERATIONS {
+        let (g, d) = poly(p, x);
+        if g <= 0.0 {
+            b = x;
+        } else {
+            a = x;
+        }
+        if b - a <= tol {
+            return b;
+        }
+        let step = g / d;
+        if libm::fabs(step) <= tol {
+            // Within `tol` of the root: return the first point on its `g ≤ 0` side.
+            if g <= 0.0 {
+                return x;
+            }
+            let probe = (x + 2.0 * tol).min(b);
+            if poly(p, probe).0 <= 0.0 {
+                return probe;
+            }
+            a = probe;
+        }
+        let next = x - step;
+        x = if next > a && next < b {
+            next
+        } else {
+            0.5 * (a + b)
+        };
+    }
+    b
 }
 
 /// Root of `g'` in `[a, b]` with `g'(a) < 0 < g'(b)`, taken where `g'` is `≥ 0`.
-fn illinois_slope(p: &[f64; TERMS], a: f64, sa: f64, b: f64, sb: f64) -> f64 {
+fn illinois_slope(p: &[f64], a: f64, sa: f64, b: f64, sb: f64) -> f64 {
     bracket(|t| -poly(p, t).1, a, -sa, b, -sb)
 }
 
@@ -154,10 +198,8 @@ fn bracket(g: impl Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64) -> f64 {
 mod tests {
     use super::*;
 
-    fn p_of(c: &[f64]) -> [f64; TERMS] {
-        let mut p = [0.0; TERMS];
-        p[..c.len()].copy_from_slice(c);
-        p
+    fn p_of(c: &[f64]) -> Vec<f64> {
+        c.to_vec()
     }
 
     #[test]

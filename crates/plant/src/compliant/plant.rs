@@ -10,8 +10,21 @@ use crate::params::ParamError;
 use crate::profile::Local;
 use crate::rng::{Rng, splitmix64};
 
-/// Fewest sub-steps per control period.
-const MIN_SUBSTEPS: u32 = 4;
+#[cfg(test)]
+pub(crate) static STATS: [core::sync::atomic::AtomicUsize; 8] =
+    [const { core::sync::atomic::AtomicUsize::new(0) }; 8];
+#[cfg(test)]
+fn stat(i: usize) {
+    STATS[i].fetch_add(1, core::sync::atomic::Ordering::Relaxed);
+}
+#[cfg(not(test))]
+fn stat(_: usize) {}
+
+/// Fewest sub-steps per control period (the friction levels use the midpoint rule over one).
+const MIN_SUBSTEPS: u32 = 2;
+/// Largest `ρ·h`: the fastest mode turns by at most 2 rad in a sub-step, so a velocity cannot
+/// change sign twice in one by the oscillation alone (that needs π).
+const MAX_RATE_STEP: f64 = 2.0;
 /// Most sub-steps per control period (a stiffer chain is refused).
 const MAX_SUBSTEPS: u32 = 4096;
 /// Most events handled inside one sub-step; the rest of it then runs without event checks.
@@ -101,6 +114,10 @@ pub struct Plant {
     worm: Worm,
     /// Local expansions `[worm][static, dynamic]` of the contact friction.
     locals: [[Option<Local>; 2]; 2],
+    /// Bound of the chain's fastest rate `ρ`, 1/s.
+    rate: f64,
+    /// Scratch: Taylor terms of the current segment.
+    terms: [X; TERMS],
     ticks: u64,
     variation_sigma: f64,
     variation: f64,
@@ -130,6 +147,36 @@ struct Levels {
     dynamic: [f64; 3],
 }
 
+/// What the event functions of one segment need.
+struct Ctx {
+    c: Coeffs,
+    mode: Mode,
+    ext: U,
+    lv: Levels,
+    dir: [f64; 3],
+    side: f64,
+    band: f64,
+}
+
+impl Ctx {
+    /// The event function `g` of `e` at `x` (positive before the event); `affine = false`
+    /// gives its linear part, for derivatives and Taylor terms.
+    #[inline]
+    fn g(&self, e: Event, x: &X, affine: bool) -> f64 {
+        let k = if affine { 1.0 } else { 0.0 };
+        match e {
+            Event::Stop(i) => self.dir[i] * x[3 + i],
+            Event::Break(i, s) => {
+                let ext = if affine { self.ext } else { [0.0; 3] };
+                let t = self.c.torques(self.mode.engaged, x, &ext)[i];
+                k * self.lv.stat[i] - s * t
+            }
+            Event::Release => self.side * (x[0] - x[1]) - k * self.band,
+            Event::Engage(s) => k * self.band - s * (x[0] - x[1]),
+        }
+    }
+}
+
 impl Plant {
     /// The compliant plant of `params`, at rest at θ = 0, t = 0, with its randomness fixed by
     /// `seed` (the same streams as the rigid [`crate::Plant`]).
@@ -157,7 +204,7 @@ impl Plant {
             viscous: rigid.friction.viscous,
         };
         let rate = chain::rate_bound(&coeffs);
-        let needed = libm::ceil(rate * rigid.period);
+        let needed = libm::ceil(rate * rigid.period / MAX_RATE_STEP);
         if needed.is_nan() || needed > f64::from(MAX_SUBSTEPS) {
             return Err(ParamError::StepTooLarge("drive.shaft_stiffness"));
         }
@@ -206,6 +253,8 @@ impl Plant {
             side: 0.0,
             worm: Worm::A,
             locals: [[None; 2]; 2],
+            rate,
+            terms: [[0.0; 6]; TERMS],
             ticks: 0,
             variation_sigma: rigid.friction.variation,
             variation: 1.0,
@@ -224,7 +273,9 @@ impl Plant {
         let drive = self.actuator.drive(command_nm);
         let torque = drive.torque + self.offset;
         self.rebase();
+        stat(0);
         if !self.held(torque) {
+            stat(1);
             for _ in 0..self.substeps {
                 self.advance(torque);
             }
@@ -362,7 +413,9 @@ impl Plant {
 
     /// Advances one linear phase by `dt` (the table's sub-step if `full`); returns the time of
     /// the event that ended it early (the transition applied), or `None`.
+    #[inline]
     fn segment(&mut self, torque: f64, dt: f64, full: bool, check: bool) -> Option<f64> {
+        stat(2);
         self.update_worm();
         let lv = self.levels(dt);
         let mode = self.mode();
@@ -373,14 +426,17 @@ impl Plant {
             *ui -= d * f;
         }
         let c = self.coeffs;
-        let mut terms: Option<[X; TERMS]> = None;
+        let n_terms = if full {
+            0
+        } else {
+            let n = chain::terms_for(self.rate * dt);
+            c.taylor(mode, &x0, &u, &mut self.terms[..n]);
+            n
+        };
         let x1 = if full {
             self.table.get(mode).apply(&x0, &u)
         } else {
-            let t = c.taylor(mode, &x0, &u);
-            let x1 = chain::eval(&t, dt);
-            terms = Some(t);
-            x1
+            chain::eval(&self.terms[..n_terms], dt)
         };
         if !check {
             self.x = x1;
@@ -388,79 +444,125 @@ impl Plant {
         }
         let f0 = c.deriv(mode, &x0, &u);
         let f1 = c.deriv(mode, &x1, &u);
-        let mut list = [Event::Release; 8];
-        let mut n = 0;
-        for i in 0..3 {
-            if self.dir[i] != 0.0 {
-                if lv.stat[i] > 0.0 || lv.dynamic[i] > 0.0 {
-                    list[n] = Event::Stop(i);
-                    n += 1;
-                }
-            } else {
-                list[n] = Event::Break(i, 1.0);
-                list[n + 1] = Event::Break(i, -1.0);
-                n += 2;
-            }
-        }
-        if self.half_band > 0.0 {
-            if self.side != 0.0 {
-                list[n] = Event::Release;
-                n += 1;
-            } else {
-                list[n] = Event::Engage(1.0);
-                list[n + 1] = Event::Engage(-1.0);
-                n += 2;
-            }
-        }
-        let (dir, side, band) = (self.dir, self.side, self.half_band);
-        let g = |e: Event, x: &X, affine: bool| -> f64 {
-            let zero = [0.0; 3];
-            match e {
-                Event::Stop(i) => dir[i] * x[3 + i],
-                Event::Break(i, s) => {
-                    let t = c.torques(mode.engaged, x, if affine { &ext } else { &zero })[i];
-                    (if affine { lv.stat[i] } else { 0.0 }) - s * t
-                }
-                Event::Release => side * (x[0] - x[1]) - if affine { band } else { 0.0 },
-                Event::Engage(s) => (if affine { band } else { 0.0 }) - s * (x[0] - x[1]),
-            }
+        let ctx = Ctx {
+            c,
+            mode,
+            ext,
+            lv,
+            dir: self.dir,
+            side: self.side,
+            band: self.half_band,
         };
-        let mut best: Option<(f64, Event)> = None;
-        for &e in &list[..n] {
-            let (g0, s0) = (g(e, &x0, true), g(e, &f0, false));
+        let mut suspects = [(Event::Release, 0.0); 8];
+        let mut n = 0;
+        let mut screen = |e: Event| -> Option<Event> {
+            let (g0, s0) = (ctx.g(e, &x0, true), ctx.g(e, &f0, false));
             if g0 < 0.0 || (g0 == 0.0 && s0 < 0.0) {
-                self.transition(e, torque);
-                return Some(0.0);
+                return Some(e);
             }
-            let (g1, s1) = (g(e, &x1, true), g(e, &f1, false));
-            if !events::dips(g0, s0, g1, s1, dt) {
-                continue;
+            let (g1, s1) = (ctx.g(e, &x1, true), ctx.g(e, &f1, false));
+            if events::dips(g0, s0, g1, s1, dt) {
+                suspects[n] = (e, g0);
+                n += 1;
             }
-            let t = terms.get_or_insert_with(|| c.taylor(mode, &x0, &u));
+            None
+        };
+        let mut due = None;
+        for i in 0..3 {
+            let found = if self.dir[i] != 0.0 {
+                if lv.stat[i] > 0.0 || lv.dynamic[i] > 0.0 {
+                    screen(Event::Stop(i))
+                } else {
+                    None
+                }
+            } else {
+                screen(Event::Break(i, 1.0)).or_else(|| screen(Event::Break(i, -1.0)))
+            };
+            if found.is_some() {
+                due = found;
+                break;
+            }
+        }
+        if due.is_none() && self.half_band > 0.0 {
+            due = if self.side != 0.0 {
+                screen(Event::Release)
+            } else {
+                screen(Event::Engage(1.0)).or_else(|| screen(Event::Engage(-1.0)))
+            };
+        }
+        if let Some(e) = due {
+            // Due at the start (rounding at a mode change, or a new torque): switch now.
+            stat(3);
+            self.transition(e, torque);
+            return Some(0.0);
+        }
+        if n == 0 {
+            self.x = x1;
+            return None;
+        }
+        self.locate(&ctx, &suspects[..n], torque, dt, full, n_terms, x1)
+    }
+
+    /// The earliest of the suspected events inside the segment, on the exact solution's
+    /// Taylor polynomial; applies it. Rare, so out of line.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn locate(
+        &mut self,
+        ctx: &Ctx,
+        suspects: &[(Event, f64)],
+        torque: f64,
+        dt: f64,
+        full: bool,
+        n_terms: usize,
+        x1: X,
+    ) -> Option<f64> {
+        stat(4);
+        let n = if n_terms == 0 {
+            let n = chain::terms_for(self.rate * dt);
+            let mut u = ctx.ext;
+            for ((ui, d), f) in u.iter_mut().zip(ctx.dir).zip(ctx.lv.dynamic) {
+                *ui -= d * f;
+            }
+            ctx.c.taylor(ctx.mode, &self.x, &u, &mut self.terms[..n]);
+            n
+        } else {
+            n_terms
+        };
+        let terms = &self.terms[..n];
+        let mut best: Option<(f64, Event)> = None;
+        for &(e, g0) in suspects {
             let mut p = [0.0; TERMS];
             p[0] = g0;
-            for k in 1..TERMS {
-                p[k] = g(e, &t[k], false);
+            for k in 1..n {
+                p[k] = ctx.g(e, &terms[k], false);
             }
-            if let Some(tau) = events::first_root(&p, dt)
+            if let Some(tau) = events::first_root(&p[..n], dt)
                 && best.is_none_or(|(b, _)| tau < b)
             {
                 best = Some((tau, e));
             }
         }
-        match (best, terms) {
-            (Some((tau, e)), Some(t)) if tau < dt || !full => {
-                self.x = chain::eval(&t, tau);
+        match best {
+            Some((tau, e)) if tau < dt || !full => {
+                stat(
+                    5 + match e {
+                        Event::Stop(_) => 0,
+                        Event::Break(..) => 1,
+                        _ => 2,
+                    },
+                );
+                self.x = chain::eval(terms, tau);
                 self.transition(e, torque);
                 Some(tau)
             }
-            (Some((_, e)), _) => {
+            Some((_, e)) => {
                 // At the very end of a full sub-step: take the table's end state.
                 self.x = x1;
                 self.transition(e, torque);
                 None
             }
-            _ => {
+            None => {
                 self.x = x1;
                 None
             }

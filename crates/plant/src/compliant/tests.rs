@@ -465,3 +465,144 @@ fn the_sign_of_the_shaft_torque_picks_the_worm() {
     }
     assert_eq!(plant.worm(), Worm::A);
 }
+#[test]
+fn zz_timing() {
+    fn run<S: Simulator>(s: &mut S, n: u32) -> f64 {
+        let q = s.rad_per_count();
+        let (mut c, mut last, mut target) = (s.counts(), s.counts(), 0.0);
+        let t = std::time::Instant::now();
+        for tick in 0..n {
+            if tick % 150 == 0 {
+                target = if (tick / 150) % 2 == 0 {
+                    1f64.to_radians()
+                } else {
+                    0.0
+                };
+                s.begin_move();
+            }
+            let omega = (c - last) as f64 * q * 1e3;
+            let u = 16_200.0 * (target - c as f64 * q) - 324.0 * omega;
+            Simulator::step(s, std::hint::black_box(u));
+            (last, c) = (c, s.counts());
+        }
+        t.elapsed().as_nanos() as f64 / n as f64
+    }
+    let n = 150_000;
+    let mut r = f64::INFINITY;
+    let mut c = f64::INFINITY;
+    let mut cp = Plant::new(Params::DEFAULT, 1).unwrap();
+    for _ in 0..5 {
+        r = r.min(run(
+            &mut crate::Plant::new(crate::Params::DEFAULT, 1).unwrap(),
+            n,
+        ));
+        cp = Plant::new(Params::DEFAULT, 1).unwrap();
+        c = c.min(run(&mut cp, n));
+    }
+    let st: Vec<usize> = super::plant::STATS
+        .iter()
+        .map(|a| a.load(std::sync::atomic::Ordering::Relaxed))
+        .collect();
+    println!("periods, moving, segments, immediate, screened, stop, break, clutch: {st:?}");
+    println!(
+        "rigid {r:.0} ns, compliant {c:.0} ns, ratio {:.2}, substeps {}",
+        c / r,
+        cp.substep()
+    );
+}
+#[test]
+fn zz_trace() {
+    let mut s = Plant::new(Params::DEFAULT, 1).unwrap();
+    let q = s.rad_per_count();
+    let (mut c, mut last, mut target) = (s.counts(), s.counts(), 0.0);
+    for tick in 0..300 {
+        if tick % 150 == 0 {
+            target = if (tick / 150) % 2 == 0 {
+                1f64.to_radians()
+            } else {
+                0.0
+            };
+            s.begin_move();
+        }
+        let omega = (c - last) as f64 * q * 1e3;
+        let u = 16_200.0 * (target - c as f64 * q) - 324.0 * omega;
+        let before: Vec<usize> = super::plant::STATS
+            .iter()
+            .map(|a| a.load(std::sync::atomic::Ordering::Relaxed))
+            .collect();
+        let m = s.step(u);
+        let after: Vec<usize> = super::plant::STATS
+            .iter()
+            .map(|a| a.load(std::sync::atomic::Ordering::Relaxed))
+            .collect();
+        let d: Vec<usize> = after.iter().zip(&before).map(|(a, b)| a - b).collect();
+        (last, c) = (c, s.counts());
+        if tick > 40 {
+            println!(
+                "{tick} u={u:.3} T={:.3} c={c} {:?} {:?} v={:?} T1={:.3} T2={:.3} d={d:?}",
+                m.torque,
+                s.clutch(),
+                s.contacts(),
+                s.velocities(),
+                s.shaft_torque(),
+                s.mesh_torque()
+            );
+        }
+    }
+}
+#[test]
+fn zz_timing2() {
+    let mut p = frictionless();
+    p.drive.damping_ratio = 0.05;
+    let mut s = Plant::new(p, 0).unwrap();
+    let n = 300_000;
+    let t = std::time::Instant::now();
+    for k in 0..n {
+        s.step(std::hint::black_box(if k % 2 == 0 { 10.0 } else { -10.0 }));
+    }
+    println!(
+        "no events: {:.0} ns/period",
+        t.elapsed().as_nanos() as f64 / n as f64
+    );
+    let st: Vec<usize> = super::plant::STATS
+        .iter()
+        .map(|a| a.load(std::sync::atomic::Ordering::Relaxed))
+        .collect();
+    println!("{st:?}");
+}
+fn zz_loop<S: Simulator>(s: &mut S, n: u32) -> i64 {
+    let q = s.rad_per_count();
+    let (mut c, mut last, mut target) = (s.counts(), s.counts(), 0.0);
+    for tick in 0..n {
+        if tick % 150 == 0 {
+            target = if (tick / 150) % 2 == 0 {
+                1f64.to_radians()
+            } else {
+                0.0
+            };
+            s.begin_move();
+        }
+        let omega = (c - last) as f64 * q * 1e3;
+        let u = 16_200.0 * (target - c as f64 * q) - 324.0 * omega;
+        Simulator::step(s, std::hint::black_box(u));
+        (last, c) = (c, s.counts());
+    }
+    c
+}
+#[test]
+fn zz_rigid_only() {
+    println!(
+        "{}",
+        zz_loop(
+            &mut crate::Plant::new(crate::Params::DEFAULT, 1).unwrap(),
+            1_000_000
+        )
+    );
+}
+#[test]
+fn zz_compliant_only() {
+    println!(
+        "{}",
+        zz_loop(&mut Plant::new(Params::DEFAULT, 1).unwrap(), 1_000_000)
+    );
+}
