@@ -112,8 +112,9 @@ impl Coeffs {
         d
     }
 
-    /// The scaled Taylor terms `dₙ/n!`, `n < terms.len()`, of the solution from `x` under `u`
-    /// (see module docs).
+    /// The Taylor terms `dₙ/n!` (`n < terms.len()`) in seconds, straight from the vector field:
+    /// the reference the scaled [`Flow::taylor`] is checked against.
+    #[cfg(test)]
     pub(crate) fn taylor(&self, mode: Mode, x: &X, u: &U, terms: &mut [X]) {
         terms[0] = *x;
         if terms.len() > 1 {
@@ -141,13 +142,24 @@ const INV: [f64; TERMS] = {
     t
 };
 
+/// `1/n!`.
+const INV_FACT: [f64; TERMS] = {
+    let mut t = [1.0; TERMS];
+    let mut n = 1;
+    while n < TERMS {
+        t[n] = t[n - 1] / n as f64;
+        n += 1;
+    }
+    t
+};
+
 /// Terms needed over a segment with `ρ·τ = r ≤ 2`: the first `n` with `rⁿ/n! ≤ 2⁻⁵⁶`, so the
 /// tail (bounded by `e^r` times it) stays below an ulp of the leading term.
 #[inline]
 pub(crate) fn terms_for(r: f64) -> usize {
     let mut term = 1.0;
-    for n in 1..TERMS {
-        term *= r * INV[n];
+    for (n, inv) in INV.iter().enumerate().skip(1) {
+        term *= r * inv;
         if term <= 1.4e-17 {
             return n + 1;
         }
@@ -189,10 +201,63 @@ impl Transition {
     }
 }
 
-/// The 16 transitions for the sub-step `h`.
+/// The vector field of one mode in the time unit `h` (`A·h`, `B·h`), stored densely so that
+/// the Taylor recursion is a branch-free product: acceleration rows in full, angle rows as
+/// the factor `h` (sliding) or 0 (stuck) on the body's velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Flow {
+    acc: [[f64; 6]; 3],
+    pos: [f64; 3],
+    input: [f64; 3],
+}
+
+impl Flow {
+    /// `(A·h)·x` (+ `(B·h)·u` when `u` is given).
+    #[inline(always)]
+    fn apply(&self, x: &X, u: Option<&U>) -> X {
+        let mut d = [0.0; 6];
+        for i in 0..3 {
+            let a = &self.acc[i];
+            d[i] = self.pos[i] * x[3 + i];
+            d[3 + i] = (a[0] * x[0] + a[1] * x[1] + a[2] * x[2])
+                + (a[3] * x[3] + a[4] * x[4] + a[5] * x[5]);
+            if let Some(u) = u {
+                d[3 + i] += self.input[i] * u[i];
+            }
+        }
+        d
+    }
+
+    /// `(A·h)·x + (B·h)·u`: the rate of the state per sub-step `h`.
+    #[inline]
+    pub(crate) fn apply_input(&self, x: &X, u: &U) -> X {
+        self.apply(x, Some(u))
+    }
+
+    /// The Taylor terms `tₙ = (A·h)ⁿ·x̃/n!` (`n < terms.len()`) of the solution from `x` under
+    /// `u` in the scaled time `σ = τ/h`: `x(σh) = Σ σⁿ·tₙ`. The recursion runs on the raw
+    /// powers (at most `2ⁿ` times `x` by the sub-step rule) and the factorials are applied
+    /// beside it, off the dependency chain.
+    pub(crate) fn taylor(&self, x: &X, u: &U, terms: &mut [X]) {
+        terms[0] = *x;
+        if terms.len() < 2 {
+            return;
+        }
+        let mut raw = self.apply(x, Some(u));
+        terms[1] = raw;
+        for n in 2..terms.len() {
+            raw = self.apply(&raw, None);
+            let f = INV_FACT[n];
+            terms[n] = raw.map(|v| v * f);
+        }
+    }
+}
+
+/// The 16 transitions for the sub-step `h`, and the 16 vector fields.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Table {
     modes: [Transition; 16],
+    flows: [Flow; 16],
 }
 
 impl Table {
@@ -223,12 +288,40 @@ impl Table {
             }
             Transition { phi, gamma }
         });
-        Self { modes }
+        let flows = core::array::from_fn(|i| {
+            let mode = Mode::from_index(i);
+            let mut flow = Flow {
+                acc: [[0.0; 6]; 3],
+                pos: [0.0; 3],
+                input: [0.0; 3],
+            };
+            for j in 0..6 {
+                let mut x = [0.0; 6];
+                x[j] = 1.0;
+                let col = c.deriv(mode, &x, &[0.0; 3]);
+                for b in 0..3 {
+                    flow.acc[b][j] = col[3 + b] * h;
+                }
+            }
+            for b in 0..3 {
+                let mut u = [0.0; 3];
+                u[b] = 1.0;
+                flow.input[b] = c.deriv(mode, &[0.0; 6], &u)[3 + b] * h;
+                flow.pos[b] = if mode.stuck[b] { 0.0 } else { h };
+            }
+            flow
+        });
+        Self { modes, flows }
     }
 
     #[inline]
     pub(crate) fn get(&self, mode: Mode) -> &Transition {
         &self.modes[mode.index()]
+    }
+
+    #[inline]
+    pub(crate) fn flow(&self, mode: Mode) -> &Flow {
+        &self.flows[mode.index()]
     }
 }
 
@@ -285,6 +378,16 @@ mod tests {
             let mut t = [[0.0; 6]; TERMS];
             c.taylor(mode, &x, &u, &mut t);
             let b = eval(&t, h);
+            let mut ts = [[0.0; 6]; TERMS];
+            table.flow(mode).taylor(&x, &u, &mut ts);
+            let bs = eval(&ts, 1.0);
+            for j in 0..6 {
+                let scale = if j < 3 { 1e-4 } else { 1.0 };
+                assert!(
+                    (bs[j] - b[j]).abs() < 1e-13 * scale,
+                    "{i} {j}: {bs:?} {b:?}"
+                );
+            }
             for j in 0..6 {
                 let scale = if j < 3 { 1e-4 } else { 1.0 };
                 assert!((a[j] - b[j]).abs() < 1e-13 * scale, "{i} {j}: {a:?} {b:?}");

@@ -11,7 +11,7 @@
 //!   1.4 for the defaults) the interpolant errs by at most about `(ρh)⁴/384·max|g|` (1 % with
 //!   the defaults), so only near-tangent touches shallower than that can be missed; they are
 //!   grazing stops whose velocity barely changes sign.
-//! - Location ([`first_root`]): `g` and `g'` are evaluated at 4 points; the first interval whose
+//! - Location ([`first_root`]): `g` and `g'` are evaluated at 2 points; the first interval whose
 //!   end is `≤ 0`, or whose Hermite interpolant dips, is searched (the minimum by the Illinois
 //!   method on `g'`, then the crossing by bracketed Newton) to [`TOLERANCE`] of the segment.
 
@@ -20,7 +20,7 @@ const TOLERANCE: f64 = 1e-13;
 /// Most Illinois iterations for one root.
 const MAX_ITERATIONS: usize = 100;
 /// Scan points per segment.
-const SCAN: usize = 4;
+const SCAN: usize = 2;
 
 /// `Σ pₙτⁿ` and its derivative, by Horner's rule in `τ²` on the even and odd parts (four
 /// independent chains of half the length: the evaluation is latency bound).

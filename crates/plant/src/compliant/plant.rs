@@ -10,16 +10,6 @@ use crate::params::ParamError;
 use crate::profile::Local;
 use crate::rng::{Rng, splitmix64};
 
-#[cfg(test)]
-pub(crate) static STATS: [core::sync::atomic::AtomicUsize; 8] =
-    [const { core::sync::atomic::AtomicUsize::new(0) }; 8];
-#[cfg(test)]
-fn stat(i: usize) {
-    STATS[i].fetch_add(1, core::sync::atomic::Ordering::Relaxed);
-}
-#[cfg(not(test))]
-fn stat(_: usize) {}
-
 /// Fewest sub-steps per control period (the friction levels use the midpoint rule over one).
 const MIN_SUBSTEPS: u32 = 2;
 /// Largest `ρ·h`: the fastest mode turns by at most 2 rad in a sub-step, so a velocity cannot
@@ -91,6 +81,7 @@ pub struct Plant {
     table: Table,
     substeps: u32,
     substep: f64,
+    inv_substep: f64,
     period: f64,
     actuator: Actuator,
     encoder: Encoder,
@@ -234,6 +225,7 @@ impl Plant {
             coeffs,
             substeps,
             substep,
+            inv_substep: 1.0 / substep,
             period: rigid.period,
             actuator: Actuator::new(&rigid.actuator),
             encoder,
@@ -273,9 +265,7 @@ impl Plant {
         let drive = self.actuator.drive(command_nm);
         let torque = drive.torque + self.offset;
         self.rebase();
-        stat(0);
         if !self.held(torque) {
-            stat(1);
             for _ in 0..self.substeps {
                 self.advance(torque);
             }
@@ -415,7 +405,6 @@ impl Plant {
     /// the event that ended it early (the transition applied), or `None`.
     #[inline]
     fn segment(&mut self, torque: f64, dt: f64, full: bool, check: bool) -> Option<f64> {
-        stat(2);
         self.update_worm();
         let lv = self.levels(dt);
         let mode = self.mode();
@@ -430,20 +419,23 @@ impl Plant {
             0
         } else {
             let n = chain::terms_for(self.rate * dt);
-            c.taylor(mode, &x0, &u, &mut self.terms[..n]);
+            self.table.flow(mode).taylor(&x0, &u, &mut self.terms[..n]);
             n
         };
         let x1 = if full {
             self.table.get(mode).apply(&x0, &u)
         } else {
-            chain::eval(&self.terms[..n_terms], dt)
+            chain::eval(&self.terms[..n_terms], dt * self.inv_substep)
         };
         if !check {
             self.x = x1;
             return None;
         }
-        let f0 = c.deriv(mode, &x0, &u);
-        let f1 = c.deriv(mode, &x1, &u);
+        // Rates in the table's time unit h (σ = τ/h), so the screen works on [0, dt/h].
+        let flow = self.table.flow(mode);
+        let f0 = flow.apply_input(&x0, &u);
+        let f1 = flow.apply_input(&x1, &u);
+        let span = dt * self.inv_substep;
         let ctx = Ctx {
             c,
             mode,
@@ -455,44 +447,58 @@ impl Plant {
         };
         let mut suspects = [(Event::Release, 0.0); 8];
         let mut n = 0;
-        let mut screen = |e: Event| -> Option<Event> {
-            let (g0, s0) = (ctx.g(e, &x0, true), ctx.g(e, &f0, false));
-            if g0 < 0.0 || (g0 == 0.0 && s0 < 0.0) {
-                return Some(e);
+        let mut due = None;
+        // (g(0), g'(0), g(end), g'(end)) per event, from shared torques and velocities.
+        let mut screen = |e: Event, g0: f64, s0: f64, g1: f64, s1: f64| {
+            if due.is_some() {
+                return;
             }
-            let (g1, s1) = (ctx.g(e, &x1, true), ctx.g(e, &f1, false));
-            if events::dips(g0, s0, g1, s1, dt) {
+            if g0 < 0.0 || (g0 == 0.0 && s0 < 0.0) {
+                due = Some(e);
+            } else if events::dips(g0, s0, g1, s1, span) {
                 suspects[n] = (e, g0);
                 n += 1;
             }
-            None
         };
-        let mut due = None;
+        let stuck_any = mode.stuck.iter().any(|&s| s);
+        let torques = if stuck_any {
+            let zero = [0.0; 3];
+            [
+                c.torques(mode.engaged, &x0, &ext),
+                c.torques(mode.engaged, &f0, &zero),
+                c.torques(mode.engaged, &x1, &ext),
+                c.torques(mode.engaged, &f1, &zero),
+            ]
+        } else {
+            [[0.0; 3]; 4]
+        };
         for i in 0..3 {
-            let found = if self.dir[i] != 0.0 {
+            let d = self.dir[i];
+            if d != 0.0 {
                 if lv.stat[i] > 0.0 || lv.dynamic[i] > 0.0 {
-                    screen(Event::Stop(i))
-                } else {
-                    None
+                    let j = 3 + i;
+                    screen(Event::Stop(i), d * x0[j], d * f0[j], d * x1[j], d * f1[j]);
                 }
             } else {
-                screen(Event::Break(i, 1.0)).or_else(|| screen(Event::Break(i, -1.0)))
-            };
-            if found.is_some() {
-                due = found;
-                break;
+                let ts = lv.stat[i];
+                let [n0, m0, n1, m1] = torques.map(|t| t[i]);
+                screen(Event::Break(i, 1.0), ts - n0, -m0, ts - n1, -m1);
+                screen(Event::Break(i, -1.0), ts + n0, m0, ts + n1, m1);
             }
         }
-        if due.is_none() && self.half_band > 0.0 {
-            due = if self.side != 0.0 {
-                screen(Event::Release)
+        if self.half_band > 0.0 {
+            let (b, sd) = (self.half_band, self.side);
+            let (d0, e0) = (x0[0] - x0[1], f0[0] - f0[1]);
+            let (d1, e1) = (x1[0] - x1[1], f1[0] - f1[1]);
+            if sd != 0.0 {
+                screen(Event::Release, sd * d0 - b, sd * e0, sd * d1 - b, sd * e1);
             } else {
-                screen(Event::Engage(1.0)).or_else(|| screen(Event::Engage(-1.0)))
-            };
+                screen(Event::Engage(1.0), b - d0, -e0, b - d1, -e1);
+                screen(Event::Engage(-1.0), b + d0, e0, b + d1, e1);
+            }
         }
         if let Some(e) = due {
             // Due at the start (rounding at a mode change, or a new torque): switch now.
-            stat(3);
             self.transition(e, torque);
             return Some(0.0);
         }
@@ -517,46 +523,41 @@ impl Plant {
         n_terms: usize,
         x1: X,
     ) -> Option<f64> {
-        stat(4);
         let n = if n_terms == 0 {
             let n = chain::terms_for(self.rate * dt);
             let mut u = ctx.ext;
             for ((ui, d), f) in u.iter_mut().zip(ctx.dir).zip(ctx.lv.dynamic) {
                 *ui -= d * f;
             }
-            ctx.c.taylor(ctx.mode, &self.x, &u, &mut self.terms[..n]);
+            self.table
+                .flow(ctx.mode)
+                .taylor(&self.x, &u, &mut self.terms[..n]);
             n
         } else {
             n_terms
         };
         let terms = &self.terms[..n];
-        let mut best: Option<(f64, Event)> = None;
+        let mut best: Option<(f64, f64, Event)> = None;
         for &(e, g0) in suspects {
             let mut p = [0.0; TERMS];
             p[0] = g0;
             for k in 1..n {
                 p[k] = ctx.g(e, &terms[k], false);
             }
-            if let Some(tau) = events::first_root(&p[..n], dt)
-                && best.is_none_or(|(b, _)| tau < b)
+            // Roots in the scaled time σ = τ/h of the terms.
+            if let Some(sigma) = events::first_root(&p[..n], dt * self.inv_substep)
+                && best.is_none_or(|(s, _, _)| sigma < s)
             {
-                best = Some((tau, e));
+                best = Some((sigma, sigma * self.substep, e));
             }
         }
         match best {
-            Some((tau, e)) if tau < dt || !full => {
-                stat(
-                    5 + match e {
-                        Event::Stop(_) => 0,
-                        Event::Break(..) => 1,
-                        _ => 2,
-                    },
-                );
-                self.x = chain::eval(terms, tau);
+            Some((sigma, tau, e)) if tau < dt || !full => {
+                self.x = chain::eval(terms, sigma);
                 self.transition(e, torque);
-                Some(tau)
+                Some(tau.min(dt))
             }
-            Some((_, e)) => {
+            Some((_, _, e)) => {
                 // At the very end of a full sub-step: take the table's end state.
                 self.x = x1;
                 self.transition(e, torque);
