@@ -172,9 +172,9 @@ impl Plant {
     /// The compliant plant of `params`, at rest at θ = 0, t = 0, with its randomness fixed by
     /// `seed` (the same streams as the rigid [`crate::Plant`]).
     ///
-    /// The sub-step is `h = period/n` with the least `n ≥ 4` that keeps `ρ·h ≤ 1`, `ρ` a
-    /// bound of the chain's fastest rate (≈ `√(2(k₁ + k₂)/J_k)`): 5 sub-steps of 200 µs with
-    /// the defaults.
+    /// The sub-step is `h = period/n` with the least `n ≥ 2` that keeps `ρ·h ≤ 2`, `ρ` a
+    /// bound of the chain's fastest rate (≈ `√(2(k₁ + k₂)/J_k)`): 3 sub-steps of 333 µs with
+    /// the defaults. The 16 mode transitions are computed here.
     ///
     /// # Errors
     /// The first invalid parameter ([`Params::validate`]); `StepTooLarge("drive.shaft_stiffness")`

@@ -465,3 +465,22 @@ fn the_sign_of_the_shaft_torque_picks_the_worm() {
     }
     assert_eq!(plant.worm(), Worm::A);
 }
+
+/// The free chain's modal damping ratios `ζᵢ = φᵢᵀCφᵢ/(2ωᵢ·φᵢᵀMφᵢ)` (undamped mode shapes,
+/// light damping) stay in the documented 0.02–0.1 for the default ζ = 0.05.
+#[test]
+fn modal_damping_ratios_are_near_the_pair_ratio() {
+    let p = Params::DEFAULT;
+    let j = inertias(&p);
+    let (k1, k2) = (p.drive.shaft_stiffness, p.drive.mesh_stiffness);
+    let (c1, c2) = p.damping();
+    let (l1, l2) = chain_eigenvalues(j, k1, k2);
+    for lambda in [l1, l2] {
+        let v = mode_shape(j, k1, k2, lambda, 1.0);
+        let mass: f64 = (0..3).map(|i| j[i] * v[i] * v[i]).sum();
+        let damp = c1 * (v[0] - v[1]).powi(2) + c2 * (v[1] - v[2]).powi(2);
+        let zeta = damp / (2.0 * lambda.sqrt() * mass);
+        println!("ω = {:.0} rad/s, ζ = {zeta:.4}", lambda.sqrt());
+        assert!((0.02..=0.1).contains(&zeta), "{zeta}");
+    }
+}
