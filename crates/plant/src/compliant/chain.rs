@@ -167,17 +167,26 @@ pub(crate) fn terms_for(r: f64) -> usize {
     TERMS
 }
 
-/// Evaluates the Taylor terms at `tau` (Horner).
+/// Evaluates the Taylor terms at `tau`: Horner's rule in `τ²` on the even and odd terms
+/// (twelve independent chains of half the length), `x = E(τ²) + τ·O(τ²)`.
 #[inline]
 pub(crate) fn eval(terms: &[X], tau: f64) -> X {
     let n = terms.len();
-    let mut x = terms[n - 1];
-    for t in terms[..n - 1].iter().rev() {
-        for (xi, ti) in x.iter_mut().zip(t.iter()) {
-            *xi = *xi * tau + ti;
+    let t2 = tau * tau;
+    let mut even = [0.0; 6];
+    let mut odd = [0.0; 6];
+    for k in (0..n.div_ceil(2)).rev() {
+        let i = 2 * k;
+        for (e, t) in even.iter_mut().zip(terms[i].iter()) {
+            *e = *e * t2 + t;
+        }
+        if i + 1 < n {
+            for (o, t) in odd.iter_mut().zip(terms[i + 1].iter()) {
+                *o = *o * t2 + t;
+            }
         }
     }
-    x
+    core::array::from_fn(|j| even[j] + tau * odd[j])
 }
 
 /// `Φ` and `Γ` of one mode for the sub-step.

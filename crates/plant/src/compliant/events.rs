@@ -22,25 +22,32 @@ const MAX_ITERATIONS: usize = 100;
 /// Scan points per segment.
 const SCAN: usize = 2;
 
-/// `Σ pₙτⁿ` and its derivative, by Horner's rule in `τ²` on the even and odd parts (four
-/// independent chains of half the length: the evaluation is latency bound).
+/// `Σ pₙτⁿ` and its derivative, by Horner's rule in `τ⁴` on the four residue classes of the
+/// powers (eight independent chains of a quarter of the length: the evaluation is latency
+/// bound), recombined as `v₀ + τv₁ + τ²(v₂ + τv₃)`.
 #[inline]
 pub(crate) fn poly(p: &[f64], tau: f64) -> (f64, f64) {
     let n = p.len();
-    let s = tau * tau;
-    let (mut ve, mut vo, mut de, mut dod) = (0.0, 0.0, 0.0, 0.0);
-    for k in (0..n.div_ceil(2)).rev() {
-        let i = 2 * k;
-        ve = ve * s + p[i];
-        if i + 1 < n {
-            vo = vo * s + p[i + 1];
-            de = de * s + (i + 1) as f64 * p[i + 1];
-        }
-        if i + 2 < n {
-            dod = dod * s + (i + 2) as f64 * p[i + 2];
+    let t2 = tau * tau;
+    let t4 = t2 * t2;
+    let mut v = [0.0; 4];
+    let mut d = [0.0; 4];
+    for k in (0..n.div_ceil(4)).rev() {
+        for r in 0..4 {
+            let i = 4 * k + r;
+            if i < n {
+                v[r] = v[r] * t4 + p[i];
+            }
+            // The derivative's coefficient of τⁱ is (i + 1)·pᵢ₊₁.
+            if i + 1 < n {
+                d[r] = d[r] * t4 + (i + 1) as f64 * p[i + 1];
+            }
         }
     }
-    (ve + tau * vo, de + tau * dod)
+    (
+        (v[0] + tau * v[1]) + t2 * (v[2] + tau * v[3]),
+        (d[0] + tau * d[1]) + t2 * (d[2] + tau * d[3]),
+    )
 }
 
 /// Whether `g` may reach `≤ 0` in `(0, dt]`, from its values `g0 > 0`, `g1` and slopes `s0`,
@@ -81,7 +88,7 @@ pub(crate) fn dips(g0: f64, s0: f64, g1: f64, s1: f64, dt: f64) -> bool {
 /// The first `τ ∈ (0, dt]` with `g(τ) ≤ 0`, `g` the polynomial `p` (with `g(0) ≥ 0`), or
 /// `None`. The result lies on the `g ≤ 0` side of the root.
 pub(crate) fn first_root(p: &[f64], dt: f64) -> Option<f64> {
-    let (mut ta, (mut ga, mut sa)) = (0.0, poly(p, 0.0));
+    let (mut ta, mut ga, mut sa) = (0.0, p[0], p.get(1).copied().unwrap_or(0.0));
     for j in 1..=SCAN {
         let tb = dt * j as f64 / SCAN as f64;
         let (gb, sb) = poly(p, tb);

@@ -131,10 +131,12 @@ enum Event {
     Engage(f64),
 }
 
-/// Friction levels of one segment.
+/// Friction levels of one segment, N·m.
 #[derive(Clone, Copy)]
 struct Levels {
+    /// Breakaway levels of stuck bodies; for sliding ones only whether it is nonzero counts.
     stat: [f64; 3],
+    /// Coulomb levels of sliding bodies.
     dynamic: [f64; 3],
 }
 
@@ -364,8 +366,12 @@ impl Plant {
         let mid = self.wheel_angle() + 0.5 * dt * self.x[5];
         let mut stat = [s * self.levels[0][0], 0.0, s * self.levels[2][0]];
         let mut dynamic = [s * self.levels[0][1], 0.0, s * self.levels[2][1]];
-        stat[WORMS] = self.static_level(WORMS);
-        if self.dir[WORMS] != 0.0 {
+        if self.dir[WORMS] == 0.0 {
+            stat[WORMS] = self.static_level(WORMS);
+        } else {
+            // Sliding: only whether any friction can hold it matters (the stop test evaluates
+            // the breakaway level afresh), and an upper bound says that without a profile.
+            stat[WORMS] = self.worms.force_bound(self.worm);
             dynamic[WORMS] = self.contact_friction(Kind::Dynamic, mid);
         }
         Levels { stat, dynamic }
