@@ -6,25 +6,28 @@
 //! stop and a stuck tail (about a third of the periods end stuck with the default Karnopp
 //! plant). The PD costs a few ns of the time.
 //! Goal (DESIGN §7): the closed loop at ≥ 1 M ticks/s, i.e. the period well under 1 µs.
+//! `plant/period_compliant` runs the same loop on the three-body compliant drive (defaults);
+//! its goal is ≤ 5× `plant/period_karnopp`.
 
 use criterion::{Criterion, criterion_group};
 use std::hint::black_box;
-use twinworm::plant::{Friction, LuGre, Params, Plant};
+use twinworm::plant::{LuGre, Params, Plant, Simulator, compliant};
 
 /// Periods per target: one 1° move and its stuck tail.
 const HOLD: u32 = 150;
 
-/// A PD-driven plant; each call advances it one period.
-struct Loop<F: Friction> {
-    plant: Plant<F>,
+/// A PD-driven plant (rigid or compliant, through [`Simulator`]); each call advances it one
+/// period.
+struct Loop<S: Simulator> {
+    plant: S,
     tick: u32,
     target: f64,
     counts: i64,
     last: i64,
 }
 
-impl<F: Friction> Loop<F> {
-    fn new(plant: Plant<F>) -> Self {
+impl<S: Simulator> Loop<S> {
+    fn new(plant: S) -> Self {
         let counts = plant.counts();
         Self {
             plant,
@@ -49,14 +52,14 @@ impl<F: Friction> Loop<F> {
         let q = self.plant.rad_per_count();
         let omega = (self.counts - self.last) as f64 * q * 1e3;
         let u = 16_200.0 * (self.target - self.counts as f64 * q) - 324.0 * omega;
-        let m = self.plant.step(black_box(u));
+        self.plant.step(black_box(u));
         self.last = self.counts;
-        self.counts = m.counts;
-        m.counts
+        self.counts = self.plant.counts();
+        self.counts
     }
 }
 
-/// One period of the default (Karnopp) plant and of the LuGre plant.
+/// One period of the default (Karnopp) plant, of the LuGre plant and of the compliant drive.
 pub fn period(c: &mut Criterion) {
     let mut karnopp =
         Loop::new(Plant::new(Params::default(), 1).expect("default parameters are valid"));
@@ -69,6 +72,14 @@ pub fn period(c: &mut Criterion) {
     );
     c.bench_function("plant/period_lugre", |b| {
         b.iter(|| black_box(lugre.period()))
+    });
+
+    let mut soft = Loop::new(
+        compliant::Plant::new(compliant::Params::default(), 1)
+            .expect("default parameters are valid"),
+    );
+    c.bench_function("plant/period_compliant", |b| {
+        b.iter(|| black_box(soft.period()))
     });
 }
 
