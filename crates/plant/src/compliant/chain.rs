@@ -218,6 +218,9 @@ pub(crate) struct Flow {
     acc: [[f64; 6]; 3],
     pos: [f64; 3],
     input: [f64; 3],
+    /// Bound of this mode's fastest rate `ρ`, 1/s (Gershgorin, as [`rate_bound`]): the gap and
+    /// stuck modes are slower than the free engaged chain, so their series are shorter.
+    pub(crate) rate: f64,
 }
 
 impl Flow {
@@ -241,6 +244,12 @@ impl Flow {
     #[inline]
     pub(crate) fn apply_input(&self, x: &X, u: &U) -> X {
         self.apply(x, Some(u))
+    }
+
+    /// The Taylor terms needed over `dt` s in this mode.
+    #[inline]
+    pub(crate) fn terms_over(&self, dt: f64) -> usize {
+        terms_for(self.rate * dt)
     }
 
     /// The Taylor terms `tₙ = (A·h)ⁿ·x̃/n!` (`n < terms.len()`) of the solution from `x` under
@@ -303,6 +312,7 @@ impl Table {
                 acc: [[0.0; 6]; 3],
                 pos: [0.0; 3],
                 input: [0.0; 3],
+                rate: 0.0,
             };
             for j in 0..6 {
                 let mut x = [0.0; 6];
@@ -318,6 +328,12 @@ impl Table {
                 flow.input[b] = c.deriv(mode, &[0.0; 6], &u)[3 + b] * h;
                 flow.pos[b] = if mode.stuck[b] { 0.0 } else { h };
             }
+            let (mut k, mut d) = (0.0f64, 0.0f64);
+            for row in &flow.acc {
+                k = k.max(row[..3].iter().map(|v| libm::fabs(*v)).sum::<f64>() / h);
+                d = d.max(row[3..].iter().map(|v| libm::fabs(*v)).sum::<f64>() / h);
+            }
+            flow.rate = libm::sqrt(k).max(d);
             flow
         });
         Self { modes, flows }
@@ -407,6 +423,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Each mode's bound is at most the free engaged chain's (the sub-step rule), and the gap
+    /// and stuck modes are slower.
+    #[test]
+    fn mode_rates_are_bounded_by_the_free_chain() {
+        let c = coeffs();
+        let table = Table::new(&c, 2e-4);
+        let free = Mode {
+            stuck: [false; 3],
+            engaged: true,
+        };
+        assert!((table.flow(free).rate - rate_bound(&c)).abs() < 1e-9 * rate_bound(&c));
+        for i in 0..16 {
+            assert!(table.flows[i].rate <= rate_bound(&c) * (1.0 + 1e-12));
+        }
+        let gap = Mode {
+            stuck: [false; 3],
+            engaged: false,
+        };
+        assert!(table.flow(gap).rate < 0.6 * rate_bound(&c));
     }
 
     /// A constant torque on the free chain: the centre of mass moves as `T·t²/(2ΣJ)`.

@@ -105,8 +105,6 @@ pub struct Plant {
     worm: Worm,
     /// Local expansions `[worm][static, dynamic]` of the contact friction.
     locals: [[Option<Local>; 2]; 2],
-    /// Bound of the chain's fastest rate `ρ`, 1/s.
-    rate: f64,
     /// Scratch: Taylor terms of the current segment.
     terms: [X; TERMS],
     ticks: u64,
@@ -205,7 +203,7 @@ impl Plant {
         let substep = rigid.period / f64::from(substeps);
         // The worm–wheel contact keeps the share of the profiles not given to rotor and wheel;
         // the preload drag (the load worm's clutch) stays whole on the worm group.
-        let contact_share = 1.0 - d.rotor_friction - d.wheel_friction;
+        let contact_share = (1.0 - d.rotor_friction - d.wheel_friction).max(0.0);
         let mut contact = rigid.friction;
         for w in [&mut contact.worm_a, &mut contact.worm_b] {
             w.static_friction = w.static_friction.scaled(contact_share);
@@ -221,6 +219,7 @@ impl Plant {
         };
         let (ms, md) = (mean(Kind::Static), mean(Kind::Dynamic));
         let encoder = Encoder::new(rigid.encoder.counts_per_rev, rigid.encoder.noise);
+        // The rigid plant's derivation of the noise stream from the seed.
         let mut noise_seed = seed ^ 0x6A09_E667_F3BC_C909;
         let mut plant = Self {
             table: Table::new(&coeffs, substep),
@@ -247,7 +246,6 @@ impl Plant {
             side: 0.0,
             worm: Worm::A,
             locals: [[None; 2]; 2],
-            rate,
             terms: [[0.0; 6]; TERMS],
             ticks: 0,
             variation_sigma: rigid.friction.variation,
@@ -424,8 +422,9 @@ impl Plant {
         let n_terms = if full {
             0
         } else {
-            let n = chain::terms_for(self.rate * dt);
-            self.table.flow(mode).taylor(&x0, &u, &mut self.terms[..n]);
+            let flow = self.table.flow(mode);
+            let n = flow.terms_over(dt);
+            flow.taylor(&x0, &u, &mut self.terms[..n]);
             n
         };
         let x1 = if full {
@@ -454,18 +453,21 @@ impl Plant {
         let mut suspects = [(Event::Release, 0.0); 8];
         let mut n = 0;
         let mut due = None;
-        // (g(0), g'(0), g(end), g'(end)) per event, from shared torques and velocities.
-        let mut screen = |e: Event, g0: f64, s0: f64, g1: f64, s1: f64| {
-            if due.is_some() {
-                return;
-            }
-            if g0 < 0.0 || (g0 == 0.0 && s0 < 0.0) {
-                due = Some(e);
-            } else if events::dips(g0, s0, g1, s1, span) {
-                suspects[n] = (e, g0);
-                n += 1;
-            }
-        };
+        // Screens event `e` from g(0), g'(0), g(end), g'(end) (a macro, not a closure, so that
+        // it inlines into this hot path).
+        macro_rules! screen {
+            ($e:expr, $g0:expr, $s0:expr, $g1:expr, $s1:expr) => {{
+                let (g0, s0) = ($g0, $s0);
+                if due.is_none() {
+                    if g0 < 0.0 || (g0 == 0.0 && s0 < 0.0) {
+                        due = Some($e);
+                    } else if events::dips(g0, s0, $g1, $s1, span) {
+                        suspects[n] = ($e, g0);
+                        n += 1;
+                    }
+                }
+            }};
+        }
         let stuck_any = mode.stuck.iter().any(|&s| s);
         let torques = if stuck_any {
             let zero = [0.0; 3];
@@ -483,13 +485,13 @@ impl Plant {
             if d != 0.0 {
                 if lv.stat[i] > 0.0 || lv.dynamic[i] > 0.0 {
                     let j = 3 + i;
-                    screen(Event::Stop(i), d * x0[j], d * f0[j], d * x1[j], d * f1[j]);
+                    screen!(Event::Stop(i), d * x0[j], d * f0[j], d * x1[j], d * f1[j]);
                 }
             } else {
                 let ts = lv.stat[i];
                 let [n0, m0, n1, m1] = torques.map(|t| t[i]);
-                screen(Event::Break(i, 1.0), ts - n0, -m0, ts - n1, -m1);
-                screen(Event::Break(i, -1.0), ts + n0, m0, ts + n1, m1);
+                screen!(Event::Break(i, 1.0), ts - n0, -m0, ts - n1, -m1);
+                screen!(Event::Break(i, -1.0), ts + n0, m0, ts + n1, m1);
             }
         }
         if self.half_band > 0.0 {
@@ -497,10 +499,10 @@ impl Plant {
             let (d0, e0) = (x0[0] - x0[1], f0[0] - f0[1]);
             let (d1, e1) = (x1[0] - x1[1], f1[0] - f1[1]);
             if sd != 0.0 {
-                screen(Event::Release, sd * d0 - b, sd * e0, sd * d1 - b, sd * e1);
+                screen!(Event::Release, sd * d0 - b, sd * e0, sd * d1 - b, sd * e1);
             } else {
-                screen(Event::Engage(1.0), b - d0, -e0, b - d1, -e1);
-                screen(Event::Engage(-1.0), b + d0, e0, b + d1, e1);
+                screen!(Event::Engage(1.0), b - d0, -e0, b - d1, -e1);
+                screen!(Event::Engage(-1.0), b + d0, e0, b + d1, e1);
             }
         }
         if let Some(e) = due {
@@ -530,7 +532,7 @@ impl Plant {
         x1: X,
     ) -> Option<f64> {
         let n = if n_terms == 0 {
-            let n = chain::terms_for(self.rate * dt);
+            let n = self.table.flow(ctx.mode).terms_over(dt);
             let mut u = ctx.ext;
             for ((ui, d), f) in u.iter_mut().zip(ctx.dir).zip(ctx.lv.dynamic) {
                 *ui -= d * f;
