@@ -123,6 +123,15 @@
 //! preload drag, `T_s`/`T_d` profiles, variation, DAC, amplifier, encoder and period are the
 //! rigid plant's, defined once in [`Params::rigid`].
 //!
+//! # Cost
+//!
+//! The plant holds its 16 mode transitions and vector fields (about 12.5 KB in all, no
+//! allocation). A period costs three table steps plus the events it contains: in the
+//! closed-loop benchmark (`plant/period_compliant`, 1° PD moves) about ten times the rigid
+//! Karnopp plant, most of it in locating the clutch rattle and the stick-slip of rotor and
+//! wheel (about one event per period); a chain at rest (every body stuck) costs one
+//! comparison per body.
+//!
 //! # Determinism
 //!
 //! The same parameters and seed give the same trajectory bit for bit, as for the rigid plant:

@@ -484,3 +484,76 @@ fn modal_damping_ratios_are_near_the_pair_ratio() {
         assert!((0.02..=0.1).contains(&zeta), "{zeta}");
     }
 }
+
+#[test]
+fn plant_and_params_are_send_and_sync() {
+    fn check<T: Send + Sync>() {}
+    check::<Plant>();
+    check::<Params>();
+    check::<super::Measurement>();
+}
+
+/// A clone continues bit for bit like the original.
+#[test]
+fn clones_continue_identically() {
+    let mut a = Plant::new(Params::DEFAULT, 3).unwrap();
+    for _ in 0..50 {
+        a.step(40.0);
+    }
+    let mut b = a.clone();
+    for k in 0..200 {
+        let u = if k % 7 < 3 { -25.0 } else { 30.0 };
+        assert_eq!(a.step(u), b.step(u));
+    }
+    assert_eq!(a, b);
+}
+
+/// The amplifier offset is a torque on the rotor even at a zero command: the free chain's
+/// centre of mass accelerates at `T_off/J`.
+#[test]
+fn amplifier_offset_drives_the_rotor() {
+    let mut p = frictionless();
+    p.drive.amplifier_offset = 0.3;
+    p.drive.damping_ratio = 0.05;
+    let mut plant = Plant::new(p, 0).unwrap();
+    let j = inertias(&p);
+    for k in 1..=500 {
+        let m = plant.step(0.0);
+        assert_eq!(m.torque, 0.3);
+        let t = f64::from(k) * p.rigid.period;
+        let com: f64 = (0..3).map(|i| j[i] * plant.angles()[i]).sum::<f64>() / p.rigid.inertia;
+        let expected = 0.3 * t * t / (2.0 * p.rigid.inertia);
+        assert!(
+            (com - expected).abs() < 1e-9 * expected,
+            "{k}: {com} vs {expected}"
+        );
+    }
+}
+
+/// Cogging is a torque on the rotor periodic in its angle: against a held wheel the chain
+/// settles where the shaft and mesh carry `T_c·sin(P·N·θ_r)`.
+#[test]
+fn cogging_loads_the_chain_by_the_rotor_angle() {
+    let mut p = flat(400.0, 300.0);
+    p.drive.rotor_friction = 0.0;
+    p.drive.wheel_friction = 1.0;
+    p.drive.damping_ratio = 0.1;
+    p.drive.dead_band = 0.0;
+    p.drive.cogging_amplitude = 0.4;
+    let order = f64::from(p.drive.cogging_periods) * p.rigid.actuator.gear_ratio;
+    let start = 1.0 / order; // P·N·θ = 1 rad: sin = 0.84
+    let mut plant = Plant::new(p, 0).unwrap();
+    plant.reset_to(start);
+    for _ in 0..2000 {
+        plant.step(0.0);
+    }
+    let cog = 0.4 * (order * plant.rotor_angle()).sin();
+    assert!(cog > 0.3);
+    assert!(
+        (plant.mesh_torque() - cog).abs() < 1e-9,
+        "{} vs {cog}",
+        plant.mesh_torque()
+    );
+    assert!((plant.shaft_torque() - cog).abs() < 1e-9);
+    assert_eq!(plant.wheel_angle(), start);
+}
