@@ -246,6 +246,17 @@ impl Flow {
         self.apply(x, Some(u))
     }
 
+    /// The rate `f` of a state under input `from`, changed to the input `to` (the field is
+    /// linear in the input).
+    #[inline]
+    pub(crate) fn reinput(&self, f: &X, from: &U, to: &U) -> X {
+        let mut r = *f;
+        for i in 0..3 {
+            r[3 + i] += self.input[i] * (to[i] - from[i]);
+        }
+        r
+    }
+
     /// The Taylor terms needed over `dt` s in this mode.
     #[inline]
     pub(crate) fn terms_over(&self, dt: f64) -> usize {

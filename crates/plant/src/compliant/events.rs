@@ -13,10 +13,11 @@
 //!   grazing stops whose velocity barely changes sign.
 //! - Location ([`first_root`]): `g` and `g'` are evaluated at 2 points; the first interval whose
 //!   end is `≤ 0`, or whose Hermite interpolant dips, is searched (the minimum by the Illinois
-//!   method on `g'`, then the crossing by bracketed Newton) to [`TOLERANCE`] of the segment.
+//!   method on `g'`, then the crossing by bracketed Newton) to [`TOLERANCE`] = 1e-11 of the
+//!   segment (3 fs for the default 333 µs sub-step).
 
 /// Relative width at which a bracket counts as located.
-const TOLERANCE: f64 = 1e-13;
+const TOLERANCE: f64 = 1e-11;
 /// Most Illinois iterations for one root.
 const MAX_ITERATIONS: usize = 100;
 /// Scan points per segment.

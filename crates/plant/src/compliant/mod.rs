@@ -80,7 +80,7 @@
 //! - events are screened at the ends of each sub-step (the value and slope of each event
 //!   function: a sliding body's velocity, a stuck body's margin `T_s ∓ N`, the clutch's
 //!   distance to `±b`; a sign change or a dip of their cubic Hermite interpolant), located on
-//!   the Taylor polynomial of the same exact solution (to 1e-13 of the sub-step), and the
+//!   the Taylor polynomial of the same exact solution (to 1e-11 of the sub-step), and the
 //!   rest of the sub-step continues from the event in the new mode on the Taylor series
 //!   (summed until the terms fall below an ulp);
 //! - friction levels are held per segment: static levels at the wheel angle at its start,

@@ -107,6 +107,9 @@ pub struct Plant {
     locals: [[Option<Local>; 2]; 2],
     /// Scratch: Taylor terms of the current segment.
     terms: [X; TERMS],
+    /// The rate `(A·h)x + (B·h)u` at the end of the last segment, with its mode index and
+    /// input, while the next segment starts from that state in that mode.
+    carried: Option<(usize, U, X)>,
     ticks: u64,
     variation_sigma: f64,
     variation: f64,
@@ -247,6 +250,7 @@ impl Plant {
             worm: Worm::A,
             locals: [[None; 2]; 2],
             terms: [[0.0; 6]; TERMS],
+            carried: None,
             ticks: 0,
             variation_sigma: rigid.friction.variation,
             variation: 1.0,
@@ -434,11 +438,16 @@ impl Plant {
         };
         if !check {
             self.x = x1;
+            self.carried = None;
             return None;
         }
         // Rates in the table's time unit h (σ = τ/h), so the screen works on [0, dt/h].
         let flow = self.table.flow(mode);
-        let f0 = flow.apply_input(&x0, &u);
+        // The start rate is the last segment's end rate when nothing changed but the input.
+        let f0 = match self.carried.take() {
+            Some((m, u_prev, f)) if m == mode.index() => flow.reinput(&f, &u_prev, &u),
+            _ => flow.apply_input(&x0, &u),
+        };
         let f1 = flow.apply_input(&x1, &u);
         let span = dt * self.inv_substep;
         let ctx = Ctx {
@@ -512,6 +521,7 @@ impl Plant {
         }
         if n == 0 {
             self.x = x1;
+            self.carried = Some((mode.index(), u, f1));
             return None;
         }
         self.locate(&ctx, &suspects[..n], torque, dt, full, n_terms, x1)
@@ -636,6 +646,7 @@ impl Plant {
             return;
         }
         self.reference = angles[WHEEL];
+        self.carried = None;
         for i in 0..3 {
             self.x[i] = angles[i] - self.reference;
             self.x[3 + i] = velocities[i];
