@@ -1,10 +1,10 @@
 //! Tests of the compliant plant against independent results: closed-form eigenvalues, static
 //! deflections, the energy balance, the dead band, the stick-slip slip, the rigid plant.
 
+mod closed_loop;
+
 use super::{Clutch, Params, Plant};
-use crate::{
-    Contact, DacResolution, FrictionParams, ParamError, Profile, RAD_PER_COUNT, Simulator, Worm,
-};
+use crate::{Contact, DacResolution, FrictionParams, Profile, RAD_PER_COUNT, Worm};
 
 /// No friction anywhere, no dead band, no damping, an ideal DAC.
 fn frictionless() -> Params {
@@ -354,118 +354,6 @@ fn breakaway_slips_twice_the_friction_drop_over_the_stiffness() {
     assert!(plant.rotor_angle().abs() < 1e-15);
 }
 
-/// PD moves, `τ = Kp·e − Kd·ω̂` on the encoder (`Kp = J·100²`, critically damped); `after`
-/// sees the simulator after every period. Returns each move's final error, counts.
-fn pd_moves<S: Simulator>(sim: &mut S, mut after: impl FnMut(&S)) -> Vec<i64> {
-    let j: f64 = 1.62;
-    let kp = j * 100.0 * 100.0;
-    let kd = 2.0 * (j * kp).sqrt();
-    let q = RAD_PER_COUNT;
-    let mut finals = Vec::new();
-    for mv in 0..6 {
-        let start = 0.37 * mv as f64;
-        let target = start + if mv % 2 == 0 { 1.0 } else { -1.0 } * 1f64.to_radians();
-        sim.reset_to(start);
-        sim.begin_move();
-        let mut c = sim.counts();
-        let mut last = c;
-        for _ in 0..400 {
-            let omega = (c - last) as f64 * q / sim.period();
-            let u = kp * (target - c as f64 * q) - kd * omega;
-            Simulator::step(sim, u);
-            after(sim);
-            (last, c) = (c, sim.counts());
-        }
-        finals.push(c - (target / q).round() as i64);
-    }
-    finals
-}
-
-/// With stiff couplings, no dead band and all friction at the worm contact, the chain is the
-/// rigid wheel: a PD loop stops within one count of where it stops on the rigid plant.
-///
-/// Two differences remain by design and are removed here. The rigid plant picks the control
-/// worm by the sign of `T_in`, the compliant one by the sign of `T₁` (which lags while the
-/// rotor brakes), so both worms get the same profiles. And a compliant chain breaks away
-/// `√(2J_r·T_s/(k₁T_in))` late (the shaft must wind up first), so the friction impulse of each
-/// start differs by ~1e-5 N·m·s; the PD's count-quantised derivative amplifies such sub-count
-/// differences into count flips, which is why the stiffness is 1e10 (3 µs) and not 1e8.
-#[test]
-fn stiff_limit_reproduces_the_rigid_plant() {
-    let mut p = Params::DEFAULT;
-    p.rigid.friction.worm_b = p.rigid.friction.worm_a;
-    p.drive.shaft_stiffness = 1e10;
-    p.drive.mesh_stiffness = 1e10;
-    p.drive.dead_band = 0.0;
-    p.drive.rotor_friction = 0.0;
-    p.drive.wheel_friction = 0.0;
-    let r = pd_moves(&mut crate::Plant::new(p.rigid, 5).unwrap(), |_| {});
-    let c = pd_moves(&mut Plant::new(p, 5).unwrap(), |_| {});
-    for (a, b) in r.iter().zip(&c) {
-        assert!((a - b).abs() <= 1, "rigid {r:?} vs compliant {c:?}");
-    }
-    // The misses are real friction misses, not zeros on both.
-    assert!(r.iter().any(|&e| e.abs() >= 3), "{r:?}");
-}
-
-/// Bits of every period's state over a few PD moves with noise, variation and imperfections.
-fn trace(seed: u64) -> Vec<(u64, u64, u64, i64)> {
-    let mut p = Params::DEFAULT;
-    p.rigid.encoder.noise = 0.4;
-    p.drive.amplifier_offset = 0.2;
-    p.drive.cogging_amplitude = 0.1;
-    let mut plant = Plant::new(p, seed).unwrap();
-    let mut out = Vec::new();
-    pd_moves(&mut plant, |pl| {
-        let [tr, tk, tw] = pl.angles();
-        out.push((tw.to_bits(), tr.to_bits(), tk.to_bits(), pl.counts()));
-    });
-    out
-}
-
-#[test]
-fn same_seed_is_bit_identical_and_seeds_differ() {
-    assert_eq!(trace(9), trace(9));
-    assert_ne!(trace(9), trace(10));
-}
-
-#[test]
-fn invalid_parameters_are_refused_by_name() {
-    let mut p = Params::DEFAULT;
-    p.drive.shaft_stiffness = f64::NAN;
-    assert_eq!(
-        Plant::new(p, 0).unwrap_err(),
-        ParamError::NotFinite("drive.shaft_stiffness")
-    );
-    p.drive.shaft_stiffness = 1e15; // would need ~10⁵ sub-steps per period
-    assert_eq!(
-        Plant::new(p, 0).unwrap_err(),
-        ParamError::StepTooLarge("drive.shaft_stiffness")
-    );
-    p = Params::DEFAULT;
-    p.rigid.friction.variation = -0.1;
-    assert_eq!(
-        Plant::new(p, 0).unwrap_err(),
-        ParamError::OutOfRange("friction.variation")
-    );
-}
-
-#[test]
-fn the_sign_of_the_shaft_torque_picks_the_worm() {
-    let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
-    // The rotor needs about 1.1 ms to cross half the dead band.
-    plant.step(-60.0);
-    assert_eq!(plant.clutch(), Clutch::Gap);
-    plant.step(-60.0);
-    assert_eq!(plant.worm(), Worm::B);
-    assert_eq!(plant.clutch(), Clutch::Engaged(Worm::B));
-    assert!(plant.shaft_torque() < 0.0);
-    for _ in 0..3 {
-        plant.step(60.0);
-    }
-    assert_eq!(plant.worm(), Worm::A);
-}
-
 /// The free chain's modal damping ratios `ζᵢ = φᵢᵀCφᵢ/(2ωᵢ·φᵢᵀMφᵢ)` (undamped mode shapes,
 /// light damping) stay in the documented 0.02–0.1 for the default ζ = 0.05.
 #[test]
@@ -483,77 +371,4 @@ fn modal_damping_ratios_are_near_the_pair_ratio() {
         println!("ω = {:.0} rad/s, ζ = {zeta:.4}", lambda.sqrt());
         assert!((0.02..=0.1).contains(&zeta), "{zeta}");
     }
-}
-
-#[test]
-fn plant_and_params_are_send_and_sync() {
-    fn check<T: Send + Sync>() {}
-    check::<Plant>();
-    check::<Params>();
-    check::<super::Measurement>();
-}
-
-/// A clone continues bit for bit like the original.
-#[test]
-fn clones_continue_identically() {
-    let mut a = Plant::new(Params::DEFAULT, 3).unwrap();
-    for _ in 0..50 {
-        a.step(40.0);
-    }
-    let mut b = a.clone();
-    for k in 0..200 {
-        let u = if k % 7 < 3 { -25.0 } else { 30.0 };
-        assert_eq!(a.step(u), b.step(u));
-    }
-    assert_eq!(a, b);
-}
-
-/// The amplifier offset is a torque on the rotor even at a zero command: the free chain's
-/// centre of mass accelerates at `T_off/J`.
-#[test]
-fn amplifier_offset_drives_the_rotor() {
-    let mut p = frictionless();
-    p.drive.amplifier_offset = 0.3;
-    p.drive.damping_ratio = 0.05;
-    let mut plant = Plant::new(p, 0).unwrap();
-    let j = inertias(&p);
-    for k in 1..=500 {
-        let m = plant.step(0.0);
-        assert_eq!(m.torque, 0.3);
-        let t = f64::from(k) * p.rigid.period;
-        let com: f64 = (0..3).map(|i| j[i] * plant.angles()[i]).sum::<f64>() / p.rigid.inertia;
-        let expected = 0.3 * t * t / (2.0 * p.rigid.inertia);
-        assert!(
-            (com - expected).abs() < 1e-9 * expected,
-            "{k}: {com} vs {expected}"
-        );
-    }
-}
-
-/// Cogging is a torque on the rotor periodic in its angle: against a held wheel the chain
-/// settles where the shaft and mesh carry `T_c·sin(P·N·θ_r)`.
-#[test]
-fn cogging_loads_the_chain_by_the_rotor_angle() {
-    let mut p = flat(400.0, 300.0);
-    p.drive.rotor_friction = 0.0;
-    p.drive.wheel_friction = 1.0;
-    p.drive.damping_ratio = 0.1;
-    p.drive.dead_band = 0.0;
-    p.drive.cogging_amplitude = 0.4;
-    let order = f64::from(p.drive.cogging_periods) * p.rigid.actuator.gear_ratio;
-    let start = 1.0 / order; // P·N·θ = 1 rad: sin = 0.84
-    let mut plant = Plant::new(p, 0).unwrap();
-    plant.reset_to(start);
-    for _ in 0..2000 {
-        plant.step(0.0);
-    }
-    let cog = 0.4 * (order * plant.rotor_angle()).sin();
-    assert!(cog > 0.3);
-    assert!(
-        (plant.mesh_torque() - cog).abs() < 1e-9,
-        "{} vs {cog}",
-        plant.mesh_torque()
-    );
-    assert!((plant.shaft_torque() - cog).abs() < 1e-9);
-    assert_eq!(plant.wheel_angle(), start);
 }
