@@ -188,3 +188,44 @@ fn cogging_loads_the_chain_by_the_rotor_angle() {
     assert!((plant.shaft_torque() - cog).abs() < 1e-9);
     assert_eq!(plant.wheel_angle(), start);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+    /// Any parameter set inside the documented ranges, driven by arbitrary commands (NaN and
+    /// infinities included), runs without panicking and keeps a finite state.
+    #[test]
+    fn documented_ranges_run_finite(
+        jr in 0.4f64..1.2, jk in 0.2f64..0.8, k1 in 1e6f64..1e8, k2 in 0.5e6f64..3e6,
+        zeta in 0.02f64..0.1, band in 0.6f64..12.0, rho_r in 0.0f64..0.3, rho_w in 0.0f64..0.2,
+        offset in -0.4f64..0.4, cog in 0.0f64..0.5, seed in 0u64..1000,
+        commands in proptest::collection::vec(
+            proptest::prop_oneof![
+                -200.0f64..200.0,
+                proptest::strategy::Just(f64::NAN),
+                proptest::strategy::Just(f64::INFINITY),
+            ],
+            1..40,
+        ),
+    ) {
+        let mut p = Params::DEFAULT;
+        p.drive.rotor_inertia = jr;
+        p.drive.worm_inertia = jk;
+        p.rigid.inertia = jr + jk + 0.3;
+        p.drive.shaft_stiffness = k1;
+        p.drive.mesh_stiffness = k2;
+        p.drive.damping_ratio = zeta;
+        p.drive.dead_band = band * RAD_PER_COUNT;
+        p.drive.rotor_friction = rho_r;
+        p.drive.wheel_friction = rho_w;
+        p.drive.amplifier_offset = offset;
+        p.drive.cogging_amplitude = cog;
+        let mut plant = Plant::new(p, seed).unwrap();
+        plant.begin_move();
+        for (k, &u) in commands.iter().cycle().take(300).enumerate() {
+            let m = plant.step(u);
+            proptest::prop_assert!(m.theta.is_finite() && m.omega.is_finite(), "{k}");
+            proptest::prop_assert!(plant.angles().iter().chain(&plant.velocities()).all(|v| v.is_finite()));
+            proptest::prop_assert!(plant.shaft_torque().is_finite() && plant.mesh_torque().is_finite());
+        }
+    }
+}
