@@ -60,7 +60,9 @@
 //! - `F_w`, the **wheel share** `ρ_w` (table bearing), constant Coulomb likewise.
 //!
 //! With `ρ_r = ρ_w = 0`, no dead band and stiff springs the chain becomes the rigid plant
-//! (checked by a test to within one count of its closed-loop stops). The rigid Karnopp band
+//! (a test checks closed-loop stops within one count, with both worms given the same profiles:
+//! the rigid plant picks the control worm by the sign of `T_in`, this one by the sign of `T₁`,
+//! which differs while the rotor brakes). The rigid Karnopp band
 //! `DV` is not used: velocity zeros are located exactly, so no band is needed.
 //!
 //! # Integration
@@ -127,10 +129,11 @@
 //!
 //! The plant holds its 16 mode transitions and vector fields (about 12.5 KB in all, no
 //! allocation). A period costs three table steps plus the events it contains: in the
-//! closed-loop benchmark (`plant/period_compliant`, 1° PD moves) about ten times the rigid
+//! closed-loop benchmark (`plant/period_compliant`, 1° PD moves) roughly nine times the rigid
 //! Karnopp plant, most of it in locating the clutch rattle and the stick-slip of rotor and
-//! wheel (about one event per period); a chain at rest (every body stuck) costs one
-//! comparison per body.
+//! wheel (about one event per period, each a Taylor expansion, a root and the rest of the
+//! sub-step on a second expansion); a chain at rest (every body stuck) costs one test per
+//! body.
 //!
 //! # Determinism
 //!
