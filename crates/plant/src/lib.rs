@@ -129,6 +129,7 @@
 #![cfg_attr(not(test), no_std)]
 
 mod actuator;
+pub mod compliant;
 mod encoder;
 mod error;
 mod friction;
@@ -139,6 +140,7 @@ mod params;
 mod plant;
 mod profile;
 mod rng;
+mod simulator;
 mod stribeck;
 mod trig;
 mod twin;
@@ -157,6 +159,7 @@ pub use params::{
 pub use plant::{Measurement, Plant, State};
 pub use profile::{Harmonic, MAX_HARMONICS, Profile};
 pub use rng::{Rng, SplitMix64, mix64};
+pub use simulator::Simulator;
 pub use stribeck::Stribeck;
 pub use worm::Worm;
 
