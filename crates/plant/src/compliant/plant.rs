@@ -4,12 +4,12 @@ use super::chain::{self, Coeffs, ROTOR, TERMS, Table, U, WHEEL, WORMS, X};
 use super::params::Params;
 use crate::actuator::Actuator;
 use crate::encoder::Encoder;
-use crate::motion::Contact;
-use crate::twin::{Kind, TwinWorm};
-use crate::worm::Worm;
 use crate::error::ParamError;
+use crate::motion::Contact;
 use crate::profile::Local;
 use crate::rng::{Rng, splitmix64};
+use crate::twin::{Kind, TwinWorm};
+use crate::worm::Worm;
 
 mod integrate;
 
