@@ -4,13 +4,25 @@ use super::progress_bar;
 use std::path::{Path, PathBuf};
 use twinworm::{
     lab::{
-        experiment::{self, Controllers, FrictionModel, Protocol, TablePlan},
+        experiment::{self, Controllers, FrictionModel, PlantModel, Protocol, TablePlan},
+        identify,
         log::{RunConfig, log_table},
         model::Model,
     },
     mcap::McapSink,
-    plant::Params,
+    plant::{Params, compliant},
 };
+
+/// Which simulated table(s) `reproduce` runs.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Plants {
+    /// The rigid wheel.
+    Rigid,
+    /// The three-body compliant drive.
+    Compliant,
+    /// Both, printed side by side with the paper's figures.
+    Both,
+}
 
 /// Arguments of `reproduce`.
 #[derive(clap::Args, Debug)]
@@ -24,10 +36,15 @@ pub struct Args {
     /// Targets per position class (K).
     #[arg(long, default_value_t = 10)]
     targets: usize,
-    /// Friction model of the simulated plant: karnopp (the paper's), stribeck or lugre.
+    /// Simulated table: the rigid wheel, the compliant drive, or both side by side.
+    #[arg(long, value_enum, default_value = "both")]
+    plant: Plants,
+    /// Friction model of the rigid plant: karnopp (the paper's), stribeck or lugre (the
+    /// compliant drive has Karnopp contacts only).
     #[arg(long, default_value = "karnopp")]
     friction: FrictionModel,
-    /// Also write the table as JSON to this file.
+    /// Also write the table as JSON to this file (with both plants: `{"rigid": …,
+    /// "compliant": …}`).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
     /// Also write every move (samples, summaries, configuration) to this MCAP log.
@@ -45,53 +62,96 @@ pub struct Args {
     quiet: bool,
 }
 
-/// Runs `reproduce`: designs the controllers (from an identified model by default), runs
-/// every move once, prints the table, and writes the JSON and the MCAP log if asked.
+/// Runs `reproduce`: for each plant, designs the controllers (from a model identified on
+/// that plant by default), runs every move once, prints the table; then the tables side by
+/// side; writes the JSON and the MCAP log if asked.
 pub fn run(args: Args) -> super::Result {
-    let protocol = Protocol {
-        seed: args.seed,
-        repeats: args.repeats,
-        targets_per_class: args.targets,
-        friction: args.friction,
-        ..Protocol::default()
+    let models: &[PlantModel] = match args.plant {
+        Plants::Rigid => &[PlantModel::Rigid],
+        Plants::Compliant => &[PlantModel::COMPLIANT],
+        Plants::Both => &[PlantModel::Rigid, PlantModel::COMPLIANT],
     };
-    protocol.validate()?;
     let params = Params::default();
-    let design = design_params(&params, args.model.as_deref(), args.true_model, args.seed)?;
-    let controllers = Controllers::default().designed_for(&design);
-    let plan = TablePlan::new(&params, &design, &controllers, &protocol)?;
-    let bar = progress_bar(experiment::move_count(&protocol), "moves", args.quiet);
-    let started = std::time::Instant::now();
-    let table = match &args.mcap {
-        None => experiment::run_plan(&params, &plan, &protocol, &|| bar.inc(1))?,
-        Some(path) => {
-            let config = RunConfig::new("reproduce")
+    let mut sink = None;
+    let mut tables = Vec::new();
+    for (i, model) in models.iter().enumerate() {
+        let protocol = Protocol {
+            seed: args.seed,
+            repeats: args.repeats,
+            targets_per_class: args.targets,
+            friction: args.friction,
+            plant: *model,
+            ..Protocol::default()
+        };
+        protocol.validate()?;
+        let design = design_params(
+            &params,
+            model,
+            args.model.as_deref(),
+            args.true_model,
+            args.seed,
+        )?;
+        let controllers = Controllers::default().designed_for(&design);
+        let plan = TablePlan::new(&params, &design, &controllers, &protocol)?;
+        if let (None, Some(path)) = (&sink, &args.mcap) {
+            // The log's configuration is the first run's; the moves of every plant follow,
+            // those of the compliant drive labelled `plant: compliant`.
+            let mut config = RunConfig::new("reproduce")
                 .with_seed(protocol.seed)
                 .with_plant(&params)
                 .with_design(&design)
                 .with_controllers(&plan.controllers)
                 .with_protocol(&protocol);
-            let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-            let mut sink = McapSink::create(path, &config).map_err(|e| at(&e))?;
-            let results = log_table(&mut sink, &params, &plan, &protocol, &|| bar.inc(1))
-                .map_err(|e| at(&e))?;
-            sink.finish().map_err(|e| at(&e))?;
-            plan.table(&results, &protocol, params.period)
+            config.extra = Some(serde_json::json!({ "plants": models }));
+            sink = Some(
+                McapSink::create(path, &config).map_err(|e| format!("{}: {e}", path.display()))?,
+            );
         }
-    };
-    bar.finish_and_clear();
-    print!("{}", table.render());
-    eprintln!(
-        "{} moves in {:.2} s",
-        experiment::move_count(&protocol),
-        started.elapsed().as_secs_f64()
-    );
-    if let Some(path) = &args.mcap {
+        let bar = progress_bar(experiment::move_count(&protocol), "moves", args.quiet);
+        let started = std::time::Instant::now();
+        let table = match (&mut sink, &args.mcap) {
+            (Some(sink), Some(path)) => {
+                let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+                let results = log_table(sink, &params, &plan, &protocol, &|| bar.inc(1))
+                    .map_err(|e| at(&e))?;
+                plan.table(&results, &protocol, params.period)
+            }
+            _ => experiment::run_plan(&params, &plan, &protocol, &|| bar.inc(1))?,
+        };
+        bar.finish_and_clear();
+        if i > 0 {
+            println!();
+        }
+        print!("{}", table.render());
+        eprintln!(
+            "{} moves on the {} plant in {:.2} s",
+            experiment::move_count(&protocol),
+            model.name(),
+            started.elapsed().as_secs_f64()
+        );
+        tables.push(table);
+    }
+    if tables.len() > 1 {
+        println!();
+        print!(
+            "{}",
+            experiment::table::render_side_by_side(&tables.iter().collect::<Vec<_>>())
+        );
+    }
+    if let (Some(sink), Some(path)) = (sink, &args.mcap) {
+        sink.finish()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
     if let Some(path) = args.json {
-        std::fs::write(&path, serde_json::to_string_pretty(&table)?)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let text = match tables.as_slice() {
+            [one] => serde_json::to_string_pretty(one)?,
+            _ => serde_json::to_string_pretty(&serde_json::json!({
+                "rigid": tables[0],
+                "compliant": tables[1],
+            }))?,
+        };
+        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     Ok(())
 }
@@ -100,6 +160,7 @@ pub fn run(args: Args) -> super::Result {
 /// the paper) a model identified on the simulator first.
 pub fn design_params(
     plant: &Params,
+    on: &PlantModel,
     model: Option<&Path>,
     true_model: bool,
     seed: u64,
@@ -115,9 +176,20 @@ pub fn design_params(
         }
         None => {
             let started = std::time::Instant::now();
-            let id = super::identify::identify_sim(plant, seed, None)?;
+            let id = match on {
+                PlantModel::Rigid => super::identify::identify_sim(plant, seed, None)?,
+                PlantModel::Compliant(drive) => {
+                    let compliant = compliant::Params {
+                        rigid: *plant,
+                        drive: *drive,
+                    };
+                    let config = identify::Config::for_plant(plant);
+                    identify::run_on_compliant_sim(&compliant, seed, &config, None)?
+                }
+            };
             eprintln!(
-                "design: identified on the simulator in {:.2} s: J = {:.4} kg·m² ({:+.2} % off the truth)",
+                "design: identified on the {} simulator in {:.2} s: J = {:.4} kg·m² ({:+.2} % off the truth)",
+                on.name(),
                 started.elapsed().as_secs_f64(),
                 id.model.inertia,
                 100.0 * (id.model.inertia / plant.inertia - 1.0)

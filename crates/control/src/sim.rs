@@ -34,7 +34,7 @@ use crate::{
     run::{MoveResult, Runner},
     telemetry::Sink,
 };
-use twinworm_plant::{Friction, Karnopp, ParamError, Params, Plant};
+use twinworm_plant::{Friction, Karnopp, ParamError, Params, Plant, Simulator};
 
 /// One move of the protocol: where it goes, from how far, for how long, with which seed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,10 +97,29 @@ impl Move {
         // The plant is built where the simulator holds it: a `Result<Plant>` temporary
         // moved into `Sim` costs a second plant-sized stack slot on a microcontroller.
         let mut sim = Sim::new(Plant::<M>::with_model(*params, self.seed)?);
-        let start = self.target as f64 * params.encoder.rad_per_count() - self.step;
-        sim.plant_mut().reset_to(start);
-        sim.plant_mut().begin_move();
+        self.prepare(sim.plant_mut());
         Ok(self.drive(&mut sim, controller, sink))
+    }
+
+    /// [`Move::run`] on a plant of any kind ([`Simulator`]: the rigid or the compliant one),
+    /// freshly built for this move's seed: places it one step before the target, draws the
+    /// move's friction variation, and runs the window.
+    pub fn run_plant<P, F, C, S>(&self, plant: P, controller: &mut C, sink: &mut S) -> MoveResult<F>
+    where
+        P: Simulator,
+        F: Real,
+        C: Controller<F>,
+        S: Sink<F>,
+    {
+        let mut sim = Sim::new(plant);
+        self.prepare(sim.plant_mut());
+        self.drive(&mut sim, controller, sink)
+    }
+
+    /// At rest at `target·q − step`, the move's friction variation drawn.
+    fn prepare<P: Simulator>(&self, plant: &mut P) {
+        plant.reset_to(self.target as f64 * plant.rad_per_count() - self.step);
+        plant.begin_move();
     }
 
     /// Runs `controller` for this move's window on `hw` (a [`Sim`] made by [`Move::plant`],
@@ -174,36 +193,37 @@ pub fn window_ticks(window: f64, period: f64) -> u32 {
     libm::round(window / period) as u32
 }
 
-/// The simulated index table, with friction model `M` (Karnopp by default).
+/// The simulated index table as [`Hardware`]: the rigid [`Plant`] with Karnopp friction by
+/// default, or any other [`Simulator`] (another friction law, the compliant drive).
 #[derive(Debug, Clone)]
-pub struct Sim<M: Friction = Karnopp> {
-    plant: Plant<M>,
+pub struct Sim<P = Plant<Karnopp>> {
+    plant: P,
 }
 
-impl<M: Friction> Sim<M> {
+impl<P> Sim<P> {
     /// Wraps a plant.
-    pub fn new(plant: Plant<M>) -> Self {
+    pub fn new(plant: P) -> Self {
         Self { plant }
     }
     /// The plant.
-    pub fn plant(&self) -> &Plant<M> {
+    pub fn plant(&self) -> &P {
         &self.plant
     }
     /// The plant, to move it or change its state between moves.
-    pub fn plant_mut(&mut self) -> &mut Plant<M> {
+    pub fn plant_mut(&mut self) -> &mut P {
         &mut self.plant
     }
     /// Gives the plant back.
-    pub fn into_inner(self) -> Plant<M> {
+    pub fn into_inner(self) -> P {
         self.plant
     }
 }
 
-impl<M: Friction> ErrorType for Sim<M> {
+impl<P: Simulator> ErrorType for Sim<P> {
     type Error = ErrorKind;
 }
 
-impl<F: Real, M: Friction> Hardware<F> for Sim<M> {
+impl<F: Real, P: Simulator> Hardware<F> for Sim<P> {
     /// Never fails.
     #[inline]
     fn read_counts(&mut self) -> Result<i64, ErrorKind> {
@@ -223,7 +243,7 @@ impl<F: Real, M: Friction> Hardware<F> for Sim<M> {
     }
 }
 
-impl<M: Friction> Disturb for Sim<M> {
+impl<P: Simulator> Disturb for Sim<P> {
     fn disturb(&mut self, disturbance: Disturbance) {
         match disturbance {
             Disturbance::FrictionScale(scale) => self.plant.scale_friction(scale),

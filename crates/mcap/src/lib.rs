@@ -301,6 +301,8 @@ pub struct MoveLabel {
     pub repeat: Option<u32>,
     /// Plant seed of the move.
     pub seed: Option<u64>,
+    /// The simulator of the move when it is not the rigid wheel (`compliant`).
+    pub plant: Option<String>,
 }
 
 impl MoveLabel {
@@ -456,6 +458,7 @@ impl<W: Write + Seek> McapSink<W> {
             target_index: self.label.target_index,
             repeat: self.label.repeat,
             seed: self.label.seed,
+            plant: self.label.plant.clone(),
             start_time: self.origin_ns as f64 * 1e-9,
             target: result.target,
             final_counts: result.final_counts,

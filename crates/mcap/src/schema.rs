@@ -113,6 +113,9 @@ pub struct MoveMessage {
     pub repeat: Option<u32>,
     /// Seed of the plant for this move.
     pub seed: Option<u64>,
+    /// The simulator the move ran on when it is not the rigid wheel (`compliant`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plant: Option<String>,
     /// Simulated time of the first tick, s.
     #[serde(deserialize_with = "nan_if_null")]
     pub start_time: f64,
@@ -207,6 +210,7 @@ pub fn move_schema() -> Value {
             "target_index": nullable("integer", "index of the target within its class"),
             "repeat": nullable("integer", "repeat number"),
             "seed": nullable("integer", "plant seed of the move"),
+            "plant": nullable("string", "simulator of the move when not the rigid wheel"),
             "start_time": number("simulated time of the first tick, s"),
             "target": integer("target, counts"),
             "final_counts": integer("encoder reading at the end of the window, counts"),

@@ -74,7 +74,7 @@ pub struct Recording {
 
 /// The simulator behind the `Hardware` trait, noting the true state as the runner uses it.
 struct Recorder<'a, M: Friction> {
-    sim: Sim<M>,
+    sim: Sim<twinworm_plant::Plant<M>>,
     t0: f64,
     out: &'a mut Recording,
 }

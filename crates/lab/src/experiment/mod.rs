@@ -174,6 +174,40 @@ pub struct Protocol {
     /// Friction model of the simulated plant. Default Karnopp (the paper's).
     #[serde(default)]
     pub friction: FrictionModel,
+    /// Which simulator runs the moves: the rigid wheel (default) or the compliant drive.
+    /// Left out of the JSON when rigid, so rigid tables read as before.
+    #[serde(default, skip_serializing_if = "PlantModel::is_rigid")]
+    pub plant: PlantModel,
+}
+
+/// The simulator a move runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantModel {
+    /// The rigid wheel `J·θ'' = T_in − T_fric` (`twinworm_plant::Plant`).
+    #[default]
+    Rigid,
+    /// The three-body compliant drive (`twinworm_plant::compliant::Plant`) with these drive
+    /// parameters on top of the rigid plant's; Karnopp friction.
+    Compliant(twinworm_plant::compliant::Drive),
+}
+
+impl PlantModel {
+    /// The compliant drive with its documented defaults.
+    pub const COMPLIANT: Self = Self::Compliant(twinworm_plant::compliant::Drive::DEFAULT);
+
+    /// Whether this is the rigid wheel.
+    pub fn is_rigid(&self) -> bool {
+        matches!(self, Self::Rigid)
+    }
+
+    /// Name on the command line and in tables: `rigid` or `compliant`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Rigid => "rigid",
+            Self::Compliant(_) => "compliant",
+        }
+    }
 }
 
 /// Which friction law the simulated plant runs (all share the position-dependent profiles).
@@ -225,6 +259,7 @@ impl Default for Protocol {
             repeats: 10,
             seed: 1,
             friction: FrictionModel::Karnopp,
+            plant: PlantModel::Rigid,
         }
     }
 }
@@ -287,6 +322,10 @@ impl Protocol {
         if self.repeats == 0 {
             return Err(ExperimentError::Protocol("repeats"));
         }
+        if !self.plant.is_rigid() && self.friction != FrictionModel::Karnopp {
+            // The compliant drive has Karnopp contacts only.
+            return Err(ExperimentError::Protocol("friction"));
+        }
         Ok(())
     }
 
@@ -336,6 +375,9 @@ pub fn run_move<S: Sink<f64>>(
     spec: &MoveSpec,
     sink: &mut S,
 ) -> Result<MoveResult<f64>, ExperimentError> {
+    if let PlantModel::Compliant(drive) = protocol.plant {
+        return run_compliant_move(params, &drive, controllers, kind, protocol, spec, sink);
+    }
     match protocol.friction {
         FrictionModel::Karnopp => {
             run_move_on::<Karnopp, S>(params, controllers, kind, protocol, spec, sink)
@@ -364,6 +406,34 @@ fn run_move_on<M: Friction, S: Sink<f64>>(
         ($config:expr) => {
             one.run::<M, _, _, _>(params, &mut $config.build()?, sink)?
         };
+    }
+    Ok(match kind {
+        ControllerKind::Pd => run_with!(controllers.pd),
+        ControllerKind::Fuzzy1 => run_with!(controllers.fuzzy1),
+        ControllerKind::Fuzzy2 => run_with!(controllers.fuzzy2),
+        ControllerKind::Pdf => run_with!(controllers.pdf),
+    })
+}
+
+fn run_compliant_move<S: Sink<f64>>(
+    params: &Params,
+    drive: &twinworm_plant::compliant::Drive,
+    controllers: &Controllers,
+    kind: ControllerKind,
+    protocol: &Protocol,
+    spec: &MoveSpec,
+    sink: &mut S,
+) -> Result<MoveResult<f64>, ExperimentError> {
+    let compliant = twinworm_plant::compliant::Params {
+        rigid: *params,
+        drive: *drive,
+    };
+    let one = protocol.move_of(spec, params.period, params.encoder.rad_per_count());
+    macro_rules! run_with {
+        ($config:expr) => {{
+            let plant = twinworm_plant::compliant::Plant::new(compliant, spec.seed)?;
+            one.run_plant(plant, &mut $config.build()?, sink)
+        }};
     }
     Ok(match kind {
         ControllerKind::Pd => run_with!(controllers.pd),

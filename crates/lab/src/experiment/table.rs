@@ -147,10 +147,15 @@ impl Table {
         let _ = writeln!(
             out,
             "Table 1, simulated: final position error in counts (1 count = 6.48\"), {} targets x {} moves per class, \
-             seed {}, {} friction, PDF pole {:.0} rad/s (tuned at one friction-increase position)",
+             seed {}, {}{} friction, PDF pole {:.0} rad/s (tuned at one friction-increase position)",
             p.targets_per_class,
             p.repeats,
             p.seed,
+            if p.plant.is_rigid() {
+                ""
+            } else {
+                "compliant drive, "
+            },
             p.friction.name(),
             self.pdf_pole
         );
@@ -218,4 +223,75 @@ impl Table {
         }
         out
     }
+}
+
+/// Tables of the same protocol on several plants side by side with the paper's figures:
+/// per class and controller, each plant's average deviation, average, share within ±1 count
+/// and limit cycles, then the paper's average deviation and average.
+pub fn render_side_by_side(tables: &[&Table]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Table 1 side by side: final position error in counts, per plant and in the paper"
+    );
+    let _ = write!(out, "{:<18} {:<7}", "", "");
+    for t in tables {
+        let _ = write!(out, " | {:^31}", t.protocol.plant.name());
+    }
+    let _ = writeln!(out, " | {:^17}", "paper");
+    let _ = write!(out, "{:<18} {:<7}", "position", "ctrl");
+    for _ in tables {
+        let _ = write!(
+            out,
+            " | {:>7} {:>7} {:>7} {:>6}",
+            "avg dev", "average", "<=1 %", "cycles"
+        );
+    }
+    let _ = writeln!(out, " | {:>8} {:>8}", "avg dev", "average");
+    let Some(first) = tables.first() else {
+        return out;
+    };
+    for row in &first.rows {
+        let _ = write!(
+            out,
+            "{:<18} {:<7}",
+            row.class.title(),
+            row.controller.name()
+        );
+        for t in tables {
+            match t.get(row.class, row.controller) {
+                Some(s) => {
+                    let _ = write!(
+                        out,
+                        " | {:>7.2} {:>7.2} {:>7.1} {:>6}",
+                        s.average_deviation,
+                        s.mean,
+                        100.0 * s.within_one,
+                        s.limit_cycles
+                    );
+                }
+                None => {
+                    let _ = write!(out, " | {:>31}", "-");
+                }
+            }
+        }
+        let paper =
+            PAPER
+                .iter()
+                .find(|(c, _, _)| *c == row.class)
+                .and_then(|(_, f, pdf)| match row.controller {
+                    ControllerKind::Fuzzy2 => Some(*f),
+                    ControllerKind::Pdf => Some(*pdf),
+                    _ => None,
+                });
+        match paper {
+            Some(v) => {
+                let _ = writeln!(out, " | {:>8.2} {:>8.1}", v[0], v[1]);
+            }
+            None => {
+                let _ = writeln!(out, " | {:>8} {:>8}", "-", "-");
+            }
+        }
+    }
+    out
 }

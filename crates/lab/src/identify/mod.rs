@@ -406,5 +406,19 @@ pub fn run_on_sim(
     run(&mut sim, config, log)
 }
 
+/// [`run_on_sim`] on the compliant drive `params` (the rigid model's experiments, seeing the
+/// drive's compliance only through the encoder on the wheel, as a real table would).
+pub fn run_on_compliant_sim(
+    params: &twinworm_plant::compliant::Params,
+    seed: u64,
+    config: &Config,
+    log: Option<&mut dyn TraceLog>,
+) -> Result<Identification, IdentifyError> {
+    let plant = twinworm_plant::compliant::Plant::new(*params, seed)
+        .map_err(|e| IdentifyError::Experiment(format!("invalid plant: {e}")))?;
+    let mut sim = twinworm_control::sim::Sim::new(plant);
+    run(&mut sim, config, log)
+}
+
 #[cfg(test)]
 mod tests;

@@ -76,7 +76,7 @@ pub fn log_table<W: Write + Seek>(
             .collect::<Result<_, _>>()
             .map_err(TableLogError::Experiment)?;
         for ((kind, spec), (samples, result)) in batch.iter().zip(moves) {
-            sink.begin_move(&super::move_label(*kind, spec));
+            sink.begin_move(&super::move_label(*kind, spec, &protocol.plant));
             for s in &samples {
                 sink.record(s).map_err(TableLogError::Telemetry)?;
             }
