@@ -29,3 +29,4 @@ pub mod experiment;
 pub mod identify;
 pub mod log;
 pub mod model;
+pub mod stability;
