@@ -143,28 +143,37 @@ impl<F: Real, const M: usize> Segments<F, M> {
             }
         }
         let xs = xs.as_flattened_mut();
-        // Insertion sort: 4M values, once.
+        // Insertion sort: 4M values, once. Pairs are taken with `get_mut` (never out of range:
+        // `1 <= j <= i < len`), so that no bounds check and no panic path remains.
         for i in 1..xs.len() {
-            let mut j = i;
-            while j > 0 && xs[j] < xs[j - 1] {
-                xs.swap(j, j - 1);
-                j -= 1;
+            for j in (1..=i).rev() {
+                match xs.get_mut(j - 1..=j) {
+                    Some([a, b]) if *b < *a => core::mem::swap(a, b),
+                    _ => break,
+                }
             }
         }
-        let mut n = 0;
+        // Drop duplicates in place; `n <= i`, so the slot written always exists.
+        let mut n: usize = 0;
         for i in 0..xs.len() {
-            if n == 0 || xs[i] > xs[n - 1] {
-                xs[n] = xs[i];
+            let Some(&x) = xs.get(i) else { break };
+            let fresh = match n.checked_sub(1).and_then(|last| xs.get(last)) {
+                None => true,
+                Some(&last) => x > last,
+            };
+            if fresh && let Some(slot) = xs.get_mut(n) {
+                *slot = x;
                 n += 1;
             }
         }
+        let xs = xs.get(..n).unwrap_or(&[]);
 
         let mut out = Self {
             segs: [[Segment::empty(); 4]; M],
             len: 0,
         };
-        for i in 1..n {
-            let (x0, x1) = (xs[i - 1], xs[i]);
+        for pair in xs.windows(2) {
+            let &[x0, x1] = pair else { continue };
             let mid = (x0 + x1) * F::of(0.5);
             let mut seg = Segment {
                 x0,
@@ -297,10 +306,16 @@ fn general<F: Real, const M: usize>(
     let mid = (s.x0 + s.x1) * F::of(0.5);
     let (mut h, mut v0, mut dv) = ([zero; M], [zero; M], [zero; M]);
     let mut n = 0;
+    // `n` counts the terms kept, at most `M`: the slots always exist (`get_mut` instead of
+    // indexing leaves no bounds check behind).
     for (t, &level) in terms.iter().zip(levels) {
-        if level > zero && t.a() < mid && mid < t.d() {
+        if level > zero
+            && t.a() < mid
+            && mid < t.d()
+            && let (Some(hn), Some(v0n), Some(dvn)) = (h.get_mut(n), v0.get_mut(n), dv.get_mut(n))
+        {
             let (a, b) = t.line_on(s.x0, s.x1);
-            (h[n], v0[n], dv[n]) = (level, a, b - a);
+            (*hn, *v0n, *dvn) = (level, a, b - a);
             n += 1;
         }
     }
@@ -308,17 +323,25 @@ fn general<F: Real, const M: usize>(
     // Clip points strictly inside (0, 1), sorted by insertion.
     let mut cuts = [zero; M];
     let mut nc = 0;
-    for i in 0..n {
-        let (e0, e1) = (v0[i] - h[i], v0[i] + dv[i] - h[i]);
+    for ((&hi, &v0i), &dvi) in h.iter().zip(&v0).zip(&dv).take(n) {
+        let (e0, e1) = (v0i - hi, v0i + dvi - hi);
         if (e0 < zero && e1 > zero) || (e0 > zero && e1 < zero) {
-            let t = clamp01((h[i] - v0[i]) / dv[i]);
+            let t = clamp01((hi - v0i) / dvi);
+            // `nc` is below the number of lines, so `j <= nc < M`.
             let mut j = nc;
-            while j > 0 && cuts[j - 1] > t {
-                cuts[j] = cuts[j - 1];
-                j -= 1;
+            while j > 0 {
+                match cuts.get_mut(j - 1..=j) {
+                    Some([before, here]) if *before > t => {
+                        *here = *before;
+                        j -= 1;
+                    }
+                    _ => break,
+                }
             }
-            cuts[j] = t;
-            nc += 1;
+            if let Some(slot) = cuts.get_mut(j) {
+                *slot = t;
+                nc += 1;
+            }
         }
     }
 

@@ -66,6 +66,11 @@ pub const TWO_INPUT_RULES: [[Option<TermIndex>; 5]; 3] = [
 ];
 
 /// A triangle from constants known to be ordered.
+///
+/// Always inlined, so that the `f64 → F` conversions of the constants fold at compile time: a
+/// Cortex-M4F would otherwise link compiler-builtins' `__aeabi_d2f` just to build the rules
+/// (the folded value is the same correctly rounded one).
+#[inline(always)]
 fn tri<F: Real>(a: f64, b: f64, c: f64) -> Term<F> {
     Term::from_valid(F::of(a), F::of(b), F::of(b), F::of(c))
 }
