@@ -16,18 +16,14 @@
 //! panic, or on a HardFault.
 //!
 //! The default build does not format with `core::fmt` (3.5 KB of flash saved): lines are
-//! built by [`console::Line`], and the panic handler prints the location and a literal
+//! built by `twinworm_firmware::console::Line`, and the panic handler prints the location and a literal
 //! message only.
 //! The `profile` build still formats with `hprintln!`.
 #![no_std]
 #![no_main]
 
-mod console;
-mod div;
-mod stack;
-mod ticks;
+mod report;
 
-use console::Line;
 #[cfg(feature = "profile")]
 use core::hint::black_box;
 use cortex_m_rt::{ExceptionFrame, entry, exception};
@@ -36,6 +32,7 @@ use cortex_m_semihosting::debug;
 use cortex_m_semihosting::hprintln;
 #[cfg(feature = "profile")]
 use twinworm_control::fuzzy2;
+use twinworm_firmware::{console::Line, div, stack, ticks};
 use twinworm_hil as hil;
 
 #[entry]
@@ -53,14 +50,14 @@ fn main() -> ! {
         .str(" moves of the Table 1 protocol, fuzzy-2 PD in f32")
         .print();
     let mut probe = ticks::UpdateProbe::new(&clock);
-    let summary = match hil::run_moves(&hil::MOVES, &mut probe, console::move_line) {
+    let summary = match hil::run_moves(&hil::MOVES, &mut probe, report::move_line) {
         Ok(summary) => summary,
         // Without `core::fmt` the error's details are not printed here; the host runs the same
         // scenario with the same code (tests/firmware.rs) and shows them.
         Err(hil::Error::Plant(_)) => fail("the plant parameters were refused"),
         Err(hil::Error::Controller(_)) => fail("the controller configuration was refused"),
     };
-    console::scenario_line(&summary);
+    report::scenario_line(&summary);
 
     let used = stack::high_water_mark();
     Line::new()

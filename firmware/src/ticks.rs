@@ -6,8 +6,10 @@
 //! whose loop (`subs; bne`) is a known number of instructions. Without `-icount` the counts
 //! follow the host's wall clock and mean nothing.
 //!
-//! SysTick is a 24-bit down-counter: an interval is `(start − end) mod 2^24` ticks, valid up to
-//! 2^24 ticks (671 million instructions), far more than one controller update.
+//! SysTick is a 24-bit down-counter from its reload value to 0: an interval is
+//! `(start − end) mod (reload + 1)` ticks, valid up to one period. The HIL image runs it free
+//! (reload 2^24 − 1: 671 million instructions); the controller image at 1 kHz (reload 24 999:
+//! one million instructions), far more than one controller update either way.
 
 use crate::div::div;
 use core::cell::Cell;
@@ -16,9 +18,20 @@ use twinworm_hil::Probe;
 
 const RELOAD: u32 = 0x00FF_FFFF;
 
-/// The free-running SysTick counter.
+/// The SysTick counter.
 pub struct Clock {
-    _syst: SYST,
+    syst: SYST,
+    reload: u32,
+}
+
+/// Ticks from counter value `start` down to `now`, through at most one wrap at `reload`.
+#[inline(always)]
+pub fn elapsed(start: u32, now: u32, reload: u32) -> u32 {
+    if now <= start {
+        start - now
+    } else {
+        start.wrapping_add(reload).wrapping_add(1).wrapping_sub(now)
+    }
 }
 
 /// Result of [`Clock::calibrate`]: a loop of `instructions` instructions took `ticks` ticks.
@@ -43,13 +56,35 @@ impl Calibration {
 
 impl Clock {
     /// Starts SysTick free-running on the core clock, without its interrupt.
-    pub fn start(mut syst: SYST) -> Self {
+    pub fn start(syst: SYST) -> Self {
+        Self::start_periodic(syst, RELOAD)
+    }
+
+    /// Starts SysTick on the core clock with period `reload + 1` ticks (`reload` ≤ 2^24 − 1),
+    /// its interrupt still off ([`Clock::enable_interrupt`]).
+    pub fn start_periodic(mut syst: SYST, reload: u32) -> Self {
+        let reload = reload & RELOAD;
         syst.disable_interrupt();
         syst.set_clock_source(SystClkSource::Core);
-        syst.set_reload(RELOAD);
+        syst.set_reload(reload);
         syst.clear_current();
         syst.enable_counter();
-        Self { _syst: syst }
+        Self { syst, reload }
+    }
+
+    /// The reload value: the counter runs from it down to 0.
+    pub fn reload(&self) -> u32 {
+        self.reload
+    }
+
+    /// Lets SysTick raise its exception at every wrap.
+    pub fn enable_interrupt(&mut self) {
+        self.syst.enable_interrupt();
+    }
+
+    /// Stops the exception (the counter keeps running).
+    pub fn disable_interrupt(&mut self) {
+        self.syst.disable_interrupt();
     }
 
     /// The current counter value.
@@ -61,17 +96,23 @@ impl Clock {
     /// Ticks elapsed from `start` (a [`Clock::now`] value) to now.
     #[inline(always)]
     pub fn since(&self, start: u32) -> u32 {
-        start.wrapping_sub(self.now()) & RELOAD
+        elapsed(start, self.now(), self.reload)
     }
 
-    /// Times `cortex_m::asm::delay(N)`: `N + 1` turns of a two-instruction loop.
+    /// Times `cortex_m::asm::delay(N)`: `N + 1` turns of a two-instruction loop, with
+    /// `N = min(2 000 000, 8·reload)` so that the loop lasts less than one period. Call it with
+    /// the interrupt off.
     pub fn calibrate(&self) -> Calibration {
-        const N: u32 = 2_000_000;
+        let n = if self.reload >= 250_000 {
+            2_000_000
+        } else {
+            self.reload * 8
+        };
         let start = self.now();
-        cortex_m::asm::delay(N);
+        cortex_m::asm::delay(n);
         let ticks = self.since(start);
         Calibration {
-            instructions: 2 * (u64::from(N) + 1),
+            instructions: 2 * (u64::from(n) + 1),
             ticks: u64::from(ticks),
         }
     }
@@ -135,29 +176,56 @@ pub struct UpdateProbe<'a> {
     stats: Cell<Stats>,
 }
 
-impl<'a> UpdateProbe<'a> {
-    /// A probe with nothing measured yet.
-    pub fn new(clock: &'a Clock) -> Self {
-        let stats = Stats {
+impl Stats {
+    /// Nothing measured yet.
+    pub const fn new() -> Self {
+        Self {
             updates: 0,
             total_ticks: 0,
             min_ticks: u64::MAX,
             max_ticks: 0,
-        };
+        }
+    }
+
+    /// Adds one measurement of `ticks`.
+    #[inline(always)]
+    pub fn add(&mut self, ticks: u32) {
+        let ticks = u64::from(ticks);
+        self.updates += 1;
+        self.total_ticks += ticks;
+        self.min_ticks = self.min_ticks.min(ticks);
+        self.max_ticks = self.max_ticks.max(ticks);
+    }
+
+    /// The totals, with `min_ticks` 0 rather than `u64::MAX` when nothing was measured.
+    pub fn finished(self) -> Self {
+        let mut s = self;
+        if s.updates == 0 {
+            s.min_ticks = 0;
+        }
+        s
+    }
+}
+
+impl Default for Stats {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<'a> UpdateProbe<'a> {
+    /// A probe with nothing measured yet.
+    pub fn new(clock: &'a Clock) -> Self {
         Self {
             clock,
             start: Cell::new(0),
-            stats: Cell::new(stats),
+            stats: Cell::new(Stats::new()),
         }
     }
 
     /// What was measured.
     pub fn stats(&self) -> Stats {
-        let mut s = self.stats.get();
-        if s.updates == 0 {
-            s.min_ticks = 0;
-        }
-        s
+        self.stats.get().finished()
     }
 
     /// Starts one measurement.
@@ -170,12 +238,9 @@ impl<'a> UpdateProbe<'a> {
     #[inline(always)]
     pub fn stop(&self) {
         // Read the clock first: the bookkeeping below is outside the measured interval.
-        let ticks = u64::from(self.clock.since(self.start.get()));
+        let ticks = self.clock.since(self.start.get());
         let mut s = self.stats.get();
-        s.updates += 1;
-        s.total_ticks += ticks;
-        s.min_ticks = s.min_ticks.min(ticks);
-        s.max_ticks = s.max_ticks.max(ticks);
+        s.add(ticks);
         self.stats.set(s);
     }
 }

@@ -1,0 +1,449 @@
+//! twinworm's controller alone, as a board runs it: the two-variable fuzzy adjustable PD in
+//! `f32` (`twinworm_control::fuzzy2`), the loop's `Runner` and its supervisor, over an encoder
+//! timer and a DAC reached through memory-mapped registers, called from a 1 kHz SysTick
+//! interrupt. No simulated plant: this image is what a board pays for the controller.
+//!
+//! It prints its measurements in the HIL image's format (`scripts/firmware` reads both):
+//!
+//! - `controller ticks=... faults=... counts=... kp=...`: what the loop did;
+//! - `budget stack ...`: the stack high-water mark (free RAM painted at boot), the interrupt's
+//!   frames included;
+//! - `budget systick ...`: the SysTick calibration against a loop of known length;
+//! - `budget tick ...`: instructions per `Runner::tick` (encoder read, fuzzy-2 + PD update,
+//!   supervisor, DAC write), from SysTick read around every call inside the interrupt;
+//!   instructions only under QEMU's `-icount shift=0`.
+//!
+//! **No panic path.** The panic handler calls a symbol that is defined nowhere
+//! ([`twinworm_panic_is_reachable`]): the release build (fat LTO, `panic = "abort"`) links only
+//! if the optimiser proved every panic unreachable and dropped the handler. A bounds check, an
+//! `unwrap` or an assertion left anywhere in the crates makes the link fail, naming that
+//! symbol. The debug build keeps its panics, so it is not built.
+//!
+//! **The registers.** QEMU's mps2-an386 has neither an STM32 timer nor a DAC, so the register
+//! blocks ([`mmio`]) are statics in RAM laid out like the STM32F4's TIM2 and DAC, and the
+//! interrupt moves the encoder counter along a scripted trajectory after each measured tick
+//! ([`stimulus`]), as the quadrature decoder would. A real board reads the chip's registers
+//! instead: `firmware/stm32f4-rtic` is that application.
+#![no_std]
+#![no_main]
+
+use core::cell::Cell;
+use cortex_m::interrupt::{self as irq, Mutex};
+use cortex_m::peripheral::SYST;
+use cortex_m_rt::{entry, exception};
+use cortex_m_semihosting::debug;
+use twinworm_board_example::{
+    board::Board,
+    dac::{DacOutput, Scale, TorqueDac},
+    encoder::{Encoder, QuadratureCounter},
+    regs::bits,
+};
+use twinworm_control::{Controller, fuzzy2, run::Runner};
+use twinworm_firmware::{
+    console::Line,
+    div, stack,
+    ticks::{self, Stats},
+};
+
+/// SysTick period: 25 000 ticks of the 25 MHz core clock, 1 ms.
+const RELOAD: u32 = 24_999;
+
+/// Ticks run before the report: 8 s of control, 8 moves of 1 s.
+const TICKS: u32 = 8_000;
+
+/// The memory-mapped registers the board's `Hardware` reads and writes.
+pub mod mmio {
+    use core::sync::atomic::{AtomicU32, Ordering::Relaxed};
+
+    /// One 32-bit register. On QEMU it is RAM; an `AtomicU32` accessed `Relaxed` compiles to
+    /// one `ldr` or `str`, as a volatile register access does, and can be shared with the
+    /// interrupt without `unsafe`. A board uses its PAC's registers instead.
+    #[repr(transparent)]
+    pub struct Reg(AtomicU32);
+
+    impl Reg {
+        const fn new(value: u32) -> Self {
+            Self(AtomicU32::new(value))
+        }
+        /// Reads the register.
+        #[inline(always)]
+        pub fn read(&self) -> u32 {
+            self.0.load(Relaxed)
+        }
+        /// Writes the register.
+        #[inline(always)]
+        pub fn write(&self, value: u32) {
+            self.0.store(value, Relaxed);
+        }
+        /// Read-modify-write (not atomic as a whole; only the thread writes it, at set-up).
+        pub fn modify(&self, f: impl FnOnce(u32) -> u32) {
+            self.write(f(self.read()));
+        }
+    }
+
+    /// A general-purpose timer, STM32F4 TIM2 layout (RM0090 §18.4, offsets 0x00..=0x2C).
+    #[repr(C)]
+    #[allow(missing_docs)]
+    pub struct Tim {
+        pub cr1: Reg,
+        pub cr2: Reg,
+        pub smcr: Reg,
+        pub dier: Reg,
+        pub sr: Reg,
+        pub egr: Reg,
+        pub ccmr1: Reg,
+        pub ccmr2: Reg,
+        pub ccer: Reg,
+        pub cnt: Reg,
+        pub psc: Reg,
+        pub arr: Reg,
+    }
+
+    /// The DAC, STM32F4 layout up to channel 1's 12-bit right-aligned holding register
+    /// (RM0090 §14.5, offsets 0x00..=0x08).
+    #[repr(C)]
+    #[allow(missing_docs)]
+    pub struct Dac {
+        pub cr: Reg,
+        pub swtrigr: Reg,
+        pub dhr12r1: Reg,
+    }
+
+    // A constant on purpose: every use is a fresh register (the point of interior mutability
+    // here is the register, not the constant).
+    #[allow(clippy::declare_interior_mutable_const)]
+    const ZERO: Reg = Reg::new(0);
+
+    /// TIM2 (32-bit counter) in quadrature-encoder mode.
+    pub static TIM2: Tim = Tim {
+        cr1: ZERO,
+        cr2: ZERO,
+        smcr: ZERO,
+        dier: ZERO,
+        sr: ZERO,
+        egr: ZERO,
+        ccmr1: ZERO,
+        ccmr2: ZERO,
+        ccer: ZERO,
+        cnt: ZERO,
+        psc: ZERO,
+        arr: ZERO,
+    };
+
+    /// The DAC.
+    pub static DAC: Dac = Dac {
+        cr: ZERO,
+        swtrigr: ZERO,
+        dhr12r1: ZERO,
+    };
+}
+
+/// TIM2's counter as the board example's [`QuadratureCounter`].
+struct Tim2Counter(&'static mmio::Tim);
+
+impl Tim2Counter {
+    /// The set-up of `twinworm_board_example::regs::TimCounter::init`, on these registers.
+    fn init(tim: &'static mmio::Tim) -> Self {
+        tim.cr1.modify(|v| v & !bits::CR1_CEN);
+        tim.ccmr1
+            .write(bits::CCMR1_CC1S_TI1 | bits::CCMR1_CC2S_TI2 | bits::CCMR1_IC_FILTER_8);
+        tim.ccer.write(bits::CCER_NON_INVERTED);
+        tim.smcr
+            .modify(|v| (v & !0b111) | bits::SMCR_SMS_ENCODER_MODE_3);
+        tim.arr.write(u32::MAX);
+        tim.cnt.write(0);
+        tim.cr1.modify(|v| v | bits::CR1_CEN);
+        Self(tim)
+    }
+}
+
+impl QuadratureCounter for Tim2Counter {
+    const BITS: u32 = 32;
+    #[inline(always)]
+    fn count(&self) -> u32 {
+        self.0.cnt.read()
+    }
+}
+
+/// DAC channel 1 as the board example's [`DacOutput`].
+struct Dac1(&'static mmio::Dac);
+
+impl Dac1 {
+    /// Mid-scale (zero torque) first, then the channel on.
+    fn init(dac: &'static mmio::Dac) -> Self {
+        dac.dhr12r1.write(2048);
+        dac.cr.modify(|v| v | bits::DAC_CR_EN1);
+        Self(dac)
+    }
+}
+
+impl DacOutput for Dac1 {
+    #[inline(always)]
+    fn write_code(&mut self, code: u16) {
+        self.0.dhr12r1.write(u32::from(code & 0x0FFF));
+    }
+}
+
+type MyBoard = Board<Tim2Counter, Dac1>;
+
+/// Everything the interrupt owns.
+struct State {
+    board: MyBoard,
+    controller: fuzzy2::FuzzyPd2<f32>,
+    runner: Runner<f32>,
+    stimulus: stimulus::Script,
+    tick: u32,
+}
+
+/// What the interrupt reports to the thread.
+#[derive(Clone, Copy)]
+struct Report {
+    stats: Stats,
+    ticks: u32,
+    faults: u32,
+    counts: i64,
+    kp_bits: u32,
+}
+
+/// A place for the [`State`]. Not an `Option`: `None` of an `Option<State>` is a niche value
+/// that is not all zeros, so the 1.7 KB static would go to `.data`, copied from flash at boot
+/// (the flash budget pays it twice: the interrupt's own slot too). With `repr(C, u8)` the empty
+/// slot is zeros and the static lives in `.bss`.
+#[repr(C, u8)]
+#[allow(clippy::large_enum_variant)] // the empty slot is the point: it is all zeros
+enum Slot {
+    Empty = 0,
+    Full(State) = 1,
+}
+
+/// The state, handed from the thread to the interrupt once, before the interrupt is enabled.
+static HANDOFF: Mutex<Cell<Slot>> = Mutex::new(Cell::new(Slot::Empty));
+
+static REPORT: Mutex<Cell<Report>> = Mutex::new(Cell::new(Report {
+    stats: Stats::new(),
+    ticks: 0,
+    faults: 0,
+    counts: 0,
+    kp_bits: 0,
+}));
+
+/// The encoder's motion: a scripted trajectory, not a model of the table. The counter
+/// approaches each move's target by 1/64 of the remaining distance per tick with ±1 count of
+/// jitter (a deterministic xorshift), so the controller sees large, small and never-quite-zero
+/// errors and velocities, as during real moves, and the supervisor's runaway and stall checks
+/// stay quiet (at most ~70 counts per tick, about 2 rad/s).
+mod stimulus {
+    /// Targets of the moves, counts (within ±5 000 of each other: under the supervisor's
+    /// 20 000-count error limit).
+    pub const TARGETS: [i64; 8] = [4_000, 1_000, -3_000, 500, 5_000, 2_000, -1_500, 0];
+
+    /// Ticks per move.
+    pub const MOVE_TICKS: u32 = 1_000;
+
+    /// The trajectory's state.
+    pub struct Script {
+        position: i64,
+        rng: u32,
+    }
+
+    impl Script {
+        /// At rest at 0.
+        pub const fn new() -> Self {
+            Self {
+                position: 0,
+                rng: 0x9E37_79B9,
+            }
+        }
+
+        /// The target of tick `tick`.
+        pub fn target(tick: u32) -> i64 {
+            let i = (tick / MOVE_TICKS) as usize % TARGETS.len();
+            TARGETS.get(i).copied().unwrap_or(0)
+        }
+
+        /// Moves one tick towards `target`; returns the new position (counts).
+        pub fn step(&mut self, target: i64) -> i64 {
+            self.rng ^= self.rng << 13;
+            self.rng ^= self.rng >> 17;
+            self.rng ^= self.rng << 5;
+            let jitter = i64::from(self.rng % 3) - 1;
+            // `>> 6`, not `/ 64`: at opt-level "z" the division is a call to `__aeabi_ldivmod`.
+            self.position += ((target - self.position) >> 6) + jitter;
+            self.position
+        }
+    }
+}
+
+#[entry]
+fn main() -> ! {
+    let painted = stack::paint();
+    let Some(peripherals) = cortex_m::Peripherals::take() else {
+        fail("core peripherals already taken");
+    };
+    let mut clock = ticks::Clock::start_periodic(peripherals.SYST, RELOAD);
+    let calibration = clock.calibrate();
+    let overhead = probe_overhead(&clock, &calibration);
+
+    let Ok(conversion) = Scale::default().build() else {
+        fail("the DAC scale was refused");
+    };
+    let Ok(controller) = fuzzy2::Config::<f32>::default().build() else {
+        fail("the controller configuration was refused");
+    };
+    let board = Board::new(
+        Encoder::new(Tim2Counter::init(&mmio::TIM2)),
+        TorqueDac::new(Dac1::init(&mmio::DAC), conversion),
+    );
+    let state = State {
+        board,
+        controller,
+        runner: Runner::default(),
+        stimulus: stimulus::Script::new(),
+        tick: 0,
+    };
+    irq::free(|cs| HANDOFF.borrow(cs).set(Slot::Full(state)));
+
+    Line::new()
+        .str("twinworm controller: fuzzy-2 PD in f32, ")
+        .uint(u64::from(TICKS))
+        .str(" ticks at 1 kHz from SysTick")
+        .print();
+    clock.enable_interrupt();
+    let report = loop {
+        cortex_m::asm::wfi();
+        let report = irq::free(|cs| REPORT.borrow(cs).get());
+        if report.ticks >= TICKS {
+            break report;
+        }
+    };
+    clock.disable_interrupt();
+
+    Line::new()
+        .str("controller ticks=")
+        .uint(u64::from(report.ticks))
+        .str(" faults=")
+        .uint(u64::from(report.faults))
+        .str(" counts=")
+        .int(report.counts)
+        .str(" kp=")
+        .hex(u64::from(report.kp_bits), 8)
+        .print();
+    let used = stack::high_water_mark();
+    Line::new()
+        .str("budget stack used=")
+        .uint(used as u64)
+        .str(" painted=")
+        .uint(painted as u64)
+        .print();
+    Line::new()
+        .str("budget systick loop_instructions=")
+        .uint(calibration.instructions)
+        .str(" ticks=")
+        .uint(calibration.ticks)
+        .str(" instructions_per_tick_x1000=")
+        .uint(calibration.per_tick_x1000())
+        .print();
+    let stats = report.stats.finished();
+    Line::new()
+        .str("budget tick updates=")
+        .uint(stats.updates)
+        .str(" mean=")
+        .uint(div::div(
+            calibration.instructions_of(stats.total_ticks),
+            stats.updates.max(1),
+        ))
+        .str(" min=")
+        .uint(calibration.instructions_of(stats.min_ticks))
+        .str(" max=")
+        .uint(calibration.instructions_of(stats.max_ticks))
+        .str(" probe_overhead=")
+        .uint(overhead)
+        .str(" (instructions)")
+        .print();
+    if report.faults == 0 {
+        Line::new().str("ok").print();
+        debug::exit(debug::EXIT_SUCCESS);
+    } else {
+        fail("the supervisor latched a fault");
+    }
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// The 1 kHz control interrupt: one `Runner::tick`, timed, then the encoder's next position.
+#[exception]
+fn SysTick() {
+    static mut STATE: Slot = Slot::Empty;
+    if let Slot::Empty = STATE {
+        *STATE = irq::free(|cs| HANDOFF.borrow(cs).replace(Slot::Empty));
+    }
+    let Slot::Full(state) = STATE else {
+        return;
+    };
+    if state.tick >= TICKS {
+        return;
+    }
+    let target = stimulus::Script::target(state.tick);
+    if state.tick.is_multiple_of(stimulus::MOVE_TICKS) {
+        state.controller.set_target(target);
+    }
+
+    let start = SYST::get_current();
+    let tick = state.runner.tick(&mut state.board, &mut state.controller);
+    let ticks = ticks::elapsed(start, SYST::get_current(), RELOAD);
+
+    let position = state.stimulus.step(target);
+    mmio::TIM2.cnt.write(position as u32);
+    state.tick += 1;
+    let done = state.tick;
+    irq::free(|cs| {
+        let cell = REPORT.borrow(cs);
+        let mut r = cell.get();
+        r.stats.add(ticks);
+        r.ticks = done;
+        r.faults += u32::from(tick.fault.is_some());
+        r.counts = tick.counts;
+        r.kp_bits = state.controller.kp().to_bits();
+        cell.set(r);
+    });
+}
+
+/// Average instructions of the two SysTick reads around a tick (the interrupt off).
+fn probe_overhead(clock: &ticks::Clock, calibration: &ticks::Calibration) -> u64 {
+    const N: u32 = 10_000;
+    let mut total = 0u64;
+    for _ in 0..N {
+        let start = core::hint::black_box(SYST::get_current());
+        let now = core::hint::black_box(SYST::get_current());
+        total += u64::from(ticks::elapsed(start, now, clock.reload()));
+    }
+    div::div(calibration.instructions_of(total), u64::from(N))
+}
+
+/// Prints `why` and ends the run with failure.
+fn fail(why: &str) -> ! {
+    Line::new().str("FAILED: ").str(why).print();
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+// Declaring the symbol is `unsafe` only because calling it is; it is never called at run time.
+#[allow(unsafe_code)]
+unsafe extern "C" {
+    /// Defined nowhere, on purpose: see the crate docs ("No panic path").
+    fn twinworm_panic_is_reachable() -> !;
+}
+
+/// Makes a reachable panic a link error.
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+    // SAFETY: never executed. The symbol has no definition, so an image in which this handler
+    // survives dead-code elimination does not link; an image that links contains no call to it.
+    #[allow(unsafe_code)]
+    unsafe {
+        twinworm_panic_is_reachable()
+    }
+}
