@@ -8,6 +8,7 @@ use twinworm::{
         identify,
         log::{RunConfig, log_table},
         model::Model,
+        stability::{self, ChainModel},
     },
     mcap::McapSink,
     plant::{Params, compliant},
@@ -91,7 +92,25 @@ pub fn run(args: Args) -> super::Result {
             args.true_model,
             args.seed,
         )?;
-        let controllers = Controllers::default().designed_for(&design);
+        // The gain bound comes from the sampled loop on this machine: the rigid wheel of
+        // the design model, or the chain with the drive's compliance.
+        let chain = match model {
+            PlantModel::Rigid => ChainModel::rigid(&design),
+            PlantModel::Compliant(drive) => ChainModel::compliant(&compliant::Params {
+                rigid: design,
+                drive: *drive,
+            }),
+        };
+        let controllers = Controllers::default()
+            .designed_for(&design)
+            .bounded_for(&chain);
+        eprintln!(
+            "design: Kp_max = {:.2}·Kp0 on the {} plant (sampled-loop limit {:.2}·Kp0, margin {})",
+            controllers.fuzzy2.kp_max_ratio,
+            model.name(),
+            stability::critical_kp_ratio(&chain, &controllers.fuzzy2.pd).unwrap_or(f64::NAN),
+            stability::GAIN_MARGIN
+        );
         let plan = TablePlan::new(&params, &design, &controllers, &protocol)?;
         if let (None, Some(path)) = (&sink, &args.mcap) {
             // The log's configuration is the first run's; the moves of every plant follow,

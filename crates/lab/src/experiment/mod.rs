@@ -149,6 +149,23 @@ impl Controllers {
         c
     }
 
+    /// The same configurations with the fuzzy controllers' gain bound made safe on `chain`
+    /// (the machine the controllers will run on, rigid or compliant): `Kp_max` becomes the
+    /// smaller of the configured bound and [`stability::safe_kp_max_ratio`] — the sampled
+    /// loop's critical gain with the margin [`stability::GAIN_MARGIN`] — but never below
+    /// `Kp0` (the fuzzy controllers start there). Unchanged when the limit cannot be found.
+    ///
+    /// [`stability::safe_kp_max_ratio`]: crate::stability::safe_kp_max_ratio
+    /// [`stability::GAIN_MARGIN`]: crate::stability::GAIN_MARGIN
+    pub fn bounded_for(mut self, chain: &crate::stability::ChainModel) -> Self {
+        if let Some(safe) = crate::stability::safe_kp_max_ratio(chain, &self.fuzzy2.pd) {
+            let bound = |configured: f64| configured.min(safe).max(1.0);
+            self.fuzzy1.kp_max_ratio = bound(self.fuzzy1.kp_max_ratio);
+            self.fuzzy2.kp_max_ratio = bound(self.fuzzy2.kp_max_ratio);
+        }
+        self
+    }
+
     /// Checks every configuration.
     pub fn validate(&self) -> Result<(), twinworm_control::ConfigError> {
         self.pd.validate()?;
