@@ -6,8 +6,9 @@
 //! It prints its measurements in the HIL image's format (`scripts/firmware` reads both):
 //!
 //! - `controller ticks=... faults=... counts=... kp=...`: what the loop did;
-//! - `budget stack ...`: the stack high-water mark (free RAM painted at boot), the interrupt's
-//!   frames included;
+//! - `budget stack used=... init=...`: the stack high-water mark of the running loop (free RAM
+//!   painted again once the controller is built; the interrupt's frames included), and that
+//!   of the set-up (`init`, which builds the 1.7 KB controller by value);
 //! - `budget systick ...`: the SysTick calibration against a loop of known length;
 //! - `budget tick ...`: instructions per `Runner::tick` (encoder read, fuzzy-2 + PD update,
 //!   supervisor, DAC write), from SysTick read around every call inside the interrupt;
@@ -207,8 +208,8 @@ struct Report {
 
 /// A place for the [`State`]. Not an `Option`: `None` of an `Option<State>` is a niche value
 /// that is not all zeros, so the 1.7 KB static would go to `.data`, copied from flash at boot
-/// (the flash budget pays it twice: the interrupt's own slot too). With `repr(C, u8)` the empty
-/// slot is zeros and the static lives in `.bss`.
+/// (the flash budget would pay for it). With `repr(C, u8)` the empty slot is zeros and the
+/// static lives in `.bss`.
 #[repr(C, u8)]
 #[allow(clippy::large_enum_variant)] // the empty slot is the point: it is all zeros
 enum Slot {
@@ -216,8 +217,9 @@ enum Slot {
     Full(State) = 1,
 }
 
-/// The state, handed from the thread to the interrupt once, before the interrupt is enabled.
-static HANDOFF: Mutex<Cell<Slot>> = Mutex::new(Cell::new(Slot::Empty));
+/// The state (in its `singleton!` slot), handed from the thread to the interrupt once, before
+/// the interrupt is enabled.
+static HANDOFF: Mutex<Cell<Option<&'static mut Slot>>> = Mutex::new(Cell::new(None));
 
 static REPORT: Mutex<Cell<Report>> = Mutex::new(Cell::new(Report {
     stats: Stats::new(),
@@ -284,24 +286,12 @@ fn main() -> ! {
     let calibration = clock.calibrate();
     let overhead = probe_overhead(&clock, &calibration);
 
-    let Ok(conversion) = Scale::default().build() else {
-        fail("the DAC scale was refused");
-    };
-    let Ok(controller) = fuzzy2::Config::<f32>::default().build() else {
-        fail("the controller configuration was refused");
-    };
-    let board = Board::new(
-        Encoder::new(Tim2Counter::init(&mmio::TIM2)),
-        TorqueDac::new(Dac1::init(&mmio::DAC), conversion),
-    );
-    let state = State {
-        board,
-        controller,
-        runner: Runner::default(),
-        stimulus: stimulus::Script::new(),
-        tick: 0,
-    };
-    irq::free(|cs| HANDOFF.borrow(cs).set(Slot::Full(state)));
+    init();
+    // The controller is built by value (about 1.7 KB, copied a few times on the way) in
+    // `init`'s frame, which is gone now: paint again, so that the figure below is the stack of
+    // the running loop (thread + interrupt + tick) and the first one that of the set-up.
+    let init_used = stack::high_water_mark();
+    stack::paint();
 
     Line::new()
         .str("twinworm controller: fuzzy-2 PD in f32, ")
@@ -332,6 +322,8 @@ fn main() -> ! {
     Line::new()
         .str("budget stack used=")
         .uint(used as u64)
+        .str(" init=")
+        .uint(init_used as u64)
         .str(" painted=")
         .uint(painted as u64)
         .print();
@@ -371,14 +363,45 @@ fn main() -> ! {
     }
 }
 
+/// Builds the controller and the board and hands them to the interrupt. Out of line, so that
+/// its large frame is not part of `main`'s for the whole run.
+#[inline(never)]
+fn init() {
+    let Ok(conversion) = Scale::default().build() else {
+        fail("the DAC scale was refused");
+    };
+    let Ok(controller) = fuzzy2::Config::<f32>::default().build() else {
+        fail("the controller configuration was refused");
+    };
+    let board = Board::new(
+        Encoder::new(Tim2Counter::init(&mmio::TIM2)),
+        TorqueDac::new(Dac1::init(&mmio::DAC), conversion),
+    );
+    let state = State {
+        board,
+        controller,
+        runner: Runner::default(),
+        stimulus: stimulus::Script::new(),
+        tick: 0,
+    };
+    // The slot is a static, reached once (`singleton!` returns `None` on a second call).
+    let Some(slot) = cortex_m::singleton!(: Slot = Slot::Empty) else {
+        fail("the state slot was already taken");
+    };
+    *slot = Slot::Full(state);
+    irq::free(|cs| HANDOFF.borrow(cs).set(Some(slot)));
+}
+
 /// The 1 kHz control interrupt: one `Runner::tick`, timed, then the encoder's next position.
 #[exception]
 fn SysTick() {
-    static mut STATE: Slot = Slot::Empty;
-    if let Slot::Empty = STATE {
-        *STATE = irq::free(|cs| HANDOFF.borrow(cs).replace(Slot::Empty));
+    // A reference (4 bytes): moving the 1.7 KB state itself would reserve room for it in this
+    // frame, on every tick.
+    static mut STATE: Option<&'static mut Slot> = None;
+    if STATE.is_none() {
+        *STATE = irq::free(|cs| HANDOFF.borrow(cs).take());
     }
-    let Slot::Full(state) = STATE else {
+    let Some(Slot::Full(state)) = STATE else {
         return;
     };
     if state.tick >= TICKS {
