@@ -1,4 +1,5 @@
-//! Python → Rust conversions that name the argument they fail on, and the error mapping.
+//! Python → Rust conversions that name the argument they fail on, and the error mapping;
+//! and the Rust → Python objects of results ([`json_to_py`], [`json_float`]).
 //!
 //! Every bad argument becomes a `ValueError` whose message starts with the argument's name as
 //! the Python call spells it. Only pyo3's own signature checks (a missing or unexpected
@@ -204,4 +205,46 @@ pub fn map_array<'py>(
     let data = contiguous(&a);
     let out: Vec<f64> = data.iter().map(|&x| f(x)).collect();
     to_array(py, &shape, out)
+}
+
+/// A float as `json.loads` gives it back from serde JSON: non-finite values (which serde
+/// JSON writes as `null`) become `None`.
+pub fn json_float(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// The Python objects of a serde value, exactly what `json.loads(value.to_string())` returns
+/// (`dict` in the map's key order, `int`, `float`, `str`, `bool`, `None`, `list`) without
+/// the detour through text.
+pub fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => {
+            if let Some(u) = n.as_u64() {
+                u.into_pyobject(py)?.into_any()
+            } else if let Some(i) = n.as_i64() {
+                i.into_pyobject(py)?.into_any()
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any()
+            }
+        }
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(items) => PyList::new(
+            py,
+            items
+                .iter()
+                .map(|x| json_to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?,
+        )?
+        .into_any(),
+        Value::Object(map) => {
+            let d = PyDict::new(py);
+            for (k, x) in map {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
 }

@@ -1,18 +1,19 @@
 //! The paper's Table 1 on the simulator, from Python (`pytwinworm.run_table`).
 //!
 //! The experiment is `twinworm_lab::experiment::run_table` itself (rayon in parallel, the
-//! GIL released); the table crosses into Python as its serde JSON, which `pytwinworm.Table`
-//! keeps, so that printing it uses the Rust `Table::render` and pickling is plain data.
+//! GIL released); the table crosses into Python as the Rust `Table` itself ([`PyTableData`]),
+//! which `pytwinworm.Table` keeps: printing it uses `Table::render`, its rows are Python
+//! dicts built here, and JSON appears only as its document (`to_json`, pickling).
 
 use crate::control::{ControllerConfig, controller_config};
-use crate::convert::{integer, number, string, value_error};
+use crate::convert::{integer, json_to_py, number, string, value_error};
 use crate::error::Error;
 use crate::fuzzy::Engine;
 use crate::plant::{Model, PyPlant};
 use numpy::IntoPyArray;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 use std::sync::atomic::{AtomicU64, Ordering};
 use twinworm_control::telemetry::Sample;
 use twinworm_lab::experiment::{
@@ -98,31 +99,127 @@ fn plant_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Params, FrictionModel)
     Ok((p.params, friction))
 }
 
-/// The table as JSON, with the verdicts of fuzzy2 against PDF per class, simulated and paper.
-fn table_json(table: &Table) -> PyResult<String> {
-    let mut v = serde_json::to_value(table)
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot serialise the table: {e}")))?;
-    let verdicts: Vec<serde_json::Value> = PositionClass::ALL
-        .iter()
-        .map(|&c| {
-            serde_json::json!({
-                "class": c,
-                "simulated": table.verdict(c),
-                "paper": Table::paper_verdict(c),
-            })
-        })
-        .collect();
-    if let Some(o) = v.as_object_mut() {
-        o.insert("verdicts".into(), verdicts.into());
-    }
-    Ok(v.to_string())
+/// A simulated Table 1 as the Rust `Table` itself (`pytwinworm.Table` wraps it): its parts as
+/// Python objects, its rendering, and its JSON document.
+#[pyclass(frozen, name = "TableData", module = "pytwinworm._pytwinworm")]
+pub struct PyTableData {
+    table: Table,
 }
 
-/// Runs the paper's Table 1; returns its JSON (see `pytwinworm.Table`).
-#[pyfunction]
+impl PyTableData {
+    /// The table's serde value (sorted keys) with the verdicts of fuzzy2 against PDF per
+    /// class, simulated and paper: the document of `to_json`, and the source of the getters,
+    /// so that they equal `json.loads(to_json())` exactly.
+    fn value(&self) -> PyResult<serde_json::Value> {
+        let table = &self.table;
+        let mut v = serde_json::to_value(table)
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot serialise the table: {e}")))?;
+        let verdicts: Vec<serde_json::Value> = PositionClass::ALL
+            .iter()
+            .map(|&c| {
+                serde_json::json!({
+                    "class": c,
+                    "simulated": table.verdict(c),
+                    "paper": Table::paper_verdict(c),
+                })
+            })
+            .collect();
+        if let Some(o) = v.as_object_mut() {
+            o.insert("verdicts".into(), verdicts.into());
+        }
+        Ok(v)
+    }
+
+    /// One member of [`Self::value`] as Python objects.
+    fn member<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.value()?[key])
+    }
+}
+
+#[pymethods]
+impl PyTableData {
+    /// A table from its JSON document (`to_json`, or `twinworm reproduce --json`).
+    ///
+    /// Raises:
+    ///     ValueError: not a Table 1 document.
+    #[staticmethod]
+    fn from_json(document: &str) -> PyResult<Self> {
+        let table: Table = serde_json::from_str(document)
+            .map_err(|e| value_error(format!("table: not a Table 1 JSON document ({e})")))?;
+        Ok(Self { table })
+    }
+
+    /// The JSON document: the Rust `Table` plus `verdicts` (compact, sorted keys).
+    fn to_json(&self) -> PyResult<String> {
+        Ok(self.value()?.to_string())
+    }
+
+    /// The fixed-precision text of the Rust `Table::render`.
+    fn render(&self) -> String {
+        self.table.render()
+    }
+
+    /// The protocol (`step`, `window`, `targets_per_class`, `repeats`, `seed`, `friction`).
+    #[getter]
+    fn protocol<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.member(py, "protocol")
+    }
+
+    /// The PDF pole chosen by tuning, rad/s.
+    #[getter]
+    fn pdf_pole(&self) -> f64 {
+        self.table.pdf_pole
+    }
+
+    /// One dict per class and controller: `class`, `controller` and the statistics.
+    #[getter]
+    fn rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let rows = PyList::empty(py);
+        for r in self.value()?["rows"].as_array().into_iter().flatten() {
+            let d = PyDict::new(py);
+            d.set_item("class", json_to_py(py, &r["class"])?)?;
+            d.set_item("controller", json_to_py(py, &r["controller"])?)?;
+            for (k, x) in r["stats"].as_object().into_iter().flatten() {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            rows.append(d)?;
+        }
+        Ok(rows)
+    }
+
+    /// Fuzzy2 against PDF per class: `class`, `simulated` and `paper` verdicts.
+    #[getter]
+    fn verdicts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.member(py, "verdicts")
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<bool> {
+        match other.cast::<Self>() {
+            Ok(o) => Ok(self.value()? == o.get().value()?),
+            Err(_) => Ok(false),
+        }
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_json = py.get_type::<Self>().getattr("from_json")?;
+        Ok((from_json, (self.to_json()?,)))
+    }
+
+    fn __repr__(&self) -> String {
+        let p = &self.table.protocol;
+        format!(
+            "TableData({} targets x {} moves per class, seed {}, PDF pole {} rad/s)",
+            p.targets_per_class, p.repeats, p.seed, self.table.pdf_pole
+        )
+    }
+}
+
+/// Runs the paper's Table 1 (see `pytwinworm.run_table`, which wraps the result in a
+/// `pytwinworm.Table`).
+#[pyfunction(name = "run_table")]
 #[pyo3(signature = (plant=None, controllers=None, *, targets_per_class=None, repeats=None, seed=None, step=None, window=None, progress=None, design=None, mcap=None))]
 #[allow(clippy::too_many_arguments)]
-pub fn run_table_json<'py>(
+pub fn run_table_py<'py>(
     py: Python<'py>,
     plant: Option<&Bound<'py, PyAny>>,
     controllers: Option<&Bound<'py, PyAny>>,
@@ -134,7 +231,7 @@ pub fn run_table_json<'py>(
     progress: Option<&Bound<'py, PyAny>>,
     design: Option<&Bound<'py, PyAny>>,
     mcap: Option<std::path::PathBuf>,
-) -> PyResult<String> {
+) -> PyResult<PyTableData> {
     let (params, friction) = plant_arg(plant)?;
     let design = match design.filter(|d| !d.is_none()) {
         None => None,
@@ -169,6 +266,7 @@ pub fn run_table_json<'py>(
             integer("seed", &s, 0, i128::from(u64::MAX)).map(|n| n as u64)
         })?,
         friction,
+        ..d
     };
     protocol.validate().map_err(Error::from)?;
     if protocol.targets_per_class.saturating_mul(protocol.repeats) > 1_000_000 {
@@ -240,7 +338,7 @@ pub fn run_table_json<'py>(
             }
         })?,
     }?;
-    table_json(&table)
+    Ok(PyTableData { table })
 }
 
 /// Runs every move of `plan` once, writes it to the MCAP log at `path`
@@ -270,14 +368,6 @@ fn log_moves(
         })?;
     sink.finish().map_err(at)?;
     Ok(plan.table(&results, protocol, plant.period))
-}
-
-/// Renders a table given as the JSON of `run_table_json` (the Rust `Table::render`).
-#[pyfunction]
-pub fn render_table(json: &str) -> PyResult<String> {
-    let table: Table = serde_json::from_str(json)
-        .map_err(|e| value_error(format!("table: not a Table 1 JSON document ({e})")))?;
-    Ok(table.render())
 }
 
 /// One class of the paper's Table 1: class, fuzzy `(avg dev, average)`, PDF `(avg dev, average)`.

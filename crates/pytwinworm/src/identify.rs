@@ -1,18 +1,19 @@
 //! System identification from Python (`pytwinworm.identify`), over
 //! `twinworm_lab::identify` and the model file of `twinworm_lab::model`.
 //!
-//! Results cross as JSON (the crate's serde types) and the model as its TOML text, which the
-//! Python `Model` keeps: plain data that pickles and round-trips through the model file.
+//! Results cross as Python dicts built here and the model as its TOML text, which the Python
+//! `Model` keeps: plain data that pickles and round-trips through the model file.
 
-use crate::convert::value_error;
+use crate::convert::{json_float, value_error};
 use crate::error::Error;
 use crate::plant::PyPlant;
-use pyo3::exceptions::{PyOSError, PyRuntimeError};
+use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use twinworm_lab::identify::{self, Identification};
-use twinworm_lab::model::Model;
+use twinworm_lab::model::{FitReport, Model, ProfileModel, WormModel};
 use twinworm_mcap as mcap;
 use twinworm_plant::Params;
 
@@ -53,32 +54,90 @@ pub fn config_for(params: &Params, overrides: Option<&str>) -> Result<identify::
     serde_json::from_value(v).map_err(|e| format!("config: {e}"))
 }
 
-/// An identification as JSON: the model (and its TOML text) and the inertia estimate.
-fn identification_json(id: &Identification) -> PyResult<String> {
-    let toml = id.model.to_toml_string().map_err(Error::from)?;
-    let v = serde_json::json!({
-        "model": id.model,
-        "model_toml": toml,
-        "inertia": {
-            "value": id.inertia.value,
-            "std_error": id.inertia.std_error,
-            "pairs": id.inertia.pairs,
-        },
-    });
-    Ok(v.to_string())
+/// An identification as Python objects: `model_toml` (the model file's text, which
+/// `pytwinworm.Model` keeps) and `inertia` (`{"pairs", "std_error", "value"}`).
+fn identification_py<'py>(py: Python<'py>, id: &Identification) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(
+        "model_toml",
+        id.model.to_toml_string().map_err(Error::from)?,
+    )?;
+    let inertia = PyDict::new(py);
+    inertia.set_item("pairs", id.inertia.pairs)?;
+    inertia.set_item("std_error", json_float(id.inertia.std_error))?;
+    inertia.set_item("value", json_float(id.inertia.value))?;
+    d.set_item("inertia", inertia)?;
+    Ok(d)
 }
 
-/// Runs the identification experiments on the simulated plant; returns the JSON of
-/// `pytwinworm.Identification`.
-#[pyfunction]
+/// A profile: `mean` and `harmonics` (`order`, `amplitude`, `phase`).
+fn profile_py<'py>(py: Python<'py>, p: &ProfileModel) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("mean", json_float(p.mean))?;
+    let harmonics = PyList::empty(py);
+    for h in &p.harmonics {
+        let t = PyDict::new(py);
+        t.set_item("order", h.order)?;
+        t.set_item("amplitude", json_float(h.amplitude))?;
+        t.set_item("phase", json_float(h.phase))?;
+        harmonics.append(t)?;
+    }
+    d.set_item("harmonics", harmonics)?;
+    Ok(d)
+}
+
+/// A worm: `static_friction` and `dynamic_friction`.
+fn worm_py<'py>(py: Python<'py>, w: &WormModel) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("static_friction", profile_py(py, &w.static_friction)?)?;
+    d.set_item("dynamic_friction", profile_py(py, &w.dynamic_friction)?)?;
+    Ok(d)
+}
+
+/// The goodness of fit of one profile.
+fn fit_py<'py>(py: Python<'py>, f: &FitReport) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("samples", f.samples)?;
+    d.set_item("orders", f.orders.clone())?;
+    d.set_item("rms_residual", json_float(f.rms_residual))?;
+    d.set_item("r_squared", json_float(f.r_squared))?;
+    d.set_item("noise_floor", json_float(f.noise_floor))?;
+    Ok(d)
+}
+
+/// The model file's fields as Python objects, in the file's (serde) names and order: what
+/// `json.loads` made of the model's serde JSON (`report` only when present).
+fn model_py<'py>(py: Python<'py>, m: &Model) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("format", m.format)?;
+    d.set_item("inertia", json_float(m.inertia))?;
+    d.set_item("teeth", m.teeth)?;
+    d.set_item("worm_a", worm_py(py, &m.worm_a)?)?;
+    d.set_item("worm_b", worm_py(py, &m.worm_b)?)?;
+    if let Some(r) = &m.report {
+        let rd = PyDict::new(py);
+        rd.set_item("inertia_pairs", r.inertia_pairs)?;
+        rd.set_item("inertia_std_error", json_float(r.inertia_std_error))?;
+        rd.set_item("worm_a_static", fit_py(py, &r.worm_a_static)?)?;
+        rd.set_item("worm_a_dynamic", fit_py(py, &r.worm_a_dynamic)?)?;
+        rd.set_item("worm_b_static", fit_py(py, &r.worm_b_static)?)?;
+        rd.set_item("worm_b_dynamic", fit_py(py, &r.worm_b_dynamic)?)?;
+        d.set_item("report", rd)?;
+    }
+    Ok(d)
+}
+
+/// Runs the identification experiments on the simulated plant; returns the parts of
+/// `pytwinworm.Identification` (see [`identification_py`]).
+#[pyfunction(name = "identify")]
 #[pyo3(signature = (plant, seed, config_json=None, mcap=None))]
-pub fn identify_json(
-    py: Python<'_>,
+pub fn identify_py<'py>(
+    py: Python<'py>,
     plant: &Bound<'_, PyAny>,
     seed: u64,
     config_json: Option<&str>,
     mcap: Option<PathBuf>,
-) -> PyResult<String> {
+) -> PyResult<Bound<'py, PyDict>> {
     let plant = plant
         .cast::<PyPlant>()
         .map_err(|_| {
@@ -93,7 +152,7 @@ pub fn identify_json(
     let config = config_for(&params, config_json).map_err(value_error)?;
     config.validate().map_err(Error::from)?;
     let id = py.detach(|| run(&params, seed, &config, mcap.as_deref()))?;
-    identification_json(&id)
+    identification_py(py, &id)
 }
 
 fn run(
@@ -116,8 +175,8 @@ fn run(
 }
 
 /// Replays the analysis of an identification logged to the MCAP file `path`.
-#[pyfunction]
-pub fn identify_mcap_json(py: Python<'_>, path: PathBuf) -> PyResult<String> {
+#[pyfunction(name = "identify_mcap")]
+pub fn identify_mcap_py(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     let bytes = std::fs::read(&path)
         .map_err(|e| PyOSError::new_err(format!("path: cannot read {}: {e}", path.display())))?;
     let id = py
@@ -126,14 +185,14 @@ pub fn identify_mcap_json(py: Python<'_>, path: PathBuf) -> PyResult<String> {
             identify::analyze(&trace, &config)
         })
         .map_err(Error::from)?;
-    identification_json(&id)
+    identification_py(py, &id)
 }
 
-/// Checks a model file's text; returns the model as JSON.
+/// Checks a model file's text; returns its fields (see [`model_py`]).
 #[pyfunction]
-pub fn model_json(toml: &str) -> PyResult<String> {
+pub fn model_dict<'py>(py: Python<'py>, toml: &str) -> PyResult<Bound<'py, PyDict>> {
     let m = Model::from_toml_str(toml).map_err(Error::from)?;
-    serde_json::to_string(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    model_py(py, &m)
 }
 
 /// The "true model" of a plant (its inertia and profiles, preload folded in), as TOML.

@@ -53,14 +53,14 @@ mod _pytwinworm {
     use crate::sim::{simulate_columns, write_torque_probe};
 
     #[pymodule_export]
-    use crate::experiment::{paper_table, reference_run_move, render_table, run_table_json};
+    use crate::experiment::{PyTableData, paper_table, reference_run_move, run_table_py};
 
     #[pymodule_export]
     use crate::telemetry::read_mcap_columns;
 
     #[pymodule_export]
     use crate::identify::{
-        identify_json, identify_mcap_json, model_json, model_of_plant, model_to_plant,
+        identify_mcap_py, identify_py, model_dict, model_of_plant, model_to_plant,
     };
 
     #[pymodule_init]

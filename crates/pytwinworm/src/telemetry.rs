@@ -1,11 +1,12 @@
 //! MCAP logs from Python: `read_mcap(path)` and the `mcap=` option of `simulate` and
 //! `run_table`, over `twinworm_mcap` (the format is documented there).
 
+use crate::convert::json_float;
 use crate::error::Error;
 use numpy::IntoPyArray;
-use pyo3::exceptions::{PyOSError, PyRuntimeError};
+use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 use std::{fs::File, io::BufWriter};
 use twinworm_control::telemetry::{Sample, Sink};
 use twinworm_mcap::{
@@ -74,6 +75,31 @@ pub fn decode_log(bytes: &[u8]) -> Result<Decoded, ReadError> {
 /// One channel: topic, schema name, message encoding, messages, log time span (ns).
 pub type ChannelRow = (String, String, String, u64, Option<(u64, u64)>);
 
+/// One move summary as a dict, keyed and ordered as its message (`MoveMessage`'s serde form,
+/// a float that is not finite as `None`, as serde JSON writes it).
+fn move_py<'py>(py: Python<'py>, m: &MoveMessage) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("move", m.move_index)?;
+    d.set_item("controller", &m.controller)?;
+    d.set_item("class", &m.class)?;
+    d.set_item("target_index", m.target_index)?;
+    d.set_item("repeat", m.repeat)?;
+    d.set_item("seed", m.seed)?;
+    d.set_item("start_time", json_float(m.start_time))?;
+    d.set_item("target", m.target)?;
+    d.set_item("final_counts", m.final_counts)?;
+    d.set_item("final_error", m.final_error)?;
+    d.set_item("settling_tick", m.settling_tick)?;
+    d.set_item("settling_time", m.settling_time.and_then(json_float))?;
+    d.set_item("overshoot", m.overshoot)?;
+    d.set_item("limit_cycle", m.limit_cycle)?;
+    d.set_item("final_kp", json_float(m.final_kp))?;
+    d.set_item("fault", &m.fault)?;
+    d.set_item("fault_tick", m.fault_tick)?;
+    d.set_item("ticks", m.ticks)?;
+    Ok(d)
+}
+
 /// Reads the MCAP log at `path` into plain columns (see `pytwinworm.read_mcap`).
 #[pyfunction]
 pub fn read_mcap_columns<'py>(
@@ -129,9 +155,11 @@ pub fn read_mcap_columns<'py>(
     let fault: Vec<Option<&str>> = s.iter().map(|m| m.fault.as_deref()).collect();
     samples.set_item("fault", fault)?;
     out.set_item("samples", samples)?;
-    let moves = serde_json::to_string(&d.moves)
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot re-encode the moves: {e}")))?;
-    out.set_item("moves_json", moves)?;
+    let moves = PyList::empty(py);
+    for m in &d.moves {
+        moves.append(move_py(py, m)?)?;
+    }
+    out.set_item("moves", moves)?;
     out.set_item("config_json", d.config)?;
     out.set_item("other", d.other)?;
     let channels: Vec<ChannelRow> = d

@@ -31,7 +31,7 @@ def test_typing_files_are_installed():
     assert (pkg / "py.typed").is_file()
     stub = (pkg / "_pytwinworm.pyi").read_text(encoding="utf-8")
     for name in ("class Mamdani", "class Plant", "class PD", "class Fuzzy2",
-                 "def simulate_columns", "def run_table_json"):
+                 "def simulate_columns", "class TableData", "def run_table"):
         assert name in stub
 
 

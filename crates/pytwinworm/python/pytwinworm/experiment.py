@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -39,30 +38,33 @@ class Table:
     A table pickles, and round-trips through :meth:`to_json` / :meth:`from_json`.
     """
 
-    def __init__(self, document: str) -> None:
-        self._json = document
-        data = json.loads(document)
-        self.protocol: Dict[str, Any] = data["protocol"]
-        self.pdf_pole: float = data["pdf_pole"]
-        self.rows: List[Dict[str, Any]] = [
-            {"class": r["class"], "controller": r["controller"], **r["stats"]}
-            for r in data["rows"]
-        ]
-        self.verdicts: List[Dict[str, Any]] = data.get("verdicts", [])
+    def __init__(self, document: Union[str, "_native.TableData"]) -> None:
+        # The Rust table itself (its rows and protocol built as Python objects natively);
+        # a JSON document is read by the Rust type.
+        if isinstance(document, str):
+            document = _native.TableData.from_json(document)
+        self._table = document
+        self.protocol: Dict[str, Any] = document.protocol
+        self.pdf_pole: float = document.pdf_pole
+        self.rows: List[Dict[str, Any]] = document.rows
+        self.verdicts: List[Dict[str, Any]] = document.verdicts
 
     @classmethod
     def from_json(cls, document: str) -> "Table":
-        """A table from :meth:`to_json` (or from ``twinworm reproduce --json``)."""
-        _native.render_table(document)  # validates the document with the Rust type
-        return cls(document)
+        """A table from :meth:`to_json` (or from ``twinworm reproduce --json``).
+
+        Raises:
+            ValueError: not a Table 1 document.
+        """
+        return cls(_native.TableData.from_json(document))
 
     def to_json(self) -> str:
         """The table as the JSON of the Rust ``Table`` (plus ``verdicts``)."""
-        return self._json
+        return self._table.to_json()
 
     def render(self) -> str:
         """The fixed-precision text of the Rust ``Table::render``."""
-        return _native.render_table(self._json)
+        return self._table.render()
 
     def __str__(self) -> str:
         return self.render()
@@ -76,10 +78,10 @@ class Table:
         )
 
     def __reduce__(self) -> Any:
-        return (Table.from_json, (self._json,))
+        return (Table.from_json, (self.to_json(),))
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Table) and json.loads(self._json) == json.loads(other._json)
+        return isinstance(other, Table) and self._table == other._table
 
     def get(self, position_class: str, controller: str) -> Dict[str, Any]:
         """The row of one class and controller."""
@@ -184,7 +186,7 @@ def run_table(
         if to_plant is None:
             raise ValueError(f"design: expected a Model or a Plant, got {type(design).__name__}")
         design = to_plant(plant if plant is not None else _native.Plant())
-    doc = _native.run_table_json(
+    table = _native.run_table(
         plant,
         dict(controllers) if isinstance(controllers, Mapping) else controllers,
         targets_per_class=targets_per_class,
@@ -196,4 +198,4 @@ def run_table(
         design=design,
         mcap=None if mcap is None else os.fspath(mcap),
     )
-    return Table(doc)
+    return Table(table)

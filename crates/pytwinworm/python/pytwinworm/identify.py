@@ -8,6 +8,7 @@ board; the result is the model file the controllers and Table 1 are designed fro
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import os
@@ -28,7 +29,7 @@ class Model:
 
     def __init__(self, toml: str) -> None:
         self._toml = toml
-        self._data: Dict[str, Any] = json.loads(_native.model_json(toml))
+        self._data: Dict[str, Any] = _native.model_dict(toml)
 
     @classmethod
     def from_toml(cls, text: str) -> "Model":
@@ -57,7 +58,7 @@ class Model:
 
     def to_dict(self) -> Dict[str, Any]:
         """Every field, as the model file has them."""
-        return json.loads(json.dumps(self._data))
+        return copy.deepcopy(self._data)
 
     def to_plant(self, base: Optional["_native.Plant"] = None) -> "_native.Plant":
         """``base`` (default ``Plant()``) with this model's inertia and friction profiles
@@ -105,8 +106,7 @@ class Identification:
     inertia: Dict[str, Any]
 
 
-def _result(doc: str) -> Identification:
-    data = json.loads(doc)
+def _result(data: Dict[str, Any]) -> Identification:
     return Identification(model=Model(data["model_toml"]), inertia=data["inertia"])
 
 
@@ -126,13 +126,12 @@ def identify(plant: Optional["_native.Plant"] = None, seed: int = 1, *,
         OSError: the log cannot be written.
     """
     plant = plant if plant is not None else _native.Plant()
-    doc = _native.identify_json(plant, seed,
-                                None if config is None else json.dumps(dict(config)),
-                                None if mcap is None else os.fspath(mcap))
-    return _result(doc)
+    data = _native.identify(plant, seed, None if config is None else json.dumps(dict(config)),
+                            None if mcap is None else os.fspath(mcap))
+    return _result(data)
 
 
 def identify_mcap(path: PathLike) -> Identification:
     """Replays the analysis of an identification logged with ``identify(..., mcap=path)``
     (or the CLI's ``identify --mcap``): the same model from the log alone."""
-    return _result(_native.identify_mcap_json(os.fspath(path)))
+    return _result(_native.identify_mcap(os.fspath(path)))

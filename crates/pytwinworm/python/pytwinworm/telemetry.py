@@ -80,9 +80,11 @@ def read_mcap(path: Union[str, "os.PathLike[str]"]) -> Log:
     samples["worm"] = np.array(samples["worm"], dtype="<U1")
     samples["fault"] = np.array(samples["fault"], dtype=object)
     other: Dict[str, List[Tuple[int, Any]]] = {}
+    # The configuration and the other topics are the file's own JSON messages, passed
+    # through as written; the move summaries come decoded (`MoveMessage`) as dicts.
     for topic, t, text in raw["other"]:
         other.setdefault(topic, []).append((t, json.loads(text)))
     config = None if raw["config_json"] is None else json.loads(raw["config_json"])
-    return Log(samples=samples, moves=json.loads(raw["moves_json"]), config=config,
+    return Log(samples=samples, moves=list(raw["moves"]), config=config,
                channels=list(raw["channels"]), other=other, truncated=raw["truncated"],
                path=os.fspath(path))
