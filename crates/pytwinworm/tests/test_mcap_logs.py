@@ -49,8 +49,8 @@ def simulate_log(tmp_path_factory: pytest.TempPathFactory) -> pathlib.Path:
 @pytest.fixture(scope="module")
 def table_log(tmp_path_factory: pytest.TempPathFactory) -> pathlib.Path:
     path = tmp_path_factory.mktemp("mcap") / "reproduce.mcap"
-    cli("reproduce", "--quiet", "--true-model", "--targets", "1", "--repeats", "1",
-        "--mcap", str(path))
+    cli("reproduce", "--quiet", "--true-model", "--plant", "rigid", "--targets", "1",
+        "--repeats", "1", "--mcap", str(path))
     return path
 
 
