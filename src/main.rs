@@ -27,6 +27,8 @@ enum Command {
     /// Identify the simulated table (inertia, friction profiles of both worms) through the
     /// hardware interface, or from a logged identification run, and write the model file.
     Identify(cmd::identify::Args),
+    /// Sweep a reduced Table 1 over PDF's pole, mesh stiffness, dead band and T_d/T_s.
+    Sweep(cmd::sweep::Args),
     /// Print the paper's fuzzy rule surfaces (one and two inputs) as tables.
     Surface,
 }
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => cmd::simulate::run(args),
         Command::Inspect(args) => cmd::inspect::run(args),
         Command::Identify(args) => cmd::identify::run(args),
+        Command::Sweep(args) => cmd::sweep::run(args),
         Command::Surface => {
             print!("{}", twinworm::surface::render_paper_surfaces());
             Ok(())

@@ -4,6 +4,7 @@ pub mod identify;
 pub mod inspect;
 pub mod reproduce;
 pub mod simulate;
+pub mod sweep;
 
 /// What a subcommand returns: success, or an error printed as `error: …`.
 pub type Result = std::result::Result<(), Box<dyn std::error::Error>>;

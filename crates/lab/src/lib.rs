@@ -30,3 +30,4 @@ pub mod identify;
 pub mod log;
 pub mod model;
 pub mod stability;
+pub mod sweep;
