@@ -49,6 +49,8 @@ pub enum Problem {
     BelowOne,
     /// The discrete closed loop would be unstable at this value.
     Unstable,
+    /// Outside the range its documentation gives (e.g. a filter frequency above Nyquist).
+    OutOfRange,
 }
 
 impl core::fmt::Display for ConfigError {
@@ -59,6 +61,7 @@ impl core::fmt::Display for ConfigError {
             Problem::Negative => "must be >= 0",
             Problem::BelowOne => "must be >= 1",
             Problem::Unstable => "makes the discrete closed loop unstable",
+            Problem::OutOfRange => "is outside its documented range",
         };
         write!(f, "invalid controller parameter `{}`: {what}", self.field)
     }
