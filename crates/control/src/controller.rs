@@ -4,7 +4,8 @@ use crate::{Real, axis::Saturation};
 
 /// Everything one control tick computed, for logs, plots and tests.
 ///
-/// `torque = p + d + i` before saturation; the saturated command is `torque`.
+/// `torque = p + d + i` before saturation (and before the PD family's optional torque
+/// filter, which makes `torque` the filtered command); the saturated command is `torque`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Output<F> {
     /// Torque command after saturation, N·m at the wheel.

@@ -24,6 +24,7 @@ use crate::{
     Real,
     axis::{Axis, ConfigError, Estimator, Problem, at_least_one, positive, saturate},
     controller::{Controller, Output},
+    filter::{Biquad, TorqueFilter},
 };
 
 /// Configuration of a PD loop with real-axis poles.
@@ -38,6 +39,19 @@ pub struct Config<F> {
     pub zeta: F,
     /// Timing, resolution and torque range.
     pub axis: Axis<F>,
+    /// Optional filter on the torque command `Kp·e − Kd·ω̂`, before saturation (for a
+    /// compliant drive, see [`crate::filter`]). Default `None`: the paper's law. Not checked
+    /// by the rigid-wheel stability test of [`Config::validate`].
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "no_filter", skip_serializing_if = "Option::is_none")
+    )]
+    pub torque_filter: Option<TorqueFilter<F>>,
+}
+
+#[cfg(feature = "serde")]
+fn no_filter<F>() -> Option<TorqueFilter<F>> {
+    None
 }
 
 impl<F: Real> Default for Config<F> {
@@ -47,6 +61,7 @@ impl<F: Real> Default for Config<F> {
             omega_n: F::of(100.0),
             zeta: F::one(),
             axis: Axis::default(),
+            torque_filter: None,
         }
     }
 }
@@ -72,6 +87,9 @@ impl<F: Real> Config<F> {
         positive("inertia", self.inertia)?;
         positive("omega_n", self.omega_n)?;
         at_least_one("zeta", self.zeta)?;
+        if let Some(filter) = &self.torque_filter {
+            filter.validate(self.axis.period)?;
+        }
         self.check_stable("omega_n", self.kp0())
     }
 
@@ -137,6 +155,7 @@ pub(crate) struct Law<F> {
     torque_limit: F,
     target: i64,
     pub(crate) estimator: Estimator<F>,
+    filter: Option<Biquad<F>>,
 }
 
 impl<F: Real> Law<F> {
@@ -150,6 +169,9 @@ impl<F: Real> Law<F> {
             torque_limit: config.axis.torque_limit,
             target: 0,
             estimator: Estimator::new(&config.axis),
+            filter: config
+                .torque_filter
+                .map(|f| Biquad::new(f.coefficients(config.axis.period))),
         }
     }
 
@@ -175,12 +197,17 @@ impl<F: Real> Law<F> {
         self.estimator.update(self.target, counts)
     }
 
-    /// `τ = Kp·e − Kd·ω̂`, saturated, with the current gains.
+    /// `τ = Kp·e − Kd·ω̂` (through the torque filter, if any), saturated, with the current
+    /// gains.
     #[inline]
-    pub(crate) fn output(&self, error: F, velocity: F, delta_kp: F) -> Output<F> {
+    pub(crate) fn output(&mut self, error: F, velocity: F, delta_kp: F) -> Output<F> {
         let p = self.kp * error;
         let d = -(self.kd * velocity);
-        let (torque, saturation) = saturate(p + d, self.torque_limit);
+        let command = match &mut self.filter {
+            Some(filter) => filter.update(p + d),
+            None => p + d,
+        };
+        let (torque, saturation) = saturate(command, self.torque_limit);
         Output {
             torque,
             error,
