@@ -87,8 +87,24 @@
 //! good as the stiffnesses it is computed from, which are worth identifying. At the safe gain of the default drive the spectral radius is 0.908, below its 0.930 at `Kp0`
 //! (where the slow, rigid-like poles dominate).
 
+//!
+//! # Filters in the loop
+//!
+//! [`Compensation`] adds second-order sections ([`Biquad`]) on the velocity estimate or on
+//! the torque command; [`SampledLoop::closed_loop_compensated`] appends their states to `z`,
+//! and [`critical_kp_ratio`] includes a configured `pd.torque_filter`. On the default
+//! compliant drive (first mode `ω₁` ≈ 1884 rad/s, [`ChainModel::modes`]) the plain loop
+//! goes unstable at 9.31·Kp0 through a pole near 1411 rad/s, between the loop's crossover
+//! and the mode, not at the mode itself; hence what the survey (the ignored tests of the
+//! `candidates` modules) finds: a notch at `ω₁` (ζ_p 0.5, full depth) only reaches 13.3
+//! (best over frequency, width and depth ≈ 13.9, on either path), a first-order velocity
+//! low-pass 17.2 (τ = 1 ms), a second-order low-pass ≤ 12.3, a lag on the derivative path
+//! ≤ 28, and a lag on the torque command, `(s/ω_z + 1)/(s/ω_p + 1)` with `ω_z = ω₁/4`,
+//! `ω_p = ω_z/3`, 65.3: it keeps `Kp` at DC (the stiffness against friction) and cuts the
+//! loop gain at and above the mode to a third.
+
 use nalgebra::{DMatrix, Schur};
-use twinworm_control::pd;
+use twinworm_control::{filter::TorqueFilter, pd};
 use twinworm_plant::compliant;
 
 /// `Kp / Kp0` margin of [`safe_kp_max_ratio`]: 0.5, a 6 dB gain margin (see the module docs).
@@ -147,6 +163,35 @@ impl ChainModel {
         match *self {
             Self::Rigid { inertia } | Self::Compliant { inertia, .. } => inertia,
         }
+    }
+
+    /// The undamped natural frequencies of the chain, rad/s, ascending, without the rigid-body
+    /// mode: the roots of `det(K − ω²·M)`, from the eigenvalues of `M^{−½}·K·M^{−½}` with
+    /// `M = diag(J_r, J_k, J_w)` and the stiffness matrix `K` of the module docs. Empty for
+    /// the rigid wheel or invalid parameters. The default drive: ≈ 1884 and 4222 rad/s.
+    pub fn modes(&self) -> Vec<f64> {
+        let Self::Compliant { inertia, drive, .. } = *self else {
+            return Vec::new();
+        };
+        let j = [
+            drive.rotor_inertia,
+            drive.worm_inertia,
+            inertia - drive.rotor_inertia - drive.worm_inertia,
+        ];
+        let (k1, k2) = (drive.shaft_stiffness, drive.mesh_stiffness);
+        if j.into_iter().chain([k1, k2]).any(|v| positive(v).is_none()) {
+            return Vec::new();
+        }
+        let k = [[k1, -k1, 0.0], [-k1, k1 + k2, -k2], [0.0, -k2, k2]];
+        let m = DMatrix::from_fn(3, 3, |a, b| k[a][b] / (j[a] * j[b]).sqrt());
+        let mut w: Vec<f64> = m
+            .symmetric_eigenvalues()
+            .iter()
+            .map(|&l| l.max(0.0).sqrt())
+            .collect();
+        w.sort_by(f64::total_cmp);
+        // The rigid-body mode is zero up to rounding.
+        w.into_iter().skip(1).collect()
     }
 
     /// `(A, B)` in period-scaled coordinates (time in periods, velocities as `ω·T`, input as
@@ -345,9 +390,14 @@ impl SampledLoop {
 
 /// The critical `Kp / Kp0` of the PD law of `pd` on `design`: the spectral radius of the
 /// sampled closed loop reaches 1 there (see the module docs). `None` if an input is invalid
-/// or no stable-to-unstable edge lies in `[1e-4, 1e6]`.
+/// or no stable-to-unstable edge lies in `[1e-4, 1e6]`. A `pd.torque_filter` is in the
+/// loop ([`Compensation::of_pd`]); without one this is the plain law of the module docs.
 pub fn critical_kp_ratio(design: &ChainModel, pd: &pd::Config<f64>) -> Option<f64> {
-    SampledLoop::new(design, pd)?.critical_kp_ratio()
+    let lp = SampledLoop::new(design, pd)?;
+    match pd.torque_filter {
+        None => lp.critical_kp_ratio(),
+        Some(_) => lp.critical_kp_ratio_compensated(&Compensation::of_pd(pd)),
+    }
 }
 
 /// The safe `kp_max_ratio`: [`GAIN_MARGIN`] × [`critical_kp_ratio`] (6 dB). `None` as for
@@ -355,6 +405,239 @@ pub fn critical_kp_ratio(design: &ChainModel, pd: &pd::Config<f64>) -> Option<f6
 /// the safe bound), which the fuzzy controllers' `kp_max_ratio ≥ 1` cannot express.
 pub fn safe_kp_max_ratio(design: &ChainModel, pd: &pd::Config<f64>) -> Option<f64> {
     critical_kp_ratio(design, pd).map(|r| GAIN_MARGIN * r)
+}
+
+/// A discrete second-order section in the loop (coefficients per sample, `a₀ = 1`):
+///
+/// ```text
+/// H(z) = (b₀ + b₁z⁻¹ + b₂z⁻²) / (1 + a₁z⁻¹ + a₂z⁻²)
+/// ```
+///
+/// A first-order section has `b₂ = a₂ = 0`. It is realised in the transposed direct form II,
+/// two states per section, as `twinworm_control::filter` runs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Biquad {
+    /// `(b₀, b₁, b₂)`.
+    pub b: [f64; 3],
+    /// `(a₁, a₂)`.
+    pub a: [f64; 2],
+}
+
+impl Biquad {
+    /// The section of a `twinworm_control::filter::NotchConfig`.
+    pub fn of_notch(notch: &twinworm_control::filter::NotchConfig<f64>, period: f64) -> Self {
+        Self::of_filter(&TorqueFilter::Notch(*notch), period)
+    }
+
+    /// The section a `twinworm_control::filter::TorqueFilter` runs at `period` (s).
+    pub fn of_filter(filter: &TorqueFilter<f64>, period: f64) -> Self {
+        let c = filter.coefficients(period);
+        Self {
+            b: [c.b0, c.b1, c.b2],
+            a: [c.a1, c.a2],
+        }
+    }
+
+    /// `H(e^{jωT})` as `(re, im)`.
+    pub fn response(&self, omega: f64, period: f64) -> (f64, f64) {
+        let w = omega * period;
+        let z1 = nalgebra::Complex::new(w.cos(), -w.sin()); // z⁻¹
+        let z2 = z1 * z1;
+        let one = nalgebra::Complex::new(1.0, 0.0);
+        let num = one * self.b[0] + z1 * self.b[1] + z2 * self.b[2];
+        let den = one + z1 * self.a[0] + z2 * self.a[1];
+        let h = num / den;
+        (h.re, h.im)
+    }
+}
+
+/// Linear filters added to the PD law, in series, in the order given (see
+/// [`SampledLoop::closed_loop_compensated`]):
+///
+/// ```text
+/// u_k = T(z)·(Kp·e_k − Kd·D(z)·ω̂_k)
+/// ```
+///
+/// `derivative` is `D(z)` on the velocity estimate (it feeds the derivative term only, so
+/// this is also "a filter on the velocity estimate"), `torque` is `T(z)` on the command.
+/// Empty lists are the plain law of the module docs.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Compensation {
+    /// Sections on the velocity estimate, before `Kd`.
+    pub derivative: Vec<Biquad>,
+    /// Sections on the torque command `Kp·e − Kd·ω̂`.
+    pub torque: Vec<Biquad>,
+}
+
+impl Compensation {
+    /// The plain PD law (no filter).
+    pub fn none() -> Self {
+        Self::default()
+    }
+
+    /// The filters `pd` runs: its `torque_filter`, if any.
+    pub fn of_pd(pd: &pd::Config<f64>) -> Self {
+        Self {
+            torque: pd
+                .torque_filter
+                .iter()
+                .map(|f| Biquad::of_filter(f, pd.axis.period))
+                .collect(),
+            ..Self::default()
+        }
+    }
+
+    /// One section on the torque command.
+    pub fn torque(section: Biquad) -> Self {
+        Self {
+            torque: vec![section],
+            ..Self::default()
+        }
+    }
+
+    /// One section on the velocity estimate (the derivative path).
+    pub fn derivative(section: Biquad) -> Self {
+        Self {
+            derivative: vec![section],
+            ..Self::default()
+        }
+    }
+
+    fn states(&self) -> usize {
+        2 * (self.derivative.len() + self.torque.len())
+    }
+}
+
+impl SampledLoop {
+    /// The closed-loop matrix with `comp`'s filters, on
+    /// `z = (x, y_{k−1}, ω̂_{k−1}, derivative sections' states, torque sections' states)` in
+    /// scaled coordinates (the filters are linear, so their states carry the scaled units of
+    /// their inputs). Each section runs `out = b₀·in + s₁`, `s₁' = b₁·in − a₁·out + s₂`,
+    /// `s₂' = b₂·in − a₂·out`. With no filters it is the matrix of the plain law.
+    pub fn closed_loop_compensated(&self, kp: f64, comp: &Compensation) -> DMatrix<f64> {
+        let n = self.phi.nrows();
+        let size = n + 2 + comp.states();
+        let (p, w) = (n, n + 1);
+        let kd = self.kd_factor * kp.sqrt();
+        let kps = kp * self.input_scale;
+        let kds = kd * self.input_scale / self.period;
+        let b = self.beta;
+        let unit = |i: usize| {
+            let mut r = vec![0.0; size];
+            r[i] = 1.0;
+            r
+        };
+        let comb = |terms: &[(f64, &[f64])]| -> Vec<f64> {
+            (0..size)
+                .map(|j| terms.iter().map(|(c, r)| c * r[j]).sum())
+                .collect()
+        };
+        // Rows of the next state, filled as the signals are formed.
+        let mut next: Vec<Vec<f64>> = vec![vec![0.0; size]; size];
+        let y = unit(self.output);
+        // ω̂_k·T = β(y − p) + (1 − β)w.
+        let vel = comb(&[(b, &y), (-b, &unit(p)), (1.0 - b, &unit(w))]);
+        next[p] = y.clone();
+        next[w] = vel.clone();
+        let mut state = n + 2;
+        let mut run = |sections: &[Biquad], input: Vec<f64>, next: &mut Vec<Vec<f64>>| {
+            let mut sig = input;
+            for s in sections {
+                let (s1, s2) = (state, state + 1);
+                state += 2;
+                let out = comb(&[(s.b[0], &sig), (1.0, &unit(s1))]);
+                next[s1] = comb(&[(s.b[1], &sig), (-s.a[0], &out), (1.0, &unit(s2))]);
+                next[s2] = comb(&[(s.b[2], &sig), (-s.a[1], &out)]);
+                sig = out;
+            }
+            sig
+        };
+        let d = run(&comp.derivative, vel, &mut next);
+        let v = comb(&[(-kps, &y), (-kds, &d)]);
+        let u = run(&comp.torque, v, &mut next);
+        for (i, row) in next.iter_mut().enumerate().take(n) {
+            for (j, r) in row.iter_mut().enumerate().take(n) {
+                *r += self.phi[(i, j)];
+            }
+            for (j, uj) in u.iter().enumerate() {
+                row[j] += self.gamma[i] * uj;
+            }
+        }
+        DMatrix::from_fn(size, size, |i, j| next[i][j])
+    }
+
+    /// Spectral radius of the loop with `comp` at `kp` (N·m/rad); `None` as for
+    /// [`SampledLoop::spectral_radius`].
+    pub fn spectral_radius_compensated(&self, kp: f64, comp: &Compensation) -> Option<f64> {
+        (kp.is_finite() && kp >= 0.0).then_some(())?;
+        spectral_radius_of(self.closed_loop_compensated(kp, comp))
+    }
+
+    /// The critical `Kp / Kp0` of the loop with `comp`, found as [`SampledLoop::critical_kp_ratio`]
+    /// finds the plain one.
+    pub fn critical_kp_ratio_compensated(&self, comp: &Compensation) -> Option<f64> {
+        let stable = |r: f64| {
+            self.spectral_radius_compensated(r * self.kp0, comp)
+                .map(|rho| rho < 1.0)
+        };
+        first_stable_edge(&stable)
+    }
+}
+
+/// [`critical_kp_ratio`] with the filters of `comp` in the loop.
+pub fn critical_kp_ratio_with(
+    design: &ChainModel,
+    pd: &pd::Config<f64>,
+    comp: &Compensation,
+) -> Option<f64> {
+    SampledLoop::new(design, pd)?.critical_kp_ratio_compensated(comp)
+}
+
+/// [`safe_kp_max_ratio`] with the filters of `comp` in the loop.
+pub fn safe_kp_max_ratio_with(
+    design: &ChainModel,
+    pd: &pd::Config<f64>,
+    comp: &Compensation,
+) -> Option<f64> {
+    critical_kp_ratio_with(design, pd, comp).map(|r| GAIN_MARGIN * r)
+}
+
+fn spectral_radius_of(m: DMatrix<f64>) -> Option<f64> {
+    let n = m.nrows();
+    let schur = Schur::try_new(m, f64::EPSILON, 1000 * n)?;
+    let rho = schur
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    rho.is_finite().then_some(rho)
+}
+
+/// The scan and bisection of the module docs on a stability predicate of `Kp / Kp0`.
+fn first_stable_edge(stable: &dyn Fn(f64) -> Option<bool>) -> Option<f64> {
+    let step = 2f64.powf(1.0 / PER_OCTAVE);
+    let mut ratio = RATIO_MIN;
+    let mut last_stable = None;
+    while ratio <= RATIO_MAX {
+        match (stable(ratio)?, last_stable) {
+            (true, _) => last_stable = Some(ratio),
+            (false, Some(mut lo)) => {
+                let mut hi = ratio;
+                while hi - lo > BISECT_TOL * hi {
+                    let mid = 0.5 * (lo + hi);
+                    if stable(mid)? {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return Some(0.5 * (lo + hi));
+            }
+            (false, None) => {}
+        }
+        ratio *= step;
+    }
+    None
 }
 
 fn positive(v: f64) -> Option<()> {
@@ -542,5 +825,286 @@ mod tests {
         let safe = safe_kp_max_ratio(&ChainModel::Rigid { inertia: 1.62 }, &pd).unwrap();
         let crit = critical_kp_ratio(&ChainModel::Rigid { inertia: 1.62 }, &pd).unwrap();
         assert_eq!(safe, GAIN_MARGIN * crit);
+    }
+}
+
+#[cfg(test)]
+mod candidates_support {
+    use super::*;
+    use twinworm_control::filter::NotchConfig;
+
+    pub fn notch(w0: f64, zeta: f64, depth: f64) -> Biquad {
+        Biquad::of_notch(
+            &NotchConfig {
+                frequency: w0,
+                damping: zeta,
+                depth,
+            },
+            1e-3,
+        )
+    }
+
+    /// First-order section of `(s/z + 1)/(s/p + 1)` (unit DC gain) by the bilinear transform.
+    pub fn lead_lag(zero: f64, pole: f64, t: f64) -> Biquad {
+        let c = 2.0 / t;
+        let (n0, n1) = (c / zero + 1.0, 1.0 - c / zero);
+        let (d0, d1) = (c / pole + 1.0, 1.0 - c / pole);
+        Biquad {
+            b: [n0 / d0, n1 / d0, 0.0],
+            a: [d1 / d0, 0.0],
+        }
+    }
+
+    /// Second-order low-pass `ωc²/(s² + 2ζωc·s + ωc²)`, bilinear, prewarped at `ωc`.
+    pub fn low_pass2(wc: f64, zeta: f64, t: f64) -> Biquad {
+        let k = wc / (0.5 * wc * t).tan();
+        let d0 = k * k + 2.0 * zeta * wc * k + wc * wc;
+        let w2 = wc * wc;
+        Biquad {
+            b: [w2 / d0, 2.0 * w2 / d0, w2 / d0],
+            a: [
+                2.0 * (w2 - k * k) / d0,
+                (k * k - 2.0 * zeta * wc * k + w2) / d0,
+            ],
+        }
+    }
+}
+
+#[cfg(test)]
+mod candidates {
+    //! The compensators weighed for the compliant drive (printed; run with `--nocapture`).
+    use super::candidates_support::*;
+    use super::*;
+
+    #[test]
+    #[ignore = "survey; prints the critical Kp/Kp0 of each candidate"]
+    fn stability_candidate_survey() {
+        let p = compliant::Params::default();
+        let model = ChainModel::compliant(&p);
+        let pd = pd::Config::<f64>::default();
+        let lp = SampledLoop::new(&model, &pd).unwrap();
+        let modes = model.modes();
+        eprintln!("modes {modes:?} rad/s");
+        let w1 = modes[0];
+        let t = 1e-3;
+        let crit = |c: &Compensation| lp.critical_kp_ratio_compensated(c).unwrap_or(f64::NAN);
+        eprintln!("plain {:.3}", crit(&Compensation::none()));
+        let aliased = 2.0 * core::f64::consts::PI / t - modes[1];
+        eprintln!("second mode aliased to {aliased:.0} rad/s");
+        for &w in &[0.8 * w1, 0.9 * w1, w1, 1.1 * w1, aliased] {
+            for &z in &[0.1, 0.2, 0.3, 0.5, 0.7, 1.0] {
+                for &d in &[0.0, 0.1] {
+                    let n = notch(w, z, d);
+                    eprintln!(
+                        "notch ω {w:.0} ζ {z} d {d}: torque {:.3}, derivative {:.3}",
+                        crit(&Compensation::torque(n)),
+                        crit(&Compensation::derivative(n))
+                    );
+                }
+            }
+        }
+        for &(z, pl) in &[
+            (50.0, 500.0),
+            (100.0, 1000.0),
+            (300.0, 3000.0),
+            (500.0, 1500.0),
+            (1000.0, 300.0),
+            (2000.0, 500.0),
+            (1500.0, 700.0),
+            (3000.0, 1000.0),
+        ] {
+            let l = lead_lag(z, pl, t);
+            eprintln!(
+                "lead/lag zero {z} pole {pl}: derivative {:.3}, torque {:.3}",
+                crit(&Compensation::derivative(l)),
+                crit(&Compensation::torque(l))
+            );
+        }
+        for &tau in &[1e-4, 3e-4, 5e-4, 1e-3, 2e-3] {
+            let mut q = pd;
+            q.axis.velocity_filter_tau = tau;
+            eprintln!(
+                "velocity τ {tau}: {:.3}",
+                critical_kp_ratio(&model, &q).unwrap_or(f64::NAN)
+            );
+        }
+        for &wc in &[300.0, 600.0, 1000.0, 1500.0, 2500.0] {
+            for &z in &[0.5, 0.7, 1.0] {
+                let l = low_pass2(wc, z, t);
+                eprintln!(
+                    "2nd-order low-pass ωc {wc} ζ {z}: derivative {:.3}, torque {:.3}",
+                    crit(&Compensation::derivative(l)),
+                    crit(&Compensation::torque(l))
+                );
+            }
+        }
+        let both = Compensation {
+            torque: vec![notch(w1, 0.5, 0.0), notch(aliased, 0.3, 0.0)],
+            derivative: vec![],
+        };
+        eprintln!("two notches (ω1, aliased ω2) on torque: {:.3}", crit(&both));
+    }
+}
+
+#[cfg(test)]
+mod candidates2 {
+    use super::candidates_support::*;
+    use super::*;
+
+    #[test]
+    #[ignore = "survey"]
+    fn stability_candidate_survey_lag() {
+        let p = compliant::Params::default();
+        let model = ChainModel::compliant(&p);
+        let pd = pd::Config::<f64>::default();
+        let lp = SampledLoop::new(&model, &pd).unwrap();
+        let w1 = model.modes()[0];
+        let t = 1e-3;
+        let crit = |c: &Compensation| lp.critical_kp_ratio_compensated(c).unwrap_or(f64::NAN);
+        for &zero in &[500.0, 700.0, 1000.0, 1500.0, 2000.0, 3000.0] {
+            for &ratio in &[0.1, 0.2, 0.3, 0.5] {
+                let l = lead_lag(zero, ratio * zero, t);
+                let c = Compensation::torque(l);
+                let r = crit(&c);
+                let rho20 = lp
+                    .spectral_radius_compensated(20.0 * pd.kp0(), &c)
+                    .unwrap_or(f64::NAN);
+                let cn = Compensation {
+                    torque: vec![l, notch(w1, 0.5, 0.0)],
+                    derivative: vec![],
+                };
+                let cd = Compensation::derivative(l);
+                eprintln!(
+                    "lag z {zero} p {:.0}: torque {r:.2} (ρ@20 {rho20:.4}), +notch {:.2}, on derivative {:.2}",
+                    ratio * zero,
+                    crit(&cn),
+                    crit(&cd)
+                );
+            }
+        }
+        for &(wc, z) in &[(1000.0, 0.5), (1500.0, 0.3), (800.0, 0.7)] {
+            let l = low_pass2(wc, z, t);
+            let c = Compensation {
+                torque: vec![l],
+                derivative: vec![],
+            };
+            eprintln!("lp2 torque {wc} {z}: {:.2}", crit(&c));
+        }
+        // Where the instability is: eigenvalue angle at the critical gain.
+        for (name, c) in [
+            ("plain", Compensation::none()),
+            ("notch", Compensation::torque(notch(w1, 0.5, 0.0))),
+            (
+                "lag 1000/300",
+                Compensation::torque(lead_lag(1000.0, 300.0, t)),
+            ),
+        ] {
+            let r = crit(&c);
+            let m = lp.closed_loop_compensated(r * pd.kp0() * 1.001, &c);
+            let ev = m.complex_eigenvalues();
+            let worst = ev
+                .iter()
+                .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                .unwrap();
+            eprintln!(
+                "{name}: critical {r:.2}, unstable pole |z| {:.4} at {:.0} rad/s",
+                worst.norm(),
+                worst.arg().abs() / t
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod compensated_tests {
+    use super::*;
+    use twinworm_control::filter::{LeadLagConfig, NotchConfig};
+
+    #[test]
+    fn stability_compensated_loop_without_filters_is_the_plain_one() {
+        let pd = pd::Config::<f64>::default();
+        let model = ChainModel::compliant(&compliant::Params::default());
+        let lp = SampledLoop::new(&model, &pd).unwrap();
+        let kp = 3.0 * pd.kp0();
+        assert_eq!(
+            lp.closed_loop_compensated(kp, &Compensation::none()),
+            lp.closed_loop(kp)
+        );
+        // A unit section (H = 1) on either path changes no eigenvalue.
+        let unit = Biquad {
+            b: [1.0, 0.0, 0.0],
+            a: [0.0, 0.0],
+        };
+        let rho = lp.spectral_radius(kp).unwrap();
+        for c in [Compensation::torque(unit), Compensation::derivative(unit)] {
+            let r = lp.spectral_radius_compensated(kp, &c).unwrap();
+            assert!((r - rho).abs() < 1e-12, "{r} vs {rho}");
+        }
+    }
+
+    #[test]
+    fn stability_modes_of_the_default_chain() {
+        let model = ChainModel::compliant(&compliant::Params::default());
+        let w = model.modes();
+        assert_eq!(w.len(), 2);
+        // Independent: det(K − ω²M) = 0 at each mode.
+        let (j, k1, k2) = ([0.8, 0.5, 0.32], 5e6, 1e6);
+        for wi in &w {
+            let l = wi * wi;
+            let m = nalgebra::Matrix3::new(
+                k1 - l * j[0],
+                -k1,
+                0.0,
+                -k1,
+                k1 + k2 - l * j[1],
+                -k2,
+                0.0,
+                -k2,
+                k2 - l * j[2],
+            );
+            assert!(
+                m.determinant().abs() < 1e-9 * k1 * k1 * k2,
+                "{wi}: {}",
+                m.determinant()
+            );
+        }
+        assert!(
+            (w[0] - 1884.0).abs() < 1.0 && (w[1] - 4222.0).abs() < 1.0,
+            "{w:?}"
+        );
+        assert!(ChainModel::Rigid { inertia: 1.62 }.modes().is_empty());
+    }
+
+    /// The lag raises the critical gain far more than the notch (the survey of the module
+    /// `candidates`), and `critical_kp_ratio` sees a configured `torque_filter`.
+    #[test]
+    fn stability_filters_raise_the_compliant_bound() {
+        let model = ChainModel::compliant(&compliant::Params::default());
+        let w1 = model.modes()[0];
+        let plain = critical_kp_ratio(&model, &pd::Config::default()).unwrap();
+        let with = |f: TorqueFilter<f64>| {
+            let pd = pd::Config::<f64> {
+                torque_filter: Some(f),
+                ..Default::default()
+            };
+            let r = critical_kp_ratio(&model, &pd).unwrap();
+            let lp = SampledLoop::new(&model, &pd).unwrap();
+            assert_eq!(
+                Some(r),
+                lp.critical_kp_ratio_compensated(&Compensation::of_pd(&pd))
+            );
+            r
+        };
+        let notch = with(TorqueFilter::Notch(NotchConfig {
+            frequency: w1,
+            damping: 0.5,
+            depth: 0.0,
+        }));
+        let lag = with(TorqueFilter::LeadLag(LeadLagConfig {
+            zero: w1 / 4.0,
+            pole: w1 / 12.0,
+        }));
+        eprintln!("compliant critical Kp/Kp0: plain {plain:.3}, notch {notch:.3}, lag {lag:.3}");
+        assert!(notch > 1.3 * plain && lag > 6.0 * plain && lag > 4.0 * notch);
     }
 }
