@@ -4,7 +4,9 @@ use super::progress_bar;
 use std::path::{Path, PathBuf};
 use twinworm::{
     lab::{
-        experiment::{self, Controllers, FrictionModel, PlantModel, Protocol, TablePlan},
+        experiment::{
+            self, ComplianceFilter, Controllers, FrictionModel, PlantModel, Protocol, TablePlan,
+        },
         identify,
         log::{RunConfig, log_table},
         model::Model,
@@ -23,6 +25,17 @@ pub enum Plants {
     Compliant,
     /// Both, printed side by side with the paper's figures.
     Both,
+}
+
+/// The `--compliance-filter` choices (see `Controllers::with_compliance_filter`).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Filter {
+    /// The paper's law, no filter.
+    None,
+    /// A notch at the compliant chain's first mode.
+    Notch,
+    /// A lag below the compliant chain's first mode.
+    Lag,
 }
 
 /// Arguments of `reproduce`.
@@ -58,6 +71,11 @@ pub struct Args {
     /// Design from the simulator's true parameters instead of an identified model.
     #[arg(long)]
     true_model: bool,
+    /// Filter on the torque command of the PD family against the drive's compliance,
+    /// designed from the first mode of the compliant chain, with the fuzzy gain bound
+    /// re-derived with the filter in the loop (the rigid table is unchanged).
+    #[arg(long, value_enum, default_value = "none")]
+    compliance_filter: Filter,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -101,8 +119,14 @@ pub fn run(args: Args) -> super::Result {
                 drive: *drive,
             }),
         };
+        let filter = match args.compliance_filter {
+            Filter::None => ComplianceFilter::None,
+            Filter::Notch => ComplianceFilter::Notch,
+            Filter::Lag => ComplianceFilter::Lag,
+        };
         let controllers = Controllers::default()
             .designed_for(&design)
+            .with_compliance_filter(&chain, filter)
             .bounded_for(&chain);
         eprintln!(
             "design: Kp_max = {:.2}·Kp0 on the {} plant (sampled-loop limit {:.2}·Kp0, margin {})",

@@ -18,6 +18,7 @@ pub mod table;
 use classes::PositionClass;
 use rayon::prelude::*;
 use twinworm_control::{
+    filter::{LeadLagConfig, NotchConfig, TorqueFilter},
     fuzzy1, fuzzy2, pd, pdf,
     run::MoveResult,
     sim::{self, Move},
@@ -166,6 +167,52 @@ impl Controllers {
         self
     }
 
+    /// The same configurations with a torque filter against the compliance of `chain` on
+    /// the PD family (PD, fuzzy-1, fuzzy-2; PDF unchanged), designed from the chain's first
+    /// undamped mode `ω₁` ([`ChainModel::modes`](crate::stability::ChainModel::modes)), and
+    /// the fuzzy gain bounds re-derived with the filter in the sampled loop
+    /// ([`Controllers::bounded_for`], which sees `pd.torque_filter`):
+    ///
+    /// - [`ComplianceFilter::Notch`]: a full notch at `ω₁`, pole damping 0.5;
+    /// - [`ComplianceFilter::Lag`]: the lag `(s/ω_z + 1)/(s/ω_p + 1)` with `ω_z = ω₁/4`,
+    ///   `ω_p = ω_z/3`: the DC stiffness `Kp` against friction is kept, the loop gain at and
+    ///   above the mode is cut to a third.
+    ///
+    /// Call it before any [`Controllers::bounded_for`]: the bound is the smaller of the
+    /// configured one and the filtered loop's safe one.
+    ///
+    /// Unchanged (no filter) when the chain has no mode (the rigid wheel) or the mode is not
+    /// below the Nyquist frequency.
+    pub fn with_compliance_filter(
+        mut self,
+        chain: &crate::stability::ChainModel,
+        filter: ComplianceFilter,
+    ) -> Self {
+        let period = self.fuzzy2.pd.axis.period;
+        let Some(&w1) = chain.modes().first() else {
+            return self;
+        };
+        let design = match filter {
+            ComplianceFilter::None => return self,
+            ComplianceFilter::Notch => TorqueFilter::Notch(NotchConfig {
+                frequency: w1,
+                damping: 0.5,
+                depth: 0.0,
+            }),
+            ComplianceFilter::Lag => TorqueFilter::LeadLag(LeadLagConfig {
+                zero: w1 / 4.0,
+                pole: w1 / 12.0,
+            }),
+        };
+        if design.validate(period).is_err() {
+            return self;
+        }
+        self.pd.torque_filter = Some(design);
+        self.fuzzy1.pd.torque_filter = Some(design);
+        self.fuzzy2.pd.torque_filter = Some(design);
+        self.bounded_for(chain)
+    }
+
     /// Checks every configuration.
     pub fn validate(&self) -> Result<(), twinworm_control::ConfigError> {
         self.pd.validate()?;
@@ -173,6 +220,18 @@ impl Controllers {
         self.fuzzy2.validate()?;
         self.pdf.validate()
     }
+}
+
+/// Which filter [`Controllers::with_compliance_filter`] puts on the torque command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ComplianceFilter {
+    /// None: the paper's law.
+    #[default]
+    None,
+    /// A notch at the chain's first mode.
+    Notch,
+    /// A lag whose corners sit below the chain's first mode.
+    Lag,
 }
 
 /// Move geometry and repetition counts of the protocol.
