@@ -5,6 +5,12 @@
 //! form of `Params` ([`fields`]): adding a field to the plant crate adds its keyword here. A
 //! validation error of the plant crate, which names the serde path (`actuator.torque_limit`),
 //! is reported under the keyword (`torque_limit`); `Plant.PATHS` maps one to the other.
+//!
+//! `Plant(compliant=True, mesh_stiffness=1.2e6)` is the compliant three-body drive of
+//! `twinworm_plant::compliant`: the same rigid keywords plus one per field of
+//! [`Drive`], derived the same way from its serde form ([`drive_fields`]), so a new drive field
+//! is a new keyword with no edit here; `Plant.DRIVE_PATHS` maps them to the paths its
+//! validation errors name (`drive.mesh_stiffness`).
 
 use crate::convert::{integer, number, sequence, string, type_name, value_error};
 use crate::error::Error;
@@ -14,7 +20,8 @@ use pyo3::types::{PyDict, PyTuple};
 use serde_json::Value;
 use std::sync::OnceLock;
 use twinworm_control::sim::PositionClass;
-use twinworm_lab::experiment::{FrictionModel, classes};
+use twinworm_lab::experiment::{FrictionModel, PlantModel, classes};
+use twinworm_plant::compliant::{self, Drive};
 use twinworm_plant::{DacResolution, Harmonic, MAX_HARMONICS, Params, Profile, Worm};
 
 /// The friction model of a simulation: one of the laboratory's [`FrictionModel`]s, or no
@@ -211,56 +218,80 @@ fn rule_keyword(path: &str, keys: &[String]) -> String {
     }
 }
 
+/// The parameters of the serde form `text`/`default` of one struct, in declaration order;
+/// their keywords by [`rule_keyword`], spelt out in full (`prefix` and the keys) when the rule
+/// names one like an earlier field or one of `taken`. `path_prefix` goes before each path.
+fn collect_fields(text: &str, default: &Value, path_prefix: &str, taken: &[Field]) -> Vec<Field> {
+    let mut out: Vec<Field> = Vec::new();
+    for keys in key_paths_in_order(text) {
+        let path = keys.join(".");
+        // Inside a value already taken (a profile's mean, a DAC's bits).
+        if out
+            .iter()
+            .any(|f| path.starts_with(&format!("{}.", f.keys.join("."))))
+        {
+            continue;
+        }
+        let Some(node) = node(default, &keys) else {
+            continue;
+        };
+        let kind = match node {
+            Value::Number(n) if n.is_f64() => Kind::Float,
+            Value::Number(_) => Kind::Integer,
+            Value::Object(_) | Value::String(_)
+                if serde_json::from_value::<Profile>(node.clone()).is_ok() =>
+            {
+                Kind::Profile
+            }
+            Value::Object(_) | Value::String(_)
+                if serde_json::from_value::<DacResolution>(node.clone()).is_ok() =>
+            {
+                Kind::Dac
+            }
+            // A section: its fields follow.
+            _ => continue,
+        };
+        let full_path = format!("{path_prefix}{path}");
+        let mut keyword = rule_keyword(&full_path, &keys);
+        if out.iter().chain(taken).any(|f| f.keyword == keyword) {
+            // Two fields the rule names alike: the later one is spelt out in full.
+            keyword = full_path.replace('.', "_");
+        }
+        out.push(Field {
+            keyword,
+            path: full_path,
+            keys,
+            kind,
+        });
+    }
+    out
+}
+
 /// Every parameter of [`Params`], in declaration order, from its serde form: a new field of
 /// the plant crate is a new keyword here with no edit.
 pub fn fields() -> &'static [Field] {
     static FIELDS: OnceLock<Vec<Field>> = OnceLock::new();
     FIELDS.get_or_init(|| {
-        let default = tree(&Params::DEFAULT);
         let text = serde_json::to_string(&Params::DEFAULT).unwrap_or_default();
-        let mut out: Vec<Field> = Vec::new();
-        for keys in key_paths_in_order(&text) {
-            let path = keys.join(".");
-            // Inside a value already taken (a profile's mean, a DAC's bits).
-            if out
-                .iter()
-                .any(|f| path.starts_with(&format!("{}.", f.path)))
-            {
-                continue;
-            }
-            let Some(node) = node(&default, &keys) else {
-                continue;
-            };
-            let kind = match node {
-                Value::Number(n) if n.is_f64() => Kind::Float,
-                Value::Number(_) => Kind::Integer,
-                Value::Object(_) | Value::String(_)
-                    if serde_json::from_value::<Profile>(node.clone()).is_ok() =>
-                {
-                    Kind::Profile
-                }
-                Value::Object(_) | Value::String(_)
-                    if serde_json::from_value::<DacResolution>(node.clone()).is_ok() =>
-                {
-                    Kind::Dac
-                }
-                // A section: its fields follow.
-                _ => continue,
-            };
-            let mut keyword = rule_keyword(&path, &keys);
-            if out.iter().any(|f| f.keyword == keyword) {
-                // Two fields the rule names alike: the later one is spelt out in full.
-                keyword = keys.join("_");
-            }
-            out.push(Field {
-                keyword,
-                path,
-                keys,
-                kind,
-            });
-        }
-        out
+        collect_fields(&text, &tree(&Params::DEFAULT), "", &[])
     })
+}
+
+/// Every parameter of the compliant [`Drive`], in declaration order, from its serde form, as
+/// [`fields`] for the rigid ones: a new field of `Drive` is a new keyword with no edit. The
+/// paths are those of `twinworm_plant::compliant::Params` (`drive.mesh_stiffness`), which its
+/// validation errors name; the keys index the tree of the `Drive` alone.
+pub fn drive_fields() -> &'static [Field] {
+    static FIELDS: OnceLock<Vec<Field>> = OnceLock::new();
+    FIELDS.get_or_init(|| {
+        let text = serde_json::to_string(&Drive::DEFAULT).unwrap_or_default();
+        collect_fields(&text, &drive_tree(&Drive::DEFAULT), "drive.", fields())
+    })
+}
+
+/// The serde tree of a drive (exact, as [`tree`]).
+fn drive_tree(d: &Drive) -> Value {
+    serde_json::to_value(d).unwrap_or(Value::Null)
 }
 
 /// The node at `keys` of `tree`.
@@ -272,14 +303,22 @@ fn field(keyword: &str) -> Option<&'static Field> {
     fields().iter().find(|f| f.keyword == keyword)
 }
 
+fn drive_field(keyword: &str) -> Option<&'static Field> {
+    drive_fields().iter().find(|f| f.keyword == keyword)
+}
+
+/// The rigid parameters and the drive's, for looking up a path.
+fn all_fields() -> impl Iterator<Item = &'static Field> {
+    fields().iter().chain(drive_fields())
+}
+
 /// The Python keyword(s) of a serde path: a parameter's keyword, or those of every parameter
 /// under a section (`friction.worm_a`: `static_friction_a/dynamic_friction_a`).
 pub fn keyword_of(path: &str) -> String {
-    if let Some(f) = fields().iter().find(|f| f.path == path) {
+    if let Some(f) = all_fields().find(|f| f.path == path) {
         return f.keyword.clone();
     }
-    let under: Vec<&str> = fields()
-        .iter()
+    let under: Vec<&str> = all_fields()
         .filter(|f| f.path.starts_with(&format!("{path}.")))
         .map(|f| f.keyword.as_str())
         .collect();
@@ -442,25 +481,34 @@ pub fn get_param<'py>(py: Python<'py>, p: &Params, name: &str) -> PyResult<Bound
     to_py(py, f, node(&t, &f.keys).unwrap_or(&Value::Null))
 }
 
-/// `p` with the keyword parameters `kw` set (each checked as it is set; values by
-/// [`Params::validate`] afterwards).
-pub fn set_params<'py>(
-    p: &Params,
-    kw: impl IntoIterator<Item = (String, Bound<'py, PyAny>)>,
-) -> PyResult<Params> {
-    let mut t = tree(p);
-    let mut out = *p;
-    for (name, v) in kw {
-        let Some(f) = field(&name) else {
-            return Err(PyTypeError::new_err(format!(
-                "Plant() got an unexpected keyword argument {name:?} (parameters: {})",
-                fields()
-                    .iter()
-                    .map(|f| f.keyword.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )));
-        };
+/// The TypeError of an unknown keyword, listing the known ones.
+fn unknown_keyword(name: &str) -> PyErr {
+    PyTypeError::new_err(format!(
+        "Plant() got an unexpected keyword argument {name:?} (parameters: model, compliant, {}; \
+         with compliant=True also {})",
+        fields()
+            .iter()
+            .map(|f| f.keyword.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        drive_fields()
+            .iter()
+            .map(|f| f.keyword.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    ))
+}
+
+/// `value` (serde tree `t`) with the parameters `kw` set, each checked as it is set (its
+/// Python type and shape, then its width by deserializing with `from`).
+fn set_in<'py, T>(
+    mut t: Value,
+    value: T,
+    kw: impl IntoIterator<Item = (&'static Field, Bound<'py, PyAny>)>,
+    from: impl Fn(Value) -> Result<T, serde_json::Error>,
+) -> PyResult<T> {
+    let mut out = value;
+    for (f, v) in kw {
         let value = from_py(f, &v)?;
         let mut slot = &mut t;
         for k in &f.keys {
@@ -470,9 +518,35 @@ pub fn set_params<'py>(
         }
         *slot = value;
         // Deserializing checks what the Python value cannot show (an integer's width).
-        out = serde_json::from_value(t.clone()).map_err(|e| value_error(format!("{name}: {e}")))?;
+        out = from(t.clone()).map_err(|e| value_error(format!("{}: {e}", f.keyword)))?;
     }
     Ok(out)
+}
+
+/// `p` with the keyword parameters `kw` set (each checked as it is set; values by
+/// [`Params::validate`] afterwards).
+pub fn set_params<'py>(
+    p: &Params,
+    kw: impl IntoIterator<Item = (String, Bound<'py, PyAny>)>,
+) -> PyResult<Params> {
+    let kw = kw
+        .into_iter()
+        .map(|(name, v)| {
+            field(&name)
+                .map(|f| (f, v))
+                .ok_or_else(|| unknown_keyword(&name))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    set_in(tree(p), *p, kw, serde_json::from_value)
+}
+
+/// `d` with the drive keyword parameters `kw` set (values by
+/// `twinworm_plant::compliant::Params::validate` afterwards).
+pub fn set_drive<'py>(
+    d: &Drive,
+    kw: impl IntoIterator<Item = (&'static Field, Bound<'py, PyAny>)>,
+) -> PyResult<Drive> {
+    set_in(drive_tree(d), *d, kw, serde_json::from_value)
 }
 
 /// Parses a worm name.
@@ -504,47 +578,184 @@ pub fn position_class(s: &str) -> Result<PositionClass, String> {
         })
 }
 
+/// What each drive parameter is, by serde path, for `Plant.DRIVE_PARAMETERS` (help text only,
+/// as [`DESCRIPTIONS`]; the units and ranges are those documented on
+/// `twinworm_plant::compliant::Drive`).
+const DRIVE_DESCRIPTIONS: &[(&str, &str)] = &[
+    (
+        "drive.rotor_inertia",
+        "rotor inertia J_r at the wheel, kg·m²",
+    ),
+    (
+        "drive.worm_inertia",
+        "inertia J_k of both worms and their clutches at the wheel, kg·m²",
+    ),
+    (
+        "drive.shaft_stiffness",
+        "shaft and clutch stiffness k1 (rotor to worms), N·m/rad at the wheel",
+    ),
+    (
+        "drive.mesh_stiffness",
+        "worm-wheel mesh and thrust bearing stiffness k2, N·m/rad",
+    ),
+    ("drive.damping_ratio", "damping ratio ζ of each coupling"),
+    (
+        "drive.dead_band",
+        "full width 2b of the clutch-handover dead band in θ_r − θ_k, rad",
+    ),
+    (
+        "drive.rotor_friction",
+        "share of the mean friction carried by the rotor (Coulomb)",
+    ),
+    (
+        "drive.wheel_friction",
+        "share of the mean friction carried by the table bearing (Coulomb)",
+    ),
+    (
+        "drive.amplifier_offset",
+        "amplifier torque offset, N·m at the wheel",
+    ),
+    (
+        "drive.cogging_amplitude",
+        "motor cogging amplitude T_c, N·m at the wheel",
+    ),
+    (
+        "drive.cogging_periods",
+        "cogging periods P per motor revolution",
+    ),
+];
+
+/// `(keyword, description)` of each field, the description from `descriptions` or the path.
+fn described(fields: &[Field], descriptions: &[(&str, &str)]) -> Vec<(String, String)> {
+    fields
+        .iter()
+        .map(|f| {
+            let what = descriptions
+                .iter()
+                .find(|(p, _)| *p == f.path)
+                .map_or_else(|| f.path.clone(), |(_, d)| (*d).to_string());
+            (f.keyword.clone(), what)
+        })
+        .collect()
+}
+
 /// The simulated twin-worm index table: every parameter of the plant crate by keyword, and
-/// the friction model.
+/// the friction model; with ``compliant=True`` the three-body compliant drive
+/// (``twinworm_plant::compliant``) instead of the rigid wheel.
 ///
 /// Args:
 ///     model: ``"karnopp"`` (default, the paper's), ``"lugre"``, ``"stribeck"`` or
-///         ``"frictionless"``.
+///         ``"frictionless"``; the compliant drive has Karnopp contacts only.
+///     compliant: ``True`` for the compliant drive: rotor, worm group and wheel on two
+///         springs, with the clutch-handover dead band (default ``False``, the rigid wheel).
 ///     **params: any of ``Plant.PARAMETERS`` (defaults: those of ``twinworm_plant::Params``,
 ///         documented there with their units); friction profiles are a number (flat) or ``(mean, ((order, amplitude, phase), ...))`` with at most 4
-///         harmonics, ``T(θ) = mean + Σ a·cos(k·θ − φ)``.
+///         harmonics, ``T(θ) = mean + Σ a·cos(k·θ − φ)``. With ``compliant=True`` also any
+///         of ``Plant.DRIVE_PARAMETERS`` (defaults: ``twinworm_plant::compliant::Drive``);
+///         ``inertia`` is then the total of rotor, worms and wheel.
 ///
 /// Raises:
-///     ValueError: naming the parameter, if a value is invalid (NaN, out of range...).
+///     ValueError: naming the parameter, if a value is invalid (NaN, out of range...), or
+///         a drive parameter given for the rigid plant.
 ///     TypeError: for an unknown keyword.
 ///
 /// >>> import pytwinworm as tw
 /// >>> tw.Plant(inertia=2.0).inertia
 /// 2.0
+/// >>> tw.Plant(compliant=True, mesh_stiffness=1.2e6).mesh_stiffness
+/// 1200000.0
 #[pyclass(frozen, name = "Plant", module = "pytwinworm")]
 #[derive(Debug, Clone, PartialEq)]
 pub struct PyPlant {
-    /// The parameters (validated).
+    /// The parameters (validated); with a drive, the compliant plant's rigid part.
     pub params: Params,
-    /// The friction model.
+    /// The friction model (Karnopp with a drive).
     pub model: Model,
+    /// The compliant drive; `None`: the rigid wheel.
+    pub drive: Option<Drive>,
 }
 
 impl PyPlant {
-    /// A validated plant.
+    /// A validated rigid plant.
     pub fn new_checked(params: Params, model: Model) -> PyResult<Self> {
-        params.validate().map_err(Error::from)?;
-        Ok(Self { params, model })
+        Self::with_drive_checked(params, model, None)
+    }
+
+    /// A validated plant, compliant if `drive` is given (then Karnopp only, and buildable:
+    /// its sub-step count within the plant's limit).
+    pub fn with_drive_checked(
+        params: Params,
+        model: Model,
+        drive: Option<Drive>,
+    ) -> PyResult<Self> {
+        match drive {
+            None => params.validate().map_err(Error::from)?,
+            Some(drive) => {
+                if model != Model::Friction(FrictionModel::Karnopp) {
+                    return Err(value_error(format!(
+                        "model: the compliant drive has Karnopp contacts only, got model={:?}",
+                        model.name()
+                    )));
+                }
+                let p = compliant::Params {
+                    rigid: params,
+                    drive,
+                };
+                compliant::Plant::new(p, 0).map_err(Error::from)?;
+            }
+        }
+        Ok(Self {
+            params,
+            model,
+            drive,
+        })
+    }
+
+    /// The compliant plant's parameters, `None` for the rigid wheel.
+    pub fn compliant_params(&self) -> Option<compliant::Params> {
+        self.drive.map(|drive| compliant::Params {
+            rigid: self.params,
+            drive,
+        })
+    }
+
+    /// The laboratory's simulator choice for this plant.
+    pub fn plant_model(&self) -> PlantModel {
+        self.drive.map_or(PlantModel::Rigid, PlantModel::Compliant)
     }
 
     fn with_kwargs(&self, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut model = self.model;
+        let mut drive = self.drive;
         let mut changed = Vec::new();
+        let mut drive_changed = Vec::new();
         if let Some(kw) = kwargs {
+            // `compliant` first: it decides whether the drive keywords apply.
+            if let Some(v) = kw.get_item("compliant")? {
+                let on: bool = v.extract().map_err(|_| {
+                    value_error(format!(
+                        "compliant: expected True or False, got {}",
+                        type_name(&v)
+                    ))
+                })?;
+                drive = match (on, drive) {
+                    (true, Some(d)) => Some(d),
+                    (true, None) => Some(Drive::DEFAULT),
+                    (false, _) => None,
+                };
+            }
             for (k, v) in kw.iter() {
                 let key = string("keyword", &k)?;
                 if key == "model" {
                     model = Model::parse(&string("model", &v)?).map_err(value_error)?;
+                } else if key == "compliant" {
+                } else if let Some(f) = drive_field(&key) {
+                    if drive.is_none() {
+                        return Err(value_error(format!(
+                            "{key}: a parameter of the compliant drive; pass compliant=True"
+                        )));
+                    }
+                    drive_changed.push((f, v));
                 } else {
                     changed.push((key, v));
                 }
@@ -555,7 +766,11 @@ impl PyPlant {
         } else {
             set_params(&self.params, changed)?
         };
-        Self::new_checked(params, model)
+        let drive = match drive {
+            Some(d) if !drive_changed.is_empty() => Some(set_drive(&d, drive_changed)?),
+            other => other,
+        };
+        Self::with_drive_checked(params, model, drive)
     }
 }
 
@@ -567,6 +782,7 @@ impl PyPlant {
         Self {
             params: Params::DEFAULT,
             model: Model::default(),
+            drive: None,
         }
         .with_kwargs(params)
     }
@@ -575,16 +791,26 @@ impl PyPlant {
     #[classattr]
     #[allow(non_snake_case)]
     fn PARAMETERS() -> Vec<(String, String)> {
-        fields()
-            .iter()
-            .map(|f| {
-                let what = DESCRIPTIONS
-                    .iter()
-                    .find(|(p, _)| *p == f.path)
-                    .map_or_else(|| f.path.clone(), |(_, d)| (*d).to_string());
-                (f.keyword.clone(), what)
-            })
-            .collect()
+        described(fields(), DESCRIPTIONS)
+    }
+
+    /// The keywords of the compliant drive (``compliant=True``), with what each one is.
+    #[classattr]
+    #[allow(non_snake_case)]
+    fn DRIVE_PARAMETERS() -> Vec<(String, String)> {
+        described(drive_fields(), DRIVE_DESCRIPTIONS)
+    }
+
+    /// The path of each drive keyword's key in ``twinworm_plant::compliant::Params``
+    /// serialized (``drive.mesh_stiffness``), which its validation errors name.
+    #[classattr]
+    #[allow(non_snake_case)]
+    fn DRIVE_PATHS(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let d = PyDict::new(py);
+        for f in drive_fields() {
+            d.set_item(&f.keyword, &f.path)?;
+        }
+        Ok(d)
     }
 
     /// The path of each keyword's key in a model file (``twinworm_plant::Params`` serialized),
@@ -605,10 +831,14 @@ impl PyPlant {
         self.with_kwargs(params)
     }
 
-    /// Every parameter by keyword, plus ``model``.
+    /// Every parameter by keyword, plus ``model``; for the compliant drive also
+    /// ``compliant=True`` and every drive parameter.
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("model", self.model.name())?;
+        if self.drive.is_some() {
+            d.set_item("compliant", true)?;
+        }
         let t = tree(&self.params);
         for f in fields() {
             d.set_item(
@@ -616,11 +846,36 @@ impl PyPlant {
                 to_py(py, f, node(&t, &f.keys).unwrap_or(&Value::Null))?,
             )?;
         }
+        if let Some(drive) = &self.drive {
+            let t = drive_tree(drive);
+            for f in drive_fields() {
+                d.set_item(
+                    &f.keyword,
+                    to_py(py, f, node(&t, &f.keys).unwrap_or(&Value::Null))?,
+                )?;
+            }
+        }
         Ok(d)
     }
 
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(f) = drive_field(name) {
+            let Some(drive) = &self.drive else {
+                return Err(PyAttributeError::new_err(format!(
+                    "{name}: a parameter of the compliant drive; this Plant is rigid \
+                     (Plant(compliant=True, ...))"
+                )));
+            };
+            let t = drive_tree(drive);
+            return to_py(py, f, node(&t, &f.keys).unwrap_or(&Value::Null));
+        }
         get_param(py, &self.params, name)
+    }
+
+    /// Whether this is the compliant drive (``compliant=True``) rather than the rigid wheel.
+    #[getter]
+    fn compliant(&self) -> bool {
+        self.drive.is_some()
     }
 
     /// The friction model's name.
@@ -704,10 +959,22 @@ impl PyPlant {
         if self.model != Model::default() {
             changed.push(format!("model={:?}", self.model.name()));
         }
+        if self.drive.is_some() {
+            changed.push("compliant=True".into());
+        }
         for f in fields() {
             let v = node(&t, &f.keys).unwrap_or(&Value::Null);
             if Some(v) != node(&default, &f.keys) {
                 changed.push(format!("{}={}", f.keyword, to_py(py, f, v)?.repr()?));
+            }
+        }
+        if let Some(drive) = &self.drive {
+            let (t, default) = (drive_tree(drive), drive_tree(&Drive::DEFAULT));
+            for f in drive_fields() {
+                let v = node(&t, &f.keys).unwrap_or(&Value::Null);
+                if Some(v) != node(&default, &f.keys) {
+                    changed.push(format!("{}={}", f.keyword, to_py(py, f, v)?.repr()?));
+                }
             }
         }
         Ok(format!("Plant({})", changed.join(", ")))
