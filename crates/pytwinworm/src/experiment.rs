@@ -17,12 +17,13 @@ use pyo3::types::{PyDict, PyList};
 use std::sync::atomic::{AtomicU64, Ordering};
 use twinworm_control::telemetry::Sample;
 use twinworm_lab::experiment::{
-    self, ControllerKind, Controllers, FrictionModel, MoveSpec, Protocol, Table,
+    self, ControllerKind, Controllers, FrictionModel, MoveSpec, PlantModel, Protocol, Table,
     classes::PositionClass,
 };
 use twinworm_lab::log::{self as mcap, RunConfig};
+use twinworm_lab::stability::ChainModel;
 use twinworm_mcap::{McapSink, TelemetryError};
-use twinworm_plant::Params;
+use twinworm_plant::{Params, compliant};
 
 /// The experiment's four configurations from `{"pd": PD(...), ...}` (missing: defaults).
 fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
@@ -75,10 +76,11 @@ fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
     Ok(out)
 }
 
-/// The plant's parameters and friction model (the experiment has no frictionless model).
-fn plant_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Params, FrictionModel)> {
+/// The plant's parameters, friction model (the experiment has no frictionless model) and
+/// simulator (the rigid wheel or the compliant drive).
+fn plant_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Params, FrictionModel, PlantModel)> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok((Params::DEFAULT, FrictionModel::default()));
+        return Ok((Params::DEFAULT, FrictionModel::default(), PlantModel::Rigid));
     };
     let p = obj.cast::<PyPlant>().map_err(|_| {
         value_error(format!(
@@ -96,7 +98,7 @@ fn plant_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Params, FrictionModel)
             ));
         }
     };
-    Ok((p.params, friction))
+    Ok((p.params, friction, p.plant_model()))
 }
 
 /// A simulated Table 1 as the Rust `Table` itself (`pytwinworm.Table` wraps it): its parts as
@@ -232,8 +234,8 @@ pub fn run_table_py<'py>(
     design: Option<&Bound<'py, PyAny>>,
     mcap: Option<std::path::PathBuf>,
 ) -> PyResult<PyTableData> {
-    let (params, friction) = plant_arg(plant)?;
-    let design = match design.filter(|d| !d.is_none()) {
+    let (params, friction, plant_model) = plant_arg(plant)?;
+    let design: Option<PyPlant> = match design.filter(|d| !d.is_none()) {
         None => None,
         Some(d) => Some(
             d.cast::<PyPlant>()
@@ -244,7 +246,7 @@ pub fn run_table_py<'py>(
                     ))
                 })?
                 .get()
-                .params,
+                .clone(),
         ),
     };
     let controllers = controllers_arg(controllers)?;
@@ -266,7 +268,7 @@ pub fn run_table_py<'py>(
             integer("seed", &s, 0, i128::from(u64::MAX)).map(|n| n as u64)
         })?,
         friction,
-        ..d
+        plant: plant_model,
     };
     protocol.validate().map_err(Error::from)?;
     if protocol.targets_per_class.saturating_mul(protocol.repeats) > 1_000_000 {
@@ -288,11 +290,14 @@ pub fn run_table_py<'py>(
     let done = AtomicU64::new(0);
     let total = experiment::move_count(&protocol);
     // Without a design model the controllers run as given (`experiment::run_table`); with
-    // one they are designed for it (`experiment::run_table_with_design`).
+    // one they are designed for it (`experiment::run_table_with_design`), and on the
+    // compliant drive their fuzzy gain bound is made safe on its chain, as `twinworm
+    // reproduce` does (`design_for`).
     let (design_params, used) = match &design {
         None => (params, controllers),
-        Some(d) => (*d, controllers.designed_for(d)),
+        Some(d) => (d.params, design_for(controllers, d, &plant_model)),
     };
+    let design = design.map(|d| d.params);
     let run = || -> Result<Table, Error> {
         let tick = || {
             done.fetch_add(1, Ordering::Relaxed);
@@ -341,6 +346,25 @@ pub fn run_table_py<'py>(
     Ok(PyTableData { table })
 }
 
+/// `controllers` designed from the model `design` (`Controllers::designed_for`); for the
+/// compliant drive also with the fuzzy gain bound safe on its chain
+/// (`Controllers::bounded_for` of `ChainModel::compliant` of the design's rigid part and
+/// drive: the design's own drive if it is a compliant plant, else the true plant's). The rigid
+/// wheel keeps the configured bound.
+pub fn design_for(controllers: Controllers, design: &PyPlant, plant: &PlantModel) -> Controllers {
+    let designed = controllers.designed_for(&design.params);
+    match plant {
+        PlantModel::Rigid => designed,
+        PlantModel::Compliant(drive) => {
+            let chain = ChainModel::compliant(&compliant::Params {
+                rigid: design.params,
+                drive: design.drive.unwrap_or(*drive),
+            });
+            designed.bounded_for(&chain)
+        }
+    }
+}
+
 /// Runs every move of `plan` once, writes it to the MCAP log at `path`
 /// (`log::log_table`) and tabulates the results.
 fn log_moves(
@@ -382,10 +406,11 @@ pub fn paper_table() -> Vec<PaperRow> {
         .collect()
 }
 
-/// Test support: one move run by `experiment::run_move` itself (default plant and
-/// controllers except the PDF pole), recorded by its `Vec` sink.
+/// Test support: one move run by `experiment::run_move` itself (default controllers except
+/// the PDF pole; the default plant, or `plant`'s parameters and simulator, rigid or
+/// compliant), recorded by its `Vec` sink.
 #[pyfunction]
-#[pyo3(signature = (controller, target, step, window, seed, pdf_pole=60.0, friction="karnopp"))]
+#[pyo3(signature = (controller, target, step, window, seed, pdf_pole=60.0, friction="karnopp", plant=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn reference_run_move<'py>(
     py: Python<'py>,
@@ -396,13 +421,20 @@ pub fn reference_run_move<'py>(
     seed: u64,
     pdf_pole: f64,
     friction: &str,
+    plant: Option<PyRef<'py, PyPlant>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let kind: ControllerKind = controller.parse().map_err(Error::from)?;
+    let (params, plant_model) = plant
+        .as_ref()
+        .map_or((Params::DEFAULT, PlantModel::Rigid), |p| {
+            (p.params, p.plant_model())
+        });
     let protocol = Protocol {
         step,
         window,
         seed,
         friction: friction.parse().map_err(Error::from)?,
+        plant: plant_model,
         ..Protocol::default()
     };
     protocol.validate().map_err(Error::from)?;
@@ -416,15 +448,8 @@ pub fn reference_run_move<'py>(
         seed,
     };
     let mut samples: Vec<Sample<f64>> = Vec::new();
-    let r = experiment::run_move(
-        &Params::DEFAULT,
-        &controllers,
-        kind,
-        &protocol,
-        &spec,
-        &mut samples,
-    )
-    .map_err(Error::from)?;
+    let r = experiment::run_move(&params, &controllers, kind, &protocol, &spec, &mut samples)
+        .map_err(Error::from)?;
     let d = PyDict::new(py);
     let col = |f: &dyn Fn(&Sample<f64>) -> f64| -> Vec<f64> { samples.iter().map(f).collect() };
     d.set_item(

@@ -151,24 +151,32 @@ pub fn identify_py<'py>(
     let params = plant.params;
     let config = config_for(&params, config_json).map_err(value_error)?;
     config.validate().map_err(Error::from)?;
-    let id = py.detach(|| run(&params, seed, &config, mcap.as_deref()))?;
+    let compliant = plant.compliant_params();
+    let id = py.detach(|| run(&params, compliant.as_ref(), seed, &config, mcap.as_deref()))?;
     identification_py(py, &id)
 }
 
+/// The identification experiments on the rigid plant `params`, or on the compliant drive
+/// `compliant` when given (`identify::run_on_compliant_sim`: the rigid model's experiments,
+/// seeing the compliance only through the wheel's encoder).
 fn run(
     params: &Params,
+    compliant: Option<&twinworm_plant::compliant::Params>,
     seed: u64,
     config: &identify::Config,
     mcap: Option<&Path>,
 ) -> PyResult<Identification> {
+    let on_sim = |log: Option<&mut dyn identify::TraceLog>| match compliant {
+        None => identify::run_on_sim(params, seed, config, log),
+        Some(c) => identify::run_on_compliant_sim(c, seed, config, log),
+    };
     let Some(path) = mcap else {
-        return Ok(identify::run_on_sim(params, seed, config, None).map_err(Error::from)?);
+        return Ok(on_sim(None).map_err(Error::from)?);
     };
     let at = |e: mcap::TelemetryError| PyErr::from(Error::Write(path.to_path_buf(), e));
     let log = mcap::Log::create(path, &mcap::Options::default()).map_err(at)?;
     let mut trace_log = identify::log::McapTraceLog::new(log, config, Some(params)).map_err(at)?;
-    let id =
-        identify::run_on_sim(params, seed, config, Some(&mut trace_log)).map_err(Error::from)?;
+    let id = on_sim(Some(&mut trace_log)).map_err(Error::from)?;
     trace_log.write_model(0, &id.model).map_err(at)?;
     trace_log.finish().map_err(at)?;
     Ok(id)
@@ -209,5 +217,6 @@ pub fn model_to_plant(toml: &str, base: PyRef<'_, PyPlant>) -> PyResult<PyPlant>
     let m = Model::from_toml_str(toml).map_err(Error::from)?;
     let params = m.to_params(&base.params).map_err(Error::from)?;
     params.validate().map_err(Error::from)?;
-    PyPlant::new_checked(params, base.model)
+    // A compliant base keeps its drive: the model sets the total inertia and the profiles.
+    PyPlant::with_drive_checked(params, base.model, base.drive)
 }

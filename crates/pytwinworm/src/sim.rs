@@ -25,10 +25,13 @@ use twinworm_control::{
     supervisor::FaultCause,
     telemetry::Sample,
 };
-use twinworm_lab::experiment::FrictionModel;
+use twinworm_lab::experiment::{FrictionModel, PlantModel};
 use twinworm_lab::log::RunConfig;
 use twinworm_mcap::{McapSink, MoveLabel, TelemetryError};
-use twinworm_plant::{Friction, Frictionless, Karnopp, LuGre, Params, Stribeck};
+use twinworm_plant::compliant::{self, Drive};
+use twinworm_plant::{
+    Friction, FrictionParams, Frictionless, Karnopp, LuGre, Params, Simulator, Stribeck,
+};
 
 /// What the move is.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,20 +73,79 @@ pub struct Recording {
     pub variation: f64,
     /// Start angle, rad.
     pub start: f64,
+    /// The compliant drive's bodies and springs at each read; `None` for the rigid wheel.
+    pub compliant: Option<CompliantColumns>,
+}
+
+/// What the compliant drive records besides the wheel, one entry per control period, at the
+/// encoder read (as `position`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CompliantColumns {
+    /// Rotor angle `θ_r` (at the wheel), rad.
+    pub rotor_angle: Vec<f64>,
+    /// Worm-group angle `θ_k` (at the wheel), rad.
+    pub worm_angle: Vec<f64>,
+    /// Shaft torque `T₁` (rotor to worms, 0 in the dead band), N·m.
+    pub shaft_torque: Vec<f64>,
+    /// Mesh torque `T₂` (worms to wheel), N·m.
+    pub mesh_torque: Vec<f64>,
+}
+
+/// A simulator whose true state the recording wrapper notes at each encoder read: the rigid
+/// plant with any friction law, and the compliant drive.
+trait Observed: Simulator {
+    /// Appends the state before the write of `torque_nm` (the state at the tick's read).
+    fn record(&self, out: &mut Recording, t0: f64, torque_nm: f64, nominal: &FrictionParams);
+}
+
+impl<M: Friction> Observed for twinworm_plant::Plant<M> {
+    fn record(&self, out: &mut Recording, t0: f64, torque_nm: f64, _: &FrictionParams) {
+        let s = self.state();
+        out.time.push(s.time - t0);
+        out.position.push(s.theta);
+        out.omega.push(s.omega);
+        out.counts.push(self.counts());
+        out.static_friction.push(self.static_friction_at(s.theta));
+        out.torque_applied
+            .push(self.actuator().drive(torque_nm).torque);
+    }
+}
+
+impl Observed for compliant::Plant {
+    fn record(&self, out: &mut Recording, t0: f64, torque_nm: f64, nominal: &FrictionParams) {
+        let theta = self.wheel_angle();
+        out.time.push(self.time() - t0);
+        out.position.push(theta);
+        out.omega.push(self.velocities()[2]);
+        out.counts.push(self.counts());
+        // The chain's whole friction at the wheel angle (contact, rotor and wheel shares
+        // together, the preload drag included) for the control worm, with the move's factor.
+        out.static_friction
+            .push(self.variation() * nominal.static_friction(self.worm(), theta));
+        out.torque_applied
+            .push(self.actuator().drive(torque_nm).torque);
+        let c = out.compliant.get_or_insert_with(CompliantColumns::default);
+        c.rotor_angle.push(self.rotor_angle());
+        c.worm_angle.push(self.worm_angle());
+        c.shaft_torque.push(self.shaft_torque());
+        c.mesh_torque.push(self.mesh_torque());
+    }
 }
 
 /// The simulator behind the `Hardware` trait, noting the true state as the runner uses it.
-struct Recorder<'a, M: Friction> {
-    sim: Sim<twinworm_plant::Plant<M>>,
+struct Recorder<'a, P: Observed> {
+    sim: Sim<P>,
     t0: f64,
+    /// The nominal friction of the plant's parameters (for the compliant drive's record).
+    nominal: FrictionParams,
     out: &'a mut Recording,
 }
 
-impl<M: Friction> ErrorType for Recorder<'_, M> {
+impl<P: Observed> ErrorType for Recorder<'_, P> {
     type Error = ErrorKind;
 }
 
-impl<M: Friction> Hardware<f64> for Recorder<'_, M> {
+impl<P: Observed> Hardware<f64> for Recorder<'_, P> {
     fn read_counts(&mut self) -> Result<i64, ErrorKind> {
         Hardware::<f64>::read_counts(&mut self.sim)
     }
@@ -97,45 +159,43 @@ impl<M: Friction> Hardware<f64> for Recorder<'_, M> {
         }
         // Every tick writes exactly one accepted command (the controller's, or zero under a
         // fault), so the state before the write is the state at that tick's encoder read.
-        let plant = self.sim.plant();
-        let s = plant.state();
-        self.out.time.push(s.time - self.t0);
-        self.out.position.push(s.theta);
-        self.out.omega.push(s.omega);
-        self.out.counts.push(plant.counts());
-        self.out
-            .static_friction
-            .push(plant.static_friction_at(s.theta));
-        let applied = plant.actuator().drive(torque_nm).torque;
-        self.out.torque_applied.push(applied);
+        self.sim
+            .plant()
+            .record(self.out, self.t0, torque_nm, &self.nominal);
         Hardware::<f64>::write_torque(&mut self.sim, torque_nm)
     }
 }
 
-/// Runs the move with friction model `M`, logging it into `log` if given.
-fn run_with<M: Friction, C: Controller<f64>>(
-    params: &Params,
-    setup: &MoveSetup,
-    mut controller: C,
-    log: Option<&mut FileSink>,
-) -> Result<Recording, TelemetryError> {
-    let q = params.encoder.rad_per_count();
+/// The protocol move of `setup` on a plant of control period `period` and resolution `q`.
+fn move_of(setup: &MoveSetup, period: f64, q: f64) -> (Move, i64, f64) {
     let target_counts = (setup.target / q).round() as i64;
     let one = Move {
         target: target_counts,
         step: setup.step,
-        ticks: sim::window_ticks(setup.duration, params.period),
+        ticks: sim::window_ticks(setup.duration, period),
         seed: setup.seed,
     };
     let start = setup.start.unwrap_or(target_counts as f64 * q - setup.step);
-    let Ok(plant) = one.plant_from::<M>(params, start) else {
-        // The parameters were validated with the Plant; nothing else can fail here.
-        return Ok(Recording::default());
-    };
+    (one, target_counts, start)
+}
+
+/// Runs `one` on `plant` (placed at `start`, its move variation drawn) with `controller`,
+/// recording every tick into a [`Recording`] and logging into `log` if given.
+fn run_on<P: Observed, C: Controller<f64>>(
+    mut plant: P,
+    params: &Params,
+    (one, target_counts, start): (Move, i64, f64),
+    mut controller: C,
+    log: Option<&mut FileSink>,
+    variation: impl Fn(&P) -> f64,
+) -> Result<Recording, TelemetryError> {
+    // As `Move::run_plant` prepares its plant (and `Move::plant_from` the rigid one).
+    plant.reset_to(start);
+    plant.begin_move();
     let ticks = one.ticks;
     let mut out = Recording {
         target_counts,
-        variation: plant.variation(),
+        variation: variation(&plant),
         start,
         ..Recording::default()
     };
@@ -148,6 +208,7 @@ fn run_with<M: Friction, C: Controller<f64>>(
         let mut hw = Recorder {
             sim: Sim::new(plant),
             t0,
+            nominal: params.friction,
             out: &mut out,
         };
         // A failed log write does not stop the move; the sink keeps the error for end_move.
@@ -161,13 +222,61 @@ fn run_with<M: Friction, C: Controller<f64>>(
     Ok(out)
 }
 
-fn run_model<C: Controller<f64>>(
+/// Runs the move with friction model `M`, logging it into `log` if given.
+fn run_with<M: Friction, C: Controller<f64>>(
     params: &Params,
-    model: Model,
     setup: &MoveSetup,
     controller: C,
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
+    let one = move_of(setup, params.period, params.encoder.rad_per_count());
+    let Ok(plant) = twinworm_plant::Plant::<M>::with_model(*params, setup.seed) else {
+        // The parameters were validated with the Plant; nothing else can fail here.
+        return Ok(Recording::default());
+    };
+    run_on(plant, params, one, controller, log, |p| p.variation())
+}
+
+/// Runs the move on the compliant drive `drive` (the rigid part `params`), as the
+/// laboratory's `run_move` with `PlantModel::Compliant` does (`Move::run_plant`).
+fn run_compliant<C: Controller<f64>>(
+    params: &Params,
+    drive: &Drive,
+    setup: &MoveSetup,
+    controller: C,
+    log: Option<&mut FileSink>,
+) -> Result<Recording, TelemetryError> {
+    let one = move_of(setup, params.period, params.encoder.rad_per_count());
+    let p = compliant::Params {
+        rigid: *params,
+        drive: *drive,
+    };
+    let Ok(plant) = compliant::Plant::new(p, setup.seed) else {
+        // The parameters were validated with the Plant; nothing else can fail here.
+        return Ok(Recording::default());
+    };
+    run_on(
+        plant,
+        params,
+        one,
+        controller,
+        log,
+        compliant::Plant::variation,
+    )
+}
+
+fn run_model<C: Controller<f64>>(
+    params: &Params,
+    model: Model,
+    drive: Option<&Drive>,
+    setup: &MoveSetup,
+    controller: C,
+    log: Option<&mut FileSink>,
+) -> Result<Recording, TelemetryError> {
+    if let Some(drive) = drive {
+        // The compliant drive has Karnopp contacts only (checked with the Plant).
+        return run_compliant(params, drive, setup, controller, log);
+    }
     match model {
         Model::Friction(FrictionModel::Karnopp) => {
             run_with::<Karnopp, C>(params, setup, controller, log)
@@ -219,6 +328,7 @@ pub fn check_setup(setup: &MoveSetup, period: f64) -> Result<(), String> {
 pub fn simulate(
     params: &Params,
     model: Model,
+    drive: Option<&Drive>,
     controller: &ControllerConfig,
     setup: &MoveSetup,
     mcap: Option<&Path>,
@@ -226,16 +336,22 @@ pub fn simulate(
     check_setup(setup, params.period)?;
     controller.validate().map_err(|e| e.to_string())?;
     params.validate().map_err(|e| e.to_string())?;
+    let plant_model = drive.map_or(PlantModel::Rigid, |d| PlantModel::Compliant(*d));
     let mut log = match mcap {
         None => None,
         Some(path) => {
-            let config = RunConfig::new("simulate")
+            let mut config = RunConfig::new("simulate")
                 .with_seed(setup.seed)
                 .with_plant(params);
+            if !plant_model.is_rigid() {
+                // The drive's parameters, as `reproduce` records its plants.
+                config.extra = Some(serde_json::json!({ "plants": [plant_model] }));
+            }
             let mut sink =
                 McapSink::create(path, &config).map_err(|e| Error::Write(path.to_path_buf(), e))?;
             sink.begin_move(&MoveLabel {
                 seed: Some(setup.seed),
+                plant: (!plant_model.is_rigid()).then(|| plant_model.name().to_string()),
                 ..MoveLabel::new(&controller.class_name().to_lowercase())
             });
             Some(sink)
@@ -243,12 +359,18 @@ pub fn simulate(
     };
     let at = |e: TelemetryError| Error::Write(mcap.map(Path::to_path_buf).unwrap_or_default(), e);
     let rec = match controller {
-        ControllerConfig::Pd(c) => {
-            run_model(params, model, setup, c.build().map_err(s)?, log.as_mut())
-        }
+        ControllerConfig::Pd(c) => run_model(
+            params,
+            model,
+            drive,
+            setup,
+            c.build().map_err(s)?,
+            log.as_mut(),
+        ),
         ControllerConfig::Fuzzy1(c) => run_model(
             params,
             model,
+            drive,
             setup,
             c.clone().build().map_err(s)?,
             log.as_mut(),
@@ -256,13 +378,19 @@ pub fn simulate(
         ControllerConfig::Fuzzy2(c) => run_model(
             params,
             model,
+            drive,
             setup,
             c.clone().build().map_err(s)?,
             log.as_mut(),
         ),
-        ControllerConfig::Pdf(c) => {
-            run_model(params, model, setup, c.build().map_err(s)?, log.as_mut())
-        }
+        ControllerConfig::Pdf(c) => run_model(
+            params,
+            model,
+            drive,
+            setup,
+            c.build().map_err(s)?,
+            log.as_mut(),
+        ),
     }
     .map_err(at)?;
     if let Some(sink) = log {
@@ -325,6 +453,13 @@ pub fn recording_to_py<'py>(
         "static_friction",
         r.static_friction.clone().into_pyarray(py),
     )?;
+    // The compliant drive's columns; None for the rigid wheel.
+    let c = r.compliant.as_ref();
+    let column = |f: fn(&CompliantColumns) -> &Vec<f64>| c.map(|c| f(c).clone().into_pyarray(py));
+    d.set_item("rotor_angle", column(|c| &c.rotor_angle))?;
+    d.set_item("worm_angle", column(|c| &c.worm_angle))?;
+    d.set_item("shaft_torque", column(|c| &c.shaft_torque))?;
+    d.set_item("mesh_torque", column(|c| &c.mesh_torque))?;
 
     let summary = PyDict::new(py);
     if let Some(m) = r.result {
@@ -390,9 +525,17 @@ pub fn simulate_columns<'py>(
             _ => 1,
         },
     };
-    let params = plant.params;
-    let model = plant.model;
-    let rec = py.detach(|| simulate(&params, model, &controller, &setup, mcap.as_deref()))?;
+    let (params, model, drive) = (plant.params, plant.model, plant.drive);
+    let rec = py.detach(|| {
+        simulate(
+            &params,
+            model,
+            drive.as_ref(),
+            &controller,
+            &setup,
+            mcap.as_deref(),
+        )
+    })?;
     recording_to_py(py, &rec, params.period)
 }
 
@@ -408,6 +551,7 @@ pub fn write_torque_probe(torque: f64) -> PyResult<(Option<String>, usize)> {
     let mut hw = Recorder {
         t0: plant.time(),
         sim: Sim::new(plant),
+        nominal: Params::DEFAULT.friction,
         out: &mut out,
     };
     let refused = hw.write_torque(torque).err().map(|e| e.to_string());

@@ -85,6 +85,10 @@ fn move_py<'py>(py: Python<'py>, m: &MoveMessage) -> PyResult<Bound<'py, PyDict>
     d.set_item("target_index", m.target_index)?;
     d.set_item("repeat", m.repeat)?;
     d.set_item("seed", m.seed)?;
+    // Only when not the rigid wheel, as the message is written.
+    if let Some(plant) = &m.plant {
+        d.set_item("plant", plant)?;
+    }
     d.set_item("start_time", json_float(m.start_time))?;
     d.set_item("target", m.target)?;
     d.set_item("final_counts", m.final_counts)?;

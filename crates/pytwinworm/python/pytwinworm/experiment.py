@@ -71,9 +71,10 @@ class Table:
 
     def __repr__(self) -> str:
         p = self.protocol
+        plant = ", compliant drive" if "compliant" in (p.get("plant") or {}) else ""
         return (
             f"Table({p['targets_per_class']} targets x {p['repeats']} moves per class, "
-            f"seed {p['seed']}, friction {p.get('friction', 'karnopp')}, "
+            f"seed {p['seed']}{plant}, friction {p.get('friction', 'karnopp')}, "
             f"PDF pole {self.pdf_pole:g} rad/s)"
         )
 
@@ -159,7 +160,10 @@ def run_table(
 
     Args:
         plant: a :class:`pytwinworm.Plant` (model karnopp, stribeck or lugre); default
-            ``Plant()``.
+            ``Plant()``. With ``Plant(compliant=True, ...)`` every move (and the PDF tuning)
+            runs on the compliant drive, as ``twinworm reproduce --plant compliant``; the
+            table's ``protocol["plant"]`` is then ``{"compliant": {drive parameters}}``
+            (absent for the rigid wheel).
         controllers: ``{"pd": PD(...), "fuzzy1": ..., "fuzzy2": ..., "pdf": ...}``, any
             subset (the others default); fuzzy ones with the paper's rules. PDF's pole is
             tuned at one friction-increase position, as in the paper.
@@ -171,7 +175,12 @@ def run_table(
             :class:`pytwinworm.identify.Model` (or a ``Plant``). The position classes, the
             controllers' design (inertia, hence Kp0 and Kd, and the fuzzy error scale from
             its friction) and the PDF tuning position come from it; the moves run on
-            ``plant``. Default: the plant itself, with the controllers as given.
+            ``plant``. Default: the plant itself, with the controllers as given. On the
+            compliant drive a design also bounds the fuzzy gain ``Kp_max`` to the safe
+            sampled-loop limit of the drive's chain (``Controllers::bounded_for`` of
+            ``ChainModel::compliant``: the design's rigid part with its own drive if it is a
+            compliant plant, else the plant's drive); on the rigid wheel the configured bound
+            is kept.
         mcap: also log every move (all ticks) to this MCAP file.
 
     Raises:

@@ -118,7 +118,10 @@ def identify(plant: Optional["_native.Plant"] = None, seed: int = 1, *,
     ``config`` overrides fields of ``twinworm_lab::identify::Config`` for the plant,
     nested as its JSON: e.g. ``{"sweep": {"velocity": 0.2}, "pulse": {"positions": 2}}``.
     ``mcap`` logs every period of the experiments (and the model) to that file. The GIL is
-    released; on the default plant it takes a few seconds.
+    released; on the default plant it takes a few seconds. On ``Plant(compliant=True)`` the
+    same experiments run on the compliant drive (``identify::run_on_compliant_sim``), which
+    they see only through the wheel's encoder, as on a real table; the model is the rigid
+    one (its ``to_plant(plant)`` keeps the plant's drive).
 
     Raises:
         ValueError: an unknown or invalid ``config`` field (named).

@@ -36,6 +36,10 @@ COLUMNS = (
     "static_friction",
 )
 
+#: The per-tick columns of the compliant drive (``Plant(compliant=True)``), in order; ``None``
+#: in the :class:`Trace` of the rigid wheel.
+COMPLIANT_COLUMNS = ("rotor_angle", "worm_angle", "shaft_torque", "mesh_torque")
+
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Trace:
@@ -49,7 +53,15 @@ class Trace:
       ``torque`` (command, N·m), its terms ``p``, ``d``, ``i``, the gains ``kp`` (N·m/rad),
       ``kd`` (N·m·s/rad) and the fuzzy change ``delta_kp`` of this tick;
     - ``torque_applied`` (after the DAC and saturation), ``saturated``, ``faulted`` and the
-      effective ``static_friction`` of the control worm (N·m).
+      effective ``static_friction`` of the control worm (N·m);
+    - on the compliant drive (``Plant(compliant=True)``, see :data:`COMPLIANT_COLUMNS`) also
+      ``rotor_angle`` and ``worm_angle`` (rad at the wheel, beside the wheel's ``position``),
+      the ``shaft_torque`` T₁ (rotor to worms, 0 while the clutch is in its dead band) and
+      the ``mesh_torque`` T₂ (worms to wheel), N·m. These are ``None`` for the rigid wheel.
+      There ``omega`` is the wheel's velocity, ``torque_applied`` the actuator's output
+      without the amplifier offset and cogging, and ``static_friction`` the chain's whole
+      static friction at the wheel angle (all shares, preload included) times the move's
+      factor.
 
     The summary: ``target`` (rad), ``target_counts``, ``final_error`` (counts, at the end of
     the window), ``settling_time`` (s, ``None`` if never within ±1 count to the end),
@@ -80,6 +92,16 @@ class Trace:
     controller: Any
     target: float
     seed: int
+    rotor_angle: Optional[np.ndarray] = None
+    worm_angle: Optional[np.ndarray] = None
+    shaft_torque: Optional[np.ndarray] = None
+    mesh_torque: Optional[np.ndarray] = None
+
+    @property
+    def compliant(self) -> bool:
+        """Whether the move ran on the compliant drive (the :data:`COMPLIANT_COLUMNS` are
+        arrays, not ``None``)."""
+        return self.rotor_angle is not None
 
     @property
     def final_error(self) -> int:
@@ -105,8 +127,10 @@ class Trace:
         return len(self.time)
 
     def columns(self) -> Dict[str, np.ndarray]:
-        """The per-tick arrays by name."""
-        return {name: getattr(self, name) for name in COLUMNS}
+        """The per-tick arrays by name (with the :data:`COMPLIANT_COLUMNS` on the compliant
+        drive)."""
+        names = COLUMNS + (COMPLIANT_COLUMNS if self.compliant else ())
+        return {name: getattr(self, name) for name in names}
 
     def to_pandas(self) -> Any:
         """The per-tick columns as a ``pandas.DataFrame`` indexed by ``time`` (extra
@@ -121,8 +145,9 @@ class Trace:
 
     def __repr__(self) -> str:
         s = self.summary
+        plant = ", compliant" if self.compliant else ""
         return (
-            f"Trace({self.controller.kind}, {len(self)} ticks, target={self.target:.6f} rad "
+            f"Trace({self.controller.kind}{plant}, {len(self)} ticks, target={self.target:.6f} rad "
             f"({s['target_counts']} counts), final_error={s['final_error']} counts, "
             f"final_kp={s['final_kp']:.1f}, limit_cycle={s['limit_cycle']}, fault={s['fault']})"
         )
@@ -144,7 +169,9 @@ def simulate(
     The move is the Table 1 one: a fresh plant seeded with ``seed``, at rest ``step`` rad
     (default 1°) before ``target`` (rad, rounded to a count), or at ``start`` if given, a new
     per-move friction variation, then ``duration`` s of control. The trajectory equals the
-    Rust ``twinworm_lab::experiment::run_move`` bit for bit. The GIL is released.
+    Rust ``twinworm_lab::experiment::run_move`` bit for bit (on ``Plant(compliant=True)``,
+    its move with ``Protocol.plant = PlantModel::Compliant(drive)``, ``Move::run_plant``;
+    the trace then also has the :data:`COMPLIANT_COLUMNS`). The GIL is released.
     With ``mcap``, the move is also logged to that MCAP file (see :func:`read_mcap`).
 
     >>> import pytwinworm as tw
