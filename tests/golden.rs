@@ -47,13 +47,16 @@ fn reproduce_of_a_small_plan_prints_and_writes_the_golden_table() {
     ]);
     let written = std::fs::read_to_string(&json).expect("reproduce wrote the JSON file");
     std::fs::remove_file(&json).unwrap();
-    // The JSON is a real table, not just any text: it parses and holds the 12 rows.
+    // The JSON holds real tables, not just any text: it parses, and each plant's table
+    // (rigid and compliant: both by default) holds the 12 rows.
     let value: serde_json::Value = serde_json::from_str(&written).expect("the JSON parses");
-    assert_eq!(
-        value["rows"].as_array().map(Vec::len),
-        Some(12),
-        "{written}"
-    );
+    for plant in ["rigid", "compliant"] {
+        assert_eq!(
+            value[plant]["rows"].as_array().map(Vec::len),
+            Some(12),
+            "{plant}: {written}"
+        );
+    }
     insta::assert_snapshot!("reproduce_small_stdout", stdout);
     insta::assert_snapshot!("reproduce_small_json", written);
 }

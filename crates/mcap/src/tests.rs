@@ -382,6 +382,7 @@ fn render_survives_extreme_values() {
         target_index: None,
         repeat: None,
         seed: None,
+        plant: None,
         start_time: f64::NAN,
         target: i64::MAX,
         final_counts: i64::MIN,
