@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 matplotlib = pytest.importorskip("matplotlib")
@@ -32,6 +33,31 @@ def test_each_plot_returns_a_figure(paper2):
         plot.fuzzy_surface(tw.fuzzy.paper_one_input())
 
 
+def test_compliant_response_draws_angles_and_spring_torques():
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    t = tw.simulate(tw.Plant(compliant=True), tw.Fuzzy2(), 1.0, 0.5, 1)
+    fig = plot.compliant_response(t)
+    assert isinstance(fig, Figure) and len(fig.axes) == 2
+    ax_e, ax_t = fig.axes
+    assert all(isinstance(a, Axes) for a in fig.axes)
+    assert [line.get_label() for line in ax_e.get_lines()][:3] == [
+        "wheel (encoder)", "worm group", "rotor"]
+    labels = [line.get_label() for line in ax_t.get_lines()]
+    assert any("shaft" in x for x in labels) and any("mesh" in x for x in labels)
+    # The drawn data are the trace's: the mesh torque line is mesh_torque over time.
+    mesh = next(line for line in ax_t.get_lines() if "mesh" in line.get_label())
+    assert np.array_equal(mesh.get_ydata(), t.mesh_torque)
+    matplotlib.pyplot.close(fig)
+    # Into given axes.
+    f2, axes = matplotlib.pyplot.subplots(2, 1)
+    assert plot.compliant_response(t, ax=axes) is f2
+    matplotlib.pyplot.close(f2)
+    with pytest.raises(ValueError, match="compliant drive"):
+        plot.compliant_response(tw.simulate(tw.Plant(), tw.PD(), 1.0, 0.1, 1))
+
+
 def test_report_command_writes_its_files(tmp_path):
     out = tmp_path / "report"
     done = subprocess.run([sys.executable, "-m", "pytwinworm", "report", str(out),
@@ -45,6 +71,7 @@ def test_report_command_writes_its_files(tmp_path):
         assert data.startswith(PNG) and len(data) > 10_000, name
     page = (out / "report.md").read_text(encoding="utf-8")
     assert "## Table 1" in page and "| friction-increase | fuzzy2 |" in page
+    assert "on the compliant drive: final error" in page
     for name in FILES:
         assert f"]({name})" in page
     assert str(out / "report.md") in done.stdout

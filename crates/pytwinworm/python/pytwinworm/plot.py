@@ -1,5 +1,6 @@
 """Figures (extra ``plot``, matplotlib): the fuzzy surface, a move's response with Kp over
-time (the paper's Fig. 2 and Fig. 4), the friction profile, Table 1 as bars.
+time (the paper's Fig. 2 and Fig. 4), a move on the compliant drive (wheel, worm and rotor
+against the target, the spring torques), the friction profile, Table 1 as bars.
 
 Every function draws into ``ax`` (or a new figure) and returns the ``Figure``.
 """
@@ -17,7 +18,8 @@ from .experiment import CLASSES, CONTROLLERS, Table
 from .fuzzy import Mamdani, paper_two_input
 from .sim import Trace
 
-__all__ = ["fuzzy_surface", "memberships", "response", "friction_profile", "table_bars"]
+__all__ = ["fuzzy_surface", "memberships", "response", "compliant_response", "friction_profile",
+           "table_bars"]
 
 _LABELS = {"pd": "PD", "fuzzy1": "fuzzy (1 input)", "fuzzy2": "fuzzy (2 inputs)",
            "pdf": "PDF"}
@@ -101,6 +103,53 @@ def response(traces: Union[Trace, Sequence[Trace]], labels: Optional[Sequence[st
     t0 = traces[0]
     ax_e.set_title(f"move to {math.degrees(t0.target):.3f}° ({t0.summary['target_counts']} "
                    f"counts), 1 count = 6.48\"")
+    fig.tight_layout()
+    return fig
+
+
+def compliant_response(trace: Trace, ax: Any = None) -> Any:
+    """A move on the compliant drive (a :class:`Trace` of ``Plant(compliant=True)``): above,
+    the angle errors of the wheel (what the encoder reads), the worm group and the rotor
+    against the target, in counts; below, the spring torques, shaft ``T₁`` (rotor to worms,
+    zero while the clutch is in its dead band) and mesh ``T₂`` (worms to wheel), with the
+    actuator's torque, N·m. ``ax``: a pair of axes to draw into.
+
+    Raises:
+        ValueError: the trace is of the rigid wheel (it has no rotor or springs).
+    """
+    if not isinstance(trace, Trace) or not trace.compliant:
+        raise ValueError("trace: expected a Trace of the compliant drive "
+                         "(simulate(Plant(compliant=True), ...))")
+    plt = _optional.pyplot()
+    if ax is None:
+        fig, (ax_e, ax_t) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.6))
+    else:
+        ax_e, ax_t = ax
+        fig = ax_e.figure
+    q = trace.plant.rad_per_count
+    target = trace.summary["target_counts"] * q
+    t = trace.time
+    for angle, label, style in ((trace.position, "wheel (encoder)", {}),
+                                (trace.worm_angle, "worm group", {"lw": 0.9}),
+                                (trace.rotor_angle, "rotor", {"ls": "--", "lw": 0.9})):
+        ax_e.plot(t, (target - angle) / q, label=label, **style)
+    ax_e.axhline(0.0, color="0.5", lw=0.8)
+    ax_e.set_ylabel("target − angle, counts")
+    tail = np.concatenate([(target - a[len(trace) // 10:]) / q
+                           for a in (trace.position, trace.rotor_angle)])
+    ymax = max(30.0, float(np.abs(tail).max(initial=0)) * 1.2)
+    ax_e.set_ylim(-ymax, ymax)
+    ax_e.legend(fontsize="small")
+    ax_t.plot(t, trace.torque_applied, color="0.6", lw=0.8, label="actuator")
+    ax_t.plot(t, trace.shaft_torque, label="shaft T₁ (rotor → worms)")
+    ax_t.plot(t, trace.mesh_torque, label="mesh T₂ (worms → wheel)", lw=0.9)
+    ax_t.axhline(0.0, color="0.5", lw=0.8)
+    ax_t.set_ylabel("torque, N·m")
+    ax_t.set_xlabel("time, s")
+    ax_t.legend(fontsize="small")
+    label = _LABELS.get(trace.controller.kind, trace.controller.kind)
+    ax_e.set_title(f"{label}, compliant drive: to {math.degrees(target):.3f}°, "
+                   f"final error {trace.final_error} counts", fontsize="medium")
     fig.tight_layout()
     return fig
 

@@ -18,6 +18,9 @@ FILES = {
     "memberships.png": "the membership functions of the two-input rule base",
     "response.png": "one move to a friction-increase position: error and Kp/Kp0 over time "
                     "(the paper's Fig. 2 and Fig. 4)",
+    "compliant.png": "the same move of the two-input fuzzy controller on the compliant drive "
+                     "(Plant(compliant=True)): wheel, worm and rotor against the target, "
+                     "shaft and mesh torques",
     "friction.png": "the position-dependent friction profile over one revolution and around "
                     "the move's target, Table 1 targets marked",
     "table1.png": "Table 1 as bars beside the paper's figures",
@@ -44,6 +47,8 @@ def write_report(outdir: str, *, targets_per_class: int = 10, repeats: int = 10,
     target = plant.class_targets("friction-increase", 1, seed)[0]
     traces = [simulate(plant, c, target, 1.5, seed) for c in (PD(), Fuzzy1(), Fuzzy2(), PDF())]
     save(plot.response(traces), "response.png")
+    compliant = simulate(Plant(compliant=True), Fuzzy2(), target, 1.5, seed)
+    save(plot.compliant_response(compliant), "compliant.png")
     fig, (whole, zoom) = plt.subplots(2, 1, figsize=(7.0, 7.0))
     plot.friction_profile(plant, span=(0.0, 2 * math.pi), targets=targets_per_class, ax=whole)
     pitch = 2 * math.pi / plant.teeth
@@ -72,6 +77,11 @@ def write_report(outdir: str, *, targets_per_class: int = 10, repeats: int = 10,
         "",
         f"Target {math.degrees(target):.4f}° (a friction-increase position); final errors in "
         "counts: " + ", ".join(f"{k} {v}" for k, v in moves.items()) + ".",
+        "",
+        f"The same fuzzy2 move on the compliant drive: final error {compliant.final_error} "
+        f"counts, limit cycle {compliant.limit_cycle}; peak shaft torque "
+        f"{abs(compliant.shaft_torque).max():.1f} N·m, peak mesh torque "
+        f"{abs(compliant.mesh_torque).max():.1f} N·m.",
         "",
         "## Figures",
         "",
