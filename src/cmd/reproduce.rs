@@ -10,7 +10,7 @@ use twinworm::{
         identify,
         log::{RunConfig, log_table},
         model::Model,
-        stability::{self, ChainModel},
+        stability,
     },
     mcap::McapSink,
     plant::{Params, compliant},
@@ -112,13 +112,7 @@ pub fn run(args: Args) -> super::Result {
         )?;
         // The gain bound comes from the sampled loop on this machine: the rigid wheel of
         // the design model, or the chain with the drive's compliance.
-        let chain = match model {
-            PlantModel::Rigid => ChainModel::rigid(&design),
-            PlantModel::Compliant(drive) => ChainModel::compliant(&compliant::Params {
-                rigid: design,
-                drive: *drive,
-            }),
-        };
+        let chain = model.chain(&design);
         let filter = match args.compliance_filter {
             Filter::None => ComplianceFilter::None,
             Filter::Notch => ComplianceFilter::Notch,

@@ -406,7 +406,11 @@ pub fn run_point(point: &Point, config: &Config) -> Result<Outcome, SweepError> 
     config.validate()?;
     let (params, model) = point.plant()?;
     let protocol = config.protocol(point.seed, model);
-    let controllers = Controllers::default().designed_for(&params);
+    // Designed as reproduce designs: from the point's parameters, the fuzzy gain bounded by
+    // the sampled loop on the point's machine.
+    let controllers = Controllers::default()
+        .designed_for(&params)
+        .bounded_for(&model.chain(&params));
     let compared = [ControllerKind::Fuzzy2, ControllerKind::Pdf];
     let plan = if point.axis.is_pole() {
         let mut controllers = controllers;

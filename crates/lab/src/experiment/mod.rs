@@ -277,6 +277,20 @@ impl PlantModel {
         matches!(self, Self::Rigid)
     }
 
+    /// The linear chain of this plant for the sampled-loop analysis, with the inertia and
+    /// friction of `rigid` (a design model) and, for the compliant drive, its drive.
+    pub fn chain(&self, rigid: &Params) -> crate::stability::ChainModel {
+        match self {
+            Self::Rigid => crate::stability::ChainModel::rigid(rigid),
+            Self::Compliant(drive) => {
+                crate::stability::ChainModel::compliant(&twinworm_plant::compliant::Params {
+                    rigid: *rigid,
+                    drive: *drive,
+                })
+            }
+        }
+    }
+
     /// Name on the command line and in tables: `rigid` or `compliant`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -616,7 +630,9 @@ pub fn run_table(
 /// Table 1 as the paper ran it: the moves run on the true `plant`, but everything the
 /// experimenter chooses comes from the design model `design` (an identified model, see
 /// `crate::model`): the position classes from its static friction profile, the controllers'
-/// inertia and friction level ([`Controllers::designed_for`]), and the PDF tuning position.
+/// inertia and friction level ([`Controllers::designed_for`]), the fuzzy gain bound of the
+/// sampled loop on the protocol's plant ([`Controllers::bounded_for`]), and the PDF tuning
+/// position.
 pub fn run_table_with_design(
     plant: &Params,
     design: &Params,
@@ -624,7 +640,9 @@ pub fn run_table_with_design(
     protocol: &Protocol,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Table, ExperimentError> {
-    let controllers = controllers.designed_for(design);
+    let controllers = controllers
+        .designed_for(design)
+        .bounded_for(&protocol.plant.chain(design));
     run_designed_table(plant, design, &controllers, protocol, progress)
 }
 
