@@ -7,8 +7,10 @@
 //! - [`fuzzy`]: `Mamdani` systems of any size over the const-generic engine of
 //!   `twinworm-fuzzy`, and the paper's two rule bases (which run `twinworm_fuzzy::paper`);
 //! - [`plant`]: `Plant`, every parameter of `twinworm-plant` by keyword, and the friction model;
+//!   `Plant(compliant=True, ...)` the compliant drive, with the `compliant::Drive` keywords;
 //! - [`control`]: the controller configurations `PD`, `Fuzzy1`, `Fuzzy2`, `PDF`;
-//! - [`sim`]: one simulated move, every tick recorded (`simulate`);
+//! - [`sim`]: one simulated move, every tick recorded (`simulate`), on the rigid plant or the
+//!   compliant drive (its rotor, worms and spring torques too);
 //! - [`experiment`]: the paper's Table 1 (`run_table`);
 //! - [`telemetry`]: MCAP logs (`read_mcap`, the `mcap=` option of `simulate`/`run_table`);
 //! - [`identify`]: system identification on the simulator and the model file;

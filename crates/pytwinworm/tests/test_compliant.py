@@ -35,6 +35,14 @@ def test_drive_keywords_come_from_the_serde_form_of_drive():
     assert not set(tw.Plant.DRIVE_PATHS) & set(tw.Plant.PATHS)
 
 
+def test_the_stub_declares_every_drive_keyword():
+    import pathlib
+
+    stub = (pathlib.Path(tw.__file__).parent / "_pytwinworm.pyi").read_text(encoding="utf-8")
+    for name in DRIVE_KEYWORDS + ["DRIVE_PARAMETERS", "DRIVE_PATHS", "compliant"]:
+        assert f"    {name}: " in stub, name
+
+
 def test_compliant_plant_defaults_and_keywords():
     p = tw.Plant(compliant=True)
     assert p.compliant and not tw.Plant().compliant

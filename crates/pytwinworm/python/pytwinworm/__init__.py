@@ -4,8 +4,9 @@ The Rust crates do the work (``twinworm-fuzzy``, ``twinworm-plant``, ``twinworm-
 this package gives them numpy arrays in and out:
 
 - :mod:`pytwinworm.fuzzy`: Mamdani systems with an exact centroid, the paper's rule bases;
-- :class:`Plant` (every parameter by keyword), the controllers :class:`PD`, :class:`Fuzzy1`,
-  :class:`Fuzzy2`, :class:`PDF`, and :func:`simulate`, which returns a :class:`Trace`;
+- :class:`Plant` (every parameter by keyword; ``Plant(compliant=True, ...)`` the compliant
+  three-body drive), the controllers :class:`PD`, :class:`Fuzzy1`, :class:`Fuzzy2`,
+  :class:`PDF`, and :func:`simulate`, which returns a :class:`Trace`;
 - :func:`run_table`: the paper's Table 1 on the simulator, as a :class:`Table`;
 - :func:`identify`: system identification on the simulator, the identified :class:`Model`;
 - :func:`read_mcap`: the MCAP logs (``mcap=`` of ``simulate``, ``run_table``, ``identify``);

@@ -85,11 +85,17 @@ _Profile = Union[float, Tuple[float, Sequence[Tuple[int, float, float]]]]
 
 @final
 class Plant:
-    """The simulated twin-worm index table: parameters by keyword and the friction model."""
+    """The simulated twin-worm index table: parameters by keyword and the friction model;
+    ``Plant(compliant=True, **params)`` the compliant three-body drive, which also takes the
+    ``DRIVE_PARAMETERS`` (a rigid plant refuses them: ``ValueError`` as keywords,
+    ``AttributeError`` as attributes)."""
 
     PARAMETERS: List[Tuple[str, str]]
     PATHS: Dict[str, str]
+    DRIVE_PARAMETERS: List[Tuple[str, str]]
+    DRIVE_PATHS: Dict[str, str]
     model: str
+    compliant: bool
     rad_per_count: float
     inertia: float
     period: float
@@ -115,6 +121,18 @@ class Plant:
     lugre_stribeck_velocity: float
     lugre_substep: float
     stribeck_velocity: float
+    # The compliant drive's parameters (``compliant=True`` only).
+    rotor_inertia: float
+    worm_inertia: float
+    shaft_stiffness: float
+    mesh_stiffness: float
+    damping_ratio: float
+    dead_band: float
+    rotor_friction: float
+    wheel_friction: float
+    amplifier_offset: float
+    cogging_amplitude: float
+    cogging_periods: int
 
     def __new__(cls, **params: Any) -> "Plant": ...
     def replace(self, **params: Any) -> "Plant": ...
@@ -257,6 +275,7 @@ def reference_run_move(
     seed: int,
     pdf_pole: float = 60.0,
     friction: str = "karnopp",
+    plant: Optional[Plant] = None,
 ) -> Dict[str, Any]: ...
 def read_mcap_columns(path: str) -> Dict[str, Any]: ...
 def identify(
