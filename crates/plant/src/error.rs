@@ -56,3 +56,32 @@ impl fmt::Display for ParamError {
 }
 
 impl core::error::Error for ParamError {}
+
+/// `Ok` if `x` is finite, else the error naming `field`.
+pub(crate) fn finite(x: f64, field: &'static str) -> Result<(), ParamError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError::NotFinite(field))
+    }
+}
+
+/// `Ok` if `x` is finite and positive, else the error naming `field`.
+pub(crate) fn positive(x: f64, field: &'static str) -> Result<(), ParamError> {
+    finite(x, field)?;
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::NotPositive(field))
+    }
+}
+
+/// `Ok` if `x` is finite and not negative, else the error naming `field`.
+pub(crate) fn non_negative(x: f64, field: &'static str) -> Result<(), ParamError> {
+    finite(x, field)?;
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::Negative(field))
+    }
+}

@@ -6,7 +6,7 @@
 //! Build a [`Params`] from [`Params::DEFAULT`] (or `Default`) by value, change fields, and call
 //! [`Params::validate`]; [`Plant`](crate::Plant) constructors validate again.
 
-use crate::error::ParamError;
+use crate::error::{ParamError, finite, non_negative, positive};
 use crate::profile::{Harmonic, Profile, difference_lower_bound};
 use crate::worm::Worm;
 
@@ -467,32 +467,6 @@ impl Params {
 impl Default for Params {
     fn default() -> Self {
         Self::DEFAULT
-    }
-}
-
-fn finite(x: f64, field: &'static str) -> Result<(), ParamError> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(ParamError::NotFinite(field))
-    }
-}
-
-fn positive(x: f64, field: &'static str) -> Result<(), ParamError> {
-    finite(x, field)?;
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err(ParamError::NotPositive(field))
-    }
-}
-
-fn non_negative(x: f64, field: &'static str) -> Result<(), ParamError> {
-    finite(x, field)?;
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err(ParamError::Negative(field))
     }
 }
 

@@ -24,7 +24,7 @@ use twinworm_control::{
     sim::{self, Move},
     telemetry::{Discard, Sink},
 };
-use twinworm_plant::{Friction, Karnopp, LuGre, Params, Stribeck};
+use twinworm_plant::{Karnopp, LuGre, ParamError, Params, Plant, Simulator, Stribeck};
 
 pub use stats::Stats;
 pub use table::Table;
@@ -465,72 +465,60 @@ pub fn run_move<S: Sink<f64>>(
     spec: &MoveSpec,
     sink: &mut S,
 ) -> Result<MoveResult<f64>, ExperimentError> {
-    if let PlantModel::Compliant(drive) = protocol.plant {
-        return run_compliant_move(params, &drive, controllers, kind, protocol, spec, sink);
-    }
-    match protocol.friction {
-        FrictionModel::Karnopp => {
-            run_move_on::<Karnopp, S>(params, controllers, kind, protocol, spec, sink)
-        }
-        FrictionModel::Stribeck => {
-            run_move_on::<Stribeck, S>(params, controllers, kind, protocol, spec, sink)
-        }
-        FrictionModel::LuGre => {
-            run_move_on::<LuGre, S>(params, controllers, kind, protocol, spec, sink)
-        }
-    }
-}
-
-fn run_move_on<M: Friction, S: Sink<f64>>(
-    params: &Params,
-    controllers: &Controllers,
-    kind: ControllerKind,
-    protocol: &Protocol,
-    spec: &MoveSpec,
-    sink: &mut S,
-) -> Result<MoveResult<f64>, ExperimentError> {
-    let one = protocol.move_of(spec, params.period, params.encoder.rad_per_count());
-    // The arms differ only in which configuration is built; the controller types differ, so
-    // each arm monomorphises `Move::run` for its own controller.
-    macro_rules! run_with {
-        ($config:expr) => {
-            one.run::<M, _, _, _>(params, &mut $config.build()?, sink)?
-        };
-    }
-    Ok(match kind {
-        ControllerKind::Pd => run_with!(controllers.pd),
-        ControllerKind::Fuzzy1 => run_with!(controllers.fuzzy1),
-        ControllerKind::Fuzzy2 => run_with!(controllers.fuzzy2),
-        ControllerKind::Pdf => run_with!(controllers.pdf),
-    })
-}
-
-fn run_compliant_move<S: Sink<f64>>(
-    params: &Params,
-    drive: &twinworm_plant::compliant::Drive,
-    controllers: &Controllers,
-    kind: ControllerKind,
-    protocol: &Protocol,
-    spec: &MoveSpec,
-    sink: &mut S,
-) -> Result<MoveResult<f64>, ExperimentError> {
-    let compliant = twinworm_plant::compliant::Params {
-        rigid: *params,
-        drive: *drive,
+    let seed = spec.seed;
+    let on = MoveOn {
+        one: protocol.move_of(spec, params.period, params.encoder.rad_per_count()),
+        controllers,
+        kind,
     };
-    let one = protocol.move_of(spec, params.period, params.encoder.rad_per_count());
-    macro_rules! run_with {
-        ($config:expr) => {{
-            let plant = twinworm_plant::compliant::Plant::new(compliant, spec.seed)?;
-            one.run_plant(plant, &mut $config.build()?, sink)
-        }};
+    match (protocol.plant, protocol.friction) {
+        (PlantModel::Compliant(drive), _) => {
+            let compliant = twinworm_plant::compliant::Params {
+                rigid: *params,
+                drive,
+            };
+            on.run(
+                || twinworm_plant::compliant::Plant::new(compliant, seed),
+                sink,
+            )
+        }
+        (PlantModel::Rigid, FrictionModel::Karnopp) => {
+            on.run(|| Plant::<Karnopp>::with_model(*params, seed), sink)
+        }
+        (PlantModel::Rigid, FrictionModel::Stribeck) => {
+            on.run(|| Plant::<Stribeck>::with_model(*params, seed), sink)
+        }
+        (PlantModel::Rigid, FrictionModel::LuGre) => {
+            on.run(|| Plant::<LuGre>::with_model(*params, seed), sink)
+        }
     }
-    Ok(match kind {
-        ControllerKind::Pd => run_with!(controllers.pd),
-        ControllerKind::Fuzzy1 => run_with!(controllers.fuzzy1),
-        ControllerKind::Fuzzy2 => run_with!(controllers.fuzzy2),
-        ControllerKind::Pdf => run_with!(controllers.pdf),
-    })
+}
+
+/// One protocol move of one controller, to be run on a plant of any kind.
+struct MoveOn<'a> {
+    one: Move,
+    controllers: &'a Controllers,
+    kind: ControllerKind,
+}
+
+impl MoveOn<'_> {
+    /// Builds the plant with `fresh` and the controller of `kind`, and runs the move.
+    fn run<P: Simulator, S: Sink<f64>>(
+        &self,
+        fresh: impl FnOnce() -> Result<P, ParamError>,
+        sink: &mut S,
+    ) -> Result<MoveResult<f64>, ExperimentError> {
+        let plant = fresh()?;
+        let c = self.controllers;
+        // The arms differ only in which configuration is built; the controller types differ,
+        // so each arm monomorphises `Move::run_plant` for its own controller.
+        Ok(match self.kind {
+            ControllerKind::Pd => self.one.run_plant(plant, &mut c.pd.build()?, sink),
+            ControllerKind::Fuzzy1 => self.one.run_plant(plant, &mut c.fuzzy1.build()?, sink),
+            ControllerKind::Fuzzy2 => self.one.run_plant(plant, &mut c.fuzzy2.build()?, sink),
+            ControllerKind::Pdf => self.one.run_plant(plant, &mut c.pdf.build()?, sink),
+        })
+    }
 }
 
 /// The moves of the protocol, in table order: class, target, repeat.

@@ -1,7 +1,7 @@
 //! Parameters of the compliant drive: the rigid plant's [`crate::Params`] plus [`Drive`].
 
 use crate::encoder::RAD_PER_COUNT;
-use crate::error::ParamError;
+use crate::error::{ParamError, finite, non_negative, positive};
 
 /// The compliance, the inertia split, the friction split and the actuator imperfections of the
 /// three-body drive, all reflected to the wheel side (SI: kg·m², N·m/rad, N·m, rad).
@@ -172,32 +172,6 @@ impl Params {
 impl Default for Params {
     fn default() -> Self {
         Self::DEFAULT
-    }
-}
-
-fn finite(x: f64, field: &'static str) -> Result<(), ParamError> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(ParamError::NotFinite(field))
-    }
-}
-
-fn positive(x: f64, field: &'static str) -> Result<(), ParamError> {
-    finite(x, field)?;
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err(ParamError::NotPositive(field))
-    }
-}
-
-fn non_negative(x: f64, field: &'static str) -> Result<(), ParamError> {
-    finite(x, field)?;
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err(ParamError::Negative(field))
     }
 }
 
