@@ -30,8 +30,7 @@ use cortex_m_rt::{ExceptionFrame, entry, exception};
 use cortex_m_semihosting::debug;
 #[cfg(feature = "profile")]
 use cortex_m_semihosting::hprintln;
-#[cfg(feature = "profile")]
-use twinworm_control::fuzzy2;
+use twinworm_control::fuzzy2::{self, Fixed2};
 use twinworm_firmware::{console::Line, div, stack, ticks};
 use twinworm_hil as hil;
 
@@ -50,7 +49,10 @@ fn main() -> ! {
         .str(" moves of the Table 1 protocol, fuzzy-2 PD in f32")
         .print();
     let mut probe = ticks::UpdateProbe::new(&clock);
-    let summary = match hil::run_moves(&hil::MOVES, &mut probe, report::move_line) {
+    // The paper's rules as a compile-time constant (`Fixed2`): the bits of the default
+    // configuration, with nothing built at run time and the constants folded into the code.
+    let config = fuzzy2::Config::<f32>::default().with_rules(Fixed2);
+    let summary = match hil::run_moves_with(&hil::MOVES, config, &mut probe, report::move_line) {
         Ok(summary) => summary,
         // Without `core::fmt` the error's details are not printed here; the host runs the same
         // scenario with the same code (tests/firmware.rs) and shows them.

@@ -44,3 +44,13 @@ impl<F: twinworm_fuzzy::Real> Schedule2<F> for twinworm_fuzzy::paper::TwoInput<F
         self.evaluate(error, velocity)
     }
 }
+
+/// The paper's two-input rule base as a compile-time constant: the same bits as
+/// [`twinworm_fuzzy::paper::TwoInput`] with default options, nothing built at run time, and
+/// its constants folded into the controller's code (what a microcontroller wants).
+impl<F: twinworm_fuzzy::paper::Fixed> Schedule2<F> for twinworm_fuzzy::paper::Fixed2 {
+    #[inline]
+    fn delta(&self, error: F, velocity: F) -> Option<F> {
+        self.evaluate(error, velocity)
+    }
+}

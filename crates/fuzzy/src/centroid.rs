@@ -44,7 +44,7 @@ use crate::real::{Real, clamp, clamp01, max, min, recip_or_zero};
 
 /// What covers a segment, hence how it is integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
+pub(crate) enum Kind {
     /// Nothing (unused slot).
     Empty,
     /// Term `k1` only.
@@ -58,31 +58,31 @@ enum Kind {
 /// A segment `[x0, x1]` in local coordinates `t = (x − x0)/w ∈ [0, 1]`, with the lines
 /// `l1(t) = p0 + t·dp` of term `k1` and `l2(t) = q0 + t·dq` of term `k2`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Segment<F> {
-    kind: Kind,
-    k1: usize,
-    k2: usize,
-    x0: F,
-    x1: F,
-    w: F,
+pub(crate) struct Segment<F> {
+    pub(crate) kind: Kind,
+    pub(crate) k1: usize,
+    pub(crate) k2: usize,
+    pub(crate) x0: F,
+    pub(crate) x1: F,
+    pub(crate) w: F,
     /// `3·x0·w` and `w²`, for the change of variable `t → x`.
-    x0w3: F,
-    ww: F,
-    p0: F,
-    dp: F,
+    pub(crate) x0w3: F,
+    pub(crate) ww: F,
+    pub(crate) p0: F,
+    pub(crate) dp: F,
     /// `1/dp` (0 if `dp == 0`).
-    ip: F,
+    pub(crate) ip: F,
     /// `l1(1)` and `max(l1(0), l1(1))`.
-    p1: F,
-    pmax: F,
-    q0: F,
-    dq: F,
+    pub(crate) p1: F,
+    pub(crate) pmax: F,
+    pub(crate) q0: F,
+    pub(crate) dq: F,
     /// `l2(1)`.
-    q1: F,
+    pub(crate) q1: F,
     /// `1/dq`.
-    iq: F,
+    pub(crate) iq: F,
     /// Where `l1 = l2`, `(p0 − q0)/(dq − dp)`.
-    tx: F,
+    pub(crate) tx: F,
 }
 
 impl<F: Real> Segment<F> {
@@ -115,8 +115,8 @@ impl<F: Real> Segment<F> {
 /// `4 * M` is not a stable const-generic expression); at most `4M − 1` are used.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Segments<F, const M: usize> {
-    segs: [[Segment<F>; 4]; M],
-    len: usize,
+    pub(crate) segs: [[Segment<F>; 4]; M],
+    pub(crate) len: usize,
 }
 
 /// `2∫μ dt` and `6∫tμ dt` of one piece from `(ta, fa)` to `(tb, fb)` (the factors 2 and 6 are
@@ -228,21 +228,48 @@ impl<F: Real, const M: usize> Segments<F, M> {
     /// `(2·area, 6·moment)` of the aggregated set for clip levels `levels` (each in `[0, 1]`).
     #[inline(always)]
     pub(crate) fn integrate(&self, terms: &[Term<F>; M], levels: &[F; M]) -> (F, F) {
-        let level = |k: usize| levels.get(k).copied().unwrap_or(F::zero());
-        let (mut area2, mut moment6) = (F::zero(), F::zero());
+        let mut sums = (F::zero(), F::zero());
         for s in self.segs.as_flattened().iter().take(self.len) {
-            let (a2, t6) = match s.kind {
-                Kind::Empty => continue,
-                Kind::One => one(s, level(s.k1)),
-                Kind::Cross => cross(s, level(s.k1), level(s.k2)),
-                Kind::General => general(s, terms, levels),
-            };
-            // x = x0 + w·t: ∫μ dx = w∫μ dt, ∫xμ dx = w·x0∫μ dt + w²∫tμ dt.
-            area2 = area2 + s.w * a2;
-            moment6 = moment6 + (s.x0w3 * a2 + s.ww * t6);
+            sums = add(s, terms, levels, sums);
         }
-        (area2, moment6)
+        sums
     }
+
+    /// [`Segments::integrate`] of a system known to have exactly two segments, unrolled: the
+    /// same operations in the same order, so the same bits. For a system in a `static` the
+    /// compiler then folds each segment's kind and constants into straight-line code (a loop
+    /// over the segments keeps loading them, and keeps the general walk).
+    #[inline(always)]
+    pub(crate) fn integrate_two(&self, terms: &[Term<F>; M], levels: &[F; M]) -> (F, F) {
+        let segs = self.segs.as_flattened();
+        let mut sums = (F::zero(), F::zero());
+        if let Some(s) = segs.first() {
+            sums = add(s, terms, levels, sums);
+        }
+        if let Some(s) = segs.get(1) {
+            sums = add(s, terms, levels, sums);
+        }
+        sums
+    }
+}
+
+/// `sums` plus segment `s`'s `(2·area, 6·moment)` in `x` (one step of [`Segments::integrate`]).
+#[inline(always)]
+fn add<F: Real, const M: usize>(
+    s: &Segment<F>,
+    terms: &[Term<F>; M],
+    levels: &[F; M],
+    (area2, moment6): (F, F),
+) -> (F, F) {
+    let level = |k: usize| levels.get(k).copied().unwrap_or(F::zero());
+    let (a2, t6) = match s.kind {
+        Kind::Empty => return (area2, moment6),
+        Kind::One => one(s, level(s.k1)),
+        Kind::Cross => cross(s, level(s.k1), level(s.k2)),
+        Kind::General => general(s, terms, levels),
+    };
+    // x = x0 + w·t: ∫μ dx = w∫μ dt, ∫xμ dx = w·x0∫μ dt + w²∫tμ dt.
+    (area2 + s.w * a2, moment6 + (s.x0w3 * a2 + s.ww * t6))
 }
 
 /// One term: `min(h, l1)` bends only at its clip point `c`. Its value there is

@@ -42,9 +42,9 @@ pub enum Defuzzifier {
 /// An output variable, prepared for defuzzification (its segments are sorted once here).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Output<F, const M: usize> {
-    variable: Variable<F, M>,
-    centroids: [F; M],
-    segments: Segments<F, M>,
+    pub(crate) variable: Variable<F, M>,
+    pub(crate) centroids: [F; M],
+    pub(crate) segments: Segments<F, M>,
 }
 
 impl<F: Real, const M: usize> Output<F, M> {
@@ -172,6 +172,26 @@ impl<F: Real, const M: usize> Output<F, M> {
 
     fn within(&self, y: F) -> F {
         clamp(y, self.variable.lo(), self.variable.hi())
+    }
+}
+
+impl<F: Real> Output<F, 3> {
+    /// [`Output::centroid_valid`] of the paper's δKp output (three terms, two segments since
+    /// "large" is unused), unrolled: the same operations in the same order, so the same bits,
+    /// and with the output in a `static` every constant folds ([`crate::paper::Fixed2`]).
+    #[inline(always)]
+    pub(crate) fn paper_centroid(&self, levels: &[F; 3]) -> Option<F> {
+        let (area2, moment6) = self.segments.integrate_two(self.variable.terms(), levels);
+        if area2 > F::zero() {
+            Some(self.within(moment6 / (F::of(3.0) * area2)))
+        } else {
+            // `weighted`, unrolled.
+            let [c0, c1, c2] = self.centroids;
+            let [h0, h1, h2] = *levels;
+            let sum = ((F::zero() + h0) + h1) + h2;
+            let moment = ((F::zero() + h0 * c0) + h1 * c1) + h2 * c2;
+            (sum > F::zero()).then(|| self.within(moment / sum))
+        }
     }
 }
 

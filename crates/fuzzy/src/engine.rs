@@ -32,8 +32,8 @@ const UNUSED: usize = usize::MAX;
 /// cell in a table) and its weight (`1` if it has none).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cell<F> {
-    rule: usize,
-    weight: F,
+    pub(crate) rule: usize,
+    pub(crate) weight: F,
 }
 
 impl<F: Real> Cell<F> {

@@ -14,15 +14,15 @@ use crate::variable::Variable;
 /// output term `k` is the largest strength among the cells that conclude `k`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mamdani2<F, const NA: usize, const NB: usize, const M: usize> {
-    a: Variable<F, NA>,
-    b: Variable<F, NB>,
-    output: Output<F, M>,
-    rules: RuleTable2<F, NA, NB>,
-    config: Config<F>,
+    pub(crate) a: Variable<F, NA>,
+    pub(crate) b: Variable<F, NB>,
+    pub(crate) output: Output<F, M>,
+    pub(crate) rules: RuleTable2<F, NA, NB>,
+    pub(crate) config: Config<F>,
     /// The cells that hold a rule, grouped by consequent (the first `ends[0]` conclude term 0,
     /// the next up to `ends[1]` term 1, …), so that inference touches only real rules.
-    cells: [[Cell<F>; NB]; NA],
-    ends: [usize; M],
+    pub(crate) cells: [[Cell<F>; NB]; NA],
+    pub(crate) ends: [usize; M],
 }
 
 /// Everything one evaluation of a [`Mamdani2`] computed, for logs and plots.

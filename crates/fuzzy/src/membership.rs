@@ -227,14 +227,14 @@ fn validate<F: Real>(params: &[(&'static str, F)]) -> Result<(), Error> {
     )
 )]
 pub struct Term<F> {
-    a: F,
-    b: F,
-    c: F,
-    d: F,
-    rise_slope: F,
-    rise_offset: F,
-    fall_slope: F,
-    fall_offset: F,
+    pub(crate) a: F,
+    pub(crate) b: F,
+    pub(crate) c: F,
+    pub(crate) d: F,
+    pub(crate) rise_slope: F,
+    pub(crate) rise_offset: F,
+    pub(crate) fall_slope: F,
+    pub(crate) fall_offset: F,
 }
 
 /// Slope and offset of an edge of width `w >= 0`; see [`Term`].

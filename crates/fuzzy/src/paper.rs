@@ -222,6 +222,269 @@ impl<F: Real> TwoInput<F> {
     }
 }
 
+/// A float for which the paper's two-input system exists as a `static` (`f32` and `f64`).
+///
+/// [`Fixed2`] evaluates that static. Because the system is then known at compile time, the
+/// compiler folds its constants into the inference (the segment kinds, slopes, rule groups)
+/// and drops what the paper's system never runs (the general centroid walk), and nothing is
+/// built at run time: on a Cortex-M4F this is most of the controller's code and time.
+pub trait Fixed: Real {
+    /// The paper's two-input system, bit for bit what [`two_input`] builds (a test checks it).
+    fn paper_two_input() -> &'static TwoInput<Self>;
+}
+
+/// The paper's two-input system as a zero-sized, compile-time constant rule base: the same
+/// results, bit for bit, as [`two_input`] (default [`Config`]), without building anything and
+/// with its constants folded into the code. Use it where the default options are wanted and
+/// code size or time matter (a microcontroller).
+///
+/// ```
+/// use twinworm_fuzzy::paper::{self, Fixed2};
+/// let built = paper::two_input::<f32>();
+/// assert_eq!(Fixed2.evaluate(0.3f32, 0.6), built.evaluate(0.3, 0.6));
+/// assert_eq!(core::mem::size_of::<Fixed2>(), 0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Fixed2;
+
+impl Fixed2 {
+    /// [`TwoInput::evaluate`] of the paper's system.
+    #[inline(always)]
+    pub fn evaluate<F: Fixed>(self, error: F, velocity: F) -> Option<F> {
+        let sys = &F::paper_two_input().0;
+        sys.output
+            .paper_centroid(&fixed_levels(sys, error, velocity))
+    }
+
+    /// The system it evaluates.
+    pub fn system<F: Fixed>(self) -> &'static TwoInput<F> {
+        F::paper_two_input()
+    }
+}
+
+/// `Mamdani2::levels` of the paper's system, written out: the same operations on the same
+/// values in the same order (min-AND; each clip level the running `max` over the rules that
+/// conclude it, in the order of the grouped cells; weights 1), only the 8 cells that hold a rule.
+/// Straight-line code with constant indices, so that every load from the `static` folds (a
+/// loop over terms or cells, which `opt-level = "z"` does not unroll, keeps loading them).
+/// `fixed_equals_built` checks the bits against the generic path.
+#[inline(always)]
+fn fixed_levels<F: Real>(sys: &Mamdani2<F, 3, 5, 3>, e: F, v: F) -> [F; 3] {
+    use crate::real::{max, min};
+    let (x, y) = (sys.a.clamp(e), sys.b.clamp(v));
+    let [e0, e1, e2] = &sys.a.terms;
+    let [v0, v1, v2, v3, v4] = &sys.b.terms;
+    let de = [e0.membership(x), e1.membership(x), e2.membership(x)];
+    let dv = [
+        v0.membership(y),
+        v1.membership(y),
+        v2.membership(y),
+        v3.membership(y),
+        v4.membership(y),
+    ];
+    let w = F::one();
+    let s = |i: usize, j: usize| min(de[i], dv[j]) * w;
+    // Small <- (small, NL), (small, PL), (large, S), (large, PL);
+    // medium <- (small, NM), (medium, S), (medium, PM), (medium, PL); large <- none.
+    let small = max(
+        max(
+            max(max(F::zero(), s(0, NL as usize)), s(0, PL as usize)),
+            s(2, S as usize),
+        ),
+        s(2, PL as usize),
+    );
+    let medium = max(
+        max(
+            max(max(F::zero(), s(0, NM as usize)), s(1, S as usize)),
+            s(1, PM as usize),
+        ),
+        s(1, PL as usize),
+    );
+    [small, medium, F::zero()]
+}
+
+/// The paper's two-input system written out as a constant expression for float type `$f`.
+/// Every value is the one [`TwoInput::default`] computes (the edges of the terms, their
+/// centroids, the two centroid segments and the grouped rules); `fixed_equals_built` checks it
+/// bit for bit.
+macro_rules! fixed_two_input {
+    ($f:ty) => {{
+        use crate::centroid::{Kind, Segment, Segments};
+        use crate::defuzz::Output;
+        use crate::engine::Cell;
+        const BIG: $f = <$f>::MAX;
+        const fn edge(w: $f) -> ($f, $f) {
+            // Exact for the widths used here (0 and 0.5): a step, or slope 1/w.
+            if w > 0.0 { (1.0 / w, 0.0) } else { (BIG, 1.0) }
+        }
+        const fn tri(a: $f, b: $f, c: $f) -> Term<$f> {
+            let (rise_slope, rise_offset) = edge(b - a);
+            let (fall_slope, fall_offset) = edge(c - b);
+            Term {
+                a,
+                b,
+                c: b,
+                d: c,
+                rise_slope,
+                rise_offset,
+                fall_slope,
+                fall_offset,
+            }
+        }
+        /// `Term::centroid`, the same operations in the same order.
+        const fn centroid(t: &Term<$f>) -> $f {
+            let (a, b, c, d) = (t.a, t.b, t.c, t.d);
+            let half: $f = 0.5;
+            let third = (1.0f64 / 3.0) as $f;
+            let (ar, xr) = ((b - a) * half, a + (b - a) * (1.0 - third));
+            let (ap, xp) = (c - b, (b + c) * half);
+            let (af, xf) = ((d - c) * half, c + (d - c) * third);
+            let area = ar + ap + af;
+            if area > 0.0 {
+                (ar * xr + ap * xp + af * xf) / area
+            } else {
+                b
+            }
+        }
+        const THREE: [Term<$f>; 3] = [tri(0.0, 0.0, 0.5), tri(0.0, 0.5, 1.0), tri(0.5, 1.0, 1.0)];
+        const E: Segment<$f> = Segment {
+            kind: Kind::Empty,
+            k1: 0,
+            k2: 0,
+            x0: 0.0,
+            x1: 0.0,
+            w: 0.0,
+            x0w3: 0.0,
+            ww: 0.0,
+            p0: 0.0,
+            dp: 0.0,
+            ip: 0.0,
+            p1: 0.0,
+            pmax: 0.0,
+            q0: 0.0,
+            dq: 0.0,
+            q1: 0.0,
+            iq: 0.0,
+            tx: 0.0,
+        };
+        // [0, .5]: small falls, medium rises. [.5, 1]: medium alone (no rule concludes large).
+        const CROSS: Segment<$f> = Segment {
+            kind: Kind::Cross,
+            k1: 0,
+            k2: 1,
+            x0: 0.0,
+            x1: 0.5,
+            w: 0.5,
+            x0w3: 0.0,
+            ww: 0.25,
+            p0: 1.0,
+            dp: -1.0,
+            ip: -1.0,
+            p1: 0.0,
+            pmax: 1.0,
+            q0: 0.0,
+            dq: 1.0,
+            q1: 1.0,
+            iq: 1.0,
+            tx: 0.5,
+        };
+        const ONE: Segment<$f> = Segment {
+            kind: Kind::One,
+            k1: 1,
+            k2: 0,
+            x0: 0.5,
+            x1: 1.0,
+            w: 0.5,
+            x0w3: 0.75,
+            ww: 0.25,
+            p0: 1.0,
+            dp: -1.0,
+            ip: -1.0,
+            p1: 0.0,
+            pmax: 1.0,
+            q0: 0.0,
+            dq: 0.0,
+            q1: 0.0,
+            iq: 0.0,
+            tx: 1.0,
+        };
+        const fn cell(rule: usize, weight: $f) -> Cell<$f> {
+            Cell { rule, weight }
+        }
+        const B: Cell<$f> = cell(0, 0.0);
+        TwoInput(Mamdani2 {
+            a: Variable {
+                lo: 0.0,
+                hi: 1.0,
+                terms: THREE,
+            },
+            b: Variable {
+                lo: -1.0,
+                hi: 1.0,
+                terms: [
+                    tri(-1.0, -1.0, -0.5),
+                    tri(-1.0, -0.5, 0.0),
+                    tri(-0.5, 0.0, 0.5),
+                    tri(0.0, 0.5, 1.0),
+                    tri(0.5, 1.0, 1.0),
+                ],
+            },
+            output: Output {
+                variable: Variable {
+                    lo: 0.0,
+                    hi: 1.0,
+                    terms: THREE,
+                },
+                centroids: [
+                    centroid(&THREE[0]),
+                    centroid(&THREE[1]),
+                    centroid(&THREE[2]),
+                ],
+                segments: Segments {
+                    segs: [[CROSS, ONE, E, E], [E; 4], [E; 4]],
+                    len: 2,
+                },
+            },
+            rules: RuleTable2::new(TWO_INPUT_RULES),
+            config: Config {
+                and: crate::system::And::Min,
+                defuzzifier: crate::defuzz::Defuzzifier::Centroid,
+                fallback: None,
+            },
+            // Grouped by consequent: small <- cells 0, 4, 12, 14; medium <- 1, 7, 8, 9.
+            cells: [
+                [
+                    cell(0, 1.0),
+                    cell(4, 1.0),
+                    cell(12, 1.0),
+                    cell(14, 1.0),
+                    cell(1, 1.0),
+                ],
+                [cell(7, 1.0), cell(8, 1.0), cell(9, 1.0), B, B],
+                [B; 5],
+            ],
+            ends: [4, 8, 8],
+        })
+    }};
+}
+
+static TWO_INPUT_F32: TwoInput<f32> = fixed_two_input!(f32);
+static TWO_INPUT_F64: TwoInput<f64> = fixed_two_input!(f64);
+
+impl Fixed for f32 {
+    #[inline(always)]
+    fn paper_two_input() -> &'static TwoInput<Self> {
+        &TWO_INPUT_F32
+    }
+}
+
+impl Fixed for f64 {
+    #[inline(always)]
+    fn paper_two_input() -> &'static TwoInput<Self> {
+        &TWO_INPUT_F64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -309,6 +572,45 @@ mod tests {
             ],
         );
         assert_eq!(checked, Ok(v));
+    }
+
+    /// The static systems are, bit for bit, what the constructors build.
+    #[test]
+    fn fixed_equals_built() {
+        // `Debug` prints every float so that it reads back to the same bits (and `-0.0` as
+        // such), so equal texts are equal bits.
+        assert_eq!(
+            format!("{:?}", Fixed2.system::<f32>()),
+            format!("{:?}", two_input::<f32>())
+        );
+        assert_eq!(
+            format!("{:?}", Fixed2.system::<f64>()),
+            format!("{:?}", two_input::<f64>())
+        );
+        let mut rng = Rng::new(22);
+        let grid = [
+            f64::NAN,
+            -0.0,
+            0.0,
+            -1.0,
+            -0.75,
+            -0.5,
+            -0.25,
+            0.25,
+            0.5,
+            0.75,
+            1.0,
+            2.0,
+        ];
+        let special = grid.iter().flat_map(|&e| grid.iter().map(move |&v| (e, v)));
+        let random = (0..100_000).map(|_| (rng.range(-0.1, 1.1), rng.range(-1.1, 1.1)));
+        for (e, v) in special.chain(random) {
+            let (a, b) = (Fixed2.evaluate(e, v), two_input::<f64>().evaluate(e, v));
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+            let (e, v) = (e as f32, v as f32);
+            let (a, b) = (Fixed2.evaluate(e, v), two_input::<f32>().evaluate(e, v));
+            assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits));
+        }
     }
 
     #[test]

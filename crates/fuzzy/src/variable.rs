@@ -36,9 +36,9 @@ impl core::error::Error for Error {}
 /// clamped and outputs are defuzzified over the universe.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variable<F, const N: usize> {
-    lo: F,
-    hi: F,
-    terms: [Term<F>; N],
+    pub(crate) lo: F,
+    pub(crate) hi: F,
+    pub(crate) terms: [Term<F>; N],
 }
 
 impl<F: Real, const N: usize> Variable<F, N> {

@@ -39,7 +39,11 @@ use twinworm_board_example::{
     encoder::{Encoder, QuadratureCounter},
     regs::bits,
 };
-use twinworm_control::{Controller, fuzzy2, run::Runner};
+use twinworm_control::{
+    Controller,
+    fuzzy2::{self, Fixed2},
+    run::Runner,
+};
 use twinworm_firmware::{
     console::Line,
     div, stack,
@@ -190,7 +194,7 @@ type MyBoard = Board<Tim2Counter, Dac1>;
 /// Everything the interrupt owns.
 struct State {
     board: MyBoard,
-    controller: fuzzy2::FuzzyPd2<f32>,
+    controller: fuzzy2::FuzzyPd2<f32, Fixed2>,
     runner: Runner<f32>,
     stimulus: stimulus::Script,
     tick: u32,
@@ -370,7 +374,7 @@ fn init() {
     let Ok(conversion) = Scale::default().build() else {
         fail("the DAC scale was refused");
     };
-    let Ok(controller) = fuzzy2::Config::<f32>::default().build() else {
+    let Ok(controller) = fuzzy2::Config::<f32>::default().with_rules(Fixed2).build() else {
         fail("the controller configuration was refused");
     };
     let board = Board::new(

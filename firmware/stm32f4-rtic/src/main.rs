@@ -111,7 +111,7 @@ mod app {
     struct Local {
         axis: Axis,
         timer: CounterHz<TIM3>,
-        controller: fuzzy2::FuzzyPd2<f32>,
+        controller: fuzzy2::FuzzyPd2<f32, fuzzy2::Fixed2>,
         runner: Runner<f32>,
     }
 
@@ -139,7 +139,10 @@ mod app {
         let _ = dac.write(0.0);
         enable.set_high();
 
-        let Ok(mut controller) = fuzzy2::Config::<f32>::default().build() else {
+        let Ok(mut controller) = fuzzy2::Config::<f32>::default()
+            .with_rules(fuzzy2::Fixed2)
+            .build()
+        else {
             halt();
         };
         controller.set_target(TARGETS[0]);
