@@ -51,7 +51,7 @@ fn main() -> ! {
     let mut probe = ticks::UpdateProbe::new(&clock);
     // The paper's rules as a compile-time constant (`Fixed2`): the bits of the default
     // configuration, with nothing built at run time and the constants folded into the code.
-    let config = fuzzy2::Config::<f32>::default().with_rules(Fixed2);
+    let config = fuzzy2::Config::<f32, Fixed2>::fixed();
     let summary = match hil::run_moves_with(&hil::MOVES, config, &mut probe, report::move_line) {
         Ok(summary) => summary,
         // Without `core::fmt` the error's details are not printed here; the host runs the same

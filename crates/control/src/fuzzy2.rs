@@ -62,13 +62,40 @@ where
     TwoInput<F>: Default,
 {
     fn default() -> Self {
+        Self::tuned(TwoInput::default())
+    }
+}
+
+impl<F: Real> Config<F, Fixed2> {
+    /// The default configuration with the paper's rules as a compile-time constant
+    /// ([`Fixed2`]): the same bits as [`Config::default`], and the rule base is never built
+    /// (`Config::default().with_rules(Fixed2)` builds the default one first and drops it, which
+    /// the optimiser does not always see through).
+    ///
+    /// ```
+    /// use twinworm_control::{Controller, fuzzy2};
+    /// let mut fixed = fuzzy2::Config::<f32, fuzzy2::Fixed2>::fixed().build()?;
+    /// let mut built = fuzzy2::Config::<f32>::default().build()?;
+    /// fixed.set_target(10);
+    /// built.set_target(10);
+    /// assert_eq!(fixed.update(0), built.update(0));
+    /// # Ok::<(), twinworm_control::ConfigError>(())
+    /// ```
+    pub fn fixed() -> Self {
+        Self::tuned(Fixed2)
+    }
+}
+
+impl<F: Real, R> Config<F, R> {
+    /// The default tuning with `rules`.
+    fn tuned(rules: R) -> Self {
         Self {
             pd: pd::Config::default(),
             error_scale_counts: F::of(20.0),
             velocity_scale: F::of(0.02),
             gain_step: F::of(0.05),
             kp_max_ratio: F::of(40.0),
-            rules: TwoInput::default(),
+            rules,
         }
     }
 }
@@ -213,7 +240,7 @@ mod tests {
     #[test]
     fn fixed_rules_give_the_default_bits() {
         let mut a = Config::<f32>::default().build().unwrap();
-        let mut b = Config::<f32>::default().with_rules(Fixed2).build().unwrap();
+        let mut b = Config::<f32, Fixed2>::fixed().build().unwrap();
         for (k, target) in [(0, 40i64), (3000, -25), (6000, 7)] {
             a.set_target(target);
             b.set_target(target);

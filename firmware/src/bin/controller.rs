@@ -374,7 +374,7 @@ fn init() {
     let Ok(conversion) = Scale::default().build() else {
         fail("the DAC scale was refused");
     };
-    let Ok(controller) = fuzzy2::Config::<f32>::default().with_rules(Fixed2).build() else {
+    let Ok(controller) = fuzzy2::Config::<f32, Fixed2>::fixed().build() else {
         fail("the controller configuration was refused");
     };
     let board = Board::new(

@@ -139,10 +139,7 @@ mod app {
         let _ = dac.write(0.0);
         enable.set_high();
 
-        let Ok(mut controller) = fuzzy2::Config::<f32>::default()
-            .with_rules(fuzzy2::Fixed2)
-            .build()
-        else {
+        let Ok(mut controller) = fuzzy2::Config::<f32, fuzzy2::Fixed2>::fixed().build() else {
             halt();
         };
         controller.set_target(TARGETS[0]);
