@@ -71,7 +71,7 @@ impl Move {
         params: &Params,
         start: f64,
     ) -> Result<Plant<M>, ParamError> {
-        let mut plant = Plant::<M>::with_model(*params, self.seed)?;
+        let mut plant = Plant::<M>::with_model_ref(params, self.seed)?;
         plant.reset_to(start);
         plant.begin_move();
         Ok(plant)
@@ -94,11 +94,13 @@ impl Move {
         C: Controller<F>,
         S: Sink<F>,
     {
-        // The plant is built where the simulator holds it: a `Result<Plant>` temporary
-        // moved into `Sim` costs a second plant-sized stack slot on a microcontroller.
-        let mut sim = Sim::new(Plant::<M>::with_model(*params, self.seed)?);
-        self.prepare(sim.plant_mut());
-        Ok(self.drive(&mut sim, controller, sink))
+        // The plant runs where it was built, inside its `Result`: moving it into a `Sim`
+        // costs a second plant-sized (1 KB) stack slot on a microcontroller.
+        let mut built = Plant::<M>::with_model_ref(params, self.seed);
+        match &mut built {
+            Ok(plant) => Ok(self.run_plant(plant, controller, sink)),
+            Err(e) => Err(*e),
+        }
     }
 
     /// [`Move::run`] on a plant of any kind ([`Simulator`]: the rigid or the compliant one),

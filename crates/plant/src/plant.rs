@@ -100,11 +100,24 @@ impl<M: Friction> Plant<M> {
     /// # Errors
     /// The first invalid parameter ([`Params::validate`]).
     pub fn with_model(params: Params, seed: u64) -> Result<Self, ParamError> {
+        Self::with_model_ref(&params, seed)
+    }
+
+    /// [`Plant::with_model`] from borrowed parameters: the same plant, without a copy of the
+    /// parameters (about 600 B) on the way. Out of line, so that the temporaries of the
+    /// construction do not stay in the caller's stack frame while the plant runs (on a
+    /// Cortex-M4F the construction inlined into the firmware's scenario loop cost 0.7 KB of
+    /// stack).
+    ///
+    /// # Errors
+    /// The first invalid parameter ([`Params::validate`]).
+    #[inline(never)]
+    pub fn with_model_ref(params: &Params, seed: u64) -> Result<Self, ParamError> {
         params.validate()?;
         let encoder = Encoder::new(params.encoder.counts_per_rev, params.encoder.noise);
         let mut noise_seed = seed ^ 0x6A09_E667_F3BC_C909;
         Ok(Self {
-            friction: M::from_params(&params),
+            friction: M::from_params(params),
             actuator: Actuator::new(&params.actuator),
             encoder,
             motion: Motion::default(),

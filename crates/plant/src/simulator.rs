@@ -46,6 +46,52 @@ pub trait Simulator {
     fn time(&self) -> f64;
 }
 
+/// A simulator borrowed: drives the plant where it lies (for example inside the `Result` it
+/// was built in), without moving it; on a microcontroller each move of a plant is a plant-sized
+/// stack slot.
+impl<S: Simulator + ?Sized> Simulator for &mut S {
+    #[inline]
+    fn step(&mut self, torque_nm: f64) {
+        (**self).step(torque_nm);
+    }
+    #[inline]
+    fn counts(&self) -> i64 {
+        (**self).counts()
+    }
+    #[inline]
+    fn reset_to(&mut self, theta_rad: f64) {
+        (**self).reset_to(theta_rad);
+    }
+    #[inline]
+    fn begin_move(&mut self) {
+        (**self).begin_move();
+    }
+    #[inline]
+    fn scale_friction(&mut self, factor: f64) {
+        (**self).scale_friction(factor);
+    }
+    #[inline]
+    fn period(&self) -> f64 {
+        (**self).period()
+    }
+    #[inline]
+    fn rad_per_count(&self) -> f64 {
+        (**self).rad_per_count()
+    }
+    #[inline]
+    fn wheel_angle(&self) -> f64 {
+        (**self).wheel_angle()
+    }
+    #[inline]
+    fn wheel_velocity(&self) -> f64 {
+        (**self).wheel_velocity()
+    }
+    #[inline]
+    fn time(&self) -> f64 {
+        (**self).time()
+    }
+}
+
 impl<F: Friction> Simulator for Plant<F> {
     fn step(&mut self, torque_nm: f64) {
         Plant::step(self, torque_nm);
