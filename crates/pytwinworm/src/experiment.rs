@@ -21,9 +21,8 @@ use twinworm_lab::experiment::{
     classes::PositionClass,
 };
 use twinworm_lab::log::{self as mcap, RunConfig};
-use twinworm_lab::stability::ChainModel;
 use twinworm_mcap::{McapSink, TelemetryError};
-use twinworm_plant::{Params, compliant};
+use twinworm_plant::Params;
 
 /// The experiment's four configurations from `{"pd": PD(...), ...}` (missing: defaults).
 fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
@@ -290,12 +289,11 @@ pub fn run_table_py<'py>(
     let done = AtomicU64::new(0);
     let total = experiment::move_count(&protocol);
     // Without a design model the controllers run as given (`experiment::run_table`); with
-    // one they are designed for it (`experiment::run_table_with_design`), and on the
-    // compliant drive their fuzzy gain bound is made safe on its chain, as `twinworm
-    // reproduce` does (`design_for`).
+    // one they are designed for it and their fuzzy gain bounded on the plant's chain, as
+    // `experiment::run_table_with_design` does (`design_for`).
     let (design_params, used) = match &design {
         None => (params, controllers),
-        Some(d) => (d.params, design_for(controllers, d, &plant_model)),
+        Some(d) => (d.params, design_for(controllers, &d.params, &plant_model)),
     };
     let design = design.map(|d| d.params);
     let run = || -> Result<Table, Error> {
@@ -346,23 +344,15 @@ pub fn run_table_py<'py>(
     Ok(PyTableData { table })
 }
 
-/// `controllers` designed from the model `design` (`Controllers::designed_for`); for the
-/// compliant drive also with the fuzzy gain bound safe on its chain
-/// (`Controllers::bounded_for` of `ChainModel::compliant` of the design's rigid part and
-/// drive: the design's own drive if it is a compliant plant, else the true plant's). The rigid
-/// wheel keeps the configured bound.
-pub fn design_for(controllers: Controllers, design: &PyPlant, plant: &PlantModel) -> Controllers {
-    let designed = controllers.designed_for(&design.params);
-    match plant {
-        PlantModel::Rigid => designed,
-        PlantModel::Compliant(drive) => {
-            let chain = ChainModel::compliant(&compliant::Params {
-                rigid: design.params,
-                drive: design.drive.unwrap_or(*drive),
-            });
-            designed.bounded_for(&chain)
-        }
-    }
+/// `controllers` designed from the model `design` by the laboratory's one design rule (that
+/// of `experiment::run_table_with_design`, `twinworm reproduce` and the sweep):
+/// `Controllers::designed_for` the design, then `Controllers::bounded_for` the sampled-loop
+/// chain of the protocol's plant with the design's inertia (`PlantModel::chain`). Without a
+/// design the controllers run as given, on either plant.
+pub fn design_for(controllers: Controllers, design: &Params, plant: &PlantModel) -> Controllers {
+    controllers
+        .designed_for(design)
+        .bounded_for(&plant.chain(design))
 }
 
 /// Runs every move of `plan` once, writes it to the MCAP log at `path`

@@ -202,16 +202,18 @@ def _fuzzy_bound(tmp_path, name, plant, design):
     return c["fuzzy2"]["kp_max_ratio"]
 
 
-def test_design_bounds_the_fuzzy_gain_on_the_compliant_drive_only(tmp_path):
+def test_design_bounds_the_fuzzy_gain_on_the_plants_chain(tmp_path):
     configured = tw.Fuzzy2().kp_max_ratio
     compliant = tw.Plant(compliant=True)
-    # The rigid wheel keeps the configured bound, with or without a design.
-    assert _fuzzy_bound(tmp_path, "rigid", tw.Plant(), tw.Plant()) == configured
+    # Without a design the controllers run as given, on either plant.
+    assert _fuzzy_bound(tmp_path, "plain-rigid", tw.Plant(), None) == configured
     assert _fuzzy_bound(tmp_path, "plain", compliant, None) == configured
-    # The default drive's sampled loop goes unstable far below the rigid bound.
+    # With one, the lab's one design rule (run_table_with_design, reproduce): the bound of
+    # the sampled loop on the plant's chain, far lower on the compliant drive.
+    rigid = _fuzzy_bound(tmp_path, "rigid", tw.Plant(), tw.Plant())
     bound = _fuzzy_bound(tmp_path, "compliant", compliant, compliant)
-    assert 1.0 <= bound < configured / 2
-    # A rigid design model on the compliant plant: the bound of the plant's drive.
+    assert 1.0 <= bound < rigid / 2 and rigid <= configured
+    # A rigid design model on the compliant plant: the bound of the plant's own drive.
     assert _fuzzy_bound(tmp_path, "rigid-design", compliant, tw.Plant()) == bound
     # A softer mesh lowers the limit further.
     soft = tw.Plant(compliant=True, mesh_stiffness=5e5)

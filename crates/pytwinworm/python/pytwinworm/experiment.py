@@ -175,12 +175,12 @@ def run_table(
             :class:`pytwinworm.identify.Model` (or a ``Plant``). The position classes, the
             controllers' design (inertia, hence Kp0 and Kd, and the fuzzy error scale from
             its friction) and the PDF tuning position come from it; the moves run on
-            ``plant``. Default: the plant itself, with the controllers as given. On the
-            compliant drive a design also bounds the fuzzy gain ``Kp_max`` to the safe
-            sampled-loop limit of the drive's chain (``Controllers::bounded_for`` of
-            ``ChainModel::compliant``: the design's rigid part with its own drive if it is a
-            compliant plant, else the plant's drive); on the rigid wheel the configured bound
-            is kept.
+            ``plant``. Default: the plant itself, with the controllers as given. With a
+            design the fuzzy gain bound ``Kp_max`` is also made safe on the sampled loop of
+            the plant's chain with the design's inertia (``Controllers::bounded_for``, as
+            ``run_table_with_design`` and ``twinworm reproduce``): on the compliant drive a
+            small fraction of the configured bound; on the rigid wheel above the gains its
+            moves reach.
         mcap: also log every move (all ticks) to this MCAP file.
 
     Raises:
