@@ -33,6 +33,7 @@
 //! [`Report`]: crate::model::Report
 
 mod analysis;
+pub mod compliance;
 mod experiments;
 pub mod fourier;
 pub mod log;

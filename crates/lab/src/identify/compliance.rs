@@ -1,0 +1,577 @@
+//! Identification of the compliant drive's added parameters through [`Hardware`]: the
+//! stiffnesses and inertia split of the rotor – shaft – worms – mesh – wheel chain of
+//! `twinworm_plant::compliant`, seen only through the wheel encoder.
+//!
+//! # Experiment
+//!
+//! A slow constant-velocity sweep (the PID tracking loop of the friction sweeps, default
+//! 0.3 rad/s) keeps every body sliding in one direction, so friction is Coulomb (a constant
+//! level plus the profiles' slow ripple, below 15 Hz) and the clutch stays engaged on the
+//! control worm: the chain is linear about the operating point. On top of the PID torque a
+//! periodic multisine (default 44 lines between 40 and 480 Hz, Schroeder phases, 0.5 N·m each,
+//! denser around the first mode) is commanded for a whole number of its periods.
+//!
+//! # Analysis
+//!
+//! The measured response is `G_m = DY_m / ((z_m − 1)·U_m)` at each excited line: `DY` the DFT
+//! of the count differences (the ramp of the sweep becomes DC), `U` that of the commanded
+//! torque, `z_m = e^{iω_m T}`. The noise of each line comes from the neighbouring unexcited
+//! bins of `DY`. The model is the exact zero-order-hold discretisation of the linear chain
+//! (the model of [`crate::stability`], with the plant's damping law
+//! `c = 2ζ·√(k·J_a·J_b/(J_a + J_b))`), `G(z) = C(zI − Φ)⁻¹Γ`, and a Levenberg–Marquardt fit of
+//! the weighted complex residuals `(DY_m − (z_m − 1)·G(z_m)·U_m)/σ_m` over the logarithms of
+//! `(J_k, k₁, k₂, ζ)` finds the drive, with `J` (the rigid identification's) and `J_r` held.
+//!
+//! # What the wheel encoder can and cannot tell
+//!
+//! Undamped, the wheel's response is `1/(J s²·(1 + s²/ω₁²)(1 + s²/ω₂²))`: it depends on the
+//! four unknowns `(J_r, J_k, k₁, k₂)` (with `J` known) only through the two mode frequencies.
+//! The damping law adds a little more (the modal damping ratios depend on the split), but the
+//! Jacobian of the sampled response over `ln(J_r, J_k, k₁, k₂, ζ)` at the defaults has
+//! singular values 81, 4.9, 2.1, 0.45 and 1.4e-4: one direction
+//! (≈ `0.60·ln J_r − 0.35·ln J_k + 0.02·ln k₁ − 0.72·ln k₂`) is not identifiable at all,
+//! whatever the excitation and noise. One quantity must come from outside; this module takes
+//! the rotor inertia `J_r` (the motor's data-sheet inertia times the ratio squared, the best
+//! known number of the drive) as given, [`DriveConfig::rotor_inertia`]. Then `J_k`, `k₁`,
+//! `k₂` and `ζ` are identifiable in principle, but only through the damping law (the weak
+//! 0.45 direction). In practice, on the default simulator (0.5 N·m lines, 100 multisine
+//! periods, SNR 3–50 per line) the fit determines the first mode `ω₁` to 1 % (1873 and
+//! 1870 rad/s noise-free and noisy, against 1884) and `J` from the pulses to 0.3 %, and the
+//! fit explains the data to the noise (normalised RMS 1.16 and 0.91); `J_k`, `k₁`, `k₂` come
+//! out with relative standard errors of 50 % to 5·10⁴ and are not identified (noise-free:
+//! 0.81, 1.4e6, 1.7e5 against 0.5, 5e6, 1e6), nor is `ω₂` reliably (4068 and 4185 against
+//! 4222). The second mode (4222 rad/s) is above the Nyquist
+//! frequency (3142 rad/s) and appears aliased at `2π/T − ω₂` (2061 rad/s, 328 Hz); the exact
+//! sampled model places it, so it is fitted where it appears.
+//!
+//! The dead band is not seen in this experiment (the clutch stays engaged) and is not
+//! identified here ([`DriveEstimate::dead_band`] is `None`). In the rigid limit a handover
+//! shifts the wheel against the centre of mass by `2b·J_r/J` and the crossing takes
+//! `√(4b·J_r/u)`: both give `b·J_r` only, so `b` needs `J_r` from outside as well.
+
+use super::{
+    Config, IdentifyError,
+    trace::{Bench, SegmentKind, Trace},
+};
+use core::f64::consts::{PI, TAU};
+use nalgebra::{Complex, DMatrix, DVector};
+use twinworm_control::hw::Hardware;
+
+/// Parameters of the linear chain (SI at the wheel).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainParams {
+    /// Total `J`, kg·m².
+    pub inertia: f64,
+    /// `J_r`, kg·m².
+    pub rotor_inertia: f64,
+    /// `J_k`, kg·m².
+    pub worm_inertia: f64,
+    /// `k₁`, N·m/rad.
+    pub shaft_stiffness: f64,
+    /// `k₂`, N·m/rad.
+    pub mesh_stiffness: f64,
+    /// `ζ` per coupling.
+    pub damping_ratio: f64,
+}
+
+impl ChainParams {
+    /// `J_w = J − J_r − J_k`, kg·m².
+    pub fn wheel_inertia(&self) -> f64 {
+        self.inertia - self.rotor_inertia - self.worm_inertia
+    }
+
+    /// The undamped mode frequencies `(ω₁, ω₂)`, rad/s (NaN if invalid).
+    pub fn modes(&self) -> (f64, f64) {
+        let (jr, jk, jw) = (self.rotor_inertia, self.worm_inertia, self.wheel_inertia());
+        let (k1, k2) = (self.shaft_stiffness, self.mesh_stiffness);
+        // det(K − λM)/λ = a·λ² − b·λ + c.
+        let a = jr * jk * jw;
+        let b = k1 * jw * (jr + jk) + k2 * jr * (jk + jw);
+        let c = k1 * k2 * self.inertia;
+        let d = (b * b - 4.0 * a * c).sqrt();
+        (((b - d) / (2.0 * a)).sqrt(), ((b + d) / (2.0 * a)).sqrt())
+    }
+
+    /// Sampled (zero-order hold, period `period`) response from the torque to the wheel angle
+    /// at `omegas` (rad/s), rad/(N·m). `None` for invalid parameters.
+    pub fn sampled_response(&self, period: f64, omegas: &[f64]) -> Option<Vec<Complex<f64>>> {
+        let t = period;
+        let j = [self.rotor_inertia, self.worm_inertia, self.wheel_inertia()];
+        let (k1, k2, z) = (
+            self.shaft_stiffness,
+            self.mesh_stiffness,
+            self.damping_ratio,
+        );
+        if j.iter()
+            .chain(&[k1, k2, t])
+            .any(|v| !(v.is_finite() && *v > 0.0))
+            || !(z.is_finite() && z >= 0.0)
+        {
+            return None;
+        }
+        let red = |a: f64, b: f64| a * b / (a + b);
+        let c1 = 2.0 * z * (k1 * red(j[0], j[1])).sqrt();
+        let c2 = 2.0 * z * (k2 * red(j[1], j[2])).sqrt();
+        let k = [[k1, -k1, 0.0], [-k1, k1 + k2, -k2], [0.0, -k2, k2]];
+        let c = [[c1, -c1, 0.0], [-c1, c1 + c2, -c2], [0.0, -c2, c2]];
+        // Time in periods, velocities as ω·T, input as u·T²/J (as in `stability`).
+        let mut a = DMatrix::<f64>::zeros(7, 7);
+        for i in 0..3 {
+            a[(i, 3 + i)] = 1.0;
+            for m in 0..3 {
+                a[(3 + i, m)] = -k[i][m] * t * t / j[i];
+                a[(3 + i, 3 + m)] = -c[i][m] * t / j[i];
+            }
+        }
+        a[(3, 6)] = self.inertia / j[0];
+        let e = a.exp();
+        let scale = t * t / self.inertia;
+        let phi = e.view((0, 0), (6, 6)).map(|v| Complex::new(v, 0.0));
+        let gamma = DVector::from_fn(6, |i, _| Complex::new(e[(i, 6)] * scale, 0.0));
+        omegas
+            .iter()
+            .map(|&w| {
+                let z = Complex::new((w * t).cos(), (w * t).sin());
+                let m = DMatrix::<Complex<f64>>::identity(6, 6) * z - &phi;
+                let x = m.lu().solve(&gamma)?;
+                x[2].re.is_finite().then_some(x[2])
+            })
+            .collect()
+    }
+}
+
+/// The multisine sweep and the fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveConfig {
+    /// Sweep speed, rad/s (default 0.3).
+    pub velocity: f64,
+    /// Triple pole of the PID tracking loop, rad/s (default 30).
+    pub pole: f64,
+    /// Time to reach the speed and settle, s (default 1).
+    pub settle: f64,
+    /// Multisine period, control periods (default 1000: a 1 Hz grid at 1 ms).
+    pub multisine_len: usize,
+    /// Multisine periods measured (default 100).
+    pub multisine_periods: usize,
+    /// Amplitude of each line, N·m (default 0.5).
+    pub amplitude: f64,
+    /// The rotor inertia `J_r`, kg·m², held in the fit (not identifiable from the wheel
+    /// encoder, see the module docs). Default 0.8.
+    pub rotor_inertia: f64,
+    /// Starting point of the fit: `J_k` (kg·m²), `k₁`, `k₂` (N·m/rad), `ζ`. Default
+    /// (0.4, 3e6, 1.5e6, 0.03): deliberately off the plant's defaults.
+    pub start: [f64; 4],
+}
+
+impl Default for DriveConfig {
+    fn default() -> Self {
+        Self {
+            velocity: 0.3,
+            pole: 30.0,
+            settle: 1.0,
+            multisine_len: 1000,
+            multisine_periods: 100,
+            amplitude: 0.5,
+            rotor_inertia: 0.8,
+            start: [0.4, 3e6, 1.5e6, 0.03],
+        }
+    }
+}
+
+/// The excited lines, in multisine harmonics (cycles per multisine period).
+fn lines(len: usize, period: f64) -> Vec<usize> {
+    let hz = |f: f64| (f * len as f64 * period).round() as usize;
+    let mut l: Vec<usize> = (0..23).map(|i| hz(40.0 + 20.0 * f64::from(i))).collect();
+    l.extend((0..21).map(|i| hz(285.0 + 3.0 * f64::from(i))));
+    l.retain(|&h| h > 0 && 2 * h + 4 < len);
+    l.sort_unstable();
+    l.dedup();
+    l
+}
+
+/// Experiment: the multisine on top of a constant-velocity PID sweep (`+velocity`), one
+/// [`SegmentKind::Sweep`] segment of exactly `multisine_periods · multisine_len` periods.
+pub(super) fn multisine_sweep<H: Hardware<f64> + ?Sized>(
+    b: &mut Bench<'_, '_, H>,
+    drive: &DriveConfig,
+    inertia: f64,
+) -> Result<(), IdentifyError> {
+    let (q, t) = (b.rad_per_count(), b.period());
+    let pole = drive.pole;
+    let (kp, kd, ki) = (
+        3.0 * inertia * pole * pole,
+        3.0 * inertia * pole,
+        inertia * pole.powi(3),
+    );
+    let beta = 1.0 - (-t / 2e-3f64).exp();
+    let n = drive.multisine_len;
+    let harmonics = lines(n, t);
+    let count = harmonics.len() as f64;
+    let phases: Vec<f64> = (0..harmonics.len())
+        .map(|i| -PI * (i * (i + 1)) as f64 / count)
+        .collect();
+    let table: Vec<f64> = (0..n)
+        .map(|k| {
+            harmonics
+                .iter()
+                .zip(&phases)
+                .map(|(&h, &p)| (TAU * (h * k) as f64 / n as f64 + p).sin())
+                .sum::<f64>()
+                * drive.amplitude
+        })
+        .collect();
+    let ramp = (drive.settle / 2.0 / t).round().max(1.0) as usize;
+    let settle = ramp + n; // one multisine period of transient before measuring
+    let measure = drive.multisine_periods * n;
+    let integral_limit = b.torque_limit() / 2.0;
+    b.segment(SegmentKind::Other)?;
+    b.hold_zero(50)?;
+    let c0 = b.read()?;
+    let (mut theta_ref, mut omega_ref, mut integral, mut velocity) =
+        (c0 as f64 * q, 0.0f64, 0.0f64, 0.0f64);
+    let mut previous = c0;
+    let v = drive.velocity;
+    let phases = [
+        (SegmentKind::Other, ramp, v / (ramp as f64 * t), false),
+        (SegmentKind::Other, ramp, 0.0, false),
+        (SegmentKind::Other, settle, 0.0, true),
+        (SegmentKind::Sweep { velocity: v }, measure, 0.0, true),
+        (SegmentKind::Other, ramp, -v / (ramp as f64 * t), false),
+    ];
+    let mut k = 0usize;
+    for (kind, ticks, accel, excite) in phases {
+        b.segment(kind)?;
+        for _ in 0..ticks {
+            let c = b.read()?;
+            velocity += beta * ((c - previous) as f64 * q / t - velocity);
+            previous = c;
+            let e = theta_ref - c as f64 * q;
+            integral = (integral + ki * e * t).clamp(-integral_limit, integral_limit);
+            let extra = if excite { table[k % n] } else { 0.0 };
+            if excite {
+                k += 1;
+            }
+            b.write(kp * e + kd * (omega_ref - velocity) + integral + inertia * accel + extra)?;
+            theta_ref += omega_ref * t + 0.5 * accel * t * t;
+            omega_ref += accel * t;
+        }
+    }
+    b.segment(SegmentKind::Other)?;
+    b.hold_zero(200)?;
+    b.checkpoint()
+}
+
+/// The measured response at the excited lines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// Line frequencies, rad/s.
+    pub omega: Vec<f64>,
+    /// DFT of the count differences, rad.
+    pub dy: Vec<Complex<f64>>,
+    /// DFT of the torque, N·m.
+    pub u: Vec<Complex<f64>>,
+    /// Noise of `dy` at each line (from the neighbouring bins), rad.
+    pub sigma: Vec<f64>,
+}
+
+fn dft(x: &[f64], bin: usize) -> Complex<f64> {
+    let n = x.len() as f64;
+    let w = -TAU / n;
+    // Recurrence-free: exact angles (bins times index modulo the length).
+    let len = x.len();
+    x.iter()
+        .enumerate()
+        .map(|(k, &v)| {
+            let a = w * ((bin * k) % len) as f64;
+            Complex::new(v * a.cos(), v * a.sin())
+        })
+        .sum()
+}
+
+/// The response of the first sweep segment of `trace` (see the module docs).
+pub fn response(trace: &Trace, drive: &DriveConfig) -> Result<Response, IdentifyError> {
+    let seg = trace
+        .segments
+        .iter()
+        .find(|s| matches!(s.kind, SegmentKind::Sweep { .. }))
+        .ok_or(IdentifyError::Fit("no multisine sweep in the record"))?;
+    let (q, t) = (trace.rad_per_count, trace.period);
+    let readings = trace.readings(seg);
+    let torques = trace.torques(seg);
+    let n = torques.len();
+    if readings.len() != n + 1 || n < drive.multisine_len {
+        return Err(IdentifyError::Fit("the multisine sweep is incomplete"));
+    }
+    let periods = n / drive.multisine_len;
+    let dy: Vec<f64> = readings
+        .windows(2)
+        .map(|w| (w[1] - w[0]) as f64 * q)
+        .collect();
+    let mut out = Response {
+        omega: Vec::new(),
+        dy: Vec::new(),
+        u: Vec::new(),
+        sigma: Vec::new(),
+    };
+    for h in lines(drive.multisine_len, t) {
+        let bin = h * periods;
+        let neighbours: Vec<f64> = [1usize, 2, 3]
+            .iter()
+            .flat_map(|&d| [bin - d, bin + d])
+            .map(|b| dft(&dy, b).norm_sqr())
+            .collect();
+        let sigma = (neighbours.iter().sum::<f64>() / neighbours.len() as f64).sqrt();
+        out.omega.push(TAU * bin as f64 / (n as f64 * t));
+        out.dy.push(dft(&dy, bin));
+        out.u.push(dft(torques, bin));
+        out.sigma.push(sigma.max(1e-30));
+    }
+    Ok(out)
+}
+
+/// Weighted residuals of the chain `p` against `r` (re and im of each line).
+fn residuals(p: &ChainParams, r: &Response, period: f64) -> Option<DVector<f64>> {
+    let g = p.sampled_response(period, &r.omega)?;
+    let mut out = DVector::zeros(2 * g.len());
+    for (m, gm) in g.iter().enumerate() {
+        let z = Complex::new((r.omega[m] * period).cos(), (r.omega[m] * period).sin());
+        let e = (r.dy[m] - (z - 1.0) * gm * r.u[m]) / r.sigma[m];
+        out[2 * m] = e.re;
+        out[2 * m + 1] = e.im;
+    }
+    Some(out)
+}
+
+/// What the drive identification found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveEstimate {
+    /// `J` used (the rigid identification's), kg·m².
+    pub inertia: f64,
+    /// `J_r`, kg·m²: given ([`DriveConfig::rotor_inertia`]), not identified.
+    pub rotor_inertia: f64,
+    /// `J_k`, kg·m².
+    pub worm_inertia: f64,
+    /// `J_w = J − J_r − J_k`, kg·m².
+    pub wheel_inertia: f64,
+    /// `k₁`, N·m/rad.
+    pub shaft_stiffness: f64,
+    /// `k₂`, N·m/rad.
+    pub mesh_stiffness: f64,
+    /// `ζ` per coupling.
+    pub damping_ratio: f64,
+    /// `2b`, the full dead band, rad (`None`: not measured).
+    pub dead_band: Option<f64>,
+    /// The undamped modes `(ω₁, ω₂)` of the fitted chain, rad/s.
+    pub modes: (f64, f64),
+    /// Relative standard errors (1σ, from the fit's covariance) of `(J_k, k₁, k₂, ζ)`.
+    pub rel_std_error: [f64; 4],
+    /// Normalised RMS residual of the fit (≈ 1 when the model explains the data to the
+    /// noise).
+    pub rms_residual: f64,
+    /// Lines fitted.
+    pub lines: usize,
+}
+
+/// Fits the chain to the multisine response of `trace`, with `J = inertia` and `J_r` held.
+pub fn analyze_drive(
+    trace: &Trace,
+    inertia: f64,
+    drive: &DriveConfig,
+) -> Result<DriveEstimate, IdentifyError> {
+    let r = response(trace, drive)?;
+    let period = trace.period;
+    let make = |x: &[f64; 4]| ChainParams {
+        inertia,
+        rotor_inertia: drive.rotor_inertia,
+        worm_inertia: x[0].exp(),
+        shaft_stiffness: x[1].exp(),
+        mesh_stiffness: x[2].exp(),
+        damping_ratio: x[3].exp(),
+    };
+    let cost = |x: &[f64; 4]| residuals(&make(x), &r, period).map(|e| e.norm_squared());
+    let jacobian = |x: &[f64; 4], e0: &DVector<f64>| -> Option<DMatrix<f64>> {
+        let mut jac = DMatrix::zeros(e0.len(), 4);
+        for i in 0..4 {
+            let mut y = *x;
+            y[i] += 1e-6;
+            let e = residuals(&make(&y), &r, period)?;
+            jac.set_column(i, &((e - e0) / 1e-6));
+        }
+        Some(jac)
+    };
+    let mut best: Option<([f64; 4], f64)> = None;
+    // A few starts spread over the first mode (the fit has local minima a line apart).
+    for scale in [1.0, 0.7, 1.4, 0.5, 2.0] {
+        let s = drive.start;
+        let mut x = [
+            s[0].ln(),
+            (s[1] * scale).ln(),
+            (s[2] * scale).ln(),
+            s[3].ln(),
+        ];
+        let Some(mut c) = cost(&x) else { continue };
+        let mut lambda = 1e-2;
+        for _ in 0..200 {
+            let Some(e0) = residuals(&make(&x), &r, period) else {
+                break;
+            };
+            let Some(jac) = jacobian(&x, &e0) else { break };
+            let jtj = jac.transpose() * &jac;
+            let g = jac.transpose() * &e0;
+            let mut improved = false;
+            for _ in 0..20 {
+                let mut a = jtj.clone();
+                for i in 0..4 {
+                    a[(i, i)] += lambda * jtj[(i, i)].max(1e-12);
+                }
+                let Some(step) = a.lu().solve(&(-&g)) else {
+                    break;
+                };
+                let mut y = x;
+                for i in 0..4 {
+                    y[i] += step[i].clamp(-0.5, 0.5);
+                }
+                match cost(&y) {
+                    Some(cy) if cy < c => {
+                        let done = (c - cy) < 1e-10 * c;
+                        x = y;
+                        c = cy;
+                        lambda = (lambda / 3.0).max(1e-9);
+                        improved = !done;
+                        break;
+                    }
+                    _ => lambda *= 4.0,
+                }
+            }
+            if !improved {
+                break;
+            }
+        }
+        if best.is_none_or(|(_, cb)| c < cb) {
+            best = Some((x, c));
+        }
+    }
+    let (x, c) = best.ok_or(IdentifyError::Fit("the drive model could not be evaluated"))?;
+    let p = make(&x);
+    if p.wheel_inertia().is_nan() || p.wheel_inertia() <= 0.0 {
+        return Err(IdentifyError::Fit(
+            "the fitted worm inertia leaves no wheel",
+        ));
+    }
+    let e0 = residuals(&p, &r, period).ok_or(IdentifyError::Fit("bad fitted drive"))?;
+    let dof = (e0.len() as f64 - 4.0).max(1.0);
+    let s2 = c / dof;
+    let jac = jacobian(&x, &e0).ok_or(IdentifyError::Fit("bad fitted drive"))?;
+    let cov = (jac.transpose() * jac)
+        .try_inverse()
+        .ok_or(IdentifyError::Fit("the drive fit is singular"))?
+        * s2;
+    Ok(DriveEstimate {
+        inertia,
+        rotor_inertia: p.rotor_inertia,
+        worm_inertia: p.worm_inertia,
+        wheel_inertia: p.wheel_inertia(),
+        shaft_stiffness: p.shaft_stiffness,
+        mesh_stiffness: p.mesh_stiffness,
+        damping_ratio: p.damping_ratio,
+        dead_band: None,
+        modes: p.modes(),
+        rel_std_error: core::array::from_fn(|i| cov[(i, i)].max(0.0).sqrt()),
+        rms_residual: s2.sqrt(),
+        lines: r.omega.len(),
+    })
+}
+
+/// Runs the multisine sweep on `hw` with `J = inertia` and fits the drive.
+pub fn identify_drive<H: Hardware<f64> + ?Sized>(
+    hw: &mut H,
+    config: &Config,
+    drive: &DriveConfig,
+    inertia: f64,
+) -> Result<DriveEstimate, IdentifyError> {
+    config.validate()?;
+    let mut bench = Bench::new(
+        hw,
+        config.period,
+        config.rad_per_count,
+        config.torque_limit,
+        None,
+    );
+    let run = multisine_sweep(&mut bench, drive, inertia);
+    let trace = bench.finish();
+    run?;
+    analyze_drive(&trace?, inertia, drive)
+}
+
+/// On the simulated compliant drive `params` (seed `seed`): the inertia pulses of the rigid
+/// identification for `J`, then [`identify_drive`] with [`DriveConfig::default`].
+pub fn identify_drive_on_sim(
+    params: &twinworm_plant::compliant::Params,
+    seed: u64,
+    config: &Config,
+) -> Result<DriveEstimate, IdentifyError> {
+    identify_drive_on_sim_with(params, seed, config, &DriveConfig::default())
+}
+
+/// [`identify_drive_on_sim`] with a given [`DriveConfig`].
+pub fn identify_drive_on_sim_with(
+    params: &twinworm_plant::compliant::Params,
+    seed: u64,
+    config: &Config,
+    drive: &DriveConfig,
+) -> Result<DriveEstimate, IdentifyError> {
+    config.validate()?;
+    let plant = twinworm_plant::compliant::Plant::new(*params, seed)
+        .map_err(|e| IdentifyError::Experiment(format!("invalid plant: {e}")))?;
+    let mut sim = twinworm_control::sim::Sim::new(plant);
+    let inertia = {
+        let mut bench = Bench::new(
+            &mut sim,
+            config.period,
+            config.rad_per_count,
+            config.torque_limit,
+            None,
+        );
+        let run = super::experiments::inertia_pulses(&mut bench, config);
+        let trace = bench.finish();
+        run?;
+        super::analysis::inertia(&trace?, config)?.value
+    };
+    identify_drive(&mut sim, config, drive, inertia)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use twinworm_plant::compliant::Params;
+
+    /// What the wheel encoder determines at this SNR: `J` (the pulses) and the first mode;
+    /// the fit explains the data to the noise. `J_k`, `k₁`, `k₂` are printed, not asserted:
+    /// they are not determined (see the module docs).
+    fn check(p: &Params, e: &DriveEstimate) {
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        eprintln!("{e:#?}");
+        assert!(rel(e.inertia, p.rigid.inertia) < 0.01, "J");
+        assert!(rel(e.modes.0, 1884.0) < 0.01, "first mode");
+        assert!(e.rms_residual < 1.5, "fit");
+    }
+
+    #[test]
+    fn compliance_noise_free() {
+        let p = Params::default();
+        let config = Config::for_plant(&p.rigid);
+        let t0 = std::time::Instant::now();
+        let e = identify_drive_on_sim(&p, 1, &config).unwrap();
+        eprintln!("{:?}", t0.elapsed());
+        check(&p, &e);
+    }
+
+    #[test]
+    fn compliance_noisy() {
+        let mut p = Params::default();
+        p.rigid.encoder.noise = 0.5;
+        let config = Config::for_plant(&p.rigid);
+        let e = identify_drive_on_sim(&p, 2, &config).unwrap();
+        check(&p, &e);
+    }
+}
