@@ -7,7 +7,7 @@ use twinworm::{
         experiment::{
             self, ComplianceFilter, Controllers, FrictionModel, PlantModel, Protocol, TablePlan,
         },
-        identify,
+        identify::{self, compliance},
         log::{RunConfig, log_table},
         model::Model,
         stability,
@@ -111,8 +111,29 @@ pub fn run(args: Args) -> super::Result {
             args.seed,
         )?;
         // The gain bound comes from the sampled loop on this machine: the rigid wheel of
-        // the design model, or the chain with the drive's compliance.
-        let chain = model.chain(&design);
+        // the design model, or the chain with the drive's compliance — identified through
+        // `Hardware` as the rest of the design is, unless the true model or a model file
+        // (which holds no drive: its documented defaults are used) was asked for.
+        let chain = match model {
+            PlantModel::Compliant(drive) if args.model.is_none() && !args.true_model => {
+                let truth = compliant::Params {
+                    rigid: params,
+                    drive: *drive,
+                };
+                let estimate = compliance::identify_drive_on_sim(
+                    &truth,
+                    args.seed,
+                    &identify::Config::for_plant(&params),
+                )?;
+                let true_modes = stability::ChainModel::compliant(&truth).modes();
+                eprintln!(
+                    "design: drive modes identified at {:.0} and {:.0} rad/s (the truth: {:.0?} rad/s)",
+                    estimate.modes.0, estimate.modes.1, true_modes,
+                );
+                stability::ChainModel::compliant(&estimate.design_model(&design, drive))
+            }
+            _ => model.chain(&design),
+        };
         let filter = match args.compliance_filter {
             Filter::None => ComplianceFilter::None,
             Filter::Notch => ComplianceFilter::Notch,

@@ -372,6 +372,37 @@ pub struct DriveEstimate {
     pub lines: usize,
 }
 
+impl DriveEstimate {
+    /// The design model of the drive: `base` (dead band, friction shares, actuator
+    /// imperfections, which this identification does not measure) with the fitted inertias,
+    /// stiffnesses and damping, and `J` of the rigid identification in `rigid`.
+    ///
+    /// The fitted values one by one are not determined by a wheel encoder (see the module
+    /// docs), but the chain they make has the identified modes and `J`, and the sampled PD
+    /// loop's stability limit depends on the chain only through those: the gain bound
+    /// designed from this model is the identified machine's (a test checks it against the
+    /// true drive's).
+    pub fn design_model(
+        &self,
+        rigid: &twinworm_plant::Params,
+        base: &twinworm_plant::compliant::Drive,
+    ) -> twinworm_plant::compliant::Params {
+        let mut rigid = *rigid;
+        rigid.inertia = self.inertia;
+        twinworm_plant::compliant::Params {
+            rigid,
+            drive: twinworm_plant::compliant::Drive {
+                rotor_inertia: self.rotor_inertia,
+                worm_inertia: self.worm_inertia,
+                shaft_stiffness: self.shaft_stiffness,
+                mesh_stiffness: self.mesh_stiffness,
+                damping_ratio: self.damping_ratio,
+                ..*base
+            },
+        }
+    }
+}
+
 /// Fits the chain to the multisine response of `trace`, with `J = inertia` and `J_r` held.
 pub fn analyze_drive(
     trace: &Trace,
