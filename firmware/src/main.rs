@@ -121,11 +121,11 @@ fn profile(clock: &ticks::Clock, calibration: &ticks::Calibration, summary: &hil
     let probe = ticks::UpdateProbe::new(clock);
     let timed = |e: f32, v: f32| {
         probe.start();
-        let out = evaluate_out_of_line(&rules, e, v);
+        let out = evaluate_out_of_line(e, v);
         probe.stop();
         out
     };
-    let config = fuzzy2::Config::<f32>::default().with_rules(timed);
+    let config = fuzzy2::Config::<f32, Fixed2>::fixed().with_rules(timed);
     match hil::run_moves_with(&hil::MOVES, config, &mut hil::NoProbe, |_| ()) {
         Ok(again) if again == *summary => {}
         _ => fail("timing the rule base changed the scenario"),
@@ -136,6 +136,10 @@ fn profile(clock: &ticks::Clock, calibration: &ticks::Calibration, summary: &hil
         black_box(rules.system().levels(black_box(e), black_box(0.5 - e)));
     });
     let evaluate = clock.cost_of(calibration, 1000, |i| {
+        let e = (i % 100) as f32 * 0.01;
+        black_box(Fixed2.evaluate(black_box(e), black_box(0.5 - e)));
+    });
+    let built = clock.cost_of(calibration, 1000, |i| {
         let e = (i % 100) as f32 * 0.01;
         black_box(rules.evaluate(black_box(e), black_box(0.5 - e)));
     });
@@ -149,13 +153,14 @@ fn profile(clock: &ticks::Clock, calibration: &ticks::Calibration, summary: &hil
         black_box(black_box(i as i32 - 500) as f32);
     });
     hprintln!(
-        "profile fuzzy_evaluate_in_scenario mean={} max={}; sweep: evaluate={} of which levels={} (instructions)",
+        "profile fuzzy_evaluate_in_scenario mean={} max={}; sweep: evaluate={} (built rule base: {}, of which levels={}) (instructions)",
         div::div(
             calibration.instructions_of(fuzzy.total_ticks),
             fuzzy.updates.max(1)
         ),
         calibration.instructions_of(fuzzy.max_ticks),
         evaluate,
+        built,
         levels
     );
     hprintln!(
@@ -166,15 +171,12 @@ fn profile(clock: &ticks::Clock, calibration: &ticks::Calibration, summary: &hil
     );
 }
 
-/// The rule base as a real call, so that the probe around it times it alone.
+/// The rule base the image runs ([`Fixed2`]) as a real call, so that the probe around it
+/// times it alone.
 #[cfg(feature = "profile")]
 #[inline(never)]
-fn evaluate_out_of_line(
-    rules: &twinworm_fuzzy::paper::TwoInput<f32>,
-    e: f32,
-    v: f32,
-) -> Option<f32> {
-    rules.evaluate(e, v)
+fn evaluate_out_of_line(e: f32, v: f32) -> Option<f32> {
+    Fixed2.evaluate(e, v)
 }
 
 /// Prints `why` and ends the run with failure.

@@ -1,14 +1,15 @@
 //! twinworm's controller alone, as a board runs it: the two-variable fuzzy adjustable PD in
-//! `f32` (`twinworm_control::fuzzy2`), the loop's `Runner` and its supervisor, over an encoder
-//! timer and a DAC reached through memory-mapped registers, called from a 1 kHz SysTick
-//! interrupt. No simulated plant: this image is what a board pays for the controller.
+//! `f32` (`twinworm_control::fuzzy2`, with the paper's rules as the compile-time constant
+//! `fuzzy2::Fixed2`: the default configuration's bits), the loop's `Runner` and its
+//! supervisor, over an encoder timer and a DAC reached through memory-mapped registers, called
+//! from a 1 kHz SysTick interrupt. No simulated plant: this image is what a board pays for the controller.
 //!
 //! It prints its measurements in the HIL image's format (`scripts/firmware` reads both):
 //!
 //! - `controller ticks=... faults=... counts=... kp=...`: what the loop did;
 //! - `budget stack used=... init=...`: the stack high-water mark of the running loop (free RAM
 //!   painted again once the controller is built; the interrupt's frames included), and that
-//!   of the set-up (`init`, which builds the 1.7 KB controller by value);
+//!   of the set-up (`init`, which builds the controller and fills the interrupt's slot);
 //! - `budget systick ...`: the SysTick calibration against a loop of known length;
 //! - `budget tick ...`: instructions per `Runner::tick` (encoder read, fuzzy-2 + PD update,
 //!   supervisor, DAC write), from SysTick read around every call inside the interrupt;
@@ -211,7 +212,7 @@ struct Report {
 }
 
 /// A place for the [`State`]. Not an `Option`: `None` of an `Option<State>` is a niche value
-/// that is not all zeros, so the 1.7 KB static would go to `.data`, copied from flash at boot
+/// that is not all zeros, so the ~300 B static would go to `.data`, copied from flash at boot
 /// (the flash budget would pay for it). With `repr(C, u8)` the empty slot is zeros and the
 /// static lives in `.bss`.
 #[repr(C, u8)]
@@ -291,9 +292,10 @@ fn main() -> ! {
     let overhead = probe_overhead(&clock, &calibration);
 
     init();
-    // The controller is built by value (about 1.7 KB, copied a few times on the way) in
-    // `init`'s frame, which is gone now: paint again, so that the figure below is the stack of
-    // the running loop (thread + interrupt + tick) and the first one that of the set-up.
+    // The controller is built by value (a few hundred bytes; the rule base is `Fixed2`, a
+    // static, so nothing of it is built) in `init`'s frame, which is gone now: paint again, so
+    // that the figure below is the stack of the running loop (thread + interrupt + tick) and the
+    // first one that of the set-up.
     let init_used = stack::high_water_mark();
     stack::paint();
 
@@ -399,7 +401,7 @@ fn init() {
 /// The 1 kHz control interrupt: one `Runner::tick`, timed, then the encoder's next position.
 #[exception]
 fn SysTick() {
-    // A reference (4 bytes): moving the 1.7 KB state itself would reserve room for it in this
+    // A reference (4 bytes): moving the ~300 B state itself would reserve room for it in this
     // frame, on every tick.
     static mut STATE: Option<&'static mut Slot> = None;
     if STATE.is_none() {
