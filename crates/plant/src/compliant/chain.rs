@@ -221,6 +221,74 @@ pub(crate) struct Flow {
     /// Bound of this mode's fastest rate `ρ`, 1/s (Gershgorin, as [`rate_bound`]): the gap and
     /// stuck modes are slower than the free engaged chain, so their series are shorter.
     pub(crate) rate: f64,
+    /// The mode's index ([`Mode::index`]), which picks the recursion specialised to its
+    /// structural zeros.
+    mode: usize,
+}
+
+/// `Σ a[j]·x[j]` over the `j` with `inc[j]`, left to right: the dense sum without its terms
+/// that are exactly zero (a zero coupling, or a stuck body's component of a Taylor term), so
+/// the value is the dense sum's bit for bit (up to the sign of a zero result).
+#[inline(always)]
+fn dot3(a: &[f64], x: &[f64], inc: [bool; 3]) -> Option<f64> {
+    let mut s: Option<f64> = None;
+    for j in 0..3 {
+        if inc[j] {
+            let t = a[j] * x[j];
+            s = Some(match s {
+                Some(v) => v + t,
+                None => t,
+            });
+        }
+    }
+    s
+}
+
+/// One step `raw ← (A·h)·raw` of the recursion in mode `M` for a Taylor term (`n ≥ 1`, so
+/// a stuck body's angle and velocity components are zero): only the structurally nonzero
+/// products of the dense [`Flow::apply`], in its order.
+#[inline(always)]
+fn step_in<const M: usize>(flow: &Flow, x: &X) -> X {
+    let stuck = [M & 1 != 0, M & 2 != 0, M & 4 != 0];
+    let engaged = M & 8 != 0;
+    // Which bodies' components enter row `i`: neighbours in the chain (the rotor–worm link
+    // only while engaged) that are not stuck.
+    let link = |i: usize, b: usize| -> bool {
+        !stuck[b]
+            && match (i, b) {
+                (0, 0) | (0, 1) | (1, 0) => engaged,
+                (0, 2) | (2, 0) => false,
+                _ => true,
+            }
+    };
+    let mut d = [0.0; 6];
+    for i in 0..3 {
+        if stuck[i] {
+            continue;
+        }
+        d[i] = flow.pos[i] * x[3 + i];
+        let inc = [link(i, 0), link(i, 1), link(i, 2)];
+        let a = &flow.acc[i];
+        let lo = dot3(&a[..3], &x[..3], inc);
+        let hi = dot3(&a[3..], &x[3..], inc);
+        d[3 + i] = match (lo, hi) {
+            (Some(l), Some(h)) => l + h,
+            (Some(v), None) | (None, Some(v)) => v,
+            (None, None) => 0.0,
+        };
+    }
+    d
+}
+
+/// [`Flow::taylor`]'s recursion from the second term on, in mode `M`.
+#[inline(never)]
+fn recur_in<const M: usize>(flow: &Flow, first: X, terms: &mut [X]) {
+    let mut raw = first;
+    for (n, t) in terms.iter_mut().enumerate().skip(2) {
+        raw = step_in::<M>(flow, &raw);
+        let f = INV_FACT[n];
+        *t = raw.map(|v| v * f);
+    }
 }
 
 impl Flow {
@@ -272,12 +340,27 @@ impl Flow {
         if terms.len() < 2 {
             return;
         }
-        let mut raw = self.apply(x, Some(u));
+        let raw = self.apply(x, Some(u));
         terms[1] = raw;
-        for n in 2..terms.len() {
-            raw = self.apply(&raw, None);
-            let f = INV_FACT[n];
-            terms[n] = raw.map(|v| v * f);
+        let len = TERMS.min(terms.len());
+        let terms = &mut terms[..len];
+        match self.mode {
+            0 => recur_in::<0>(self, raw, terms),
+            1 => recur_in::<1>(self, raw, terms),
+            2 => recur_in::<2>(self, raw, terms),
+            3 => recur_in::<3>(self, raw, terms),
+            4 => recur_in::<4>(self, raw, terms),
+            5 => recur_in::<5>(self, raw, terms),
+            6 => recur_in::<6>(self, raw, terms),
+            7 => recur_in::<7>(self, raw, terms),
+            8 => recur_in::<8>(self, raw, terms),
+            9 => recur_in::<9>(self, raw, terms),
+            10 => recur_in::<10>(self, raw, terms),
+            11 => recur_in::<11>(self, raw, terms),
+            12 => recur_in::<12>(self, raw, terms),
+            13 => recur_in::<13>(self, raw, terms),
+            14 => recur_in::<14>(self, raw, terms),
+            _ => recur_in::<15>(self, raw, terms),
         }
     }
 }
@@ -324,6 +407,7 @@ impl Table {
                 pos: [0.0; 3],
                 input: [0.0; 3],
                 rate: 0.0,
+                mode: i,
             };
             for j in 0..6 {
                 let mut x = [0.0; 6];

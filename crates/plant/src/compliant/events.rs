@@ -23,32 +23,69 @@ const MAX_ITERATIONS: usize = 100;
 /// Scan points per segment.
 const SCAN: usize = 2;
 
-/// `Σ pₙτⁿ` and its derivative, by Horner's rule in `τ⁴` on the four residue classes of the
-/// powers (eight independent chains of a quarter of the length: the evaluation is latency
-/// bound), recombined as `v₀ + τv₁ + τ²(v₂ + τv₃)`.
-#[inline]
-pub(crate) fn poly(p: &[f64], tau: f64) -> (f64, f64) {
-    let n = p.len();
-    let t2 = tau * tau;
-    let t4 = t2 * t2;
-    let mut v = [0.0; 4];
-    let mut d = [0.0; 4];
-    for k in (0..n.div_ceil(4)).rev() {
-        for r in 0..4 {
-            let i = 4 * k + r;
-            if i < n {
-                v[r] = v[r] * t4 + p[i];
-            }
-            // The derivative's coefficient of τⁱ is (i + 1)·pᵢ₊₁.
-            if i + 1 < n {
-                d[r] = d[r] * t4 + (i + 1) as f64 * p[i + 1];
+/// Most coefficients of a polynomial (the Taylor terms), padded to whole groups of four.
+const PAD: usize = 28;
+
+/// A polynomial `Σ pₙτⁿ` ready for evaluation: its coefficients and those of its derivative
+/// (`(n + 1)·pₙ₊₁`), zero-padded to `4·quads` so that the Horner chains run without bounds
+/// tests (the padding adds exact zeros at the top of each chain, so the values are those of
+/// the unpadded sums bit for bit).
+#[derive(Clone, Copy)]
+pub(crate) struct Poly {
+    v: [[f64; 4]; PAD / 4],
+    d: [[f64; 4]; PAD / 4],
+    quads: usize,
+    /// `p₀` and `p₁`.
+    start: (f64, f64),
+}
+
+impl Poly {
+    /// The polynomial of `p` (at most [`PAD`] coefficients).
+    #[inline]
+    pub(crate) fn new(p: &[f64]) -> Self {
+        let n = p.len().min(PAD);
+        let mut v = [[0.0; 4]; PAD / 4];
+        let mut d = [[0.0; 4]; PAD / 4];
+        for (i, &c) in p[..n].iter().enumerate() {
+            v[i / 4][i % 4] = c;
+            if i > 0 {
+                d[(i - 1) / 4][(i - 1) % 4] = i as f64 * c;
             }
         }
+        Self {
+            v,
+            d,
+            quads: n.div_ceil(4).min(PAD / 4),
+            start: (p.first().copied().unwrap_or(0.0), p.get(1).copied().unwrap_or(0.0)),
+        }
     }
-    (
-        (v[0] + tau * v[1]) + t2 * (v[2] + tau * v[3]),
-        (d[0] + tau * d[1]) + t2 * (d[2] + tau * d[3]),
-    )
+
+    /// The value and slope at `tau`: Horner's rule in `τ⁴` on the four residue classes of the
+    /// powers (eight independent chains of a quarter of the length: the evaluation is latency
+    /// bound), recombined as `v₀ + τv₁ + τ²(v₂ + τv₃)`.
+    #[inline]
+    pub(crate) fn eval(&self, tau: f64) -> (f64, f64) {
+        let t2 = tau * tau;
+        let t4 = t2 * t2;
+        let mut v = [0.0; 4];
+        let mut d = [0.0; 4];
+        for (c, e) in self.v[..self.quads].iter().zip(&self.d[..self.quads]).rev() {
+            for r in 0..4 {
+                v[r] = v[r] * t4 + c[r];
+                d[r] = d[r] * t4 + e[r];
+            }
+        }
+        (
+            (v[0] + tau * v[1]) + t2 * (v[2] + tau * v[3]),
+            (d[0] + tau * d[1]) + t2 * (d[2] + tau * d[3]),
+        )
+    }
+}
+
+/// `Σ pₙτⁿ` and its derivative ([`Poly::eval`]).
+#[cfg(test)]
+pub(crate) fn poly(p: &[f64], tau: f64) -> (f64, f64) {
+    Poly::new(p).eval(tau)
 }
 
 /// Whether `g` may reach `≤ 0` in `(0, dt]`, from its values `g0 > 0`, `g1` and slopes `s0`,
@@ -89,10 +126,15 @@ pub(crate) fn dips(g0: f64, s0: f64, g1: f64, s1: f64, dt: f64) -> bool {
 /// The first `τ ∈ (0, dt]` with `g(τ) ≤ 0`, `g` the polynomial `p` (with `g(0) ≥ 0`), or
 /// `None`. The result lies on the `g ≤ 0` side of the root.
 pub(crate) fn first_root(p: &[f64], dt: f64) -> Option<f64> {
-    let (mut ta, mut ga, mut sa) = (0.0, p[0], p.get(1).copied().unwrap_or(0.0));
+    first_root_of(&Poly::new(p), dt)
+}
+
+/// [`first_root`] of a prepared polynomial.
+pub(crate) fn first_root_of(p: &Poly, dt: f64) -> Option<f64> {
+    let (mut ta, mut ga, mut sa) = (0.0, p.start.0, p.start.1);
     for j in 1..=SCAN {
         let tb = dt * j as f64 / SCAN as f64;
-        let (gb, sb) = poly(p, tb);
+        let (gb, sb) = p.eval(tb);
         if gb <= 0.0 && ga > 0.0 {
             return Some(newton(p, ta, ga, tb, gb));
         }
@@ -102,7 +144,7 @@ pub(crate) fn first_root(p: &[f64], dt: f64) -> Option<f64> {
             let mut t = tb;
             for _ in 0..60 {
                 t *= 0.5;
-                let (g, _) = poly(p, t);
+                let (g, _) = p.eval(t);
                 if g > 0.0 {
                     return Some(newton(p, t, g, tb, gb));
                 }
@@ -112,7 +154,7 @@ pub(crate) fn first_root(p: &[f64], dt: f64) -> Option<f64> {
         if dips(ga.max(f64::MIN_POSITIVE), sa, gb, sb, tb - ta) {
             // The minimum of g in (ta, tb): the root of g' from negative to positive.
             let tm = illinois_slope(p, ta, sa, tb, sb);
-            let (gm, _) = poly(p, tm);
+            let (gm, _) = p.eval(tm);
             if gm <= 0.0 {
                 return Some(if ga > 0.0 {
                     newton(p, ta, ga, tm, gm)
@@ -128,7 +170,7 @@ pub(crate) fn first_root(p: &[f64], dt: f64) -> Option<f64> {
 
 /// Root of `g` in `[a, b]` with `g(a) > 0 ≥ g(b)`, on the `≤ 0` side: Newton's method on the
 /// polynomial, kept inside the shrinking bracket (bisection when a step would leave it).
-fn newton(p: &[f64], a: f64, fa: f64, b: f64, fb: f64) -> f64 {
+fn newton(p: &Poly, a: f64, fa: f64, b: f64, fb: f64) -> f64 {
     let (mut a, mut b) = (a, b);
     let tol = TOLERANCE * b.max(1e-300);
     let mut x = b - fb * (b - a) / (fb - fa);
@@ -136,7 +178,7 @@ fn newton(p: &[f64], a: f64, fa: f64, b: f64, fb: f64) -> f64 {
         x = 0.5 * (a + b);
     }
     for _ in 0..MAX_ITERATIONS {
-        let (g, d) = poly(p, x);
+        let (g, d) = p.eval(x);
         if g <= 0.0 {
             b = x;
         } else {
@@ -152,7 +194,7 @@ fn newton(p: &[f64], a: f64, fa: f64, b: f64, fb: f64) -> f64 {
                 return x;
             }
             let probe = (x + 2.0 * tol).min(b);
-            if poly(p, probe).0 <= 0.0 {
+            if p.eval(probe).0 <= 0.0 {
                 return probe;
             }
             a = probe;
@@ -168,8 +210,8 @@ fn newton(p: &[f64], a: f64, fa: f64, b: f64, fb: f64) -> f64 {
 }
 
 /// Root of `g'` in `[a, b]` with `g'(a) < 0 < g'(b)`, taken where `g'` is `≥ 0`.
-fn illinois_slope(p: &[f64], a: f64, sa: f64, b: f64, sb: f64) -> f64 {
-    bracket(|t| -poly(p, t).1, a, -sa, b, -sb)
+fn illinois_slope(p: &Poly, a: f64, sa: f64, b: f64, sb: f64) -> f64 {
+    bracket(|t| -p.eval(t).1, a, -sa, b, -sb)
 }
 
 fn bracket(g: impl Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64) -> f64 {

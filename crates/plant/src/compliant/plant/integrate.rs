@@ -185,21 +185,15 @@ impl Plant {
             *ui -= d * f;
         }
         let c = self.coeffs;
-        let n_terms = if full {
-            0
-        } else {
-            let flow = self.table.flow(mode);
-            let n = flow.terms_over(dt);
-            flow.taylor(&x0, &u, &mut self.terms[..n]);
-            n
-        };
-        let x1 = if full {
-            self.table.get(mode).apply(&x0, &u)
-        } else {
-            chain::eval(&self.terms[..n_terms], dt * self.inv_substep)
-        };
         if !check {
-            self.x = x1;
+            self.x = if full {
+                self.table.get(mode).apply(&x0, &u)
+            } else {
+                let flow = self.table.flow(mode);
+                let n = flow.terms_over(dt);
+                flow.taylor(&x0, &u, &mut self.terms[..n]);
+                chain::eval(&self.terms[..n], dt * self.inv_substep)
+            };
             self.carried = None;
             return None;
         }
@@ -209,6 +203,69 @@ impl Plant {
         let f0 = match self.carried.take() {
             Some((m, u_prev, f)) if m == mode.index() => flow.reinput(&f, &u_prev, &u),
             _ => flow.apply_input(&x0, &u),
+        };
+        let stuck_any = mode.stuck.iter().any(|&s| s);
+        let zero = [0.0; 3];
+        let (tn0, tm0) = if stuck_any {
+            (
+                c.torques(mode.engaged, &x0, &ext),
+                c.torques(mode.engaged, &f0, &zero),
+            )
+        } else {
+            ([0.0; 3], [0.0; 3])
+        };
+        // An event due at the start (rounding at a mode change, or a new torque) switches at
+        // once, before the segment's end state is computed: the first in the screen's order.
+        {
+            let mut due = None;
+            macro_rules! due {
+                ($e:expr, $g0:expr, $s0:expr) => {{
+                    let (g0, s0) = ($g0, $s0);
+                    if due.is_none() && (g0 < 0.0 || (g0 == 0.0 && s0 < 0.0)) {
+                        due = Some($e);
+                    }
+                }};
+            }
+            for i in 0..3 {
+                let d = self.dir[i];
+                if d != 0.0 {
+                    if lv.stat[i] > 0.0 || lv.dynamic[i] > 0.0 {
+                        let j = 3 + i;
+                        due!(Event::Stop(i), d * x0[j], d * f0[j]);
+                    }
+                } else {
+                    let ts = lv.stat[i];
+                    let (n0, m0) = (tn0[i], tm0[i]);
+                    due!(Event::Break(i, 1.0), ts - n0, -m0);
+                    due!(Event::Break(i, -1.0), ts + n0, m0);
+                }
+            }
+            if self.half_band > 0.0 {
+                let (b, sd) = (self.half_band, self.side);
+                let (d0, e0) = (x0[0] - x0[1], f0[0] - f0[1]);
+                if sd != 0.0 {
+                    due!(Event::Release, sd * d0 - b, sd * e0);
+                } else {
+                    due!(Event::Engage(1.0), b - d0, -e0);
+                    due!(Event::Engage(-1.0), b + d0, e0);
+                }
+            }
+            if let Some(e) = due {
+                self.transition(e, torque);
+                return Some(0.0);
+            }
+        }
+        let n_terms = if full {
+            0
+        } else {
+            let n = flow.terms_over(dt);
+            flow.taylor(&x0, &u, &mut self.terms[..n]);
+            n
+        };
+        let x1 = if full {
+            self.table.get(mode).apply(&x0, &u)
+        } else {
+            chain::eval(&self.terms[..n_terms], dt * self.inv_substep)
         };
         let f1 = flow.apply_input(&x1, &u);
         let span = dt * self.inv_substep;
@@ -223,33 +280,24 @@ impl Plant {
         };
         let mut suspects = [(Event::Release, 0.0); 8];
         let mut n = 0;
-        let mut due = None;
-        // Screens event `e` from g(0), g'(0), g(end), g'(end) (a macro, not a closure, so that
-        // it inlines into this hot path).
+        // Screens event `e` (not due at the start) from g(0), g'(0), g(end), g'(end) (a
+        // macro, not a closure, so that it inlines into this hot path).
         macro_rules! screen {
             ($e:expr, $g0:expr, $s0:expr, $g1:expr, $s1:expr) => {{
-                let (g0, s0) = ($g0, $s0);
-                if due.is_none() {
-                    if g0 < 0.0 || (g0 == 0.0 && s0 < 0.0) {
-                        due = Some($e);
-                    } else if events::dips(g0, s0, $g1, $s1, span) {
-                        suspects[n] = ($e, g0);
-                        n += 1;
-                    }
+                let g0 = $g0;
+                if events::dips(g0, $s0, $g1, $s1, span) {
+                    suspects[n] = ($e, g0);
+                    n += 1;
                 }
             }};
         }
-        let stuck_any = mode.stuck.iter().any(|&s| s);
-        let torques = if stuck_any {
-            let zero = [0.0; 3];
-            [
-                c.torques(mode.engaged, &x0, &ext),
-                c.torques(mode.engaged, &f0, &zero),
+        let (tn1, tm1) = if stuck_any {
+            (
                 c.torques(mode.engaged, &x1, &ext),
                 c.torques(mode.engaged, &f1, &zero),
-            ]
+            )
         } else {
-            [[0.0; 3]; 4]
+            ([0.0; 3], [0.0; 3])
         };
         for i in 0..3 {
             let d = self.dir[i];
@@ -260,7 +308,7 @@ impl Plant {
                 }
             } else {
                 let ts = lv.stat[i];
-                let [n0, m0, n1, m1] = torques.map(|t| t[i]);
+                let (n0, m0, n1, m1) = (tn0[i], tm0[i], tn1[i], tm1[i]);
                 screen!(Event::Break(i, 1.0), ts - n0, -m0, ts - n1, -m1);
                 screen!(Event::Break(i, -1.0), ts + n0, m0, ts + n1, m1);
             }
@@ -275,11 +323,6 @@ impl Plant {
                 screen!(Event::Engage(1.0), b - d0, -e0, b - d1, -e1);
                 screen!(Event::Engage(-1.0), b + d0, e0, b + d1, e1);
             }
-        }
-        if let Some(e) = due {
-            // Due at the start (rounding at a mode change, or a new torque): switch now.
-            self.transition(e, torque);
-            return Some(0.0);
         }
         if n == 0 {
             self.x = x1;
