@@ -129,11 +129,15 @@
 //!
 //! The plant holds its 16 mode transitions and vector fields (about 12.5 KB in all, no
 //! allocation). A period costs three table steps plus the events it contains: in the
-//! closed-loop benchmark (`plant/period_compliant`, 1° PD moves) roughly nine times the rigid
-//! Karnopp plant, most of it in locating the clutch rattle and the stick-slip of rotor and
-//! wheel (about one event per period, each a Taylor expansion, a root and the rest of the
-//! sub-step on a second expansion); a chain at rest (every body stuck) costs one test per
-//! body.
+//! closed-loop benchmark (`plant/period_compliant`, 1° PD moves) about 600–665 ns against
+//! 65–71 ns for the rigid Karnopp plant in the same run, ≈ 9.2× (measured with
+//! `cargo bench --bench latency -- plant/period` from the repository root, two runs on a
+//! shared 2-core machine; the goal is ≤ 5×). Most of it is locating the clutch rattle and
+//! the stick-slip of rotor and wheel (about 0.9 events per period, each a Taylor expansion,
+//! a root and the rest of the sub-step on a second expansion); the time is bound by the
+//! latency of those serial recursions (the Taylor terms, the Newton steps on the
+//! polynomial) rather than by their instruction count. A chain at rest (every body stuck)
+//! costs one test per body.
 //!
 //! # Determinism
 //!
