@@ -12,12 +12,14 @@
 //! - [`sim`]: one simulated move, every tick recorded (`simulate`), on the rigid plant or the
 //!   compliant drive (its rotor, worms and spring torques too);
 //! - [`experiment`]: the paper's Table 1 (`run_table`);
+//! - [`sweep`]: the lab's sweep of Table 1 over PDF's pole and the drive's physics
+//!   (`paper_sweep`);
 //! - [`telemetry`]: MCAP logs (`read_mcap`, the `mcap=` option of `simulate`/`run_table`);
 //! - [`identify`]: system identification on the simulator and the model file;
 //! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it;
 //! - [`error`]: the one error type, [`error::Error`], and its mapping to Python exceptions.
 //!
-//! Long calls (`evaluate_many`, `simulate`, `run_table`) release the GIL. No code path panics
+//! Long calls (`evaluate_many`, `simulate`, `run_table`, `paper_sweep`) release the GIL. No code path panics
 //! on bad input: everything is checked and reported as `ValueError` first.
 //!
 //! Build it with `pip install ./crates/pytwinworm`; `scripts/python-test` runs its tests.
@@ -30,6 +32,7 @@ pub mod fuzzy;
 pub mod identify;
 pub mod plant;
 pub mod sim;
+pub mod sweep;
 pub mod telemetry;
 
 use pyo3::prelude::*;
@@ -56,6 +59,9 @@ mod _pytwinworm {
 
     #[pymodule_export]
     use crate::experiment::{PyTableData, paper_table, reference_run_move, run_table_py};
+
+    #[pymodule_export]
+    use crate::sweep::{paper_sweep, reference_sweep, sweep_axes, sweep_paper_ranges};
 
     #[pymodule_export]
     use crate::telemetry::read_mcap_columns;

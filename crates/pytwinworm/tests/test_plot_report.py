@@ -61,7 +61,9 @@ def test_compliant_response_draws_angles_and_spring_torques():
 def test_report_command_writes_its_files(tmp_path):
     out = tmp_path / "report"
     done = subprocess.run([sys.executable, "-m", "pytwinworm", "report", str(out),
-                           "--targets", "2", "--repeats", "1", "--quiet"],
+                           "--targets", "2", "--repeats", "1", "--sweep-targets", "1",
+                           "--sweep-repeats", "1", "--sweep-seeds", "1", "--sweep-steps", "2",
+                           "--quiet"],
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     from pytwinworm.report import FILES
@@ -72,6 +74,13 @@ def test_report_command_writes_its_files(tmp_path):
     page = (out / "report.md").read_text(encoding="utf-8")
     assert "## Table 1" in page and "| friction-increase | fuzzy2 |" in page
     assert "on the compliant drive: final error" in page
+    # The sweep: its findings and its table, one line per (axis, value): 11 + 11 + 3 x 2.
+    assert "## What explains the paper's numbers: the sweep" in page
+    assert "Over the 28 swept values PDF's untuned-class average runs from" in page
+    sweep_lines = [x for x in page.splitlines()
+                   if x.startswith(("| pole-", "| mesh-", "| dead-", "| dynamic-"))]
+    assert len(sweep_lines) == 28
+    assert "| paper | – | – |" in page
     for name in FILES:
         assert f"]({name})" in page
     assert str(out / "report.md") in done.stdout

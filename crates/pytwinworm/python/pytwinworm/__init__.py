@@ -8,6 +8,8 @@ this package gives them numpy arrays in and out:
   three-body drive), the controllers :class:`PD`, :class:`Fuzzy1`, :class:`Fuzzy2`,
   :class:`PDF`, and :func:`simulate`, which returns a :class:`Trace`;
 - :func:`run_table`: the paper's Table 1 on the simulator, as a :class:`Table`;
+- :func:`sweep_paper`: the lab's sweep of Table 1 over PDF's pole, the mesh stiffness, the
+  dead band and ``T_d/T_s``, beside the paper's figures (a DataFrame with pandas);
 - :func:`identify`: system identification on the simulator, the identified :class:`Model`;
 - :func:`read_mcap`: the MCAP logs (``mcap=`` of ``simulate``, ``run_table``, ``identify``);
 - :mod:`pytwinworm.plot` (extra ``plot``): the figures; ``python -m pytwinworm report OUTDIR``.
@@ -32,6 +34,7 @@ from ._pytwinworm import PD, PDF, Fuzzy1, Fuzzy2, Plant
 from .experiment import Table, run_table
 from .identify import Identification, Model, identify, identify_mcap
 from .sim import Trace, simulate
+from .sweep import sweep_paper
 from .telemetry import Log, read_mcap
 
 __version__: str = _pytwinworm.__version__
@@ -65,4 +68,5 @@ __all__ = [
     "read_mcap",
     "run_table",
     "simulate",
+    "sweep_paper",
 ]

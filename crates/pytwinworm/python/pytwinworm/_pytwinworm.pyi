@@ -267,6 +267,44 @@ def run_table(
     mcap: Optional[str] = None,
 ) -> TableData: ...
 def paper_table() -> List[Tuple[str, Tuple[float, float], Tuple[float, float]]]: ...
+
+# Typing only: what ``sweep_axes`` returns per axis (a plain dict at run time).
+class _SweepAxis(TypedDict):
+    name: str
+    title: str
+    label: str
+    default: float
+    range: Tuple[float, float]
+    is_pole: bool
+    values: List[float]
+
+def paper_sweep(
+    axes: Union[None, str, Sequence[str]] = None,
+    *,
+    values: Optional[Mapping[str, Sequence[float]]] = None,
+    targets_per_class: Optional[int] = None,
+    repeats: Optional[int] = None,
+    seeds: Optional[int] = None,
+    seed: Optional[int] = None,
+    span: Optional[float] = None,
+    steps: Optional[int] = None,
+) -> List[Dict[str, Any]]:
+    """The lab's sweep of Table 1, one flat dict per (axis, value); see
+    ``pytwinworm.sweep_paper``."""
+def reference_sweep(
+    axes: Union[None, str, Sequence[str]] = None,
+    *,
+    values: Optional[Mapping[str, Sequence[float]]] = None,
+    targets_per_class: Optional[int] = None,
+    repeats: Optional[int] = None,
+    seeds: Optional[int] = None,
+    seed: Optional[int] = None,
+    span: Optional[float] = None,
+    steps: Optional[int] = None,
+) -> Tuple[str, str]:
+    """Test support: the same sweep as the lab's ``(to_csv of the points, render)``."""
+def sweep_axes(span: Optional[float] = None, steps: Optional[int] = None) -> List[_SweepAxis]: ...
+def sweep_paper_ranges() -> Tuple[Tuple[float, float], Tuple[float, float]]: ...
 def reference_run_move(
     controller: str,
     target: float,

@@ -1,6 +1,7 @@
 """Figures (extra ``plot``, matplotlib): the fuzzy surface, a move's response with Kp over
 time (the paper's Fig. 2 and Fig. 4), a move on the compliant drive (wheel, worm and rotor
-against the target, the spring torques), the friction profile, Table 1 as bars.
+against the target, the spring torques), the friction profile, Table 1 as bars, the sweep of
+Table 1 (:func:`pytwinworm.sweep_paper`) against the paper's figures.
 
 Every function draws into ``ax`` (or a new figure) and returns the ``Figure``.
 """
@@ -8,7 +9,7 @@ Every function draws into ``ax`` (or a new figure) and returns the ``Figure``.
 from __future__ import annotations
 
 import math
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
@@ -17,9 +18,10 @@ from . import _pytwinworm as _native
 from .experiment import CLASSES, CONTROLLERS, Table
 from .fuzzy import Mamdani, paper_two_input
 from .sim import Trace
+from .sweep import paper_untuned, rows_of
 
 __all__ = ["fuzzy_surface", "memberships", "response", "compliant_response", "friction_profile",
-           "table_bars"]
+           "table_bars", "sweep_figure"]
 
 _LABELS = {"pd": "PD", "fuzzy1": "fuzzy (1 input)", "fuzzy2": "fuzzy (2 inputs)",
            "pdf": "PDF"}
@@ -213,4 +215,64 @@ def table_bars(table: Table, ax: Any = None) -> Any:
     fig.suptitle(f"Table 1, simulated ({table.protocol['targets_per_class']} targets x "
                  f"{table.protocol['repeats']} moves per class) and the paper's")
     fig.tight_layout()
+    return fig
+
+
+def sweep_figure(rows: Any, ncols: int = 3) -> Any:
+    """The sweep of Table 1 (the rows of :func:`pytwinworm.sweep_paper`, a DataFrame or the
+    list): one panel per swept axis, PDF's seed-mean average in the two untuned classes
+    (friction decrease, random) against the axis value, the seed range as error bars, the
+    paper's PDF (−13.3, −17.0 counts) as dashed lines of the same colours, and fuzzy2's
+    averages beside as thin dotted lines. One y scale for all panels, so they compare.
+
+    Raises:
+        ValueError: no rows.
+    """
+    plt = _optional.pyplot()
+    rows = rows_of(rows)
+    if not rows:
+        raise ValueError("rows: expected the rows of sweep_paper(), got none")
+    order: List[str] = []
+    for r in rows:
+        if r["axis"] not in order:
+            order.append(r["axis"])
+    labels: Dict[str, str] = {a["name"]: a["label"] for a in _native.sweep_axes()}
+    paper = paper_untuned()
+    n = len(order)
+    ncols = max(1, min(ncols, n))
+    nrows = -(-n // ncols)
+    fig, grid = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.4 * nrows + 0.6),
+                             squeeze=False, sharey=True)
+    panels = list(grid.ravel())
+    for extra in panels[n:]:
+        fig.delaxes(extra)
+    colors = {"dec": "tab:blue", "rnd": "tab:red"}
+    names = {"dec": "friction decrease", "rnd": "random"}
+    for ax, axis in zip(panels, order):
+        mine = sorted((r for r in rows if r["axis"] == axis), key=lambda r: r["value"])
+        x = np.array([r["value"] for r in mine], dtype=float)
+        for cls in ("dec", "rnd"):
+            c = colors[cls]
+            y = np.array([r[f"pdf_{cls}_mean"] for r in mine], dtype=float)
+            lo = y - np.array([r.get(f"pdf_{cls}_mean_min", r[f"pdf_{cls}_mean"]) for r in mine])
+            hi = np.array([r.get(f"pdf_{cls}_mean_max", r[f"pdf_{cls}_mean"]) for r in mine]) - y
+            ax.errorbar(x, y, yerr=[lo, hi], color=c, marker="o", ms=3, capsize=2,
+                        label=f"PDF, {names[cls]}")
+            ax.plot(x, [r[f"fuzzy2_{cls}_mean"] for r in mine], color=c, ls=":", lw=1.0,
+                    marker=".", label=f"fuzzy2, {names[cls]}")
+            avg, _dev = paper[cls]
+            ax.axhline(avg, color=c, ls="--", lw=1.0, label=f"paper PDF, {names[cls]} ({avg:g})")
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.set_title(labels.get(axis, axis), fontsize="small")
+        ax.set_xlabel(axis)
+        ax.grid(alpha=0.3)
+    for ax in panels[:n:ncols]:
+        ax.set_ylabel("average final error, counts")
+    handles, legend_labels = panels[0].get_legend_handles_labels()
+    fig.legend(handles, legend_labels, loc="lower center", ncol=3, fontsize="small")
+    seeds = rows[0].get("seeds")
+    fig.suptitle("Table 1 swept: PDF's untuned-class average against the paper's"
+                 + (f" (mean of {seeds} seeds, bars: seed range)" if seeds else ""),
+                 fontsize="medium")
+    fig.tight_layout(rect=(0, 0.1 if nrows == 1 else 0.06, 1, 1))
     return fig
