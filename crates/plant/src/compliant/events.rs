@@ -56,7 +56,10 @@ impl Poly {
             v,
             d,
             quads: n.div_ceil(4).min(PAD / 4),
-            start: (p.first().copied().unwrap_or(0.0), p.get(1).copied().unwrap_or(0.0)),
+            start: (
+                p.first().copied().unwrap_or(0.0),
+                p.get(1).copied().unwrap_or(0.0),
+            ),
         }
     }
 
