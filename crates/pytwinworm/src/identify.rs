@@ -128,7 +128,7 @@ fn model_py<'py>(py: Python<'py>, m: &Model) -> PyResult<Bound<'py, PyDict>> {
 }
 
 /// Runs the identification experiments on the simulated plant; returns the parts of
-/// `pytwinworm.Identification` (see [`identification_py`]).
+/// `pytwinworm.Identification` (see `identification_py`).
 #[pyfunction(name = "identify")]
 #[pyo3(signature = (plant, seed, config_json=None, mcap=None))]
 pub fn identify_py<'py>(
@@ -196,7 +196,7 @@ pub fn identify_mcap_py(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyD
     identification_py(py, &id)
 }
 
-/// Checks a model file's text; returns its fields (see [`model_py`]).
+/// Checks a model file's text; returns its fields (see `model_py`).
 #[pyfunction]
 pub fn model_dict<'py>(py: Python<'py>, toml: &str) -> PyResult<Bound<'py, PyDict>> {
     let m = Model::from_toml_str(toml).map_err(Error::from)?;
