@@ -6,47 +6,9 @@
 use twinworm_control::filter::{LeadLagConfig, NotchConfig, TorqueFilter};
 use twinworm_control::pd;
 use twinworm_lab::stability::{ChainModel, Compensation, SampledLoop, critical_kp_ratio};
-use twinworm_plant::compliant::{Params, Plant};
-use twinworm_plant::{DacResolution, FrictionParams};
+mod common;
 
-/// The default drive with everything nonlinear switched off.
-fn frictionless() -> Params {
-    let mut p = Params::default();
-    p.rigid.friction = FrictionParams::NONE;
-    p.drive.rotor_friction = 0.0;
-    p.drive.wheel_friction = 0.0;
-    p.drive.dead_band = 0.0;
-    p.rigid.actuator.dac = DacResolution::Continuous;
-    p.rigid.actuator.dac_min_v = -1e9;
-    p.rigid.actuator.dac_max_v = 1e9;
-    p.rigid.actuator.torque_limit = 1e12;
-    p
-}
-
-/// Envelope of the error over `[100, 200)` and over the last 100 of `periods` periods after a
-/// 1e-4 rad step, with `τ = F(z)·(Kp·e − Kd·ω̂)`.
-fn envelopes(p: &Params, pd: &pd::Config<f64>, kp: f64, periods: usize) -> (f64, f64) {
-    let mut plant = Plant::new(*p, 1).unwrap();
-    plant.reset_to(0.0);
-    let mut filter = pd.torque_filter.unwrap().build(pd.axis.period).unwrap();
-    let kd = pd.kd_for(kp);
-    let (t, target) = (plant.period(), 1e-4);
-    let mut last = plant.wheel_angle();
-    let (mut early, mut late) = (0.0f64, 0.0f64);
-    for k in 0..periods {
-        let y = plant.wheel_angle();
-        let e = target - y;
-        let m = plant.step(filter.update(kp * e - kd * (y - last) / t));
-        assert!(!m.saturated);
-        last = y;
-        if (100..200).contains(&k) {
-            early = early.max(e.abs());
-        } else if k >= periods - 100 {
-            late = late.max(e.abs());
-        }
-    }
-    (early, late)
-}
+use common::{envelopes, frictionless};
 
 #[test]
 fn stability_with_a_torque_filter_matches_the_compliant_simulator() {
@@ -83,7 +45,9 @@ fn stability_with_a_torque_filter_matches_the_compliant_simulator() {
         assert!(critical > plain, "{name}");
         for factor in [0.9, 1.1] {
             let kp = factor * critical * pd.kp0();
-            let (early, late) = envelopes(&p, &pd, kp, periods);
+            // The controller crate's own running filter on the command path.
+            let mut running = pd.torque_filter.unwrap().build(pd.axis.period).unwrap();
+            let (early, late) = envelopes(&p, &pd, kp, periods, |u| running.update(u));
             let rho = lp
                 .spectral_radius_compensated(kp, &Compensation::of_pd(&pd))
                 .unwrap();

@@ -24,6 +24,18 @@ pub const PAPER: [(PositionClass, [f64; 2], [f64; 2]); 3] = [
     (PositionClass::Random, [3.72, -6.4], [21.2, -17.0]),
 ];
 
+/// The paper's `[avg deviation, average]` of `controller` in `class` (fuzzy-2 and PDF only).
+pub fn paper_figures(class: PositionClass, controller: ControllerKind) -> Option<[f64; 2]> {
+    PAPER
+        .iter()
+        .find(|(c, _, _)| *c == class)
+        .and_then(|(_, fuzzy, pdf)| match controller {
+            ControllerKind::Fuzzy2 => Some(*fuzzy),
+            ControllerKind::Pdf => Some(*pdf),
+            _ => None,
+        })
+}
+
 /// The simulated Table 1.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Table {
@@ -176,14 +188,7 @@ impl Table {
         );
         for row in &self.rows {
             let s = &row.stats;
-            let paper = PAPER
-                .iter()
-                .find(|(c, _, _)| *c == row.class)
-                .and_then(|(_, f, pdf)| match row.controller {
-                    ControllerKind::Fuzzy2 => Some(*f),
-                    ControllerKind::Pdf => Some(*pdf),
-                    _ => None,
-                });
+            let paper = paper_figures(row.class, row.controller);
             let (pad, pav) = paper.map_or(("-".to_string(), "-".to_string()), |v| {
                 (format!("{:.2}", v[0]), format!("{:.1}", v[1]))
             });
@@ -275,15 +280,7 @@ pub fn render_side_by_side(tables: &[&Table]) -> String {
                 }
             }
         }
-        let paper =
-            PAPER
-                .iter()
-                .find(|(c, _, _)| *c == row.class)
-                .and_then(|(_, f, pdf)| match row.controller {
-                    ControllerKind::Fuzzy2 => Some(*f),
-                    ControllerKind::Pdf => Some(*pdf),
-                    _ => None,
-                });
+        let paper = paper_figures(row.class, row.controller);
         match paper {
             Some(v) => {
                 let _ = writeln!(out, " | {:>8.2} {:>8.1}", v[0], v[1]);
