@@ -31,7 +31,7 @@ use cortex_m_semihosting::debug;
 #[cfg(feature = "profile")]
 use cortex_m_semihosting::hprintln;
 use twinworm_control::fuzzy2::{self, Fixed2};
-use twinworm_firmware::{console::Line, div, stack, ticks};
+use twinworm_firmware::{console::Line, stack, ticks};
 use twinworm_hil as hil;
 
 #[entry]
@@ -68,32 +68,9 @@ fn main() -> ! {
         .str(" painted=")
         .uint(painted as u64)
         .print();
-    Line::new()
-        .str("budget systick loop_instructions=")
-        .uint(calibration.instructions)
-        .str(" ticks=")
-        .uint(calibration.ticks)
-        .str(" instructions_per_tick_x1000=")
-        .uint(calibration.per_tick_x1000())
-        .print();
     let probe_overhead = clock.probe_overhead(&calibration);
     let stats = probe.stats();
-    Line::new()
-        .str("budget tick updates=")
-        .uint(stats.updates)
-        .str(" mean=")
-        .uint(div::div(
-            calibration.instructions_of(stats.total_ticks),
-            stats.updates.max(1),
-        ))
-        .str(" min=")
-        .uint(calibration.instructions_of(stats.min_ticks))
-        .str(" max=")
-        .uint(calibration.instructions_of(stats.max_ticks))
-        .str(" probe_overhead=")
-        .uint(probe_overhead)
-        .str(" (instructions)")
-        .print();
+    ticks::print_budget(&calibration, &stats, probe_overhead);
 
     #[cfg(feature = "profile")]
     profile(&clock, &calibration, &summary);

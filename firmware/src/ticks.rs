@@ -255,3 +255,33 @@ impl Probe for UpdateProbe<'_> {
         self.stop();
     }
 }
+
+/// Prints the two budget lines `scripts/firmware` reads: the SysTick calibration and the
+/// instructions per controller tick (mean, min, max) with the probe's own overhead.
+pub fn print_budget(calibration: &Calibration, stats: &Stats, probe_overhead: u64) {
+    use crate::console::Line;
+    Line::new()
+        .str("budget systick loop_instructions=")
+        .uint(calibration.instructions)
+        .str(" ticks=")
+        .uint(calibration.ticks)
+        .str(" instructions_per_tick_x1000=")
+        .uint(calibration.per_tick_x1000())
+        .print();
+    Line::new()
+        .str("budget tick updates=")
+        .uint(stats.updates)
+        .str(" mean=")
+        .uint(div(
+            calibration.instructions_of(stats.total_ticks),
+            stats.updates.max(1),
+        ))
+        .str(" min=")
+        .uint(calibration.instructions_of(stats.min_ticks))
+        .str(" max=")
+        .uint(calibration.instructions_of(stats.max_ticks))
+        .str(" probe_overhead=")
+        .uint(probe_overhead)
+        .str(" (instructions)")
+        .print();
+}

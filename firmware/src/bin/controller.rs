@@ -333,31 +333,8 @@ fn main() -> ! {
         .str(" painted=")
         .uint(painted as u64)
         .print();
-    Line::new()
-        .str("budget systick loop_instructions=")
-        .uint(calibration.instructions)
-        .str(" ticks=")
-        .uint(calibration.ticks)
-        .str(" instructions_per_tick_x1000=")
-        .uint(calibration.per_tick_x1000())
-        .print();
     let stats = report.stats.finished();
-    Line::new()
-        .str("budget tick updates=")
-        .uint(stats.updates)
-        .str(" mean=")
-        .uint(div::div(
-            calibration.instructions_of(stats.total_ticks),
-            stats.updates.max(1),
-        ))
-        .str(" min=")
-        .uint(calibration.instructions_of(stats.min_ticks))
-        .str(" max=")
-        .uint(calibration.instructions_of(stats.max_ticks))
-        .str(" probe_overhead=")
-        .uint(overhead)
-        .str(" (instructions)")
-        .print();
+    ticks::print_budget(&calibration, &stats, overhead);
     if report.faults == 0 {
         Line::new().str("ok").print();
         debug::exit(debug::EXIT_SUCCESS);
