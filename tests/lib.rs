@@ -11,4 +11,5 @@ mod fuzzy2_claims;
 mod golden;
 mod identify;
 mod pd_claims;
+mod reliability;
 mod telemetry;

@@ -33,9 +33,17 @@ pub fn run(args: Args) -> super::Result {
     let truth = Params::default();
     let id = match args.from_mcap {
         Some(path) => {
-            let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let (config, trace) = identify::log::read_trace(&bytes)
+            let bytes = twinworm::mcap::read::read_log_file(&path)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
+            let (config, trace, truncated) = identify::log::read_trace_reporting(&bytes)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            if let Some(why) = truncated {
+                eprintln!(
+                    "warning: {}: the log is incomplete ({why}); identifying from the periods \
+                     before it",
+                    path.display()
+                );
+            }
             eprintln!(
                 "analysing {} periods ({} segments) from {}",
                 trace.counts.len(),

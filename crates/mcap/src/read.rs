@@ -5,8 +5,55 @@
 //! A file that is not MCAP at all, or a message that does not decode, is an error that names
 //! the problem. No input makes the reader panic.
 
+use super::linear::End;
 use super::schema::{CONFIG_TOPIC, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC, SampleMessage};
+use std::io::Read as _;
 use std::path::Path;
+
+/// The largest log the reader loads, bytes (4 GiB): it is read into memory whole, so a
+/// larger file (or an endless one such as a device) is refused before it is read.
+pub const MAX_LOG_BYTES: u64 = 4 << 30;
+
+/// The bytes of the log at `path`: the MCAP magic is checked on the first bytes and the size
+/// against [`MAX_LOG_BYTES`] before the rest is read, so neither a huge file nor an endless
+/// stream is ever loaded.
+///
+/// # Errors
+/// [`ReadError::Io`] when the file cannot be read, [`ReadError::NotMcap`] when it does not
+/// start as MCAP, [`ReadError::TooLarge`] past the limit.
+pub fn read_log_file(path: &Path) -> Result<Vec<u8>, ReadError> {
+    let file = std::fs::File::open(path)?;
+    let declared = file.metadata()?.len();
+    if declared > MAX_LOG_BYTES {
+        return Err(ReadError::TooLarge {
+            limit: MAX_LOG_BYTES,
+        });
+    }
+    let mut bytes = Vec::new();
+    let mut reader = file.take(MAX_LOG_BYTES + 1);
+    (&mut reader)
+        .take(::mcap::MAGIC.len() as u64)
+        .read_to_end(&mut bytes)?;
+    check_magic(&bytes)?;
+    reader.read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_LOG_BYTES {
+        return Err(ReadError::TooLarge {
+            limit: MAX_LOG_BYTES,
+        });
+    }
+    Ok(bytes)
+}
+
+fn check_magic(bytes: &[u8]) -> Result<(), ReadError> {
+    if bytes.len() < ::mcap::MAGIC.len() || !bytes.starts_with(::mcap::MAGIC) {
+        return Err(ReadError::NotMcap(if bytes.is_empty() {
+            "the file is empty".to_string()
+        } else {
+            "it does not start with the MCAP magic bytes".to_string()
+        }));
+    }
+    Ok(())
+}
 
 /// Why a log could not be read.
 #[derive(Debug)]
@@ -15,6 +62,11 @@ pub enum ReadError {
     Io(std::io::Error),
     /// The bytes are not an MCAP file (the reason, e.g. a bad magic number).
     NotMcap(String),
+    /// The file is larger than the reader loads ([`MAX_LOG_BYTES`]).
+    TooLarge {
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// A channel the caller needs is absent (`present` lists the topics that are there).
     MissingChannel {
         /// The topic looked for.
@@ -38,6 +90,12 @@ impl core::fmt::Display for ReadError {
         match self {
             Self::Io(e) => write!(f, "cannot read the log: {e}"),
             Self::NotMcap(why) => write!(f, "not an MCAP file: {why}"),
+            Self::TooLarge { limit } => {
+                write!(
+                    f,
+                    "the log is larger than the reader's limit of {limit} bytes"
+                )
+            }
             Self::MissingChannel { topic, present } => {
                 write!(f, "the log has no channel `{topic}`")?;
                 if present.is_empty() {
@@ -103,8 +161,11 @@ pub struct Scan {
     pub channels: Vec<ChannelSummary>,
     /// Log time of the first and last message, ns.
     pub span_ns: Option<(u64, u64)>,
-    /// Why reading stopped before the end of a complete file, if it did.
+    /// Why reading stopped before the end of a complete file, if it did: the byte offset
+    /// of the damage and what it was. Every message before that offset was read.
     pub truncated: Option<String>,
+    /// The byte offset where reading stopped early, if it did.
+    pub damage_offset: Option<u64>,
 }
 
 impl Scan {
@@ -131,45 +192,26 @@ fn widen(span: &mut Option<(u64, u64)>, t: u64) {
 ///
 /// # Errors
 /// [`ReadError::NotMcap`] when `bytes` do not start as an MCAP file; the first error of
-/// `on_message`. A file that ends early is not an error (see [`Scan::truncated`]).
+/// `on_message`. A file that ends early or is damaged is not an error: the messages before
+/// the damage are handed out and [`Scan::truncated`] says where and why reading stopped.
+/// Every length in the file is checked against the bytes present before it is used (see
+/// [`crate::linear`]), so no input makes the scan panic, and a chunk never takes more than
+/// [`crate::linear::MAX_CHUNK_BYTES`] of memory.
 pub fn scan(
     bytes: &[u8],
     mut on_message: impl FnMut(RawMessage<'_>) -> Result<(), ReadError>,
 ) -> Result<Scan, ReadError> {
-    if bytes.len() < ::mcap::MAGIC.len() || !bytes.starts_with(::mcap::MAGIC) {
-        return Err(ReadError::NotMcap(if bytes.is_empty() {
-            "the file is empty".to_string()
-        } else {
-            "it does not start with the MCAP magic bytes".to_string()
-        }));
-    }
+    check_magic(bytes)?;
     let mut out = Scan::default();
-    let stream = match ::mcap::MessageStream::new(bytes) {
-        Ok(s) => s,
-        Err(e) => return Err(ReadError::NotMcap(e.to_string())),
-    };
-    for item in stream {
-        let message = match item {
-            Ok(m) => m,
-            Err(e) => {
-                out.truncated = Some(e.to_string());
-                break;
-            }
-        };
-        let channel = &message.channel;
+    let end = super::linear::scan(bytes, |message| {
+        let channel = message.channel;
         let index = match out.channels.iter().position(|c| c.topic == channel.topic) {
             Some(i) => i,
             None => {
-                let (schema, schema_encoding) = channel
-                    .schema
-                    .as_ref()
-                    .map_or((String::new(), String::new()), |s| {
-                        (s.name.clone(), s.encoding.clone())
-                    });
                 out.channels.push(ChannelSummary {
                     topic: channel.topic.clone(),
-                    schema,
-                    schema_encoding,
+                    schema: channel.schema.clone(),
+                    schema_encoding: channel.schema_encoding.clone(),
                     message_encoding: channel.message_encoding.clone(),
                     messages: 0,
                     span_ns: None,
@@ -185,8 +227,17 @@ pub fn scan(
             topic: &channel.topic,
             sequence: message.sequence,
             log_time: message.log_time,
-            data: &message.data,
-        })?;
+            data: message.data,
+        })
+    })?;
+    if let End::Damaged(damage) = end {
+        out.truncated = Some(format!(
+            "at byte {} of {}: {}",
+            damage.offset,
+            bytes.len(),
+            damage.why
+        ));
+        out.damage_offset = Some(damage.offset);
     }
     Ok(out)
 }
@@ -218,13 +269,13 @@ pub struct Recording {
 impl Recording {
     /// Reads the log at `path`, samples included.
     pub fn open(path: &Path) -> Result<Self, ReadError> {
-        Self::from_bytes(&std::fs::read(path)?)
+        Self::from_bytes(&read_log_file(path)?)
     }
 
     /// Reads the log at `path` without decoding the samples (they are still counted): enough
     /// for [`Recording::render`], and much faster on long logs.
     pub fn open_summary(path: &Path) -> Result<Self, ReadError> {
-        Self::parse(&std::fs::read(path)?, false)
+        Self::parse(&read_log_file(path)?, false)
     }
 
     /// Reads a log held in memory, samples included.

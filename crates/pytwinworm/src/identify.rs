@@ -7,7 +7,6 @@
 use crate::convert::{json_float, value_error};
 use crate::error::Error;
 use crate::plant::PyPlant;
-use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
@@ -185,14 +184,26 @@ fn run(
 /// Replays the analysis of an identification logged to the MCAP file `path`.
 #[pyfunction(name = "identify_mcap")]
 pub fn identify_mcap_py(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
-    let bytes = std::fs::read(&path)
-        .map_err(|e| PyOSError::new_err(format!("path: cannot read {}: {e}", path.display())))?;
-    let id = py
+    let bytes = mcap::read::read_log_file(&path).map_err(|e| Error::Read(path.clone(), e))?;
+    let (id, truncated) = py
         .detach(|| {
-            let (config, trace) = identify::log::read_trace(&bytes)?;
-            identify::analyze(&trace, &config)
+            let (config, trace, truncated) = identify::log::read_trace_reporting(&bytes)?;
+            identify::analyze(&trace, &config).map(|id| (id, truncated))
         })
         .map_err(Error::from)?;
+    if let Some(why) = truncated {
+        let message = std::ffi::CString::new(format!(
+            "{}: the log is incomplete ({why}); identified from the periods before it",
+            path.display()
+        ))
+        .unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyRuntimeWarning>(),
+            &message,
+            1,
+        )?;
+    }
     identification_py(py, &id)
 }
 

@@ -4,7 +4,6 @@
 use crate::convert::json_float;
 use crate::error::Error;
 use numpy::IntoPyArray;
-use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::{fs::File, io::BufWriter};
@@ -110,8 +109,7 @@ pub fn read_mcap_columns<'py>(
     py: Python<'py>,
     path: std::path::PathBuf,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let bytes = std::fs::read(&path)
-        .map_err(|e| PyOSError::new_err(format!("path: cannot read {}: {e}", path.display())))?;
+    let bytes = read::read_log_file(&path).map_err(|e| Error::Read(path.clone(), e))?;
     let d = py
         .detach(|| decode_log(&bytes))
         .map_err(|e| Error::Read(path.clone(), e))?;

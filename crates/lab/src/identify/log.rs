@@ -210,6 +210,17 @@ impl<W: Write + Seek> TraceLog for McapTraceLog<W> {
 /// Not an MCAP file, an identification channel missing (named), a message that does not
 /// decode, or an inconsistent record.
 pub fn read_trace(bytes: &[u8]) -> Result<(Config, Trace), IdentifyError> {
+    read_trace_reporting(bytes).map(|(config, trace, _)| (config, trace))
+}
+
+/// [`read_trace`], and why the log stopped early if it did (a truncated or damaged log: the
+/// offset and what was wrong), for the caller to warn about.
+///
+/// # Errors
+/// As [`read_trace`].
+pub fn read_trace_reporting(
+    bytes: &[u8],
+) -> Result<(Config, Trace, Option<String>), IdentifyError> {
     let mut config: Option<Config> = None;
     let mut trace = Trace::default();
     let mut segments: Vec<Segment> = Vec::new();
@@ -255,5 +266,5 @@ pub fn read_trace(bytes: &[u8]) -> Result<(Config, Trace), IdentifyError> {
     trace.rad_per_count = config.rad_per_count;
     trace.segments = segments;
     trace.check()?;
-    Ok((config, trace))
+    Ok((config, trace, scanned.truncated))
 }

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import warnings
 from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
@@ -74,8 +75,15 @@ def read_mcap(path: Union[str, "os.PathLike[str]"]) -> Log:
     Raises:
         OSError: the file cannot be read.
         ValueError: it is not an MCAP file, or a message does not decode.
+
+    Warns:
+        RuntimeWarning: the log is cut short or damaged; the messages before the damage
+        are returned and ``truncated`` says where it is.
     """
     raw = _native.read_mcap_columns(os.fspath(path))
+    if raw["truncated"]:
+        warnings.warn(f"{os.fspath(path)}: the log is incomplete ({raw['truncated']}); "
+                      "read the messages before the damage", RuntimeWarning, stacklevel=2)
     samples = dict(raw["samples"])
     samples["worm"] = np.array(samples["worm"], dtype="<U1")
     samples["fault"] = np.array(samples["fault"], dtype=object)

@@ -1,0 +1,44 @@
+//! Reliability: hostile inputs at every boundary give a clear error or the right answer, never
+//! a panic, an abort, a hang or an unbounded allocation; logs survive interrupts.
+
+mod corrupt_logs;
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// A fresh path in the temporary directory for this test process.
+pub fn temp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!(
+        "twinworm-reliability-{}-{name}",
+        std::process::id()
+    ))
+}
+
+/// Runs the `twinworm` binary with `args`.
+pub fn cli(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_twinworm"))
+        .args(args)
+        .output()
+        .expect("the twinworm binary runs")
+}
+
+/// Stderr of a run as text.
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Asserts that the process ended by itself with status 1 (a reported error, not a signal or
+/// a panic's 101) and that stderr names every one of `words`.
+pub fn assert_refused(out: &Output, words: &[&str]) {
+    let text = stderr(out);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "status {:?}: {text}",
+        out.status
+    );
+    assert!(!text.contains("panicked"), "{text}");
+    for w in words {
+        assert!(text.contains(w), "`{w}` missing from: {text}");
+    }
+}
