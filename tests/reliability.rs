@@ -1,7 +1,10 @@
 //! Reliability: hostile inputs at every boundary give a clear error or the right answer, never
 //! a panic, an abort, a hang or an unbounded allocation; logs survive interrupts.
 
+mod cli_limits;
 mod corrupt_logs;
+mod interrupts;
+mod validation;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

@@ -30,6 +30,8 @@ pub struct Args {
 
 /// Runs `identify`.
 pub fn run(args: Args) -> super::Result {
+    // The model file must be writable before the identification runs.
+    drop(super::create_output("--out", &args.out)?);
     let truth = Params::default();
     let id = match args.from_mcap {
         Some(path) => {

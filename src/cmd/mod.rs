@@ -2,12 +2,31 @@
 
 pub mod identify;
 pub mod inspect;
+pub mod interrupt;
 pub mod reproduce;
 pub mod simulate;
 pub mod sweep;
 
 /// What a subcommand returns: success, or an error printed as `error: …`.
 pub type Result = std::result::Result<(), Box<dyn std::error::Error>>;
+
+/// The output file of `flag`, created (or truncated) before any computation, so a path
+/// that cannot be written is reported at once rather than after the whole run.
+pub fn create_output(
+    flag: &str,
+    path: &std::path::Path,
+) -> std::result::Result<std::fs::File, String> {
+    std::fs::File::create(path)
+        .map_err(|e| format!("{flag} {}: cannot create the file: {e}", path.display()))
+}
+
+/// A command-line parser of a whole number within `limit` (the range shared with Python,
+/// `twinworm::lab::limits`): the error names the range.
+pub fn count_in(
+    limit: &'static twinworm::lab::limits::Limit<u64>,
+) -> impl Fn(&str) -> std::result::Result<usize, String> + Clone + Send + Sync + 'static {
+    move |text| limit.parse(text).map_err(|e| e.to_string())
+}
 
 /// A progress bar of `len` moves with `label`, hidden when `quiet`.
 pub fn progress_bar(len: u64, label: &str, quiet: bool) -> indicatif::ProgressBar {

@@ -1,14 +1,22 @@
 //! `twinworm reproduce`: the paper's Table 1 on the simulator, beside the paper's figures.
 
-use super::progress_bar;
-use std::path::{Path, PathBuf};
+use super::{
+    count_in, create_output,
+    interrupt::{Interrupt, Interrupted},
+    progress_bar,
+};
+use std::{
+    io::BufWriter,
+    path::{Path, PathBuf},
+};
 use twinworm::{
     lab::{
         experiment::{
             self, ComplianceFilter, Controllers, FrictionModel, PlantModel, Protocol, TablePlan,
         },
         identify::{self, compliance},
-        log::{RunConfig, log_table},
+        limits,
+        log::{RunConfig, log_table_until},
         model::Model,
         stability,
     },
@@ -44,11 +52,11 @@ pub struct Args {
     /// Seed of target selection and per-move friction variation.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Moves per target (M).
-    #[arg(long, default_value_t = 10)]
+    /// Moves per target (M), 1 to 100,000.
+    #[arg(long, default_value_t = 10, value_parser = count_in(&limits::REPEATS))]
     repeats: usize,
-    /// Targets per position class (K).
-    #[arg(long, default_value_t = 10)]
+    /// Targets per position class (K), 1 to 100,000 (K·M at most 1,000,000).
+    #[arg(long, default_value_t = 10, value_parser = count_in(&limits::TARGETS_PER_CLASS))]
     targets: usize,
     /// Simulated table: the rigid wheel, the compliant drive, or both side by side.
     #[arg(long, value_enum, default_value = "both")]
@@ -61,7 +69,8 @@ pub struct Args {
     /// "compliant": …}`).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
-    /// Also write every move (samples, summaries, configuration) to this MCAP log.
+    /// Also write every move (samples, summaries, configuration) to this MCAP log. SIGINT or
+    /// SIGTERM then stops the run after the moves in progress and closes the log properly.
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
     /// Design the controllers and pick the positions from this model file (written by
@@ -91,8 +100,36 @@ pub fn run(args: Args) -> super::Result {
         Plants::Both => &[PlantModel::Rigid, PlantModel::COMPLIANT],
     };
     let params = Params::default();
+    // Every protocol is checked, and every output opened, before anything is computed.
+    for model in models {
+        Protocol {
+            seed: args.seed,
+            repeats: args.repeats,
+            targets_per_class: args.targets,
+            friction: args.friction,
+            plant: *model,
+            ..Protocol::default()
+        }
+        .validate()?;
+    }
+    let mut json_file = args
+        .json
+        .as_deref()
+        .map(|path| create_output("--json", path))
+        .transpose()?;
+    let mut mcap_file = args
+        .mcap
+        .as_deref()
+        .map(|path| create_output("--mcap", path))
+        .transpose()?;
+    let interrupt = match &args.mcap {
+        Some(_) => Some(Interrupt::install()?),
+        None => None,
+    };
+    let stop = || interrupt.as_ref().is_some_and(Interrupt::requested);
     let mut sink = None;
     let mut tables = Vec::new();
+    let mut logged_moves = 0;
     for (i, model) in models.iter().enumerate() {
         let protocol = Protocol {
             seed: args.seed,
@@ -161,22 +198,38 @@ pub fn run(args: Args) -> super::Result {
                 .with_controllers(&plan.controllers)
                 .with_protocol(&protocol);
             config.extra = Some(serde_json::json!({ "plants": models }));
-            sink = Some(
-                McapSink::create(path, &config).map_err(|e| format!("{}: {e}", path.display()))?,
-            );
+            if let Some(file) = mcap_file.take() {
+                sink = Some(
+                    McapSink::new(BufWriter::new(file), &config)
+                        .map_err(|e| format!("{}: {e}", path.display()))?,
+                );
+            }
         }
         let bar = progress_bar(experiment::move_count(&protocol), "moves", args.quiet);
         let started = std::time::Instant::now();
         let table = match (&mut sink, &args.mcap) {
             (Some(sink), Some(path)) => {
                 let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-                let results = log_table(sink, &params, &plan, &protocol, &|| bar.inc(1))
-                    .map_err(|e| at(&e))?;
-                plan.table(&results, &protocol, params.period)
+                let results =
+                    log_table_until(sink, &params, &plan, &protocol, &|| bar.inc(1), &stop)
+                        .map_err(|e| at(&e))?;
+                logged_moves += results.len();
+                (results.len() == plan.jobs.len())
+                    .then(|| plan.table(&results, &protocol, params.period))
             }
-            _ => experiment::run_plan(&params, &plan, &protocol, &|| bar.inc(1))?,
+            _ => Some(experiment::run_plan(&params, &plan, &protocol, &|| {
+                bar.inc(1)
+            })?),
         };
         bar.finish_and_clear();
+        let Some(table) = table else {
+            // A signal: close the log with what was run, write nothing else.
+            if let Some(path) = &args.json {
+                drop(json_file.take());
+                let _ = std::fs::remove_file(path);
+            }
+            return Err(close_interrupted(sink, args.mcap.as_deref(), logged_moves));
+        };
         if i > 0 {
             println!();
         }
@@ -198,10 +251,11 @@ pub fn run(args: Args) -> super::Result {
     }
     if let (Some(sink), Some(path)) = (sink, &args.mcap) {
         sink.finish()
+            .and_then(|w| w.into_inner().map_err(|e| e.into_error().into()))
             .map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
-    if let Some(path) = args.json {
+    if let (Some(path), Some(mut file)) = (args.json, json_file) {
         let text = match tables.as_slice() {
             [one] => serde_json::to_string_pretty(one)?,
             _ => serde_json::to_string_pretty(&serde_json::json!({
@@ -209,9 +263,40 @@ pub fn run(args: Args) -> super::Result {
                 "compliant": tables[1],
             }))?,
         };
-        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        std::io::Write::write_all(&mut file, text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     Ok(())
+}
+
+/// Finishes the log of a run stopped by a signal (its last chunk, summary and footer) and
+/// the error that says what it holds.
+fn close_interrupted(
+    sink: Option<McapSink<BufWriter<std::fs::File>>>,
+    path: Option<&Path>,
+    moves: usize,
+) -> Box<dyn std::error::Error> {
+    let (Some(sink), Some(path)) = (sink, path) else {
+        return Box::new(Interrupted {
+            kept: "no log was open".to_string(),
+        });
+    };
+    match sink
+        .finish()
+        .and_then(|w| w.into_inner().map_err(|e| e.into_error().into()))
+    {
+        Ok(_) => Box::new(Interrupted {
+            kept: format!(
+                "{} holds the {moves} moves run before it, with its summary and footer",
+                path.display()
+            ),
+        }),
+        Err(e) => format!(
+            "{}: interrupted, and closing the log failed: {e}",
+            path.display()
+        )
+        .into(),
+    }
 }
 
 /// The design parameters of `reproduce`: a model file, the true plant, or (the default, as

@@ -23,7 +23,7 @@ pub struct Args {
     /// Index step before the target, degrees.
     #[arg(long, default_value_t = 1.0)]
     step_deg: f64,
-    /// Move window, s.
+    /// Move window, s (at least one control period, at most 3,600 s).
     #[arg(long, default_value_t = 1.5)]
     window: f64,
     /// Seed of the per-move friction variation.
@@ -32,7 +32,8 @@ pub struct Args {
     /// Friction model of the simulated plant: karnopp, stribeck or lugre.
     #[arg(long, default_value = "karnopp")]
     friction: FrictionModel,
-    /// PDF pole, rad/s (PDF only).
+    /// PDF pole, rad/s (PDF only): the sampled loop is stable below 0.41809/period (418 rad/s
+    /// at 1 ms), larger poles are refused.
     #[arg(long, default_value_t = 60.0)]
     pdf_pole: f64,
     /// Also write the move (every tick, its summary, the configuration) to this MCAP log.
@@ -88,6 +89,8 @@ pub fn run(args: Args) -> super::Result {
                 .with_plant(&params)
                 .with_controllers(&controllers)
                 .with_protocol(&protocol);
+            // A signal during the move lets it end and the log close: a valid file.
+            let interrupt = super::interrupt::Interrupt::install()?;
             let mut sink =
                 McapSink::create(path, &config).map_err(|e| format!("{}: {e}", path.display()))?;
             sink.begin_move(&MoveLabel {
@@ -106,6 +109,11 @@ pub fn run(args: Args) -> super::Result {
                 .and_then(|()| sink.finish().map(drop))
                 .map_err(|e| format!("{}: {e}", path.display()))?;
             eprintln!("wrote {} ({} ticks)", path.display(), r.ticks);
+            if interrupt.requested() {
+                return Err(Box::new(super::interrupt::Interrupted {
+                    kept: format!("{} holds the whole move", path.display()),
+                }));
+            }
             r
         }
     };

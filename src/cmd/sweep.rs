@@ -3,7 +3,10 @@
 
 use super::progress_bar;
 use std::path::PathBuf;
-use twinworm::lab::sweep::{self, Axis, Config};
+use twinworm::lab::{
+    limits,
+    sweep::{self, Axis, Config},
+};
 
 /// Arguments of `sweep`.
 #[derive(clap::Args, Debug)]
@@ -12,14 +15,15 @@ pub struct Args {
     /// dynamic-ratio. Default: all.
     #[arg(long = "axis", value_name = "AXIS")]
     axes: Vec<Axis>,
-    /// Targets per position class of each point's reduced Table 1 (the paper: 10).
-    #[arg(long, default_value_t = 4)]
+    /// Targets per position class of each point's reduced Table 1 (the paper: 10), 1 to
+    /// 100,000.
+    #[arg(long, default_value_t = 4, value_parser = super::count_in(&limits::TARGETS_PER_CLASS))]
     targets: usize,
-    /// Moves per target (the paper: 10).
-    #[arg(long, default_value_t = 4)]
+    /// Moves per target (the paper: 10), 1 to 100,000.
+    #[arg(long, default_value_t = 4, value_parser = super::count_in(&limits::REPEATS))]
     repeats: usize,
-    /// Seeds per axis value.
-    #[arg(long, default_value_t = 3)]
+    /// Seeds per axis value, 1 to 1,000.
+    #[arg(long, default_value_t = 3, value_parser = super::count_in(&limits::SWEEP_SEEDS))]
     seeds: usize,
     /// First seed.
     #[arg(long, default_value_t = 1)]
@@ -27,8 +31,8 @@ pub struct Args {
     /// Relative half-span of the non-pole axes about their defaults.
     #[arg(long, default_value_t = 0.3)]
     span: f64,
-    /// Values per non-pole axis (the pole axes always run 20, 30, …, 120 rad/s).
-    #[arg(long, default_value_t = 5)]
+    /// Values per non-pole axis, 1 to 41 (the pole axes always run 20, 30, …, 120 rad/s).
+    #[arg(long, default_value_t = 5, value_parser = super::count_in(&limits::SWEEP_STEPS))]
     steps: usize,
     /// Also write one CSV line per point (axis, value, seed) to this file.
     #[arg(long, value_name = "FILE")]
@@ -57,6 +61,17 @@ pub fn run(args: Args) -> super::Result {
         args.axes
     };
     let points = config.points(&axes)?;
+    // The outputs are opened before the sweep runs.
+    let csv = args
+        .csv
+        .as_deref()
+        .map(|p| super::create_output("--csv", p))
+        .transpose()?;
+    let svg = args
+        .svg
+        .as_deref()
+        .map(|p| super::create_output("--svg", p))
+        .transpose()?;
     let bar = progress_bar(points.len() as u64, "points", args.quiet);
     let started = std::time::Instant::now();
     let outcomes = sweep::run(&points, &config, &|| bar.inc(1))?;
@@ -68,15 +83,16 @@ pub fn run(args: Args) -> super::Result {
         points.len(),
         started.elapsed().as_secs_f64()
     );
-    let write = |path: &PathBuf, text: String| {
-        std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    let write = |path: &PathBuf, mut file: std::fs::File, text: String| {
+        std::io::Write::write_all(&mut file, text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
     };
-    if let Some(path) = &args.csv {
-        write(path, sweep::to_csv(&outcomes))?;
+    if let (Some(path), Some(file)) = (&args.csv, csv) {
+        write(path, file, sweep::to_csv(&outcomes))?;
         eprintln!("wrote {}", path.display());
     }
-    if let Some(path) = &args.svg {
-        write(path, sweep::to_svg(&summaries))?;
+    if let (Some(path), Some(file)) = (&args.svg, svg) {
+        write(path, file, sweep::to_svg(&summaries))?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())

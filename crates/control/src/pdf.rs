@@ -21,7 +21,7 @@
 
 use crate::{
     Real,
-    axis::{Axis, ConfigError, Estimator, positive, saturate},
+    axis::{Axis, ConfigError, Estimator, Problem, positive, saturate},
     controller::{Controller, Output},
 };
 
@@ -70,11 +70,25 @@ impl<F: Real> Config<F> {
         }
     }
 
-    /// Checks every field.
+    /// Checks every field, that the gains are finite, and that the sampled loop is stable
+    /// at this pole (see [`is_discrete_stable`]: `pole·period < 0.418`, 418 rad/s at 1 ms).
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.axis.validate()?;
         positive("inertia", self.inertia)?;
         positive("pole", self.pole)?;
+        if !is_discrete_stable(self.pole, self.axis.period) {
+            return Err(ConfigError {
+                field: "pole",
+                problem: Problem::Unstable,
+            });
+        }
+        let Gains { kp, kd, ki } = self.gains();
+        if !(kp.is_finite() && kd.is_finite() && ki.is_finite()) {
+            return Err(ConfigError {
+                field: "inertia",
+                problem: Problem::NotFinite,
+            });
+        }
         Ok(())
     }
 
@@ -90,6 +104,68 @@ impl<F: Real> Config<F> {
             integral: F::zero(),
         })
     }
+}
+
+/// Whether the sampled PDF loop with triple pole `pole` (rad/s) and period `period` (s) is
+/// stable on the frictionless wheel.
+///
+/// Plant: `J·θ'' = τ` under zero-order hold, `θ(z) = a(z)·(z+1) / (2(z−1)²)` with the
+/// dimensionless command `a = τ·T²/J`. Controller (backward-difference velocity, no filter):
+/// `I_k = I_{k−1} + T·e_k`, `τ_k = Ki·I_k − Kp·θ_k − Kd·(θ_k − θ_{k−1})/T`. With the
+/// triple-pole gains and `x = p·T` the command is `a = −C(z)·θ`,
+/// `C(z) = x³·z/(z−1) + 3x² + 3x·(z−1)/z`, and `1 + C·G = 0` times `z(z−1)/2` is the quartic
+///
+/// `z⁴ + ½(x³+3x²+3x−6)·z³ + ½(x³−3x+6)·z² − ½(3x²+3x+2)·z + 3x/2`,
+///
+/// which depends on `x` alone (the inertia cancels). Its roots are `z(z−1)³` at `x = 0` and
+/// stay inside the unit circle up to `x_c = 0.41809`: the loop is stable for
+/// `0 < pole < 0.41809 / period` (418 rad/s at 1 ms; the paper's 60 rad/s is `x = 0.06`).
+/// The Schur–Cohn reduction decides it. A non-finite or non-positive input is unstable.
+///
+/// ```
+/// use twinworm_control::pdf::is_discrete_stable;
+/// assert!(is_discrete_stable(60.0, 1e-3));
+/// assert!(is_discrete_stable(410.0, 1e-3));
+/// assert!(!is_discrete_stable(430.0, 1e-3));
+/// assert!(!is_discrete_stable(5000.0, 1e-3));
+/// assert!(!is_discrete_stable(1e103, 1e-3));
+/// ```
+pub fn is_discrete_stable<F: Real>(pole: F, period: F) -> bool {
+    let x = pole.to_f64() * period.to_f64();
+    if !(x.is_finite() && x > 0.0) {
+        return false;
+    }
+    let (x2, x3) = (x * x, x * x * x);
+    let mut c = [
+        1.0,
+        0.5 * (x3 + 3.0 * x2 + 3.0 * x - 6.0),
+        0.5 * (x3 - 3.0 * x + 6.0),
+        -0.5 * (3.0 * x2 + 3.0 * x + 2.0),
+        1.5 * x,
+    ];
+    schur_stable(&mut c)
+}
+
+/// Whether every root of `c[0]·zⁿ + c[1]·zⁿ⁻¹ + … + c[n]` lies strictly inside the unit
+/// circle (Schur–Cohn: `|c[n]| < |c[0]|`, then the same for `(c[0]·p(z) − c[n]·p*(z))/z`,
+/// `p*` the reversed polynomial). `c` is overwritten.
+fn schur_stable(c: &mut [f64]) -> bool {
+    let mut n = c.len().saturating_sub(1);
+    while n > 0 {
+        let (lead, last) = (c[0], c[n]);
+        // NaN (an overflowed coefficient) compares as nothing: unstable.
+        if last.abs().partial_cmp(&lead.abs()) != Some(core::cmp::Ordering::Less) {
+            return false;
+        }
+        // In pairs from both ends, so each uses the old values; c[n] becomes 0.
+        for i in 0..=n / 2 {
+            let (a, b) = (c[i], c[n - i]);
+            c[i] = lead * a - last * b;
+            c[n - i] = lead * b - last * a;
+        }
+        n -= 1;
+    }
+    true
 }
 
 /// A PDF controller (build it from [`Config`]).
@@ -178,6 +254,88 @@ impl<F: Real> Controller<F> for Pdf<F> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Largest |θ| over the last of `steps` periods of the linear sampled loop (no
+    /// saturation, no quantisation), iterated directly from its recurrences after a unit
+    /// disturbance: independent of the characteristic polynomial.
+    fn linear_loop_amplitude(pole: f64, period: f64, steps: usize) -> f64 {
+        let j = 1.62;
+        let Gains { kp, kd, ki } = Config {
+            pole,
+            inertia: j,
+            ..Config::<f64>::default()
+        }
+        .gains();
+        let (mut theta, mut omega, mut previous, mut integral) = (1.0f64, 0.0f64, 1.0f64, 0.0);
+        let mut peak = 0.0f64;
+        for k in 0..steps {
+            integral += -theta * period;
+            let u = ki * integral - kp * theta - kd * (theta - previous) / period;
+            previous = theta;
+            theta += omega * period + u / j * period * period / 2.0;
+            omega += u / j * period;
+            if theta.is_nan() || theta.abs() >= 1e6 {
+                return f64::INFINITY;
+            }
+            if k + 100 >= steps {
+                peak = peak.max(theta.abs());
+            }
+        }
+        peak
+    }
+
+    #[test]
+    fn the_stability_bound_matches_the_iterated_linear_loop() {
+        for period in [1e-3, 2e-4] {
+            let critical = 0.41809 / period;
+            // Well inside: decays; just past the bound: grows without end.
+            for ratio in [0.1, 0.5, 0.9, 0.99] {
+                let pole = ratio * critical;
+                assert!(is_discrete_stable(pole, period), "{pole}");
+                assert!(
+                    linear_loop_amplitude(pole, period, 200_000) < 1e-3,
+                    "{pole}"
+                );
+            }
+            for ratio in [1.01, 1.2, 3.0, 12.0] {
+                let pole = ratio * critical;
+                assert!(!is_discrete_stable(pole, period), "{pole}");
+                assert!(linear_loop_amplitude(pole, period, 200_000) > 1e3, "{pole}");
+            }
+        }
+    }
+
+    #[test]
+    fn validation_refuses_unstable_and_overflowing_poles() {
+        for pole in [5000.0, 1e103, 1e300, f64::INFINITY] {
+            let err = Config::<f64> {
+                pole,
+                ..Default::default()
+            }
+            .validate()
+            .unwrap_err();
+            assert_eq!(err.field, "pole", "{pole}");
+        }
+        let err = Config::<f64> {
+            // 3·J·p² overflows.
+            inertia: 1e305,
+            pole: 60.0,
+            ..Default::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(err.field, "inertia");
+        assert_eq!(err.problem, Problem::NotFinite);
+        assert!(Config::<f64>::default().validate().is_ok());
+        assert!(
+            Config::<f32> {
+                pole: 400.0,
+                ..Default::default()
+            }
+            .validate()
+            .is_ok()
+        );
+    }
 
     /// The frictionless wheel under PDF, integrated here independently in fine sub-steps.
     fn final_error_counts(pole: f64, target: i64) -> i64 {

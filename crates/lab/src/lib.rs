@@ -9,6 +9,7 @@
 //! - [`identify`]: system identification through the `Hardware` trait (inertia, friction
 //!   profiles), on the simulator or on a board;
 //! - [`model`]: the identified model as a TOML file;
+//! - [`limits`]: the valid range of every numeric parameter, shared by the CLI and Python;
 //! - [`log`]: MCAP records of a run (its configuration, a whole Table 1) on top of the
 //!   experiment-agnostic `twinworm-mcap`.
 //!
@@ -27,6 +28,7 @@
 
 pub mod experiment;
 pub mod identify;
+pub mod limits;
 pub mod log;
 pub mod model;
 pub mod stability;

@@ -26,6 +26,7 @@
 //! A missing field, a NaN, a harmonic of order 0, or a profile that can become negative is an
 //! error naming the field, e.g. `worm_b.static_friction.harmonics[1].amplitude is not finite`.
 
+use crate::limits;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use twinworm_plant::{Harmonic, MAX_HARMONICS, ParamError, Params, Profile, WormFriction};
@@ -66,6 +67,7 @@ impl ProfileModel {
 
     fn validate(&self, field: &str) -> Result<(), ModelError> {
         finite(self.mean, &format!("{field}.mean"))?;
+        within_friction(self.mean, &format!("{field}.mean"))?;
         if self.harmonics.len() > MAX_HARMONICS {
             return Err(ModelError::Invalid {
                 field: format!("{field}.harmonics"),
@@ -81,6 +83,7 @@ impl ProfileModel {
                 });
             }
             finite(h.amplitude, &format!("{at}.amplitude"))?;
+            within_friction(h.amplitude, &format!("{at}.amplitude"))?;
             finite(h.phase, &format!("{at}.phase"))?;
         }
         let sum: f64 = self.harmonics.iter().map(|h| h.amplitude.abs()).sum();
@@ -173,6 +176,22 @@ pub enum ModelError {
     Encode(std::sync::Arc<toml::ser::Error>),
     /// A field is NaN or infinite.
     NotFinite(String),
+    /// A field outside its [`limits`] range.
+    OutOfRange {
+        /// Dotted path of the field.
+        field: String,
+        /// The value in the file.
+        value: f64,
+        /// The valid range, as text.
+        range: String,
+    },
+    /// The file is longer than a model file can be.
+    TooLarge {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// A field is out of its domain.
     Invalid {
         /// Dotted path of the field.
@@ -198,6 +217,20 @@ impl core::fmt::Display for ModelError {
             Self::Encode(e) => write!(f, "model file: {e}"),
             Self::NotFinite(field) => write!(f, "model file: `{field}` is not finite"),
             Self::Invalid { field, problem } => write!(f, "model file: `{field}` {problem}"),
+            Self::OutOfRange {
+                field,
+                value,
+                range,
+            } => write!(
+                f,
+                "model file: `{field}` = {} is out of range (valid: {range})",
+                limits::shown(*value)
+            ),
+            Self::TooLarge { path, limit } => write!(
+                f,
+                "model file: {} is longer than {limit} bytes: not a model file",
+                path.display()
+            ),
         }
     }
 }
@@ -208,9 +241,35 @@ impl std::error::Error for ModelError {
             Self::Io { source, .. } => Some(&**source),
             Self::Parse(e) => Some(&**e),
             Self::Encode(e) => Some(&**e),
-            Self::NotFinite(_) | Self::Invalid { .. } => None,
+            Self::NotFinite(_)
+            | Self::Invalid { .. }
+            | Self::OutOfRange { .. }
+            | Self::TooLarge { .. } => None,
         }
     }
+}
+
+/// Checks that the friction coefficient `x` (N·m) is within [`limits::FRICTION_TORQUE`] in
+/// magnitude, naming `field`.
+fn within_friction(x: f64, field: &str) -> Result<(), ModelError> {
+    within(&limits::FRICTION_TORQUE, x.abs(), x, field)
+}
+
+/// Checks `checked` against `limit`, reporting `value` at `field`.
+fn within(
+    limit: &limits::Limit<f64>,
+    checked: f64,
+    value: f64,
+    field: &str,
+) -> Result<(), ModelError> {
+    limit
+        .check(checked)
+        .map(drop)
+        .map_err(|e| ModelError::OutOfRange {
+            field: field.to_string(),
+            value,
+            range: e.range,
+        })
 }
 
 fn finite(x: f64, field: &str) -> Result<(), ModelError> {
@@ -255,6 +314,7 @@ impl Model {
                 problem: "must be positive",
             });
         }
+        within(&limits::INERTIA, self.inertia, self.inertia, "inertia")?;
         if self.teeth == 0 {
             return Err(ModelError::Invalid {
                 field: "teeth".into(),
@@ -329,12 +389,29 @@ impl Model {
         ))
     }
 
-    /// Reads and validates the model file at `path`.
+    /// Reads and validates the model file at `path`; a file (or stream, such as a device)
+    /// longer than [`limits::MODEL_FILE_BYTES`] is refused without being read whole.
     pub fn load(path: &Path) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+        use std::io::Read as _;
+        let io = |e: std::io::Error| ModelError::Io {
             path: path.to_path_buf(),
             action: "read",
             source: std::sync::Arc::new(e),
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let mut bytes = Vec::new();
+        file.take(limits::MODEL_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() as u64 > limits::MODEL_FILE_BYTES {
+            return Err(ModelError::TooLarge {
+                path: path.to_path_buf(),
+                limit: limits::MODEL_FILE_BYTES,
+            });
+        }
+        let text = String::from_utf8(bytes).map_err(|_| ModelError::Invalid {
+            field: "(file)".into(),
+            problem: "is not UTF-8 text",
         })?;
         Self::from_toml_str(&text)
     }
@@ -352,6 +429,35 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn non_physical_values_are_refused_by_name_and_range() {
+        let text = Model::of_params(&Params::default())
+            .to_toml_string()
+            .unwrap();
+        let e = Model::from_toml_str(&text.replace("inertia = 1.62", "inertia = 1e300"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`inertia` = 1e300"), "{e}");
+        assert!(e.contains("0.0001 to 10000 kg·m²"), "{e}");
+        let e = Model::from_toml_str(&text.replacen("mean = ", "mean = 1e200 + ", 1))
+            .map(drop)
+            .unwrap_err();
+        // TOML has no `+`: a parse error; a plain huge mean is out of range.
+        assert!(matches!(e, ModelError::Parse(_)), "{e}");
+        let mean_line = text.lines().find(|l| l.starts_with("mean = ")).unwrap();
+        let e = Model::from_toml_str(&text.replacen(mean_line, "mean = 1e200", 1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("static_friction.mean` = 1e200"), "{e}");
+    }
+
+    #[test]
+    fn an_endless_or_huge_file_is_refused_before_it_is_read() {
+        let e = Model::load(Path::new("/dev/zero")).unwrap_err();
+        assert!(matches!(e, ModelError::TooLarge { .. }), "{e}");
+        assert!(e.to_string().contains("/dev/zero"), "{e}");
+    }
 
     #[test]
     fn the_true_model_round_trips_through_toml() {

@@ -280,19 +280,29 @@ impl Default for Config {
 impl Config {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), SweepError> {
-        if self.targets_per_class == 0 {
+        use crate::limits;
+        if limits::TARGETS_PER_CLASS
+            .check_usize(self.targets_per_class)
+            .is_err()
+        {
             return Err(SweepError::Config("targets_per_class"));
         }
-        if self.repeats == 0 {
+        if limits::REPEATS.check_usize(self.repeats).is_err() {
             return Err(SweepError::Config("repeats"));
         }
-        if self.seeds == 0 {
+        if limits::MOVES_PER_CLASS
+            .check_usize(self.targets_per_class.saturating_mul(self.repeats))
+            .is_err()
+        {
+            return Err(SweepError::Config("targets_per_class x repeats"));
+        }
+        if limits::SWEEP_SEEDS.check_usize(self.seeds).is_err() {
             return Err(SweepError::Config("seeds"));
         }
         if !(self.span.is_finite() && self.span > 0.0 && self.span <= 0.9) {
             return Err(SweepError::Config("span"));
         }
-        if !(1..=41).contains(&self.steps) {
+        if limits::SWEEP_STEPS.check_usize(self.steps).is_err() {
             return Err(SweepError::Config("steps"));
         }
         Ok(())

@@ -366,9 +366,12 @@ impl Recording {
             }
         }
         if let Some(why) = &self.truncated {
+            let messages: u64 = self.scan.channels.iter().map(|c| c.messages).sum();
             let _ = writeln!(
                 out,
-                "TRUNCATED: reading stopped early ({why}); the messages above are those of the complete chunks"
+                "TRUNCATED: reading stopped early ({why}); recovered {messages} messages and \
+                 {} moves written before it (the channels above)",
+                self.moves.len()
             );
         }
         let _ = writeln!(out, "moves: {}", self.moves.len());

@@ -299,7 +299,9 @@ pub struct LuGreParams {
     pub damping: f64,
     /// Stribeck velocity `v_s`, rad/s. Default 0.01.
     pub stribeck_velocity: f64,
-    /// Longest integration sub-step, s. Default 10 µs (100 per 1 ms period).
+    /// Longest integration sub-step, s. Default 10 µs (100 per 1 ms period). At least
+    /// `period /` [`LuGreParams::MAX_SUBSTEPS`]: a shorter one is refused, not integrated for
+    /// ever.
     pub substep: f64,
 }
 
@@ -319,11 +321,19 @@ impl LuGreParams {
         substep: 1e-5,
     };
 
-    fn validate(&self, inertia: f64, viscous: f64) -> Result<(), ParamError> {
+    /// The most sub-steps per control period (4096, as the compliant drive's integrator):
+    /// `substep ≥ period / 4096`.
+    pub const MAX_SUBSTEPS: u32 = 4096;
+
+    fn validate(&self, inertia: f64, viscous: f64, period: f64) -> Result<(), ParamError> {
         positive(self.stiffness, "lugre.stiffness")?;
         non_negative(self.damping, "lugre.damping")?;
         positive(self.stribeck_velocity, "lugre.stribeck_velocity")?;
         positive(self.substep, "lugre.substep")?;
+        // Both are finite and positive here (checked above and by the caller).
+        if period / self.substep > f64::from(Self::MAX_SUBSTEPS) {
+            return Err(ParamError::OutOfRange("lugre.substep"));
+        }
         // Symplectic Euler on the bristle oscillator is stable for h·ω_n < 2 and
         // h·(σ1 + σ2)/J < 2; keep a factor of two in hand.
         let h = self.substep;
@@ -443,7 +453,8 @@ impl Params {
         self.actuator.validate()?;
         self.encoder.validate()?;
         self.friction.validate()?;
-        self.lugre.validate(self.inertia, self.friction.viscous)?;
+        self.lugre
+            .validate(self.inertia, self.friction.viscous, self.period)?;
         self.stribeck.validate()
     }
 
@@ -499,7 +510,7 @@ mod tests {
     #[test]
     fn validation_names_the_bad_field() {
         type Edit = fn(&mut Params);
-        let cases: [(Edit, ParamError); 24] = [
+        let cases: [(Edit, ParamError); 26] = [
             (|p| p.inertia = f64::NAN, ParamError::NotFinite("inertia")),
             (|p| p.inertia = -1.0, ParamError::NotPositive("inertia")),
             (|p| p.period = 0.0, ParamError::NotPositive("period")),
@@ -581,6 +592,14 @@ mod tests {
             (
                 |p| p.lugre.substep = 1e-2,
                 ParamError::StepTooLarge("lugre.substep"),
+            ),
+            (
+                |p| p.lugre.substep = 1e-300,
+                ParamError::OutOfRange("lugre.substep"),
+            ),
+            (
+                |p| p.lugre.substep = 1e-3 / 4097.0,
+                ParamError::OutOfRange("lugre.substep"),
             ),
             (
                 |p| p.lugre.stiffness = 0.0,

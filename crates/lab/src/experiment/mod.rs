@@ -15,6 +15,7 @@ pub mod classes;
 pub mod stats;
 pub mod table;
 
+use crate::limits::{self, OutOfRange};
 use classes::PositionClass;
 use rayon::prelude::*;
 use twinworm_control::{
@@ -363,6 +364,8 @@ pub enum ExperimentError {
     Controller(twinworm_control::ConfigError),
     /// A protocol field is out of range (named).
     Protocol(&'static str),
+    /// A count or length outside its [`crate::limits`] range (named, with the range).
+    Limit(crate::limits::OutOfRange),
 }
 
 impl core::fmt::Display for ExperimentError {
@@ -371,6 +374,7 @@ impl core::fmt::Display for ExperimentError {
             Self::Plant(e) => write!(f, "{e}"),
             Self::Controller(e) => write!(f, "{e}"),
             Self::Protocol(field) => write!(f, "invalid protocol parameter `{field}`"),
+            Self::Limit(e) => write!(f, "invalid protocol parameter: {e}"),
         }
     }
 }
@@ -381,6 +385,7 @@ impl std::error::Error for ExperimentError {
             Self::Plant(e) => Some(e),
             Self::Controller(e) => Some(e),
             Self::Protocol(_) => None,
+            Self::Limit(e) => Some(e),
         }
     }
 }
@@ -403,20 +408,46 @@ impl Protocol {
         if !(self.step.is_finite() && self.step > 0.0) {
             return Err(ExperimentError::Protocol("step"));
         }
-        if !(self.window.is_finite() && self.window > 0.0 && self.window < 3600.0) {
+        if !self.window.is_finite() {
             return Err(ExperimentError::Protocol("window"));
         }
-        if self.targets_per_class == 0 {
-            return Err(ExperimentError::Protocol("targets_per_class"));
-        }
-        if self.repeats == 0 {
-            return Err(ExperimentError::Protocol("repeats"));
-        }
+        limits::WINDOW
+            .check(self.window)
+            .map_err(ExperimentError::Limit)?;
+        let k = limits::TARGETS_PER_CLASS
+            .check_usize(self.targets_per_class)
+            .map_err(ExperimentError::Limit)?;
+        let m = limits::REPEATS
+            .check_usize(self.repeats)
+            .map_err(ExperimentError::Limit)?;
+        // Both at most 1e5: the product fits in u64.
+        limits::MOVES_PER_CLASS
+            .check(k as u64 * m as u64)
+            .map_err(ExperimentError::Limit)?;
         if !self.plant.is_rigid() && self.friction != FrictionModel::Karnopp {
             // The compliant drive has Karnopp contacts only.
             return Err(ExperimentError::Protocol("friction"));
         }
         Ok(())
+    }
+
+    /// Control periods in a move window at period `period` (s): `round(window / period)`,
+    /// within [`limits::WINDOW_TICKS`] (a window shorter than half a period has no tick, and
+    /// no result to report).
+    ///
+    /// # Errors
+    /// [`ExperimentError::Limit`] naming `window / period` and its range.
+    pub fn ticks(&self, period: f64) -> Result<u32, ExperimentError> {
+        let ticks = (self.window / period).round();
+        let text = |t: f64| OutOfRange {
+            name: limits::WINDOW_TICKS.name,
+            value: format!("{t} (window {} s, period {period} s)", self.window),
+            range: limits::WINDOW_TICKS.range(),
+        };
+        if !(ticks >= limits::WINDOW_TICKS.min as f64 && ticks <= limits::WINDOW_TICKS.max as f64) {
+            return Err(ExperimentError::Limit(text(ticks)));
+        }
+        Ok(sim::window_ticks(self.window, period))
     }
 
     /// The protocol move of `spec` on a plant with control period `period` (s) and encoder
@@ -465,6 +496,7 @@ pub fn run_move<S: Sink<f64>>(
     spec: &MoveSpec,
     sink: &mut S,
 ) -> Result<MoveResult<f64>, ExperimentError> {
+    protocol.ticks(params.period)?;
     let seed = spec.seed;
     let on = MoveOn {
         one: protocol.move_of(spec, params.period, params.encoder.rad_per_count()),
@@ -697,6 +729,8 @@ impl TablePlan {
         protocol: &Protocol,
     ) -> Result<Self, ExperimentError> {
         controllers.validate()?;
+        protocol.validate()?;
+        protocol.ticks(plant.period)?;
         let mut controllers = *controllers;
         controllers.pdf.pole = tune_pdf_with_design(plant, design, &controllers, protocol)?;
         let specs = plan(design, protocol)?;
@@ -763,11 +797,58 @@ mod tests {
             repeats: 0,
             ..Protocol::default()
         };
-        assert_eq!(p.validate(), Err(ExperimentError::Protocol("repeats")));
+        assert!(
+            matches!(p.validate(), Err(ExperimentError::Limit(ref e)) if e.name == "repeats"),
+            "{:?}",
+            p.validate()
+        );
         let p = Protocol {
             window: f64::NAN,
             ..Protocol::default()
         };
         assert_eq!(p.validate(), Err(ExperimentError::Protocol("window")));
+        for (targets_per_class, repeats, name) in [
+            (100_001, 1, "targets_per_class"),
+            (usize::MAX, 1, "targets_per_class"),
+            (1, 1 << 32, "repeats"),
+            (2_000, 1_000, "targets_per_class x repeats"),
+        ] {
+            let p = Protocol {
+                targets_per_class,
+                repeats,
+                ..Protocol::default()
+            };
+            let e = p.validate().unwrap_err().to_string();
+            assert!(e.contains(&format!("`{name}`")), "{e}");
+            assert!(e.contains("valid: 1 to "), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_window_shorter_than_a_period_is_refused() {
+        let p = Protocol {
+            window: 4e-4,
+            ..Protocol::default()
+        };
+        assert!(p.validate().is_ok());
+        let e = p.ticks(1e-3).unwrap_err().to_string();
+        assert!(e.contains("window / period"), "{e}");
+        assert_eq!(Protocol::default().ticks(1e-3).unwrap(), 1500);
+        let e = run_move(
+            &Params::default(),
+            &Controllers::default(),
+            ControllerKind::Pd,
+            &p,
+            &MoveSpec {
+                class: PositionClass::Random,
+                target_index: 0,
+                repeat: 0,
+                target: 1.0,
+                seed: 1,
+            },
+            &mut twinworm_control::telemetry::Discard,
+        )
+        .unwrap_err();
+        assert!(matches!(e, ExperimentError::Limit(_)), "{e}");
     }
 }

@@ -8,7 +8,7 @@ mod config;
 mod table;
 
 pub use config::{RunConfig, controllers_json, params_json};
-pub use table::{TableLogError, log_table};
+pub use table::{TableLogError, log_table, log_table_until};
 
 use crate::experiment::{ControllerKind, MoveSpec, PlantModel};
 use twinworm_mcap::MoveLabel;

@@ -57,8 +57,28 @@ pub fn log_table<W: Write + Seek>(
     protocol: &Protocol,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<MoveResult<f64>>, TableLogError> {
+    log_table_until(sink, plant, plan, protocol, progress, &|| false)
+}
+
+/// [`log_table`], stopping before the next batch of moves once `stop()` is true (a signal
+/// asked the run to end): the moves already run are written and returned, fewer than
+/// `plan.jobs`, and the caller finishes the sink so the log is complete.
+///
+/// # Errors
+/// As [`log_table`].
+pub fn log_table_until<W: Write + Seek>(
+    sink: &mut McapSink<W>,
+    plant: &Params,
+    plan: &TablePlan,
+    protocol: &Protocol,
+    progress: &(dyn Fn() + Sync),
+    stop: &dyn Fn() -> bool,
+) -> Result<Vec<MoveResult<f64>>, TableLogError> {
     let mut results = Vec::with_capacity(plan.jobs.len());
     for batch in plan.jobs.chunks(BATCH) {
+        if stop() {
+            break;
+        }
         let moves: Vec<(Vec<Sample<f64>>, MoveResult<f64>)> = batch
             .par_iter()
             .map(|(kind, spec)| {

@@ -1,0 +1,98 @@
+//! Command-line arguments outside their range: a clear error naming the argument and its
+//! range (shared with Python through `lab::limits`), before any work is done.
+
+use super::{assert_refused, cli, temp};
+use twinworm::lab::limits;
+
+/// A usage error from the argument parser: status 2, the flag and the range named.
+fn assert_usage_error(args: &[&str], words: &[&str]) {
+    let out = cli(args);
+    let text = super::stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {text}");
+    for w in words {
+        assert!(text.contains(w), "{args:?}: `{w}` missing from {text}");
+    }
+}
+
+#[test]
+fn counts_past_their_limits_are_refused_by_the_parser() {
+    let range = limits::TARGETS_PER_CLASS.range();
+    for bad in [
+        "4294967296",
+        "18446744073709551615",
+        "0",
+        "-1",
+        "1e3",
+        "ten",
+    ] {
+        let arg = format!("--targets={bad}");
+        assert_usage_error(&["reproduce", &arg], &["--targets", &range]);
+    }
+    let range = limits::REPEATS.range();
+    for bad in ["100001", "99999999999999999999999999"] {
+        assert_usage_error(&["reproduce", "--repeats", bad], &["--repeats", &range]);
+    }
+    assert_usage_error(&["sweep", "--seeds", "1001"], &["--seeds", "1 to 1000"]);
+    assert_usage_error(&["sweep", "--steps", "42"], &["--steps", "1 to 41"]);
+    assert_usage_error(&["sweep", "--targets", "4294967296"], &["--targets"]);
+}
+
+#[test]
+fn too_many_moves_per_class_are_refused_before_any_move() {
+    let out = cli(&["reproduce", "--targets", "2000", "--repeats", "1000"]);
+    assert_refused(&out, &["targets_per_class x repeats", "1 to 1000000 moves"]);
+}
+
+#[test]
+fn an_endless_model_file_is_refused_without_reading_it() {
+    let out = cli(&["reproduce", "--model", "/dev/zero", "--plant", "rigid"]);
+    assert_refused(&out, &["/dev/zero", "longer than 1048576 bytes"]);
+}
+
+#[test]
+fn output_paths_are_checked_before_the_computation() {
+    let missing = temp("no-such-dir/out");
+    let p = missing.to_str().unwrap();
+    // The default reproduce would identify and run 1,200 moves first: it must fail at once,
+    // so the whole run is bounded by the test harness' patience, and stderr shows no design.
+    for (args, flag) in [
+        (vec!["reproduce", "--json", p], "--json"),
+        (vec!["reproduce", "--mcap", p], "--mcap"),
+        (vec!["sweep", "--csv", p], "--csv"),
+        (vec!["sweep", "--svg", p], "--svg"),
+        (vec!["identify", "--out", p], "--out"),
+    ] {
+        let out = cli(&args);
+        assert_refused(&out, &[flag, "cannot create the file"]);
+        let text = super::stderr(&out);
+        assert!(!text.contains("design:"), "{args:?} ran first: {text}");
+    }
+}
+
+#[test]
+fn a_move_shorter_than_one_tick_is_refused() {
+    let out = cli(&["simulate", "--window", "1e-4"]);
+    assert_refused(&out, &["window / period", "1 to 10000000 periods"]);
+    let out = cli(&["simulate", "--window", "1e9"]);
+    assert_refused(&out, &["`window`", "3600 s"]);
+}
+
+#[test]
+fn unstable_and_overflowing_pdf_poles_are_refused() {
+    for pole in ["5000", "1e103", "1e308"] {
+        let out = cli(&["simulate", "--controller", "pdf", "--pdf-pole", pole]);
+        assert_refused(&out, &["`pole`", "unstable"]);
+    }
+    let out = cli(&["simulate", "--controller", "pdf", "--pdf-pole", "400"]);
+    assert!(out.status.success(), "{}", super::stderr(&out));
+}
+
+#[test]
+fn inspect_of_a_missing_or_foreign_file_is_an_error_naming_it() {
+    let out = cli(&["inspect", "/nonexistent.mcap"]);
+    assert_refused(&out, &["/nonexistent.mcap", "cannot read"]);
+    let out = cli(&["inspect", "Cargo.toml"]);
+    assert_refused(&out, &["Cargo.toml", "not an MCAP file"]);
+    let out = cli(&["identify", "--from-mcap", "/dev/zero", "--out", "/dev/null"]);
+    assert_refused(&out, &["/dev/zero", "not an MCAP file"]);
+}

@@ -1,0 +1,108 @@
+//! The Rust API refuses the non-physical and non-terminating inputs by name.
+
+use std::path::Path;
+use twinworm::{
+    control::{ConfigError, pdf},
+    lab::{
+        experiment::{self, ControllerKind, Controllers, ExperimentError, MoveSpec, Protocol},
+        model::{Model, ModelError},
+    },
+    mcap::read::{ReadError, Recording},
+    plant::{ParamError, Params, Plant},
+};
+
+#[test]
+fn a_lugre_substep_that_would_never_finish_is_refused() {
+    for substep in [1e-300, 1e-12, 1e-3 / 5000.0] {
+        let mut p = Params::default();
+        p.lugre.substep = substep;
+        assert_eq!(
+            p.validate(),
+            Err(ParamError::OutOfRange("lugre.substep")),
+            "{substep}"
+        );
+        assert!(Plant::new(p, 1).is_err());
+    }
+    let mut p = Params::default();
+    p.lugre.substep = 1e-3 / 4096.0;
+    assert!(p.validate().is_ok());
+}
+
+#[test]
+fn pdf_poles_past_the_sampled_loop_bound_are_refused() {
+    let refused = |pole: f64| -> ConfigError {
+        pdf::Config::<f64> {
+            pole,
+            ..Default::default()
+        }
+        .validate()
+        .unwrap_err()
+    };
+    for pole in [5000.0, 1e103, 1e300] {
+        assert_eq!(refused(pole).field, "pole");
+    }
+    // Through the laboratory's controller set too.
+    let mut c = Controllers::default();
+    c.pdf.pole = 5000.0;
+    assert!(matches!(c.validate(), Err(e) if e.field == "pole"));
+}
+
+#[test]
+fn a_model_with_inertia_1e300_is_refused() {
+    let text = Model::of_params(&Params::default())
+        .to_toml_string()
+        .unwrap()
+        .replace("inertia = 1.62", "inertia = 1e300");
+    let e = Model::from_toml_str(&text).unwrap_err();
+    assert!(
+        matches!(&e, ModelError::OutOfRange { field, .. } if field == "inertia"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_move_shorter_than_one_tick_is_an_error_not_50000_counts() {
+    let protocol = Protocol {
+        window: 1e-4,
+        ..Protocol::default()
+    };
+    let spec = MoveSpec {
+        class: twinworm::control::sim::PositionClass::Random,
+        target_index: 0,
+        repeat: 0,
+        target: 1.0,
+        seed: 1,
+    };
+    let r = experiment::run_move(
+        &Params::default(),
+        &Controllers::default(),
+        ControllerKind::Pd,
+        &protocol,
+        &spec,
+        &mut twinworm::control::telemetry::Discard,
+    );
+    assert!(
+        matches!(&r, Err(ExperimentError::Limit(e)) if e.name == "window / period"),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn huge_counts_are_refused_by_the_protocol() {
+    for (targets_per_class, repeats) in [(usize::MAX, 1), (4_294_967_296, 10), (10, 1 << 40)] {
+        let p = Protocol {
+            targets_per_class,
+            repeats,
+            ..Protocol::default()
+        };
+        assert!(matches!(p.validate(), Err(ExperimentError::Limit(_))));
+    }
+}
+
+#[test]
+fn an_endless_log_is_refused_on_its_first_bytes() {
+    match Recording::open(Path::new("/dev/zero")) {
+        Err(ReadError::NotMcap(_)) => {}
+        other => panic!("{other:?}"),
+    }
+}
