@@ -22,7 +22,7 @@ pub struct Args {
     /// Moves per target (the paper: 10), 1 to 100,000.
     #[arg(long, default_value_t = 4, value_parser = super::count_in(&limits::REPEATS))]
     repeats: usize,
-    /// Seeds per axis value, 1 to 1,000.
+    /// Seeds per axis value, 1 to 10,000.
     #[arg(long, default_value_t = 3, value_parser = super::count_in(&limits::SWEEP_SEEDS))]
     seeds: usize,
     /// First seed.

@@ -32,7 +32,7 @@ fn counts_past_their_limits_are_refused_by_the_parser() {
     for bad in ["100001", "99999999999999999999999999"] {
         assert_usage_error(&["reproduce", "--repeats", bad], &["--repeats", &range]);
     }
-    assert_usage_error(&["sweep", "--seeds", "1001"], &["--seeds", "1 to 1000"]);
+    assert_usage_error(&["sweep", "--seeds", "10001"], &["--seeds", "1 to 10000"]);
     assert_usage_error(&["sweep", "--steps", "42"], &["--steps", "1 to 41"]);
     assert_usage_error(&["sweep", "--targets", "4294967296"], &["--targets"]);
 }

@@ -106,3 +106,67 @@ fn an_endless_log_is_refused_on_its_first_bytes() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Zero torque is not a brake: after a fault the loop writes 0 N·m and the table coasts until
+/// friction stops it. Measured on the simulator: a read error 10 ms into a 1° move.
+#[test]
+fn after_a_fault_zero_torque_lets_the_table_coast() {
+    use twinworm::control::{
+        Controller, fuzzy2,
+        hw::{
+            Disturb, Disturbance, ErrorType, Hardware,
+            fault::{Fault, FaultInjector},
+        },
+        run::Runner,
+        sim::Sim,
+    };
+    /// Remembers the last position the loop read.
+    struct LastRead<H> {
+        inner: H,
+        last: Option<i64>,
+    }
+    impl<H: ErrorType> ErrorType for LastRead<H> {
+        type Error = H::Error;
+    }
+    impl<H: Hardware<f64>> Hardware<f64> for LastRead<H> {
+        fn read_counts(&mut self) -> Result<i64, Self::Error> {
+            let c = self.inner.read_counts()?;
+            self.last = Some(c);
+            Ok(c)
+        }
+        fn write_torque(&mut self, torque_nm: f64) -> Result<(), Self::Error> {
+            self.inner.write_torque(torque_nm)
+        }
+    }
+    impl<H: Disturb> Disturb for LastRead<H> {
+        fn disturb(&mut self, d: Disturbance) {
+            self.inner.disturb(d);
+        }
+    }
+    let target = 50_000;
+    let sim = LastRead {
+        inner: Sim::new(super::super::common::plant_before(target, 5)),
+        last: None,
+    };
+    let mut hw = FaultInjector::new(sim, Fault::ReadError, 10);
+    let mut controller = fuzzy2::Config::<f64>::default().build().unwrap();
+    controller.set_target(target);
+    let result = Runner::default()
+        .run_move(
+            &mut hw,
+            &mut controller,
+            target,
+            1500,
+            &mut twinworm::control::telemetry::Discard,
+        )
+        .unwrap_or_else(|f| match f.error {});
+    assert_eq!(result.fault.map(|f| f.0), Some(10));
+    let mut sim = hw.into_inner();
+    let at_fault = sim.last.unwrap();
+    let at_end = Hardware::<f64>::read_counts(&mut sim.inner).unwrap();
+    let coasted = at_end - at_fault;
+    // Moving forwards at the fault, it goes on for over a thousand counts with 0 N·m, past
+    // the target it was 556 counts short of when it started.
+    assert!(coasted > 1_000, "coasted {coasted} counts");
+    assert!(at_end > target, "{at_end}");
+}

@@ -111,6 +111,14 @@ pub trait Hardware<F: Real>: ErrorType {
     /// The loop calls it on every fault. A board with an amplifier enable line should drop
     /// it here, so the stop does not depend on the command path that may have failed; the
     /// default writes a zero command.
+    ///
+    /// **Zero torque is not a brake.** With no torque the wheel keeps its momentum and coasts
+    /// until friction stops it: on the simulated table, a read error 10 ms into a 1° move
+    /// leaves the wheel running on for more than a thousand counts, past its target. This
+    /// method is also the braking path: a board with a holding brake, or an amplifier that
+    /// can short the motor windings (dynamic braking), should engage it here, after removing
+    /// the drive torque, and say so in its documentation. It must not fail on a board whose
+    /// command path is already broken, so prefer a separate output line to the torque DAC.
     fn stop(&mut self) -> Result<(), Self::Error> {
         self.write_torque(F::zero())
     }

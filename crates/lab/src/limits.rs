@@ -12,7 +12,7 @@
 //! | [`WINDOW_TICKS`] | 1 to 10,000,000 periods | a move of no tick has no result |
 //! | [`INERTIA`] | 1e-4 to 1e4 kg·m² | four decades about the table's 1.62 kg·m² |
 //! | [`FRICTION_TORQUE`] | 0 to 1e4 N·m | any coefficient of a friction profile, in magnitude |
-//! | [`SWEEP_SEEDS`] | 1 to 1,000 | seeds per value of a sweep |
+//! | [`SWEEP_SEEDS`] | 1 to 10,000 | seeds per value of a sweep |
 //! | [`SWEEP_STEPS`] | 1 to 41 | values per non-pole axis of a sweep |
 //! | [`MODEL_FILE_BYTES`] | 1 MiB | a model file is a page of TOML |
 //! | [`LOG_FILE_BYTES`] | 4 GiB | a log is read into memory whole |
@@ -210,7 +210,7 @@ pub const FRICTION_TORQUE: Limit<f64> = Limit {
 pub const SWEEP_SEEDS: Limit<u64> = Limit {
     name: "seeds",
     min: 1,
-    max: 1_000,
+    max: 10_000,
     unit: "",
 };
 
