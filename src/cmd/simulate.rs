@@ -61,9 +61,9 @@ pub fn run(args: Args) -> super::Result {
         ..Protocol::default()
     };
     protocol.validate()?;
-    if !target_deg.is_finite() {
-        return Err("--target-deg must be finite".into());
-    }
+    twinworm::lab::limits::ANGLE
+        .check(target_deg.to_radians())
+        .map_err(|e| format!("--target-deg: {e}"))?;
     let mut controllers = Controllers::default();
     controllers.pdf.pole = pdf_pole;
     let spec = MoveSpec {

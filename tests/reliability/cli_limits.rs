@@ -78,6 +78,14 @@ fn a_move_shorter_than_one_tick_is_refused() {
 }
 
 #[test]
+fn angles_beyond_exact_counts_are_refused() {
+    let out = cli(&["simulate", "--target-deg", "1e300"]);
+    assert_refused(&out, &["--target-deg", "-1000000000 to 1000000000 rad"]);
+    let out = cli(&["simulate", "--step-deg", "1e300"]);
+    assert_refused(&out, &["step"]);
+}
+
+#[test]
 fn unstable_and_overflowing_pdf_poles_are_refused() {
     for pole in ["5000", "1e103", "1e308"] {
         let out = cli(&["simulate", "--controller", "pdf", "--pdf-pole", pole]);

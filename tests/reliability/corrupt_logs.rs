@@ -86,14 +86,18 @@ fn every_bit_flip_over_a_sample_chunk_is_reported_or_harmless() {
                 // Nothing of the damaged chunk is trusted, everything before it is kept:
                 // the configuration message of the first chunk.
                 assert!(log.config.is_some(), "{what}");
+            } else {
+                // A flip that is not reported changed nothing a reader sees (the chunk's
+                // start and end times are the only unchecked fields).
+                assert_eq!(log.samples, full.samples, "{what}: silently lost samples");
+                assert_eq!(log.moves, full.moves, "{what}");
             }
         }
     }
     assert!(flips >= 400, "{flips}");
-    // Flips in the payload always break the CRC or the zstd frame; only a few header bits
-    // (the message times) are not checked by anything and leave the samples intact.
+    // Every bit but the 128 of the two time fields is detected.
     assert!(
-        damaged * 10 >= flips * 8,
+        damaged >= flips - 128,
         "{damaged} of {flips} flips detected"
     );
 }

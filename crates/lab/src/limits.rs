@@ -10,6 +10,7 @@
 //! | [`MOVES_PER_CLASS`] `K·M` | 1 to 1,000,000 | per class and controller: bounded memory and time |
 //! | [`WINDOW`] | 1 µs to 3,600 s | one move |
 //! | [`WINDOW_TICKS`] | 1 to 10,000,000 periods | a move of no tick has no result |
+//! | [`ANGLE`] | −1e9 to 1e9 rad | a target, a start, an index step: counts stay exact in `i64` |
 //! | [`INERTIA`] | 1e-4 to 1e4 kg·m² | four decades about the table's 1.62 kg·m² |
 //! | [`FRICTION_TORQUE`] | 0 to 1e4 N·m | any coefficient of a friction profile, in magnitude |
 //! | [`SWEEP_SEEDS`] | 1 to 10,000 | seeds per value of a sweep |
@@ -190,6 +191,14 @@ pub const WINDOW_TICKS: Limit<u64> = Limit {
     unit: "periods",
 };
 
+/// A target, start or step angle, rad (1e9 rad is 3.2e13 counts at 200,000 per turn).
+pub const ANGLE: Limit<f64> = Limit {
+    name: "angle",
+    min: -1e9,
+    max: 1e9,
+    unit: "rad",
+};
+
 /// Inertia at the worm wheel, kg·m² (a model file's, a design's).
 pub const INERTIA: Limit<f64> = Limit {
     name: "inertia",
@@ -239,7 +248,7 @@ pub const COUNTS: [Limit<u64>; 6] = [
 ];
 
 /// Every real-valued limit, for bindings that list them (name, min, max).
-pub const REALS: [Limit<f64>; 3] = [WINDOW, INERTIA, FRICTION_TORQUE];
+pub const REALS: [Limit<f64>; 4] = [WINDOW, ANGLE, INERTIA, FRICTION_TORQUE];
 
 #[cfg(test)]
 mod tests {

@@ -7,11 +7,12 @@
 //! whose CRC-32 does not match is refused as a whole. The first damage ends the scan: the
 //! caller keeps every message before it and learns the byte offset where reading stopped.
 //!
-//! Only the data section is read (header, schemas, channels, messages and chunks, in file
-//! order); it ends at the data-end record. Index and summary records are skipped: the
-//! messages alone are what a log is for, and a file cut short has no summary anyway.
+//! The data section is read in file order (header, schemas, channels, messages and chunks);
+//! it ends at the data-end record. The summary, when the file has one, is only checked
+//! against what was read (every chunk it indexes, its message count): a file cut short has
+//! none, and the messages alone are what a log is for.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Read as _;
 
 /// The largest uncompressed chunk the reader accepts, bytes (256 MiB, 256 times the
@@ -25,6 +26,8 @@ mod op {
     pub const CHANNEL: u8 = 0x04;
     pub const MESSAGE: u8 = 0x05;
     pub const CHUNK: u8 = 0x06;
+    pub const CHUNK_INDEX: u8 = 0x08;
+    pub const STATISTICS: u8 = 0x0B;
     pub const DATA_END: u8 = 0x0F;
 }
 
@@ -146,6 +149,10 @@ fn next_record<'a>(cur: &mut Cursor<'a>) -> Result<(u8, &'a [u8]), String> {
 struct Scanner {
     schemas: BTreeMap<u16, (String, String)>,
     channels: BTreeMap<u16, Channel>,
+    /// Messages handed out.
+    messages: u64,
+    /// File offsets of the chunks read.
+    chunks: BTreeSet<u64>,
 }
 
 /// What a record said about the end of the data.
@@ -214,6 +221,7 @@ impl Scanner {
                     data,
                 })
                 .map_err(Err)?;
+                self.messages += 1;
             }
             op::DATA_END => return Ok(Flow::DataEnd),
             op::FOOTER => return Ok(Flow::DataEnd),
@@ -279,17 +287,91 @@ fn chunk_records(content: &[u8]) -> Result<Vec<u8>, String> {
     Ok(records)
 }
 
-/// Why the file does not end with a footer record and the closing magic, if it does not
-/// (every message is read; only the summary is lost).
-fn footer_missing(bytes: &[u8]) -> Option<String> {
+/// Checks the end of a file whose data section was read whole: the footer and closing
+/// magic must be there, and the summary (when the footer points to one) must agree with what
+/// was read: every chunk it indexes was read, and its message count is the number of
+/// messages read. A flip that turns a chunk into a record of another kind, which the data
+/// section alone cannot tell, is found here.
+fn check_end(bytes: &[u8], chunks: &BTreeSet<u64>, messages: u64) -> Option<Damage> {
     // Opcode, length 20, summary start, summary offset start, summary CRC; then the magic.
     const FOOTER_RECORD: usize = 1 + 8 + 20;
     let magic = ::mcap::MAGIC;
-    let tail = bytes.len().checked_sub(FOOTER_RECORD + magic.len());
-    match tail {
-        Some(at) if bytes.ends_with(magic) && bytes[at] == op::FOOTER => None,
-        _ => Some("the file ends after its data section without a complete footer".to_string()),
+    let damage = |offset: usize, why: String| {
+        Some(Damage {
+            offset: offset as u64,
+            why,
+        })
+    };
+    let footer = match bytes.len().checked_sub(FOOTER_RECORD + magic.len()) {
+        Some(at) if bytes.ends_with(magic) && bytes[at] == op::FOOTER => at,
+        _ => {
+            return damage(
+                bytes.len(),
+                "the file ends after its data section without a complete footer".to_string(),
+            );
+        }
+    };
+    let mut cur = Cursor::new(&bytes[footer + 9..]);
+    let summary_start = cur.u64("footer summary start").unwrap_or(0);
+    if summary_start == 0 {
+        return None;
     }
+    let Some(summary) = usize::try_from(summary_start)
+        .ok()
+        .and_then(|s| bytes.get(s..footer))
+    else {
+        return damage(
+            footer,
+            format!("the footer points to a summary at byte {summary_start}, outside the file"),
+        );
+    };
+    let summary_at = summary_start as usize;
+    let mut cur = Cursor::new(summary);
+    while cur.remaining() > 0 {
+        let at = summary_at + cur.pos;
+        let (opcode, content) = match next_record(&mut cur) {
+            Ok(r) => r,
+            Err(why) => return damage(at, format!("the summary section is damaged: {why}")),
+        };
+        let mut fields = Cursor::new(content);
+        match opcode {
+            op::CHUNK_INDEX => {
+                let offset = fields
+                    .u64("chunk index start time")
+                    .and_then(|_| fields.u64("chunk index end time"))
+                    .and_then(|_| fields.u64("chunk index offset"));
+                match offset {
+                    Ok(o) if chunks.contains(&o) => {}
+                    Ok(o) => {
+                        return damage(
+                            usize::try_from(o).unwrap_or(at),
+                            format!(
+                                "the summary indexes a chunk at byte {o} that the data section \
+                                 does not hold (a damaged record header)"
+                            ),
+                        );
+                    }
+                    Err(why) => {
+                        return damage(at, format!("the summary section is damaged: {why}"));
+                    }
+                }
+            }
+            op::STATISTICS => match fields.u64("statistics message count") {
+                Ok(n) if n == messages => {}
+                Ok(n) => {
+                    return damage(
+                        at,
+                        format!(
+                            "the summary counts {n} messages where the data section holds {messages}"
+                        ),
+                    );
+                }
+                Err(why) => return damage(at, format!("the summary section is damaged: {why}")),
+            },
+            _ => {}
+        }
+    }
+    None
 }
 
 /// How a scan ended.
@@ -337,6 +419,7 @@ pub fn scan<E>(
                 Ok(r) => r,
                 Err(why) => return damage(offset, why),
             };
+            scanner.chunks.insert(offset as u64);
             let mut inner = Cursor::new(&records);
             let mut flow = Flow::Continue;
             while inner.remaining() > 0 {
@@ -368,12 +451,9 @@ pub fn scan<E>(
             }
         };
         if let Flow::DataEnd = flow {
-            return Ok(match footer_missing(bytes) {
+            return Ok(match check_end(bytes, &scanner.chunks, scanner.messages) {
                 None => End::Complete,
-                Some(why) => End::Damaged(Damage {
-                    offset: bytes.len() as u64,
-                    why,
-                }),
+                Some(damage) => End::Damaged(damage),
             });
         }
     }

@@ -405,7 +405,7 @@ impl From<twinworm_control::ConfigError> for ExperimentError {
 impl Protocol {
     /// Checks the geometry and counts.
     pub fn validate(&self) -> Result<(), ExperimentError> {
-        if !(self.step.is_finite() && self.step > 0.0) {
+        if !(self.step.is_finite() && self.step > 0.0 && self.step <= limits::ANGLE.max) {
             return Err(ExperimentError::Protocol("step"));
         }
         if !self.window.is_finite() {
