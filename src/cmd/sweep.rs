@@ -60,6 +60,9 @@ pub fn run(args: Args) -> super::Result {
     } else {
         args.axes
     };
+    limits::MOVES_PER_CLASS
+        .check_usize(config.targets_per_class.saturating_mul(config.repeats))
+        .map_err(|e| format!("--targets x --repeats: {e}"))?;
     let points = config.points(&axes)?;
     // The outputs are opened before the sweep runs.
     let csv = args

@@ -44,6 +44,12 @@ fn too_many_moves_per_class_are_refused_before_any_move() {
 }
 
 #[test]
+fn too_many_moves_per_sweep_point_are_refused_before_any_move() {
+    let out = cli(&["sweep", "--targets", "100000", "--repeats", "100000"]);
+    assert_refused(&out, &["--targets x --repeats", "1 to 1000000 moves"]);
+}
+
+#[test]
 fn an_endless_model_file_is_refused_without_reading_it() {
     let out = cli(&["reproduce", "--model", "/dev/zero", "--plant", "rigid"]);
     assert_refused(&out, &["/dev/zero", "longer than 1048576 bytes"]);

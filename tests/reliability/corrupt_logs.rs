@@ -168,3 +168,45 @@ fn inspect_refuses_an_endless_stream_at_once() {
     let out = cli(&["inspect", "/dev/zero"]);
     super::assert_refused(&out, &["/dev/zero", "not an MCAP file"]);
 }
+
+#[test]
+fn a_cut_identification_log_is_identified_with_a_warning() {
+    let log = temp("identify.mcap");
+    let model = temp("identify.toml");
+    let out = cli(&[
+        "identify",
+        "--mcap",
+        log.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let bytes = std::fs::read(&log).unwrap();
+    // Without its footer and summary: every period is there, the file is incomplete.
+    let cut = temp("identify-cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() - 100]).unwrap();
+    let again = temp("identify-again.toml");
+    let out = cli(&[
+        "identify",
+        "--from-mcap",
+        cut.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    let text = stderr(&out);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("warning:"), "{text}");
+    assert!(text.contains("the log is incomplete (at byte"), "{text}");
+    // The intact log identifies without one.
+    let out = cli(&[
+        "identify",
+        "--from-mcap",
+        log.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(!stderr(&out).contains("warning:"), "{}", stderr(&out));
+    for p in [log, model, cut, again] {
+        let _ = std::fs::remove_file(p);
+    }
+}

@@ -290,12 +290,6 @@ impl Config {
         if limits::REPEATS.check_usize(self.repeats).is_err() {
             return Err(SweepError::Config("repeats"));
         }
-        if limits::MOVES_PER_CLASS
-            .check_usize(self.targets_per_class.saturating_mul(self.repeats))
-            .is_err()
-        {
-            return Err(SweepError::Config("targets_per_class x repeats"));
-        }
         if limits::SWEEP_SEEDS.check_usize(self.seeds).is_err() {
             return Err(SweepError::Config("seeds"));
         }

@@ -20,6 +20,7 @@ use twinworm_lab::experiment::{
     self, ControllerKind, Controllers, FrictionModel, MoveSpec, PlantModel, Protocol, Table,
     classes::PositionClass,
 };
+use twinworm_lab::limits::{self, Limit};
 use twinworm_lab::log::{self as mcap, RunConfig};
 use twinworm_mcap::{McapSink, TelemetryError};
 use twinworm_plant::Params;
@@ -253,16 +254,20 @@ pub fn run_table_py<'py>(
         v.filter(|v| !v.is_none()).cloned()
     };
     let d = Protocol::default();
-    let count = |what: &str, v: Option<&Bound<'py, PyAny>>, default: usize| -> PyResult<usize> {
+    let count = |limit: &Limit<u64>, v: Option<&Bound<'py, PyAny>>, default: usize| {
         given(v).map_or(Ok(default), |v| {
-            integer(what, &v, 1, 100_000).map(|n| n as usize)
+            integer(limit.name, &v, limit.min.into(), limit.max.into()).map(|n| n as usize)
         })
     };
     let protocol = Protocol {
         step: given(step).map_or(Ok(d.step), |s| number("step", &s))?,
         window: given(window).map_or(Ok(d.window), |w| number("window", &w))?,
-        targets_per_class: count("targets_per_class", targets_per_class, d.targets_per_class)?,
-        repeats: count("repeats", repeats, d.repeats)?,
+        targets_per_class: count(
+            &limits::TARGETS_PER_CLASS,
+            targets_per_class,
+            d.targets_per_class,
+        )?,
+        repeats: count(&limits::REPEATS, repeats, d.repeats)?,
         seed: given(seed).map_or(Ok(d.seed), |s| {
             integer("seed", &s, 0, i128::from(u64::MAX)).map(|n| n as u64)
         })?,
@@ -270,7 +275,10 @@ pub fn run_table_py<'py>(
         plant: plant_model,
     };
     protocol.validate().map_err(Error::from)?;
-    if protocol.targets_per_class.saturating_mul(protocol.repeats) > 1_000_000 {
+    if limits::MOVES_PER_CLASS
+        .check_usize(protocol.targets_per_class.saturating_mul(protocol.repeats))
+        .is_err()
+    {
         return Err(value_error(format!(
             "targets_per_class x repeats: at most 1,000,000 moves per class and controller, \
              got {} x {}",

@@ -30,6 +30,7 @@ pub mod error;
 pub mod experiment;
 pub mod fuzzy;
 pub mod identify;
+pub mod limits;
 pub mod plant;
 pub mod sim;
 pub mod sweep;
@@ -65,6 +66,9 @@ mod _pytwinworm {
 
     #[pymodule_export]
     use crate::telemetry::read_mcap_columns;
+
+    #[pymodule_export]
+    use crate::limits::parameter_limits;
 
     #[pymodule_export]
     use crate::identify::{

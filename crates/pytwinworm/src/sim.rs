@@ -26,6 +26,7 @@ use twinworm_control::{
     telemetry::Sample,
 };
 use twinworm_lab::experiment::{FrictionModel, PlantModel};
+use twinworm_lab::limits;
 use twinworm_lab::log::RunConfig;
 use twinworm_mcap::{McapSink, MoveLabel, TelemetryError};
 use twinworm_plant::compliant::{self, Drive};
@@ -296,22 +297,28 @@ pub const MAX_TICKS: f64 = 2e6;
 
 /// Checks the move setup; the error names the argument.
 pub fn check_setup(setup: &MoveSetup, period: f64) -> Result<(), String> {
-    if !setup.target.is_finite() || setup.target.abs() > 1e9 {
+    if !setup.target.is_finite() || setup.target.abs() > limits::ANGLE.max {
         return Err(format!(
             "target: must be a finite angle in rad, got {}",
             setup.target
         ));
     }
     if let Some(s) = setup.start
-        && !(s.is_finite() && s.abs() <= 1e9)
+        && !(s.is_finite() && s.abs() <= limits::ANGLE.max)
     {
         return Err(format!("start: must be a finite angle in rad, got {s}"));
     }
-    if !setup.step.is_finite() || setup.step.abs() > 1e9 {
+    if !setup.step.is_finite() || setup.step.abs() > limits::ANGLE.max {
         return Err(format!("step: must be finite, got {}", setup.step));
     }
     if !(setup.duration.is_finite() && setup.duration > 0.0) {
         return Err(format!("duration: must be > 0 s, got {}", setup.duration));
+    }
+    if sim::window_ticks(setup.duration, period) < 1 {
+        return Err(format!(
+            "duration: at least one control period ({period} s) per move, got {} s",
+            setup.duration
+        ));
     }
     // Every period is recorded (~200 bytes): keep a move within a few hundred MB.
     let ticks = setup.duration / period;

@@ -31,6 +31,7 @@ import abc
 from . import _pytwinworm
 from . import fuzzy
 from ._pytwinworm import PD, PDF, Fuzzy1, Fuzzy2, Plant
+from ._pytwinworm import parameter_limits
 from .experiment import Table, run_table
 from .identify import Identification, Model, identify, identify_mcap
 from .sim import Trace, simulate
@@ -65,6 +66,7 @@ __all__ = [
     "fuzzy",
     "identify",
     "identify_mcap",
+    "parameter_limits",
     "read_mcap",
     "run_table",
     "simulate",

@@ -316,6 +316,9 @@ def reference_run_move(
     plant: Optional[Plant] = None,
 ) -> Dict[str, Any]: ...
 def read_mcap_columns(path: str) -> Dict[str, Any]: ...
+def parameter_limits() -> Dict[str, Tuple[float, float, str]]:
+    """The valid range of every count and length, shared with the command line:
+    ``{name: (min, max, unit)}``."""
 def identify(
     plant: Plant, seed: int, config_json: Optional[str] = None, mcap: Optional[str] = None
 ) -> Dict[str, Any]: ...
