@@ -294,6 +294,10 @@ pub fn run_table_py<'py>(
             "progress: expected a callable(done, total) or None",
         ));
     }
+    // The log is created before any move runs, so a path that cannot be written fails now.
+    if let Some(path) = &mcap {
+        std::fs::File::create(path).map_err(|e| Error::Write(path.clone(), e.into()))?;
+    }
     let done = AtomicU64::new(0);
     let total = experiment::move_count(&protocol);
     // Without a design model the controllers run as given (`experiment::run_table`); with

@@ -144,6 +144,16 @@ def test_python_and_the_command_line_share_the_limits():
         tw.run_table(targets_per_class=hi, repeats=hi)
 
 
+def test_an_endless_model_file_is_refused_while_reading():
+    with pytest.raises(ValueError, match="longer than 1048576 bytes"):
+        tw.Model.load("/dev/zero")
+
+
+def test_an_unwritable_log_path_fails_before_the_table_runs(tmp_path):
+    with pytest.raises(OSError, match="no-such-dir"):
+        tw.run_table(targets_per_class=1, repeats=1, mcap=tmp_path / "no-such-dir" / "t.mcap")
+
+
 def test_a_move_shorter_than_one_period_is_refused():
     with pytest.raises(ValueError, match="duration: at least one control period"):
         tw.simulate(tw.Plant(), tw.PD(), target=1.0, duration=1e-4)

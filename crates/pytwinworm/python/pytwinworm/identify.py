@@ -38,9 +38,15 @@ class Model:
 
     @classmethod
     def load(cls, path: PathLike) -> "Model":
-        """Reads a model file."""
-        with open(path, encoding="utf-8") as f:
-            return cls(f.read())
+        """Reads a model file (ValueError past ``parameter_limits()["model_file_bytes"]``,
+        checked while reading, so an endless stream such as a device is refused)."""
+        limit = int(_native.parameter_limits()["model_file_bytes"][1])
+        with open(path, "rb") as f:
+            data = f.read(limit + 1)
+        if len(data) > limit:
+            raise ValueError(f"path: {os.fspath(path)} is longer than {limit} bytes: "
+                             "not a model file")
+        return cls(data.decode("utf-8"))
 
     @classmethod
     def of_plant(cls, plant: "_native.Plant") -> "Model":
