@@ -198,3 +198,38 @@ def test_a_log_interrupted_by_a_signal_reads_with_the_default_mcap_reader(tmp_pa
     assert topics.count("/twinworm/sample") == 1500 * moves
     assert summary.statistics.message_count == len(topics)
     assert f"the {moves} moves" in err
+
+
+def test_a_killed_log_reads_as_the_readme_shows(tmp_path):
+    import io
+    import struct as struct_
+
+    from mcap.exceptions import McapError
+    from mcap.reader import NonSeekingReader
+
+    path = tmp_path / "killed.mcap"
+    proc = subprocess.Popen(
+        [twinworm_binary(), "reproduce", "--plant", "rigid", "--true-model", "--quiet",
+         "--targets", "50", "--repeats", "10", "--mcap", str(path)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 300
+        while not path.exists() or path.stat().st_size < 200_000:
+            assert proc.poll() is None and time.monotonic() < deadline
+            time.sleep(0.02)
+    finally:
+        proc.kill()
+        proc.wait()
+    with pytest.warns(RuntimeWarning, match="incomplete"):
+        log = tw.read_mcap(path)
+    assert log.truncated.startswith("at byte ") and len(log.moves) > 0
+    topics = []
+    with open(path, "rb") as f:
+        reader = NonSeekingReader(io.BytesIO(f.read()))
+        try:
+            for _, channel, _ in reader.iter_messages(log_time_order=False):
+                topics.append(channel.topic)
+        except (McapError, struct_.error):
+            pass
+    # The streaming reader sees at least the moves ours recovered.
+    assert topics.count("/twinworm/move") >= len(log.moves)
