@@ -1,19 +1,17 @@
 //! `twinworm reproduce`: the paper's Table 1 on the simulator, beside the paper's figures.
 
 use super::progress_bar;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use twinworm::{
     lab::{
-        experiment::{
-            self, ComplianceFilter, Controllers, FrictionModel, PlantModel, Protocol, TablePlan,
-        },
-        identify::{self, compliance},
+        defaults::{self, DesignNote, DesignSource, Designed, Setup},
+        experiment::{self, ComplianceFilter, Controllers, FrictionModel, PlantModel, Protocol},
         log::{RunConfig, log_table},
         model::Model,
         stability,
     },
     mcap::McapSink,
-    plant::{Params, compliant},
+    plant::Params,
 };
 
 /// Which simulated table(s) `reproduce` runs.
@@ -81,76 +79,61 @@ pub struct Args {
     quiet: bool,
 }
 
-/// Runs `reproduce`: for each plant, designs the controllers (from a model identified on
-/// that plant by default), runs every move once, prints the table; then the tables side by
+/// Runs `reproduce`: for each plant, designs the controllers by the lab's one default setup
+/// (`defaults::Setup`: from a model identified on that plant by default), runs every move once, prints the table; then the tables side by
 /// side; writes the JSON and the MCAP log if asked.
 pub fn run(args: Args) -> super::Result {
     let models: &[PlantModel] = match args.plant {
         Plants::Rigid => &[PlantModel::Rigid],
         Plants::Compliant => &[PlantModel::COMPLIANT],
-        Plants::Both => &[PlantModel::Rigid, PlantModel::COMPLIANT],
+        Plants::Both => &defaults::DEFAULT_PLANTS,
     };
     let params = Params::default();
+    let source = match (&args.model, args.true_model) {
+        (_, true) => DesignSource::TrueModel,
+        (Some(path), false) => {
+            eprintln!("design: model file {}", path.display());
+            DesignSource::Given(Box::new(Model::load(path)?.to_params(&params)?))
+        }
+        (None, false) => DesignSource::Identified,
+    };
     let mut sink = None;
     let mut tables = Vec::new();
     for (i, model) in models.iter().enumerate() {
-        let protocol = Protocol {
-            seed: args.seed,
-            repeats: args.repeats,
-            targets_per_class: args.targets,
-            friction: args.friction,
-            plant: *model,
-            ..Protocol::default()
+        let setup = Setup {
+            plant: params,
+            protocol: Protocol {
+                seed: args.seed,
+                repeats: args.repeats,
+                targets_per_class: args.targets,
+                friction: args.friction,
+                plant: *model,
+                ..Protocol::default()
+            },
+            design: source.clone(),
+            compliance_filter: match args.compliance_filter {
+                Filter::None => ComplianceFilter::None,
+                Filter::Notch => ComplianceFilter::Notch,
+                Filter::Lag => ComplianceFilter::Lag,
+            },
+            controllers: Controllers::default(),
+            pdf_pole: None,
         };
+        let protocol = setup.protocol;
         protocol.validate()?;
-        let design = design_params(
-            &params,
-            model,
-            args.model.as_deref(),
-            args.true_model,
-            args.seed,
-        )?;
-        // The gain bound comes from the sampled loop on this machine: the rigid wheel of
-        // the design model, or the chain with the drive's compliance — identified through
-        // `Hardware` as the rest of the design is, unless the true model or a model file
-        // (which holds no drive: its documented defaults are used) was asked for.
-        let chain = match model {
-            PlantModel::Compliant(drive) if args.model.is_none() && !args.true_model => {
-                let truth = compliant::Params {
-                    rigid: params,
-                    drive: *drive,
-                };
-                let estimate = compliance::identify_drive_on_sim(
-                    &truth,
-                    args.seed,
-                    &identify::Config::for_plant(&params),
-                )?;
-                let true_modes = stability::ChainModel::compliant(&truth).modes();
-                eprintln!(
-                    "design: drive modes identified at {:.0} and {:.0} rad/s (the truth: {:.0?} rad/s)",
-                    estimate.modes.0, estimate.modes.1, true_modes,
-                );
-                stability::ChainModel::compliant(&estimate.design_model(&design, drive))
-            }
-            _ => model.chain(&design),
-        };
-        let filter = match args.compliance_filter {
-            Filter::None => ComplianceFilter::None,
-            Filter::Notch => ComplianceFilter::Notch,
-            Filter::Lag => ComplianceFilter::Lag,
-        };
-        let controllers = Controllers::default()
-            .designed_for(&design)
-            .with_compliance_filter(&chain, filter)
-            .bounded_for(&chain);
+        let started = std::time::Instant::now();
+        let designed = setup.design()?;
+        report_design(&designed, model, &params, started.elapsed().as_secs_f64());
+        let (design, controllers) = (designed.params, designed.controllers);
         eprintln!(
             "design: Kp_max = {:.2}·Kp0 on the {} plant (sampled-loop limit {:.2}·Kp0, margin {})",
             controllers.fuzzy2.kp_max_ratio,
             model.name(),
-            stability::critical_kp_ratio(&chain, &controllers.fuzzy2.pd).unwrap_or(f64::NAN),
+            stability::critical_kp_ratio(&designed.chain, &controllers.fuzzy2.pd)
+                .unwrap_or(f64::NAN),
             stability::GAIN_MARGIN
         );
-        let plan = TablePlan::new(&params, &design, &controllers, &protocol)?;
+        let plan = setup.plan(&designed)?;
         if let (None, Some(path)) = (&sink, &args.mcap) {
             // The log's configuration is the first run's; the moves of every plant follow,
             // those of the compliant drive labelled `plant: compliant`.
@@ -214,46 +197,22 @@ pub fn run(args: Args) -> super::Result {
     Ok(())
 }
 
-/// The design parameters of `reproduce`: a model file, the true plant, or (the default, as
-/// the paper) a model identified on the simulator first.
-pub fn design_params(
-    plant: &Params,
-    on: &PlantModel,
-    model: Option<&Path>,
-    true_model: bool,
-    seed: u64,
-) -> Result<Params, Box<dyn std::error::Error>> {
-    if true_model {
-        eprintln!("design: the simulator's true parameters");
-        return Ok(*plant);
-    }
-    let model = match model {
-        Some(path) => {
-            eprintln!("design: model file {}", path.display());
-            Model::load(path)?
-        }
-        None => {
-            let started = std::time::Instant::now();
-            let id = match on {
-                PlantModel::Rigid => super::identify::identify_sim(plant, seed, None)?,
-                PlantModel::Compliant(drive) => {
-                    let compliant = compliant::Params {
-                        rigid: *plant,
-                        drive: *drive,
-                    };
-                    let config = identify::Config::for_plant(plant);
-                    identify::run_on_compliant_sim(&compliant, seed, &config, None)?
-                }
-            };
+/// Prints how the design model of `reproduce` was obtained (`seconds`: the design's time).
+fn report_design(designed: &Designed, on: &PlantModel, plant: &Params, seconds: f64) {
+    match &designed.note {
+        DesignNote::TrueModel => eprintln!("design: the simulator's true parameters"),
+        DesignNote::Given | DesignNote::AsGiven => {}
+        DesignNote::Identified { inertia, modes } => {
             eprintln!(
-                "design: identified on the {} simulator in {:.2} s: J = {:.4} kg·m² ({:+.2} % off the truth)",
+                "design: identified on the {} simulator in {seconds:.2} s: J = {inertia:.4} kg·m² ({:+.2} % off the truth)",
                 on.name(),
-                started.elapsed().as_secs_f64(),
-                id.model.inertia,
-                100.0 * (id.model.inertia / plant.inertia - 1.0)
+                100.0 * (inertia / plant.inertia - 1.0)
             );
-            id.model
+            if let Some(((w1, w2), truth)) = modes {
+                eprintln!(
+                    "design: drive modes identified at {w1:.0} and {w2:.0} rad/s (the truth: {truth:.0?} rad/s)"
+                );
+            }
         }
-    };
-    Ok(model.to_params(plant)?)
+    }
 }

@@ -4,6 +4,7 @@
 //! `twinworm-control` on the simulator of `twinworm-plant` to answer a question, and needs
 //! `std` to do it.
 //!
+//! - [`defaults`]: the one default Table 1 run and design rule of the CLI and Python;
 //! - [`experiment`]: the paper's Table 1 (position classes, repeated moves, statistics, PDF
 //!   tuned at one position), each move run by the one protocol of `twinworm_control::sim::Move`;
 //! - [`identify`]: system identification through the `Hardware` trait (inertia, friction
@@ -25,6 +26,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod defaults;
 pub mod experiment;
 pub mod identify;
 pub mod log;
