@@ -88,6 +88,15 @@ impl From<IdentifyError> for Error {
     }
 }
 
+impl From<twinworm_lab::defaults::SetupError> for Error {
+    fn from(e: twinworm_lab::defaults::SetupError) -> Self {
+        match e {
+            twinworm_lab::defaults::SetupError::Experiment(e) => e.into(),
+            twinworm_lab::defaults::SetupError::Identify(e) => e.into(),
+        }
+    }
+}
+
 impl From<ModelError> for Error {
     fn from(e: ModelError) -> Self {
         Self::Model(e)

@@ -16,9 +16,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::sync::atomic::{AtomicU64, Ordering};
 use twinworm_control::telemetry::Sample;
+use twinworm_lab::defaults::{DesignSource, Setup};
 use twinworm_lab::experiment::{
-    self, ControllerKind, Controllers, FrictionModel, MoveSpec, PlantModel, Protocol, Table,
-    classes::PositionClass,
+    self, ComplianceFilter, ControllerKind, Controllers, FrictionModel, MoveSpec, PlantModel,
+    Protocol, Table, classes::PositionClass,
 };
 use twinworm_lab::log::{self as mcap, RunConfig};
 use twinworm_mcap::{McapSink, TelemetryError};
@@ -218,7 +219,7 @@ impl PyTableData {
 /// Runs the paper's Table 1 (see `pytwinworm.run_table`, which wraps the result in a
 /// `pytwinworm.Table`).
 #[pyfunction(name = "run_table")]
-#[pyo3(signature = (plant=None, controllers=None, *, targets_per_class=None, repeats=None, seed=None, step=None, window=None, progress=None, design=None, mcap=None))]
+#[pyo3(signature = (plant=None, controllers=None, *, targets_per_class=None, repeats=None, seed=None, step=None, window=None, progress=None, design=None, mcap=None, compliance_filter=None, keep=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_table_py<'py>(
     py: Python<'py>,
@@ -232,22 +233,12 @@ pub fn run_table_py<'py>(
     progress: Option<&Bound<'py, PyAny>>,
     design: Option<&Bound<'py, PyAny>>,
     mcap: Option<std::path::PathBuf>,
+    compliance_filter: Option<&Bound<'py, PyAny>>,
+    keep: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<PyTableData> {
     let (params, friction, plant_model) = plant_arg(plant)?;
-    let design: Option<PyPlant> = match design.filter(|d| !d.is_none()) {
-        None => None,
-        Some(d) => Some(
-            d.cast::<PyPlant>()
-                .map_err(|_| {
-                    value_error(format!(
-                        "design: expected a pytwinworm.Plant or Model, got {}",
-                        crate::convert::type_name(d)
-                    ))
-                })?
-                .get()
-                .clone(),
-        ),
-    };
+    let design = design_arg(design)?;
+    let compliance_filter = compliance_filter_arg(compliance_filter)?;
     let controllers = controllers_arg(controllers)?;
     let given = |v: Option<&Bound<'py, PyAny>>| -> Option<Bound<'py, PyAny>> {
         v.filter(|v| !v.is_none()).cloned()
@@ -288,19 +279,35 @@ pub fn run_table_py<'py>(
     }
     let done = AtomicU64::new(0);
     let total = experiment::move_count(&protocol);
-    // Without a design model the controllers run as given (`experiment::run_table`); with
-    // one they are designed for it and their fuzzy gain bounded on the plant's chain, as
-    // `experiment::run_table_with_design` does (`design_for`).
-    let (design_params, used) = match &design {
-        None => (params, controllers),
-        Some(d) => (d.params, design_for(controllers, &d.params, &plant_model)),
+    // Designed by the lab's one default setup (`defaults::Setup::design`, that of `twinworm
+    // reproduce`): identified, true or given model, filter, gain bound; without a design the
+    // controllers run as given (`experiment::run_table`).
+    let source = design.unwrap_or(DesignSource::AsGiven);
+    let as_given = source == DesignSource::AsGiven;
+    if as_given && compliance_filter != ComplianceFilter::None {
+        return Err(value_error(
+            "compliance_filter: needs a design (design=\"identified\", \"true\" or a model)",
+        ));
+    }
+    let keep = keep_arg(keep)?;
+    let setup = Setup {
+        plant: params,
+        protocol,
+        design: source,
+        compliance_filter,
+        controllers,
+        pdf_pole: keep.contains(&"pdf.pole").then_some(controllers.pdf.pole),
     };
-    let design = design.map(|d| d.params);
     let run = || -> Result<Table, Error> {
         let tick = || {
             done.fetch_add(1, Ordering::Relaxed);
         };
-        let plan = experiment::TablePlan::new(&params, &design_params, &used, &protocol)?;
+        let mut designed = setup.design()?;
+        for name in &keep {
+            keep_given(&mut designed.controllers, &controllers, name);
+        }
+        let plan = setup.plan(&designed)?;
+        let design = (!as_given).then_some(designed.params);
         match &mcap {
             None => Ok(experiment::run_plan(&params, &plan, &protocol, &tick)?),
             // Every move is simulated once, logged and tabulated.
@@ -344,15 +351,105 @@ pub fn run_table_py<'py>(
     Ok(PyTableData { table })
 }
 
-/// `controllers` designed from the model `design` by the laboratory's one design rule (that
-/// of `experiment::run_table_with_design`, `twinworm reproduce` and the sweep):
-/// `Controllers::designed_for` the design, then `Controllers::bounded_for` the sampled-loop
-/// chain of the protocol's plant with the design's inertia (`PlantModel::chain`). Without a
-/// design the controllers run as given, on either plant.
-pub fn design_for(controllers: Controllers, design: &Params, plant: &PlantModel) -> Controllers {
-    controllers
-        .designed_for(design)
-        .bounded_for(&plant.chain(design))
+/// `design`: `None` (the controllers as given), `"identified"` (a model identified on the
+/// plant first, the default of `pytwinworm.run_table` and `twinworm reproduce`), `"true"`
+/// (the simulator's true parameters) or a `pytwinworm.Plant` (a given model's parameters).
+fn design_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignSource>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(p) = obj.cast::<PyPlant>() {
+        return Ok(Some(DesignSource::Given(Box::new(p.get().params))));
+    }
+    let bad = || {
+        value_error(format!(
+            "design: expected \"identified\", \"true\", a pytwinworm.Plant or Model, or None, \
+             got {}",
+            crate::convert::type_name(obj)
+        ))
+    };
+    match string("design", obj).map_err(|_| bad())?.as_str() {
+        "identified" => Ok(Some(DesignSource::Identified)),
+        "true" => Ok(Some(DesignSource::TrueModel)),
+        other => Err(value_error(format!(
+            "design: expected \"identified\" or \"true\", got {other:?}"
+        ))),
+    }
+}
+
+/// The parameters the design sets that `keep` may hold at their configured values
+/// (every other parameter passes through the design unchanged): the inertias (`Kp0`, `Kd`),
+/// the fuzzy error scales and gain bounds, and PDF's pole (then fixed, not tuned).
+pub const KEEPABLE: [&str; 9] = [
+    "pd.inertia",
+    "fuzzy1.inertia",
+    "fuzzy2.inertia",
+    "pdf.inertia",
+    "fuzzy1.error_scale_counts",
+    "fuzzy2.error_scale_counts",
+    "fuzzy1.kp_max_ratio",
+    "fuzzy2.kp_max_ratio",
+    "pdf.pole",
+];
+
+/// `keep`: None or a sequence of "controller.parameter" names; those of [`KEEPABLE`] are
+/// returned (the others are never changed by the design, so keeping them is a no-op).
+fn keep_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<&'static str>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for (i, item) in crate::convert::sequence("keep", obj)?.iter().enumerate() {
+        let name = string(&format!("keep[{i}]"), item)?;
+        let known = name
+            .split_once('.')
+            .is_some_and(|(c, _)| ["pd", "fuzzy1", "fuzzy2", "pdf"].contains(&c));
+        if !known {
+            return Err(value_error(format!(
+                "keep[{i}]: expected \"controller.parameter\" (controller pd, fuzzy1, fuzzy2 or \
+                 pdf), got {name:?}"
+            )));
+        }
+        if let Some(k) = KEEPABLE.iter().find(|k| **k == name) {
+            out.push(*k);
+        }
+    }
+    Ok(out)
+}
+
+/// Sets the parameter `name` (one of [`KEEPABLE`]) of `designed` back to its value in `given`.
+fn keep_given(designed: &mut Controllers, given: &Controllers, name: &str) {
+    match name {
+        "pd.inertia" => designed.pd.inertia = given.pd.inertia,
+        "fuzzy1.inertia" => designed.fuzzy1.pd.inertia = given.fuzzy1.pd.inertia,
+        "fuzzy2.inertia" => designed.fuzzy2.pd.inertia = given.fuzzy2.pd.inertia,
+        "pdf.inertia" => designed.pdf.inertia = given.pdf.inertia,
+        "fuzzy1.error_scale_counts" => {
+            designed.fuzzy1.error_scale_counts = given.fuzzy1.error_scale_counts;
+        }
+        "fuzzy2.error_scale_counts" => {
+            designed.fuzzy2.error_scale_counts = given.fuzzy2.error_scale_counts;
+        }
+        "fuzzy1.kp_max_ratio" => designed.fuzzy1.kp_max_ratio = given.fuzzy1.kp_max_ratio,
+        "fuzzy2.kp_max_ratio" => designed.fuzzy2.kp_max_ratio = given.fuzzy2.kp_max_ratio,
+        // The pole is fixed by the setup's `pdf_pole` instead.
+        _ => {}
+    }
+}
+
+/// `compliance_filter`: `None`/`"none"`, `"notch"` or `"lag"` (`reproduce --compliance-filter`).
+fn compliance_filter_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<ComplianceFilter> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(ComplianceFilter::None);
+    };
+    match string("compliance_filter", obj)?.as_str() {
+        "none" => Ok(ComplianceFilter::None),
+        "notch" => Ok(ComplianceFilter::Notch),
+        "lag" => Ok(ComplianceFilter::Lag),
+        other => Err(value_error(format!(
+            "compliance_filter: expected \"none\", \"notch\" or \"lag\", got {other:?}"
+        ))),
+    }
 }
 
 /// Runs every move of `plan` once, writes it to the MCAP log at `path`
@@ -382,6 +479,50 @@ fn log_moves(
         })?;
     sink.finish().map_err(at)?;
     Ok(plan.table(&results, protocol, plant.period))
+}
+
+/// The tables of several plants side by side with the paper's figures (the Rust
+/// `table::render_side_by_side`, the last block `twinworm reproduce --plant both` prints).
+#[pyfunction]
+pub fn render_side_by_side(tables: Vec<PyRef<'_, PyTableData>>) -> PyResult<String> {
+    if tables.is_empty() {
+        return Err(value_error("tables: expected at least one table"));
+    }
+    let refs: Vec<&Table> = tables.iter().map(|t| &t.table).collect();
+    Ok(experiment::table::render_side_by_side(&refs))
+}
+
+/// The tables of a two-plant JSON document (`twinworm reproduce --json` with both plants:
+/// `{"rigid": table, "compliant": table}`), in the document's plant order.
+///
+/// Raises:
+///     ValueError: not such a document.
+#[pyfunction]
+pub fn tables_from_json(document: &str) -> PyResult<Vec<(String, PyTableData)>> {
+    let doc: std::collections::BTreeMap<String, Table> =
+        serde_json::from_str(document).map_err(|e| {
+            value_error(format!(
+                "table: not a Table 1 document of plants {{\"rigid\": …, \"compliant\": …}} ({e})"
+            ))
+        })?;
+    let mut out: Vec<(String, PyTableData)> = Vec::with_capacity(doc.len());
+    for name in ["rigid", "compliant"] {
+        if let Some(table) = doc.get(name) {
+            out.push((
+                name.to_string(),
+                PyTableData {
+                    table: table.clone(),
+                },
+            ));
+        }
+    }
+    if out.len() != doc.len() || out.is_empty() {
+        return Err(value_error(format!(
+            "table: expected the plants \"rigid\" and/or \"compliant\", got {:?}",
+            doc.keys().collect::<Vec<_>>()
+        )));
+    }
+    Ok(out)
 }
 
 /// One class of the paper's Table 1: class, fuzzy `(avg dev, average)`, PDF `(avg dev, average)`.

@@ -58,7 +58,10 @@ mod _pytwinworm {
     use crate::sim::{simulate_columns, write_torque_probe};
 
     #[pymodule_export]
-    use crate::experiment::{PyTableData, paper_table, reference_run_move, run_table_py};
+    use crate::experiment::{
+        PyTableData, paper_table, reference_run_move, render_side_by_side, run_table_py,
+        tables_from_json,
+    };
 
     #[pymodule_export]
     use crate::sweep::{paper_sweep, reference_sweep, sweep_axes, sweep_paper_ranges};

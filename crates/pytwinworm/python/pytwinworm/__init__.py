@@ -8,6 +8,9 @@ this package gives them numpy arrays in and out:
   three-body drive), the controllers :class:`PD`, :class:`Fuzzy1`, :class:`Fuzzy2`,
   :class:`PDF`, and :func:`simulate`, which returns a :class:`Trace`;
 - :func:`run_table`: the paper's Table 1 on the simulator, as a :class:`Table`;
+- ``sweep(designs, ...)`` and :func:`grid`: design sweeps, Table 1 per design on threads,
+  processes, Dask or Ray, as a tidy DataFrame (:func:`pytwinworm.design_sweep.sweep`; the
+  module :mod:`pytwinworm.sweep` is callable as it);
 - :func:`sweep_paper`: the lab's sweep of Table 1 over PDF's pole, the mesh stiffness, the
   dead band and ``T_d/T_s``, beside the paper's figures (a DataFrame with pandas);
 - :func:`identify`: system identification on the simulator, the identified :class:`Model`;
@@ -31,9 +34,11 @@ import abc
 from . import _pytwinworm
 from . import fuzzy
 from ._pytwinworm import PD, PDF, Fuzzy1, Fuzzy2, Plant
-from .experiment import Table, run_table
+from .experiment import Table, Tables, run_table
 from .identify import Identification, Model, identify, identify_mcap
-from .sim import Trace, simulate
+from .sim import Trace, simulate, step_info
+from . import sweep
+from .design_sweep import grid
 from .sweep import sweep_paper
 from .telemetry import Log, read_mcap
 
@@ -60,13 +65,17 @@ __all__ = [
     "Model",
     "Plant",
     "Table",
+    "Tables",
     "Trace",
     "__version__",
     "fuzzy",
+    "grid",
     "identify",
     "identify_mcap",
     "read_mcap",
     "run_table",
     "simulate",
+    "step_info",
+    "sweep",
     "sweep_paper",
 ]

@@ -263,9 +263,13 @@ def run_table(
     step: Optional[float] = None,
     window: Optional[float] = None,
     progress: Optional[Callable[[int, int], Any]] = None,
-    design: Optional[Plant] = None,
+    design: Union[None, str, Plant] = None,
     mcap: Optional[str] = None,
+    compliance_filter: Optional[str] = None,
+    keep: Optional[Sequence[str]] = None,
 ) -> TableData: ...
+def render_side_by_side(tables: Sequence[TableData]) -> str: ...
+def tables_from_json(document: str) -> List[Tuple[str, TableData]]: ...
 def paper_table() -> List[Tuple[str, Tuple[float, float], Tuple[float, float]]]: ...
 
 # Typing only: what ``sweep_axes`` returns per axis (a plain dict at run time).

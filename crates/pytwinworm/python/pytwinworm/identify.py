@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+import math
 import os
 from typing import Any, Dict, Mapping, Optional, Union
 
@@ -64,6 +65,29 @@ class Model:
         """``base`` (default ``Plant()``) with this model's inertia and friction profiles
         (the preload drag set to 0, since the profiles include it)."""
         return _native.model_to_plant(self._toml, base if base is not None else _native.Plant())
+
+    def to_control(self, dt: Optional[float] = None, *, counts_per_rev: Optional[int] = None
+                   ) -> Any:
+        """The linear part of the model as a python-control transfer function: the rigid
+        wheel ``J·θ'' = T``, ``P(s) = 1/(J·s²)`` from the torque at the wheel (N·m, input
+        ``torque``) to its angle (rad, output ``position``); friction, the nonlinear part,
+        is left out. With ``counts_per_rev`` the output is in encoder counts
+        (``P(s)·counts_per_rev/2π``); with ``dt`` (s) it is sampled with a zero-order hold
+        (``control.c2d(P, dt, "zoh")``), the controllers' view at period ``dt``.
+
+        Needs python-control (``pip install control``).
+        """
+        try:
+            import control
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_control() needs python-control: pip install control") from e
+        gain = 1.0 if counts_per_rev is None else counts_per_rev / (2.0 * math.pi)
+        unit = "rad" if counts_per_rev is None else "counts"
+        sys = control.tf([gain], [self.inertia, 0.0, 0.0], inputs="torque",
+                         outputs="position", name=f"wheel_{unit}")
+        if dt is not None:
+            sys = control.c2d(sys, dt, "zoh")
+        return sys
 
     @property
     def inertia(self) -> float:

@@ -3,7 +3,9 @@ time (the paper's Fig. 2 and Fig. 4), a move on the compliant drive (wheel, worm
 against the target, the spring torques), the friction profile, Table 1 as bars, the sweep of
 Table 1 (:func:`pytwinworm.sweep_paper`) against the paper's figures.
 
-Every function draws into ``ax`` (or a new figure) and returns the ``Figure``.
+Every function draws into ``ax`` (or a new figure) and returns the ``Figure``, except
+:func:`sweep_heatmap`, which returns its axes (as the ``plot()`` methods of
+:class:`pytwinworm.Table` and :class:`pytwinworm.Trace` do).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from .sim import Trace
 from .sweep import paper_untuned, rows_of
 
 __all__ = ["fuzzy_surface", "memberships", "response", "compliant_response", "friction_profile",
-           "table_bars", "sweep_figure"]
+           "table_bars", "sweep_figure", "sweep_heatmap"]
 
 _LABELS = {"pd": "PD", "fuzzy1": "fuzzy (1 input)", "fuzzy2": "fuzzy (2 inputs)",
            "pdf": "PDF"}
@@ -276,3 +278,47 @@ def sweep_figure(rows: Any, ncols: int = 3) -> Any:
                  fontsize="medium")
     fig.tight_layout(rect=(0, 0.1 if nrows == 1 else 0.06, 1, 1))
     return fig
+
+
+def sweep_heatmap(frame: Any, x: str, y: str, metric: str = "mean_abs", *,
+                  controller: str = "fuzzy2", position_class: str = "random",
+                  ax: Any = None) -> Any:
+    """A heat map of one statistic of a design sweep (the frame of :func:`pytwinworm.sweep`)
+    over two design axes: ``x`` and ``y`` are design keys (``"fuzzy2.gain_step"``,
+    ``"pdf.pole"``, ...), ``metric`` a column (default ``mean_abs``, counts), for one
+    ``controller`` and ``position_class``. Each cell is annotated with its value; designs that
+    share an ``(x, y)`` are averaged. Returns the matplotlib axes (``ax`` if given).
+
+    Raises:
+        ValueError: a column or a (controller, class) the frame does not have.
+    """
+    plt = _optional.pyplot()
+    for column in (x, y, metric):
+        if column not in frame.columns:
+            raise ValueError(f"{column!r}: not a column of the sweep "
+                             f"(columns: {', '.join(map(str, frame.columns))})")
+    rows = frame[(frame["controller"] == controller) & (frame["class"] == position_class)]
+    if rows.empty:
+        raise ValueError(f"controller={controller!r}, position_class={position_class!r}: "
+                         "no rows in the sweep")
+    cells = rows.pivot_table(index=y, columns=x, values=metric, aggfunc="mean")
+    if ax is None:
+        _fig, ax = plt.subplots(figsize=(1.1 * cells.shape[1] + 3.0, 0.8 * cells.shape[0] + 2.0))
+    values = cells.to_numpy(dtype=float)
+    image = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis")
+    ax.set_xticks(range(cells.shape[1]))
+    ax.set_xticklabels([f"{v:g}" for v in cells.columns])
+    ax.set_yticks(range(cells.shape[0]))
+    ax.set_yticklabels([f"{v:g}" for v in cells.index])
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    finite = values[np.isfinite(values)]
+    middle = float(finite.mean()) if finite.size else 0.0
+    for (i, j), v in np.ndenumerate(values):
+        if np.isfinite(v):
+            ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize="small",
+                    color="black" if v > middle else "white")
+    ax.figure.colorbar(image, ax=ax, label=metric)
+    ax.set_title(f"{_LABELS.get(controller, controller)}, {position_class}: {metric}",
+                 fontsize="medium")
+    return ax

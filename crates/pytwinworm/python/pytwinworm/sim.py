@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-from typing import Any, Dict, Optional, Union
+from typing import Any, Dict, Iterator, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -124,7 +124,85 @@ class Trace:
         return bool(self.summary["limit_cycle"])
 
     def __len__(self) -> int:
+        """Number of ticks (the length of every per-tick array)."""
         return len(self.time)
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        """``t, y = trace``, as python-control's ``TimeResponseData``: :attr:`time` (s) and
+        :attr:`outputs` (counts); the named arrays stay on the trace."""
+        return iter((self.time, self.outputs))
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """The move as a step response: the encoder position relative to where the move
+        started, ``counts − counts[0]`` (counts, float). It rises from 0 to about the step
+        (``step`` of :func:`simulate`, 1° ≈ 556 counts at 200 000 counts/rev)."""
+        counts = np.asarray(self.counts, dtype=float)
+        return counts - counts[0] if len(counts) else counts
+
+    @property
+    def inputs(self) -> np.ndarray:
+        """The input of the plant: the torque applied at the wheel, N·m."""
+        return self.torque_applied
+
+    def step_info(self, final_output: Optional[float] = None,
+                  SettlingTimeThreshold: float = 0.02,
+                  RiseTimeLimits: Tuple[float, float] = (0.1, 0.9)) -> Dict[str, float]:
+        """Step-response figures of :attr:`outputs` over :attr:`time`, under python-control's
+        names and definitions (``control.step_info(y, T=t)`` gives the same):
+
+        - ``RiseTime`` (s): from the first sample at ``RiseTimeLimits[0]`` of the final
+          value to the first at ``RiseTimeLimits[1]``;
+        - ``SettlingTime`` (s, from the move's start): the first time after which ``y``
+          stays within ``SettlingTimeThreshold`` (relative) of the final value;
+        - ``SettlingMin``, ``SettlingMax`` (counts): the extremes after the rise, the final
+          value included;
+        - ``Overshoot``, ``Undershoot`` (percent of the final value);
+        - ``Peak`` (counts, of ``|y|``) and ``PeakTime`` (s);
+        - ``SteadyStateValue`` (counts): ``final_output``, default the last sample.
+
+        With a final value of 0 or not finite (the wheel never moved), the rise, settling,
+        overshoot and undershoot figures are NaN.
+        """
+        return step_info(self.time, self.outputs, final_output=final_output,
+                         SettlingTimeThreshold=SettlingTimeThreshold,
+                         RiseTimeLimits=RiseTimeLimits)
+
+    def plot(self, ax: Any = None) -> Any:
+        """The error in counts and ``Kp/Kp0`` over time (:func:`pytwinworm.plot.response`)
+        on two matplotlib axes, ``ax`` (a pair) if given; returns the two axes."""
+        from .plot import response
+
+        fig = response(self, ax=ax)
+        return list(ax) if ax is not None else fig.axes[:2]
+
+    def _summary_rows(self) -> Sequence[Tuple[str, str]]:
+        s = self.summary
+        settle = "never" if s["settling_time"] is None else f"{s['settling_time']:.4f} s"
+        return (
+            ("controller", str(self.controller.kind)),
+            ("plant", "compliant drive" if self.compliant else "rigid wheel"),
+            ("ticks", str(len(self))),
+            ("target", f"{self.target:.6f} rad ({s['target_counts']} counts)"),
+            ("final error", f"{s['final_error']} counts"),
+            ("settling (±1 count)", settle),
+            ("overshoot", f"{s['overshoot']} counts"),
+            ("final Kp", f"{s['final_kp']:.1f} N·m/rad"),
+            ("limit cycle", str(s["limit_cycle"])),
+            ("fault", str(s["fault"])),
+        )
+
+    def _repr_markdown_(self) -> str:
+        lines = ["| move | |", "|---|---|"]
+        lines += [f"| {k} | {v} |" for k, v in self._summary_rows()]
+        return "\n".join(lines) + "\n"
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
+                       for k, v in self._summary_rows())
+        return f"<table><caption>Trace</caption><tbody>{rows}</tbody></table>"
 
     def columns(self) -> Dict[str, np.ndarray]:
         """The per-tick arrays by name (with the :data:`COMPLIANT_COLUMNS` on the compliant
@@ -151,6 +229,54 @@ class Trace:
             f"({s['target_counts']} counts), final_error={s['final_error']} counts, "
             f"final_kp={s['final_kp']:.1f}, limit_cycle={s['limit_cycle']}, fault={s['fault']})"
         )
+
+
+def step_info(time: Any, y: Any, final_output: Optional[float] = None,
+              SettlingTimeThreshold: float = 0.02,
+              RiseTimeLimits: Tuple[float, float] = (0.1, 0.9)) -> Dict[str, float]:
+    """Step-response figures of the samples ``y`` at times ``time`` (any units; for a
+    :class:`Trace` counts and seconds, see :meth:`Trace.step_info`) under python-control's
+    key names and definitions. ``y`` is taken to start from 0.
+
+    Raises:
+        ValueError: ``time`` and ``y`` are not 1-D of one length >= 1.
+    """
+    t = np.asarray(time, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.ndim != 1 or y.shape != t.shape or len(t) == 0:
+        raise ValueError(f"time, y: expected 1-D arrays of one length >= 1, got shapes "
+                         f"{t.shape} and {y.shape}")
+    lo, hi = RiseTimeLimits
+    final = float(y[-1]) if final_output is None else float(final_output)
+    nan = float("nan")
+    peak_index = int(np.argmax(np.abs(y)))
+    out = {"RiseTime": nan, "SettlingTime": nan, "SettlingMin": nan, "SettlingMax": nan,
+           "Overshoot": nan, "Undershoot": nan, "Peak": float(abs(y[peak_index])),
+           "PeakTime": float(t[peak_index]), "SteadyStateValue": final}
+    if final == 0.0 or not math.isfinite(final):
+        return out
+    sign = math.copysign(1.0, final)
+    signed = sign * y
+    # First samples at or past the lower and upper fractions of the final value.
+    reached_lo = np.flatnonzero(signed >= sign * lo * final)
+    reached_hi = np.flatnonzero(signed >= sign * hi * final)
+    if len(reached_lo) == 0 or len(reached_hi) == 0:
+        return out
+    i_lo, i_hi = int(reached_lo[0]), int(reached_hi[0])
+    out["RiseTime"] = float(t[i_hi] - t[i_lo])
+    # Settled from the sample after the last one outside the band.
+    outside = np.flatnonzero(np.abs(y / final - 1.0) >= SettlingTimeThreshold)
+    settled = 0 if len(outside) == 0 else int(outside[-1]) + 1
+    if settled < len(t):
+        out["SettlingTime"] = float(t[settled])
+    tail = y[i_hi:]
+    out["SettlingMin"] = float(min(tail.min(), final))
+    out["SettlingMax"] = float(max(tail.max(), final))
+    excess = abs(signed.max()) - abs(final)
+    out["Overshoot"] = float(abs(100.0 * excess / final)) if excess > 0 else 0.0
+    lowest = float(y[int(np.argmin(signed))])
+    out["Undershoot"] = float(-100.0 * lowest / final) if sign * lowest < 0 else 0.0
+    return out
 
 
 def simulate(

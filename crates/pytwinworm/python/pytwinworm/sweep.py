@@ -14,10 +14,16 @@ parameters:
 
 On the last three PDF's pole is tuned as in the paper; their values span ``±span`` about the
 default in ``steps`` values, clipped to the axis's sane range (:func:`axes`).
+
+This module is also callable: ``pytwinworm.sweep(designs, ...)`` runs a design sweep
+(:func:`pytwinworm.design_sweep.sweep`), so ``tw.sweep(...)`` and ``tw.sweep.axes()`` both
+work.
 """
 
 from __future__ import annotations
 
+import sys
+import types
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _optional
@@ -116,3 +122,17 @@ def rows_of(sweep: Any) -> List[Dict[str, Any]]:
     if to_dict is not None:
         return list(to_dict("records"))
     return [dict(r) for r in sweep]
+
+
+class _SweepModule(types.ModuleType):
+    """This module, callable as :func:`pytwinworm.design_sweep.sweep`."""
+
+    def __call__(self, designs: Any, **kwargs: Any) -> Any:
+        """Runs a design sweep: :func:`pytwinworm.design_sweep.sweep` (Table 1 per design,
+        a tidy DataFrame), e.g. ``tw.sweep(tw.grid({"pdf.pole": [40, 60]}), executor=pool)``."""
+        from .design_sweep import sweep
+
+        return sweep(designs, **kwargs)
+
+
+sys.modules[__name__].__class__ = _SweepModule
