@@ -16,6 +16,7 @@
 //! | `/twinworm/config` | `twinworm.Config` | log ([`RunRecord::to_json`]: plant, controllers, protocol, seed, version) |
 //! | `/twinworm/sample` | `twinworm.Sample` | control tick ([`SampleMessage`]) |
 //! | `/twinworm/move` | `twinworm.Move` | move ([`MoveMessage`]) |
+//! | `/twinworm/log` | `foxglove.Log` | move summary and latched fault, in words ([`LogMessage`]) |
 //!
 //! (Identification adds its own channels, see the laboratory's `identify::log`.)
 //!
@@ -62,8 +63,8 @@ pub mod read;
 pub mod schema;
 
 pub use schema::{
-    CONFIG_TOPIC, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC, SampleMessage, Saturation, Worm,
-    control_worm,
+    CONFIG_TOPIC, LOG_TOPIC, LogLevel, LogMessage, MOVE_TOPIC, MoveMessage, SAMPLE_TOPIC,
+    SampleMessage, Saturation, Timestamp, Worm, control_worm,
 };
 
 use serde::Serialize;
@@ -88,6 +89,12 @@ pub trait RunRecord {
     fn rad_per_count(&self) -> f64;
     /// The configuration message (`/twinworm/config`).
     fn to_json(&self) -> serde_json::Value;
+    /// The plant's friction profiles, for the samples' `friction_level` (N·m, the control
+    /// worm's `T_s(θ)` plus the preload drag at the read position); `None` (the default)
+    /// writes it as `null`.
+    fn friction(&self) -> Option<twinworm_plant::FrictionParams> {
+        None
+    }
 }
 
 /// A failed write of an MCAP log.
@@ -324,6 +331,8 @@ pub struct McapSink<W: Write + Seek> {
     log: Log<W>,
     sample: ChannelId,
     summary: ChannelId,
+    /// `/twinworm/log` (`foxglove.Log`).
+    text: ChannelId,
     period_ns: u64,
     rad_per_count: f64,
     /// Log time of tick 0 of the current move, ns.
@@ -333,6 +342,11 @@ pub struct McapSink<W: Write + Seek> {
     label: MoveLabel,
     worm: Option<Worm>,
     ended: bool,
+    /// `Kp0` of the current move (tick 0's `kp − delta_kp`), N·m/rad.
+    kp0: f64,
+    /// Whether the current move's latched fault has been written to `/twinworm/log`.
+    fault_logged: bool,
+    friction: Option<twinworm_plant::FrictionParams>,
     /// The first failed write: the runner may drop a sink error (the move goes on), so the
     /// sink keeps it for `end_move` and `finish`.
     failed: Option<TelemetryError>,
@@ -391,12 +405,14 @@ impl<W: Write + Seek> McapSink<W> {
             &schema::sample_schema(),
         )?;
         let summary = log.channel(MOVE_TOPIC, schema::MOVE_SCHEMA, &schema::move_schema())?;
+        let text = log.channel(LOG_TOPIC, schema::LOG_SCHEMA, &schema::log_schema())?;
         log.write(cfg, 0, &config.to_json())?;
         log.flush()?;
         Ok(Self {
             log,
             sample,
             summary,
+            text,
             period_ns: nanos(config.period()).max(1),
             rad_per_count: config.rad_per_count(),
             origin_ns: 0,
@@ -405,6 +421,9 @@ impl<W: Write + Seek> McapSink<W> {
             label: MoveLabel::default(),
             worm: None,
             ended: true,
+            kp0: f64::NAN,
+            fault_logged: false,
+            friction: config.friction(),
             failed: None,
         })
     }
@@ -439,6 +458,8 @@ impl<W: Write + Seek> McapSink<W> {
         self.label = label.clone();
         self.worm = None;
         self.ended = false;
+        self.kp0 = f64::NAN;
+        self.fault_logged = false;
     }
 
     /// Writes the summary of the move that just ran and flushes its chunk to the file.
@@ -472,9 +493,11 @@ impl<W: Write + Seek> McapSink<W> {
             fault_tick: result.fault.map(|(tick, _)| tick),
             ticks: result.ticks,
         };
+        let line = self.log_message(end_ns, move_summary_level(&message), move_summary(&message));
         let written = self
             .log
             .write(self.summary, end_ns, &message)
+            .and_then(|()| self.log.write(self.text, end_ns, &line))
             .and_then(|()| self.log.flush());
         self.remember(written)?;
         // The next move starts where this window ended.
@@ -491,6 +514,18 @@ impl<W: Write + Seek> McapSink<W> {
     pub fn finish(self) -> Result<W, TelemetryError> {
         self.check()?;
         self.log.finish()
+    }
+
+    /// A `foxglove.Log` line of the current move at log time `ns`.
+    fn log_message(&self, ns: u64, level: LogLevel, message: String) -> LogMessage {
+        LogMessage {
+            timestamp: Timestamp::from_nanos(ns),
+            level: level as u8,
+            message,
+            name: format!("twinworm/{}", self.label.controller),
+            file: String::new(),
+            line: self.move_index,
+        }
     }
 
     /// The first write error so far, if any.
@@ -531,13 +566,23 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
         self.last_tick = Some(s.tick);
         let o = &s.output;
         self.worm = control_worm(o.torque, self.worm);
+        if s.tick == 0 || self.kp0.is_nan() {
+            self.kp0 = o.kp - o.delta_kp;
+        }
+        let position = s.counts as f64 * self.rad_per_count;
+        let friction_level = match (&self.friction, self.worm) {
+            (Some(f), Some(worm)) => Some(f.static_friction(worm, position)),
+            _ => None,
+        }
+        .filter(|x| x.is_finite());
+        let kp_ratio = Some(o.kp / self.kp0).filter(|x| x.is_finite());
         let message = SampleRef {
             move_index: self.move_index,
             tick: s.tick,
             time: time_ns as f64 * 1e-9,
             target: s.target,
             counts: s.counts,
-            position: s.counts as f64 * self.rad_per_count,
+            position,
             error_counts: s.target.saturating_sub(s.counts),
             error: o.error,
             velocity: o.velocity,
@@ -548,6 +593,8 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
             kp: o.kp,
             kd: o.kd,
             delta_kp: o.delta_kp,
+            kp_ratio,
+            friction_level,
             saturation: o.saturation,
             worm: self.worm,
             fault: s.fault.map(FaultText),
@@ -556,7 +603,16 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
             // Keep the log a clean prefix: nothing after the first failure.
             return self.check();
         }
-        let written = self.log.write(self.sample, time_ns, &message);
+        let mut written = self.log.write(self.sample, time_ns, &message);
+        if let (Some(cause), false, Ok(())) = (s.fault, self.fault_logged, &written) {
+            self.fault_logged = true;
+            let text = format!(
+                "move {}: fault latched at tick {}: {cause}",
+                self.move_index, s.tick
+            );
+            let line = self.log_message(time_ns, LogLevel::Error, text);
+            written = self.log.write(self.text, time_ns, &line);
+        }
         self.remember(written)
     }
 }
@@ -581,9 +637,55 @@ struct SampleRef {
     kp: f64,
     kd: f64,
     delta_kp: f64,
+    kp_ratio: Option<f64>,
+    friction_level: Option<f64>,
     saturation: Saturation,
     worm: Option<Worm>,
     fault: Option<FaultText>,
+}
+
+/// The severity of a move summary: error on a fault, warning on a limit cycle or a move that
+/// never settled, else info.
+fn move_summary_level(m: &MoveMessage) -> LogLevel {
+    if m.fault.is_some() {
+        LogLevel::Error
+    } else if m.limit_cycle || m.settling_time.is_none() {
+        LogLevel::Warning
+    } else {
+        LogLevel::Info
+    }
+}
+
+/// A move summary in words: controller, class, target, final error, settling, overshoot,
+/// limit cycle and fault.
+fn move_summary(m: &MoveMessage) -> String {
+    use core::fmt::Write as _;
+    let mut out = format!("move {} {}", m.move_index, m.controller);
+    if let Some(class) = &m.class {
+        let _ = write!(out, " {class}");
+    }
+    if let Some(plant) = &m.plant {
+        let _ = write!(out, " ({plant})");
+    }
+    let _ = write!(
+        out,
+        ": target {} counts, final error {} counts, ",
+        m.target, m.final_error
+    );
+    match m.settling_time {
+        Some(t) => {
+            let _ = write!(out, "settled in {t:.3} s");
+        }
+        None => out.push_str("never settled"),
+    }
+    let _ = write!(out, ", overshoot {} counts", m.overshoot);
+    if m.limit_cycle {
+        out.push_str(", limit cycle");
+    }
+    if let Some(fault) = &m.fault {
+        let _ = write!(out, ", fault: {fault}");
+    }
+    out
 }
 
 /// A fault cause serialised through its `Display`.
@@ -597,3 +699,6 @@ impl Serialize for FaultText {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod log_tests;

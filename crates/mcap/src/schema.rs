@@ -18,12 +18,18 @@ pub const MOVE_TOPIC: &str = "/twinworm/move";
 /// crate version).
 pub const CONFIG_TOPIC: &str = "/twinworm/config";
 
+/// Topic of the [`LogMessage`]s (schema `foxglove.Log`): one per move summary and one per
+/// latched fault, where Foxglove's Log panel finds them.
+pub const LOG_TOPIC: &str = "/twinworm/log";
+
 /// Schema name of [`SampleMessage`].
 pub const SAMPLE_SCHEMA: &str = "twinworm.Sample";
 /// Schema name of [`MoveMessage`].
 pub const MOVE_SCHEMA: &str = "twinworm.Move";
 /// Schema name of the configuration.
 pub const CONFIG_SCHEMA: &str = "twinworm.Config";
+/// Schema name of [`LogMessage`]: Foxglove's well-known log schema.
+pub const LOG_SCHEMA: &str = "foxglove.Log";
 
 pub use twinworm_control::Saturation;
 pub use twinworm_plant::Worm;
@@ -88,6 +94,16 @@ pub struct SampleMessage {
     /// Change of `Kp` made by the fuzzy rules in this tick, N·m/rad.
     #[serde(deserialize_with = "nan_if_null")]
     pub delta_kp: f64,
+    /// `Kp/Kp0`: the gain over the one the move started from (`Kp0`, that of tick 0 before
+    /// its fuzzy change, `kp − delta_kp` at tick 0); 1 for PD and PDF. `None` when not
+    /// finite, and in logs written before the field existed.
+    #[serde(default)]
+    pub kp_ratio: Option<f64>,
+    /// Nominal static friction of the control worm at `position`, N·m (its profile `T_s(θ)`
+    /// with the preload drag, without the move's random variation): the friction level the
+    /// controller works against. `None` when the log has no plant or no worm is in mesh yet.
+    #[serde(default)]
+    pub friction_level: Option<f64>,
     /// Which limit clipped the command.
     pub saturation: Saturation,
     /// Control worm implied by the commands of this move so far (`null` until the first
@@ -144,6 +160,54 @@ pub struct MoveMessage {
     pub ticks: u32,
 }
 
+/// Foxglove's log severity (`foxglove.Log.level`, an integer on the wire).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogLevel {
+    /// A move that settled without a limit cycle or fault.
+    Info = 2,
+    /// A move that ended in a limit cycle or never settled.
+    Warning = 3,
+    /// A latched fault.
+    Error = 4,
+}
+
+/// Log time in Foxglove's form: whole seconds and nanoseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Timestamp {
+    /// Seconds.
+    pub sec: u32,
+    /// Nanoseconds, `0..1_000_000_000`.
+    pub nsec: u32,
+}
+
+impl Timestamp {
+    /// `ns` nanoseconds as seconds and nanoseconds (seconds saturate at `u32::MAX`).
+    pub fn from_nanos(ns: u64) -> Self {
+        Self {
+            sec: u32::try_from(ns / 1_000_000_000).unwrap_or(u32::MAX),
+            nsec: (ns % 1_000_000_000) as u32,
+        }
+    }
+}
+
+/// One line of Foxglove's Log panel (`/twinworm/log`, schema `foxglove.Log`): a move
+/// summary or a fault, in words.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LogMessage {
+    /// Log time of the event (the move's end, or the tick the fault latched).
+    pub timestamp: Timestamp,
+    /// Severity, [`LogLevel`] as its integer.
+    pub level: u8,
+    /// What happened.
+    pub message: String,
+    /// Where: `twinworm/<controller>`.
+    pub name: String,
+    /// Unused (Foxglove shows it beside the name); empty.
+    pub file: String,
+    /// The move's index within the log.
+    pub line: u32,
+}
+
 /// `null` (how JSON writes a non-finite float) reads as NaN.
 pub(crate) fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
@@ -185,6 +249,9 @@ pub fn sample_schema() -> Value {
             "kp": number("proportional gain, N.m/rad"),
             "kd": number("derivative gain, N.m.s/rad"),
             "delta_kp": number("fuzzy change of Kp in this tick, N.m/rad"),
+            "kp_ratio": nullable("number", "Kp / Kp0, Kp0 the gain the move started from"),
+            "friction_level": nullable("number", "nominal static friction of the control worm \
+                                                  at the position, N.m"),
             "saturation": { "type": "string", "enum": ["none", "upper", "lower"] },
             "worm": { "type": ["string", "null"], "enum": ["A", "B", null],
                       "description": "control worm implied by the commands" },
@@ -192,7 +259,7 @@ pub fn sample_schema() -> Value {
         },
         "required": ["move", "tick", "time", "target", "counts", "position", "error_counts",
                      "error", "velocity", "torque", "p", "d", "i", "kp", "kd", "delta_kp",
-                     "saturation", "worm", "fault"],
+                     "kp_ratio", "friction_level", "saturation", "worm", "fault"],
     })
 }
 
@@ -226,6 +293,43 @@ pub fn move_schema() -> Value {
         },
         "required": ["move", "controller", "start_time", "target", "final_counts",
                      "final_error", "overshoot", "limit_cycle", "final_kp", "ticks"],
+    })
+}
+
+/// JSON schema of [`LogMessage`]: Foxglove's `foxglove.Log` for JSON messages.
+pub fn log_schema() -> Value {
+    json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": LOG_SCHEMA,
+        "description": "A log message",
+        "type": "object",
+        "properties": {
+            "timestamp": {
+                "type": "object",
+                "title": "time",
+                "description": "Timestamp of the log message",
+                "properties": {
+                    "sec": { "type": "integer", "minimum": 0 },
+                    "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 },
+                },
+            },
+            "level": {
+                "title": "foxglove.LogLevel",
+                "description": "Log level",
+                "oneOf": [
+                    { "title": "UNKNOWN", "const": 0 },
+                    { "title": "DEBUG", "const": 1 },
+                    { "title": "INFO", "const": 2 },
+                    { "title": "WARNING", "const": 3 },
+                    { "title": "ERROR", "const": 4 },
+                    { "title": "FATAL", "const": 5 },
+                ],
+            },
+            "message": { "type": "string", "description": "Log message" },
+            "name": { "type": "string", "description": "Process or node name" },
+            "file": { "type": "string", "description": "Filename" },
+            "line": { "type": "integer", "minimum": 0, "description": "Line number in the file" },
+        },
     })
 }
 

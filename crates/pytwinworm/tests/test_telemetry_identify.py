@@ -14,7 +14,7 @@ def test_simulate_log_reads_back_as_the_trace(tmp_path):
     log = tw.read_mcap(path)
     assert log.truncated is None
     assert {c[0] for c in log.channels} == {"/twinworm/config", "/twinworm/sample",
-                                            "/twinworm/move"}
+                                            "/twinworm/move", "/twinworm/log"}
     s = log.samples
     assert len(s["tick"]) == len(t) == 1500
     for col in ("counts", "error_counts", "torque", "kp", "kd", "delta_kp", "velocity"):

@@ -118,6 +118,9 @@ impl twinworm_mcap::RunRecord for RunConfig {
     fn to_json(&self) -> Value {
         RunConfig::to_json(self)
     }
+    fn friction(&self) -> Option<twinworm_plant::FrictionParams> {
+        self.plant.map(|p| p.friction)
+    }
 }
 
 /// Every plant parameter, with the field names of [`Params`] (its serde form).
