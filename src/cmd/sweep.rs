@@ -1,5 +1,7 @@
 //! `twinworm sweep`: what explains the paper's numbers — a reduced Table 1 swept over PDF's
-//! pole (fixed), the mesh stiffness, the dead band and `T_d/T_s`, beside the paper's figures.
+//! pole (fixed), the mesh stiffness, the dead band and `T_d/T_s`, beside the paper's figures;
+//! or, with `--design KEY=V1,V2,...`, a design sweep: Table 1 per point of the grid of named
+//! parameters, in parallel, as CSV (`twinworm_lab::design`).
 
 use super::progress_bar;
 use std::path::PathBuf;
@@ -39,10 +41,96 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// A design axis (repeatable): `controller.parameter=V1,V2,...` (pd, fuzzy1, fuzzy2,
+    /// pdf) or `plant.parameter=...`, e.g. `fuzzy2.gain_step=0.02,0.05`, `pdf.pole=40,60`.
+    /// Runs Table 1 (K = `--targets`, M = `--repeats`, seed `--seed`, designed as
+    /// `reproduce` designs) once per point of the grid and prints one CSV line per point,
+    /// class and controller.
+    #[arg(long = "design", value_name = "KEY=VALUES", value_parser = parse_axis,
+          conflicts_with_all = ["axes", "svg", "seeds", "span", "steps"])]
+    designs: Vec<(String, Vec<f64>)>,
+    /// With `--design`: run on the compliant drive instead of the rigid wheel.
+    #[arg(long, requires = "designs")]
+    compliant: bool,
+    /// With `--design`: design from the simulator's true parameters instead of a model
+    /// identified first.
+    #[arg(long, requires = "designs")]
+    true_model: bool,
 }
 
-/// Runs `sweep`: every point in parallel, then the table, the CSV and the SVG.
+/// `KEY=V1,V2,...` as the key and its values.
+fn parse_axis(text: &str) -> Result<(String, Vec<f64>), String> {
+    let (key, values) = text
+        .split_once('=')
+        .ok_or_else(|| format!("expected KEY=V1,V2,..., got {text:?}"))?;
+    let values = values
+        .split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("{key}: {v:?} is not a finite number"))
+        })
+        .collect::<Result<Vec<f64>, String>>()?;
+    Ok((key.trim().to_string(), values))
+}
+
+/// Runs a design sweep: every point of the grid in parallel, then the CSV.
+fn run_designs(args: &Args) -> super::Result {
+    use twinworm::lab::{
+        defaults::{DesignSource, Setup},
+        design,
+        experiment::{PlantModel, Protocol},
+    };
+    let base = Setup {
+        protocol: Protocol {
+            targets_per_class: args.targets,
+            repeats: args.repeats,
+            seed: args.seed,
+            plant: if args.compliant {
+                PlantModel::COMPLIANT
+            } else {
+                PlantModel::Rigid
+            },
+            ..Protocol::default()
+        },
+        design: if args.true_model {
+            DesignSource::TrueModel
+        } else {
+            DesignSource::Identified
+        },
+        ..Setup::default()
+    };
+    base.protocol.validate()?;
+    let designs = design::grid(&args.designs);
+    let bar = progress_bar(designs.len() as u64, "designs", args.quiet);
+    let started = std::time::Instant::now();
+    let tables = design::run(&base, &designs, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    eprintln!(
+        "{} designs in {:.2} s",
+        designs.len(),
+        started.elapsed().as_secs_f64()
+    );
+    let csv = design::to_csv(&designs, &tables);
+    match &args.csv {
+        Some(path) => {
+            std::fs::write(path, csv)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            eprintln!("wrote {}", path.display());
+        }
+        None => print!("{csv}"),
+    }
+    Ok(())
+}
+
+/// Runs `sweep`: every point in parallel, then the table, the CSV and the SVG (with
+/// `--design`, the design sweep instead).
 pub fn run(args: Args) -> super::Result {
+    if !args.designs.is_empty() {
+        return run_designs(&args);
+    }
     let config = Config {
         targets_per_class: args.targets,
         repeats: args.repeats,

@@ -5,6 +5,7 @@
 //! `std` to do it.
 //!
 //! - [`defaults`]: the one default Table 1 run and design rule of the CLI and Python;
+//! - [`design`]: design sweeps, Table 1 per design of named parameters, in parallel;
 //! - [`experiment`]: the paper's Table 1 (position classes, repeated moves, statistics, PDF
 //!   tuned at one position), each move run by the one protocol of `twinworm_control::sim::Move`;
 //! - [`identify`]: system identification through the `Hardware` trait (inertia, friction
@@ -27,6 +28,7 @@
 //! ```
 
 pub mod defaults;
+pub mod design;
 pub mod experiment;
 pub mod identify;
 pub mod log;

@@ -115,3 +115,21 @@ def test_heat_map_of_a_metric_over_two_axes(serial):
     assert [t.get_text() for t in ax.get_xticklabels()] == ["0.02", "0.06"]
     with pytest.raises(ValueError, match="column"):
         sweep_heatmap(serial, "fuzzy2.gain_step", "pd.omega_n")
+
+
+def test_the_cli_design_sweep_gives_the_same_numbers(serial, tmp_path):
+    import _cli
+
+    path = tmp_path / "designs.csv"
+    _cli.run("sweep", "--quiet", "--true-model", "--targets", "1", "--repeats", "1",
+             "--design", "fuzzy2.gain_step=0.02,0.06", "--design", "pdf.pole=40,80",
+             "--csv", str(path))
+    cli = pd.read_csv(path)
+    assert list(cli.columns) == list(serial.columns)
+    for column in serial.columns:
+        ours, theirs = serial[column].to_numpy(), cli[column].to_numpy()
+        if serial[column].dtype.kind == "f":
+            np.testing.assert_array_equal(ours.astype(float).view(np.uint64),
+                                          theirs.astype(float).view(np.uint64), err_msg=column)
+        else:
+            assert ours.tolist() == theirs.tolist(), column

@@ -286,8 +286,8 @@ def sweep_heatmap(frame: Any, x: str, y: str, metric: str = "mean_abs", *,
     """A heat map of one statistic of a design sweep (the frame of :func:`pytwinworm.sweep`)
     over two design axes: ``x`` and ``y`` are design keys (``"fuzzy2.gain_step"``,
     ``"pdf.pole"``, ...), ``metric`` a column (default ``mean_abs``, counts), for one
-    ``controller`` and ``position_class``. Each cell is annotated with its value; designs that
-    share an ``(x, y)`` are averaged. Returns the matplotlib axes (``ax`` if given).
+    ``controller`` and ``position_class``. Each cell is annotated with its value (``n/a`` where
+    it is NaN, e.g. no move settled); designs that share an ``(x, y)`` are averaged. Returns the matplotlib axes (``ax`` if given).
 
     Raises:
         ValueError: a column or a (controller, class) the frame does not have.
@@ -315,9 +315,10 @@ def sweep_heatmap(frame: Any, x: str, y: str, metric: str = "mean_abs", *,
     finite = values[np.isfinite(values)]
     middle = float(finite.mean()) if finite.size else 0.0
     for (i, j), v in np.ndenumerate(values):
-        if np.isfinite(v):
-            ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize="small",
-                    color="black" if v > middle else "white")
+        # NaN: the statistic does not exist there (e.g. no move settled in the window).
+        text, color = (f"{v:.2f}", "black" if v > middle else "white") if np.isfinite(v) \
+            else ("n/a", "0.4")
+        ax.text(j, i, text, ha="center", va="center", fontsize="small", color=color)
     ax.figure.colorbar(image, ax=ax, label=metric)
     ax.set_title(f"{_LABELS.get(controller, controller)}, {position_class}: {metric}",
                  fontsize="medium")

@@ -1,0 +1,433 @@
+//! Design sweeps: Table 1 once per design, a design being parameters set by name on the
+//! default setup ([`crate::defaults::Setup`]), every design in parallel (`twinworm sweep
+//! --design`; Python's `pytwinworm.sweep` is the same idea on any executor).
+//!
+//! A [`Setting`] names a parameter by a dotted key: `controller.path` (`pd`, `fuzzy1`,
+//! `fuzzy2`, `pdf`) or `plant.path`, the path being that of the serde form of
+//! `Controllers` / `Params` (`fuzzy2.gain_step`, `fuzzy2.pd.omega_n`, `plant.inertia`,
+//! `plant.friction.preload_drag`); a last segment that names one leaf of the subtree
+//! uniquely may stand for its full path (`fuzzy2.omega_n` is `fuzzy2.pd.omega_n`).
+//!
+//! The design step ([`Setup::design`]) sets the inertias, the fuzzy error scales and gain
+//! bounds, and Table 1 tunes PDF's pole; a design that sets one of those holds it at the
+//! design's value ([`Setup::pdf_pole`] for the pole).
+
+use crate::defaults::{Setup, SetupError};
+use crate::experiment::{Table, run_plan};
+use rayon::prelude::*;
+use serde_json::Value;
+
+/// One parameter of a design: a dotted key and its value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setting {
+    /// `controller.path` or `plant.path` (see the module documentation).
+    pub key: String,
+    /// The value (a number; integer parameters take integral values).
+    pub value: f64,
+}
+
+/// A design: the settings applied to the base setup, in order.
+pub type Design = Vec<Setting>;
+
+/// The parameters the design step overwrites, as serde paths of `Controllers`: a design
+/// that sets one holds it ([`hold`]). PDF's pole is held through [`Setup::pdf_pole`].
+pub const HELD: [&str; 8] = [
+    "pd.inertia",
+    "fuzzy1.pd.inertia",
+    "fuzzy2.pd.inertia",
+    "pdf.inertia",
+    "fuzzy1.error_scale_counts",
+    "fuzzy2.error_scale_counts",
+    "fuzzy1.kp_max_ratio",
+    "fuzzy2.kp_max_ratio",
+];
+
+/// Why a design cannot run.
+#[derive(Debug)]
+pub enum DesignError {
+    /// A setting's key or value is not usable (the key, why).
+    Setting(String, String),
+    /// The designed setup is invalid or its design failed.
+    Setup(SetupError),
+}
+
+impl core::fmt::Display for DesignError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Setting(key, why) => write!(f, "design key `{key}`: {why}"),
+            Self::Setup(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for DesignError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Setup(e) => Some(e),
+            Self::Setting(..) => None,
+        }
+    }
+}
+
+impl From<SetupError> for DesignError {
+    fn from(e: SetupError) -> Self {
+        Self::Setup(e)
+    }
+}
+
+/// The cartesian product of `axes` (key, values), the first axis varying slowest.
+pub fn grid(axes: &[(String, Vec<f64>)]) -> Vec<Design> {
+    axes.iter()
+        .fold(vec![Vec::new()], |designs, (key, values)| {
+            designs
+                .iter()
+                .flat_map(|d| {
+                    values.iter().map(move |&value| {
+                        let mut d = d.clone();
+                        d.push(Setting {
+                            key: key.clone(),
+                            value,
+                        });
+                        d
+                    })
+                })
+                .collect()
+        })
+}
+
+/// The full path of `segments` in `tree`: as given if it leads to a number, else (one
+/// segment) the unique leaf of that name below `tree`.
+fn resolve(tree: &Value, segments: &[&str]) -> Result<Vec<String>, String> {
+    let direct = segments
+        .iter()
+        .try_fold(tree, |v, s| v.get(*s))
+        .is_some_and(Value::is_number);
+    if direct {
+        return Ok(segments.iter().map(|s| s.to_string()).collect());
+    }
+    let [name] = segments else {
+        return Err("no such numeric parameter".into());
+    };
+    let mut found = Vec::new();
+    let mut stack = vec![(tree, Vec::new())];
+    while let Some((v, path)) = stack.pop() {
+        if let Value::Object(map) = v {
+            for (k, child) in map {
+                let mut p: Vec<String> = path.clone();
+                p.push(k.clone());
+                if k == name && child.is_number() {
+                    found.push(p.clone());
+                }
+                stack.push((child, p));
+            }
+        }
+    }
+    match found.len() {
+        1 => Ok(found.remove(0)),
+        0 => Err("no such numeric parameter".into()),
+        _ => Err(format!(
+            "ambiguous, give the full path: {}",
+            found
+                .iter()
+                .map(|p| p.join("."))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )),
+    }
+}
+
+/// Sets the number at `path` in `tree` (an integer where the tree holds one).
+fn set(tree: &mut Value, path: &[String], value: f64) -> Result<(), String> {
+    let slot = path
+        .iter()
+        .try_fold(tree, |v, s| v.get_mut(s.as_str()))
+        .ok_or("no such parameter")?;
+    *slot = if slot.is_u64() || slot.is_i64() {
+        if value.fract() != 0.0 || !value.is_finite() {
+            return Err(format!("expected an integer, got {value}"));
+        }
+        Value::from(value as i64)
+    } else {
+        serde_json::Number::from_f64(value)
+            .map(Value::Number)
+            .ok_or(format!("expected a finite number, got {value}"))?
+    };
+    Ok(())
+}
+
+/// `designed` with the parameters at `paths` (serde paths of `Controllers`) copied from
+/// `given`: what a design set stays set through the design step.
+fn hold(
+    designed: &crate::experiment::Controllers,
+    given: &Value,
+    paths: &[Vec<String>],
+) -> Result<crate::experiment::Controllers, String> {
+    let mut tree = serde_json::to_value(designed).map_err(|e| e.to_string())?;
+    for path in paths {
+        let value = path
+            .iter()
+            .try_fold(given, |v, s| v.get(s.as_str()))
+            .and_then(Value::as_f64)
+            .ok_or("no such parameter")?;
+        set(&mut tree, path, value)?;
+    }
+    serde_json::from_value(tree).map_err(|e| e.to_string())
+}
+
+/// `base` with `design` applied, and the controller paths the design step must hold.
+pub fn apply(base: &Setup, design: &[Setting]) -> Result<(Setup, Vec<Vec<String>>), DesignError> {
+    let bad = |key: &str, why: String| DesignError::Setting(key.to_string(), why);
+    let mut controllers =
+        serde_json::to_value(base.controllers).map_err(|e| bad("controllers", e.to_string()))?;
+    let mut plant = serde_json::to_value(base.plant).map_err(|e| bad("plant", e.to_string()))?;
+    let mut setup = base.clone();
+    let mut held = Vec::new();
+    for Setting { key, value } in design {
+        let segments: Vec<&str> = key.split('.').collect();
+        let (tree, root) = match segments.first() {
+            Some(&"plant") => (&mut plant, None),
+            Some(&c @ ("pd" | "fuzzy1" | "fuzzy2" | "pdf")) => (&mut controllers, Some(c)),
+            _ => {
+                return Err(bad(
+                    key,
+                    "expected controller.parameter (pd, fuzzy1, fuzzy2, pdf) or plant.parameter"
+                        .into(),
+                ));
+            }
+        };
+        let sub = match root {
+            Some(c) => &tree[c],
+            None => &*tree,
+        };
+        let mut path = resolve(sub, &segments[1..]).map_err(|why| bad(key, why))?;
+        if let Some(c) = root {
+            path.insert(0, c.to_string());
+        }
+        set(tree, &path, *value).map_err(|why| bad(key, why))?;
+        if path == ["pdf", "pole"] {
+            setup.pdf_pole = Some(*value);
+        } else if root.is_some() && HELD.contains(&path.join(".").as_str()) {
+            held.push(path);
+        }
+    }
+    setup.controllers =
+        serde_json::from_value(controllers).map_err(|e| bad("controllers", e.to_string()))?;
+    setup.plant = serde_json::from_value(plant).map_err(|e| bad("plant", e.to_string()))?;
+    Ok((setup, held))
+}
+
+/// Designs, holds, plans and runs one design's Table 1 (its moves in parallel).
+pub fn run_design(base: &Setup, design: &[Setting]) -> Result<Table, DesignError> {
+    let (setup, held) = apply(base, design)?;
+    let mut designed = setup.design()?;
+    let given = serde_json::to_value(setup.controllers)
+        .map_err(|e| DesignError::Setting("controllers".into(), e.to_string()))?;
+    designed.controllers = hold(&designed.controllers, &given, &held)
+        .map_err(|why| DesignError::Setting("controllers".into(), why))?;
+    let plan = setup.plan(&designed)?;
+    Ok(run_plan(&setup.plant, &plan, &setup.protocol, &|| ()).map_err(SetupError::from)?)
+}
+
+/// Every design's Table 1, in parallel, in the order of `designs`; `progress` once per
+/// finished design (from worker threads). The tables depend on the designs only, never on
+/// the thread count.
+pub fn run(
+    base: &Setup,
+    designs: &[Design],
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Table>, DesignError> {
+    designs
+        .par_iter()
+        .map(|d| {
+            let table = run_design(base, d);
+            progress();
+            table
+        })
+        .collect()
+}
+
+/// The statistics columns of [`to_csv`], in the order of `Stats`' fields.
+const STATS_ORDER: [&str; 9] = [
+    "moves",
+    "mean",
+    "average_deviation",
+    "mean_abs",
+    "max_abs",
+    "within_one",
+    "limit_cycles",
+    "mean_settling",
+    "faults",
+];
+
+/// One CSV line per design × class × controller: the design's keys (empty where a design
+/// leaves one at its default), `design` (index), `class`, `controller`, `pdf_pole` (rad/s)
+/// and the statistics of `Stats` under their serde names (an empty `mean_settling`: no move
+/// settled). Floats in the shortest form that reads back to the same bits.
+pub fn to_csv(designs: &[Design], tables: &[Table]) -> String {
+    use core::fmt::Write as _;
+    let mut keys: Vec<&str> = Vec::new();
+    for s in designs.iter().flatten() {
+        if !keys.contains(&s.key.as_str()) {
+            keys.push(&s.key);
+        }
+    }
+    let stats_of = |row: &crate::experiment::table::Row| -> Vec<(String, String)> {
+        let text = |v: Value| {
+            if v.is_null() {
+                String::new()
+            } else {
+                v.to_string()
+            }
+        };
+        let mut stats: Vec<(String, String)> = match serde_json::to_value(row.stats) {
+            Ok(Value::Object(map)) => map.into_iter().map(|(k, v)| (k, text(v))).collect(),
+            _ => Vec::new(),
+        };
+        // The order of `Stats`' fields (any other field after them).
+        let rank = |k: &str| {
+            STATS_ORDER
+                .iter()
+                .position(|s| *s == k)
+                .unwrap_or(usize::MAX)
+        };
+        stats.sort_by_key(|(k, _)| rank(k));
+        stats
+    };
+    let mut out = String::new();
+    let header_stats: Vec<String> = tables
+        .first()
+        .and_then(|t| t.rows.first())
+        .map(|r| stats_of(r).into_iter().map(|(k, _)| k).collect())
+        .unwrap_or_default();
+    let mut header: Vec<String> = keys.iter().map(|k| k.to_string()).collect();
+    header.extend(["design", "class", "controller", "pdf_pole"].map(String::from));
+    header.extend(header_stats);
+    let _ = writeln!(out, "{}", header.join(","));
+    for (i, (design, table)) in designs.iter().zip(tables).enumerate() {
+        let values: Vec<String> = keys
+            .iter()
+            .map(|k| {
+                design
+                    .iter()
+                    .rev()
+                    .find(|s| s.key == *k)
+                    .map_or(String::new(), |s| format!("{:?}", s.value))
+            })
+            .collect();
+        for row in &table.rows {
+            let mut line = values.clone();
+            line.push(i.to_string());
+            line.push(row.class.name().to_string());
+            line.push(row.controller.name().to_string());
+            line.push(format!("{:?}", table.pdf_pole));
+            line.extend(stats_of(row).into_iter().map(|(_, v)| v));
+            let _ = writeln!(out, "{}", line.join(","));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::defaults::DesignSource;
+    use crate::experiment::{Controllers, Protocol};
+
+    fn small() -> Setup {
+        Setup {
+            protocol: Protocol {
+                targets_per_class: 1,
+                repeats: 1,
+                ..Protocol::default()
+            },
+            design: DesignSource::TrueModel,
+            ..Setup::default()
+        }
+    }
+
+    fn s(key: &str, value: f64) -> Setting {
+        Setting {
+            key: key.into(),
+            value,
+        }
+    }
+
+    #[test]
+    fn grid_is_the_cartesian_product_first_axis_slowest() {
+        let g = grid(&[
+            ("a.x".into(), vec![1.0, 2.0]),
+            ("b.y".into(), vec![3.0, 4.0, 5.0]),
+        ]);
+        assert_eq!(g.len(), 6);
+        assert_eq!(g[1], vec![s("a.x", 1.0), s("b.y", 4.0)]);
+        assert_eq!(g[5], vec![s("a.x", 2.0), s("b.y", 5.0)]);
+    }
+
+    #[test]
+    fn settings_reach_the_setup_by_full_path_or_unique_leaf() {
+        let (setup, held) = apply(
+            &small(),
+            &[
+                s("fuzzy2.gain_step", 0.03),
+                s("fuzzy2.omega_n", 120.0),
+                s("pdf.pole", 45.0),
+                s("fuzzy1.error_scale_counts", 12.0),
+                s("plant.friction.preload_drag", 0.7),
+            ],
+        )
+        .unwrap();
+        let c: Controllers = setup.controllers;
+        assert_eq!(c.fuzzy2.gain_step, 0.03);
+        assert_eq!(c.fuzzy2.pd.omega_n, 120.0);
+        assert_eq!(c.fuzzy1.error_scale_counts, 12.0);
+        assert_eq!(setup.pdf_pole, Some(45.0));
+        assert_eq!(setup.plant.friction.preload_drag, 0.7);
+        assert_eq!(
+            held,
+            vec![vec!["fuzzy1".to_string(), "error_scale_counts".to_string()]]
+        );
+        for (key, why) in [
+            ("fuzzy3.gain_step", "expected controller"),
+            ("fuzzy2.gain_stride", "no such"),
+            ("pd.inertia.x", "no such"),
+        ] {
+            let e = apply(&small(), &[s(key, 1.0)]).unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains(why), "{e}");
+        }
+        // `inertia` is a leaf of every controller: under `fuzzy2` it is unique.
+        assert!(apply(&small(), &[s("fuzzy2.inertia", 2.0)]).is_ok());
+    }
+
+    #[test]
+    fn a_held_parameter_survives_the_design_and_the_pole_is_fixed() {
+        let base = small();
+        let table = run_design(&base, &[s("pdf.pole", 45.0)]).unwrap();
+        assert_eq!(table.pdf_pole, 45.0);
+        // Holding the error scale at the value the design gives changes nothing.
+        let designed = base.design().unwrap().controllers.fuzzy2.error_scale_counts;
+        let same = run_design(&base, &[s("fuzzy2.error_scale_counts", designed)]).unwrap();
+        let plain = run_design(&base, &[]).unwrap();
+        assert_eq!(same, plain);
+        let held = run_design(&base, &[s("fuzzy2.error_scale_counts", 5.0)]).unwrap();
+        assert_ne!(held, plain);
+    }
+
+    #[test]
+    fn parallel_tables_are_the_serial_ones_and_the_csv_has_a_line_per_row() {
+        let base = small();
+        let designs = grid(&[("fuzzy2.gain_step".into(), vec![0.02, 0.06])]);
+        let tables = run(&base, &designs, &|| ()).unwrap();
+        for (d, t) in designs.iter().zip(&tables) {
+            assert_eq!(&run_design(&base, d).unwrap(), t);
+        }
+        let csv = to_csv(&designs, &tables);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 1 + 2 * 12);
+        assert!(lines[0].starts_with("fuzzy2.gain_step,design,class,controller,pdf_pole,moves,"));
+        assert!(
+            lines[1].starts_with("0.02,0,friction-increase,pd,"),
+            "{}",
+            lines[1]
+        );
+    }
+}
