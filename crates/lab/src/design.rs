@@ -30,7 +30,8 @@ pub struct Setting {
 pub type Design = Vec<Setting>;
 
 /// The parameters the design step overwrites, as serde paths of `Controllers`: a design
-/// that sets one holds it ([`hold`]). PDF's pole is held through [`Setup::pdf_pole`].
+/// that sets one holds it at its value through the design. PDF's pole is held through
+/// [`Setup::pdf_pole`].
 pub const HELD: [&str; 8] = [
     "pd.inertia",
     "fuzzy1.pd.inertia",
@@ -172,6 +173,38 @@ fn hold(
         set(&mut tree, path, value)?;
     }
     serde_json::from_value(tree).map_err(|e| e.to_string())
+}
+
+/// `designed` with every parameter of `keys` (controller keys as in a [`Setting`]:
+/// `fuzzy2.error_scale_counts`, `fuzzy2.inertia`, ...) that the design step overwrites
+/// ([`HELD`]) set back to its value in `given`; the design changes no other parameter, so
+/// other keys change nothing. PDF's pole is fixed with [`Setup::pdf_pole`] instead.
+///
+/// # Errors
+/// A key that names no numeric controller parameter.
+pub fn hold_keys(
+    designed: &crate::experiment::Controllers,
+    given: &crate::experiment::Controllers,
+    keys: &[&str],
+) -> Result<crate::experiment::Controllers, DesignError> {
+    let bad = |key: &str, why: String| DesignError::Setting(key.to_string(), why);
+    let tree = serde_json::to_value(given).map_err(|e| bad("controllers", e.to_string()))?;
+    let mut paths = Vec::new();
+    for key in keys {
+        let segments: Vec<&str> = key.split('.').collect();
+        let Some(&c @ ("pd" | "fuzzy1" | "fuzzy2" | "pdf")) = segments.first() else {
+            return Err(bad(
+                key,
+                "expected controller.parameter (pd, fuzzy1, fuzzy2, pdf)".into(),
+            ));
+        };
+        let mut path = resolve(&tree[c], &segments[1..]).map_err(|why| bad(key, why))?;
+        path.insert(0, c.to_string());
+        if HELD.contains(&path.join(".").as_str()) {
+            paths.push(path);
+        }
+    }
+    hold(designed, &tree, &paths).map_err(|why| bad("controllers", why))
 }
 
 /// `base` with `design` applied, and the controller paths the design step must hold.
@@ -410,6 +443,36 @@ mod tests {
         assert_eq!(same, plain);
         let held = run_design(&base, &[s("fuzzy2.error_scale_counts", 5.0)]).unwrap();
         assert_ne!(held, plain);
+    }
+
+    #[test]
+    fn hold_keys_restores_only_what_the_design_overwrites() {
+        let given = Controllers::default();
+        let mut designed = given.designed_for(&twinworm_plant::Params {
+            inertia: 2.0,
+            ..twinworm_plant::Params::DEFAULT
+        });
+        designed.fuzzy2.gain_step = 0.5;
+        let held = hold_keys(
+            &designed,
+            &given,
+            &[
+                "fuzzy2.inertia",
+                "fuzzy1.error_scale_counts",
+                "fuzzy2.gain_step",
+            ],
+        )
+        .unwrap();
+        assert_eq!(held.fuzzy2.pd.inertia, given.fuzzy2.pd.inertia);
+        assert_eq!(
+            held.fuzzy1.error_scale_counts,
+            given.fuzzy1.error_scale_counts
+        );
+        // Not overwritten by a design, so not held: the designed value stays.
+        assert_eq!(held.fuzzy2.gain_step, 0.5);
+        assert_eq!(held.pd.inertia, 2.0);
+        assert!(hold_keys(&designed, &given, &["fuzzy2.nothing"]).is_err());
+        assert!(hold_keys(&designed, &given, &["plant.inertia"]).is_err());
     }
 
     #[test]

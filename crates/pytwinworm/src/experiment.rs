@@ -17,6 +17,7 @@ use pyo3::types::{PyDict, PyList};
 use std::sync::atomic::{AtomicU64, Ordering};
 use twinworm_control::telemetry::Sample;
 use twinworm_lab::defaults::{DesignSource, Setup};
+use twinworm_lab::design;
 use twinworm_lab::experiment::{
     self, ComplianceFilter, ControllerKind, Controllers, FrictionModel, MoveSpec, PlantModel,
     Protocol, Table, classes::PositionClass,
@@ -289,7 +290,8 @@ pub fn run_table_py<'py>(
             "compliance_filter: needs a design (design=\"identified\", \"true\" or a model)",
         ));
     }
-    let keep = keep_arg(keep)?;
+    let keep = keep_arg(keep, &controllers)?;
+    let keep: Vec<&str> = keep.iter().map(String::as_str).collect();
     let setup = Setup {
         plant: params,
         protocol,
@@ -303,9 +305,8 @@ pub fn run_table_py<'py>(
             done.fetch_add(1, Ordering::Relaxed);
         };
         let mut designed = setup.design()?;
-        for name in &keep {
-            keep_given(&mut designed.controllers, &controllers, name);
-        }
+        designed.controllers = design::hold_keys(&designed.controllers, &controllers, &keep)
+            .map_err(|e| Error::Internal(e.to_string()))?;
         let plan = setup.plan(&designed)?;
         let design = (!as_given).then_some(designed.params);
         match &mcap {
@@ -377,64 +378,21 @@ fn design_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignSource>> 
     }
 }
 
-/// The parameters the design sets that `keep` may hold at their configured values
-/// (every other parameter passes through the design unchanged): the inertias (`Kp0`, `Kd`),
-/// the fuzzy error scales and gain bounds, and PDF's pole (then fixed, not tuned).
-pub const KEEPABLE: [&str; 9] = [
-    "pd.inertia",
-    "fuzzy1.inertia",
-    "fuzzy2.inertia",
-    "pdf.inertia",
-    "fuzzy1.error_scale_counts",
-    "fuzzy2.error_scale_counts",
-    "fuzzy1.kp_max_ratio",
-    "fuzzy2.kp_max_ratio",
-    "pdf.pole",
-];
-
-/// `keep`: None or a sequence of "controller.parameter" names; those of [`KEEPABLE`] are
-/// returned (the others are never changed by the design, so keeping them is a no-op).
-fn keep_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<&'static str>> {
+/// `keep`: None or a sequence of "controller.parameter" names (checked against
+/// `controllers`): held through the design by `twinworm_lab::design::hold_keys`, and
+/// `"pdf.pole"` fixes the pole.
+fn keep_arg(obj: Option<&Bound<'_, PyAny>>, controllers: &Controllers) -> PyResult<Vec<String>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(Vec::new());
     };
     let mut out = Vec::new();
     for (i, item) in crate::convert::sequence("keep", obj)?.iter().enumerate() {
         let name = string(&format!("keep[{i}]"), item)?;
-        let known = name
-            .split_once('.')
-            .is_some_and(|(c, _)| ["pd", "fuzzy1", "fuzzy2", "pdf"].contains(&c));
-        if !known {
-            return Err(value_error(format!(
-                "keep[{i}]: expected \"controller.parameter\" (controller pd, fuzzy1, fuzzy2 or \
-                 pdf), got {name:?}"
-            )));
-        }
-        if let Some(k) = KEEPABLE.iter().find(|k| **k == name) {
-            out.push(*k);
-        }
+        design::hold_keys(controllers, controllers, &[name.as_str()])
+            .map_err(|e| value_error(format!("keep[{i}]: {e}")))?;
+        out.push(name);
     }
     Ok(out)
-}
-
-/// Sets the parameter `name` (one of [`KEEPABLE`]) of `designed` back to its value in `given`.
-fn keep_given(designed: &mut Controllers, given: &Controllers, name: &str) {
-    match name {
-        "pd.inertia" => designed.pd.inertia = given.pd.inertia,
-        "fuzzy1.inertia" => designed.fuzzy1.pd.inertia = given.fuzzy1.pd.inertia,
-        "fuzzy2.inertia" => designed.fuzzy2.pd.inertia = given.fuzzy2.pd.inertia,
-        "pdf.inertia" => designed.pdf.inertia = given.pdf.inertia,
-        "fuzzy1.error_scale_counts" => {
-            designed.fuzzy1.error_scale_counts = given.fuzzy1.error_scale_counts;
-        }
-        "fuzzy2.error_scale_counts" => {
-            designed.fuzzy2.error_scale_counts = given.fuzzy2.error_scale_counts;
-        }
-        "fuzzy1.kp_max_ratio" => designed.fuzzy1.kp_max_ratio = given.fuzzy1.kp_max_ratio,
-        "fuzzy2.kp_max_ratio" => designed.fuzzy2.kp_max_ratio = given.fuzzy2.kp_max_ratio,
-        // The pole is fixed by the setup's `pdf_pole` instead.
-        _ => {}
-    }
 }
 
 /// `compliance_filter`: `None`/`"none"`, `"notch"` or `"lag"` (`reproduce --compliance-filter`).

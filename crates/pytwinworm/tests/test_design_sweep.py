@@ -97,6 +97,22 @@ def test_progress_plant_keys_and_errors():
         tw.sweep([{}], progress=False, repeat=3)
     with pytest.raises(ValueError, match="executor"):
         tw.sweep([{}], executor=5, progress=False)
+    with pytest.raises(ValueError, match=r"keep\[1\].*fuzzy2.nothing"):
+        tw.run_table(targets_per_class=1, repeats=1, keep=["pdf.pole", "fuzzy2.nothing"])
+
+
+def test_a_held_error_scale_survives_the_design_a_free_one_does_not():
+    # The design step sets fuzzy2's error scale from the design model's friction; a design
+    # that sets it keeps it (the frame shows different results), one that does not, not.
+    frame = tw.sweep([{}, {"fuzzy2.error_scale_counts": 5.0}], progress=False,
+                     targets_per_class=2, repeats=1, design="true")
+    fz = frame[frame["controller"] == "fuzzy2"]
+    base, held = (fz[fz["design"] == i]["mean_settling"].tolist() for i in (0, 1))
+    assert base != held
+    direct = tw.run_table(targets_per_class=2, repeats=1, design="true",
+                          controllers={"fuzzy2": tw.Fuzzy2(error_scale_counts=5.0)})
+    # Without keep the design overwrites the scale: the default table.
+    assert [direct.get(c, "fuzzy2")["mean_settling"] for c in tw.experiment.CLASSES] == base
 
 
 def test_heat_map_of_a_metric_over_two_axes(serial):

@@ -32,10 +32,6 @@ from .experiment import CONTROLLERS, STATS, run_table
 #: The controller classes by the name a design key starts with.
 _CLASSES = {"pd": _native.PD, "fuzzy1": _native.Fuzzy1, "fuzzy2": _native.Fuzzy2,
             "pdf": _native.PDF}
-#: The parameters :func:`run_table`'s design step sets (held at a design's value if given).
-_KEEPABLE = ("pd.inertia", "fuzzy1.inertia", "fuzzy2.inertia", "pdf.inertia",
-             "fuzzy1.error_scale_counts", "fuzzy2.error_scale_counts",
-             "fuzzy1.kp_max_ratio", "fuzzy2.kp_max_ratio", "pdf.pole")
 #: The table options a sweep passes on to :func:`run_table`.
 TABLE_OPTIONS = ("plant", "controllers", "targets_per_class", "repeats", "seed", "step",
                  "window", "design", "compliance_filter")
@@ -88,7 +84,10 @@ def _build(design: Design, options: Mapping[str, Any], where: str) -> Dict[str, 
         except (TypeError, ValueError) as e:
             raise ValueError(f"{where}: {name}: {e}") from e
     args = {k: v for k, v in options.items() if k not in ("plant", "controllers")}
-    keep = [f"{c}.{p}" for c, kw in ctrl_kw.items() for p in kw if f"{c}.{p}" in _KEEPABLE]
+    # Every controller key is held through the design step (run_table(keep=...)); the
+    # design changes only a few of them (twinworm_lab::design::HELD), the rest pass as set.
+    keep = [f"{c}.{p}" for c, kw in ctrl_kw.items() for p, v in kw.items()
+            if isinstance(v, (int, float)) and not isinstance(v, bool)]
     return dict(args, plant=plant, controllers=controllers, keep=keep)
 
 
