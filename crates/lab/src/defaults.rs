@@ -180,54 +180,21 @@ impl Setup {
         self.protocol.validate()?;
         self.plant.validate().map_err(ExperimentError::from)?;
         let plant = &self.plant;
-        let seed = self.protocol.seed;
-        let config = identify::Config::for_plant(plant);
-        let (params, mut note) = match &self.design {
-            DesignSource::TrueModel => (*plant, DesignNote::TrueModel),
-            DesignSource::Given(p) => (**p, DesignNote::Given),
-            DesignSource::AsGiven => {
-                return Ok(Designed {
-                    params: *plant,
-                    chain: self.protocol.plant.chain(plant),
-                    controllers: self.controllers,
-                    note: DesignNote::AsGiven,
-                });
-            }
-            DesignSource::Identified => {
-                let id = match self.protocol.plant {
-                    PlantModel::Rigid => identify::run_on_sim(plant, seed, &config, None)?,
-                    PlantModel::Compliant(drive) => identify::run_on_compliant_sim(
-                        &compliant::Params {
-                            rigid: *plant,
-                            drive,
-                        },
-                        seed,
-                        &config,
-                        None,
-                    )?,
-                };
-                let params = id.model.to_params(plant).map_err(IdentifyError::Model)?;
-                (
-                    params,
-                    DesignNote::Identified {
-                        inertia: id.model.inertia,
-                        modes: None,
-                    },
-                )
-            }
+        let model = self.protocol.plant;
+        let (params, chain, note) = match &self.design {
+            DesignSource::TrueModel => (*plant, model.chain(plant), DesignNote::TrueModel),
+            DesignSource::Given(p) => (**p, model.chain(p), DesignNote::Given),
+            DesignSource::AsGiven => (*plant, model.chain(plant), DesignNote::AsGiven),
+            DesignSource::Identified => identified(plant, model, self.protocol.seed)?,
         };
-        let chain = match (self.protocol.plant, &mut note) {
-            (PlantModel::Compliant(drive), DesignNote::Identified { modes, .. }) => {
-                let truth = compliant::Params {
-                    rigid: *plant,
-                    drive,
-                };
-                let estimate = compliance::identify_drive_on_sim(&truth, seed, &config)?;
-                *modes = Some((estimate.modes, ChainModel::compliant(&truth).modes()));
-                ChainModel::compliant(&estimate.design_model(&params, &drive))
-            }
-            (model, _) => model.chain(&params),
-        };
+        if note == DesignNote::AsGiven {
+            return Ok(Designed {
+                params,
+                chain,
+                controllers: self.controllers,
+                note,
+            });
+        }
         let controllers = self
             .controllers
             .designed_for(&params)
@@ -271,6 +238,82 @@ impl Setup {
         let table = run_plan(&self.plant, &plan, &self.protocol, progress)?;
         Ok((designed, table))
     }
+}
+
+/// An identified design: the model's parameters, the sampled-loop chain, the note.
+type Identified = (Params, ChainModel, DesignNote);
+
+/// Identified designs already computed, by `(plant, simulator, seed)` in JSON: identification
+/// is a pure function of them, and a design sweep asks for the same one once per design.
+static IDENTIFIED: std::sync::Mutex<Vec<(String, Identified)>> = std::sync::Mutex::new(Vec::new());
+
+/// At most this many identified designs are remembered (the oldest is dropped).
+const REMEMBERED: usize = 32;
+
+/// [`identify_design`], remembered ([`IDENTIFIED`]); the result is the same either way.
+fn identified(plant: &Params, model: PlantModel, seed: u64) -> Result<Identified, SetupError> {
+    let key = serde_json::to_string(&(plant, model, seed)).ok();
+    let known = |key: &str| -> Option<Identified> {
+        let cache = IDENTIFIED.lock().ok()?;
+        cache.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone())
+    };
+    if let Some(hit) = key.as_deref().and_then(known) {
+        return Ok(hit);
+    }
+    let found = identify_design(plant, model, seed)?;
+    if let (Some(key), Ok(mut cache)) = (key, IDENTIFIED.lock()) {
+        if cache.len() >= REMEMBERED {
+            cache.remove(0);
+        }
+        cache.push((key, found.clone()));
+    }
+    Ok(found)
+}
+
+/// Steps 1 and 3 with an identified design: the model identified on the simulated plant
+/// through the `Hardware` trait, and the chain (on the compliant drive, with its drive
+/// identified too).
+fn identify_design(plant: &Params, model: PlantModel, seed: u64) -> Result<Identified, SetupError> {
+    let config = identify::Config::for_plant(plant);
+    let id = match model {
+        PlantModel::Rigid => identify::run_on_sim(plant, seed, &config, None)?,
+        PlantModel::Compliant(drive) => identify::run_on_compliant_sim(
+            &compliant::Params {
+                rigid: *plant,
+                drive,
+            },
+            seed,
+            &config,
+            None,
+        )?,
+    };
+    let params = id.model.to_params(plant).map_err(IdentifyError::Model)?;
+    let inertia = id.model.inertia;
+    Ok(match model {
+        PlantModel::Rigid => (
+            params,
+            model.chain(&params),
+            DesignNote::Identified {
+                inertia,
+                modes: None,
+            },
+        ),
+        PlantModel::Compliant(drive) => {
+            let truth = compliant::Params {
+                rigid: *plant,
+                drive,
+            };
+            let estimate = compliance::identify_drive_on_sim(&truth, seed, &config)?;
+            (
+                params,
+                ChainModel::compliant(&estimate.design_model(&params, &drive)),
+                DesignNote::Identified {
+                    inertia,
+                    modes: Some((estimate.modes, ChainModel::compliant(&truth).modes())),
+                },
+            )
+        }
+    })
 }
 
 #[cfg(test)]
@@ -348,6 +391,25 @@ mod tests {
         .plan(&designed)
         .unwrap();
         assert_eq!(pinned, tuned);
+    }
+
+    #[test]
+    fn a_remembered_identification_is_the_identification() {
+        for model in DEFAULT_PLANTS {
+            let setup = small().on(model);
+            let first = setup.design().unwrap();
+            let again = setup.design().unwrap();
+            let fresh = identify_design(&setup.plant, model, setup.protocol.seed).unwrap();
+            assert_eq!((first.params, first.chain, first.note.clone()), fresh);
+            assert_eq!(again, first);
+        }
+        // Another plant is another identification.
+        let mut other = small();
+        other.plant.inertia = 1.8;
+        let heavier = other.design().unwrap();
+        let fresh = identify_design(&other.plant, PlantModel::Rigid, 1).unwrap();
+        assert_eq!(heavier.params, fresh.0);
+        assert!((heavier.params.inertia / 1.8 - 1.0).abs() < 0.05);
     }
 
     #[test]
