@@ -127,12 +127,13 @@ def rows_of(sweep: Any) -> List[Dict[str, Any]]:
 class _SweepModule(types.ModuleType):
     """This module, callable as :func:`pytwinworm.design_sweep.sweep`."""
 
-    def __call__(self, designs: Any, **kwargs: Any) -> Any:
+    def __call__(self, designs: Any, *, executor: Any = None, progress: Any = True,
+                 **table_options: Any) -> Any:
         """Runs a design sweep: :func:`pytwinworm.design_sweep.sweep` (Table 1 per design,
         a tidy DataFrame), e.g. ``tw.sweep(tw.grid({"pdf.pole": [40, 60]}), executor=pool)``."""
         from .design_sweep import sweep
 
-        return sweep(designs, **kwargs)
+        return sweep(designs, executor=executor, progress=progress, **table_options)
 
 
 sys.modules[__name__].__class__ = _SweepModule
