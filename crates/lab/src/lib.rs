@@ -4,6 +4,8 @@
 //! `twinworm-control` on the simulator of `twinworm-plant` to answer a question, and needs
 //! `std` to do it.
 //!
+//! - [`defaults`]: the one default Table 1 run and design rule of the CLI and Python;
+//! - [`design`]: design sweeps, Table 1 per design of named parameters, in parallel;
 //! - [`experiment`]: the paper's Table 1 (position classes, repeated moves, statistics, PDF
 //!   tuned at one position), each move run by the one protocol of `twinworm_control::sim::Move`;
 //! - [`identify`]: system identification through the `Hardware` trait (inertia, friction
@@ -26,6 +28,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod defaults;
+pub mod design;
 pub mod experiment;
 pub mod identify;
 pub mod limits;
