@@ -81,7 +81,15 @@ impl<F: Real, const M: usize> Output<F, M> {
     pub fn with_active(variable: Variable<F, M>, active: &[bool; M]) -> Self {
         let terms = variable.terms();
         Self {
-            centroids: terms.map(|t| t.centroid()),
+            // A term wholly outside the universe has no centroid in it: NaN marks it, and
+            // `weighted` leaves it out.
+            centroids: terms.map(|t| {
+                if t.d() < variable.lo() || t.a() > variable.hi() {
+                    F::nan()
+                } else {
+                    t.centroid()
+                }
+            }),
             segments: Segments::new(variable.lo(), variable.hi(), terms, active, true),
             variable,
         }
@@ -156,7 +164,9 @@ impl<F: Real, const M: usize> Output<F, M> {
     }
 
     /// The weighted average of the term centroids, `Σ h_k c_k / Σ h_k`, clamped into the
-    /// universe; `None` if no level is positive.
+    /// universe, over the terms that reach into the universe; `None` if none of them has a
+    /// positive level (a rule whose consequent lies wholly outside the universe fires
+    /// nothing).
     pub fn weighted_average(&self, levels: &[F; M]) -> Option<F> {
         self.weighted(&levels.map(clamp01))
     }
@@ -164,6 +174,11 @@ impl<F: Real, const M: usize> Output<F, M> {
     fn weighted(&self, levels: &[F; M]) -> Option<F> {
         let (mut sum, mut moment) = (F::zero(), F::zero());
         for (&h, &c) in levels.iter().zip(&self.centroids) {
+            // Terms that did not fire, or lie outside the universe, add nothing (and never
+            // `0 · ∞`).
+            if h.partial_cmp(&F::zero()) != Some(core::cmp::Ordering::Greater) || c.is_nan() {
+                continue;
+            }
             sum = sum + h;
             moment = moment + h * c;
         }
@@ -268,6 +283,31 @@ mod tests {
         let o = Output::new(v);
         assert_eq!(o.centroid(&[1.0, 0.0]), Some(0.25));
         assert_eq!(o.sampled_centroid(&[1.0, 0.0], 4), Some(0.25));
+    }
+
+    /// A consequent wholly outside the universe, beside an unused term with a far foot:
+    /// no method may return NaN (`0 · -∞` in the weighted average) or the universe's edge.
+    #[test]
+    fn consequent_outside_the_universe_fires_nothing() {
+        let v = Variable::new(
+            0.0,
+            1.0,
+            [
+                Term::triangle(2.0, 3.0, 4.0).unwrap(),
+                Term::trapezoid(-1e200, 0.5, 0.9, 1.0).unwrap(),
+            ],
+        )
+        .unwrap();
+        let o = Output::<f64, 2>::new(v);
+        for m in [
+            Defuzzifier::Centroid,
+            Defuzzifier::Sampled { points: 101 },
+            Defuzzifier::WeightedAverage,
+        ] {
+            assert_eq!(o.defuzzify(&[0.7, 0.0], m), None, "{m:?}");
+        }
+        let y: f64 = o.weighted_average(&[0.7, 0.5]).unwrap();
+        assert!(y.is_finite() && (0.0..=1.0).contains(&y), "{y}");
     }
 
     #[test]

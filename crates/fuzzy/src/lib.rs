@@ -88,6 +88,7 @@
 mod centroid;
 pub mod defuzz;
 pub mod engine;
+pub mod fis;
 mod mamdani1;
 mod mamdani2;
 mod mamdani_n;

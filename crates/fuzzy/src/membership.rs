@@ -327,11 +327,22 @@ impl<F: Real> Term<F> {
         let (ap, xp) = (c - b, (b + c) * half);
         let (af, xf) = ((d - c) * half, c + (d - c) * third);
         let area = ar + ap + af;
-        if area > F::zero() {
-            (ar * xr + ap * xp + af * xf) / area
-        } else {
-            b
+        if area.partial_cmp(&F::zero()) != Some(core::cmp::Ordering::Greater) {
+            return b;
         }
+        let direct = (ar * xr + ap * xp + af * xf) / area;
+        if direct.is_finite() {
+            return direct;
+        }
+        // Far feet (|a| near 1e200) overflow the products: the same sums in coordinates
+        // relative to `a`, scaled by the (finite) support `d − a`.
+        let s = d - a;
+        let (u, v, w) = ((b - a) / s, (c - a) / s, F::one());
+        let (ar, xr) = (u * half, u * (F::one() - third));
+        let (ap, xp) = (v - u, (u + v) * half);
+        let (af, xf) = ((w - v) * half, v + (w - v) * third);
+        let t = (ar * xr + ap * xp + af * xf) / (ar + ap + af);
+        a + s * t
     }
 
     /// The membership of `x`, in `[0, 1]`: exactly `1` on `[b, c]`, `0` for NaN and outside
@@ -580,6 +591,18 @@ mod tests {
         let want: f64 = (0.5 * (2.0 / 3.0) + 1.5 + (2.0 + 2.0 / 3.0)) / 2.5;
         assert!((trap.centroid() - want).abs() < 1e-15);
         assert_eq!(Term::triangle(0.3, 0.3, 0.3).unwrap().centroid(), 0.3);
+    }
+
+    /// A far foot overflows `area · x` of the direct sums; the centroid stays finite: for
+    /// the triangle (-1e200, 0, 1) it is (a + b + c)/3 = -1e200/3 to rounding.
+    #[test]
+    fn centroid_of_a_far_foot_is_finite() {
+        let t = Term::<f64>::triangle(-1e200, 0.0, 1.0).unwrap();
+        let c = t.centroid();
+        assert!(c.is_finite(), "{c}");
+        assert!((c / (-1e200 / 3.0) - 1.0).abs() < 1e-12, "{c}");
+        let far = Term::<f64>::trapezoid(-1e200, 0.5, 0.9, 1.0).unwrap();
+        assert!(far.centroid().is_finite());
     }
 
     fn ordered(n: usize) -> impl Strategy<Value = Vec<f64>> {

@@ -3,6 +3,7 @@
 use crate::convert::{
     array, contiguous, number, sequence, shape_of, string, to_array, value_error,
 };
+use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use twinworm_fuzzy::paper;
@@ -149,12 +150,19 @@ impl PyMamdani {
                 )));
             }
         }
-        let data: Vec<_> = arrays.iter().map(contiguous).collect();
+        // Sizes are checked and buffers reserved fallibly before anything is copied: a huge
+        // broadcast view (zero strides, no memory of its own) raises MemoryError instead of
+        // aborting the interpreter.
+        let len = elements(&shape)?;
+        let data = arrays
+            .iter()
+            .map(|a| contiguous_within(a, len))
+            .collect::<PyResult<Vec<_>>>()?;
         let columns: Vec<&[f64]> = data.iter().map(|c| c.as_ref()).collect();
-        let len = columns.first().map_or(0, |c| c.len());
+        let mut out = reserve(len)?;
+        out.resize(len, 0.0);
         let system = &self.system;
         let out = py.detach(|| {
-            let mut out = vec![0.0; len];
             system.evaluate_columns(&columns, &mut out);
             out
         });
@@ -494,4 +502,37 @@ pub fn reference_paper_two_input(error: f64, velocity: f64) -> Option<f64> {
 #[pyfunction]
 pub fn reference_paper_one_input(error: f64) -> Option<f64> {
     paper::one_input::<f64>().evaluate(error)
+}
+
+/// The number of elements of `shape`; `MemoryError` if it (or its size in bytes) overflows.
+pub(crate) fn elements(shape: &[usize]) -> PyResult<usize> {
+    shape
+        .iter()
+        .try_fold(1usize, |n, &d| n.checked_mul(d))
+        .filter(|n| n.checked_mul(8).is_some_and(|b| b <= isize::MAX as usize))
+        .ok_or_else(|| {
+            PyMemoryError::new_err(format!("arrays of shape {shape:?} do not fit in memory"))
+        })
+}
+
+/// An empty vector with room for `len` numbers, reserved fallibly (`MemoryError`).
+pub(crate) fn reserve(len: usize) -> PyResult<Vec<f64>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)
+        .map_err(|_| PyMemoryError::new_err(format!("cannot allocate {len} float64 values")))?;
+    Ok(v)
+}
+
+/// The array's values as one slice: borrowed if contiguous, else copied into a buffer
+/// reserved fallibly.
+pub(crate) fn contiguous_within<'a>(
+    a: &'a numpy::PyArrayLikeDyn<'_, f64, numpy::AllowTypeChange>,
+    len: usize,
+) -> PyResult<std::borrow::Cow<'a, [f64]>> {
+    if numpy::PyUntypedArrayMethods::is_c_contiguous(&***a) {
+        return Ok(contiguous(a));
+    }
+    let mut v = reserve(len)?;
+    v.extend(a.as_array().iter().copied());
+    Ok(std::borrow::Cow::Owned(v))
 }

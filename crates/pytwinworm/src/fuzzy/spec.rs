@@ -53,12 +53,16 @@ pub struct SystemSpec {
     pub config: Config<f64>,
 }
 
-/// Parses `"centroid"`, `"centroid:N"` (N ≥ 2 samples) or `"weighted_average"`.
+/// Most sample points a sampled centroid (`"centroid:N"`) may use: one evaluation costs `N`
+/// memberships per output term, so larger `N` would make `evaluate` run for minutes.
+pub const MAX_SAMPLES: u32 = 1_000_000;
+
+/// Parses `"centroid"`, `"centroid:N"` (`2 <= N <=` [`MAX_SAMPLES`]) or `"weighted_average"`.
 pub fn parse_defuzzifier(s: &str) -> Result<Defuzzifier, String> {
     let bad = || {
         format!(
-            "defuzzifier: expected \"centroid\", \"centroid:N\" (N >= 2 samples) or \
-             \"weighted_average\", got {s:?}"
+            "defuzzifier: expected \"centroid\", \"centroid:N\" (2 <= N <= {MAX_SAMPLES} \
+             samples) or \"weighted_average\", got {s:?}"
         )
     };
     match s {
@@ -67,7 +71,10 @@ pub fn parse_defuzzifier(s: &str) -> Result<Defuzzifier, String> {
         _ => {
             let n = s.strip_prefix("centroid:").ok_or_else(bad)?;
             match n.parse::<u32>() {
-                Ok(points) if points >= 2 && n.bytes().all(|b| b.is_ascii_digit()) => {
+                Ok(points)
+                    if (2..=MAX_SAMPLES).contains(&points)
+                        && n.bytes().all(|b| b.is_ascii_digit()) =>
+                {
                     Ok(Defuzzifier::Sampled { points })
                 }
                 _ => Err(bad()),

@@ -1,0 +1,491 @@
+//! Membership shapes of a general system: every piecewise-linear one evaluated in closed form,
+//! and the smooth ones.
+//!
+//! | shape | parameters | `μ(x)` (before the height `h`) |
+//! |---|---|---|
+//! | triangle | `a ≤ b ≤ c` | `(x − a)/(b − a)` on `[a, b)`, `1` at `b`, `(c − x)/(c − b)` on `(b, c]` |
+//! | trapezoid | `a ≤ b ≤ c ≤ d` | rises on `[a, b)`, `1` on `[b, c]`, falls on `(c, d]` |
+//! | rectangle | `s ≤ e` | `1` on `[s, e]` |
+//! | ramp | `s ≠ e` | `0` before `s`, linear to `1` at `e`, `1` beyond (falling if `e < s`) |
+//! | points | `(xᵢ, yᵢ)`, `xᵢ` ascending | linear between points, `y₀`/`yₙ` outside |
+//! | singleton | `x₀` | `1` at `x₀` only (a Mamdani output of singletons is a weighted average) |
+//! | Gaussian | `m, σ > 0` | `exp(−(x − m)²/(2σ²))` |
+//! | two-sided Gaussian | `m₁, σ₁, m₂, σ₂` | left half of one Gaussian below `m₁`, `1` between, right half of the other above `m₂` |
+//! | bell | `c, w ≠ 0, s` | `1/(1 + |(x − c)/w|^{2s})` |
+//! | sigmoid | `i, s` | `1/(1 + exp(−s(x − i)))` |
+//! | sigmoid difference | `l, r₁, r₂, r` | `|sig(l, r₁) − sig(r, r₂)|` |
+//! | sigmoid product | `l, r₁, r₂, r` | `sig(l, r₁)·sig(r, r₂)` |
+//! | S | `s < e` | `0`, `2((x − s)/(e − s))²` up to the middle, `1 − 2((x − e)/(e − s))²`, `1` |
+//! | Z | `s < e` | `1 − S(x)` |
+//! | Pi | `a ≤ b ≤ c ≤ d` | `S_{a,b}(x)·Z_{c,d}(x)` |
+//! | cosine | `c, w > 0` | `(1 + cos(2π(x − c)/w))/2` on `[c − w/2, c + w/2]` |
+//! | spike | `c, w > 0` | `exp(−|10(x − c)/w|)` |
+//! | concave | `i, e` | `(e − i)/(2e − i − x)` below `e` if `i ≤ e`, mirrored if `i > e`, `1` elsewhere |
+//! | binary | `s`, direction | `1` on `x ≥ s` (or `x ≤ s`) |
+//! | semi-ellipse | `s < e` | `√(r² − (x − c)²)/r` on `[s, e]`, `r = (e − s)/2`, `c = s + r` |
+//! | arc | `s ≠ e` | a quarter circle from `0` at `s` to `1` at `e`, `1` beyond |
+//! | constant, linear | `k`; `cᵢ…, k` | Takagi–Sugeno outputs: `k`, `Σ cᵢ xᵢ + k` |
+//!
+//! Every shape is `0` for a NaN input. The *kinks* of a shape are where it (or a derivative)
+//! jumps, or where it peaks: between two consecutive kinks a piecewise-linear shape is one
+//! straight line and a smooth one is smooth (and, except for the sigmoid difference and
+//! product, monotone), which is what the integration of an output set relies on.
+
+use super::Float;
+use crate::real::{Real, clamp01, max};
+
+/// A membership shape; see the [module documentation](self) for the formulas.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape<F> {
+    /// Triangle `(a, b, c)`.
+    Triangle(F, F, F),
+    /// Trapezoid `(a, b, c, d)`.
+    Trapezoid(F, F, F, F),
+    /// Rectangle `(start, end)`.
+    Rectangle(F, F),
+    /// Ramp `(start, end)`.
+    Ramp(F, F),
+    /// Points `(x, y)`: `len` pairs from pair index `first` of [`super::Fis::points`].
+    Points {
+        /// Index of the first pair.
+        first: u32,
+        /// Number of pairs (at least 1).
+        len: u32,
+    },
+    /// Singleton at `x₀`.
+    Singleton(F),
+    /// Gaussian `(mean, σ)`.
+    Gaussian(F, F),
+    /// Two-sided Gaussian `(m₁, σ₁, m₂, σ₂)`.
+    Gaussian2(F, F, F, F),
+    /// Generalised bell `(center, width, slope)`.
+    Bell(F, F, F),
+    /// Sigmoid `(inflection, slope)`.
+    Sigmoid(F, F),
+    /// Difference of sigmoids `(left, rising, falling, right)`.
+    SigmoidDifference(F, F, F, F),
+    /// Product of sigmoids `(left, rising, falling, right)`.
+    SigmoidProduct(F, F, F, F),
+    /// S shape `(start, end)`.
+    SShape(F, F),
+    /// Z shape `(start, end)`.
+    ZShape(F, F),
+    /// Pi shape `(a, b, c, d)`.
+    PiShape(F, F, F, F),
+    /// Cosine `(center, width)`.
+    Cosine(F, F),
+    /// Spike `(center, width)`.
+    Spike(F, F),
+    /// Concave `(inflection, end)`.
+    Concave(F, F),
+    /// Binary step at `start`, `1` on the side `x ≥ start` if `rising`, else `x ≤ start`.
+    Binary {
+        /// Where the step is.
+        start: F,
+        /// Which side is `1`.
+        rising: bool,
+    },
+    /// Semi-ellipse `(start, end)`.
+    SemiEllipse(F, F),
+    /// Arc `(start, end)`.
+    Arc(F, F),
+    /// Takagi–Sugeno constant output `k`.
+    Constant(F),
+    /// Takagi–Sugeno linear output: `len` coefficients from index `first` of
+    /// [`super::Fis::params`], one per input and then the constant.
+    Linear {
+        /// Index of the first coefficient.
+        first: u32,
+        /// Number of coefficients (inputs + 1).
+        len: u32,
+    },
+}
+
+/// A term of a general system: a shape scaled by a height (`1` unless the file says
+/// otherwise).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FisTerm<F> {
+    /// The shape.
+    pub shape: Shape<F>,
+    /// Its height, in `[0, 1]`.
+    pub height: F,
+}
+
+/// `1/(1 + exp(−s(x − i)))`.
+fn sigmoid<F: Float>(x: F, i: F, s: F) -> F {
+    F::one() / (F::one() + (-(s * (x - i))).exp())
+}
+
+fn s_shape<F: Float>(x: F, s: F, e: F) -> F {
+    let two = F::of(2.0);
+    if x <= s {
+        F::zero()
+    } else if x <= (s + e) * F::of(0.5) {
+        let t = (x - s) / (e - s);
+        two * t * t
+    } else if x < e {
+        let t = (x - e) / (e - s);
+        F::one() - two * t * t
+    } else {
+        F::one()
+    }
+}
+
+fn gaussian<F: Float>(x: F, m: F, sd: F) -> F {
+    let d = x - m;
+    (-(d * d) / (F::of(2.0) * sd * sd)).exp()
+}
+
+/// The line through `(x0, y0)`, `(x1, y1)` at `x` (`y0` for a vertical pair).
+fn lerp<F: Real>(x: F, x0: F, y0: F, x1: F, y1: F) -> F {
+    if x1 > x0 {
+        y0 + (y1 - y0) * ((x - x0) / (x1 - x0))
+    } else {
+        y0
+    }
+}
+
+impl<F: Float> FisTerm<F> {
+    /// Whether the shape is piecewise linear (exactly integrable in closed form).
+    pub fn is_linear(&self) -> bool {
+        matches!(
+            self.shape,
+            Shape::Triangle(..)
+                | Shape::Trapezoid(..)
+                | Shape::Rectangle(..)
+                | Shape::Ramp(..)
+                | Shape::Points { .. }
+                | Shape::Singleton(_)
+                | Shape::Binary { .. }
+        )
+    }
+
+    /// The membership of `x` (`0` for NaN), `inputs` being the system's inputs (only
+    /// [`Shape::Linear`] reads them) and `points`/`params` the system's tables.
+    pub fn membership(&self, x: F, points: &[[F; 2]], params: &[F], inputs: &[F]) -> F {
+        if x.is_nan() {
+            return F::zero();
+        }
+        let mu = self.base(x, x, points, params, inputs);
+        if mu.is_nan() {
+            F::zero()
+        } else {
+            self.height * mu
+        }
+    }
+
+    /// The formula of the piece of the shape that contains `at`, evaluated at `x` (for a
+    /// piecewise-linear shape the straight line of that piece, for a smooth one `μ(x)`),
+    /// height included. Used to take one-sided limits at the kinks.
+    pub(crate) fn branch(&self, x: F, at: F, points: &[[F; 2]], params: &[F]) -> F {
+        let mu = self.base(x, at, points, params, &[]);
+        if mu.is_nan() {
+            F::zero()
+        } else {
+            self.height * mu
+        }
+    }
+
+    fn base(&self, x: F, at: F, points: &[[F; 2]], params: &[F], inputs: &[F]) -> F {
+        let (zero, one, half) = (F::zero(), F::one(), F::of(0.5));
+        match self.shape {
+            Shape::Triangle(a, b, c) => {
+                if at < a || at > c {
+                    zero
+                } else if at == b {
+                    one
+                } else if at < b {
+                    (x - a) / (b - a)
+                } else {
+                    (c - x) / (c - b)
+                }
+            }
+            Shape::Trapezoid(a, b, c, d) => {
+                if at < a || at > d {
+                    zero
+                } else if at >= b && at <= c {
+                    one
+                } else if at < b {
+                    (x - a) / (b - a)
+                } else {
+                    (d - x) / (d - c)
+                }
+            }
+            Shape::Rectangle(s, e) => {
+                if at >= s && at <= e {
+                    one
+                } else {
+                    zero
+                }
+            }
+            Shape::Ramp(s, e) => {
+                if s < e {
+                    if at <= s {
+                        zero
+                    } else if at >= e {
+                        one
+                    } else {
+                        (x - s) / (e - s)
+                    }
+                } else if e < s {
+                    if at >= s {
+                        zero
+                    } else if at <= e {
+                        one
+                    } else {
+                        (s - x) / (s - e)
+                    }
+                } else {
+                    zero
+                }
+            }
+            Shape::Points { first, len } => {
+                let start = first as usize;
+                let pts = points
+                    .get(start..start.saturating_add(len as usize))
+                    .unwrap_or(&[]);
+                points_value(pts, x, at)
+            }
+            Shape::Singleton(x0) => {
+                if at == x0 {
+                    one
+                } else {
+                    zero
+                }
+            }
+            Shape::Gaussian(m, sd) => gaussian(x, m, sd),
+            Shape::Gaussian2(m1, s1, m2, s2) => {
+                let a = if x < m1 { gaussian(x, m1, s1) } else { one };
+                let b = if x > m2 { gaussian(x, m2, s2) } else { one };
+                a * b
+            }
+            Shape::Bell(c, w, s) => one / (one + ((x - c) / w).abs().powf(F::of(2.0) * s)),
+            Shape::Sigmoid(i, s) => sigmoid(x, i, s),
+            Shape::SigmoidDifference(l, r1, r2, r) => (sigmoid(x, l, r1) - sigmoid(x, r, r2)).abs(),
+            Shape::SigmoidProduct(l, r1, r2, r) => sigmoid(x, l, r1) * sigmoid(x, r, r2),
+            Shape::SShape(s, e) => s_shape(x, s, e),
+            Shape::ZShape(s, e) => one - s_shape(x, s, e),
+            Shape::PiShape(a, b, c, d) => s_shape(x, a, b) * (one - s_shape(x, c, d)),
+            Shape::Cosine(c, w) => {
+                if x >= c - half * w && x <= c + half * w {
+                    let pi = F::of(core::f64::consts::PI);
+                    half * (one + (F::of(2.0) / w * pi * (x - c)).cos())
+                } else {
+                    zero
+                }
+            }
+            Shape::Spike(c, w) => (-(F::of(10.0) / w * (x - c)).abs()).exp(),
+            Shape::Concave(i, e) => {
+                if i <= e && x < e {
+                    (e - i) / (F::of(2.0) * e - i - x)
+                } else if i >= e && x > e {
+                    (i - e) / (i - F::of(2.0) * e + x)
+                } else {
+                    one
+                }
+            }
+            Shape::Binary { start, rising } => {
+                if (rising && at >= start) || (!rising && at <= start) {
+                    one
+                } else {
+                    zero
+                }
+            }
+            Shape::SemiEllipse(s, e) => {
+                let r = (e - s) * half;
+                let c = s + r;
+                if x >= s && x <= e {
+                    let d = x - c;
+                    max(zero, r * r - d * d).sqrt() / r
+                } else {
+                    zero
+                }
+            }
+            Shape::Arc(s, e) => {
+                let r = e - s;
+                let c = s + r;
+                let inside = if s < e {
+                    x >= s && x <= c
+                } else {
+                    x >= c && x <= s
+                };
+                if inside {
+                    let d = x - c;
+                    max(zero, r * r - d * d).sqrt() / r.abs()
+                } else if (s > e && x < e) || (s < e && x > e) {
+                    one
+                } else {
+                    zero
+                }
+            }
+            Shape::Constant(k) => k,
+            Shape::Linear { first, len } => {
+                let start = first as usize;
+                let c = params
+                    .get(start..start.saturating_add(len as usize))
+                    .unwrap_or(&[]);
+                let (coefs, constant) = match c.split_last() {
+                    Some((k, rest)) if rest.len() == inputs.len() => (rest, *k),
+                    _ => (c, zero),
+                };
+                coefs
+                    .iter()
+                    .zip(inputs)
+                    .fold(zero, |s, (&ci, &xi)| s + ci * xi)
+                    + constant
+            }
+        }
+    }
+
+    /// Calls `f` with every kink of the shape (see the module documentation), in no
+    /// particular order.
+    pub fn kinks(&self, points: &[[F; 2]], mut f: impl FnMut(F)) {
+        let half = F::of(0.5);
+        match self.shape {
+            Shape::Triangle(a, b, c) => [a, b, c].into_iter().for_each(f),
+            Shape::Trapezoid(a, b, c, d) | Shape::PiShape(a, b, c, d) => {
+                [a, b, c, d].into_iter().for_each(&mut f);
+                if matches!(self.shape, Shape::PiShape(..)) {
+                    f((a + b) * half);
+                    f((c + d) * half);
+                }
+            }
+            Shape::Rectangle(s, e)
+            | Shape::Ramp(s, e)
+            | Shape::SemiEllipse(s, e)
+            | Shape::Arc(s, e)
+            | Shape::Concave(s, e) => {
+                f(s);
+                f(e);
+                if matches!(self.shape, Shape::SemiEllipse(..)) {
+                    f((s + e) * half);
+                }
+            }
+            Shape::SShape(s, e) | Shape::ZShape(s, e) => {
+                f(s);
+                f((s + e) * half);
+                f(e);
+            }
+            Shape::Points { first, len } => {
+                let start = first as usize;
+                for p in points
+                    .get(start..start.saturating_add(len as usize))
+                    .unwrap_or(&[])
+                {
+                    f(p[0]);
+                }
+            }
+            Shape::Singleton(x)
+            | Shape::Gaussian(x, _)
+            | Shape::Bell(x, _, _)
+            | Shape::Sigmoid(x, _)
+            | Shape::Spike(x, _) => f(x),
+            Shape::Binary { start, .. } => f(start),
+            Shape::Gaussian2(m1, _, m2, _) => {
+                f(m1);
+                f(m2);
+            }
+            Shape::SigmoidDifference(l, _, _, r) | Shape::SigmoidProduct(l, _, _, r) => {
+                f(l);
+                f((l + r) * half);
+                f(r);
+            }
+            Shape::Cosine(c, w) => {
+                f(c - half * w);
+                f(c);
+                f(c + half * w);
+            }
+            Shape::Constant(_) | Shape::Linear { .. } => {}
+        }
+    }
+
+    /// The value of a [`Shape::Constant`], or the linear output at `inputs`; `None` for
+    /// other shapes.
+    pub fn sugeno_value(&self, params: &[F], inputs: &[F]) -> Option<F> {
+        match self.shape {
+            Shape::Constant(_) | Shape::Linear { .. } => {
+                Some(self.base(F::zero(), F::zero(), &[], params, inputs))
+            }
+            _ => None,
+        }
+    }
+
+    /// The centroid of the whole shape as a number, only for a singleton (where it is its
+    /// position); every other shape is integrated over the universe.
+    pub(crate) fn singleton_at(&self) -> Option<F> {
+        match self.shape {
+            Shape::Singleton(x) => Some(x),
+            _ => None,
+        }
+    }
+}
+
+/// Linear interpolation through `pts` (ascending `x`), on the piece that contains `at`; the
+/// first/last `y` outside.
+fn points_value<F: Real>(pts: &[[F; 2]], x: F, at: F) -> F {
+    let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
+        return F::zero();
+    };
+    if at <= first[0] {
+        return clamp01(first[1]);
+    }
+    if at >= last[0] {
+        return clamp01(last[1]);
+    }
+    // The segment whose x range contains `at` (the first one when `at` is a vertex).
+    for w in pts.windows(2) {
+        if let [p, q] = w
+            && at >= p[0]
+            && at <= q[0]
+        {
+            return clamp01(lerp(x, p[0], p[1], q[0], q[1]));
+        }
+    }
+    F::zero()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t(shape: Shape<f64>) -> FisTerm<f64> {
+        FisTerm { shape, height: 1.0 }
+    }
+
+    #[test]
+    fn piecewise_linear_values() {
+        let tri = t(Shape::Triangle(0.0, 1.0, 3.0));
+        assert_eq!(tri.membership(0.5, &[], &[], &[]), 0.5);
+        assert_eq!(tri.membership(1.0, &[], &[], &[]), 1.0);
+        assert_eq!(tri.membership(2.0, &[], &[], &[]), 0.5);
+        assert_eq!(tri.membership(f64::NAN, &[], &[], &[]), 0.0);
+        let ramp = t(Shape::Ramp(1.0, 0.0));
+        assert_eq!(ramp.membership(0.25, &[], &[], &[]), 0.75);
+        assert_eq!(ramp.membership(-1.0, &[], &[], &[]), 1.0);
+        let pts = [[0.0, 0.0], [1.0, 1.0], [2.0, 0.5]];
+        let p = t(Shape::Points { first: 0, len: 3 });
+        assert_eq!(p.membership(1.5, &pts, &[], &[]), 0.75);
+        assert_eq!(p.membership(5.0, &pts, &[], &[]), 0.5);
+        // One-sided limits at a rectangle's edge.
+        let r = t(Shape::Rectangle(1.0, 2.0));
+        assert_eq!(r.branch(1.0, 0.5, &[], &[]), 0.0);
+        assert_eq!(r.branch(1.0, 1.5, &[], &[]), 1.0);
+    }
+
+    #[test]
+    fn smooth_values_by_formula() {
+        let g = t(Shape::Gaussian(1.0, 0.5));
+        assert_eq!(g.membership(1.0, &[], &[], &[]), 1.0);
+        assert!((g.membership(1.5, &[], &[], &[]) - (-0.5f64).exp()).abs() < 1e-16);
+        let b = t(Shape::Bell(0.0, 2.0, 1.0));
+        assert!((b.membership(2.0, &[], &[], &[]) - 0.5).abs() < 1e-16);
+        let s = t(Shape::SShape(0.0, 1.0));
+        assert_eq!(s.membership(0.25, &[], &[], &[]), 0.125);
+        assert_eq!(s.membership(0.75, &[], &[], &[]), 0.875);
+        let c = t(Shape::Cosine(0.0, 2.0));
+        assert!((c.membership(0.5, &[], &[], &[]) - 0.5).abs() < 1e-15);
+        let lin = t(Shape::Linear { first: 0, len: 3 });
+        assert_eq!(lin.sugeno_value(&[2.0, 3.0, 1.0], &[1.0, 10.0]), Some(33.0));
+        assert_eq!(g.sugeno_value(&[], &[]), None);
+    }
+}
