@@ -49,6 +49,9 @@ mod _pytwinworm {
     };
 
     #[pymodule_export]
+    use crate::fuzzy::file::{PyFuzzySystem, load_fuzzy};
+
+    #[pymodule_export]
     use crate::plant::{PyPlant, plant_serde_fields};
 
     #[pymodule_export]

@@ -21,13 +21,26 @@ centroid is the crate's own code, and :func:`paper_two_input` / :func:`paper_one
 
 from __future__ import annotations
 
+import os
 from typing import Optional
 
 from . import _pytwinworm as _native
 
 Mamdani = _native.Mamdani
+FuzzySystem = _native.FuzzySystem
 
-__all__ = ["Mamdani", "paper_one_input", "paper_two_input"]
+__all__ = ["FuzzySystem", "Mamdani", "load", "paper_one_input", "paper_two_input"]
+
+
+def load(path: "str | os.PathLike[str]") -> FuzzySystem:
+    """Reads a fuzzy system from a fuzzylite (``.fll``) file.
+
+    The system has any number of inputs and outputs; ``evaluate(*inputs)`` returns a tuple
+    with one value per output (``None`` where no rule fired), ``evaluate_many(*arrays)`` an
+    array with the outputs on a last axis (NaN where no rule fired), and ``save(path)``
+    writes it back. Errors name the file, line and column (``ValueError``).
+    """
+    return _native.load_fuzzy(os.fspath(path))
 
 
 def paper_two_input(

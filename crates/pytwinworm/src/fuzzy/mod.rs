@@ -4,10 +4,12 @@
 //! * [`parse`]: Python arguments to a description and back;
 //! * [`engine`]: the run-time-sized system over the `twinworm-fuzzy` engine;
 //! * [`system`]: which code evaluates a description (the paper's systems or the engine);
-//! * [`class`]: the `Mamdani` pyclass and the paper's constructors.
+//! * [`class`]: the `Mamdani` pyclass and the paper's constructors;
+//! * [`file`]: systems read from FLL files (`FuzzySystem`, `load`).
 
 pub mod class;
 pub mod engine;
+pub mod file;
 pub mod parse;
 pub mod spec;
 pub mod system;

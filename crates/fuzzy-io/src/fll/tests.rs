@@ -1,0 +1,106 @@
+use super::*;
+use crate::System;
+
+const TIPPER: &str = "\
+Engine: tipper
+# a comment
+InputVariable: service
+  enabled: true
+  range: 0.000 10.000
+  lock-range: true
+  term: poor Trapezoid 0.000 0.000 2.500 5.000
+  term: good Triangle 2.500 5.000 7.500
+  term: excellent Trapezoid 5.000 7.500 10.000 10.000
+OutputVariable: tip
+  enabled: true
+  range: 0.000 30.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid 100
+  default: nan
+  lock-previous: false
+  term: cheap Triangle 0.000 5.000 10.000
+  term: generous Triangle 20.000 25.000 30.000
+RuleBlock: r
+  enabled: true
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if service is poor then tip is cheap
+  rule: if service is very excellent then tip is generous with 0.5
+";
+
+#[test]
+fn reads_and_evaluates_a_small_system() {
+    let s = System::new(parse("t.fll", TIPPER).unwrap()).unwrap();
+    // service = 0: only `poor` fires at 1 → the whole `cheap` triangle, centroid 5.
+    let y = s.evaluate(&[0.0])[0].unwrap();
+    assert!((y - 5.0).abs() < 1e-12, "{y}");
+    // service = 10: very excellent = 1, weight 0.5 → `generous` clipped at 0.5; symmetric,
+    // centroid 25.
+    let y = s.evaluate(&[10.0])[0].unwrap();
+    assert!((y - 25.0).abs() < 1e-12, "{y}");
+    // service = 5: nothing the rules use fires.
+    assert_eq!(s.evaluate(&[5.0])[0], None);
+}
+
+#[test]
+fn errors_name_line_column_and_what_was_expected() {
+    let bad = TIPPER.replace(
+        "term: good Triangle 2.500 5.000 7.500",
+        "term: good Triangel 2.5 5 7.5",
+    );
+    let e = parse("t.fll", &bad).unwrap_err();
+    assert_eq!((e.line, e.column), (8, 14));
+    assert!(e.expected.starts_with("a term type"), "{e}");
+    let bad = TIPPER.replace("if service is poor then", "if service is pooor then");
+    let e = parse("t.fll", &bad).unwrap_err();
+    assert_eq!(e.line, 26);
+    assert_eq!(e.found, "`pooor`");
+    assert!(e.to_string().starts_with("t.fll:26:"), "{e}");
+    let bad = TIPPER.replace("range: 0.000 30.000", "range: 0.000 x");
+    assert_eq!(parse("t.fll", &bad).unwrap_err().line, 12);
+}
+
+#[test]
+fn malformed_text_never_panics() {
+    let mut seed = 0x1234_5678u64;
+    for _ in 0..2000 {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        let bytes = TIPPER.as_bytes();
+        let cut = (seed as usize) % bytes.len();
+        let junk = [
+            "(", ")", " and ", "term:", "is", "1e999", "-", "\n", "rule: if",
+        ];
+        let text = format!(
+            "{}{}{}",
+            String::from_utf8_lossy(&bytes[..cut]),
+            junk[(seed >> 20) as usize % junk.len()],
+            String::from_utf8_lossy(&bytes[cut..])
+        );
+        if let Ok(m) = parse("t.fll", &text)
+            && let Ok(s) = System::new(m)
+        {
+            let _ = s.evaluate(&[3.0]);
+        }
+    }
+}
+
+#[test]
+fn round_trip_gives_the_same_model_and_bits() {
+    let m = parse("t.fll", TIPPER).unwrap();
+    let text = write(&m).unwrap();
+    let again = parse("w.fll", &text).unwrap();
+    assert_eq!(m, again);
+    let (a, b) = (System::new(m).unwrap(), System::new(again).unwrap());
+    for i in 0..=100 {
+        let x = f64::from(i) / 10.0;
+        assert_eq!(
+            a.evaluate(&[x])[0].map(f64::to_bits),
+            b.evaluate(&[x])[0].map(f64::to_bits)
+        );
+    }
+}

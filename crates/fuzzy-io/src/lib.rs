@@ -1,0 +1,98 @@
+//! # twinworm-fuzzy-io
+//!
+//! Fuzzy systems from the files users already have, evaluated by the general engine of
+//! `twinworm-fuzzy` ([`twinworm_fuzzy::fis`]): MATLAB's Fuzzy Logic Toolbox (`.fis`,
+//! [`matlab`]), IEC 61131-7 FCL with the common jFuzzyLogic extensions (`.fcl`, [`fcl`]) and
+//! the fuzzylite language (`.fll`, [`fll`]); and back to text, or to a `no_std` Rust module
+//! ([`codegen`]).
+//!
+//! A file is read into a [`Model`] (names, variables, terms, rule blocks, rules as
+//! expression trees), which [`System::new`] checks and compiles into the engine's tables;
+//! [`System::fis`] borrows them as a [`Fis`], which evaluates without allocating. Writers
+//! turn a model back into text; reading what a writer wrote gives the same model.
+//!
+//! Errors name the file, the line and column, and what was expected ([`ParseError`]); no
+//! input makes a reader panic.
+
+pub mod fcl;
+pub mod fll;
+pub mod matlab;
+mod model;
+mod text;
+
+pub use model::{
+    BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, System,
+    SystemError, TermDef,
+};
+pub use text::ParseError;
+pub use twinworm_fuzzy::fis::{Fis, Hedge, Method, SNorm, Shape, TNorm};
+
+/// Reads a system from a file, choosing the format by its extension (`.fis`, `.fcl`, `.fll`).
+pub fn load(path: &std::path::Path) -> Result<System, LoadError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| LoadError::Io(path.display().to_string(), e))?;
+    let file = path.display().to_string();
+    let model = match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("fll") => fll::parse(&file, &text)?,
+        Some("fis") => matlab::parse(&file, &text)?,
+        Some("fcl") => fcl::parse(&file, &text)?,
+        _ => return Err(LoadError::Format(file)),
+    };
+    System::new(model).map_err(LoadError::System)
+}
+
+/// Why [`load`] failed.
+#[derive(Debug)]
+pub enum LoadError {
+    /// The file could not be read.
+    Io(String, std::io::Error),
+    /// The extension names no known format.
+    Format(String),
+    /// The text does not parse.
+    Parse(ParseError),
+    /// The system is inconsistent.
+    System(SystemError),
+}
+
+impl From<ParseError> for LoadError {
+    fn from(e: ParseError) -> Self {
+        Self::Parse(e)
+    }
+}
+
+impl std::fmt::Display for LoadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Io(p, e) => write!(f, "{p}: {e}"),
+            Self::Format(p) => write!(f, "{p}: unknown format (expected .fis, .fcl or .fll)"),
+            Self::Parse(e) => e.fmt(f),
+            Self::System(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+/// Writes `model` in the format named by `path`'s extension (`.fis`, `.fcl`, `.fll`); an error
+/// says what the format cannot express.
+pub fn to_text(model: &Model, path: &std::path::Path) -> Result<String, String> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("fll") => fll::write(model),
+        Some("fis") => matlab::write(model),
+        Some("fcl") => fcl::write(model),
+        _ => Err(format!(
+            "{}: unknown format (expected .fis, .fcl or .fll)",
+            path.display()
+        )),
+    }
+}

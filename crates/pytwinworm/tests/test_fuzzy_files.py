@@ -1,0 +1,136 @@
+"""Fuzzy systems from FLL files, checked against pyfuzzylite on its own example engines.
+
+The examples ship inside the installed ``pyfuzzylite`` package (``fuzzylite/examples``); they
+are read from there at test time and never copied. Every example twinworm accepts is
+evaluated by both engines at points inside the input ranges; pyfuzzylite integrates with the
+midpoint rule at ``RESOLUTION`` cells, whose error is at most one cell where the output set
+jumps (rectangles, binary steps) and far smaller elsewhere, so the tolerance is two cells of
+the output range.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+import pytwinworm as tw
+
+fl = pytest.importorskip("fuzzylite")
+
+RESOLUTION = 200_000
+POINTS = 40
+
+
+def examples() -> list[pathlib.Path]:
+    root = pathlib.Path(fl.__file__).parent / "examples"
+    return sorted(root.rglob("*.fll"))
+
+
+def reference(path: pathlib.Path, xs: np.ndarray) -> np.ndarray:
+    """pyfuzzylite's outputs at the rows of ``xs`` (NaN where no rule fired)."""
+    engine = fl.FllImporter().from_file(str(path))
+    for out in engine.output_variables:
+        if isinstance(out.defuzzifier, fl.IntegralDefuzzifier):
+            out.defuzzifier.resolution = RESOLUTION
+    rows = []
+    for x in xs:
+        for v, value in zip(engine.input_variables, x):
+            v.value = float(value)
+        engine.process()
+        rows.append([float(o.value) for o in engine.output_variables])
+    return np.array(rows)
+
+
+def test_pyfuzzylite_examples_agree():
+    files = examples()
+    assert len(files) >= 40, f"pyfuzzylite ships {len(files)} examples"
+    rng = np.random.default_rng(12)
+    accepted, agreeing, rejected, worst = [], [], {}, (0.0, "")
+    for path in files:
+        try:
+            system = tw.fuzzy.load(path)
+        except ValueError as e:
+            rejected[path.name] = str(e).split(": ", 1)[-1]
+            continue
+        accepted.append(path.name)
+        lo = np.array([r[0] for r in system.input_ranges])
+        hi = np.array([r[1] for r in system.input_ranges])
+        xs = lo + (hi - lo) * rng.uniform(0.02, 0.98, size=(POINTS, len(lo)))
+        ours = system.evaluate_many(*xs.T)
+        theirs = reference(path, xs)
+        width = np.array([r[1] - r[0] for r in system.output_ranges])
+        both_nan = np.isnan(ours) & np.isnan(theirs)
+        diff = np.where(both_nan, 0.0, np.abs(ours - theirs))
+        rel = np.nanmax(np.where(np.isnan(diff), np.inf, diff / width))
+        if rel > worst[0]:
+            worst = (float(rel), path.name)
+        if rel <= 2.0 / RESOLUTION:
+            agreeing.append(path.name)
+        else:
+            k = np.unravel_index(np.nanargmax(np.where(np.isnan(diff), np.inf, diff)), diff.shape)
+            print(f"{path.name}: x={xs[k[0]]} ours={ours[k]} theirs={theirs[k]}")
+    print(
+        f"\npyfuzzylite examples: {len(files)} read, {len(accepted)} accepted, "
+        f"{len(agreeing)} agreeing; largest difference {worst[0]:.3e} of the output range "
+        f"({worst[1]})"
+    )
+    for name, why in sorted(rejected.items()):
+        print(f"  not accepted: {name}: {why}")
+    assert sorted(agreeing) == sorted(accepted)
+    assert len(accepted) >= len(files) // 2
+
+
+def test_save_and_load_give_the_same_bits(tmp_path):
+    path = next(p for p in examples() if p.name == "all_terms.fll")
+    system = tw.fuzzy.load(path)
+    out = tmp_path / "copy.fll"
+    system.save(out)
+    again = tw.fuzzy.load(out)
+    x = np.linspace(0.0, 6.5, 301)
+    a, b = system.evaluate_many(x), again.evaluate_many(x)
+    assert np.array_equal(a.view(np.uint64), b.view(np.uint64))
+    assert again.to_fll() == system.to_fll()
+
+
+def test_errors_name_file_line_and_column(tmp_path):
+    bad = tmp_path / "bad.fll"
+    bad.write_text("Engine: e\nInputVariable: x\n  range: 0 1\n  term: a Triangel 0 0.5 1\n")
+    with pytest.raises(ValueError, match=r"bad\.fll:4:11: expected a term type"):
+        tw.fuzzy.load(bad)
+    with pytest.raises(OSError):
+        tw.fuzzy.load(tmp_path / "missing.fll")
+
+
+def test_sugeno_weighted_average_by_hand(tmp_path):
+    path = tmp_path / "s.fll"
+    path.write_text(
+        "Engine: s\n"
+        "InputVariable: x\n  range: 0 1\n"
+        "  term: low Triangle 0 0 1\n  term: high Triangle 0 1 1\n"
+        "OutputVariable: y\n  range: 0 100\n  aggregation: none\n"
+        "  defuzzifier: WeightedAverage TakagiSugeno\n  default: nan\n"
+        "  term: a Constant 10\n  term: b Linear 50 5\n"
+        "RuleBlock:\n  conjunction: none\n  disjunction: none\n  implication: none\n"
+        "  activation: General\n"
+        "  rule: if x is low then y is a\n  rule: if x is high then y is b\n"
+    )
+    s = tw.fuzzy.load(path)
+    # x = 0.2: degrees 0.8 and 0.2; b = 50·0.2 + 5 = 15 → (0.8·10 + 0.2·15)/1 = 11.
+    (y,) = s.evaluate(0.2)
+    assert math.isclose(y, 11.0, rel_tol=0, abs_tol=1e-12)
+
+
+def test_sampled_centroid_points_are_bounded():
+    with pytest.raises(ValueError, match="1000000"):
+        tw.fuzzy.paper_two_input(defuzzifier="centroid:4294967295")
+    assert tw.fuzzy.paper_two_input(defuzzifier="centroid:1000000").evaluate(0.5, 0.0) is not None
+
+
+def test_huge_broadcast_raises_memory_error():
+    m = tw.fuzzy.paper_two_input()
+    x = np.broadcast_to(0.3, (10**6, 10**6))
+    with pytest.raises(MemoryError):
+        m.evaluate_many(x, x)
