@@ -31,6 +31,8 @@ enum Command {
     Sweep(cmd::sweep::Args),
     /// Print the paper's fuzzy rule surfaces (one and two inputs) as tables.
     Surface,
+    /// Fuzzy systems from FIS, FCL and FLL files: eval, surface, convert, codegen.
+    Fuzzy(cmd::fuzzy::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Command::Inspect(args) => cmd::inspect::run(args),
         Command::Identify(args) => cmd::identify::run(args),
         Command::Sweep(args) => cmd::sweep::run(args),
+        Command::Fuzzy(args) => cmd::fuzzy::run(args),
         Command::Surface => {
             print!("{}", twinworm::surface::render_paper_surfaces());
             Ok(())

@@ -8,6 +8,7 @@ mod determinism;
 mod faults;
 mod firmware;
 mod fuzzy2_claims;
+mod fuzzy_files;
 mod golden;
 mod identify;
 mod pd_claims;

@@ -1,5 +1,6 @@
 //! The subcommands, one module each.
 
+pub mod fuzzy;
 pub mod identify;
 pub mod inspect;
 pub mod reproduce;

@@ -14,7 +14,9 @@
 //! Errors name the file, the line and column, and what was expected ([`ParseError`]); no
 //! input makes a reader panic.
 
+pub mod codegen;
 pub mod fcl;
+pub mod fixed;
 pub mod fll;
 pub mod matlab;
 mod model;

@@ -30,18 +30,17 @@ def examples() -> list[pathlib.Path]:
 
 
 def reference(path: pathlib.Path, xs: np.ndarray) -> np.ndarray:
-    """pyfuzzylite's outputs at the rows of ``xs`` (NaN where no rule fired)."""
+    """pyfuzzylite's outputs at the rows of ``xs`` (NaN where no rule fired), evaluated on
+    all rows at once."""
     engine = fl.FllImporter().from_file(str(path))
     for out in engine.output_variables:
         if isinstance(out.defuzzifier, fl.IntegralDefuzzifier):
             out.defuzzifier.resolution = RESOLUTION
-    rows = []
-    for x in xs:
-        for v, value in zip(engine.input_variables, x):
-            v.value = float(value)
-        engine.process()
-        rows.append([float(o.value) for o in engine.output_variables])
-    return np.array(rows)
+    for v, column in zip(engine.input_variables, xs.T):
+        v.value = column
+    engine.process()
+    columns = [np.broadcast_to(np.asarray(o.value, dtype=float), len(xs)) for o in engine.output_variables]
+    return np.stack(columns, axis=1)
 
 
 def test_pyfuzzylite_examples_agree():

@@ -1,0 +1,183 @@
+//! Fuzzy systems from files: the code `twinworm fuzzy codegen` generates is current, builds
+//! for the board (`thumbv7em-none-eabihf`, `no_std`) and evaluates to the same bits as the
+//! imported system on the host; and the imported paper system agrees with the built-in one.
+//!
+//! The generated modules in `fuzzy_files/` are compiled into this test crate as they are.
+
+use std::path::{Path, PathBuf};
+
+use twinworm_fuzzy_io::{System, codegen};
+
+#[rustfmt::skip]
+#[path = "fuzzy_files/paper.rs"]
+mod paper;
+#[rustfmt::skip]
+#[path = "fuzzy_files/tipper_fis.rs"]
+mod tipper_fis;
+#[rustfmt::skip]
+#[path = "fuzzy_files/gauss_fll.rs"]
+mod gauss_fll;
+
+fn dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzzy_files")
+}
+
+/// The three systems: the generated module's name, how to build it and its codegen title.
+fn systems() -> Vec<(&'static str, System, String)> {
+    let load = |f: &str| twinworm_fuzzy_io::load(&dir().join(f)).unwrap();
+    vec![
+        (
+            "paper.rs",
+            System::new(twinworm_fuzzy_io::fixed::paper_two_input()).unwrap(),
+            "The fuzzy system `paper_two_input`.".into(),
+        ),
+        (
+            "tipper_fis.rs",
+            load("tipper.fis"),
+            "The fuzzy system `tip`.".into(),
+        ),
+        (
+            "gauss_fll.rs",
+            load("gauss.fll"),
+            "The fuzzy system `gauss`.".into(),
+        ),
+    ]
+}
+
+fn squeeze(s: &str) -> String {
+    s.chars().filter(|c| !c.is_whitespace()).collect()
+}
+
+#[test]
+fn generated_modules_are_current() {
+    for (file, system, title) in systems() {
+        let want = codegen::rust(&system, &title);
+        let have = std::fs::read_to_string(dir().join(file)).unwrap();
+        // Layout aside (rustfmt may touch the files), the text is what codegen writes.
+        assert_eq!(
+            squeeze(&have),
+            squeeze(&want),
+            "{file}: run `twinworm fuzzy codegen` again"
+        );
+    }
+}
+
+/// A grid over the input ranges, edges and a little outside included.
+fn grid(ranges: &[(f64, f64)], n: usize) -> Vec<Vec<f64>> {
+    let mut points = vec![vec![]];
+    for &(lo, hi) in ranges {
+        let w = hi - lo;
+        points = points
+            .into_iter()
+            .flat_map(|p| {
+                (0..=n).map(move |k| {
+                    let mut q = p.clone();
+                    q.push(lo - 0.05 * w + 1.1 * w * k as f64 / n as f64);
+                    q
+                })
+            })
+            .collect();
+    }
+    points
+}
+
+fn bits(v: &[Option<f64>]) -> Vec<Option<u64>> {
+    v.iter().map(|y| y.map(f64::to_bits)).collect()
+}
+
+#[test]
+fn generated_modules_evaluate_to_the_host_bits() {
+    let s = systems();
+    let ranges = |s: &System| s.model().inputs.iter().map(|v| v.range).collect::<Vec<_>>();
+    let mut checked = 0;
+    for x in grid(&ranges(&s[0].1), 40) {
+        assert_eq!(
+            bits(&paper::evaluate(&[x[0], x[1]])),
+            bits(&s[0].1.evaluate(&x)),
+            "{x:?}"
+        );
+        checked += 1;
+    }
+    for x in grid(&ranges(&s[1].1), 40) {
+        assert_eq!(
+            bits(&tipper_fis::evaluate(&[x[0], x[1]])),
+            bits(&s[1].1.evaluate(&x)),
+            "{x:?}"
+        );
+        checked += 1;
+    }
+    for x in grid(&ranges(&s[2].1), 20) {
+        assert_eq!(
+            bits(&gauss_fll::evaluate(&[x[0], x[1]])),
+            bits(&s[2].1.evaluate(&x)),
+            "{x:?}"
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 2 * 41 * 41 + 21 * 21);
+}
+
+#[test]
+fn imported_paper_system_agrees_with_the_built_in_one() {
+    let imported = System::new(twinworm_fuzzy_io::fixed::paper_two_input()).unwrap();
+    let fixed = twinworm_fuzzy::paper::two_input::<f64>();
+    let mut worst = 0.0f64;
+    for x in grid(&[(0.0, 1.0), (-1.0, 1.0)], 60) {
+        let (a, b) = (imported.evaluate(&x)[0], fixed.evaluate(x[0], x[1]));
+        assert_eq!(a.is_some(), b.is_some(), "{x:?}");
+        if let (Some(a), Some(b)) = (a, b) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    // Both are exact piecewise-linear centroids; only rounding (the general engine divides
+    // where the fixed one multiplies by cached reciprocals) separates them.
+    assert!(worst < 1e-14, "{worst}");
+}
+
+/// Builds the three generated modules in a `no_std` crate for the board target.
+#[test]
+fn generated_modules_build_for_the_board() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let work = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzzy-codegen-board");
+    let src = work.join("src");
+    std::fs::create_dir_all(&src).unwrap();
+    let fuzzy = root.join("crates/fuzzy");
+    std::fs::write(
+        work.join("Cargo.toml"),
+        format!(
+            "[package]\nname = \"fuzzy-codegen-board\"\nversion = \"0.0.0\"\nedition = \"2024\"\n\
+             publish = false\n\n[dependencies]\ntwinworm-fuzzy = {{ path = {:?}, \
+             default-features = false }}\n\n[workspace]\n",
+            fuzzy.display().to_string()
+        ),
+    )
+    .unwrap();
+    // The workspace's lock file pins the same versions; no network is needed.
+    std::fs::copy(root.join("Cargo.lock"), work.join("Cargo.lock")).unwrap();
+    let mut lib = String::from("#![no_std]\n");
+    for (file, _, _) in systems() {
+        let name = file.trim_end_matches(".rs");
+        std::fs::copy(dir().join(file), src.join(file)).unwrap();
+        lib.push_str(&format!("pub mod {name};\n"));
+    }
+    std::fs::write(src.join("lib.rs"), lib).unwrap();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(cargo)
+        .args([
+            "build",
+            "--offline",
+            "--release",
+            "--target",
+            "thumbv7em-none-eabihf",
+        ])
+        .current_dir(&work)
+        .env("CARGO_TARGET_DIR", work.join("target"))
+        .env_remove("RUSTFLAGS")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "the generated modules do not build for thumbv7em-none-eabihf:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
