@@ -5,11 +5,13 @@ use criterion::criterion_main;
 
 mod control;
 mod fuzzy;
+mod fuzzy_files;
 mod plant;
 mod telemetry;
 
 criterion_main!(
     fuzzy::benches,
+    fuzzy_files::benches,
     plant::benches,
     control::benches,
     telemetry::benches

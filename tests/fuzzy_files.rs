@@ -181,3 +181,24 @@ fn generated_modules_build_for_the_board() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The paper's system written as a `.fis` file and read back runs the fixed fast path
+/// ([`twinworm_fuzzy_io::fixed::to_mamdani2`]) and gives the built-in system's bits.
+#[test]
+fn paper_system_through_a_fis_file_gives_the_built_in_bits() {
+    let text =
+        twinworm_fuzzy_io::matlab::write(&twinworm_fuzzy_io::fixed::paper_two_input()).unwrap();
+    let model = twinworm_fuzzy_io::matlab::parse("paper.fis", &text).unwrap();
+    let imported = twinworm_fuzzy_io::fixed::to_mamdani2::<3, 5, 3>(&model).unwrap();
+    let built_in = twinworm_fuzzy::paper::two_input::<f64>();
+    for x in grid(&[(0.0, 1.0), (-1.0, 1.0)], 80) {
+        assert_eq!(
+            imported.evaluate(x[0], x[1]).map(f64::to_bits),
+            built_in.evaluate(x[0], x[1]).map(f64::to_bits),
+            "{x:?}"
+        );
+    }
+    // A system the fast path cannot run is refused, not approximated.
+    let gauss = twinworm_fuzzy_io::load(&dir().join("gauss.fll")).unwrap();
+    assert!(twinworm_fuzzy_io::fixed::to_mamdani2::<3, 2, 3>(gauss.model()).is_none());
+}

@@ -133,3 +133,97 @@ pub fn paper_two_input() -> Model {
         blocks: vec![],
     })
 }
+
+fn fixed_terms<const N: usize>(terms: &[TermDef]) -> Option<[Term<f64>; N]> {
+    let v: Vec<Term<f64>> = terms
+        .iter()
+        .map(|t| match (&t.shape, t.height) {
+            (ShapeDef::Fixed(Shape::Triangle(a, b, c)), 1.0) => Term::triangle(*a, *b, *c).ok(),
+            (ShapeDef::Fixed(Shape::Trapezoid(a, b, c, d)), 1.0) => {
+                Term::trapezoid(*a, *b, *c, *d).ok()
+            }
+            _ => None,
+        })
+        .collect::<Option<_>>()?;
+    v.try_into().ok()
+}
+
+/// The crate's fixed two-input system for `model`, when it is one: two clamped inputs with
+/// `NA`, `NB` triangles/trapezoids, one output with `M`, one block of `a is i AND b is j`
+/// rules (at most one per pair) with minimum (or product) AND, minimum implication, maximum
+/// aggregation and the centroid. That system runs the fast, allocation-free path of
+/// [`Mamdani2`]; its results agree with the general engine's to rounding.
+pub fn to_mamdani2<const NA: usize, const NB: usize, const M: usize>(
+    model: &Model,
+) -> Option<Mamdani2<f64, NA, NB, M>> {
+    let ([a, b], [y], [block]) = (
+        model.inputs.as_slice(),
+        model.outputs.as_slice(),
+        model.blocks.as_slice(),
+    ) else {
+        return None;
+    };
+    let fits = a.clamp
+        && b.clamp
+        && !y.clamp
+        && y.method == Method::Centroid
+        && y.aggregation == SNorm::Maximum
+        && block.implication == TNorm::Minimum;
+    if !fits {
+        return None;
+    }
+    let and = match block.and {
+        TNorm::Minimum => And::Min,
+        TNorm::Product => And::Product,
+        _ => return None,
+    };
+    let mut table = [[None; NB]; NA];
+    let mut weights = [[1.0; NB]; NA];
+    for r in &block.rules {
+        let Expr::And(p, q) = &r.antecedent else {
+            return None;
+        };
+        let (
+            Expr::Is {
+                input: 0,
+                term: i,
+                hedges: h0,
+            },
+            Expr::Is {
+                input: 1,
+                term: j,
+                hedges: h1,
+            },
+        ) = (p.as_ref(), q.as_ref())
+        else {
+            return None;
+        };
+        let [c] = r.conclusions.as_slice() else {
+            return None;
+        };
+        if !h0.is_empty() || !h1.is_empty() || !c.hedges.is_empty() || c.complement || c.output != 0
+        {
+            return None;
+        }
+        let cell = table.get_mut(*i)?.get_mut(*j)?;
+        if cell.is_some() {
+            return None;
+        }
+        *cell = Some(twinworm_fuzzy::TermIndex::try_from(c.term).ok()?);
+        weights[*i][*j] = r.weight;
+    }
+    let weighted = block.rules.iter().any(|r| r.weight != 1.0);
+    let mut rules = twinworm_fuzzy::RuleTable2::new(table);
+    if weighted {
+        rules = rules.with_weights(weights);
+    }
+    let va = Variable::new(a.range.0, a.range.1, fixed_terms::<NA>(&a.terms)?).ok()?;
+    let vb = Variable::new(b.range.0, b.range.1, fixed_terms::<NB>(&b.terms)?).ok()?;
+    let vy = Variable::new(y.range.0, y.range.1, fixed_terms::<M>(&y.terms)?).ok()?;
+    let config = twinworm_fuzzy::Config {
+        and,
+        defuzzifier: Defuzzifier::Centroid,
+        fallback: y.default,
+    };
+    Mamdani2::new(va, vb, vy, rules, config).ok()
+}
