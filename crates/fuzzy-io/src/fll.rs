@@ -113,6 +113,33 @@ fn term(
     kind: Word<'_>,
     params: &[Word<'_>],
 ) -> Result<TermDef, ParseError> {
+    const KNOWN: [&str; 22] = [
+        "Triangle",
+        "Trapezoid",
+        "Rectangle",
+        "Ramp",
+        "Discrete",
+        "Gaussian",
+        "GaussianProduct",
+        "Bell",
+        "Sigmoid",
+        "SigmoidDifference",
+        "SigmoidProduct",
+        "SShape",
+        "ZShape",
+        "PiShape",
+        "Cosine",
+        "Spike",
+        "Concave",
+        "Binary",
+        "SemiEllipse",
+        "Arc",
+        "Constant",
+        "Linear",
+    ];
+    if !KNOWN.contains(&kind.text) {
+        return Err(here.error(kind.column, TERM_TYPES, format!("`{}`", kind.text)));
+    }
     let nums = params
         .iter()
         .map(|w| here.number(*w, "a number"))
@@ -471,6 +498,21 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                 let name = need(0, "a term name")?;
                 let kind = need(1, "a term type")?;
                 let t = term(&here, name.text, kind, &rest[2..])?;
+                let terms = match section {
+                    Section::Input(i) => &model.inputs[i].terms,
+                    Section::Output(o) => &model.outputs[o].terms,
+                    _ => {
+                        return Err(here.error(key.column, "`term:` inside a variable", "`term:`"));
+                    }
+                };
+                // Rules name terms: a second term of the same name would be ambiguous.
+                if terms.iter().any(|t| t.name == name.text) {
+                    return Err(here.error(
+                        name.column,
+                        "a term name not used before in this variable",
+                        format!("`{}` again", name.text),
+                    ));
+                }
                 match section {
                     Section::Input(i) => model.inputs[i].terms.push(t),
                     Section::Output(o) => model.outputs[o].terms.push(t),

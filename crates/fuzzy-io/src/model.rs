@@ -386,6 +386,16 @@ impl System {
         out
     }
 
+    /// The degree of every conclusion at `x`, in rule order (blocks in order), then
+    /// conclusion order; empty for a wrong number of inputs.
+    pub fn conclusion_degrees(&self, x: &[f64]) -> Vec<f64> {
+        let f = self.fis();
+        let mut scratch = vec![0.0; f.scratch_len()];
+        f.degrees(x, &mut scratch)
+            .map(<[f64]>::to_vec)
+            .unwrap_or_default()
+    }
+
     /// Evaluates with a scratch buffer the caller keeps (no allocation per call).
     pub fn evaluate_into(&self, x: &[f64], scratch: &mut Vec<f64>, out: &mut [Option<f64>]) {
         let f = self.fis();

@@ -61,6 +61,8 @@ def test_pyfuzzylite_examples_agree():
         ours = system.evaluate_many(*xs.T)
         theirs = reference(path, xs)
         width = np.array([r[1] - r[0] for r in system.output_ranges])
+        # A Takagi-Sugeno output may declare an empty range: compare absolutely there.
+        width = np.where(width > 0, width, 1.0)
         both_nan = np.isnan(ours) & np.isnan(theirs)
         diff = np.where(both_nan, 0.0, np.abs(ours - theirs))
         rel = np.nanmax(np.where(np.isnan(diff), np.inf, diff / width))
@@ -133,3 +135,31 @@ def test_huge_broadcast_raises_memory_error():
     x = np.broadcast_to(0.3, (10**6, 10**6))
     with pytest.raises(MemoryError):
         m.evaluate_many(x, x)
+
+
+@pytest.mark.parametrize("suffix", [".fis", ".fcl", ".fll"])
+def test_mamdani_save_then_load_is_the_same_system(tmp_path, suffix):
+    paper = tw.fuzzy.paper_two_input()
+    path = tmp_path / f"paper{suffix}"
+    paper.save(path)
+    loaded = tw.fuzzy.load(path)
+    assert loaded.input_names == ["error", "velocity"]
+    e, v = np.meshgrid(np.linspace(0, 1, 41), np.linspace(-1, 1, 41))
+    ours = loaded.evaluate_many(e, v)[..., 0]
+    theirs = paper.evaluate_many(e, v)
+    # Both are exact centroids of the same piecewise-linear sets; they differ by rounding.
+    assert np.array_equal(np.isnan(ours), np.isnan(theirs))
+    assert np.nanmax(np.abs(ours - theirs)) < 1e-14
+    with pytest.raises(ValueError, match="exact centroid"):
+        tw.fuzzy.paper_two_input(defuzzifier="centroid:101").save(tmp_path / "s.fll")
+
+
+def test_trace_lists_conclusion_degrees(tmp_path):
+    path = next(p for p in examples() if p.name == "tipper.fll" and p.parent.name == "hybrid")
+    s = tw.fuzzy.load(path)
+    t = s.trace(2.5, 2.5)
+    assert t["inputs"] == [2.5, 2.5]
+    assert t["outputs"] == s.evaluate(2.5, 2.5)
+    # Rule 1 of the Mamdani block: service is poor (1) or food is rancid (1), probabilistic
+    # sum: 1 + 1 - 1 = 1.
+    assert t["degrees"][0] == [("mTip", "cheap", 1.0)]

@@ -104,3 +104,11 @@ fn round_trip_gives_the_same_model_and_bits() {
         );
     }
 }
+
+#[test]
+fn a_term_name_twice_is_ambiguous() {
+    let twice = TIPPER.replace("term: good Triangle", "term: poor Triangle");
+    let e = parse("t.fll", &twice).unwrap_err();
+    assert_eq!((e.line, e.column), (8, 9));
+    assert_eq!(e.found, "`poor` again");
+}

@@ -25,6 +25,18 @@ impl<F: Float> Fis<'_, F> {
         Ok(())
     }
 
+    /// The degree of every conclusion at `x` (rule order, then conclusion order), in the
+    /// part of `scratch` this returns; [`Error::Buffers`] if a length is wrong.
+    pub fn degrees<'s>(&self, x: &[F], scratch: &'s mut [F]) -> Result<&'s [F], Error> {
+        if x.len() != self.inputs.len() || scratch.len() != self.scratch_len() {
+            return Err(Error::Buffers);
+        }
+        let (values, rest) = scratch.split_at_mut(self.inputs.len());
+        let (degrees, _) = rest.split_at_mut(self.conclusions.len());
+        self.fire(x, values, degrees);
+        Ok(degrees)
+    }
+
     /// Evaluates a system with one output; `None` if no rule fired (or the buffers are
     /// wrong, see [`Fis::evaluate`]).
     pub fn evaluate1(&self, x: &[F], scratch: &mut [F]) -> Option<F> {

@@ -224,7 +224,8 @@ pub const STACK: usize = 32;
 /// Why a [`Fis`] is inconsistent, or cannot be evaluated with the buffers given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Error {
-    /// A variable's range is not finite or empty (`input` says which kind, `index` which).
+    /// A variable's range is not finite or empty (`input` says which kind, `index` which);
+    /// a Takagi–Sugeno output may have `lo == hi`.
     Range {
         /// Input (`true`) or output.
         input: bool,
@@ -336,7 +337,10 @@ impl<'a, F: Float> Fis<'a, F> {
             }
         }
         for (index, v) in self.outputs.iter().enumerate() {
-            if !(v.lo.is_finite() && v.hi.is_finite() && v.lo < v.hi && (v.hi - v.lo).is_finite()) {
+            // A Takagi-Sugeno output never integrates over its range: an empty one (lo == hi)
+            // is allowed there.
+            let ordered = v.lo < v.hi || (v.method.is_sugeno() && v.lo == v.hi);
+            if !(v.lo.is_finite() && v.hi.is_finite() && ordered && (v.hi - v.lo).is_finite()) {
                 return Err(Error::Range {
                     input: false,
                     index,

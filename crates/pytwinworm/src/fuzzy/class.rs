@@ -169,6 +169,19 @@ impl PyMamdani {
         to_array(py, &shape, out)
     }
 
+    /// Writes the system to ``path`` in the format of its extension (``.fis``, ``.fcl``,
+    /// ``.fll``); ``tw.fuzzy.load`` reads it back. Only the exact centroid can be saved
+    /// (``ValueError`` otherwise).
+    fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+        let name = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("system")
+            .to_string();
+        let model = super::file::model_of_spec(&name, &self.system.spec).map_err(value_error)?;
+        super::file::save_model(&model, &path)
+    }
+
     /// Every intermediate result of ``evaluate``: a dict with ``inputs``, ``degrees`` (per
     /// input, ``{term: membership}``), ``strengths`` (per rule, in rule order), ``levels``
     /// (``{output term: clip level}``), ``output`` (as ``evaluate``) and ``fired``.

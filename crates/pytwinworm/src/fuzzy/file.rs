@@ -4,7 +4,13 @@
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use twinworm_fuzzy_io::{LoadError, System};
+use twinworm_fuzzy::{And, Defuzzifier};
+use twinworm_fuzzy_io::{
+    BlockDef, ConclusionDef, Expr, InputDef, LoadError, Model, OutputDef, RuleDef, SNorm, Shape,
+    ShapeDef, System, TNorm, TermDef,
+};
+
+use super::spec::{SystemSpec, VariableSpec};
 
 use super::class::{contiguous_within, elements, reserve};
 use crate::convert::{array, number, shape_of, to_array, value_error};
@@ -145,11 +151,50 @@ impl PyFuzzySystem {
         twinworm_fuzzy_io::fll::write(self.system.model()).map_err(PyValueError::new_err)
     }
 
-    /// Writes the system to ``path`` (``.fll``).
+    /// Writes the system to ``path`` in the format of its extension (``.fis``, ``.fcl``,
+    /// ``.fll``); ``ValueError`` if that format cannot express it.
     fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
-        let text = self.to_fll()?;
-        std::fs::write(&path, text)
-            .map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))
+        save_model(self.system.model(), &path)
+    }
+
+    /// Every intermediate result of ``evaluate``: ``inputs``, ``degrees`` (per rule, in
+    /// order, a list of ``(output, term, degree)`` for each of its conclusions) and
+    /// ``outputs`` (as ``evaluate``).
+    #[pyo3(signature = (*inputs))]
+    fn trace<'py>(
+        &self,
+        py: Python<'py>,
+        inputs: &Bound<'py, PyTuple>,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let outputs = self.evaluate(py, inputs)?;
+        let values = inputs
+            .iter()
+            .enumerate()
+            .map(|(k, v)| number(&format!("trace: input {k}"), &v))
+            .collect::<PyResult<Vec<f64>>>()?;
+        let degrees = self.system.conclusion_degrees(&values);
+        let m = self.system.model();
+        let rules = pyo3::types::PyList::empty(py);
+        let mut k = 0usize;
+        for b in &m.blocks {
+            for r in &b.rules {
+                let d = pyo3::types::PyList::empty(py);
+                for c in &r.conclusions {
+                    let (Some(o), degree) = (m.outputs.get(c.output), degrees.get(k)) else {
+                        continue;
+                    };
+                    let term = o.terms.get(c.term).map_or("", |t| t.name.as_str());
+                    d.append((o.name.as_str(), term, degree.copied().unwrap_or(0.0)))?;
+                    k += 1;
+                }
+                rules.append(d)?;
+            }
+        }
+        let out = pyo3::types::PyDict::new(py);
+        out.set_item("inputs", values)?;
+        out.set_item("degrees", rules)?;
+        out.set_item("outputs", outputs)?;
+        Ok(out)
     }
 
     fn __repr__(&self) -> String {
@@ -173,4 +218,107 @@ pub fn load_fuzzy(path: std::path::PathBuf) -> PyResult<PyFuzzySystem> {
         Err(LoadError::Io(p, e)) => Err(PyOSError::new_err(format!("{p}: {e}"))),
         Err(e) => Err(PyValueError::new_err(e.to_string())),
     }
+}
+
+/// Writes `model` to `path` in the format of its extension.
+pub fn save_model(model: &Model, path: &std::path::Path) -> PyResult<()> {
+    let text = twinworm_fuzzy_io::to_text(model, path).map_err(PyValueError::new_err)?;
+    std::fs::write(path, text).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))
+}
+
+fn terms_of(v: &VariableSpec) -> Result<Vec<TermDef>, String> {
+    v.terms
+        .iter()
+        .map(|t| {
+            let shape = match *t.params.as_slice() {
+                [a, b, c] => Shape::Triangle(a, b, c),
+                [a, b, c, d] => Shape::Trapezoid(a, b, c, d),
+                _ => return Err(format!("term `{}`: expected 3 or 4 parameters", t.name)),
+            };
+            Ok(TermDef {
+                name: t.name.clone(),
+                shape: ShapeDef::Fixed(shape),
+                height: 1.0,
+            })
+        })
+        .collect()
+}
+
+/// A `Mamdani` description as a file model (exact centroid only: the sampled centroid and
+/// the weighted average of term centroids have no counterpart in the file formats).
+pub fn model_of_spec(name: &str, spec: &SystemSpec) -> Result<Model, String> {
+    if spec.config.defuzzifier != Defuzzifier::Centroid {
+        return Err(
+            "only the exact centroid can be saved (the files' centroid is exact here)".into(),
+        );
+    }
+    let inputs = spec
+        .inputs
+        .iter()
+        .map(|v| {
+            Ok(InputDef {
+                name: v.name.clone(),
+                range: (v.lo, v.hi),
+                clamp: true,
+                terms: terms_of(v)?,
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let o = &spec.output;
+    let find = |terms: &[TermDef], n: &str| {
+        terms
+            .iter()
+            .position(|t| t.name == n)
+            .ok_or_else(|| format!("no term `{n}`"))
+    };
+    let out_terms = terms_of(o)?;
+    let mut rules = vec![];
+    for r in &spec.rules {
+        let mut props = vec![];
+        for (k, a) in r.antecedents.iter().enumerate() {
+            if let Some(t) = a {
+                props.push(Expr::Is {
+                    input: k,
+                    term: find(&inputs[k].terms, t)?,
+                    hedges: vec![],
+                });
+            }
+        }
+        let mut it = props.into_iter();
+        let first = it.next().ok_or("a rule uses no input")?;
+        let antecedent = it.fold(first, |a, b| Expr::And(Box::new(a), Box::new(b)));
+        rules.push(RuleDef {
+            antecedent,
+            conclusions: vec![ConclusionDef {
+                output: 0,
+                term: find(&out_terms, &r.consequent)?,
+                hedges: vec![],
+                complement: false,
+            }],
+            weight: r.weight.unwrap_or(1.0),
+        });
+    }
+    Ok(Model {
+        name: name.to_string(),
+        inputs,
+        outputs: vec![OutputDef {
+            name: o.name.clone(),
+            range: (o.lo, o.hi),
+            clamp: false,
+            aggregation: SNorm::Maximum,
+            method: twinworm_fuzzy_io::Method::Centroid,
+            default: spec.config.fallback,
+            terms: out_terms,
+        }],
+        blocks: vec![BlockDef {
+            name: String::new(),
+            and: match spec.config.and {
+                And::Min => TNorm::Minimum,
+                And::Product => TNorm::Product,
+            },
+            or: SNorm::Maximum,
+            implication: TNorm::Minimum,
+            rules,
+        }],
+    })
 }
