@@ -33,12 +33,20 @@ __all__ = ["FuzzySystem", "Mamdani", "load", "paper_one_input", "paper_two_input
 
 
 def load(path: "str | os.PathLike[str]") -> FuzzySystem:
-    """Reads a fuzzy system from a fuzzylite (``.fll``) file.
+    """Reads a fuzzy system from a MATLAB (``.fis``), IEC 61131-7 (``.fcl``) or fuzzylite
+    (``.fll``) file, chosen by the extension.
 
     The system has any number of inputs and outputs; ``evaluate(*inputs)`` returns a tuple
     with one value per output (``None`` where no rule fired), ``evaluate_many(*arrays)`` an
-    array with the outputs on a last axis (NaN where no rule fired), and ``save(path)``
-    writes it back. Errors name the file, line and column (``ValueError``).
+    array with the outputs on a last axis (NaN where no rule fired), ``trace`` the degree of
+    every conclusion, and ``save(path)`` writes it in the format of ``path``'s extension.
+    Errors name the file, line and column (``ValueError``).
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "paper.fis"
+    >>> paper_two_input().save(path)
+    >>> load(path).evaluate(0.5, 0.0)
+    (0.5,)
     """
     return _native.load_fuzzy(os.fspath(path))
 

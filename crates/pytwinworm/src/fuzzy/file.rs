@@ -209,7 +209,7 @@ impl PyFuzzySystem {
     }
 }
 
-/// Reads a fuzzy system from ``path`` (``.fll``). Raises ``ValueError`` naming the file, line
+/// Reads a fuzzy system from ``path`` (``.fis``, ``.fcl`` or ``.fll``, by extension). Raises ``ValueError`` naming the file, line
 /// and column of what does not parse, ``OSError`` if the file cannot be read.
 #[pyfunction]
 pub fn load_fuzzy(path: std::path::PathBuf) -> PyResult<PyFuzzySystem> {

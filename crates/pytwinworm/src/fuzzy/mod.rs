@@ -5,7 +5,7 @@
 //! * [`engine`]: the run-time-sized system over the `twinworm-fuzzy` engine;
 //! * [`system`]: which code evaluates a description (the paper's systems or the engine);
 //! * [`class`]: the `Mamdani` pyclass and the paper's constructors;
-//! * [`file`]: systems read from FLL files (`FuzzySystem`, `load`).
+//! * [`file`](mod@file): systems read from FIS, FCL and FLL files (`FuzzySystem`, `load`).
 
 pub mod class;
 pub mod engine;
