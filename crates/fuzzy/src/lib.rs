@@ -36,6 +36,14 @@
 //! systems sized at run time; the Python bindings keep them in `Vec`s). The crate itself
 //! never allocates and has no `alloc` feature.
 //!
+//! ## General systems
+//!
+//! What the usual file formats describe (OR/NOT/hedges, any t-/s-norm, product implication,
+//! several outputs, Takagi–Sugeno outputs, bisector and maxima, smooth membership shapes) is
+//! the separate [`fis`] engine: a size-erased system over borrowed tables, exact on
+//! piecewise-linear sets and adaptive-quadrature accurate on smooth ones, equally
+//! allocation-free. The `twinworm-fuzzy-io` crate reads and writes the files.
+//!
 //! ## Names
 //!
 //! The rule tables are [`RuleTable1`] and [`RuleTable2`] (one and two inputs), so that "table"

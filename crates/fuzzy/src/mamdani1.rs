@@ -158,6 +158,44 @@ mod tests {
     use super::*;
     use crate::paper;
 
+    /// Output universe [0, 1], the one rule concludes a triangle (2, 3, 4) wholly outside
+    /// it, beside an unused trapezoid with a far foot: every defuzzifier reports "no rule
+    /// fired" (it used to return NaN: `0 · -∞` in the weighted average), and the fallback is
+    /// returned when configured.
+    #[test]
+    fn consequent_outside_the_universe_is_no_rule_fired() {
+        use crate::{Defuzzifier, Term};
+        let input =
+            Variable::new(0.0, 1.0, [Term::<f64>::triangle(0.0, 0.5, 1.0).unwrap()]).unwrap();
+        let output = Variable::new(
+            0.0,
+            1.0,
+            [
+                Term::triangle(2.0, 3.0, 4.0).unwrap(),
+                Term::trapezoid(-1e200, 0.5, 0.9, 1.0).unwrap(),
+            ],
+        )
+        .unwrap();
+        for defuzzifier in [
+            Defuzzifier::Centroid,
+            Defuzzifier::Sampled { points: 101 },
+            Defuzzifier::WeightedAverage,
+        ] {
+            let config = Config {
+                defuzzifier,
+                ..Config::default()
+            };
+            let sys = Mamdani1::new(input, output, RuleTable1::new([Some(0)]), config).unwrap();
+            assert_eq!(sys.evaluate(0.3), None, "{defuzzifier:?}");
+            let with = Config {
+                fallback: Some(0.25),
+                ..config
+            };
+            let sys = Mamdani1::new(input, output, RuleTable1::new([Some(0)]), with).unwrap();
+            assert_eq!(sys.evaluate(0.3), Some(0.25), "{defuzzifier:?}");
+        }
+    }
+
     #[test]
     fn rejects_bad_rules() {
         let (x, y) = (paper::error::<f64>(), paper::delta_kp::<f64>());
