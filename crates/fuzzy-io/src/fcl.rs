@@ -516,6 +516,9 @@ fn cond(p: &mut P<'_>, inputs: &Names) -> Result<Expr, ParseError> {
     Ok(e)
 }
 
+/// Most AND/OR of one rule (each nests the expression tree one level).
+const MAX_JOINS: usize = 256;
+
 /// Reads an FCL text (`file` names it in errors).
 pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
     let mut p = P {
@@ -523,6 +526,27 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
         toks: lex(file, text)?,
         k: 0,
     };
+    // The parser recurses per parenthesis: bound the nesting before parsing.
+    let (mut depth, mut joins) = (0usize, 0usize);
+    for (k, t) in p.toks.iter().enumerate() {
+        match &t.tok {
+            Tok::Sym("(") => depth += 1,
+            Tok::Sym(")") => depth = depth.saturating_sub(1),
+            Tok::Sym(";") => joins = 0,
+            Tok::Ident(w) if w.eq_ignore_ascii_case("AND") || w.eq_ignore_ascii_case("OR") => {
+                joins += 1
+            }
+            _ => {}
+        }
+        if joins > MAX_JOINS {
+            p.k = k;
+            return Err(p.err(format!("at most {MAX_JOINS} AND/OR in a rule")));
+        }
+        if depth > twinworm_fuzzy::fis::STACK {
+            p.k = k;
+            return Err(p.err("at most 32 nested parentheses"));
+        }
+    }
     p.expect_kw("FUNCTION_BLOCK")?;
     let name = if matches!(p.peek(), Some(Tok::Ident(s)) if !s.eq_ignore_ascii_case("VAR_INPUT") && !s.eq_ignore_ascii_case("VAR_OUTPUT"))
     {

@@ -780,9 +780,32 @@ fn tokens<'a>(ws: &[Word<'a>]) -> Vec<Word<'a>> {
     out
 }
 
+/// Most `and`/`or` of one rule (each nests the expression tree one level).
+const MAX_JOINS: usize = 256;
+
 fn parse_rule(here: &Here<'_>, model: &Model, ws: &[Word<'_>]) -> Result<RuleDef, ParseError> {
     let ws = tokens(ws);
     let end = ws.last().map_or(1, |w| w.column + w.text.len());
+    // The parser recurses per parenthesis: bound the nesting before parsing.
+    let (mut depth, mut joins) = (0usize, 0usize);
+    for w in &ws {
+        match w.text {
+            "(" => depth += 1,
+            ")" => depth = depth.saturating_sub(1),
+            "and" | "or" => joins += 1,
+            _ => {}
+        }
+        if joins > MAX_JOINS {
+            return Err(here.error(
+                w.column,
+                format!("at most {MAX_JOINS} `and`/`or` in a rule"),
+                "more",
+            ));
+        }
+        if depth > twinworm_fuzzy::fis::STACK {
+            return Err(here.error(w.column, "at most 32 nested parentheses", "more"));
+        }
+    }
     match ws.first() {
         Some(w) if w.text == "if" => {}
         Some(w) => return Err(here.error(w.column, "`if`", format!("`{}`", w.text))),

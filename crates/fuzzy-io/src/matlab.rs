@@ -169,6 +169,9 @@ enum Section {
     Rules,
 }
 
+/// Most inputs (and most outputs) of a `.fis` system.
+const MAX_VARIABLES: usize = 256;
+
 /// Reads a `.fis` text (`file` names it in errors).
 pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
     let mut name = String::new();
@@ -205,8 +208,16 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                 .and_then(|k| k.parse::<usize>().ok())
                 .filter(|&k| k >= 1)
             {
+                // Sections come in order: [InputN] after N − 1 of them.
+                if k > inputs.len() + 1 || k > MAX_VARIABLES {
+                    return Err(here.error(
+                        indent,
+                        format!("[Input{}] first", inputs.len() + 1),
+                        format!("`{trimmed}`"),
+                    ));
+                }
                 if inputs.len() < k {
-                    inputs.resize_with(k, Var::default);
+                    inputs.push(Var::default());
                 }
                 Section::Input(k - 1)
             } else if let Some(k) = lower
@@ -214,8 +225,16 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                 .and_then(|k| k.parse::<usize>().ok())
                 .filter(|&k| k >= 1)
             {
+                // Sections come in order: [OutputN] after N − 1 of them.
+                if k > outputs.len() + 1 || k > MAX_VARIABLES {
+                    return Err(here.error(
+                        indent,
+                        format!("[Output{}] first", outputs.len() + 1),
+                        format!("`{trimmed}`"),
+                    ));
+                }
                 if outputs.len() < k {
-                    outputs.resize_with(k, Var::default);
+                    outputs.push(Var::default());
                 }
                 Section::Output(k - 1)
             } else {
@@ -321,10 +340,18 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                         vcol + (value.len() - value.trim_start().len()),
                         is_out && sugeno,
                     )?;
-                    if v.terms.len() < idx {
-                        v.terms.resize(idx, t.clone());
+                    // Membership functions come in order: MFk after k − 1 of them.
+                    match idx.checked_sub(1).map(|i| i.cmp(&v.terms.len())) {
+                        Some(std::cmp::Ordering::Less) => v.terms[idx - 1] = t,
+                        Some(std::cmp::Ordering::Equal) => v.terms.push(t),
+                        _ => {
+                            return Err(here.error(
+                                indent,
+                                format!("MF{} first", v.terms.len() + 1),
+                                format!("MF{idx}"),
+                            ));
+                        }
                     }
-                    v.terms[idx - 1] = t;
                 }
             }
             _ => {

@@ -229,7 +229,7 @@ impl System {
             let first_rule = u32_of(s.rules.len(), "rules")?;
             for r in &b.rules {
                 let first_op = u32_of(s.program.len(), "propositions")?;
-                s.compile(&r.antecedent, 0)?;
+                s.compile(&r.antecedent)?;
                 let first_conclusion = u32_of(s.conclusions.len(), "conclusions")?;
                 for c in &r.conclusions {
                     s.conclusions.push(Conclusion {
@@ -287,28 +287,35 @@ impl System {
         Ok(())
     }
 
-    fn compile(&mut self, e: &Expr, depth: usize) -> Result<(), SystemError> {
-        if depth > fis::STACK {
-            return Err(SystemError("an antecedent nests too deep".into()));
+    /// Appends the postfix program of `e` (iteratively: long chains of AND/OR only need a
+    /// short evaluation stack, which [`Fis::validate`] checks).
+    fn compile(&mut self, e: &Expr) -> Result<(), SystemError> {
+        enum Work<'e> {
+            Visit(&'e Expr),
+            Emit(Op),
         }
-        match e {
-            Expr::Is {
-                input,
-                term,
-                hedges,
-            } => self.program.push(Op::Is {
-                input: u32_of(*input, "inputs")?,
-                term: u32_of(*term, "terms")?,
-                hedges: hedges_of(hedges)?,
-            }),
-            Expr::And(a, b) | Expr::Or(a, b) => {
-                self.compile(a, depth + 1)?;
-                self.compile(b, depth + 1)?;
-                self.program.push(if matches!(e, Expr::And(..)) {
-                    Op::And
-                } else {
-                    Op::Or
-                });
+        let mut work = vec![Work::Visit(e)];
+        while let Some(w) = work.pop() {
+            match w {
+                Work::Emit(op) => self.program.push(op),
+                Work::Visit(Expr::Is {
+                    input,
+                    term,
+                    hedges,
+                }) => self.program.push(Op::Is {
+                    input: u32_of(*input, "inputs")?,
+                    term: u32_of(*term, "terms")?,
+                    hedges: hedges_of(hedges)?,
+                }),
+                Work::Visit(x @ (Expr::And(a, b) | Expr::Or(a, b))) => {
+                    work.push(Work::Emit(if matches!(x, Expr::And(..)) {
+                        Op::And
+                    } else {
+                        Op::Or
+                    }));
+                    work.push(Work::Visit(b));
+                    work.push(Work::Visit(a));
+                }
             }
         }
         Ok(())

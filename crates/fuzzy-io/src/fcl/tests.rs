@@ -138,3 +138,17 @@ fn malformed_text_never_panics() {
         }
     }
 }
+
+#[test]
+fn deep_nesting_is_an_error_not_a_stack_overflow() {
+    let deep = TIP.replace(
+        "IF service IS good THEN",
+        &format!(
+            "IF {}service IS good{} THEN",
+            "(".repeat(100_000),
+            ")".repeat(100_000)
+        ),
+    );
+    let e = parse("t.fcl", &deep).unwrap_err();
+    assert_eq!(e.expected, "at most 32 nested parentheses");
+}

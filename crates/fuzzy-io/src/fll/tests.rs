@@ -112,3 +112,42 @@ fn a_term_name_twice_is_ambiguous() {
     assert_eq!((e.line, e.column), (8, 9));
     assert_eq!(e.found, "`poor` again");
 }
+
+#[test]
+fn deep_nesting_is_an_error_not_a_stack_overflow() {
+    let deep = TIPPER.replace(
+        "if service is poor then",
+        &format!(
+            "if {}service is poor{} then",
+            "( ".repeat(100_000),
+            " )".repeat(100_000)
+        ),
+    );
+    let e = parse("t.fll", &deep).unwrap_err();
+    assert_eq!(e.expected, "at most 32 nested parentheses");
+}
+
+#[test]
+fn very_long_rules_are_refused() {
+    let long = TIPPER.replace(
+        "if service is poor then",
+        &format!(
+            "if service is poor{} then",
+            " and service is poor".repeat(100_000)
+        ),
+    );
+    let e = parse("t.fll", &long).unwrap_err();
+    assert_eq!(e.expected, "at most 256 `and`/`or` in a rule");
+}
+
+#[test]
+fn long_chains_need_only_a_short_stack() {
+    // 100 propositions joined by `and`: a left-deep tree, a postfix program of depth 2.
+    let long = TIPPER.replace(
+        "if service is poor then",
+        &format!("if service is poor{} then", " and service is poor".repeat(99)),
+    );
+    let s = System::new(parse("t.fll", &long).unwrap()).unwrap();
+    let y = s.evaluate(&[0.0])[0].unwrap();
+    assert!((y - 5.0).abs() < 1e-12, "{y}");
+}

@@ -164,3 +164,11 @@ fn malformed_text_never_panics() {
         }
     }
 }
+
+#[test]
+fn indices_out_of_order_are_errors_not_allocations() {
+    let e = parse("t.fis", &OLD.replace("[Input2]", "[Input99999999999]")).unwrap_err();
+    assert_eq!((e.line, e.expected.as_str()), (22, "[Input2] first"));
+    let e = parse("t.fis", &OLD.replace("MF2='good'", "MF9999999999='good'")).unwrap_err();
+    assert_eq!((e.line, e.expected.as_str()), (20, "MF2 first"));
+}
