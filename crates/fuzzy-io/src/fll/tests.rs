@@ -145,7 +145,10 @@ fn long_chains_need_only_a_short_stack() {
     // 100 propositions joined by `and`: a left-deep tree, a postfix program of depth 2.
     let long = TIPPER.replace(
         "if service is poor then",
-        &format!("if service is poor{} then", " and service is poor".repeat(99)),
+        &format!(
+            "if service is poor{} then",
+            " and service is poor".repeat(99)
+        ),
     );
     let s = System::new(parse("t.fll", &long).unwrap()).unwrap();
     let y = s.evaluate(&[0.0])[0].unwrap();
