@@ -5,6 +5,7 @@
 
 mod common;
 mod determinism;
+mod fault_monitor;
 mod faults;
 mod firmware;
 mod fuzzy2_claims;

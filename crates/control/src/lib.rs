@@ -8,8 +8,8 @@
 //! - [`fuzzy2`]: the paper's two-variable fuzzy adjustable PD (adjusts `Kp` every tick);
 //! - [`pdf`]: Phelan's PDF with triple-pole tuning, the paper's baseline;
 //! - [`hw`]: the hardware boundary, with a mock and a fault injector;
-//! - [`run`]: one tick and one move under the [`supervisor`], recording into a
-//!   [`telemetry::Sink`].
+//! - [`run`]: one tick and one move under the [`supervisor`] and its model-based
+//!   [`monitor`], recording into a [`telemetry::Sink`].
 //!
 //! Every controller is `no_std`, allocation-free, generic over `f32`/`f64` ([`Real`]), keeps
 //! its validated configuration apart from its state, and returns every term of its law in an
@@ -43,6 +43,7 @@ pub mod filter;
 pub mod fuzzy1;
 pub mod fuzzy2;
 pub mod hw;
+pub mod monitor;
 pub mod pd;
 pub mod pdf;
 pub mod run;

@@ -32,6 +32,7 @@ use crate::{
     Controller, Real,
     hw::{Disturb, Disturbance, ErrorKind, ErrorType, Hardware},
     run::{MoveResult, Runner},
+    supervisor::Supervisor,
     telemetry::Sink,
 };
 use twinworm_plant::{Friction, Karnopp, ParamError, Params, Plant, Simulator};
@@ -113,9 +114,26 @@ impl Move {
         C: Controller<F>,
         S: Sink<F>,
     {
+        self.run_plant_supervised(plant, Supervisor::default(), controller, sink)
+    }
+
+    /// [`Move::run_plant`] under `supervisor` (its monitor built for the plant's model).
+    pub fn run_plant_supervised<P, F, C, S>(
+        &self,
+        plant: P,
+        supervisor: Supervisor<F>,
+        controller: &mut C,
+        sink: &mut S,
+    ) -> MoveResult<F>
+    where
+        P: Simulator,
+        F: Real,
+        C: Controller<F>,
+        S: Sink<F>,
+    {
         let mut sim = Sim::new(plant);
         self.prepare(sim.plant_mut());
-        self.drive(&mut sim, controller, sink)
+        self.drive_supervised(&mut sim, supervisor, controller, sink)
     }
 
     /// At rest at `target·q − step`, the move's friction variation drawn.
@@ -134,7 +152,24 @@ impl Move {
         C: Controller<F>,
         S: Sink<F>,
     {
-        match Runner::default().run_move(hw, controller, self.target, self.ticks, sink) {
+        self.drive_supervised(hw, Supervisor::default(), controller, sink)
+    }
+
+    /// [`Move::drive`] under `supervisor` instead of the default one.
+    pub fn drive_supervised<F, H, C, S>(
+        &self,
+        hw: &mut H,
+        supervisor: Supervisor<F>,
+        controller: &mut C,
+        sink: &mut S,
+    ) -> MoveResult<F>
+    where
+        F: Real,
+        H: Hardware<F> + ?Sized,
+        C: Controller<F>,
+        S: Sink<F>,
+    {
+        match Runner::new(supervisor).run_move(hw, controller, self.target, self.ticks, sink) {
             Ok(result) => result,
             Err(failure) => failure.result,
         }

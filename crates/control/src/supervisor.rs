@@ -6,9 +6,18 @@
 //! - **non-finite**: the controller produced NaN or ±∞ (never written to the actuator);
 //! - **runaway**: `|target − counts|` above `max_error_counts`, or `|ω̂|` above `max_velocity`;
 //! - **stall**: the command sits at the torque limit while the encoder has not moved for
-//!   `stall_ticks` periods (a jammed mechanism, a seized bearing, or a frozen encoder).
+//!   `stall_ticks` periods (a jammed mechanism, a seized bearing, or a frozen encoder);
+//! - **implausible**: the [`Monitor`] finds the reading inconsistent with the commanded
+//!   torque on the table's model (a jump, too little motion, motion against the torque;
+//!   see [`crate::monitor`] for the bounds and latencies).
 
-use crate::{Real, axis::Saturation, controller::Output, hw::ErrorKind};
+use crate::{
+    Real,
+    axis::Saturation,
+    controller::Output,
+    hw::ErrorKind,
+    monitor::{Implausibility, Monitor},
+};
 
 /// Why the loop stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -21,6 +30,8 @@ pub enum FaultCause {
     Runaway,
     /// Saturated torque without encoder motion for too long.
     Stall,
+    /// The reading does not fit the commanded torque on the table's model.
+    Implausible(Implausibility),
 }
 
 impl core::fmt::Display for FaultCause {
@@ -30,6 +41,7 @@ impl core::fmt::Display for FaultCause {
             Self::NonFinite => f.write_str("non-finite torque command"),
             Self::Runaway => f.write_str("runaway: error or velocity out of bounds"),
             Self::Stall => f.write_str("stall: saturated torque without motion"),
+            Self::Implausible(what) => write!(f, "implausible: {what}"),
         }
     }
 }
@@ -65,6 +77,7 @@ pub struct Supervisor<F> {
     fault: Option<FaultCause>,
     stalled_for: u32,
     last_counts: Option<i64>,
+    monitor: Monitor<F>,
 }
 
 impl<F: Real> Default for Supervisor<F> {
@@ -74,13 +87,21 @@ impl<F: Real> Default for Supervisor<F> {
 }
 
 impl<F: Real> Supervisor<F> {
-    /// A healthy supervisor enforcing `limits`.
-    pub const fn new(limits: Limits<F>) -> Self {
+    /// A healthy supervisor enforcing `limits`, monitoring the nominal table
+    /// ([`Monitor::default`]).
+    pub fn new(limits: Limits<F>) -> Self {
+        Self::with_monitor(limits, Monitor::default())
+    }
+
+    /// A healthy supervisor enforcing `limits` with `monitor` (built for the table's model by
+    /// [`Monitor::new`]).
+    pub const fn with_monitor(limits: Limits<F>, monitor: Monitor<F>) -> Self {
         Self {
             limits,
             fault: None,
             stalled_for: 0,
             last_counts: None,
+            monitor,
         }
     }
 
@@ -98,12 +119,16 @@ impl<F: Real> Supervisor<F> {
     pub fn clear(&mut self) {
         self.fault = None;
         self.stalled_for = 0;
+        self.monitor.reset();
     }
 
     /// Checks a tick's reading and command; latches and returns a fault if one shows.
     pub fn check(&mut self, target: i64, counts: i64, out: &Output<F>) -> Option<FaultCause> {
         if !out.torque.is_finite() {
             return Some(self.latch(FaultCause::NonFinite));
+        }
+        if let Some(what) = self.monitor.check(counts, out.torque) {
+            return Some(self.latch(FaultCause::Implausible(what)));
         }
         let runaway = target.saturating_sub(counts).unsigned_abs()
             > self.limits.max_error_counts.unsigned_abs()

@@ -410,6 +410,7 @@ pub fn fault_name(f: FaultCause) -> String {
         FaultCause::NonFinite => "non-finite".into(),
         FaultCause::Runaway => "runaway".into(),
         FaultCause::Stall => "stall".into(),
+        FaultCause::Implausible(what) => format!("implausible: {what}"),
     }
 }
 

@@ -19,9 +19,12 @@ use classes::PositionClass;
 use rayon::prelude::*;
 use twinworm_control::{
     filter::{LeadLagConfig, NotchConfig, TorqueFilter},
-    fuzzy1, fuzzy2, pd, pdf,
+    fuzzy1, fuzzy2,
+    monitor::{self, Monitor},
+    pd, pdf,
     run::MoveResult,
     sim::{self, Move},
+    supervisor::{Limits, Supervisor},
     telemetry::{Discard, Sink},
 };
 use twinworm_plant::{Karnopp, LuGre, ParamError, Params, Plant, Simulator, Stribeck};
@@ -114,6 +117,11 @@ pub struct Controllers {
     pub fuzzy2: fuzzy2::Config<f64>,
     /// PDF (its pole is replaced by [`tune_pdf`] in [`run_table`]).
     pub pdf: pdf::Config<f64>,
+    /// The bounds the fault monitor checks every move against (nominal, or those of the model
+    /// the controllers were designed for: [`Controllers::designed_for`]). Not part of the
+    /// logged configuration.
+    #[serde(skip)]
+    pub monitor: monitor::Model<f64>,
 }
 
 impl Controllers {
@@ -147,6 +155,7 @@ impl Controllers {
             c.fuzzy1.error_scale_counts = e_max;
             c.fuzzy2.error_scale_counts = e_max;
         }
+        c.monitor = monitor_model(design);
         c
     }
 
@@ -222,6 +231,37 @@ impl Controllers {
     }
 }
 
+/// The fault monitor's bounds of a rigid table with parameters `design` (nominal or
+/// identified): its inertia `J`; the breakaway bound `T_s⁺ = (max_θ T_s(θ) + T_pre)·(1 + 5v)`,
+/// the larger worm's static-friction peak and the preload drag with five standard deviations
+/// `v` of the per-move variation; the actuator's saturation; the DAC step plus 0.01 N·m as
+/// resolution; the torque constant within ±5 %; period and encoder resolution. A compliant
+/// drive adds its allowance ([`PlantModel::compliance_counts`]).
+pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
+    let f = &design.friction;
+    let peak = f
+        .worm_a
+        .static_friction
+        .upper_bound()
+        .max(f.worm_b.static_friction.upper_bound());
+    let a = &design.actuator;
+    let dac_step = match a.dac {
+        twinworm_plant::DacResolution::Bits(n) => {
+            a.motor_gain * a.gear_ratio * (a.dac_max_v - a.dac_min_v) / f64::from(1u32 << n.min(24))
+        }
+        twinworm_plant::DacResolution::Continuous => 0.0,
+    };
+    monitor::Model {
+        inertia: design.inertia,
+        breakaway: (peak + f.preload_drag) * (1.0 + 5.0 * f.variation),
+        torque_resolution: dac_step + 0.01,
+        max_torque: a.torque_limit,
+        period: design.period,
+        rad_per_count: design.encoder.rad_per_count(),
+        ..monitor::Model::default()
+    }
+}
+
 /// Which filter [`Controllers::with_compliance_filter`] puts on the torque command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum ComplianceFilter {
@@ -287,6 +327,23 @@ impl PlantModel {
                     rigid: *rigid,
                     drive: *drive,
                 })
+            }
+        }
+    }
+
+    /// The fault monitor's compliance allowance `ε` on this plant, counts (0 for the rigid
+    /// wheel): the wheel's offset from the drive's centre of mass under the actuator's full
+    /// torque `T`, `((J_r + J_k)/J)·T/k₂ + (J_r/J)·(T/k₁ + b)` rad over `q` (see
+    /// `twinworm_control::monitor`).
+    pub fn compliance_counts(&self, rigid: &Params) -> f64 {
+        match self {
+            Self::Rigid => 0.0,
+            Self::Compliant(d) => {
+                let j = rigid.inertia;
+                let t = rigid.actuator.torque_limit;
+                let offset = (d.rotor_inertia + d.worm_inertia) / j * t / d.mesh_stiffness
+                    + d.rotor_inertia / j * (t / d.shaft_stiffness + d.dead_band / 2.0);
+                offset / rigid.encoder.rad_per_count()
             }
         }
     }
@@ -470,6 +527,10 @@ pub fn run_move<S: Sink<f64>>(
         one: protocol.move_of(spec, params.period, params.encoder.rad_per_count()),
         controllers,
         kind,
+        monitor: monitor::Model {
+            compliance_counts: protocol.plant.compliance_counts(params),
+            ..controllers.monitor
+        },
     };
     match (protocol.plant, protocol.friction) {
         (PlantModel::Compliant(drive), _) => {
@@ -499,6 +560,8 @@ struct MoveOn<'a> {
     one: Move,
     controllers: &'a Controllers,
     kind: ControllerKind,
+    /// The fault monitor's bounds for this move's plant.
+    monitor: monitor::Model<f64>,
 }
 
 impl MoveOn<'_> {
@@ -510,13 +573,26 @@ impl MoveOn<'_> {
     ) -> Result<MoveResult<f64>, ExperimentError> {
         let plant = fresh()?;
         let c = self.controllers;
+        let supervisor = Supervisor::with_monitor(Limits::default(), Monitor::new(&self.monitor)?);
         // The arms differ only in which configuration is built; the controller types differ,
         // so each arm monomorphises `Move::run_plant` for its own controller.
         Ok(match self.kind {
-            ControllerKind::Pd => self.one.run_plant(plant, &mut c.pd.build()?, sink),
-            ControllerKind::Fuzzy1 => self.one.run_plant(plant, &mut c.fuzzy1.build()?, sink),
-            ControllerKind::Fuzzy2 => self.one.run_plant(plant, &mut c.fuzzy2.build()?, sink),
-            ControllerKind::Pdf => self.one.run_plant(plant, &mut c.pdf.build()?, sink),
+            ControllerKind::Pd => {
+                self.one
+                    .run_plant_supervised(plant, supervisor, &mut c.pd.build()?, sink)
+            }
+            ControllerKind::Fuzzy1 => {
+                self.one
+                    .run_plant_supervised(plant, supervisor, &mut c.fuzzy1.build()?, sink)
+            }
+            ControllerKind::Fuzzy2 => {
+                self.one
+                    .run_plant_supervised(plant, supervisor, &mut c.fuzzy2.build()?, sink)
+            }
+            ControllerKind::Pdf => {
+                self.one
+                    .run_plant_supervised(plant, supervisor, &mut c.pdf.build()?, sink)
+            }
         })
     }
 }

@@ -1,0 +1,430 @@
+//! The fault monitor (`twinworm_control::monitor`): no false alarm in Table 1 (rigid and
+//! compliant, all four controllers) nor in 10 000 seeded random moves, and the stated
+//! detection latencies for faults injected at random ticks of random moves through a
+//! `Hardware` wrapper: a frozen encoder, a reversed motor, encoder jumps of random size.
+//!
+//! Each latency test prints its measured worst case (`cargo test --test integration
+//! fault_monitor -- --nocapture`).
+
+use rand::{Rng, SeedableRng, rngs::SmallRng};
+use twinworm::control::{
+    Real,
+    hw::{ErrorType, Hardware},
+    monitor::{Implausibility, Model, Monitor},
+    sim::{Move, Sim},
+    supervisor::{FaultCause, Limits, Supervisor},
+    telemetry::{Sample, Sink},
+};
+use twinworm::lab::experiment::{
+    self, ControllerKind, Controllers, PlantModel, Protocol, TablePlan, monitor_model,
+};
+use twinworm::plant::{Karnopp, Params, Plant, Simulator, compliant};
+
+/// A fault a real table has, injected from a given period on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Injected {
+    /// Nothing: a healthy table.
+    Healthy,
+    /// The encoder keeps returning its last reading before the fault.
+    Frozen,
+    /// The motor turns the other way: every command reaches the wheel negated.
+    Reversed,
+    /// The encoder skips: every reading from the fault on is offset by this many counts.
+    Jump(i64),
+}
+
+/// Wraps a simulator, counts periods by reads and injects one fault from `at` on; keeps the
+/// true wheel angle seen at each read.
+struct Faulty<P> {
+    sim: Sim<P>,
+    fault: Injected,
+    at: u32,
+    reads: u32,
+    frozen: Option<i64>,
+    true_counts: Vec<i64>,
+}
+
+impl<P: Simulator> Faulty<P> {
+    fn new(plant: P, fault: Injected, at: u32) -> Self {
+        Self {
+            sim: Sim::new(plant),
+            fault,
+            at,
+            reads: 0,
+            frozen: None,
+            true_counts: Vec::new(),
+        }
+    }
+    fn active(&self) -> bool {
+        self.reads > self.at
+    }
+}
+
+impl<P: Simulator> ErrorType for Faulty<P> {
+    type Error = <Sim<P> as ErrorType>::Error;
+}
+
+impl<F: Real, P: Simulator> Hardware<F> for Faulty<P> {
+    fn read_counts(&mut self) -> Result<i64, Self::Error> {
+        let counts = Hardware::<F>::read_counts(&mut self.sim)?;
+        self.true_counts.push(counts);
+        self.reads += 1;
+        if !self.active() {
+            self.frozen = Some(counts);
+            return Ok(counts);
+        }
+        Ok(match self.fault {
+            Injected::Frozen => self.frozen.unwrap_or(counts),
+            Injected::Healthy => counts,
+            Injected::Jump(by) => counts + by,
+            Injected::Reversed => counts,
+        })
+    }
+    fn write_torque(&mut self, torque_nm: F) -> Result<(), Self::Error> {
+        let torque = if self.fault == Injected::Reversed && self.active() {
+            -torque_nm
+        } else {
+            torque_nm
+        };
+        self.sim.write_torque(torque)
+    }
+}
+
+/// Keeps every commanded torque of a move.
+#[derive(Default)]
+struct Commands(Vec<f64>);
+
+impl Sink<f64> for Commands {
+    type Error = core::convert::Infallible;
+    fn record(&mut self, s: &Sample<f64>) -> Result<(), Self::Error> {
+        self.0.push(s.output.torque);
+        Ok(())
+    }
+}
+
+/// The two plants of the tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    Rigid,
+    Compliant,
+}
+
+impl Kind {
+    fn plant_model(self) -> PlantModel {
+        match self {
+            Self::Rigid => PlantModel::Rigid,
+            Self::Compliant => PlantModel::COMPLIANT,
+        }
+    }
+}
+
+/// The monitor bounds the laboratory uses for a move on `kind` (nominal parameters).
+fn bounds(kind: Kind) -> Model<f64> {
+    let params = Params::default();
+    Model {
+        compliance_counts: kind.plant_model().compliance_counts(&params),
+        ..monitor_model(&params)
+    }
+}
+
+fn supervisor(kind: Kind) -> Supervisor<f64> {
+    Supervisor::with_monitor(Limits::default(), Monitor::new(&bounds(kind)).unwrap())
+}
+
+/// One random protocol move of a random controller with `fault` at `at`: the fault's tick,
+/// the commands and the true encoder readings.
+struct Run {
+    fault: Option<(u32, FaultCause)>,
+    commands: Vec<f64>,
+    true_counts: Vec<i64>,
+}
+
+fn run_faulty(kind: Kind, controller: ControllerKind, one: &Move, fault: Injected, at: u32) -> Run {
+    let params = Params::default();
+    let controllers = Controllers::default().designed_for(&params);
+    let mut commands = Commands::default();
+    macro_rules! go {
+        ($plant:expr) => {{
+            let mut plant = $plant;
+            plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
+            plant.begin_move();
+            let mut hw = Faulty::new(plant, fault, at);
+            let s = supervisor(kind);
+            let result = match controller {
+                ControllerKind::Pd => one.drive_supervised(
+                    &mut hw,
+                    s,
+                    &mut controllers.pd.build().unwrap(),
+                    &mut commands,
+                ),
+                ControllerKind::Fuzzy1 => one.drive_supervised(
+                    &mut hw,
+                    s,
+                    &mut controllers.fuzzy1.build().unwrap(),
+                    &mut commands,
+                ),
+                ControllerKind::Fuzzy2 => one.drive_supervised(
+                    &mut hw,
+                    s,
+                    &mut controllers.fuzzy2.build().unwrap(),
+                    &mut commands,
+                ),
+                ControllerKind::Pdf => one.drive_supervised(
+                    &mut hw,
+                    s,
+                    &mut controllers.pdf.build().unwrap(),
+                    &mut commands,
+                ),
+            };
+            (result, hw.true_counts)
+        }};
+    }
+    let (result, true_counts) = match kind {
+        Kind::Rigid => go!(Plant::<Karnopp>::new(params, one.seed).unwrap()),
+        Kind::Compliant => {
+            go!(compliant::Plant::new(compliant::Params::default(), one.seed).unwrap())
+        }
+    };
+    Run {
+        fault: result.fault,
+        commands: commands.0,
+        true_counts,
+    }
+}
+
+const KINDS: [Kind; 2] = [Kind::Rigid, Kind::Compliant];
+
+/// A random protocol move: target anywhere on the wheel, step of either sign up to 3°.
+fn random_move(rng: &mut SmallRng) -> Move {
+    let step_deg = rng.random_range(0.05..3.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+    Move {
+        target: rng.random_range(0..200_000),
+        step: f64::to_radians(step_deg),
+        ticks: 1500,
+        seed: rng.random(),
+    }
+}
+
+fn random_controller(rng: &mut SmallRng) -> ControllerKind {
+    ControllerKind::ALL[rng.random_range(0..4)]
+}
+
+#[test]
+fn no_false_alarm_in_table_1_on_either_plant() {
+    let params = Params::default();
+    let controllers = Controllers::default().designed_for(&params);
+    let mut moves = 0;
+    for plant in [PlantModel::Rigid, PlantModel::COMPLIANT] {
+        let protocol = Protocol {
+            plant,
+            ..Protocol::default()
+        };
+        let plan = TablePlan::new(&params, &params, &controllers, &protocol).unwrap();
+        for (kind, spec) in &plan.jobs {
+            let r = experiment::run_move(
+                &params,
+                &plan.controllers,
+                *kind,
+                &protocol,
+                spec,
+                &mut Commands::default(),
+            )
+            .unwrap();
+            assert_eq!(r.fault, None, "{} {kind} {spec:?}", plant.name());
+            moves += 1;
+        }
+    }
+    assert_eq!(moves, 2 * 3 * 10 * 10 * 4);
+    println!("Table 1: {moves} moves on both plants, 0 false alarms");
+}
+
+#[test]
+fn no_false_alarm_in_ten_thousand_random_moves() {
+    let mut rng = SmallRng::seed_from_u64(0x5AFE);
+    let mut per_kind = [0u32; 2];
+    for i in 0..10_000 {
+        // One compliant move in five: it costs ten rigid ones.
+        let kind = if i % 5 == 0 {
+            Kind::Compliant
+        } else {
+            Kind::Rigid
+        };
+        let one = random_move(&mut rng);
+        let controller = random_controller(&mut rng);
+        let run = run_faulty(kind, controller, &one, Injected::Healthy, 0);
+        assert_eq!(run.fault, None, "move {i}: {kind:?} {controller} {one:?}");
+        per_kind[kind as usize] += 1;
+    }
+    println!("random moves: {per_kind:?} (rigid, compliant), 0 false alarms");
+}
+
+/// The first tick at or after `from` that starts a run of `len` commands of one sign, all of
+/// magnitude at least `level`.
+fn first_run(commands: &[f64], from: usize, level: f64, len: usize) -> Option<usize> {
+    (from..commands.len().saturating_sub(len)).find(|&k| {
+        let sign = commands[k].signum();
+        commands[k..k + len]
+            .iter()
+            .all(|&u| u.signum() == sign && u.abs() >= level)
+    })
+}
+
+/// Median and worst ticks from the fault's onset to its detection.
+fn onset_summary(ticks: &mut [u32]) -> String {
+    ticks.sort_unstable();
+    match ticks {
+        [] => "none caught".into(),
+        _ => format!(
+            "from the onset median {} worst {} ticks",
+            ticks[ticks.len() / 2],
+            ticks[ticks.len() - 1]
+        ),
+    }
+}
+
+#[test]
+fn a_frozen_encoder_is_caught_within_twenty_ticks_of_torque_above_l1() {
+    let mut rng = SmallRng::seed_from_u64(0xF0_2E);
+    for kind in KINDS {
+        let l1 = bounds(kind).levels()[1];
+        let (mut worst, mut caught, mut harmless) = (0usize, 0, 0);
+        let mut onset = Vec::new();
+        let mut worst_drift = (0i64, 0.0f64);
+        for _ in 0..300 {
+            let one = random_move(&mut rng);
+            let controller = random_controller(&mut rng);
+            let at = rng.random_range(1..1400);
+            let run = run_faulty(kind, controller, &one, Injected::Frozen, at);
+            // The torque that must move the table: one sign, above L₁, for 16 ticks.
+            let pushed = first_run(&run.commands, at as usize, l1, 16);
+            match (run.fault, pushed) {
+                (Some((tick, cause)), _) => {
+                    assert!(
+                        tick >= at,
+                        "{kind:?} {controller}: fault at {tick} before the freeze at {at}"
+                    );
+                    assert!(
+                        matches!(cause, FaultCause::Implausible(_) | FaultCause::Stall),
+                        "{cause:?}"
+                    );
+                    let from = pushed.unwrap_or(tick as usize).min(tick as usize);
+                    worst = worst.max(tick as usize - from);
+                    onset.push(tick - at);
+                    caught += 1;
+                }
+                (None, Some(k)) => {
+                    panic!(
+                        "{kind:?} {controller} frozen at {at}: |u| >= {l1} from {k} on, no fault"
+                    )
+                }
+                (None, None) => harmless += 1,
+            }
+            if run.fault.is_none() {
+                // Undetected: the command stayed below L₁ (below the breakaway bound, or
+                // briefly above it). Where the local friction is lower than the bound the
+                // table may still creep: measured, not asserted.
+                let frozen = run.true_counts[at as usize];
+                let drift = run.true_counts[at as usize..]
+                    .iter()
+                    .map(|n| (n - frozen).abs())
+                    .max()
+                    .unwrap_or(0);
+                let peak = run.commands[at as usize..]
+                    .iter()
+                    .fold(0.0f64, |m, u| m.max(u.abs()));
+                if drift > worst_drift.0 {
+                    worst_drift = (drift, peak);
+                }
+            }
+        }
+        println!(
+            "frozen encoder, {kind:?}: {caught} caught, worst {worst} ticks after 16 ticks of |u| >= \
+             {l1:.2} N·m began; {}; \
+             {harmless} never pushed past L1 for 16 ticks; largest undetected travel {} counts \
+             (peak command {:.2} N·m)",
+            onset_summary(&mut onset),
+            worst_drift.0,
+            worst_drift.1
+        );
+        assert!(worst <= 20, "{kind:?}: worst latency {worst}");
+        assert!(
+            caught > 100,
+            "{kind:?}: only {caught} freezes were ever pushed"
+        );
+    }
+}
+
+#[test]
+fn a_reversed_motor_is_caught_within_ten_ticks() {
+    let mut rng = SmallRng::seed_from_u64(0x2E_7E25);
+    for kind in KINDS {
+        let l2 = bounds(kind).levels()[2];
+        let (mut worst, mut caught) = (0usize, 0);
+        let mut onset = Vec::new();
+        for _ in 0..300 {
+            let one = random_move(&mut rng);
+            let controller = random_controller(&mut rng);
+            let at = rng.random_range(0..1400);
+            let run = run_faulty(kind, controller, &one, Injected::Reversed, at);
+            let pushed = first_run(&run.commands, at as usize, l2, 8);
+            match run.fault {
+                Some((tick, cause)) => {
+                    assert!(
+                        tick >= at,
+                        "{kind:?} {controller}: fault at {tick} before the reversal at {at}"
+                    );
+                    assert!(matches!(cause, FaultCause::Implausible(_)), "{cause:?}");
+                    let from = pushed.unwrap_or(tick as usize).min(tick as usize);
+                    worst = worst.max(tick as usize - from);
+                    onset.push(tick - at);
+                    caught += 1;
+                }
+                None => assert!(
+                    pushed.is_none(),
+                    "{kind:?} {controller} reversed at {at}: |u| >= {l2} for 8 ticks, no fault"
+                ),
+            }
+        }
+        println!(
+            "reversed motor, {kind:?}: {caught} caught, worst {worst} ticks after |u| >= {l2:.2} N·m"
+        );
+        assert!(worst <= 10, "{kind:?}: worst latency {worst}");
+        assert!(
+            caught > 100,
+            "{kind:?}: only {caught} reversals were ever pushed"
+        );
+    }
+}
+
+#[test]
+fn an_impossible_jump_is_caught_in_its_tick() {
+    let mut rng = SmallRng::seed_from_u64(0x70_3B);
+    for kind in KINDS {
+        let model = bounds(kind);
+        // Guaranteed: |s| > 2·(A·T²/q + 2 + 4ε), see the monitor's docs.
+        let reach = model.reach_counts();
+        let least = (2.0 * (reach + 2.0 + 4.0 * model.compliance_counts)).floor() as i64 + 1;
+        let mut caught = 0;
+        for _ in 0..300 {
+            let one = random_move(&mut rng);
+            let controller = random_controller(&mut rng);
+            let at = rng.random_range(2..1400);
+            let size =
+                rng.random_range(least..least + 300) * if rng.random_bool(0.5) { 1 } else { -1 };
+            let run = run_faulty(kind, controller, &one, Injected::Jump(size), at);
+            assert_eq!(
+                run.fault,
+                Some((at, FaultCause::Implausible(Implausibility::Jump))),
+                "{kind:?} {controller} jump {size} at {at}"
+            );
+            caught += 1;
+        }
+        println!(
+            "jump, {kind:?}: {caught} of {caught} caught in their tick, sizes >= {least} counts \
+             (one-period reach {reach:.2} counts)"
+        );
+        if kind == Kind::Rigid {
+            assert!(least as f64 <= reach + 10.0, "{least} vs reach {reach}");
+        }
+    }
+}
