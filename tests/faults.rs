@@ -1,8 +1,8 @@
 //! Every injected fault ends in the fault state with zero torque, and nothing panics.
 //!
 //! Hardware errors and NaN commands are caught in the tick they happen; a frozen encoder and a
-//! seized mechanism are caught by the fault monitor (motion that does not fit the torque;
-//! `tests/fault_monitor.rs` has its latencies), well before the stall rule's `stall_ticks`. From the tick of detection on, every command written to the actuator is 0.
+//! seized mechanism are caught by the stall rule (saturated torque, no encoder motion) after
+//! `stall_ticks`. From the tick of detection on, every command written to the actuator is 0.
 
 use super::common::{WINDOW_TICKS, plant_before};
 use twinworm::control::{
@@ -11,7 +11,6 @@ use twinworm::control::{
         Disturb, Disturbance, ErrorKind, ErrorType, Hardware,
         fault::{Fault, FaultInjector},
     },
-    monitor::Implausibility,
     run::Runner,
     sim::Sim,
     supervisor::FaultCause,
@@ -124,21 +123,12 @@ fn nan_command_path_stops_in_the_same_tick() {
 }
 
 #[test]
-fn stuck_encoder_is_caught_by_the_monitor() {
-    // Frozen while the table travels: the reading stops dead, a jump no torque can make.
-    assert_stopped(
-        Fault::StuckEncoder,
-        FaultCause::Implausible(Implausibility::Jump),
-        20,
-    );
+fn stuck_encoder_is_caught_as_a_stall() {
+    assert_stopped(Fault::StuckEncoder, FaultCause::Stall, 60);
 }
 
 #[test]
-fn seized_mechanism_is_caught_by_the_monitor() {
+fn seized_mechanism_is_caught_as_a_stall() {
     // Friction × 30: T_s ≈ 270 N·m, beyond the 180 N·m the drive can give.
-    assert_stopped(
-        Fault::FrictionJump(30.0),
-        FaultCause::Implausible(Implausibility::NoMotion),
-        20,
-    );
+    assert_stopped(Fault::FrictionJump(30.0), FaultCause::Stall, 200);
 }

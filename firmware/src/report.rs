@@ -48,9 +48,7 @@ fn fault(line: &mut Line, cause: FaultCause) -> &mut Line {
         FaultCause::Stall => line.str("stall: saturated torque without motion"),
         FaultCause::Implausible(what) => line.str("implausible: ").str(match what {
             Implausibility::Jump => "encoder jump beyond the dynamics",
-            Implausibility::NoMotion => {
-                "torque above breakaway without the motion it must cause"
-            }
+            Implausibility::NoMotion => "torque above breakaway without the motion it must cause",
             Implausibility::AgainstTorque => "motion against the torque above breakaway",
         }),
     }

@@ -1,7 +1,10 @@
 //! The model-based plausibility monitor: does the motion the encoder reports fit the torque
 //! that was commanded, on the identified model of the table?
 //!
-//! The [`Supervisor`](crate::supervisor::Supervisor) runs it every tick after its own checks.
+//! A [`Supervisor`](crate::supervisor::Supervisor) built with one
+//! ([`Supervisor::with_monitor`](crate::supervisor::Supervisor::with_monitor)) runs it every
+//! tick after its non-finite check; the default supervisor has it [`Monitor::off`], since its
+//! bounds belong to the table.
 //! It needs nothing but the readings and the commands; no allocation, no panic, a few integer
 //! operations and at most five float compares per tick.
 //!
@@ -29,9 +32,9 @@
 //!    `A = (T_max + T_s⁺)/J`, so the second difference of three consecutive readings obeys
 //!    `|n_k − 2n_{k−1} + n_{k−2}| < A·T²/q + 2 + 4ε =: D_jump`. A reading beyond it is a jump
 //!    the dynamics cannot produce. A jump of `s` counts moves that second difference by `s`,
-//!    so every jump of `s ≥ A·T²/q + 4 + 8ε` counts (`≥ 10` counts beyond the one-period
-//!    reach `A·T²/q` of the rigid wheel, whose `ε = 0`) is caught in its tick. Default model:
-//!    `A·T²/q = 3.80` counts, alarm above 5.
+//!    so every jump with `|s| ≥ 2·(A·T²/q + 2 + 4ε)` is caught in its tick: 12 counts on the
+//!    default rigid model (`A·T²/q = 3.80` counts, alarm above 5), within the 10 counts
+//!    beyond the one-period reach `A·T²/q` asked of it.
 //! 2. **Too little motion, motion against the torque** (a frozen encoder, a reversed motor,
 //!    a seized mechanism). While the last `W` commands all had the same sign `σ` and
 //!    `σu ≥ L`, the net torque in direction `σ` was at least `J·a` with
@@ -54,16 +57,19 @@
 //!    `a₀ = (2 + 4ε)·4q/(128²T²)`: torques just above breakaway (default model: 0.03 N·m
 //!    of curvature torque `J·a₀` above it) that hold a frozen reading for 128 periods.
 //!
-//! # Stated latencies (default rigid model, `T = 1 ms`)
+//! # Stated latencies (`T = 1 ms`; the nominal table's bounds as the laboratory derives them,
+//! `δ = 0.098` N·m; compliant: `ε = 5.90` counts)
 //!
-//! | fault | condition | detected within |
-//! |---|---|---|
-//! | jump of `s` counts | `\|s\| ≥ 14` (`ε = 0`) | the tick it happens |
-//! | frozen encoder | `\|u\| ≥ L₁` (13.9 N·m) with one sign | 16 ticks |
-//! | frozen encoder | `\|u\| ≥ L₂` (17.0 N·m) | 8 ticks |
-//! | frozen encoder | `\|u\| ≥ L₀` (14.0 N·m breakaway + 0.03) | 144 ticks |
-//! | reversed motor | `\|u\| ≥ L₁` with one sign, table moving against it | 8 ticks |
+//! | fault | condition | detected | rigid | compliant |
+//! |---|---|---|---|---|
+//! | jump of `s` counts | `\|s\| ≥ 2(A·T²/q + 2 + 4ε)` | in its tick | 12 counts | 59 counts |
+//! | frozen encoder | 16 ticks of `\|u\| ≥ L₁`, one sign | by their end | 15.70 N·m | 35.46 N·m |
+//! | frozen encoder | 8 ticks of `\|u\| ≥ L₂` | by their end | 20.72 N·m | 99.80 N·m |
+//! | frozen encoder | 128 ticks of `\|u\| ≥ L₀` | ≤ 16 ticks after | 14.05 N·m | 14.36 N·m |
+//! | reversed motor | 8 ticks of `\|u\| ≥ L₂` | by their end | 20.72 N·m | 99.80 N·m |
 //!
+//! The breakaway bound of the default model is 13.22 N·m. A frozen reading while the table
+//! travels stops it dead, which is a jump (caught in its tick).
 //! Below breakaway no motion is required of a healthy table, so a frozen encoder at rest is
 //! indistinguishable from a table at rest (and harmless: nothing moves).
 //!
@@ -286,6 +292,7 @@ pub struct Monitor<F> {
     previous_command: Option<F>,
     run_sign: i8,
     runs: [u16; 4],
+    enabled: bool,
 }
 
 impl<F: Real> Default for Monitor<F> {
@@ -320,13 +327,31 @@ impl<F: Real> Monitor<F> {
             previous_command: None,
             run_sign: 0,
             runs: [0; 4],
+            enabled: true,
         }
+    }
+
+    /// A monitor that checks nothing (the supervisor's default: the bounds belong to the
+    /// table, so a loop opts in with [`Monitor::new`]).
+    pub fn off() -> Self {
+        Self {
+            enabled: false,
+            ..Self::default()
+        }
+    }
+
+    /// Whether this monitor checks anything.
+    pub fn is_enabled(&self) -> bool {
+        self.enabled
     }
 
     /// Forgets the history (after a fault is cleared or the loop was stopped): the checks
     /// start again from the next reading.
     pub fn reset(&mut self) {
-        *self = Self::fresh(self.thresholds);
+        *self = Self {
+            enabled: self.enabled,
+            ..Self::fresh(self.thresholds)
+        };
     }
 
     /// The reading `back` ticks before the newest one (`back < FAST_LEN`).
@@ -343,6 +368,9 @@ impl<F: Real> Monitor<F> {
     /// One tick: the reading `counts` and the command `torque` about to be written (finite).
     /// Returns what is implausible, if anything.
     pub fn check(&mut self, counts: i64, torque: F) -> Option<Implausibility> {
+        if !self.enabled {
+            return None;
+        }
         let t = &self.thresholds;
         if self.readings >= 2 {
             let d2 = counts
@@ -433,5 +461,165 @@ impl<F: Real> Monitor<F> {
             }
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The default model's figures, from the module's equations evaluated by hand.
+    #[test]
+    fn thresholds_match_the_closed_form() {
+        let q = core::f64::consts::TAU / 200_000.0;
+        let (t, j, ts, delta, kappa) = (1e-3, 1.62, (9.0 * 1.28 + 0.5) * 1.1, 0.1, 0.95);
+        let reach = (180.0 + ts) / j * t * t / q;
+        let m = Model::<f64>::default();
+        assert!((m.reach_counts() - reach).abs() < 1e-12);
+        assert!((reach - 3.7966).abs() < 1e-4);
+        let th = Thresholds::of(&m);
+        assert_eq!(th.jump, 5);
+        let g = |w: f64| w * w * t * t / (4.0 * q);
+        let a1 = 2.0 / g(16.0);
+        let expected =
+            [2.0 / g(128.0), a1, 4.0 * a1, 16.0 * a1].map(|a| (j * a + ts + delta) / kappa);
+        for (l, e) in m.levels().iter().zip(expected) {
+            assert!((l - e).abs() < 1e-9, "{l} vs {e}");
+        }
+        assert!((m.levels()[1] - 15.697).abs() < 1e-3);
+        // A frozen reading fails the 16-period window at L₁ and the 8-period one at L₂.
+        assert_eq!(th.fast[1][0], 0);
+        assert_eq!(th.fast[0][1], 0);
+        assert_eq!(th.slow, 0);
+    }
+
+    /// Feeds `n` ticks of a constant command `u` to a table whose reading follows `reading(k)`.
+    fn feed(
+        monitor: &mut Monitor<f64>,
+        ticks: core::ops::Range<i64>,
+        u: f64,
+        reading: impl Fn(i64) -> i64,
+    ) -> Option<(i64, Implausibility)> {
+        ticks
+            .into_iter()
+            .find_map(|k| monitor.check(reading(k), u).map(|w| (k, w)))
+    }
+
+    /// The rigid table under torque `u` from rest at 0: `θ = a·(kT)²/2`, `a = (u − T_s)/J`
+    /// with the true friction 9 N·m.
+    fn parabola(u: f64) -> impl Fn(i64) -> i64 {
+        let q = core::f64::consts::TAU / 200_000.0;
+        let a = (u - 9.0) / 1.62;
+        move |k| (a * (k as f64 * 1e-3).powi(2) / 2.0 / q).floor() as i64
+    }
+
+    #[test]
+    fn a_healthy_acceleration_is_plausible() {
+        for u in [0.0f64, 5.0, 14.0, 16.0, 21.0, 60.0, 180.0] {
+            let mut m = Monitor::default();
+            let motion = parabola(u.max(9.0));
+            assert_eq!(feed(&mut m, 0..300, u, &motion), None, "u = {u}");
+        }
+    }
+
+    #[test]
+    fn a_frozen_reading_under_torque_is_caught_by_the_end_of_its_window() {
+        let l = Model::<f64>::default().levels();
+        for (u, within) in [(l[1], 16), (l[2], 8), (l[0] + 1e-6, 144), (180.0, 8)] {
+            let mut m = Monitor::default();
+            // Commands from tick 0; the first interval ends at tick 1.
+            let found = feed(&mut m, 0..400, u, |_| 1234);
+            let (tick, what) = found.unwrap_or_else(|| panic!("u = {u}: not caught"));
+            assert_eq!(what, Implausibility::NoMotion);
+            assert!(tick <= within, "u = {u}: caught at {tick}");
+        }
+        // Below the breakaway bound a reading at rest is plausible.
+        let mut m = Monitor::default();
+        assert_eq!(feed(&mut m, 0..1000, 13.0, |_| 1234), None);
+    }
+
+    #[test]
+    fn motion_against_the_torque_is_caught() {
+        let mut m = Monitor::default();
+        let away = parabola(40.0);
+        let found = feed(&mut m, 0..100, -40.0, away);
+        assert_eq!(found.map(|f| f.1), Some(Implausibility::AgainstTorque));
+        assert!(found.is_some_and(|f| f.0 <= 8), "{found:?}");
+    }
+
+    #[test]
+    fn a_jump_is_caught_in_its_tick() {
+        let motion = parabola(60.0);
+        for size in [12, -12, 500, -100_000, i64::MAX / 4] {
+            let mut m = Monitor::default();
+            let found = feed(&mut m, 0..300, 60.0, |k| {
+                motion(k) + if k >= 150 { size } else { 0 }
+            });
+            assert_eq!(found, Some((150, Implausibility::Jump)), "size {size}");
+        }
+    }
+
+    #[test]
+    fn reset_forgets_the_history() {
+        let mut m = Monitor::default();
+        assert_eq!(feed(&mut m, 0..10, 0.0, |k| 100 * k), None);
+        m.reset();
+        // A new start far away is not a jump.
+        assert_eq!(m.check(1_000_000, 0.0), None);
+        assert_eq!(m.check(1_000_000, 0.0), None);
+    }
+
+    #[test]
+    fn an_off_monitor_checks_nothing() {
+        let mut m = Monitor::<f64>::off();
+        assert!(!m.is_enabled());
+        assert_eq!(feed(&mut m, 0..100, 180.0, |k| k * k * 1000), None);
+        m.reset();
+        assert!(!m.is_enabled());
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let bad = Model {
+            inertia: 0.0,
+            ..Model::<f32>::default()
+        };
+        assert_eq!(Monitor::new(&bad).unwrap_err().field, "inertia");
+        let bad = Model {
+            torque_gain_max: 0.5,
+            ..Model::<f64>::default()
+        };
+        assert_eq!(bad.validate().unwrap_err().field, "torque_gain_max");
+        let bad = Model {
+            compliance_counts: f64::NAN,
+            ..Model::<f64>::default()
+        };
+        assert_eq!(bad.validate().unwrap_err().field, "compliance_counts");
+        assert!(Model::<f32>::default().validate().is_ok());
+    }
+
+    proptest! {
+        /// Any reading stream and finite command stream: no panic, and once a cause is
+        /// reported it is one of the three.
+        #[test]
+        fn never_panics_on_any_stream(
+            readings in proptest::collection::vec(any::<i64>(), 0..300),
+            torques in proptest::collection::vec(-1e6f64..1e6, 1..300),
+        ) {
+            let mut m = Monitor::<f64>::default();
+            for (k, &n) in readings.iter().enumerate() {
+                let _ = m.check(n, torques[k % torques.len()]);
+            }
+        }
+
+        /// A healthy rigid table under any constant command never alarms.
+        #[test]
+        fn a_healthy_parabola_never_alarms(u in -180.0f64..180.0, start in -1_000_000i64..1_000_000) {
+            let mut m = Monitor::<f64>::default();
+            let motion = parabola(u.abs().max(9.0));
+            let sign = if u < 0.0 { -1 } else { 1 };
+            prop_assert_eq!(feed(&mut m, 0..200, u, |k| start + sign * motion(k)), None);
+        }
     }
 }
