@@ -12,13 +12,9 @@
 //!   torque on the table's model (a jump, too little motion, motion against the torque;
 //!   see [`crate::monitor`] for the bounds and latencies).
 
-use crate::{
-    Real,
-    axis::Saturation,
-    controller::Output,
-    hw::ErrorKind,
-    monitor::{Implausibility, Monitor},
-};
+#[cfg(feature = "monitor")]
+use crate::monitor::Monitor;
+use crate::{Real, axis::Saturation, controller::Output, hw::ErrorKind, monitor::Implausibility};
 
 /// Why the loop stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -78,6 +74,7 @@ pub struct Supervisor<F> {
     fault: Option<FaultCause>,
     stalled_for: u32,
     last_counts: Option<i64>,
+    #[cfg(feature = "monitor")]
     monitor: Monitor<F>,
 }
 
@@ -91,11 +88,21 @@ impl<F: Real> Supervisor<F> {
     /// A healthy supervisor enforcing `limits`, without the model-based monitor
     /// ([`Monitor::off`]; [`Supervisor::with_monitor`] adds one for the table's model).
     pub fn new(limits: Limits<F>) -> Self {
-        Self::with_monitor(limits, Monitor::off())
+        Self {
+            limits,
+            fault: None,
+            stalled_for: 0,
+            last_counts: None,
+            #[cfg(feature = "monitor")]
+            monitor: Monitor::off(),
+        }
     }
 
     /// A healthy supervisor enforcing `limits` with `monitor` (built for the table's model by
-    /// [`Monitor::new`]).
+    /// [`Monitor::new`]). Needs the feature `monitor` (its state stays out of boards that do
+    /// not use it).
+    #[cfg(feature = "monitor")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "monitor")))]
     pub const fn with_monitor(limits: Limits<F>, monitor: Monitor<F>) -> Self {
         Self {
             limits,
@@ -120,6 +127,7 @@ impl<F: Real> Supervisor<F> {
     pub fn clear(&mut self) {
         self.fault = None;
         self.stalled_for = 0;
+        #[cfg(feature = "monitor")]
         self.monitor.reset();
     }
 
@@ -128,6 +136,7 @@ impl<F: Real> Supervisor<F> {
         if !out.torque.is_finite() {
             return Some(self.latch(FaultCause::NonFinite));
         }
+        #[cfg(feature = "monitor")]
         if let Some(what) = self.monitor.check(counts, out.torque) {
             return Some(self.latch(FaultCause::Implausible(what)));
         }
