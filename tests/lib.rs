@@ -12,4 +12,5 @@ mod fuzzy2_claims;
 mod golden;
 mod identify;
 mod pd_claims;
+mod properties;
 mod telemetry;

@@ -4,7 +4,7 @@
 //! impls, which the host prints: `tests/firmware.rs` compares them line by line, so any drift
 //! between [`move_line`] / [`scenario_line`] and those impls fails that test.
 
-use twinworm_control::{hw::ErrorKind, monitor::Implausibility, supervisor::FaultCause};
+use twinworm_control::{hw::ErrorKind, supervisor::FaultCause};
 use twinworm_firmware::console::Line;
 use twinworm_hil as hil;
 
@@ -46,11 +46,8 @@ fn fault(line: &mut Line, cause: FaultCause) -> &mut Line {
         FaultCause::NonFinite => line.str("non-finite torque command"),
         FaultCause::Runaway => line.str("runaway: error or velocity out of bounds"),
         FaultCause::Stall => line.str("stall: saturated torque without motion"),
-        FaultCause::Implausible(what) => line.str("implausible: ").str(match what {
-            Implausibility::Jump => "encoder jump beyond the dynamics",
-            Implausibility::NoMotion => "torque above breakaway without the motion it must cause",
-            Implausibility::AgainstTorque => "motion against the torque above breakaway",
-        }),
+        // The monitor's three findings share one line: the image has no flash to spare.
+        FaultCause::Implausible(_) => line.str("implausible motion for the torque"),
     }
 }
 
