@@ -1,12 +1,12 @@
 //! The model-based plausibility monitor: does the motion the encoder reports fit the torque
 //! that was commanded, on the identified model of the table?
 //!
-//! A [`Supervisor`](crate::supervisor::Supervisor) built with one
-//! ([`Supervisor::with_monitor`](crate::supervisor::Supervisor::with_monitor)) runs it every
+//! A [`Supervisor`](crate::supervisor::Supervisor) built with one (`Supervisor::with_monitor`,
+//! feature `monitor`) runs it every
 //! tick after its non-finite check; the default supervisor has it [`Monitor::off`], since its
-//! bounds belong to the table.
-//! It needs nothing but the readings and the commands; no allocation, no panic, a few integer
-//! operations and at most five float compares per tick.
+//! bounds belong to the table. It needs nothing but the readings and the commands; no
+//! allocation, no panic; per tick a few dozen integer operations and seven float operations
+//! (the previous command's sign and magnitude, four level compares).
 //!
 //! # Model and notation
 //!
@@ -105,9 +105,9 @@ pub enum Implausibility {
 impl core::fmt::Display for Implausibility {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
-            Self::Jump => "encoder jump beyond the dynamics",
-            Self::NoMotion => "torque above breakaway without the motion it must cause",
-            Self::AgainstTorque => "motion against the torque above breakaway",
+            Self::Jump => "encoder jump",
+            Self::NoMotion => "no motion under torque",
+            Self::AgainstTorque => "motion against torque",
         })
     }
 }
@@ -568,6 +568,14 @@ mod tests {
         // A new start far away is not a jump.
         assert_eq!(m.check(1_000_000, 0.0), None);
         assert_eq!(m.check(1_000_000, 0.0), None);
+    }
+
+    #[test]
+    fn the_state_is_small() {
+        // Readings (17 + 9 × 4 B), thresholds, runs and the last command: the figure the
+        // design notes give for a board in f32.
+        let size = core::mem::size_of::<Monitor<f32>>();
+        assert!(size <= 200, "{size}");
     }
 
     #[test]

@@ -7,7 +7,8 @@
 //! - **runaway**: `|target − counts|` above `max_error_counts`, or `|ω̂|` above `max_velocity`;
 //! - **stall**: the command sits at the torque limit while the encoder has not moved for
 //!   `stall_ticks` periods (a jammed mechanism, a seized bearing, or a frozen encoder);
-//! - **implausible** (with a [`Monitor`] for the table's model, [`Supervisor::with_monitor`]):
+//! - **implausible** (with a [`Monitor`](crate::monitor::Monitor) for the table's model,
+//!   `Supervisor::with_monitor`, feature `monitor`):
 //!   the monitor finds the reading inconsistent with the commanded
 //!   torque on the table's model (a jump, too little motion, motion against the torque;
 //!   see [`crate::monitor`] for the bounds and latencies).
@@ -86,7 +87,8 @@ impl<F: Real> Default for Supervisor<F> {
 
 impl<F: Real> Supervisor<F> {
     /// A healthy supervisor enforcing `limits`, without the model-based monitor
-    /// ([`Monitor::off`]; [`Supervisor::with_monitor`] adds one for the table's model).
+    /// ([`Monitor::off`](crate::monitor::Monitor::off); `Supervisor::with_monitor`, feature
+    /// `monitor`, adds one for the table's model).
     pub fn new(limits: Limits<F>) -> Self {
         Self {
             limits,
