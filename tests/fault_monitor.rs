@@ -239,6 +239,32 @@ fn no_false_alarm_in_table_1_on_either_plant() {
 }
 
 #[test]
+fn no_false_alarm_in_table_1_with_a_noisy_encoder() {
+    // Gaussian read noise of 0.5 counts: the laboratory's bounds allow five standard deviations.
+    let mut params = Params::default();
+    params.encoder.noise = 0.5;
+    let controllers = Controllers::default().designed_for(&params);
+    let protocol = Protocol::default();
+    let plan = TablePlan::new(&params, &params, &controllers, &protocol).unwrap();
+    for (kind, spec) in &plan.jobs {
+        let r = experiment::run_move(
+            &params,
+            &plan.controllers,
+            *kind,
+            &protocol,
+            spec,
+            &mut Commands::default(),
+        )
+        .unwrap();
+        assert_eq!(r.fault, None, "{kind} {spec:?}");
+    }
+    println!(
+        "Table 1, noisy encoder: {} moves, 0 false alarms",
+        plan.jobs.len()
+    );
+}
+
+#[test]
 fn no_false_alarm_in_ten_thousand_random_moves() {
     let mut rng = SmallRng::seed_from_u64(0x5AFE);
     let mut per_kind = [0u32; 2];

@@ -21,8 +21,9 @@
 //! The mechanism's centre of mass `θ_c` obeys `J·θ_c'' = T_in − T_f` with `|T_f| ≤ T_s⁺`
 //! (friction never exceeds breakaway: it is `T_d ≤ T_s` while sliding and the reaction to the
 //! net torque while stuck), and `κ⁻|u| − δ ≤ |T_in| ≤ κ⁺|u| + δ`, `|T_in| ≤ T_max`. The
-//! encoder reads `n = ⌊(θ_c + e)/q⌋` with an elastic excursion `|e| ≤ ε·q` (0 on a rigid
-//! wheel). Rounding down adds `r ∈ [0, 1)` count per reading, so a combination
+//! encoder reads `n = ⌊(θ_c + e)/q⌋` with an excursion `|e| ≤ ε·q`: the elastic one of a
+//! compliant drive (0 on a rigid wheel) plus the read noise `ν` (below, `ε` stands for
+//! `ε + ν`). Rounding down adds `r ∈ [0, 1)` count per reading, so a combination
 //! `n_a + n_b − 2n_m` of three readings differs from the same combination of `(θ_c + e)/q` by
 //! less than 2 counts, and the excursions contribute at most `4ε`.
 //!
@@ -138,6 +139,10 @@ pub struct Model<F> {
     /// `ε`: largest elastic excursion of the encoder from the centre of mass, counts.
     /// Default 0 (a rigid wheel). Range `[0, 10⁶]`.
     pub compliance_counts: F,
+    /// `ν`: largest read noise of the encoder, counts (for Gaussian noise of `σ` counts the
+    /// laboratory takes `5σ`). It adds to `ε` wherever the excursion enters. Default 0.
+    /// Range `[0, 10⁶]`.
+    pub noise_counts: F,
 }
 
 impl<F: Real> Default for Model<F> {
@@ -152,6 +157,7 @@ impl<F: Real> Default for Model<F> {
             period: F::of(1e-3),
             rad_per_count: F::of(core::f64::consts::TAU / 200_000.0),
             compliance_counts: F::zero(),
+            noise_counts: F::zero(),
         }
     }
 }
@@ -177,12 +183,16 @@ impl<F: Real> Model<F> {
         crate::axis::non_negative("breakaway", self.breakaway)?;
         crate::axis::non_negative("torque_resolution", self.torque_resolution)?;
         crate::axis::non_negative("compliance_counts", self.compliance_counts)?;
+        crate::axis::non_negative("noise_counts", self.noise_counts)?;
         crate::axis::positive("torque_gain_max", self.torque_gain_max)?;
         if self.torque_gain_max < self.torque_gain_min {
             return Err(field_error("torque_gain_max", Problem::OutOfRange));
         }
         if self.compliance_counts > F::of(1e6) {
             return Err(field_error("compliance_counts", Problem::OutOfRange));
+        }
+        if self.noise_counts > F::of(1e6) {
+            return Err(field_error("noise_counts", Problem::OutOfRange));
         }
         let t = Thresholds::of(self);
         if !(t.levels.iter().all(|l| !l.is_nan()) && t.jump < i32::MAX) {
@@ -245,7 +255,7 @@ fn floor_i32<F: Real>(x: F) -> i32 {
 impl<F: Real> Thresholds<F> {
     fn of(m: &Model<F>) -> Self {
         let two = F::of(2.0);
-        let slack = two + F::of(4.0) * m.compliance_counts;
+        let slack = two + F::of(4.0) * (m.compliance_counts + m.noise_counts);
         let jump = floor_i32(m.reach_counts() + slack);
         // G = a·W²T²/(4q); the curvature a at which a frozen reading fails window W is
         // slack·4q/(W²T²).

@@ -235,8 +235,9 @@ impl Controllers {
 /// identified): its inertia `J`; the breakaway bound `T_s⁺ = (max_θ T_s(θ) + T_pre)·(1 + 5v)`,
 /// the larger worm's static-friction peak and the preload drag with five standard deviations
 /// `v` of the per-move variation; the actuator's saturation; the DAC step plus 0.01 N·m as
-/// resolution; the torque constant within ±5 %; period and encoder resolution. A compliant
-/// drive adds its allowance ([`PlantModel::compliance_counts`]).
+/// resolution; the torque constant within ±5 %; period and encoder resolution; five standard
+/// deviations of the encoder's read noise. A compliant drive adds its allowance
+/// ([`PlantModel::compliance_counts`]).
 pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
     let f = &design.friction;
     let peak = f
@@ -258,6 +259,7 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
         max_torque: a.torque_limit,
         period: design.period,
         rad_per_count: design.encoder.rad_per_count(),
+        noise_counts: 5.0 * design.encoder.noise,
         ..monitor::Model::default()
     }
 }
