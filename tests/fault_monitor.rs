@@ -295,6 +295,16 @@ fn first_run(commands: &[f64], from: usize, level: f64, len: usize) -> Option<us
     })
 }
 
+/// Largest true travel, counts, from the reading at the fault's onset `at` up to `tick`.
+fn travel(true_counts: &[i64], at: u32, tick: u32) -> i64 {
+    let from = true_counts.get(at as usize).copied().unwrap_or(0);
+    true_counts[(at as usize).min(true_counts.len())..(tick as usize + 1).min(true_counts.len())]
+        .iter()
+        .map(|n| (n - from).abs())
+        .max()
+        .unwrap_or(0)
+}
+
 /// Median and worst ticks from the fault's onset to its detection.
 fn onset_summary(ticks: &mut [u32]) -> String {
     ticks.sort_unstable();
@@ -315,6 +325,7 @@ fn a_frozen_encoder_is_caught_within_twenty_ticks_of_torque_above_l1() {
         let l1 = bounds(kind).levels()[1];
         let (mut worst, mut caught, mut harmless) = (0usize, 0, 0);
         let mut onset = Vec::new();
+        let mut moved = 0i64;
         let mut worst_drift = (0i64, 0.0f64);
         for _ in 0..300 {
             let one = random_move(&mut rng);
@@ -336,6 +347,7 @@ fn a_frozen_encoder_is_caught_within_twenty_ticks_of_torque_above_l1() {
                     let from = pushed.unwrap_or(tick as usize).min(tick as usize);
                     worst = worst.max(tick as usize - from);
                     onset.push(tick - at);
+                    moved = moved.max(travel(&run.true_counts, at, tick));
                     caught += 1;
                 }
                 (None, Some(k)) => {
@@ -365,7 +377,7 @@ fn a_frozen_encoder_is_caught_within_twenty_ticks_of_torque_above_l1() {
         }
         println!(
             "frozen encoder, {kind:?}: {caught} caught, worst {worst} ticks after 16 ticks of |u| >= \
-             {l1:.2} N·m began; {}; \
+             {l1:.2} N·m began; {}, true travel before detection at most {moved} counts; \
              {harmless} never pushed past L1 for 16 ticks; largest undetected travel {} counts \
              (peak command {:.2} N·m)",
             onset_summary(&mut onset),
@@ -387,6 +399,7 @@ fn a_reversed_motor_is_caught_within_ten_ticks() {
         let l2 = bounds(kind).levels()[2];
         let (mut worst, mut caught) = (0usize, 0);
         let mut onset = Vec::new();
+        let mut moved = 0i64;
         for _ in 0..300 {
             let one = random_move(&mut rng);
             let controller = random_controller(&mut rng);
@@ -403,6 +416,7 @@ fn a_reversed_motor_is_caught_within_ten_ticks() {
                     let from = pushed.unwrap_or(tick as usize).min(tick as usize);
                     worst = worst.max(tick as usize - from);
                     onset.push(tick - at);
+                    moved = moved.max(travel(&run.true_counts, at, tick));
                     caught += 1;
                 }
                 None => assert!(
@@ -412,7 +426,9 @@ fn a_reversed_motor_is_caught_within_ten_ticks() {
             }
         }
         println!(
-            "reversed motor, {kind:?}: {caught} caught, worst {worst} ticks after |u| >= {l2:.2} N·m"
+            "reversed motor, {kind:?}: {caught} caught, worst {worst} ticks after 8 ticks of \
+             |u| >= {l2:.2} N·m began; {}, true travel before detection at most {moved} counts",
+            onset_summary(&mut onset)
         );
         assert!(worst <= 10, "{kind:?}: worst latency {worst}");
         assert!(
