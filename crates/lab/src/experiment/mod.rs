@@ -117,11 +117,12 @@ pub struct Controllers {
     pub fuzzy2: fuzzy2::Config<f64>,
     /// PDF (its pole is replaced by [`tune_pdf`] in [`run_table`]).
     pub pdf: pdf::Config<f64>,
-    /// The bounds the fault monitor checks every move against (nominal, or those of the model
-    /// the controllers were designed for: [`Controllers::designed_for`]). Not part of the
-    /// logged configuration.
+    /// The bounds the fault monitor checks every move against: those of the model the
+    /// controllers were designed for ([`Controllers::designed_for`]), or, when `None`, those
+    /// of the simulated plant itself ([`monitor_model`]). Not part of the logged
+    /// configuration.
     #[serde(skip)]
-    pub monitor: monitor::Model<f64>,
+    pub monitor: Option<monitor::Model<f64>>,
 }
 
 impl Controllers {
@@ -155,7 +156,7 @@ impl Controllers {
             c.fuzzy1.error_scale_counts = e_max;
             c.fuzzy2.error_scale_counts = e_max;
         }
-        c.monitor = monitor_model(design);
+        c.monitor = Some(monitor_model(design));
         c
     }
 
@@ -531,7 +532,7 @@ pub fn run_move<S: Sink<f64>>(
         kind,
         monitor: monitor::Model {
             compliance_counts: protocol.plant.compliance_counts(params),
-            ..controllers.monitor
+            ..controllers.monitor.unwrap_or_else(|| monitor_model(params))
         },
     };
     match (protocol.plant, protocol.friction) {
