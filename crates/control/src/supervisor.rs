@@ -7,7 +7,7 @@
 //! - **runaway**: `|target − counts|` above `max_error_counts`, or `|ω̂|` above `max_velocity`;
 //! - **stall**: the command sits at the torque limit while the encoder has not moved for
 //!   `stall_ticks` periods (a jammed mechanism, a seized bearing, or a frozen encoder);
-//! - **implausible** (with a [`Monitor`](crate::monitor::Monitor) for the table's model,
+//! - **implausible** (with a [monitor](crate::monitor) for the table's model,
 //!   `Supervisor::with_monitor`, feature `monitor`):
 //!   the monitor finds the reading inconsistent with the commanded
 //!   torque on the table's model (a jump, too little motion, motion against the torque;
@@ -87,7 +87,7 @@ impl<F: Real> Default for Supervisor<F> {
 
 impl<F: Real> Supervisor<F> {
     /// A healthy supervisor enforcing `limits`, without the model-based monitor
-    /// ([`Monitor::off`](crate::monitor::Monitor::off); `Supervisor::with_monitor`, feature
+    /// (`Monitor::off`, see [`crate::monitor`]; `Supervisor::with_monitor`, feature
     /// `monitor`, adds one for the table's model).
     pub fn new(limits: Limits<F>) -> Self {
         Self {
