@@ -5,6 +5,7 @@
 
 mod common;
 mod determinism;
+mod fault_monitor;
 mod faults;
 mod firmware;
 mod fuzzy2_claims;
@@ -12,5 +13,6 @@ mod fuzzy_files;
 mod golden;
 mod identify;
 mod pd_claims;
+mod properties;
 mod reliability;
 mod telemetry;

@@ -46,6 +46,8 @@ fn fault(line: &mut Line, cause: FaultCause) -> &mut Line {
         FaultCause::NonFinite => line.str("non-finite torque command"),
         FaultCause::Runaway => line.str("runaway: error or velocity out of bounds"),
         FaultCause::Stall => line.str("stall: saturated torque without motion"),
+        // The monitor's three findings share one line: the image has no flash to spare.
+        FaultCause::Implausible(_) => line.str("implausible motion for the torque"),
     }
 }
 

@@ -418,7 +418,7 @@ mod tests {
         setup.protocol.repeats = 0;
         assert!(matches!(
             setup.design(),
-            Err(SetupError::Experiment(ExperimentError::Protocol("repeats")))
+            Err(SetupError::Experiment(ExperimentError::Limit(ref e))) if e.name == "repeats"
         ));
     }
 }
