@@ -119,4 +119,4 @@ pub use membership::{Error as MembershipError, Membership, Term, Trapezoid, Tria
 pub use real::Real;
 pub use rules::{Rule, RuleList, RuleTable1, RuleTable2, TermIndex};
 pub use system::{And, Config, Error as SystemError};
-pub use variable::{Error as VariableError, Variable};
+pub use variable::{Error as VariableError, Variable, max_universe};

@@ -17,6 +17,19 @@ pub enum Error {
     NonFinite(&'static str),
     /// `hi <= lo`, or `hi − lo` overflows: the universe has no width.
     EmptyUniverse,
+    /// A bound is larger in magnitude than [`max_universe`]: the exact centroid's moments
+    /// (products of a position and a width, summed over the segments) would overflow.
+    Magnitude(&'static str),
+}
+
+/// The largest magnitude of a universe bound: `√F::MAX / 256` (about 5.2e151 for `f64`,
+/// 7.2e16 for `f32`).
+///
+/// The exact centroid sums, per segment, `3·x₀·w·a` and `w²·t` with `|x₀|, w ≤ 2·max` and
+/// `a ≤ 2`, `t ≤ 6`: each term stays below `F::MAX / 1000`, so the sum over any number of
+/// segments a system of this crate can have stays finite, and the result inside the universe.
+pub fn max_universe<F: Real>() -> F {
+    F::max_value().sqrt() / F::of(256.0)
 }
 
 impl fmt::Display for Error {
@@ -24,6 +37,11 @@ impl fmt::Display for Error {
         match self {
             Self::NonFinite(b) => write!(f, "universe bound `{b}` is not finite"),
             Self::EmptyUniverse => f.write_str("universe needs lo < hi with a finite width"),
+            Self::Magnitude(b) => write!(
+                f,
+                "universe bound `{b}` is beyond ±{:e}, where the exact centroid would overflow",
+                max_universe::<f64>()
+            ),
         }
     }
 }
@@ -66,6 +84,13 @@ impl<F: Real, const N: usize> Variable<F, N> {
         }
         if !(hi > lo && (hi - lo).is_finite()) {
             return Err(Error::EmptyUniverse);
+        }
+        let limit = max_universe::<F>();
+        if lo.abs() > limit {
+            return Err(Error::Magnitude("lo"));
+        }
+        if hi.abs() > limit {
+            return Err(Error::Magnitude("hi"));
         }
         Ok(Self::from_valid(lo, hi, terms))
     }
@@ -114,6 +139,34 @@ mod tests {
     use super::*;
     use crate::paper;
     use proptest::prelude::*;
+
+    /// Found by the `fuzzy_engine` fuzz target: an output universe near −1e165 made the exact
+    /// centroid's moment `3·x₀·w` overflow to −∞ and the result NaN. Such a universe is
+    /// refused now; the largest one accepted gives a finite centroid inside it.
+    #[test]
+    fn universes_whose_centroid_moments_would_overflow_are_refused() {
+        let t = Term::triangle(-1.0, 0.0, 1.0).unwrap();
+        assert_eq!(
+            Variable::new(-8.28e165, -5.97e143, [t]),
+            Err(Error::Magnitude("lo"))
+        );
+        assert_eq!(Variable::new(0.0, 1e160, [t]), Err(Error::Magnitude("hi")));
+        assert_eq!(
+            Variable::new(-1e20f32, 0.0, [Term::triangle(-1.0, 0.0, 1.0).unwrap()]),
+            Err(Error::Magnitude("lo"))
+        );
+        let m = max_universe::<f64>();
+        let wide = Term::trapezoid(-m, -m, m, m).unwrap();
+        let out = crate::Output::new(Variable::new(-m, m, [wide]).unwrap());
+        let y = out.centroid(&[1.0]).unwrap();
+        // The set is the whole universe at level 1: its centroid is the middle, 0, up to the
+        // rounding of moments of size ~m².
+        assert!(y.is_finite() && y.abs() <= 1e-6 * m, "{y}");
+        let right = Term::trapezoid(0.0, 0.0, m, m).unwrap();
+        let out = crate::Output::new(Variable::new(-m, m, [right]).unwrap());
+        let y = out.centroid(&[0.5]).unwrap();
+        assert!((y / m - 0.5).abs() < 1e-12, "{y}");
+    }
 
     #[test]
     fn rejects_bad_universes() {
