@@ -140,7 +140,9 @@ def test_the_cli_design_sweep_gives_the_same_numbers(serial, tmp_path):
     _cli.run("sweep", "--quiet", "--true-model", "--targets", "1", "--repeats", "1",
              "--design", "fuzzy2.gain_step=0.02,0.06", "--design", "pdf.pole=40,80",
              "--csv", str(path))
-    cli = pd.read_csv(path)
+    # pandas' default float parser may miss the nearest double by an ulp; the CLI writes
+    # shortest round-trip decimals, so read them back exactly.
+    cli = pd.read_csv(path, float_precision="round_trip")
     assert list(cli.columns) == list(serial.columns)
     for column in serial.columns:
         ours, theirs = serial[column].to_numpy(), cli[column].to_numpy()
