@@ -202,3 +202,56 @@ fn paper_system_through_a_fis_file_gives_the_built_in_bits() {
     let gauss = twinworm_fuzzy_io::load(&dir().join("gauss.fll")).unwrap();
     assert!(twinworm_fuzzy_io::fixed::to_mamdani2::<3, 2, 3>(gauss.model()).is_none());
 }
+
+/// Table 1 runs an imported rule base: the paper's system through a `.fis` file gives the
+/// built-in table exactly, and the same file with its consequents changed gives another table
+/// (so the imported rules are the ones that run).
+#[test]
+fn table1_runs_an_imported_rule_base() {
+    use twinworm::lab::experiment::{Controllers, PlantModel, Protocol, run_table};
+    use twinworm::plant::Params;
+
+    let text =
+        twinworm_fuzzy_io::matlab::write(&twinworm_fuzzy_io::fixed::paper_two_input()).unwrap();
+    let rules_of = |text: &str| -> twinworm_fuzzy::paper::TwoInput<f64> {
+        let model = twinworm_fuzzy_io::matlab::parse("paper.fis", text).unwrap();
+        let system = twinworm_fuzzy_io::fixed::to_mamdani2::<3, 5, 3>(&model).unwrap();
+        twinworm_fuzzy::paper::TwoInput::from_system(system)
+    };
+    // Every rule line of the `[Rules]` section with its output term index moved on by one.
+    let changed = {
+        let (head, rules) = text.split_once("[Rules]").unwrap();
+        let lines: Vec<String> = rules
+            .lines()
+            .map(|line| match line.split_once(',') {
+                Some((ante, rest)) => {
+                    let (out, tail) = rest.trim_start().split_once(' ').unwrap();
+                    let out: i64 = out.parse().unwrap();
+                    format!("{ante}, {} {tail}", out % 3 + 1)
+                }
+                None => line.to_owned(),
+            })
+            .collect();
+        format!("{head}[Rules]{}\n", lines.join("\n"))
+    };
+    assert_ne!(changed, text);
+
+    let params = Params::default();
+    let protocol = Protocol {
+        targets_per_class: 3,
+        repeats: 2,
+        plant: PlantModel::Rigid,
+        ..Protocol::default()
+    };
+    let table = |rules: twinworm_fuzzy::paper::TwoInput<f64>| {
+        let mut controllers = Controllers::default();
+        controllers.fuzzy2.rules = rules;
+        run_table(&params, &controllers, &protocol, &|| {}).unwrap()
+    };
+    let built_in = table(twinworm_fuzzy::paper::TwoInput::default());
+    let imported = table(rules_of(&text));
+    let json = |t: &twinworm::lab::experiment::Table| serde_json::to_string(t).unwrap();
+    assert_eq!(json(&imported), json(&built_in));
+    let other = table(rules_of(&changed));
+    assert_ne!(json(&other), json(&built_in));
+}

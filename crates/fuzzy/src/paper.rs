@@ -186,6 +186,20 @@ impl<F: Real> Default for TwoInput<F> {
 }
 
 impl<F: Real> TwoInput<F> {
+    /// Any two-input system of the paper's shape (3 error terms on `[0, 1]`, 5 velocity terms
+    /// on `[−1, 1]`, 3 `δKp` terms), for example one read from a FIS, FCL or FLL file, in the
+    /// place of the paper's rules: the controllers and Table 1 then run it.
+    ///
+    /// ```
+    /// use twinworm_fuzzy::paper::TwoInput;
+    /// let paper = TwoInput::<f64>::default();
+    /// let same = TwoInput::from_system(*paper.system());
+    /// assert_eq!(same.evaluate(0.3, -0.2), paper.evaluate(0.3, -0.2));
+    /// ```
+    pub fn from_system(system: Mamdani2<F, 3, 5, 3>) -> Self {
+        Self(system)
+    }
+
     /// The paper's rules with other inference options (for example a fallback of `0`).
     pub fn with_config(config: Config<F>) -> Result<Self, Error> {
         Mamdani2::new(
