@@ -99,17 +99,17 @@ pub fn run(args: Args) -> super::Result {
         Plants::Both => &defaults::DEFAULT_PLANTS,
     };
     let params = Params::default();
+    let protocol_for = |plant: PlantModel| Protocol {
+        seed: args.seed,
+        repeats: args.repeats,
+        targets_per_class: args.targets,
+        friction: args.friction,
+        plant,
+        ..Protocol::default()
+    };
     // Every protocol is checked, and every output opened, before anything is computed.
     for model in models {
-        Protocol {
-            seed: args.seed,
-            repeats: args.repeats,
-            targets_per_class: args.targets,
-            friction: args.friction,
-            plant: *model,
-            ..Protocol::default()
-        }
-        .validate()?;
+        protocol_for(*model).validate()?;
     }
     let mut json_file = args
         .json
@@ -140,14 +140,7 @@ pub fn run(args: Args) -> super::Result {
     for (i, model) in models.iter().enumerate() {
         let setup = Setup {
             plant: params,
-            protocol: Protocol {
-                seed: args.seed,
-                repeats: args.repeats,
-                targets_per_class: args.targets,
-                friction: args.friction,
-                plant: *model,
-                ..Protocol::default()
-            },
+            protocol: protocol_for(*model),
             design: source.clone(),
             compliance_filter: match args.compliance_filter {
                 Filter::None => ComplianceFilter::None,
@@ -158,7 +151,6 @@ pub fn run(args: Args) -> super::Result {
             pdf_pole: None,
         };
         let protocol = setup.protocol;
-        protocol.validate()?;
         let started = std::time::Instant::now();
         let designed = setup.design()?;
         report_design(&designed, model, &params, started.elapsed().as_secs_f64());

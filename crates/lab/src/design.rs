@@ -279,8 +279,9 @@ pub fn run(
         .collect()
 }
 
-/// The statistics columns of [`to_csv`], in the order of `Stats`' fields.
-const STATS_ORDER: [&str; 9] = [
+/// The statistics columns of [`to_csv`] (and of Python's tables and sweeps), in the order of
+/// `Stats`' fields.
+pub const STATS_ORDER: [&str; 9] = [
     "moves",
     "mean",
     "average_deviation",

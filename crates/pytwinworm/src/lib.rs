@@ -84,6 +84,8 @@ mod _pytwinworm {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        // The statistics of a Table 1 row, in the lab's order (one list for Rust and Python).
+        m.add("TABLE_STATS", twinworm_lab::design::STATS_ORDER.to_vec())?;
         Ok(())
     }
 }

@@ -9,6 +9,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+#: The statistics of a Table 1 row, in the lab's order.
+TABLE_STATS: List[str]
 
 _ArrayLike = npt.ArrayLike
 _Float = Union[float, int, np.floating, np.integer]

@@ -16,17 +16,7 @@ CLASSES = ("friction-increase", "friction-decrease", "random")
 CONTROLLERS = ("pd", "fuzzy1", "fuzzy2", "pdf")
 #: The statistics of each row (counts, except ``within_one`` in [0, 1] and
 #: ``mean_settling`` in s).
-STATS = (
-    "moves",
-    "mean",
-    "average_deviation",
-    "mean_abs",
-    "max_abs",
-    "within_one",
-    "limit_cycles",
-    "mean_settling",
-    "faults",
-)
+STATS = tuple(_native.TABLE_STATS)
 
 
 class Table:
