@@ -172,7 +172,22 @@ fn hold(
             .ok_or("no such parameter")?;
         set(&mut tree, path, value)?;
     }
-    serde_json::from_value(tree).map_err(|e| e.to_string())
+    let held: crate::experiment::Controllers =
+        serde_json::from_value(tree).map_err(|e| e.to_string())?;
+    Ok(with_unserialized(held, designed))
+}
+
+/// `to` with the parts of `Controllers` that its serde form leaves out (the fuzzy rule bases
+/// and the fault monitor's bounds) taken from `from`: a round trip through the JSON tree keeps
+/// an imported rule base instead of resetting it to the paper's.
+fn with_unserialized(
+    mut to: crate::experiment::Controllers,
+    from: &crate::experiment::Controllers,
+) -> crate::experiment::Controllers {
+    to.fuzzy1.rules = from.fuzzy1.rules;
+    to.fuzzy2.rules = from.fuzzy2.rules;
+    to.monitor = from.monitor;
+    to
 }
 
 /// `designed` with every parameter of `keys` (controller keys as in a [`Setting`]:
@@ -243,8 +258,10 @@ pub fn apply(base: &Setup, design: &[Setting]) -> Result<(Setup, Vec<Vec<String>
             held.push(path);
         }
     }
-    setup.controllers =
-        serde_json::from_value(controllers).map_err(|e| bad("controllers", e.to_string()))?;
+    setup.controllers = with_unserialized(
+        serde_json::from_value(controllers).map_err(|e| bad("controllers", e.to_string()))?,
+        &base.controllers,
+    );
     setup.plant = serde_json::from_value(plant).map_err(|e| bad("plant", e.to_string()))?;
     Ok((setup, held))
 }
@@ -366,6 +383,35 @@ mod tests {
     use super::*;
     use crate::defaults::DesignSource;
     use crate::experiment::{Controllers, Protocol};
+
+    /// The rule bases are not in the serde form; holding parameters through it must keep a
+    /// rule base that is not the paper's (it used to come back as the paper's).
+    #[test]
+    fn holding_keeps_a_rule_base_that_is_not_the_papers() {
+        use twinworm_fuzzy::{Config, paper};
+        let other = paper::TwoInput::with_config(Config {
+            fallback: Some(0.25),
+            ..Config::default()
+        })
+        .unwrap();
+        let mut given = Controllers::default();
+        given.fuzzy2 = given.fuzzy2.with_rules(other);
+        let held = hold_keys(&given, &given, &["fuzzy2.error_scale_counts"]).unwrap();
+        assert_eq!(held.fuzzy2.rules, other);
+        let (setup, _) = apply(
+            &Setup {
+                controllers: given,
+                ..small()
+            },
+            &[Setting {
+                key: "fuzzy2.gain_step".into(),
+                value: 0.03,
+            }],
+        )
+        .unwrap();
+        assert_eq!(setup.controllers.fuzzy2.rules, other);
+        assert_eq!(setup.controllers.fuzzy2.gain_step, 0.03);
+    }
 
     fn small() -> Setup {
         Setup {

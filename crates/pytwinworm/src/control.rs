@@ -282,20 +282,36 @@ fn rules_arg(v: &Bound<'_, PyAny>, inputs: usize) -> PyResult<System> {
             paper_two()
         };
     }
+    // A system read from a file runs as the Mamdani system it describes, when it is one.
+    if let Ok(f) = v.cast::<crate::fuzzy::file::PyFuzzySystem>() {
+        let s = crate::fuzzy::file::spec_of_model(f.get().model())
+            .and_then(System::from_spec)
+            .map_err(|e| {
+                value_error(format!(
+                    "rules: this file's system cannot be a rule base: {e}"
+                ))
+            })?;
+        return check_inputs(s, inputs);
+    }
     let m = v.cast::<PyMamdani>().map_err(|_| {
         value_error(format!(
-            "rules: expected a pytwinworm.fuzzy.Mamdani with {inputs} input(s) or None, got {}",
+            "rules: expected a pytwinworm.fuzzy.Mamdani or a loaded FuzzySystem with {inputs} \
+             input(s), or None, got {}",
             crate::convert::type_name(v)
         ))
     })?;
-    let s = m.get().system();
+    check_inputs(m.get().system().clone(), inputs)
+}
+
+/// `s` if it has `inputs` inputs.
+fn check_inputs(s: System, inputs: usize) -> PyResult<System> {
     if s.input_count() != inputs {
         return Err(value_error(format!(
             "rules: expected a Mamdani system with {inputs} input(s), got {}",
             s.input_count()
         )));
     }
-    Ok(s.clone())
+    Ok(s)
 }
 
 /// The Python classes share their implementation through this macro.
@@ -417,7 +433,8 @@ controller_class!(
     "The paper's one-variable fuzzy adjustable PD: at each steady state with an error, \
      ``Kp += gain_step·Kp0·f(|E|/E_max)``.\n\nKeywords: the PD ones, ``error_scale_counts`` \
      (E_max, 20), ``gain_step`` (0.5), ``still_ticks`` (30), ``max_adjustments`` (200), \
-     ``kp_max_ratio`` (40), ``rules`` (a 1-input Mamdani; default the paper's)."
+     ``kp_max_ratio`` (40), ``rules`` (a 1-input Mamdani, or a loaded FuzzySystem of that \
+     form; default the paper's)."
 );
 controller_class!(
     PyFuzzy2,
@@ -425,8 +442,8 @@ controller_class!(
     "The paper's two-variable fuzzy adjustable PD: every tick \
      ``Kp += gain_step·Kp0·f(|e|/E_max, ω̂·sgn(e)/V_max)``, reset at each target.\n\n\
      Keywords: the PD ones, ``error_scale_counts`` (E_max, 20), ``velocity_scale`` (V_max, \
-     0.02 rad/s), ``gain_step`` (0.05), ``kp_max_ratio`` (40), ``rules`` (a 2-input Mamdani; \
-     default the paper's)."
+     0.02 rad/s), ``gain_step`` (0.05), ``kp_max_ratio`` (40), ``rules`` (a 2-input Mamdani, \
+     or a loaded FuzzySystem of that form; default the paper's)."
 );
 controller_class!(
     PyPdf,

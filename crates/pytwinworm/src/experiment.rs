@@ -46,8 +46,9 @@ fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
         let config = controller_config(&v).map_err(|e| value_error(format!("{what}: {e}")))?;
         let custom = || {
             value_error(format!(
-                "{what}: the Table 1 experiment runs the paper's rule bases; custom `rules` \
-                 work with simulate() only"
+                "{what}: the Table 1 experiment runs the paper's rule bases, and fuzzy-2 \
+                 rule bases of their shape (3 error × 5 velocity → 3 δKp terms, minimum \
+                 implication, exact centroid); other `rules` work with simulate() only"
             ))
         };
         match (key.as_str(), config) {
@@ -59,7 +60,19 @@ fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
             },
             ("fuzzy2", ControllerConfig::Fuzzy2(c)) => match c.rules.engine {
                 Engine::PaperTwoInput(p) => out.fuzzy2 = c.clone().with_rules(p),
-                _ => return Err(custom()),
+                // Another system of the paper's shape (3 error × 5 velocity → 3 δKp terms on
+                // the fixed path): Table 1 runs it as it runs the paper's.
+                _ => match crate::fuzzy::file::model_of_spec("rules", &c.rules.spec)
+                    .ok()
+                    .and_then(|m| twinworm_fuzzy_io::fixed::to_mamdani2::<3, 5, 3>(&m))
+                {
+                    Some(m) => {
+                        out.fuzzy2 = c
+                            .clone()
+                            .with_rules(twinworm_fuzzy::paper::TwoInput::from_system(m))
+                    }
+                    None => return Err(custom()),
+                },
             },
             ("pd" | "pdf" | "fuzzy1" | "fuzzy2", other) => {
                 return Err(value_error(format!(

@@ -163,3 +163,48 @@ def test_trace_lists_conclusion_degrees(tmp_path):
     # Rule 1 of the Mamdani block: service is poor (1) or food is rancid (1), probabilistic
     # sum: 1 + 1 - 1 = 1.
     assert t["degrees"][0] == [("mTip", "cheap", 1.0)]
+
+
+def test_table1_runs_a_rule_base_read_from_a_file(tmp_path):
+    """The paper's rules saved as .fis and loaded back drive fuzzy-2 to the very table of the
+    built-in rules; the same file with every consequent moved to the next term does not."""
+    path = tmp_path / "paper.fis"
+    tw.fuzzy.paper_two_input().save(path)
+    text = path.read_text()
+    head, rules = text.split("[Rules]")
+    moved = []
+    for line in rules.splitlines():
+        if "," in line:
+            ante, rest = line.split(",", 1)
+            out, tail = rest.strip().split(" ", 1)
+            line = f"{ante}, {int(out) % 3 + 1} {tail}"
+        moved.append(line)
+    other = tmp_path / "moved.fis"
+    other.write_text(head + "[Rules]" + "\n".join(moved) + "\n")
+
+    def table(rules):
+        controllers = None if rules is None else {"fuzzy2": tw.Fuzzy2(rules=rules)}
+        return tw.run_table(controllers=controllers, targets_per_class=3, repeats=2,
+                            design="true").to_json()
+
+    built_in = table(None)
+    assert table(tw.fuzzy.load(path)) == built_in
+    assert table(tw.fuzzy.load(other)) != built_in
+
+
+def test_a_file_system_that_is_no_rule_base_is_refused(tmp_path):
+    path = tmp_path / "gauss.fll"
+    path.write_text(
+        "Engine: g\n"
+        "InputVariable: e\n  enabled: true\n  range: 0.000 1.000\n  lock-range: true\n"
+        "  term: lo Gaussian 0.000 0.300\n"
+        "InputVariable: v\n  enabled: true\n  range: -1.000 1.000\n  lock-range: true\n"
+        "  term: lo Gaussian -1.000 0.500\n"
+        "OutputVariable: k\n  enabled: true\n  range: 0.000 1.000\n  lock-range: false\n"
+        "  aggregation: Maximum\n  defuzzifier: Centroid 100\n  default: nan\n"
+        "  term: lo Triangle 0.000 0.000 1.000\n"
+        "RuleBlock: r\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
+        "  implication: Minimum\n  rule: if e is lo and v is lo then k is lo\n")
+    system = tw.fuzzy.load(path)
+    with pytest.raises(ValueError, match="rules: this file's system cannot be a rule base"):
+        tw.Fuzzy2(rules=system)

@@ -322,3 +322,129 @@ pub fn model_of_spec(name: &str, spec: &SystemSpec) -> Result<Model, String> {
         }],
     })
 }
+
+/// A file model as a `Mamdani` description, when it is one: one output on the exact centroid
+/// with maximum aggregation and minimum implication, inputs clamped, triangles and trapezoids
+/// of height 1, one rule block whose rules are `AND`-chains of plain `input is term`
+/// propositions concluding one output term. This is what a controller's `rules=` runs.
+pub fn spec_of_model(model: &Model) -> Result<SystemSpec, String> {
+    let ([output], [block]) = (model.outputs.as_slice(), model.blocks.as_slice()) else {
+        return Err("expected one output and one rule block".into());
+    };
+    if output.method != twinworm_fuzzy_io::Method::Centroid
+        || output.aggregation != SNorm::Maximum
+        || block.implication != TNorm::Minimum
+    {
+        return Err("expected the centroid, maximum aggregation and minimum implication".into());
+    }
+    let and = match block.and {
+        TNorm::Minimum => And::Min,
+        TNorm::Product => And::Product,
+        _ => return Err("expected minimum or product AND".into()),
+    };
+    let variable = |name: &str, range: (f64, f64), terms: &[TermDef]| {
+        let terms = terms
+            .iter()
+            .map(|t| {
+                let params = match (&t.shape, t.height) {
+                    (ShapeDef::Fixed(Shape::Triangle(a, b, c)), h) if h == 1.0 => {
+                        vec![*a, *b, *c]
+                    }
+                    (ShapeDef::Fixed(Shape::Trapezoid(a, b, c, d)), h) if h == 1.0 => {
+                        vec![*a, *b, *c, *d]
+                    }
+                    _ => {
+                        return Err(format!(
+                            "term `{}` of `{name}`: expected a triangle or trapezoid of height 1",
+                            t.name
+                        ));
+                    }
+                };
+                Ok(super::spec::TermSpec {
+                    name: t.name.clone(),
+                    params,
+                })
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        Ok::<_, String>(VariableSpec {
+            name: name.to_string(),
+            lo: range.0,
+            hi: range.1,
+            terms,
+        })
+    };
+    let inputs = model
+        .inputs
+        .iter()
+        .map(|v| {
+            if v.clamp {
+                variable(&v.name, v.range, &v.terms)
+            } else {
+                Err(format!("input `{}`: expected clamped inputs", v.name))
+            }
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let out = variable(&output.name, output.range, &output.terms)?;
+    let mut rules = Vec::with_capacity(block.rules.len());
+    for (k, rule) in block.rules.iter().enumerate() {
+        let mut antecedents = vec![None; inputs.len()];
+        let mut stack = vec![&rule.antecedent];
+        while let Some(e) = stack.pop() {
+            match e {
+                Expr::And(a, b) => stack.extend([b.as_ref(), a.as_ref()]),
+                Expr::Is {
+                    input,
+                    term,
+                    hedges,
+                } if hedges.is_empty() => {
+                    let slot = antecedents
+                        .get_mut(*input)
+                        .ok_or_else(|| format!("rule {k}: no input {input}"))?;
+                    if slot.is_some() {
+                        return Err(format!("rule {k}: input {input} used twice"));
+                    }
+                    let name = inputs[*input]
+                        .terms
+                        .get(*term)
+                        .ok_or_else(|| format!("rule {k}: no term {term}"))?;
+                    *slot = Some(name.name.clone());
+                }
+                _ => return Err(format!("rule {k}: expected `input is term` joined by AND")),
+            }
+        }
+        let [c] = rule.conclusions.as_slice() else {
+            return Err(format!("rule {k}: expected one conclusion"));
+        };
+        if c.output != 0 || !c.hedges.is_empty() || c.complement {
+            return Err(format!("rule {k}: expected a plain `output is term`"));
+        }
+        let consequent = out
+            .terms
+            .get(c.term)
+            .ok_or_else(|| format!("rule {k}: no output term {}", c.term))?
+            .name
+            .clone();
+        rules.push(super::spec::RuleSpec {
+            antecedents,
+            consequent,
+            weight: (rule.weight != 1.0).then_some(rule.weight),
+        });
+    }
+    Ok(SystemSpec {
+        inputs,
+        output: out,
+        rules,
+        config: twinworm_fuzzy::Config {
+            and,
+            defuzzifier: Defuzzifier::Centroid,
+            fallback: output.default,
+        },
+    })
+}
+
+impl PyFuzzySystem {
+    /// The file model it evaluates.
+    pub fn model(&self) -> &Model {
+        self.system.model()
+    }
+}
