@@ -346,20 +346,18 @@ pub fn spec_of_model(model: &Model) -> Result<SystemSpec, String> {
         let terms = terms
             .iter()
             .map(|t| {
-                let params = match (&t.shape, t.height) {
-                    (ShapeDef::Fixed(Shape::Triangle(a, b, c)), h) if h == 1.0 => {
-                        vec![*a, *b, *c]
-                    }
-                    (ShapeDef::Fixed(Shape::Trapezoid(a, b, c, d)), h) if h == 1.0 => {
-                        vec![*a, *b, *c, *d]
-                    }
-                    _ => {
-                        return Err(format!(
-                            "term `{}` of `{name}`: expected a triangle or trapezoid of height 1",
-                            t.name
-                        ));
-                    }
+                let params = match &t.shape {
+                    _ if t.height != 1.0 => vec![],
+                    ShapeDef::Fixed(Shape::Triangle(a, b, c)) => vec![*a, *b, *c],
+                    ShapeDef::Fixed(Shape::Trapezoid(a, b, c, d)) => vec![*a, *b, *c, *d],
+                    _ => vec![],
                 };
+                if params.is_empty() {
+                    return Err(format!(
+                        "term `{}` of `{name}`: expected a triangle or trapezoid of height 1",
+                        t.name
+                    ));
+                }
                 Ok(super::spec::TermSpec {
                     name: t.name.clone(),
                     params,
