@@ -11,6 +11,7 @@ use crate::convert::{finite, integer, sequence, string, type_name, value_error};
 use crate::error::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use twinworm_lab::limits::{self, Limit};
 use twinworm_lab::sweep::{self, Axis, Cell, Config, Point, Summary, SweepError};
 
 /// The class names of the row keys, in `PositionClass::ALL` order (those of `sweep::to_csv`).
@@ -143,36 +144,35 @@ fn plan(
     span: Option<&Bound<'_, PyAny>>,
     steps: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(Config, Vec<Point>)> {
-    const BIG: i128 = 1 << 32;
     let d = Config::default();
-    let count = |what: &str, v: Option<&Bound<'_, PyAny>>, default: usize| {
+    // The shared limits of `twinworm_lab::limits`, as the CLI's `sweep` checks them.
+    let count = |limit: &Limit<u64>, v: Option<&Bound<'_, PyAny>>, default: usize| {
         given(v).map_or(Ok(default), |v| {
-            integer(what, v, 0, BIG).map(|n| n as usize)
+            integer(limit.name, v, limit.min.into(), limit.max.into()).map(|n| n as usize)
         })
     };
     let config = Config {
-        targets_per_class: count("targets_per_class", targets_per_class, d.targets_per_class)?,
-        repeats: count("repeats", repeats, d.repeats)?,
-        seeds: count("seeds", seeds, d.seeds)?,
+        targets_per_class: count(
+            &limits::TARGETS_PER_CLASS,
+            targets_per_class,
+            d.targets_per_class,
+        )?,
+        repeats: count(&limits::REPEATS, repeats, d.repeats)?,
+        seeds: count(&limits::SWEEP_SEEDS, seeds, d.seeds)?,
         first_seed: given(seed).map_or(Ok(d.first_seed), |v| {
             integer("seed", v, 0, i128::from(u64::MAX)).map(|n| n as u64)
         })?,
         span: given(span).map_or(Ok(d.span), |v| finite("span", v))?,
-        steps: count("steps", steps, d.steps)?,
+        steps: count(&limits::SWEEP_STEPS, steps, d.steps)?,
     };
     config.validate().map_err(|e| sweep_error(e, &config))?;
     // As run_table: at most a million moves per class and controller of each point.
-    if config.targets_per_class.saturating_mul(config.repeats) > 1_000_000 {
+    if let Err(e) =
+        limits::MOVES_PER_CLASS.check_usize(config.targets_per_class.saturating_mul(config.repeats))
+    {
         return Err(value_error(format!(
-            "targets_per_class x repeats: at most 1,000,000 moves per class and controller, \
-             got {} x {}",
+            "{e} (targets_per_class x repeats = {} x {})",
             config.targets_per_class, config.repeats
-        )));
-    }
-    if config.seeds > 10_000 {
-        return Err(value_error(format!(
-            "seeds: at most 10,000 per value, got {}",
-            config.seeds
         )));
     }
     let axes = axes_arg(axes)?;
