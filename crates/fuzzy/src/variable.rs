@@ -39,8 +39,8 @@ impl fmt::Display for Error {
             Self::EmptyUniverse => f.write_str("universe needs lo < hi with a finite width"),
             Self::Magnitude(b) => write!(
                 f,
-                "universe bound `{b}` is beyond ±{:e}, where the exact centroid would overflow",
-                max_universe::<f64>()
+                "universe bound `{b}` is beyond ±√MAX/256 of its float type (5.2e151 for f64, \
+                 7.2e16 for f32), where the exact centroid would overflow"
             ),
         }
     }
