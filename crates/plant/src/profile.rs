@@ -170,7 +170,11 @@ impl Profile {
 
     /// The harmonics in use.
     pub fn harmonics(&self) -> &[Harmonic] {
-        &self.harmonics[..usize::from(self.len)]
+        // `len ≤ MAX_HARMONICS` is an invariant of every constructor; `split_at_checked` keeps
+        // the accessor free of a panic path (and of its source-location string on a board).
+        self.harmonics
+            .split_at_checked(usize::from(self.len))
+            .map_or(&self.harmonics[..], |(used, _)| used)
     }
 
     /// `T(θ)`, N·m.
@@ -254,7 +258,11 @@ pub(crate) fn difference_lower_bound(s: &Profile, d: &Profile) -> f64 {
         if seen[..n_seen].contains(&h.order) {
             continue;
         }
-        seen[n_seen] = h.order;
+        // At most `2·MAX_HARMONICS` distinct orders come from two profiles, so the slot exists.
+        let Some(slot) = seen.get_mut(n_seen) else {
+            break;
+        };
+        *slot = h.order;
         n_seen += 1;
         let (mut re, mut im) = (0.0, 0.0);
         for (sign, p) in [(1.0, s), (-1.0, d)] {
