@@ -122,6 +122,18 @@ pub trait Hardware<F: Real>: ErrorType {
     fn stop(&mut self) -> Result<(), Self::Error> {
         self.write_torque(F::zero())
     }
+
+    /// Reads the motor-side encoder, for a board that has one (most servo motors carry an
+    /// encoder on their shaft): its position in its own counts, multi-turn, increasing with
+    /// the wheel angle. `None`, the default, for a table read at the wheel only.
+    ///
+    /// The controllers never use it; the laboratory's drive identification does, to see the
+    /// rotor move against the wheel (the chain's stiffness, inertia split and clutch dead band
+    /// are not observable from the wheel encoder alone). Read it in the same period as
+    /// [`Hardware::read_counts`], before the torque is written.
+    fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {
+        None
+    }
 }
 
 impl<F: Real, T: Hardware<F> + ?Sized> Hardware<F> for &mut T {
@@ -136,6 +148,10 @@ impl<F: Real, T: Hardware<F> + ?Sized> Hardware<F> for &mut T {
     #[inline]
     fn stop(&mut self) -> Result<(), Self::Error> {
         T::stop(self)
+    }
+    #[inline]
+    fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {
+        T::read_motor_counts(self)
     }
 }
 

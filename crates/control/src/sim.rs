@@ -278,6 +278,12 @@ impl<F: Real, P: Simulator> Hardware<F> for Sim<P> {
         self.plant.step(torque);
         Ok(())
     }
+
+    /// The plant's motor encoder (the compliant drive's rotor), if it has one; never fails.
+    #[inline]
+    fn read_motor_counts(&mut self) -> Option<Result<i64, ErrorKind>> {
+        self.plant.motor_counts().map(|(counts, _)| Ok(counts))
+    }
 }
 
 impl<P: Simulator> Disturb for Sim<P> {

@@ -274,36 +274,33 @@ fn identified(plant: &Params, model: PlantModel, seed: u64) -> Result<Identified
 /// through the `Hardware` trait, and the chain (on the compliant drive, with its drive
 /// identified too).
 fn identify_design(plant: &Params, model: PlantModel, seed: u64) -> Result<Identified, SetupError> {
-    let config = identify::Config::for_plant(plant);
     let id = match model {
-        PlantModel::Rigid => identify::run_on_sim(plant, seed, &config, None)?,
-        PlantModel::Compliant(drive) => identify::run_on_compliant_sim(
-            &compliant::Params {
-                rigid: *plant,
-                drive,
-            },
-            seed,
-            &config,
-            None,
-        )?,
-    };
-    let params = id.model.to_params(plant).map_err(IdentifyError::Model)?;
-    let inertia = id.model.inertia;
-    Ok(match model {
-        PlantModel::Rigid => (
-            params,
-            model.chain(&params),
-            DesignNote::Identified {
-                inertia,
-                modes: None,
-            },
-        ),
+        PlantModel::Rigid => {
+            identify::run_on_sim(plant, seed, &identify::Config::for_plant(plant), None)?
+        }
         PlantModel::Compliant(drive) => {
             let truth = compliant::Params {
                 rigid: *plant,
                 drive,
             };
-            let estimate = compliance::identify_drive_on_sim(&truth, seed, &config)?;
+            // With the drive's motor encoder (if it has one) the identification also fits
+            // the drive; without it, the wheel encoder determines only `J` and the modes.
+            let config = identify::Config::for_compliant(&truth);
+            let mut id = identify::run_on_compliant_sim(&truth, seed, &config, None)?;
+            if id.drive.is_none() {
+                id.drive = Some(compliance::identify_drive_on_sim(&truth, seed, &config)?);
+            }
+            id
+        }
+    };
+    let params = id.model.to_params(plant).map_err(IdentifyError::Model)?;
+    let inertia = id.model.inertia;
+    Ok(match (model, id.drive) {
+        (PlantModel::Compliant(drive), Some(estimate)) => {
+            let truth = compliant::Params {
+                rigid: *plant,
+                drive,
+            };
             (
                 params,
                 ChainModel::compliant(&estimate.design_model(&params, &drive)),
@@ -313,6 +310,14 @@ fn identify_design(plant: &Params, model: PlantModel, seed: u64) -> Result<Ident
                 },
             )
         }
+        _ => (
+            params,
+            model.chain(&params),
+            DesignNote::Identified {
+                inertia,
+                modes: None,
+            },
+        ),
     })
 }
 

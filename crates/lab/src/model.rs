@@ -29,6 +29,7 @@
 use crate::limits;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use twinworm_plant::compliant::{self, Drive};
 use twinworm_plant::{Harmonic, MAX_HARMONICS, ParamError, Params, Profile, WormFriction};
 
 /// Version of the model file format this crate writes and reads.
@@ -155,6 +156,54 @@ pub struct Model {
     /// Goodness of fit, when the model came from an identification.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub report: Option<Report>,
+    /// The compliant drive, when it was identified (hardware with a motor encoder).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<DriveModel>,
+}
+
+/// The identified compliant drive (SI at the wheel; see
+/// [`crate::identify::compliance`] and `twinworm_plant::compliant::Drive` for the meaning of
+/// each field). The wheel inertia is `inertia − rotor_inertia − worm_inertia`.
+///
+/// ```toml
+/// [drive]
+/// rotor_inertia = 0.80      # kg·m²
+/// worm_inertia = 0.50       # kg·m²
+/// shaft_stiffness = 5.0e6   # N·m/rad
+/// mesh_stiffness = 1.0e6    # N·m/rad
+/// damping_ratio = 0.05
+/// dead_band = 9.4e-5        # rad, the full width 2b
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveModel {
+    /// `J_r`, kg·m².
+    pub rotor_inertia: f64,
+    /// `J_k`, kg·m².
+    pub worm_inertia: f64,
+    /// `k₁`, N·m/rad.
+    pub shaft_stiffness: f64,
+    /// `k₂`, N·m/rad.
+    pub mesh_stiffness: f64,
+    /// `ζ` of each coupling.
+    pub damping_ratio: f64,
+    /// `2b`, rad.
+    pub dead_band: f64,
+}
+
+impl DriveModel {
+    /// `base` with this model's inertias, stiffnesses, damping and dead band.
+    pub fn apply(&self, base: &Drive) -> Drive {
+        Drive {
+            rotor_inertia: self.rotor_inertia,
+            worm_inertia: self.worm_inertia,
+            shaft_stiffness: self.shaft_stiffness,
+            mesh_stiffness: self.mesh_stiffness,
+            damping_ratio: self.damping_ratio,
+            dead_band: self.dead_band,
+            ..*base
+        }
+    }
 }
 
 /// A model file that cannot be used.
@@ -296,6 +345,7 @@ impl Model {
             worm_a: worm(&params.friction.worm_a),
             worm_b: worm(&params.friction.worm_b),
             report: None,
+            drive: None,
         }
     }
 
@@ -326,6 +376,31 @@ impl Model {
                 .validate(&format!("{name}.static_friction"))?;
             w.dynamic_friction
                 .validate(&format!("{name}.dynamic_friction"))?;
+        }
+        if let Some(d) = &self.drive {
+            for (field, v) in [
+                ("drive.rotor_inertia", d.rotor_inertia),
+                ("drive.worm_inertia", d.worm_inertia),
+                ("drive.shaft_stiffness", d.shaft_stiffness),
+                ("drive.mesh_stiffness", d.mesh_stiffness),
+                ("drive.damping_ratio", d.damping_ratio),
+                ("drive.dead_band", d.dead_band),
+            ] {
+                finite(v, field)?;
+            }
+            let mut params = compliant::Params::DEFAULT;
+            params.rigid.inertia = self.inertia;
+            params.drive = d.apply(&params.drive);
+            params.validate().map_err(|e| ModelError::Invalid {
+                field: e.field().to_string(),
+                problem: match e {
+                    ParamError::NotPositive(_) => "must be positive",
+                    _ => {
+                        "is out of range (the rotor and the worms must leave the wheel a \
+                          positive share of `inertia`)"
+                    }
+                },
+            })?;
         }
         Ok(())
     }
@@ -367,6 +442,32 @@ impl Model {
             },
         })?;
         Ok(p)
+    }
+
+    /// The compliant design parameters: `base` with [`Model::to_params`] of its rigid part and
+    /// this model's drive.
+    ///
+    /// # Errors
+    /// As [`Model::to_params`]; [`ModelError::Invalid`] at `drive` when the model has no
+    /// drive section (it was identified without a motor encoder).
+    pub fn to_compliant_params(
+        &self,
+        base: &compliant::Params,
+    ) -> Result<compliant::Params, ModelError> {
+        let rigid = self.to_params(&base.rigid)?;
+        let drive = self.drive.ok_or(ModelError::Invalid {
+            field: "drive".into(),
+            problem: "is missing: the model was identified without a motor encoder",
+        })?;
+        let params = compliant::Params {
+            rigid,
+            drive: drive.apply(&base.drive),
+        };
+        params.validate().map_err(|e| ModelError::Invalid {
+            field: e.field().to_string(),
+            problem: "is out of range",
+        })?;
+        Ok(params)
     }
 
     /// Parses and validates a model from TOML text.
@@ -465,6 +566,84 @@ mod tests {
         let text = m.to_toml_string().unwrap();
         assert_eq!(Model::from_toml_str(&text).unwrap(), m);
         assert!(text.contains("inertia = 1.62"), "{text}");
+    }
+
+    fn with_drive() -> Model {
+        let d = compliant::Drive::DEFAULT;
+        Model {
+            drive: Some(DriveModel {
+                rotor_inertia: 0.81,
+                worm_inertia: 0.49,
+                shaft_stiffness: 4.9e6,
+                mesh_stiffness: 1.02e6,
+                damping_ratio: 0.051,
+                dead_band: d.dead_band * 1.01,
+            }),
+            ..Model::of_params(&Params::default())
+        }
+    }
+
+    #[test]
+    fn the_drive_section_round_trips_and_reaches_the_compliant_design() {
+        let m = with_drive();
+        let text = m.to_toml_string().unwrap();
+        assert!(text.contains("[drive]"), "{text}");
+        let back = Model::from_toml_str(&text).unwrap();
+        assert_eq!(back, m);
+        let base = compliant::Params::DEFAULT;
+        let p = back.to_compliant_params(&base).unwrap();
+        let d = m.drive.unwrap();
+        assert_eq!(p.drive.rotor_inertia, d.rotor_inertia);
+        assert_eq!(p.drive.mesh_stiffness, d.mesh_stiffness);
+        assert_eq!(p.drive.dead_band, d.dead_band);
+        // What the identification does not measure comes from the base.
+        assert_eq!(p.drive.rotor_friction, base.drive.rotor_friction);
+        assert_eq!(p.rigid.inertia, m.inertia);
+        // Without the section the compliant design is refused, by name.
+        let e = Model::of_params(&Params::default())
+            .to_compliant_params(&base)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`drive` is missing"), "{e}");
+    }
+
+    #[test]
+    fn a_bad_drive_section_is_refused_by_name() {
+        let text = with_drive().to_toml_string().unwrap();
+        let cases = [
+            (
+                "rotor_inertia = 0.81",
+                "rotor_inertia = -0.81",
+                "drive.rotor_inertia",
+            ),
+            (
+                "worm_inertia = 0.49",
+                "worm_inertia = 0.9",
+                "drive.worm_inertia",
+            ),
+            (
+                "shaft_stiffness = 4900000.0",
+                "shaft_stiffness = nan",
+                "drive.shaft_stiffness",
+            ),
+            (
+                "damping_ratio = 0.051",
+                "damping_ratio = 7.0",
+                "drive.damping_ratio",
+            ),
+            (
+                "damping_ratio = 0.051",
+                "damping_ratio = 0.051\nbacklash = 1.0",
+                "backlash",
+            ),
+        ];
+        for (from, to, field) in cases {
+            assert!(text.contains(from), "{from} not in {text}");
+            let e = Model::from_toml_str(&text.replace(from, to))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(field), "{to}: {e}");
+        }
     }
 
     #[test]

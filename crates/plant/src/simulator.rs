@@ -44,6 +44,11 @@ pub trait Simulator {
     fn wheel_velocity(&self) -> f64;
     /// Simulated time, s.
     fn time(&self) -> f64;
+    /// The motor-side encoder's reading and the wheel angle of one of its counts (rad), for a
+    /// drive that has one; `None` (the default) for a table read at the wheel only.
+    fn motor_counts(&self) -> Option<(i64, f64)> {
+        None
+    }
 }
 
 /// A simulator borrowed: drives the plant where it lies (for example inside the `Result` it
@@ -89,6 +94,10 @@ impl<S: Simulator + ?Sized> Simulator for &mut S {
     #[inline]
     fn time(&self) -> f64 {
         (**self).time()
+    }
+    #[inline]
+    fn motor_counts(&self) -> Option<(i64, f64)> {
+        (**self).motor_counts()
     }
 }
 
@@ -155,5 +164,8 @@ impl Simulator for compliant::Plant {
     }
     fn time(&self) -> f64 {
         compliant::Plant::time(self)
+    }
+    fn motor_counts(&self) -> Option<(i64, f64)> {
+        compliant::Plant::motor_counts(self).zip(self.motor_rad_per_count())
     }
 }

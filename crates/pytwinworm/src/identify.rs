@@ -42,8 +42,15 @@ fn merge(base: &mut Value, overrides: &Value, path: &str) -> Result<(), String> 
 }
 
 /// The identification configuration for `params` with `overrides` (a JSON object) applied.
-pub fn config_for(params: &Params, overrides: Option<&str>) -> Result<identify::Config, String> {
-    let base = identify::Config::for_plant(params);
+pub fn config_for(
+    params: &Params,
+    compliant: Option<&twinworm_plant::compliant::Params>,
+    overrides: Option<&str>,
+) -> Result<identify::Config, String> {
+    let base = compliant.map_or_else(
+        || identify::Config::for_plant(params),
+        identify::Config::for_compliant,
+    );
     let Some(text) = overrides else {
         return Ok(base);
     };
@@ -105,7 +112,7 @@ fn fit_py<'py>(py: Python<'py>, f: &FitReport) -> PyResult<Bound<'py, PyDict>> {
 }
 
 /// The model file's fields as Python objects, in the file's (serde) names and order: what
-/// `json.loads` made of the model's serde JSON (`report` only when present).
+/// `json.loads` made of the model's serde JSON (`report` and `drive` only when present).
 fn model_py<'py>(py: Python<'py>, m: &Model) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("format", m.format)?;
@@ -122,6 +129,16 @@ fn model_py<'py>(py: Python<'py>, m: &Model) -> PyResult<Bound<'py, PyDict>> {
         rd.set_item("worm_b_static", fit_py(py, &r.worm_b_static)?)?;
         rd.set_item("worm_b_dynamic", fit_py(py, &r.worm_b_dynamic)?)?;
         d.set_item("report", rd)?;
+    }
+    if let Some(drive) = &m.drive {
+        let dd = PyDict::new(py);
+        dd.set_item("rotor_inertia", json_float(drive.rotor_inertia))?;
+        dd.set_item("worm_inertia", json_float(drive.worm_inertia))?;
+        dd.set_item("shaft_stiffness", json_float(drive.shaft_stiffness))?;
+        dd.set_item("mesh_stiffness", json_float(drive.mesh_stiffness))?;
+        dd.set_item("damping_ratio", json_float(drive.damping_ratio))?;
+        dd.set_item("dead_band", json_float(drive.dead_band))?;
+        d.set_item("drive", dd)?;
     }
     Ok(d)
 }
@@ -148,16 +165,16 @@ pub fn identify_py<'py>(
         .get()
         .clone();
     let params = plant.params;
-    let config = config_for(&params, config_json).map_err(value_error)?;
-    config.validate().map_err(Error::from)?;
     let compliant = plant.compliant_params();
+    let config = config_for(&params, compliant.as_ref(), config_json).map_err(value_error)?;
+    config.validate().map_err(Error::from)?;
     let id = py.detach(|| run(&params, compliant.as_ref(), seed, &config, mcap.as_deref()))?;
     identification_py(py, &id)
 }
 
 /// The identification experiments on the rigid plant `params`, or on the compliant drive
 /// `compliant` when given (`identify::run_on_compliant_sim`: the rigid model's experiments,
-/// seeing the compliance only through the wheel's encoder).
+/// then, with the drive's motor encoder, the drive identification and the model's `drive`).
 fn run(
     params: &Params,
     compliant: Option<&twinworm_plant::compliant::Params>,
@@ -228,6 +245,11 @@ pub fn model_to_plant(toml: &str, base: PyRef<'_, PyPlant>) -> PyResult<PyPlant>
     let m = Model::from_toml_str(toml).map_err(Error::from)?;
     let params = m.to_params(&base.params).map_err(Error::from)?;
     params.validate().map_err(Error::from)?;
-    // A compliant base keeps its drive: the model sets the total inertia and the profiles.
-    PyPlant::with_drive_checked(params, base.model, base.drive)
+    // A compliant base keeps its drive, with the model's identified inertias, stiffnesses,
+    // damping and dead band when it has a `drive` section; the model sets the total inertia
+    // and the profiles.
+    let drive = base
+        .drive
+        .map(|d| m.drive.map_or(d, |identified| identified.apply(&d)));
+    PyPlant::with_drive_checked(params, base.model, drive)
 }

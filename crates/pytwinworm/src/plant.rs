@@ -623,6 +623,10 @@ const DRIVE_DESCRIPTIONS: &[(&str, &str)] = &[
         "drive.cogging_periods",
         "cogging periods P per motor revolution",
     ),
+    (
+        "drive.motor_counts_per_rev",
+        "counts per motor revolution of the motor's own encoder (0: none)",
+    ),
 ];
 
 /// `(keyword, description)` of each field, the description from `descriptions` or the path.

@@ -18,7 +18,7 @@ CONTROLLERS = {"pd": tw.PD, "fuzzy1": tw.Fuzzy1, "fuzzy2": tw.Fuzzy2, "pdf": tw.
 DRIVE_KEYWORDS = [
     "rotor_inertia", "worm_inertia", "shaft_stiffness", "mesh_stiffness", "damping_ratio",
     "dead_band", "rotor_friction", "wheel_friction", "amplifier_offset", "cogging_amplitude",
-    "cogging_periods",
+    "cogging_periods", "motor_counts_per_rev",
 ]
 
 
@@ -83,6 +83,8 @@ def test_compliant_plant_params_round_trip_and_pickle():
     ({"compliant": True, "damping_ratio": 3.0}, "damping_ratio"),
     ({"compliant": True, "cogging_periods": 0}, "cogging_periods"),
     ({"compliant": True, "cogging_periods": 70000}, "cogging_periods"),
+    ({"compliant": True, "motor_counts_per_rev": 2**23 + 1}, "motor_counts_per_rev"),
+    ({"compliant": True, "motor_counts_per_rev": -1}, "motor_counts_per_rev"),
     ({"compliant": True, "shaft_stiffness": 1e15}, "shaft_stiffness"),
     ({"compliant": True, "model": "lugre"}, "Karnopp contacts only"),
     ({"compliant": 1}, "compliant: expected True or False"),
@@ -221,8 +223,29 @@ def test_design_bounds_the_fuzzy_gain_on_the_plants_chain(tmp_path):
 
 
 def test_identify_and_model_keep_the_drive():
-    p = tw.Plant(compliant=True)
+    # Without a motor encoder the model has no drive section: the base's drive is kept.
+    p = tw.Plant(compliant=True, motor_counts_per_rev=0)
     ident = tw.identify(p, seed=1)
+    assert "drive" not in ident.model.to_dict()
     back = ident.model.to_plant(p)
     assert back.compliant and back.mesh_stiffness == p.mesh_stiffness
     assert back.inertia == pytest.approx(p.inertia, rel=0.1)
+
+
+def test_identify_with_the_motor_encoder_finds_the_drive():
+    # The default drive has a motor encoder: the identification fits the drive (inertia
+    # split, stiffnesses, dead band) and the model file carries it.
+    p = tw.Plant(compliant=True, encoder_noise=0.5)
+    ident = tw.identify(p, seed=3)
+    drive = ident.model.to_dict()["drive"]
+    wheel = p.inertia - p.rotor_inertia - p.worm_inertia
+    found_wheel = ident.model.to_dict()["inertia"] - drive["rotor_inertia"] - drive["worm_inertia"]
+    for key in ["rotor_inertia", "worm_inertia", "shaft_stiffness", "mesh_stiffness"]:
+        assert drive[key] == pytest.approx(getattr(p, key), rel=0.05), key
+    assert found_wheel == pytest.approx(wheel, rel=0.05)
+    one_count = 2 * math.pi / p.counts_per_rev
+    assert abs(drive["dead_band"] - p.dead_band) < one_count
+    # A base plant takes the identified drive; a model file keeps it.
+    back = tw.Model.from_toml(ident.model.to_toml()).to_plant(tw.Plant(compliant=True))
+    assert back.mesh_stiffness == drive["mesh_stiffness"]
+    assert back.dead_band == drive["dead_band"]

@@ -154,6 +154,14 @@ impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
         }
         self.inner.stop().map_err(FaultError::Inner)
     }
+
+    /// The motor encoder is a separate sensor: the injected faults (all on the wheel encoder,
+    /// the actuator or the mechanism) leave it alone.
+    fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {
+        self.inner
+            .read_motor_counts()
+            .map(|r| r.map_err(FaultError::Inner))
+    }
 }
 
 #[cfg(test)]

@@ -253,9 +253,14 @@ pub fn analyze(trace: &Trace, config: &Config) -> Result<Identification, Identif
             worm_b_static: sb.report.clone(),
             worm_b_dynamic: db.report.clone(),
         }),
+        drive: None,
     };
     model.validate().map_err(IdentifyError::Model)?;
-    Ok(Identification { model, inertia })
+    Ok(Identification {
+        model,
+        inertia,
+        drive: None,
+    })
 }
 
 #[cfg(test)]

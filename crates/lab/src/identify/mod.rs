@@ -139,6 +139,15 @@ pub struct Config {
     pub inertia_guess: f64,
     /// Teeth of the wheel, copied into the model (hardware data). Default 90.
     pub teeth: u16,
+    /// The wheel-side angle of one count of the motor-side encoder, rad
+    /// (`2π/(N·counts per motor revolution)`), for hardware that has one
+    /// ([`Hardware::read_motor_counts`]); then [`run`] also identifies the compliant drive
+    /// ([`compliance`]). Default `None`: the wheel encoder only.
+    #[serde(default)]
+    pub motor_rad_per_count: Option<f64>,
+    /// The drive identification's experiment and fit (used with a motor encoder).
+    #[serde(default)]
+    pub drive: compliance::DriveConfig,
     /// Inertia pulses.
     pub pulse: PulseConfig,
     /// Dynamic friction sweeps.
@@ -157,6 +166,8 @@ impl Default for Config {
             torque_limit: 180.0,
             inertia_guess: 1.0,
             teeth: 90,
+            motor_rad_per_count: None,
+            drive: compliance::DriveConfig::default(),
             pulse: PulseConfig {
                 amplitudes: [60.0, 120.0],
                 travel: 0.1,
@@ -197,6 +208,19 @@ impl Config {
         }
     }
 
+    /// The defaults for the compliant drive `params`: [`Config::for_plant`] of its rigid part
+    /// with the motor encoder it has (`None` without one).
+    pub fn for_compliant(params: &twinworm_plant::compliant::Params) -> Self {
+        let d = &params.drive;
+        Self {
+            motor_rad_per_count: (d.motor_counts_per_rev > 0).then(|| {
+                core::f64::consts::TAU
+                    / (f64::from(d.motor_counts_per_rev) * params.rigid.actuator.gear_ratio)
+            }),
+            ..Self::for_plant(&params.rigid)
+        }
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), IdentifyError> {
         let positive = |x: f64, field: &'static str| {
@@ -211,6 +235,14 @@ impl Config {
             return Err(IdentifyError::Config("period"));
         }
         positive(self.rad_per_count, "rad_per_count")?;
+        if let Some(q) = self.motor_rad_per_count {
+            positive(q, "motor_rad_per_count")?;
+            // Finer than the wheel encoder, and at most 2⁴⁰ counts per wheel revolution.
+            if q > self.rad_per_count || core::f64::consts::TAU / q > (1u64 << 40) as f64 {
+                return Err(IdentifyError::Config("motor_rad_per_count"));
+            }
+        }
+        self.drive.validate()?;
         // Between 16 and 2⁴⁰ counts per revolution: every count arithmetic stays in range.
         let per_rev = core::f64::consts::TAU / self.rad_per_count;
         if !(16.0..=(1u64 << 40) as f64).contains(&per_rev) {
@@ -350,9 +382,14 @@ pub struct Identification {
     pub model: Model,
     /// The inertia estimate in detail.
     pub inertia: InertiaEstimate,
+    /// The compliant drive's estimate in detail, when it was identified (a motor encoder,
+    /// [`Config::motor_rad_per_count`]).
+    pub drive: Option<compliance::DriveEstimate>,
 }
 
 /// Runs the three experiments on `hw` and identifies the model; `log` receives every period.
+/// With a motor encoder ([`Config::motor_rad_per_count`]) the drive identification of
+/// [`compliance`] follows (not logged) and the model gets its `drive` section.
 ///
 /// The table must be free to turn (several revolutions each way). It is left at rest with
 /// zero torque, also after an error.
@@ -366,13 +403,7 @@ pub fn run<H: Hardware<f64> + ?Sized>(
     log: Option<&mut dyn TraceLog>,
 ) -> Result<Identification, IdentifyError> {
     config.validate()?;
-    let mut bench = trace::Bench::new(
-        hw,
-        config.period,
-        config.rad_per_count,
-        config.torque_limit,
-        log,
-    );
+    let mut bench = trace::Bench::new(hw, config, log);
     let result = (|| {
         experiments::inertia_pulses(&mut bench, config)?;
         let inertia = analysis::inertia(&bench.trace, config)?;
@@ -390,7 +421,24 @@ pub fn run<H: Hardware<f64> + ?Sized>(
         return Err(e);
     }
     let trace = bench.finish()?;
-    analyze(&trace, config)
+    let mut id = analyze(&trace, config)?;
+    if config.motor_rad_per_count.is_some() {
+        let e = compliance::identify_drive(hw, config, &config.drive, id.model.inertia)?;
+        let dead_band = e
+            .dead_band
+            .ok_or(IdentifyError::Fit("the dead band was not measured"))?;
+        id.model.drive = Some(crate::model::DriveModel {
+            rotor_inertia: e.rotor_inertia,
+            worm_inertia: e.worm_inertia,
+            shaft_stiffness: e.shaft_stiffness,
+            mesh_stiffness: e.mesh_stiffness,
+            damping_ratio: e.damping_ratio,
+            dead_band,
+        });
+        id.model.validate().map_err(IdentifyError::Model)?;
+        id.drive = Some(e);
+    }
+    Ok(id)
 }
 
 /// Identifies the simulated plant `params` (seed `seed`, friction at its nominal level: no

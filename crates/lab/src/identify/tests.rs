@@ -41,7 +41,15 @@ fn inertia_of_a_frictionless_wheel() {
     let params = Params::default();
     let mut sim = Sim::new(Plant::<Frictionless>::with_model(params, 0).unwrap());
     let config = Config::for_plant(&params);
-    let mut bench = trace::Bench::new(&mut sim, 1e-3, config.rad_per_count, 180.0, None);
+    let mut bench = trace::Bench::new(
+        &mut sim,
+        &Config {
+            period: 1e-3,
+            torque_limit: 180.0,
+            ..config
+        },
+        None,
+    );
     experiments::inertia_pulses(&mut bench, &config).unwrap();
     let j = analysis::inertia(&bench.trace, &config).unwrap();
     assert_eq!(j.pairs, 2 * config.pulse.positions as usize);
@@ -63,6 +71,9 @@ impl<H: twinworm_control::hw::Hardware<f64>> twinworm_control::hw::Hardware<f64>
     fn write_torque(&mut self, torque: f64) -> Result<(), H::Error> {
         self.1 = Some(torque);
         self.0.write_torque(torque)
+    }
+    fn read_motor_counts(&mut self) -> Option<Result<i64, H::Error>> {
+        self.0.read_motor_counts()
     }
 }
 
@@ -155,7 +166,9 @@ fn an_inconsistent_trace_is_refused() {
     let trace = Trace {
         period: 1e-3,
         rad_per_count: 1e-5,
+        motor_rad_per_count: None,
         counts: vec![0; 10],
+        motor_counts: Vec::new(),
         torque: vec![0.0; 10],
         segments: vec![Segment {
             index: 0,
@@ -173,7 +186,9 @@ fn extreme_readings_are_refused_not_overflowed() {
     let mut trace = Trace {
         period: 1e-3,
         rad_per_count: 1e-5,
+        motor_rad_per_count: None,
         counts: vec![0, i64::MAX, i64::MIN, 0],
+        motor_counts: Vec::new(),
         torque: vec![0.0; 4],
         segments: vec![Segment {
             index: 0,

@@ -65,8 +65,13 @@ pub struct Trace {
     pub period: f64,
     /// Encoder resolution, rad per count.
     pub rad_per_count: f64,
+    /// The motor encoder's resolution, wheel-side rad per count, when it was read.
+    pub motor_rad_per_count: Option<f64>,
     /// Encoder reading of each period, counts.
     pub counts: Vec<i64>,
+    /// The motor encoder's reading of each period, in its counts, when the hardware has one
+    /// ([`Hardware::read_motor_counts`]); empty otherwise. Not carried by the MCAP log.
+    pub motor_counts: Vec<i64>,
     /// Torque commanded in each period, N·m.
     pub torque: Vec<f64>,
     /// The segments, in order, covering every period.
@@ -102,6 +107,14 @@ impl Trace {
         if self.counts.len() != self.torque.len() {
             return bad("readings and torques differ in number");
         }
+        if !self.motor_counts.is_empty() && self.motor_counts.len() != self.counts.len() {
+            return bad("the motor encoder was read in some periods only");
+        }
+        if let Some(q) = self.motor_rad_per_count
+            && !(q.is_finite() && q > 0.0)
+        {
+            return bad("motor_rad_per_count is not a positive number");
+        }
         if !(self.period.is_finite() && self.period > 0.0) {
             return bad("period is not a positive number");
         }
@@ -124,6 +137,7 @@ impl Trace {
         if self
             .counts
             .iter()
+            .chain(&self.motor_counts)
             .any(|c| c.unsigned_abs() > MAX_COUNTS as u64)
         {
             return bad("an encoder reading is out of range");
@@ -156,26 +170,26 @@ pub(crate) struct Bench<'a, 'l, H: Hardware<f64> + ?Sized> {
     torque_limit: f64,
     kind: SegmentKind,
     start: u64,
-    pending: Option<i64>,
+    /// This period's wheel reading and motor reading (if the hardware has a motor encoder).
+    pending: Option<(i64, Option<i64>)>,
 }
 
 impl<'a, 'l, H: Hardware<f64> + ?Sized> Bench<'a, 'l, H> {
     pub(crate) fn new(
         hw: &'a mut H,
-        period: f64,
-        rad_per_count: f64,
-        torque_limit: f64,
+        config: &super::Config,
         log: Option<&'l mut dyn TraceLog>,
     ) -> Self {
         Self {
             hw,
             log,
             trace: Trace {
-                period,
-                rad_per_count,
+                period: config.period,
+                rad_per_count: config.rad_per_count,
+                motor_rad_per_count: config.motor_rad_per_count,
                 ..Trace::default()
             },
-            torque_limit,
+            torque_limit: config.torque_limit,
             kind: SegmentKind::Other,
             start: 0,
             pending: None,
@@ -208,23 +222,36 @@ impl<'a, 'l, H: Hardware<f64> + ?Sized> Bench<'a, 'l, H> {
 
     /// Reads the encoder for this period (counts).
     pub(crate) fn read(&mut self) -> Result<i64, IdentifyError> {
-        if let Some(c) = self.pending {
+        if let Some((c, _)) = self.pending {
             return Ok(c);
         }
-        match self.hw.read_counts() {
-            Ok(c) if c.unsigned_abs() > MAX_COUNTS as u64 => {
-                let _ = self.hw.stop();
+        let checked = |c: i64, which: &str| {
+            if c.unsigned_abs() > MAX_COUNTS as u64 {
                 Err(IdentifyError::Experiment(format!(
-                    "the encoder read {c} counts, beyond the ±2^52 the identification accepts"
+                    "the {which} encoder read {c} counts, beyond the ±2^52 the identification \
+                     accepts"
                 )))
-            }
-            Ok(c) => {
-                self.pending = Some(c);
+            } else {
                 Ok(c)
+            }
+        };
+        let wheel = match self.hw.read_counts() {
+            Ok(c) => checked(c, "wheel"),
+            Err(e) => Err(IdentifyError::Hardware(e.kind())),
+        };
+        let motor = wheel.and_then(|c| match self.hw.read_motor_counts() {
+            None => Ok((c, None)),
+            Some(Ok(m)) => checked(m, "motor").map(|m| (c, Some(m))),
+            Some(Err(e)) => Err(IdentifyError::Hardware(e.kind())),
+        });
+        match motor {
+            Ok(pair) => {
+                self.pending = Some(pair);
+                Ok(pair.0)
             }
             Err(e) => {
                 let _ = self.hw.stop();
-                Err(IdentifyError::Hardware(e.kind()))
+                Err(e)
             }
         }
     }
@@ -232,6 +259,7 @@ impl<'a, 'l, H: Hardware<f64> + ?Sized> Bench<'a, 'l, H> {
     /// Commands `torque` (N·m, clipped to the limit) for this period and records it.
     pub(crate) fn write(&mut self, torque: f64) -> Result<(), IdentifyError> {
         let counts = self.read()?;
+        let motor = self.pending.and_then(|(_, m)| m);
         if !torque.is_finite() {
             let _ = self.hw.stop();
             return Err(IdentifyError::Experiment(
@@ -246,6 +274,7 @@ impl<'a, 'l, H: Hardware<f64> + ?Sized> Bench<'a, 'l, H> {
         self.pending = None;
         let index = self.now();
         self.trace.counts.push(counts);
+        self.trace.motor_counts.extend(motor);
         self.trace.torque.push(u);
         if let Some(log) = self.log.as_mut() {
             let segment = self.trace.segments.len() as u32;

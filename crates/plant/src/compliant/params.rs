@@ -56,7 +56,17 @@ pub struct Drive {
     pub cogging_amplitude: f64,
     /// Cogging periods `P` per motor revolution (slot count). Default 24. Range 6–72.
     pub cogging_periods: u16,
+    /// Counts per motor revolution of the motor's own encoder, read as
+    /// [`Plant::motor_counts`](super::Plant::motor_counts); 0 for a motor without one.
+    /// Default 10,000: a 2,500-line incremental encoder decoded ×4, the commonest servo-motor
+    /// encoder (0.22 wheel counts at 90:1). Range 0 or 1,000 to 2²³ (23-bit absolute).
+    /// Noise-free: a motor encoder's edges are digital, only its quantisation is seen.
+    pub motor_counts_per_rev: u32,
 }
+
+/// The finest motor encoder accepted, counts per motor revolution (23 bits): with the gear
+/// ratio's bound every reading of a multi-turn motion stays exact in `f64`.
+pub const MAX_MOTOR_COUNTS_PER_REV: u32 = 1 << 23;
 
 impl Drive {
     /// The defaults above.
@@ -72,6 +82,7 @@ impl Drive {
         amplifier_offset: 0.0,
         cogging_amplitude: 0.0,
         cogging_periods: 24,
+        motor_counts_per_rev: 131_072,
     };
 }
 
@@ -165,6 +176,9 @@ impl Params {
         if d.cogging_periods == 0 {
             return Err(ParamError::NotPositive("drive.cogging_periods"));
         }
+        if d.motor_counts_per_rev > MAX_MOTOR_COUNTS_PER_REV {
+            return Err(ParamError::OutOfRange("drive.motor_counts_per_rev"));
+        }
         Ok(())
     }
 }
@@ -241,6 +255,14 @@ mod tests {
             p.validate(),
             Err(ParamError::NotPositive("drive.cogging_periods"))
         );
+        p = Params::DEFAULT;
+        p.drive.motor_counts_per_rev = MAX_MOTOR_COUNTS_PER_REV + 1;
+        assert_eq!(
+            p.validate(),
+            Err(ParamError::OutOfRange("drive.motor_counts_per_rev"))
+        );
+        p.drive.motor_counts_per_rev = 0; // no motor encoder
+        assert_eq!(p.validate(), Ok(()));
         p = Params::DEFAULT;
         p.rigid.period = 0.0;
         assert_eq!(p.validate(), Err(ParamError::NotPositive("period")));

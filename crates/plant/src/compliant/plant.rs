@@ -96,6 +96,8 @@ pub struct Plant {
     cogging: f64,
     /// Cogging order in the wheel-side rotor angle, `P·N`.
     cogging_order: f64,
+    /// The motor's encoder and the gear ratio `N` that turns `θ_r` into the motor angle.
+    motor_encoder: Option<(Encoder, f64)>,
     /// Angles relative to `reference`, and velocities.
     x: X,
     reference: f64,
@@ -192,6 +194,12 @@ impl Plant {
             offset: d.amplifier_offset,
             cogging: d.cogging_amplitude,
             cogging_order: f64::from(d.cogging_periods) * rigid.actuator.gear_ratio,
+            motor_encoder: (d.motor_counts_per_rev > 0).then(|| {
+                (
+                    Encoder::new(d.motor_counts_per_rev, 0.0),
+                    rigid.actuator.gear_ratio,
+                )
+            }),
             x: [0.0; 6],
             reference: 0.0,
             dir: [0.0; 3],
@@ -374,6 +382,31 @@ impl Plant {
     /// Rotor angle `θ_r` (at the wheel), rad.
     pub fn rotor_angle(&self) -> f64 {
         self.reference + self.x[ROTOR]
+    }
+
+    /// The motor encoder's reading of the rotor, `⌊N·θ_r/q_m⌋` counts of the motor encoder
+    /// (`q_m = 2π/motor_counts_per_rev`, `N` the gear ratio); `None` when the drive has no
+    /// motor encoder. One count is `2π/(N·motor_counts_per_rev)` rad at the wheel
+    /// ([`Plant::motor_rad_per_count`]).
+    ///
+    /// ```
+    /// use twinworm_plant::compliant::{Params, Plant};
+    /// let mut plant = Plant::new(Params::default(), 0)?;
+    /// plant.reset_to(0.01);
+    /// let q = plant.motor_rad_per_count().expect("the default motor has an encoder");
+    /// assert_eq!(plant.motor_counts(), Some((0.01 / q).floor() as i64));
+    /// # Ok::<(), twinworm_plant::ParamError>(())
+    /// ```
+    pub fn motor_counts(&self) -> Option<i64> {
+        self.motor_encoder
+            .map(|(encoder, ratio)| encoder.counts(ratio * self.rotor_angle()))
+    }
+
+    /// The wheel-side angle of one motor-encoder count, `2π/(N·motor_counts_per_rev)` rad;
+    /// `None` without a motor encoder.
+    pub fn motor_rad_per_count(&self) -> Option<f64> {
+        self.motor_encoder
+            .map(|(encoder, ratio)| encoder.rad_per_count() / ratio)
     }
 
     /// `[θ_r, θ_k, θ_w]`, rad.

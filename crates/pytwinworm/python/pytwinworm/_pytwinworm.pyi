@@ -136,6 +136,7 @@ class Plant:
     amplifier_offset: float
     cogging_amplitude: float
     cogging_periods: int
+    motor_counts_per_rev: int
 
     def __new__(cls, **params: Any) -> "Plant": ...
     def replace(self, **params: Any) -> "Plant": ...
