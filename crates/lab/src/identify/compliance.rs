@@ -1,6 +1,7 @@
 //! Identification of the compliant drive's added parameters through [`Hardware`]: the
-//! stiffnesses and inertia split of the rotor – shaft – worms – mesh – wheel chain of
-//! `twinworm_plant::compliant`, seen only through the wheel encoder.
+//! stiffnesses, inertia split and dead band of the rotor – shaft – worms – mesh – wheel chain
+//! of `twinworm_plant::compliant`, seen through the wheel encoder and, when the hardware has
+//! one, the motor-side encoder ([`Hardware::read_motor_counts`]).
 //!
 //! # Experiment
 //!
@@ -44,10 +45,25 @@
 //! frequency (3142 rad/s) and appears aliased at `2π/T − ω₂` (2061 rad/s, 328 Hz); the exact
 //! sampled model places it, so it is fitted where it appears.
 //!
-//! The dead band is not seen in this experiment (the clutch stays engaged) and is not
-//! identified here ([`DriveEstimate::dead_band`] is `None`). In the rigid limit a handover
-//! shifts the wheel against the centre of mass by `2b·J_r/J` and the crossing takes
-//! `√(4b·J_r/u)`: both give `b·J_r` only, so `b` needs `J_r` from outside as well.
+//! Without a motor encoder the dead band is not seen (the clutch stays engaged) and is not
+//! identified ([`DriveEstimate::dead_band`] is `None`). In the rigid limit a handover shifts
+//! the wheel against the centre of mass by `2b·J_r/J` and the crossing takes `√(4b·J_r/u)`:
+//! both give `b·J_r` only, so `b` needs `J_r` from outside as well.
+//!
+//! # With a motor encoder
+//!
+//! The rotor's response `θ_r/T` has the high-frequency asymptote `1/(J_r s²)` and, as
+//! anti-resonances, the modes of worms and wheel with the rotor held. With `J` known it fixes
+//! the split, so the fit frees `J_r` and uses both channels' lines, each weighted by its own
+//! noise. The shaft torque swings about ten times a line's amplitude at the first mode, and a
+//! flat multisine opens the clutch (3 % of the periods at 0.5 N·m per line): the dead band
+//! makes the chain nonlinear and the fit is biased by 5–13 %. So [`identify_drive`] runs a
+//! short pilot ([`DriveConfig::pilot_periods`], flat) to place the first mode `ω₁`, then the
+//! measured run ([`DriveConfig::shaped_periods`]) with [`DriveConfig::shaped_amplitude`] on
+//! every line but those within [`DriveConfig::resonance_band`]`·ω₁`, which get a tenth of it.
+//! Two plain sweeps, one each way, then give the dead band ([`dead_band`]). On the default
+//! simulator with 0.5 counts of wheel-encoder noise every inertia and stiffness comes out
+//! within 5 % and `2b` within 0.1 count (the tests below).
 
 use super::{
     Config, IdentifyError,
@@ -752,9 +768,9 @@ fn fit_chain(trace: &Trace, inertia: f64, drive: &DriveConfig) -> Result<ChainFi
     })
 }
 
-/// Fits the chain to the multisine response of `trace`, with `J = inertia` ([`fit_chain`]);
-/// with motor readings (and [`DriveConfig::motor_rad_per_count`]) `J_r` is fitted and the
-/// dead band measured from the plain sweeps ([`dead_band`]).
+/// Fits the chain to the multisine response of `trace`, with `J = inertia`; with motor
+/// readings (and [`Trace::motor_rad_per_count`]) `J_r` is fitted and the dead band measured
+/// from the plain sweeps ([`dead_band`]).
 ///
 /// # Errors
 /// [`IdentifyError::Fit`] when the record lacks the sweeps or the fit fails;
