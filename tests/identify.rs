@@ -195,3 +195,70 @@ fn the_cli_identifies_replays_and_reproduces_with_the_model() {
         std::fs::remove_file(p).unwrap();
     }
 }
+
+/// `identify --plant compliant` fits the drive through the motor encoder and writes it as the
+/// model file's `[drive]`; `reproduce --model` designs the compliant chain from it, and the
+/// model's drive is what the compliant design uses (its bound is the true drive's within 5 %).
+#[test]
+fn the_cli_identifies_the_compliant_drive_and_designs_from_it() {
+    let model = temp("drive.toml");
+    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let (ok, out, err) = cli(&[
+        "identify",
+        "--plant",
+        "compliant",
+        "--noise",
+        "0.5",
+        "--out",
+        &s(&model),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("shaft k1") && out.contains("dead band 2b"),
+        "{out}"
+    );
+    let m = twinworm::lab::model::Model::load(&model).unwrap();
+    let drive = m.drive.expect("a [drive] section");
+    let truth = twinworm::plant::compliant::Params::DEFAULT;
+    let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+    assert!(
+        rel(drive.mesh_stiffness, truth.drive.mesh_stiffness) < 0.05,
+        "{drive:?}"
+    );
+    assert!(
+        rel(drive.shaft_stiffness, truth.drive.shaft_stiffness) < 0.05,
+        "{drive:?}"
+    );
+    assert!(
+        rel(drive.rotor_inertia, truth.drive.rotor_inertia) < 0.05,
+        "{drive:?}"
+    );
+    let q = truth.rigid.encoder.rad_per_count();
+    assert!(
+        (drive.dead_band - truth.drive.dead_band).abs() < q,
+        "{drive:?}"
+    );
+    let pd = twinworm::control::pd::Config::<f64>::default();
+    let limit = |p: &twinworm::plant::compliant::Params| {
+        twinworm::lab::stability::critical_kp_ratio(
+            &twinworm::lab::stability::ChainModel::compliant(p),
+            &pd,
+        )
+        .expect("a limit")
+    };
+    let designed = m.to_compliant_params(&truth).unwrap();
+    assert!(rel(limit(&designed), limit(&truth)) < 0.05);
+    let small = [
+        "--quiet",
+        "--targets",
+        "1",
+        "--repeats",
+        "1",
+        "--plant",
+        "compliant",
+    ];
+    let (ok, out, err) = cli(&[&["reproduce", "--model", &s(&model)], &small[..]].concat());
+    assert!(ok, "{err}");
+    assert!(out.contains("compliant drive"), "{out}");
+    std::fs::remove_file(model).unwrap();
+}

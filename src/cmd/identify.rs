@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 use twinworm::{
-    lab::identify::{self, Identification},
+    lab::identify::{self, Identification, compliance},
     mcap,
-    plant::{Params, Worm},
+    plant::{Params, Worm, compliant},
 };
 
 /// Arguments of `identify`.
@@ -26,6 +26,19 @@ pub struct Args {
     /// Encoder read noise of the simulated plant, counts (1σ).
     #[arg(long, default_value_t = 0.0)]
     noise: f64,
+    /// The simulated plant: the rigid wheel, or the compliant drive (whose motor encoder
+    /// lets the identification fit the drive too: the model file gets a `[drive]` section).
+    #[arg(long, value_enum, default_value = "rigid")]
+    plant: PlantKind,
+}
+
+/// Which simulated plant `identify` runs on.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlantKind {
+    /// The rigid wheel.
+    Rigid,
+    /// The compliant drive with its default parameters.
+    Compliant,
 }
 
 /// Runs `identify`.
@@ -57,10 +70,22 @@ pub fn run(args: Args) -> super::Result {
         None => {
             let mut plant = truth;
             plant.encoder.noise = args.noise;
-            identify_sim(&plant, args.seed, args.mcap.as_deref())?
+            match args.plant {
+                PlantKind::Rigid => identify_sim(&plant, args.seed, args.mcap.as_deref())?,
+                PlantKind::Compliant => {
+                    let drive = compliant::Params {
+                        rigid: plant,
+                        ..compliant::Params::DEFAULT
+                    };
+                    identify_compliant_sim(&drive, args.seed, args.mcap.as_deref())?
+                }
+            }
         }
     };
     print!("{}", render_identification(&id, &truth));
+    if let Some(e) = &id.drive {
+        print!("{}", render_drive(e, &compliant::Params::DEFAULT));
+    }
     id.model.save(&args.out)?;
     eprintln!("wrote {}", args.out.display());
     Ok(())
@@ -85,6 +110,71 @@ pub fn identify_sim(
     trace_log.finish().map_err(|e| at(&e))?;
     eprintln!("wrote {}", path.display());
     Ok(id)
+}
+
+/// [`identify_sim`] on the compliant drive `drive`: the rigid experiments (logged to `mcap` if
+/// given), then the drive's with its motor encoder (not logged).
+pub fn identify_compliant_sim(
+    drive: &compliant::Params,
+    seed: u64,
+    mcap: Option<&Path>,
+) -> Result<Identification, Box<dyn std::error::Error>> {
+    let config = identify::Config::for_compliant(drive);
+    let Some(path) = mcap else {
+        return Ok(identify::run_on_compliant_sim(drive, seed, &config, None)?);
+    };
+    let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let log = mcap::Log::create(path, &mcap::Options::default()).map_err(|e| at(&e))?;
+    let mut trace_log =
+        identify::log::McapTraceLog::new(log, &config, Some(&drive.rigid)).map_err(|e| at(&e))?;
+    let id = identify::run_on_compliant_sim(drive, seed, &config, Some(&mut trace_log))?;
+    trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
+    trace_log.finish().map_err(|e| at(&e))?;
+    eprintln!("wrote {}", path.display());
+    Ok(id)
+}
+
+/// The identified drive against the simulator's true one.
+fn render_drive(e: &compliance::DriveEstimate, truth: &compliant::Params) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let d = &truth.drive;
+    let q = truth.rigid.encoder.rad_per_count();
+    let _ = writeln!(
+        out,
+        "{:<22} {:>12} {:>12} {:>9}",
+        "drive", "identified", "true", "error"
+    );
+    for (name, got, want) in [
+        ("rotor J_r, kg·m²", e.rotor_inertia, d.rotor_inertia),
+        ("worms J_k, kg·m²", e.worm_inertia, d.worm_inertia),
+        ("wheel J_w, kg·m²", e.wheel_inertia, truth.wheel_inertia()),
+        ("shaft k1, N·m/rad", e.shaft_stiffness, d.shaft_stiffness),
+        ("mesh k2, N·m/rad", e.mesh_stiffness, d.mesh_stiffness),
+        ("damping ratio", e.damping_ratio, d.damping_ratio),
+    ] {
+        let _ = writeln!(
+            out,
+            "{name:<22} {got:>12.5e} {want:>12.5e} {:>8.2} %",
+            100.0 * (got / want - 1.0)
+        );
+    }
+    if let Some(band) = e.dead_band {
+        let _ = writeln!(
+            out,
+            "{:<22} {:>12.3} {:>12.3} {:>8.3} counts",
+            "dead band 2b, counts",
+            band / q,
+            d.dead_band / q,
+            (band - d.dead_band) / q
+        );
+    }
+    let _ = writeln!(
+        out,
+        "modes, rad/s           {:.0} and {:.0}; fit rms {:.2} over {} lines per channel",
+        e.modes.0, e.modes.1, e.rms_residual, e.lines
+    );
+    out
 }
 
 /// The identified values, their goodness of fit, and their errors against the simulator's

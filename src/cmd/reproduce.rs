@@ -19,7 +19,7 @@ use twinworm::{
         stability,
     },
     mcap::McapSink,
-    plant::Params,
+    plant::{Params, compliant::Drive},
 };
 
 /// Which simulated table(s) `reproduce` runs.
@@ -130,7 +130,11 @@ pub fn run(args: Args) -> super::Result {
         (_, true) => DesignSource::TrueModel,
         (Some(path), false) => {
             eprintln!("design: model file {}", path.display());
-            DesignSource::Given(Box::new(Model::load(path)?.to_params(&params)?))
+            let model = Model::load(path)?;
+            // A `[drive]` section (identified with a motor encoder) designs the compliant
+            // drive's chain; the drive's other fields are the simulated drive's defaults.
+            let drive = model.drive.map(|d| d.apply(&Drive::DEFAULT));
+            DesignSource::Given(Box::new(model.to_params(&params)?), drive)
         }
         (None, false) => DesignSource::Identified,
     };

@@ -42,9 +42,10 @@ pub enum DesignSource {
     Identified,
     /// The simulator's true parameters (`reproduce --true-model`).
     TrueModel,
-    /// These design parameters (a model file's, `Model::to_params`); on the compliant drive
+    /// These design parameters (a model file's, `Model::to_params`) and, for the compliant
+    /// drive, this design drive (a model file's `[drive]`, `DriveModel::apply`); without one
     /// the chain uses the protocol's drive.
-    Given(Box<Params>),
+    Given(Box<Params>, Option<compliant::Drive>),
     /// No design: the controllers run exactly as configured, positions and tuning from the
     /// true plant (`experiment::run_table`).
     AsGiven,
@@ -56,7 +57,7 @@ impl DesignSource {
         match self {
             Self::Identified => "identified",
             Self::TrueModel => "true",
-            Self::Given(_) => "given",
+            Self::Given(..) => "given",
             Self::AsGiven => "as-given",
         }
     }
@@ -183,7 +184,18 @@ impl Setup {
         let model = self.protocol.plant;
         let (params, chain, note) = match &self.design {
             DesignSource::TrueModel => (*plant, model.chain(plant), DesignNote::TrueModel),
-            DesignSource::Given(p) => (**p, model.chain(p), DesignNote::Given),
+            DesignSource::Given(p, drive) => {
+                let chain = match (model, drive) {
+                    (PlantModel::Compliant(_), Some(drive)) => {
+                        ChainModel::compliant(&compliant::Params {
+                            rigid: **p,
+                            drive: *drive,
+                        })
+                    }
+                    _ => model.chain(p),
+                };
+                (**p, chain, DesignNote::Given)
+            }
             DesignSource::AsGiven => (*plant, model.chain(plant), DesignNote::AsGiven),
             DesignSource::Identified => identified(plant, model, self.protocol.seed)?,
         };

@@ -385,7 +385,8 @@ fn design_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignSource>> 
         return Ok(None);
     };
     if let Ok(p) = obj.cast::<PyPlant>() {
-        return Ok(Some(DesignSource::Given(Box::new(p.get().params))));
+        let p = p.get();
+        return Ok(Some(DesignSource::Given(Box::new(p.params), p.drive)));
     }
     let bad = || {
         value_error(format!(
