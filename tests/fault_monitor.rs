@@ -42,6 +42,8 @@ struct Faulty<P> {
     reads: u32,
     frozen: Option<i64>,
     true_counts: Vec<i64>,
+    /// The readings the controller and the monitor got.
+    seen: Vec<i64>,
 }
 
 impl<P: Simulator> Faulty<P> {
@@ -53,6 +55,7 @@ impl<P: Simulator> Faulty<P> {
             reads: 0,
             frozen: None,
             true_counts: Vec::new(),
+            seen: Vec::new(),
         }
     }
     fn active(&self) -> bool {
@@ -69,16 +72,19 @@ impl<F: Real, P: Simulator> Hardware<F> for Faulty<P> {
         let counts = Hardware::<F>::read_counts(&mut self.sim)?;
         self.true_counts.push(counts);
         self.reads += 1;
-        if !self.active() {
+        let reading = if self.active() {
+            match self.fault {
+                Injected::Frozen => self.frozen.unwrap_or(counts),
+                Injected::Healthy => counts,
+                Injected::Jump(by) => counts + by,
+                Injected::Reversed => counts,
+            }
+        } else {
             self.frozen = Some(counts);
-            return Ok(counts);
-        }
-        Ok(match self.fault {
-            Injected::Frozen => self.frozen.unwrap_or(counts),
-            Injected::Healthy => counts,
-            Injected::Jump(by) => counts + by,
-            Injected::Reversed => counts,
-        })
+            counts
+        };
+        self.seen.push(reading);
+        Ok(reading)
     }
     fn write_torque(&mut self, torque_nm: F) -> Result<(), Self::Error> {
         let torque = if self.fault == Injected::Reversed && self.active() {
@@ -132,11 +138,12 @@ fn supervisor(kind: Kind) -> Supervisor<f64> {
 }
 
 /// One random protocol move of a random controller with `fault` at `at`: the fault's tick,
-/// the commands and the true encoder readings.
+/// the commands, the true encoder readings and those the loop got.
 struct Run {
     fault: Option<(u32, FaultCause)>,
     commands: Vec<f64>,
     true_counts: Vec<i64>,
+    seen: Vec<i64>,
 }
 
 fn run_faulty(kind: Kind, controller: ControllerKind, one: &Move, fault: Injected, at: u32) -> Run {
@@ -176,10 +183,10 @@ fn run_faulty(kind: Kind, controller: ControllerKind, one: &Move, fault: Injecte
                     &mut commands,
                 ),
             };
-            (result, hw.true_counts)
+            (result, hw.true_counts, hw.seen)
         }};
     }
-    let (result, true_counts) = match kind {
+    let (result, true_counts, seen) = match kind {
         Kind::Rigid => go!(Plant::<Karnopp>::new(params, one.seed).unwrap()),
         Kind::Compliant => {
             go!(compliant::Plant::new(compliant::Params::default(), one.seed).unwrap())
@@ -189,6 +196,7 @@ fn run_faulty(kind: Kind, controller: ControllerKind, one: &Move, fault: Injecte
         fault: result.fault,
         commands: commands.0,
         true_counts,
+        seen,
     }
 }
 
@@ -265,6 +273,52 @@ fn no_false_alarm_in_table_1_with_a_noisy_encoder() {
 }
 
 #[test]
+fn no_false_alarm_in_table_1_designed_from_an_identified_model() {
+    // The monitor gets the identified profiles (with their error allowance), the plant runs
+    // the truth: a noisy encoder (0.5 counts), both plants.
+    let mut truth = Params::default();
+    truth.encoder.noise = 0.5;
+    let id = twinworm::lab::identify::run_on_sim(
+        &truth,
+        7,
+        &twinworm::lab::identify::Config::for_plant(&truth),
+        None,
+    )
+    .unwrap();
+    let design = id.model.to_params(&truth).unwrap();
+    let controllers = Controllers::default().designed_for(&design);
+    assert!(
+        controllers
+            .monitor
+            .is_some_and(|m| m.breakaway_profile.is_some())
+    );
+    let mut moves = 0;
+    for plant in [PlantModel::Rigid, PlantModel::COMPLIANT] {
+        let protocol = Protocol {
+            plant,
+            ..Protocol::default()
+        };
+        let plan = TablePlan::new(&truth, &design, &controllers, &protocol).unwrap();
+        for (kind, spec) in &plan.jobs {
+            let r = experiment::run_move(
+                &truth,
+                &plan.controllers,
+                *kind,
+                &protocol,
+                spec,
+                &mut Commands::default(),
+            )
+            .unwrap();
+            assert_eq!(r.fault, None, "{} {kind} {spec:?}", plant.name());
+            moves += 1;
+        }
+    }
+    println!(
+        "Table 1 designed from an identified model: {moves} moves on both plants, 0 false alarms"
+    );
+}
+
+#[test]
 fn no_false_alarm_in_ten_thousand_random_moves() {
     let mut rng = SmallRng::seed_from_u64(0x5AFE);
     let mut per_kind = [0u32; 2];
@@ -284,14 +338,33 @@ fn no_false_alarm_in_ten_thousand_random_moves() {
     println!("random moves: {per_kind:?} (rigid, compliant), 0 false alarms");
 }
 
-/// The first tick at or after `from` that starts a run of `len` commands of one sign, all of
-/// magnitude at least `level`.
-fn first_run(commands: &[f64], from: usize, level: f64, len: usize) -> Option<usize> {
-    (from..commands.len().saturating_sub(len)).find(|&k| {
-        let sign = commands[k].signum();
-        commands[k..k + len]
-            .iter()
-            .all(|&u| u.signum() == sign && u.abs() >= level)
+/// The first window the monitor must catch, as `(start, end)` ticks: `W` commands from
+/// `start ≥ from` on, all of one sign `σ` and of magnitude at least the level the monitor
+/// guarantees for `W` (`L₂` for 8 periods, `L₁` for 16) with the breakaway bound over the
+/// readings it saw from `start` to `end = start + W` (`Model::levels_between`).
+fn guaranteed(
+    model: &Model<f64>,
+    run: &Run,
+    from: usize,
+    windows: &[usize],
+) -> Option<(usize, usize)> {
+    let (c, seen) = (&run.commands, &run.seen);
+    (from..c.len().min(seen.len())).find_map(|end| {
+        windows.iter().find_map(|&w| {
+            let start = end.checked_sub(w).filter(|&s| s >= from)?;
+            let window = &c[start..end];
+            let sign = window[0].signum();
+            if window[0] == 0.0 || window.iter().any(|u| u.signum() != sign) {
+                return None;
+            }
+            let readings = &seen[start..=end];
+            let (lo, hi) = (*readings.iter().min()?, *readings.iter().max()?);
+            let level = model.levels_between(lo, hi, sign as i8)[if w == 8 { 2 } else { 1 }];
+            window
+                .iter()
+                .all(|u| u.abs() >= level)
+                .then_some((start, end))
+        })
     })
 }
 
@@ -319,21 +392,28 @@ fn onset_summary(ticks: &mut [u32]) -> String {
 }
 
 #[test]
-fn a_frozen_encoder_is_caught_within_twenty_ticks_of_torque_above_l1() {
+fn a_frozen_encoder_is_caught_within_sixteen_ticks_of_torque_above_the_local_l1() {
     let mut rng = SmallRng::seed_from_u64(0xF0_2E);
     for kind in KINDS {
-        let l1 = bounds(kind).levels()[1];
+        let model = bounds(kind);
         let (mut worst, mut caught, mut harmless) = (0usize, 0, 0);
         let mut onset = Vec::new();
         let mut moved = 0i64;
         let mut worst_drift = (0i64, 0.0f64);
+        let mut local_l1 = (f64::INFINITY, 0.0f64);
         for _ in 0..300 {
             let one = random_move(&mut rng);
             let controller = random_controller(&mut rng);
             let at = rng.random_range(1..1400);
             let run = run_faulty(kind, controller, &one, Injected::Frozen, at);
-            // The torque that must move the table: one sign, above L₁, for 16 ticks.
-            let pushed = first_run(&run.commands, at as usize, l1, 16);
+            // The torque that must move the table where it froze: one sign, above the local
+            // L₁ for 16 ticks (or L₂ for 8).
+            let pushed = guaranteed(&model, &run, at as usize, &[8, 16]);
+            let frozen = run.seen[at as usize];
+            for sign in [1, -1] {
+                let l1 = model.levels_between(frozen, frozen, sign)[1];
+                local_l1 = (local_l1.0.min(l1), local_l1.1.max(l1));
+            }
             match (run.fault, pushed) {
                 (Some((tick, cause)), _) => {
                     assert!(
@@ -344,23 +424,29 @@ fn a_frozen_encoder_is_caught_within_twenty_ticks_of_torque_above_l1() {
                         matches!(cause, FaultCause::Implausible(_) | FaultCause::Stall),
                         "{cause:?}"
                     );
-                    let from = pushed.unwrap_or(tick as usize).min(tick as usize);
-                    worst = worst.max(tick as usize - from);
+                    if let Some((start, end)) = pushed {
+                        assert!(
+                            tick as usize <= end,
+                            "{kind:?} {controller} frozen at {at}: window {start}..{end}, caught at {tick}"
+                        );
+                        worst = worst.max(tick as usize - start.min(tick as usize));
+                    }
                     onset.push(tick - at);
                     moved = moved.max(travel(&run.true_counts, at, tick));
                     caught += 1;
                 }
-                (None, Some(k)) => {
+                (None, Some((start, end))) => {
                     panic!(
-                        "{kind:?} {controller} frozen at {at}: |u| >= {l1} from {k} on, no fault"
+                        "{kind:?} {controller} frozen at {at}: window {start}..{end} above the local level, no fault"
                     )
                 }
                 (None, None) => harmless += 1,
             }
             if run.fault.is_none() {
-                // Undetected: the command stayed below L₁ (below the breakaway bound, or
-                // briefly above it). Where the local friction is lower than the bound the
-                // table may still creep: measured, not asserted.
+                // Undetected: the command never held above the local L₁ (or L₂) long
+                // enough. Below the local bound a healthy table need not move, yet the
+                // true friction may be lower still (the variation, the allowances): the
+                // table may creep. Measured, not asserted.
                 let frozen = run.true_counts[at as usize];
                 let drift = run.true_counts[at as usize..]
                     .iter()
@@ -376,15 +462,18 @@ fn a_frozen_encoder_is_caught_within_twenty_ticks_of_torque_above_l1() {
             }
         }
         println!(
-            "frozen encoder, {kind:?}: {caught} caught, worst {worst} ticks after 16 ticks of |u| >= \
-             {l1:.2} N·m began; {}, true travel before detection at most {moved} counts; \
-             {harmless} never pushed past L1 for 16 ticks; largest undetected travel {} counts \
-             (peak command {:.2} N·m)",
+            "frozen encoder, {kind:?}: {caught} caught, worst {worst} ticks after a window above \
+             the local level began (local L1 {:.2}–{:.2} N·m at the frozen readings, global {:.2}); \
+             {}, true travel before detection at most {moved} counts; {harmless} never pushed \
+             past the local level; largest undetected travel {} counts (peak command {:.2} N·m)",
+            local_l1.0,
+            local_l1.1,
+            model.levels()[1],
             onset_summary(&mut onset),
             worst_drift.0,
             worst_drift.1
         );
-        assert!(worst <= 20, "{kind:?}: worst latency {worst}");
+        assert!(worst <= 16, "{kind:?}: worst latency {worst}");
         assert!(
             caught > 100,
             "{kind:?}: only {caught} freezes were ever pushed"
@@ -393,10 +482,10 @@ fn a_frozen_encoder_is_caught_within_twenty_ticks_of_torque_above_l1() {
 }
 
 #[test]
-fn a_reversed_motor_is_caught_within_ten_ticks() {
+fn a_reversed_motor_is_caught_within_eight_ticks_of_torque_above_the_local_l2() {
     let mut rng = SmallRng::seed_from_u64(0x2E_7E25);
     for kind in KINDS {
-        let l2 = bounds(kind).levels()[2];
+        let model = bounds(kind);
         let (mut worst, mut caught) = (0usize, 0);
         let mut onset = Vec::new();
         let mut moved = 0i64;
@@ -405,7 +494,7 @@ fn a_reversed_motor_is_caught_within_ten_ticks() {
             let controller = random_controller(&mut rng);
             let at = rng.random_range(0..1400);
             let run = run_faulty(kind, controller, &one, Injected::Reversed, at);
-            let pushed = first_run(&run.commands, at as usize, l2, 8);
+            let pushed = guaranteed(&model, &run, at as usize, &[8]);
             match run.fault {
                 Some((tick, cause)) => {
                     assert!(
@@ -413,24 +502,31 @@ fn a_reversed_motor_is_caught_within_ten_ticks() {
                         "{kind:?} {controller}: fault at {tick} before the reversal at {at}"
                     );
                     assert!(matches!(cause, FaultCause::Implausible(_)), "{cause:?}");
-                    let from = pushed.unwrap_or(tick as usize).min(tick as usize);
-                    worst = worst.max(tick as usize - from);
+                    if let Some((start, end)) = pushed {
+                        assert!(
+                            tick as usize <= end,
+                            "{kind:?} {controller} reversed at {at}: window {start}..{end}, caught at {tick}"
+                        );
+                        worst = worst.max(tick as usize - start.min(tick as usize));
+                    }
                     onset.push(tick - at);
                     moved = moved.max(travel(&run.true_counts, at, tick));
                     caught += 1;
                 }
                 None => assert!(
                     pushed.is_none(),
-                    "{kind:?} {controller} reversed at {at}: |u| >= {l2} for 8 ticks, no fault"
+                    "{kind:?} {controller} reversed at {at}: 8 ticks above the local L2, no fault"
                 ),
             }
         }
         println!(
-            "reversed motor, {kind:?}: {caught} caught, worst {worst} ticks after 8 ticks of \
-             |u| >= {l2:.2} N·m began; {}, true travel before detection at most {moved} counts",
+            "reversed motor, {kind:?}: {caught} caught, worst {worst} ticks after 8 ticks above \
+             the local L2 began (global L2 {:.2} N·m); {}, true travel before detection at most \
+             {moved} counts",
+            model.levels()[2],
             onset_summary(&mut onset)
         );
-        assert!(worst <= 10, "{kind:?}: worst latency {worst}");
+        assert!(worst <= 8, "{kind:?}: worst latency {worst}");
         assert!(
             caught > 100,
             "{kind:?}: only {caught} reversals were ever pushed"
@@ -469,4 +565,52 @@ fn an_impossible_jump_is_caught_in_its_tick() {
             assert!(least as f64 <= reach + 10.0, "{least} vs reach {reach}");
         }
     }
+}
+
+/// The identification's error against the true static friction, measured: the largest
+/// `T_s,true(θ) − T_s,identified(θ)` over a revolution (10⁵ points) for each worm, on the
+/// noisy table the identification tests use and on the noiseless one, against the allowance
+/// the laboratory gives the monitor.
+#[test]
+fn the_profile_allowance_covers_the_identification_error() {
+    use twinworm::lab::identify;
+    use twinworm::plant::Worm;
+    for (noise, seed) in [(0.5, 7), (0.0, 1), (0.5, 3)] {
+        let mut truth = Params::default();
+        truth.encoder.noise = noise;
+        let id =
+            identify::run_on_sim(&truth, seed, &identify::Config::for_plant(&truth), None).unwrap();
+        let design = id.model.to_params(&truth).unwrap();
+        let allowance = monitor_model(&design)
+            .breakaway_profile
+            .map(|p| p.profile_error)
+            .unwrap_or(0.0);
+        let mut worst = [f64::NEG_INFINITY; 2];
+        for (i, worm) in [Worm::A, Worm::B].into_iter().enumerate() {
+            for k in 0..100_000 {
+                let th = core::f64::consts::TAU * f64::from(k) / 1e5;
+                let e = truth.friction.static_friction(worm, th)
+                    - design.friction.static_friction(worm, th);
+                worst[i] = worst[i].max(e);
+            }
+        }
+        println!(
+            "identification (noise {noise}, seed {seed}): true − identified static friction at most \
+             {:.3} N·m (worm A), {:.3} N·m (worm B); allowance {allowance:.3} N·m",
+            worst[0], worst[1]
+        );
+        assert!(allowance > 0.0);
+        assert!(
+            worst.iter().all(|&e| e <= allowance),
+            "{worst:?} vs {allowance}"
+        );
+    }
+}
+
+#[test]
+fn the_monitor_holds_every_harmonic_of_a_plant_profile() {
+    assert_eq!(
+        twinworm::control::monitor::PROFILE_HARMONICS,
+        twinworm::plant::MAX_HARMONICS
+    );
 }

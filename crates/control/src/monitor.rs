@@ -89,6 +89,7 @@
 //! Table 1 move and 10 000 random moves on both drives without a false alarm).
 
 use crate::{ConfigError, Problem, Real};
+use core::f64::consts::{PI, TAU};
 
 /// What the monitor found implausible.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -110,6 +111,174 @@ impl core::fmt::Display for Implausibility {
             Self::NoMotion => "no motion under torque",
             Self::AgainstTorque => "motion against torque",
         })
+    }
+}
+
+/// Most harmonics a [`Profile`] holds: as many as a friction profile of the simulator.
+pub const PROFILE_HARMONICS: usize = 4;
+
+/// One term `a·cos(k·θ − φ)` of a [`Profile`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Harmonic<F> {
+    /// Order `k`: cycles per revolution of the wheel (≥ 1).
+    pub order: u16,
+    /// Amplitude `a`, N·m (0: the slot is unused).
+    pub amplitude: F,
+    /// Phase `φ`, rad, `|φ| ≤ 10⁴` (the term peaks at `θ = φ/k`).
+    pub phase: F,
+}
+
+impl<F: Real> Harmonic<F> {
+    /// An unused slot.
+    pub fn unused() -> Self {
+        Self {
+            order: 1,
+            amplitude: F::zero(),
+            phase: F::zero(),
+        }
+    }
+}
+
+/// A static-friction profile of one worm, `T(θ) = m + Σᵢ aᵢ·cos(kᵢθ − φᵢ)` (N·m; `θ` the
+/// wheel angle in the encoder's frame, `θ = n·2π/N` for the reading `n` and `N` counts per
+/// revolution), preload excluded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Profile<F> {
+    /// The mean `m`, N·m.
+    pub mean: F,
+    /// Up to [`PROFILE_HARMONICS`] terms; unused slots have amplitude 0.
+    pub harmonics: [Harmonic<F>; PROFILE_HARMONICS],
+}
+
+impl<F: Real> Profile<F> {
+    /// The flat profile `T(θ) = mean`.
+    pub fn constant(mean: F) -> Self {
+        Self {
+            mean,
+            harmonics: [Harmonic::unused(); PROFILE_HARMONICS],
+        }
+    }
+
+    /// `T(θ)`, N·m (in `f64`).
+    pub fn value(&self, theta: f64) -> f64 {
+        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
+            acc + h.amplitude.to_f64() * libm::cos(f64::from(h.order) * theta - h.phase.to_f64())
+        })
+    }
+
+    /// `m + Σ|aᵢ|`, N·m: the bound over all positions.
+    pub fn upper_bound(&self) -> f64 {
+        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
+            acc + libm::fabs(h.amplitude.to_f64())
+        })
+    }
+
+    /// `m − Σ|aᵢ|`, N·m: a bound from below over all positions.
+    pub fn lower_bound(&self) -> f64 {
+        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
+            acc - libm::fabs(h.amplitude.to_f64())
+        })
+    }
+
+    /// An upper bound of `T(θ)` over `|θ − centre| ≤ half` (rad), the maximum of each term
+    /// over the interval, exactly (module docs, "The local breakaway bound"): one `cos` per
+    /// harmonic in use.
+    pub fn upper_bound_near(&self, centre: f64, half: f64) -> f64 {
+        let mut sum = self.mean.to_f64();
+        for h in &self.harmonics {
+            let a = h.amplitude.to_f64();
+            if a == 0.0 {
+                continue;
+            }
+            let k = f64::from(h.order);
+            // A negative amplitude peaks where the cosine is −1: shift by π.
+            let x = k * centre - h.phase.to_f64() + if a < 0.0 { PI } else { 0.0 };
+            let distance = libm::fabs(x - TAU * libm::round(x / TAU));
+            let reach = k * half + ARGUMENT_GUARD;
+            sum += libm::fabs(a)
+                * if distance <= reach {
+                    1.0
+                } else {
+                    libm::cos(distance - reach)
+                };
+        }
+        sum
+    }
+
+    fn check(&self, field: &'static str) -> Result<(), ConfigError> {
+        if !self.mean.is_finite() {
+            return Err(field_error(field, Problem::NotFinite));
+        }
+        for h in &self.harmonics {
+            if !(h.amplitude.is_finite() && h.phase.is_finite()) {
+                return Err(field_error(field, Problem::NotFinite));
+            }
+            if h.order == 0 || h.phase.abs() > F::of(1e4) {
+                return Err(field_error(field, Problem::OutOfRange));
+            }
+        }
+        if self.lower_bound() < 0.0 || self.upper_bound() > 1e9 {
+            return Err(field_error(field, Problem::OutOfRange));
+        }
+        Ok(())
+    }
+}
+
+/// Widening of each harmonic's phase reach, rad: covers the rounding of `k·θ − φ` and of
+/// its reduction (`|k·θ − φ| < 10⁶`, so each is below 10⁻¹⁰ rad).
+const ARGUMENT_GUARD: f64 = 1e-8;
+
+/// The identified static friction by position: the curvature checks bound the friction over
+/// the positions a window can have visited instead of over the whole wheel (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Breakaway<F> {
+    /// `T_s,A(θ)`: worm A, the control worm while the torque into the worms is positive.
+    pub worm_a: Profile<F>,
+    /// `T_s,B(θ)`: worm B, the control worm while it is negative.
+    pub worm_b: Profile<F>,
+    /// `T_pre`: preload drag added to either worm, N·m (≥ 0).
+    pub preload: F,
+    /// `v⁺`: largest relative rise of the friction over the profile in one move (the
+    /// laboratory: five standard deviations of the per-move variation), in `[0, 1]`.
+    pub variation: F,
+    /// `e_p`: largest error of the profiles against the true static friction, N·m (≥ 0): the
+    /// identification's accuracy (0 for profiles known exactly).
+    pub profile_error: F,
+}
+
+impl<F: Real> Breakaway<F> {
+    fn check(&self) -> Result<(), ConfigError> {
+        self.worm_a.check("breakaway_profile.worm_a")?;
+        self.worm_b.check("breakaway_profile.worm_b")?;
+        for (field, x) in [
+            ("breakaway_profile.preload", self.preload),
+            ("breakaway_profile.variation", self.variation),
+            ("breakaway_profile.profile_error", self.profile_error),
+        ] {
+            crate::axis::non_negative(field, x)?;
+            if x > F::of(1e6) {
+                return Err(field_error(field, Problem::OutOfRange));
+            }
+        }
+        if self.variation > F::one() {
+            return Err(field_error(
+                "breakaway_profile.variation",
+                Problem::OutOfRange,
+            ));
+        }
+        Ok(())
+    }
+
+    /// `(T⁺ + e_p + T_pre)·(1 + v⁺)` for a profile bound `T⁺`, N·m.
+    fn total(&self, profile_bound: f64) -> f64 {
+        (profile_bound + self.profile_error.to_f64() + self.preload.to_f64())
+            * (1.0 + self.variation.to_f64())
     }
 }
 
@@ -143,6 +312,10 @@ pub struct Model<F> {
     /// laboratory takes `5σ`). It adds to `ε` wherever the excursion enters. Default 0.
     /// Range `[0, 10⁶]`.
     pub noise_counts: F,
+    /// The static friction by position, if known: the curvature checks then use the local
+    /// bound `T_s⁺(window)` (never above `T_s⁺`). Default `None` (the global bound only).
+    /// Needs a whole number of counts per revolution, `2π/q`.
+    pub breakaway_profile: Option<Breakaway<F>>,
 }
 
 impl<F: Real> Default for Model<F> {
@@ -155,9 +328,10 @@ impl<F: Real> Default for Model<F> {
             torque_resolution: F::of(0.1),
             max_torque: F::of(180.0),
             period: F::of(1e-3),
-            rad_per_count: F::of(core::f64::consts::TAU / 200_000.0),
+            rad_per_count: F::of(TAU / 200_000.0),
             compliance_counts: F::zero(),
             noise_counts: F::zero(),
+            breakaway_profile: None,
         }
     }
 }
@@ -166,9 +340,14 @@ fn field_error(field: &'static str, problem: Problem) -> ConfigError {
     ConfigError { field, problem }
 }
 
+/// Most counts per revolution a profile is used with (`2⁴⁰`).
+const MAX_COUNTS_PER_REV: f64 = 1_099_511_627_776.0;
+
 impl<F: Real> Model<F> {
     /// Checks every field: all finite; `J`, `κ⁻`, `T_max`, `T`, `q` > 0; `T_s⁺`, `δ`, `ε`
-    /// ≥ 0; `κ⁺ ≥ κ⁻`; `ε ≤ 10⁶` counts; and every derived threshold finite.
+    /// ≥ 0; `κ⁺ ≥ κ⁻`; `ε ≤ 10⁶` counts; every derived threshold finite; a profile's terms
+    /// finite, orders ≥ 1, `|φ| ≤ 10⁴`, `m − Σ|a| ≥ 0`, `T_pre`, `e_p` in `[0, 10⁶]`, `v⁺` in
+    /// `[0, 1]`, and `2π/q` a whole number (to 10⁻⁶ relative) of at most 2⁴⁰ counts.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let positive = [
             ("inertia", self.inertia),
@@ -194,8 +373,14 @@ impl<F: Real> Model<F> {
         if self.noise_counts > F::of(1e6) {
             return Err(field_error("noise_counts", Problem::OutOfRange));
         }
+        if let Some(p) = &self.breakaway_profile {
+            p.check()?;
+            if counts_per_rev(self.rad_per_count).is_none() {
+                return Err(field_error("rad_per_count", Problem::OutOfRange));
+            }
+        }
         let t = Thresholds::of(self);
-        if !(t.levels.iter().all(|l| !l.is_nan()) && t.jump < i32::MAX) {
+        if !(t.levels.iter().all(|l| !l.is_nan()) && t.jump < i32::MAX && t.slack.is_finite()) {
             return Err(field_error("inertia", Problem::OutOfRange));
         }
         Ok(())
@@ -207,36 +392,90 @@ impl<F: Real> Model<F> {
             / self.rad_per_count
     }
 
-    /// The command levels `[L₀, L₁, L₂, L₃]` of the module docs, N·m (`∞`: unreachable).
+    /// The command levels `[L₀, L₁, L₂, L₃]` of the module docs with the global bound
+    /// `T_s⁺`, N·m (`∞`: unreachable).
     pub fn levels(&self) -> [F; 4] {
         Thresholds::of(self).levels
     }
+
+    /// `T_s⁺(window)`, N·m: the breakaway bound the curvature checks use for a window whose
+    /// readings lie in `[lowest, highest]` under commands of sign `sign` (> 0 or < 0): the
+    /// local bound of the profile, widened as the module docs derive, never above `T_s⁺`
+    /// (which it is without a profile).
+    pub fn breakaway_between(&self, lowest: i64, highest: i64, sign: i8) -> F {
+        F::of(Thresholds::of(self).window_breakaway(lowest, highest, sign))
+    }
+
+    /// The levels `[L₀, L₁, L₂, L₃]` with the local bound
+    /// [`breakaway_between`](Model::breakaway_between) in place of `T_s⁺`, N·m.
+    pub fn levels_between(&self, lowest: i64, highest: i64, sign: i8) -> [F; 4] {
+        let t = Thresholds::of(self);
+        t.levels_with(t.window_breakaway(lowest, highest, sign))
+    }
+}
+
+/// `2π/q` when it is a whole number of counts within 10⁻⁶ relative, at most 2⁴⁰.
+fn counts_per_rev<F: Real>(rad_per_count: F) -> Option<i64> {
+    let n = TAU / rad_per_count.to_f64();
+    let whole = libm::round(n);
+    (n.is_finite()
+        && (1.0..=MAX_COUNTS_PER_REV).contains(&whole)
+        && libm::fabs(n - whole) <= 1e-6 * whole)
+        .then_some(whole as i64)
 }
 
 /// Fast windows, periods (even; the middle reading is `W/2` back).
 const FAST: [usize; 2] = [8, 16];
 /// Readings kept for the fast windows: the longest window and its start.
 const FAST_LEN: usize = 17;
+/// Commands kept for the fast windows' least magnitude.
+const COMMANDS_LEN: usize = FAST_LEN - 1;
 /// The slow window is sampled every `SLOW_STRIDE` ticks.
 const SLOW_STRIDE: u16 = 16;
 /// Slow samples kept: a window of `8·SLOW_STRIDE` periods.
 const SLOW_LEN: usize = 9;
+/// Blocks of `SLOW_STRIDE` periods in the slow window.
+const BLOCKS: usize = SLOW_LEN - 1;
 /// Periods spanned by the slow window.
 const SLOW_WINDOW: u16 = (SLOW_LEN as u16 - 1) * SLOW_STRIDE;
 /// Runs are counted up to here (beyond every window).
 const RUN_CAP: u16 = 1024;
+/// Relative guard on the curvature term against rounding (the healthy bound is strict); the
+/// stated levels carry twice it, so a command at a level fails a frozen reading exactly.
+const ROUNDING_GUARD: f64 = 1e-11;
 
-/// Thresholds derived once from a [`Model`], in counts and command N·m.
+/// The profile as the checks use it, with the encoder's revolution and the widening.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Local<F> {
+    profile: Breakaway<F>,
+    /// `N`: counts per revolution.
+    counts_per_rev: i64,
+    /// Counts added below and above a window's readings (module docs), whole.
+    widening: i64,
+    /// A compliant drive: either worm may carry the torque, any split of the friction.
+    either_worm: bool,
+}
+
+/// Thresholds derived once from a [`Model`], in counts and N·m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Thresholds<F> {
     /// Alarm when `|n_k − 2n_{k−1} + n_{k−2}|` exceeds this.
     jump: i32,
-    /// `[L₀, L₁, L₂, L₃]`, N·m of command.
+    /// `[L₀, L₁, L₂, L₃]` with the global bound, N·m of command.
     levels: [F; 4],
-    /// `fast[w][i]`: alarm when `σ·D ≤` this for window `FAST[w]` at level `L_{i+1}`.
-    fast: [[i32; 3]; 2],
-    /// The slow window's bound at level `L₀`.
-    slow: i32,
+    /// `2 + 4(ε + ν)`, counts.
+    slack: F,
+    /// The model's `J`, `T_s⁺`, `κ⁻`, `δ`, `T_max`, `T`, `q`.
+    inertia: F,
+    breakaway: F,
+    torque_gain_min: F,
+    torque_resolution: F,
+    max_torque: F,
+    period: F,
+    rad_per_count: F,
+    /// No window's bound is below this, N·m: commands whose drive stays below need no check.
+    floor: F,
+    local: Option<Local<F>>,
 }
 
 /// `⌊x⌋` as `i32`, saturating (NaN: `i32::MIN`, which never alarms).
@@ -254,54 +493,164 @@ fn floor_i32<F: Real>(x: F) -> i32 {
 
 impl<F: Real> Thresholds<F> {
     fn of(m: &Model<F>) -> Self {
-        let two = F::of(2.0);
-        let slack = two + F::of(4.0) * (m.compliance_counts + m.noise_counts);
-        let jump = floor_i32(m.reach_counts() + slack);
-        // G = a·W²T²/(4q); the curvature a at which a frozen reading fails window W is
-        // slack·4q/(W²T²).
-        let per_g =
-            |w: usize| F::of((w * w) as f64) * m.period * m.period / (F::of(4.0) * m.rad_per_count);
-        let a1 = slack / per_g(16);
-        let curvatures = [slack / per_g(128), a1, a1 * F::of(4.0), a1 * F::of(16.0)];
-        let mut levels = [F::infinity(); 4];
-        for (level, a) in levels.iter_mut().zip(curvatures) {
-            let l = (m.inertia * a + m.breakaway + m.torque_resolution) / m.torque_gain_min;
-            if m.torque_gain_min * l <= m.max_torque {
-                *level = l;
+        let excursion = m.compliance_counts + m.noise_counts;
+        let slack = F::of(2.0) + F::of(4.0) * excursion;
+        let reach = m.reach_counts();
+        let jump = floor_i32(reach + slack);
+        let local = m.breakaway_profile.and_then(|profile| {
+            // Positions a window can visit beyond its readings: 2(ε + ν) + A·T²/(8q).
+            let widening = libm::ceil(2.0 * excursion.to_f64() + reach.to_f64() / 8.0);
+            let counts_per_rev = counts_per_rev(m.rad_per_count)?;
+            (widening.is_finite() && widening < 1e12).then_some(Local {
+                profile,
+                counts_per_rev,
+                widening: widening as i64,
+                either_worm: m.compliance_counts > F::zero(),
+            })
+        });
+        let global = m.breakaway.to_f64();
+        let floor = match &local {
+            Some(l) => {
+                let least = l
+                    .profile
+                    .worm_a
+                    .lower_bound()
+                    .min(l.profile.worm_b.lower_bound());
+                global.min(l.profile.total(least))
             }
-        }
-        let mut fast = [[i32::MIN; 3]; 2];
-        for (row, &w) in fast.iter_mut().zip(FAST.iter()) {
-            for (bound, &a) in row.iter_mut().zip(&curvatures[1..]) {
-                *bound = floor_i32(a * per_g(w) - slack);
-            }
-        }
-        let slow = floor_i32(curvatures[0] * per_g(128) - slack);
-        Self {
+            None => global,
+        };
+        let mut t = Self {
             jump,
-            levels,
-            fast,
-            slow,
+            levels: [F::infinity(); 4],
+            slack,
+            inertia: m.inertia,
+            breakaway: m.breakaway,
+            torque_gain_min: m.torque_gain_min,
+            torque_resolution: m.torque_resolution,
+            max_torque: m.max_torque,
+            period: m.period,
+            rad_per_count: m.rad_per_count,
+            floor: F::of(floor),
+            local,
+        };
+        t.levels = t.levels_with(global);
+        t
+    }
+
+    /// `W²T²/(4q)`: counts of curvature term per rad/s² over a window of `w` periods.
+    fn per_curvature(&self, w: usize) -> f64 {
+        let t = self.period.to_f64();
+        (w * w) as f64 * t * t / (4.0 * self.rad_per_count.to_f64())
+    }
+
+    /// The curvatures `a₀..a₃` (rad/s²): a frozen reading fails the 128-period window at
+    /// `a₀`, the 16-period one at `a₁`, the 8-period one at `a₂ = 4a₁`; `a₃ = 16a₁`.
+    fn curvatures(&self) -> [f64; 4] {
+        let slack = self.slack.to_f64();
+        let a1 = slack / self.per_curvature(16);
+        [slack / self.per_curvature(128), a1, 4.0 * a1, 16.0 * a1]
+    }
+
+    /// `L_i = (J·a_i + T_b + δ)/κ⁻` for the breakaway bound `T_b`, `∞` where `κ⁻L_i > T_max`.
+    fn levels_with(&self, breakaway: f64) -> [F; 4] {
+        let (kappa, j) = (self.torque_gain_min.to_f64(), self.inertia.to_f64());
+        self.curvatures().map(|a| {
+            let l = (j * a * (1.0 + 2.0 * ROUNDING_GUARD)
+                + breakaway
+                + self.torque_resolution.to_f64())
+                / kappa;
+            if kappa * l <= self.max_torque.to_f64() {
+                F::of(l)
+            } else {
+                F::infinity()
+            }
+        })
+    }
+
+    /// `min(κ⁻·u, T_max) − δ`: the least torque into the table under commands of least
+    /// magnitude `u`, N·m.
+    fn drive(&self, least_command: F) -> f64 {
+        (self.torque_gain_min.to_f64() * least_command.to_f64()).min(self.max_torque.to_f64())
+            - self.torque_resolution.to_f64()
+    }
+
+    /// The alarm bound of a window of `w` periods whose least command gives `drive` against
+    /// the breakaway bound `breakaway`: a healthy table has `σD` above it, counts
+    /// (`None`: no curvature is guaranteed).
+    fn alarm_bound(&self, w: usize, drive: f64, breakaway: f64) -> Option<f64> {
+        let excess = drive - breakaway;
+        if excess.is_nan() || excess <= 0.0 {
+            return None;
         }
+        let g = excess / self.inertia.to_f64() * self.per_curvature(w);
+        Some(g * (1.0 - ROUNDING_GUARD) - self.slack.to_f64())
+    }
+
+    /// `T_s⁺(window)` for readings in `[lowest, highest]` under torque of sign `sign`, N·m.
+    fn window_breakaway(&self, lowest: i64, highest: i64, sign: i8) -> f64 {
+        let global = self.breakaway.to_f64();
+        let Some(local) = &self.local else {
+            return global;
+        };
+        let lo = lowest.min(highest).saturating_sub(local.widening);
+        let hi = highest
+            .max(lowest)
+            .saturating_add(1)
+            .saturating_add(local.widening);
+        let n = local.counts_per_rev;
+        let span = hi.saturating_sub(lo);
+        let p = &local.profile;
+        let bound_of = |profile: &Profile<F>| {
+            if span >= n {
+                profile.upper_bound()
+            } else {
+                let radians = TAU / n as f64;
+                let centre = (lo.rem_euclid(n) as f64 + span as f64 / 2.0) * radians;
+                profile.upper_bound_near(centre, span as f64 / 2.0 * radians)
+            }
+        };
+        let profile_bound = if local.either_worm {
+            let means = p.worm_a.mean.to_f64().max(p.worm_b.mean.to_f64());
+            bound_of(&p.worm_a).max(bound_of(&p.worm_b)).max(means)
+        } else if sign >= 0 {
+            bound_of(&p.worm_a)
+        } else {
+            bound_of(&p.worm_b)
+        };
+        global.min(p.total(profile_bound))
     }
 }
 
-/// The monitor's state: recent readings, the previous command and how long it has held.
+/// The monitor's state: recent readings and commands, and how long the command's sign held.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Monitor<F> {
     thresholds: Thresholds<F>,
     /// Last readings (low 32 bits; window differences are far below 2³¹).
     fast: [i32; FAST_LEN],
+    /// Magnitudes of the last applied commands.
+    commands: [F; COMMANDS_LEN],
     slow: [i32; SLOW_LEN],
+    /// Per slow block: least and largest reading (low bits), least command magnitude.
+    block_low: [i32; BLOCKS],
+    block_high: [i32; BLOCKS],
+    block_command: [F; BLOCKS],
+    /// The block being filled.
+    current: (i32, i32, F),
     head: u8,
+    command_head: u8,
     slow_head: u8,
+    block_head: u8,
     readings: u16,
     slow_readings: u8,
     slow_phase: u16,
     last: [i64; 2],
     previous_command: Option<F>,
     run_sign: i8,
-    runs: [u16; 4],
+    /// Consecutive applied commands of sign `run_sign` (≠ 0).
+    run: u16,
+    /// The last bound of each fast window: `(lowest, highest, sign)` and `T_s⁺(window)`.
+    cached: [Option<(i64, i64, i8, f64)>; 2],
     enabled: bool,
 }
 
@@ -310,6 +659,11 @@ impl<F: Real> Default for Monitor<F> {
     fn default() -> Self {
         Self::build(&Model::default())
     }
+}
+
+/// The wrapped offset `x − from` of a low-32-bit reading.
+fn offset(x: i32, from: i32) -> i64 {
+    i64::from(x.wrapping_sub(from))
 }
 
 impl<F: Real> Monitor<F> {
@@ -327,16 +681,24 @@ impl<F: Real> Monitor<F> {
         Self {
             thresholds,
             fast: [0; FAST_LEN],
+            commands: [F::zero(); COMMANDS_LEN],
             slow: [0; SLOW_LEN],
+            block_low: [0; BLOCKS],
+            block_high: [0; BLOCKS],
+            block_command: [F::zero(); BLOCKS],
+            current: (0, 0, F::infinity()),
             head: 0,
+            command_head: 0,
             slow_head: 0,
+            block_head: 0,
             readings: 0,
             slow_readings: 0,
             slow_phase: 0,
             last: [0; 2],
             previous_command: None,
             run_sign: 0,
-            runs: [0; 4],
+            run: 0,
+            cached: [None; 2],
             enabled: true,
         }
     }
@@ -375,22 +737,58 @@ impl<F: Real> Monitor<F> {
         self.slow.get(i).copied().unwrap_or(0)
     }
 
+    /// The least magnitude of the last `w ≤ COMMANDS_LEN` applied commands.
+    fn least_command(&self, w: usize) -> F {
+        (0..w).fold(F::infinity(), |least, back| {
+            let i = (usize::from(self.command_head) + COMMANDS_LEN * 2 - 1 - back) % COMMANDS_LEN;
+            least.at_most(self.commands.get(i).copied().unwrap_or(F::zero()))
+        })
+    }
+
+    /// `T_s⁺(window)` over the last `w + 1` readings (the newest is `newest`), cached per
+    /// window (`slot`) while their span and the sign stay the same.
+    fn fast_breakaway(&mut self, slot: usize, w: usize, newest: i64) -> f64 {
+        let now = self.fast_back(0);
+        let (low, high) = (0..=w).fold((0i64, 0i64), |(low, high), back| {
+            let d = offset(self.fast_back(back), now);
+            (low.min(d), high.max(d))
+        });
+        let key = (
+            newest.saturating_add(low),
+            newest.saturating_add(high),
+            self.run_sign,
+        );
+        match self.cached.get(slot).copied().flatten() {
+            Some((lo, hi, sign, bound)) if (lo, hi, sign) == key => bound,
+            _ => {
+                let bound = self.thresholds.window_breakaway(key.0, key.1, key.2);
+                if let Some(cached) = self.cached.get_mut(slot) {
+                    *cached = Some((key.0, key.1, key.2, bound));
+                }
+                bound
+            }
+        }
+    }
+
     /// One tick: the reading `counts` and the command `torque` about to be written (finite).
     /// Returns what is implausible, if anything.
     pub fn check(&mut self, counts: i64, torque: F) -> Option<Implausibility> {
         if !self.enabled {
             return None;
         }
-        let t = &self.thresholds;
         if self.readings >= 2 {
             let d2 = counts
                 .saturating_sub(self.last[0])
                 .saturating_sub(self.last[0].saturating_sub(self.last[1]));
-            if d2.unsigned_abs() > u64::from(t.jump.unsigned_abs()) {
+            if d2.unsigned_abs() > u64::from(self.thresholds.jump.unsigned_abs()) {
                 return Some(Implausibility::Jump);
             }
         }
         self.last = [counts, self.last[0]];
+        let low = counts as i32;
+        if self.readings == 0 {
+            self.current = (low, low, F::infinity());
+        }
         // The command of the previous tick drove the table up to this reading.
         if let Some(applied) = self.previous_command {
             let sign: i8 = if applied > F::zero() {
@@ -401,54 +799,69 @@ impl<F: Real> Monitor<F> {
                 0
             };
             if sign != self.run_sign {
-                self.runs = [0; 4];
+                self.run = 0;
                 self.run_sign = sign;
             }
+            self.run = if sign == 0 {
+                0
+            } else {
+                (self.run + 1).min(RUN_CAP)
+            };
             let magnitude = applied.abs();
-            for (run, &level) in self.runs.iter_mut().zip(&t.levels) {
-                *run = if sign != 0 && magnitude >= level {
-                    (*run + 1).min(RUN_CAP)
-                } else {
-                    0
-                };
+            if let Some(slot) = self.commands.get_mut(usize::from(self.command_head)) {
+                *slot = magnitude;
             }
+            self.command_head = ((usize::from(self.command_head) + 1) % COMMANDS_LEN) as u8;
+            self.current.2 = self.current.2.at_most(magnitude);
         }
         self.previous_command = Some(torque);
-        let low = counts as i32;
         if let Some(slot) = self.fast.get_mut(usize::from(self.head)) {
             *slot = low;
         }
         self.head = ((usize::from(self.head) + 1) % FAST_LEN) as u8;
         self.readings = self.readings.saturating_add(1);
+        if offset(low, self.current.0) < 0 {
+            self.current.0 = low;
+        }
+        if offset(low, self.current.1) > 0 {
+            self.current.1 = low;
+        }
         let sigma = i64::from(self.run_sign);
         // Three readings `w`, `w/2` and 0 periods back: σ·(n_k + n_{k−w} − 2n_{k−w/2}).
         let curvature = |newest: i32, middle: i32, oldest: i32| {
-            sigma
-                * (i64::from(newest.wrapping_sub(middle)) - i64::from(middle.wrapping_sub(oldest)))
+            sigma * (offset(newest, middle) - offset(middle, oldest))
         };
         let classify = |newest: i32, oldest: i32| {
-            if sigma * i64::from(newest.wrapping_sub(oldest)) < 0 {
+            if sigma * offset(newest, oldest) < 0 {
                 Implausibility::AgainstTorque
             } else {
                 Implausibility::NoMotion
             }
         };
-        for (w_index, &w) in FAST.iter().enumerate() {
-            if usize::from(self.readings) <= w {
+        // Each fast window that one sign held through: the curvature test against the least
+        // bound any window can have first, and the window's own bound only if that fails.
+        let floor = self.thresholds.floor.to_f64();
+        for (slot, &w) in FAST.iter().enumerate() {
+            if usize::from(self.readings) <= w || usize::from(self.run) < w {
                 continue;
             }
-            let level = (0..3).rev().find(|&i| {
-                self.runs
-                    .get(i + 1)
-                    .is_some_and(|&run| usize::from(run) >= w)
-            });
-            if let Some(i) = level {
-                let (newest, middle, oldest) =
-                    (self.fast_back(0), self.fast_back(w / 2), self.fast_back(w));
-                let bound = t.fast.get(w_index).and_then(|row| row.get(i)).copied();
-                if bound.is_some_and(|b| curvature(newest, middle, oldest) <= i64::from(b)) {
-                    return Some(classify(newest, oldest));
-                }
+            let drive = self.thresholds.drive(self.least_command(w));
+            let Some(possible) = self.thresholds.alarm_bound(w, drive, floor) else {
+                continue;
+            };
+            let (newest, middle, oldest) =
+                (self.fast_back(0), self.fast_back(w / 2), self.fast_back(w));
+            let d = curvature(newest, middle, oldest) as f64;
+            if d > possible {
+                continue;
+            }
+            let breakaway = self.fast_breakaway(slot, w, counts);
+            if self
+                .thresholds
+                .alarm_bound(w, drive, breakaway)
+                .is_some_and(|bound| d <= bound)
+            {
+                return Some(classify(newest, oldest));
             }
         }
         self.slow_phase += 1;
@@ -459,18 +872,59 @@ impl<F: Real> Monitor<F> {
             }
             self.slow_head = ((usize::from(self.slow_head) + 1) % SLOW_LEN) as u8;
             self.slow_readings = self.slow_readings.saturating_add(1);
-            if usize::from(self.slow_readings) >= SLOW_LEN && self.runs[0] >= SLOW_WINDOW {
-                let (newest, middle, oldest) = (
-                    self.slow_back(0),
-                    self.slow_back(SLOW_LEN / 2),
-                    self.slow_back(SLOW_LEN - 1),
-                );
-                if curvature(newest, middle, oldest) <= i64::from(t.slow) {
-                    return Some(classify(newest, oldest));
-                }
+            let b = usize::from(self.block_head);
+            if let (Some(l), Some(h), Some(c)) = (
+                self.block_low.get_mut(b),
+                self.block_high.get_mut(b),
+                self.block_command.get_mut(b),
+            ) {
+                (*l, *h, *c) = self.current;
+            }
+            self.block_head = ((b + 1) % BLOCKS) as u8;
+            // The sample ends this block and starts the next.
+            self.current = (low, low, F::infinity());
+            if usize::from(self.slow_readings) >= SLOW_LEN && self.run >= SLOW_WINDOW {
+                return self.slow_check(counts, low, curvature, classify);
             }
         }
         None
+    }
+
+    /// The 128-period window over the last eight blocks.
+    fn slow_check(
+        &self,
+        counts: i64,
+        low: i32,
+        curvature: impl Fn(i32, i32, i32) -> i64,
+        classify: impl Fn(i32, i32) -> Implausibility,
+    ) -> Option<Implausibility> {
+        let least = self
+            .block_command
+            .iter()
+            .fold(F::infinity(), |m, &c| m.at_most(c));
+        let drive = self.thresholds.drive(least);
+        let (newest, middle, oldest) = (
+            self.slow_back(0),
+            self.slow_back(SLOW_LEN / 2),
+            self.slow_back(SLOW_LEN - 1),
+        );
+        let d = curvature(newest, middle, oldest) as f64;
+        let window = usize::from(SLOW_WINDOW);
+        if d > self
+            .thresholds
+            .alarm_bound(window, drive, self.thresholds.floor.to_f64())?
+        {
+            return None;
+        }
+        let lowest = self.block_low.iter().map(|&x| offset(x, low)).min()?;
+        let highest = self.block_high.iter().map(|&x| offset(x, low)).max()?;
+        let breakaway = self.thresholds.window_breakaway(
+            counts.saturating_add(lowest),
+            counts.saturating_add(highest),
+            self.run_sign,
+        );
+        let bound = self.thresholds.alarm_bound(window, drive, breakaway)?;
+        (d <= bound).then(|| classify(newest, oldest))
     }
 }
 
@@ -482,7 +936,7 @@ mod tests {
     /// The default model's figures, from the module's equations evaluated by hand.
     #[test]
     fn thresholds_match_the_closed_form() {
-        let q = core::f64::consts::TAU / 200_000.0;
+        let q = TAU / 200_000.0;
         let (t, j, ts, delta, kappa) = (1e-3, 1.62, (9.0 * 1.28 + 0.5) * 1.1, 0.1, 0.95);
         let reach = (180.0 + ts) / j * t * t / q;
         let m = Model::<f64>::default();
@@ -498,10 +952,225 @@ mod tests {
             assert!((l - e).abs() < 1e-9, "{l} vs {e}");
         }
         assert!((m.levels()[1] - 15.697).abs() < 1e-3);
-        // A frozen reading fails the 16-period window at L₁ and the 8-period one at L₂.
-        assert_eq!(th.fast[1][0], 0);
-        assert_eq!(th.fast[0][1], 0);
-        assert_eq!(th.slow, 0);
+        // A frozen reading fails the 16-period window at L₁, the 8-period one at L₂ and the
+        // 128-period one at L₀: the alarm bound there is 0 (to rounding).
+        let l = m.levels();
+        for (w, level) in [(16, l[1]), (8, l[2]), (128, l[0])] {
+            let bound = th.alarm_bound(w, th.drive(level), ts).unwrap();
+            assert!(bound.abs() < 1e-6, "W = {w}: {bound}");
+        }
+    }
+
+    /// The nominal table's static friction: `9·[1 + 0.15 cos(θ − φ₁) + 0.10 cos(90θ − φ₉₀) +
+    /// 0.03 cos(180θ − φ₁₈₀)]` N·m with worm A's and worm B's phases, preload 0.5 N·m, 10 %
+    /// variation allowance.
+    fn nominal() -> Breakaway<f64> {
+        let worm = |p1: f64, p90: f64, p180: f64| Profile {
+            mean: 9.0,
+            harmonics: [
+                Harmonic {
+                    order: 1,
+                    amplitude: 1.35,
+                    phase: p1,
+                },
+                Harmonic {
+                    order: 90,
+                    amplitude: 0.9,
+                    phase: p90,
+                },
+                Harmonic {
+                    order: 180,
+                    amplitude: 0.27,
+                    phase: p180,
+                },
+                Harmonic::unused(),
+            ],
+        };
+        Breakaway {
+            worm_a: worm(0.5, 1.2, 2.6),
+            worm_b: worm(0.5 + PI, 2.9, 0.4),
+            preload: 0.5,
+            variation: 0.1,
+            profile_error: 0.0,
+        }
+    }
+
+    fn with_profile() -> Model<f64> {
+        Model {
+            breakaway_profile: Some(nominal()),
+            ..Model::default()
+        }
+    }
+
+    /// The largest of `profile` over `n + 1` evenly spaced points of `[lo, hi]`.
+    fn brute_max(profile: &Profile<f64>, lo: f64, hi: f64, n: u32) -> f64 {
+        (0..=n)
+            .map(|i| profile.value(lo + (hi - lo) * f64::from(i) / f64::from(n)))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The reading of the lowest static friction of worm A (a 1-count grid over the wheel).
+    fn trough() -> i64 {
+        let a = nominal().worm_a;
+        (0..200_000i64)
+            .min_by(|&x, &y| {
+                let v = |n: i64| a.value(n as f64 * TAU / 200_000.0);
+                v(x).total_cmp(&v(y))
+            })
+            .unwrap_or(0)
+    }
+
+    #[test]
+    fn the_local_bound_is_below_the_global_one_where_the_friction_is_low() {
+        let m = with_profile();
+        let n = trough();
+        let local = m.breakaway_between(n, n, 1);
+        // At the trough T_s,A is 9 − 1.35 − 0.9 − 0.27 at most (the terms need not align).
+        let at = nominal().worm_a.value(n as f64 * TAU / 200_000.0);
+        assert!(local < m.breakaway - 4.0, "{local}");
+        assert!(local >= (at + 0.5) * 1.1, "{local} vs {at}");
+        // Widened by the rounding and A·T²/(8q): at most a few counts of Lipschitz slope.
+        let lipschitz = 1.35 + 0.9 * 90.0 + 0.27 * 180.0;
+        let q = TAU / 200_000.0;
+        assert!(
+            local <= (at + 0.5 + lipschitz * 3.0 * q) * 1.1,
+            "{local} vs {at}"
+        );
+        // Worm B meshes elsewhere; a whole revolution gives the global figure.
+        assert!(m.breakaway_between(n, n, -1) > local);
+        assert_eq!(m.breakaway_between(0, 200_000, 1), m.breakaway);
+        // Without a profile, or on a compliant drive (both worms, each at least its mean).
+        assert_eq!(
+            Model::<f64>::default().breakaway_between(n, n, 1),
+            m.breakaway
+        );
+        let compliant = Model {
+            compliance_counts: 5.9,
+            ..with_profile()
+        };
+        let c = compliant.breakaway_between(n, n, 1);
+        assert!(c >= (9.0 + 0.5) * 1.1 && c < m.breakaway, "{c}");
+    }
+
+    #[test]
+    fn a_freeze_at_rest_above_the_local_bound_is_caught_within_sixteen_ticks() {
+        let model = with_profile();
+        let n = trough();
+        let local = model.levels_between(n, n, 1)[1];
+        let global = model.levels()[1];
+        assert!(local < global - 4.0, "{local} vs {global}");
+        for u in [local, 0.5 * (local + global), global - 0.01] {
+            let mut m = Monitor::new(&model).unwrap();
+            let found = feed(&mut m, 0..100, u, |_| n);
+            assert!(
+                matches!(found, Some((k, Implausibility::NoMotion)) if k <= 16),
+                "{u}: {found:?}"
+            );
+            // The global bound alone sees nothing within 16 ticks (below L₀ never).
+            let mut m = Monitor::default();
+            assert_eq!(feed(&mut m, 0..17, u, |_| n), None, "{u}");
+        }
+        // In f32 too.
+        let model32 = Model::<f32> {
+            breakaway_profile: Some(Breakaway {
+                worm_a: Profile {
+                    mean: 9.0,
+                    harmonics: nominal().worm_a.harmonics.map(|h| Harmonic {
+                        order: h.order,
+                        amplitude: h.amplitude as f32,
+                        phase: h.phase as f32,
+                    }),
+                },
+                worm_b: Profile::constant(9.0),
+                preload: 0.5,
+                variation: 0.1,
+                profile_error: 0.0,
+            }),
+            ..Model::default()
+        };
+        let mut m = Monitor::new(&model32).unwrap();
+        let u = 0.5 * (local + global) as f32;
+        let found = (0..100).find_map(|k| m.check(n, u).map(|w| (k, w)));
+        assert!(matches!(found, Some((k, _)) if k <= 16), "{found:?}");
+        // Below the local level no curvature is guaranteed: the reading may rest.
+        let mut m = Monitor::new(&model).unwrap();
+        let below = model.breakaway_between(n, n, 1) - 0.01;
+        assert_eq!(feed(&mut m, 0..1000, below, |_| n), None);
+    }
+
+    #[test]
+    fn a_healthy_start_at_the_trough_is_plausible() {
+        // The true friction at the trough (nominal, no variation), the table from rest.
+        let n = trough();
+        let q = TAU / 200_000.0;
+        let at = nominal().worm_a.value(n as f64 * q) + 0.5;
+        let model = with_profile();
+        for u in [
+            at + 0.01,
+            model.levels_between(n, n, 1)[1],
+            12.0,
+            30.0,
+            180.0,
+        ] {
+            let mut m = Monitor::new(&model).unwrap();
+            let a = (0.95 * u - at) / 1.62;
+            let motion = |k: i64| n + (a * (k as f64 * 1e-3).powi(2) / 2.0 / q).floor() as i64;
+            assert_eq!(feed(&mut m, 0..300, u, motion), None, "u = {u}");
+        }
+    }
+
+    proptest! {
+        /// Each term's bound is its exact maximum over the interval (a fine grid's maximum,
+        /// up to the grid's spacing), and a profile's bound covers its grid maximum and is
+        /// never above the Lipschitz bound `T(c) + h·Σ|aᵢ|kᵢ`.
+        #[test]
+        fn the_interval_bound_against_a_fine_grid(
+            terms in proptest::collection::vec((1u16..200, -3.0f64..3.0, -10.0f64..10.0), 1..=4),
+            centre in -10.0f64..10.0,
+            half in 0.0f64..0.05,
+        ) {
+            let mut profile = Profile::constant(20.0);
+            for (slot, &(order, amplitude, phase)) in profile.harmonics.iter_mut().zip(&terms) {
+                *slot = Harmonic { order, amplitude, phase };
+            }
+            let n = 20_000;
+            let spacing = 2.0 * half / f64::from(n);
+            for h in &profile.harmonics {
+                let single = Profile { mean: 0.0, harmonics: [*h, Harmonic::unused(), Harmonic::unused(), Harmonic::unused()] };
+                let exact = brute_max(&single, centre - half, centre + half, n);
+                let bound = single.upper_bound_near(centre, half);
+                // The grid misses the peak by at most half a spacing; the bound widens each
+                // term's reach by ARGUMENT_GUARD.
+                let slack = h.amplitude.abs()
+                    * ((f64::from(h.order) * spacing).powi(2) + ARGUMENT_GUARD);
+                prop_assert!(bound >= exact - 1e-12, "{bound} < {exact}");
+                prop_assert!(bound <= exact + slack + 1e-12, "{bound} > {exact}");
+            }
+            let bound = profile.upper_bound_near(centre, half);
+            prop_assert!(bound >= brute_max(&profile, centre - half, centre + half, n) - 1e-12);
+            let lipschitz: f64 = profile.harmonics.iter().map(|h| h.amplitude.abs() * f64::from(h.order)).sum();
+            prop_assert!(bound <= profile.value(centre) + half * lipschitz + 1e-9);
+            prop_assert!(bound <= profile.upper_bound() + 1e-12);
+        }
+
+        /// The window bound covers the profile at every position a window can visit, and is
+        /// never above the global bound.
+        #[test]
+        fn the_window_bound_covers_the_profile_over_the_widened_span(
+            lowest in -1_000_000i64..1_000_000,
+            width in 0i64..3000,
+            sign in prop_oneof![Just(1i8), Just(-1i8)],
+        ) {
+            let m = with_profile();
+            let bound = m.breakaway_between(lowest, lowest + width, sign);
+            prop_assert!(bound <= m.breakaway);
+            let p = nominal();
+            let worm = if sign > 0 { p.worm_a } else { p.worm_b };
+            let q = TAU / 200_000.0;
+            // Widening of the rigid default: ⌈A·T²/(8q)⌉ = 1 count each side, + 1 rounding.
+            let seen = brute_max(&worm, (lowest - 1) as f64 * q, (lowest + width + 2) as f64 * q, 4 * (width as u32 + 3));
+            prop_assert!(bound >= (seen + 0.5) * 1.1 - 1e-9 || bound == m.breakaway, "{bound} vs {seen}");
+        }
     }
 
     /// Feeds `n` ticks of a constant command `u` to a table whose reading follows `reading(k)`.
@@ -582,10 +1251,12 @@ mod tests {
 
     #[test]
     fn the_state_is_small() {
-        // Readings (17 + 9 × 4 B), thresholds, runs and the last command: the figure the
-        // design notes give for a board in f32.
+        // Readings (17 + 9 × 4 B), the last 16 commands, eight slow blocks (12 B each), the
+        // thresholds with the two worms' profiles (about 140 B), the cached bound of each
+        // fast window and the last command: the figure the design notes give for a board
+        // in f32.
         let size = core::mem::size_of::<Monitor<f32>>();
-        assert!(size <= 200, "{size}");
+        assert!(size <= 600, "{size}");
     }
 
     #[test]

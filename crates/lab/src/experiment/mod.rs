@@ -240,6 +240,14 @@ impl Controllers {
 /// resolution; the torque constant within ±5 %; period and encoder resolution; five standard
 /// deviations of the encoder's read noise. A compliant drive adds its allowance
 /// ([`PlantModel::compliance_counts`]).
+///
+/// The design's static-friction profiles go with it (`breakaway_profile`: both worms, the
+/// preload, `v⁺ = 5v`), so the curvature checks bound the friction where the table is, with
+/// an allowance `e_p = 0.05·max(m_A, m_B)` for the profiles' error against the true friction:
+/// the identification's stated accuracy (5 % of the mean static friction). The fault-monitor
+/// tests measure the identified profiles against the truth on the default table: they read
+/// high everywhere (the breakaway ramp's creep), by at least 0.04 N·m, so their largest
+/// shortfall is below zero, well within the 0.48 N·m allowance.
 pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
     let f = &design.friction;
     let peak = f
@@ -254,6 +262,23 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
         }
         twinworm_plant::DacResolution::Continuous => 0.0,
     };
+    // The profiles in the monitor's form (the same series; phases reduced to one turn).
+    let profile = |p: &twinworm_plant::Profile| {
+        let mut out = monitor::Profile::constant(p.mean());
+        for (slot, h) in out.harmonics.iter_mut().zip(p.harmonics()) {
+            *slot = monitor::Harmonic {
+                order: h.order,
+                amplitude: h.amplitude,
+                phase: h.phase.rem_euclid(core::f64::consts::TAU),
+            };
+        }
+        out
+    };
+    let means = f
+        .worm_a
+        .static_friction
+        .mean()
+        .max(f.worm_b.static_friction.mean());
     monitor::Model {
         inertia: design.inertia,
         breakaway: (peak + f.preload_drag) * (1.0 + 5.0 * f.variation),
@@ -262,6 +287,13 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
         period: design.period,
         rad_per_count: design.encoder.rad_per_count(),
         noise_counts: 5.0 * design.encoder.noise,
+        breakaway_profile: Some(monitor::Breakaway {
+            worm_a: profile(&f.worm_a.static_friction),
+            worm_b: profile(&f.worm_b.static_friction),
+            preload: f.preload_drag,
+            variation: 5.0 * f.variation,
+            profile_error: 0.05 * means,
+        }),
         ..monitor::Model::default()
     }
 }
