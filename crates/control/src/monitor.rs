@@ -5,8 +5,13 @@
 //! feature `monitor`) runs it every
 //! tick after its non-finite check; the default supervisor has it [`Monitor::off`], since its
 //! bounds belong to the table. It needs nothing but the readings and the commands; no
-//! allocation, no panic; per tick a few dozen integer operations and seven float operations
-//! (the previous command's sign and magnitude, four level compares).
+//! allocation, no panic. Cost per tick: a few dozen integer operations; for each fast window
+//! that one command sign held through, its least command (up to 16 compares) and about ten
+//! `f64` operations; the friction profile is evaluated only for a window whose readings
+//! could fail the check against the least bound any window can have (a nearly frozen or
+//! reversed reading), at most one `cos` per harmonic in use per such window, and not again
+//! while the window's span and sign stay the same (a frozen reading costs one evaluation).
+//! The state is about 600 bytes in `f32` (readings, commands, the profiles).
 //!
 //! # Model and notation
 //!
@@ -15,12 +20,14 @@
 //! variation included), the torque constant's relative range `[κ⁻, κ⁺]` (actual wheel torque
 //! per commanded N·m), the command resolution `δ` (N·m: DAC step, amplifier offset), the
 //! actuator's saturation `T_max` (N·m), the period `T` (s), the encoder's `q` (rad/count) and
-//! the compliance allowance `ε` (counts, below). `n_k` is the reading of tick `k`; `u_k` the
+//! the compliance allowance `ε` (counts, below); optionally the static-friction profile of
+//! each worm ([`Breakaway`], below). `n_k` is the reading of tick `k`; `u_k` the
 //! command written in tick `k`, applied from that read to the next.
 //!
-//! The mechanism's centre of mass `θ_c` obeys `J·θ_c'' = T_in − T_f` with `|T_f| ≤ T_s⁺`
-//! (friction never exceeds breakaway: it is `T_d ≤ T_s` while sliding and the reaction to the
-//! net torque while stuck), and `κ⁻|u| − δ ≤ |T_in| ≤ κ⁺|u| + δ`, `|T_in| ≤ T_max`. The
+//! The mechanism's centre of mass `θ_c` obeys `J·θ_c'' = T_in − T_f` with `|T_f| ≤ T_b`
+//! (friction never exceeds breakaway at the position where it acts: it is `T_d ≤ T_s` while
+//! sliding and the reaction to the net torque while stuck; `T_b` is `T_s⁺` or the local bound
+//! below), and `κ⁻|u| − δ ≤ |T_in| ≤ κ⁺|u| + δ`, `|T_in| ≤ T_max`. The
 //! encoder reads `n = ⌊(θ_c + e)/q⌋` with an excursion `|e| ≤ ε·q`: the elastic one of a
 //! compliant drive (0 on a rigid wheel) plus the read noise `ν` (below, `ε` stands for
 //! `ε + ν`). Rounding down adds `r ∈ [0, 1)` count per reading, so a combination
@@ -38,41 +45,101 @@
 //!    beyond the one-period reach `A·T²/q` asked of it.
 //! 2. **Too little motion, motion against the torque** (a frozen encoder, a reversed motor,
 //!    a seized mechanism). While the last `W` commands all had the same sign `σ` and
-//!    `σu ≥ L`, the net torque in direction `σ` was at least `J·a` with
-//!    `a = (κ⁻L − δ − T_s⁺)/J > 0` throughout, so `σθ_c` is convex with curvature `≥ a` and
-//!    the chord between the readings `W` and `0` periods ago lies above the middle reading by
-//!    at least `a·(WT)²/8`:
+//!    `σu ≥ u_min`, the net torque in direction `σ` was at least `J·a` with
+//!    `a = (min(κ⁻u_min, T_max) − δ − T_b)/J > 0` throughout, so `σθ_c` is convex with
+//!    curvature `≥ a` and the chord between the readings `W` and `0` periods ago lies above
+//!    the middle reading by at least `a·(WT)²/8`:
 //!    `σ·(n_k + n_{k−W} − 2n_{k−W/2}) > G − 2 − 4ε`, `G = a·W²T²/(4q)` counts.
 //!    A reading pattern at or below that bound is implausible: the encoder shows too little
 //!    motion ([`Implausibility::NoMotion`], a frozen encoder gives 0) or motion against the
 //!    torque ([`Implausibility::AgainstTorque`], a reversed motor gives `≈ −G`). The velocity
 //!    at the window's start does not enter: the test is on curvature, so it holds whether
-//!    the table was at rest, coasting or braking.
+//!    the table was at rest, coasting or braking. (`G` is computed in `f64` and reduced by
+//!    10⁻¹¹ of itself against rounding; the stated levels carry twice that.)
 //!
-//!    The levels are derived from the model: `a₁` is the least curvature at which a frozen
-//!    encoder fails the 16-period window (`G = 2 + 4ε`, so `a₁ = (2 + 4ε)·4q/(256T²)`),
-//!    `a₂ = 4a₁` (frozen fails the 8-period window) and `a₃ = 16a₁`; each level is
-//!    `L_i = (J·a_i + T_s⁺ + δ)/κ⁻` (one the drive cannot reach, `κ⁻L_i > T_max`, is never
-//!    used). Windows of 8 and 16 periods are checked every tick against the highest level
-//!    whose run they span. A slow window of 128 periods, sampled every 16 ticks, uses
-//!    `a₀ = (2 + 4ε)·4q/(128²T²)`: torques just above breakaway (default model: 0.03 N·m
-//!    of curvature torque `J·a₀` above it) that hold a frozen reading for 128 periods.
+//!    Windows of 8 and 16 periods are checked every tick; a slow window of 128 periods,
+//!    sampled every 16 ticks, keeps the least command and the range of the readings of each
+//!    16-tick block. The stated levels follow from the model: `a₁` is the least curvature at
+//!    which a frozen encoder fails the 16-period window (`G = 2 + 4ε`, so
+//!    `a₁ = (2 + 4ε)·4q/(256T²)`), `a₂ = 4a₁` (frozen fails the 8-period window),
+//!    `a₃ = 16a₁`, and `a₀ = (2 + 4ε)·4q/(128²T²)` for the slow window; each level is
+//!    `L_i = (J·a_i + T_b + δ)/κ⁻` (one the drive cannot reach, `κ⁻L_i > T_max`, is `∞`).
+//!    [`Model::levels`] gives them with `T_s⁺`, [`Model::levels_between`] with the local
+//!    bound of a window.
+//!
+//! # The local breakaway bound
+//!
+//! Where the friction is well below its peak over the wheel, a command below `T_s⁺` still
+//! moves the table; with `T_b = T_s⁺` a frozen reading there goes unseen while the table
+//! creeps. Given [`Model::breakaway_profile`], each window uses instead
+//!
+//! `T_s⁺(window) = min(T_s⁺, (max_{θ ∈ Θ} T_s,w(θ) + e_p + T_pre)·(1 + v⁺))`,
+//!
+//! with the profile `T_s,w(θ) = m + Σᵢ aᵢ cos(kᵢθ − φᵢ)` of the control worm `w` (A while the
+//! torque into the worms is positive, B while negative; the window's drive is above `δ`, so
+//! the torque has the commands' sign `σ` throughout), the profiles' error allowance `e_p`,
+//! the preload `T_pre` and the per-move rise `v⁺`. `θ = n·2π/N` for the reading `n`, `N = 2π/q`
+//! counts per revolution (the profile is in the encoder's frame).
+//!
+//! **The positions `Θ`.** Friction acts at the wheel (where the encoder sits) or at the centre
+//! of mass, `p = θ_c + e_el` with `|e_el| ≤ εq`. A reading `n_i = ⌊(θ_c + e_i)/q⌋` puts
+//! `θ_c(t_i)/q` in `[n_i − ε, n_i + 1 + ε)`, so `p(t_i)/q ∈ [n_i − 2ε, n_i + 1 + 2ε)`.
+//! Between two readings `θ_c` leaves their chord by at most `A·T²/8` (`|θ_c''| ≤ A`, the global
+//! bound, whatever the friction). So a healthy table's friction acts within
+//! `Θ = [n_lo − w, n_hi + 1 + w]·q`, `w = ⌈2ε + A·T²/(8q)⌉` counts (1 on the default rigid
+//! table, 13 on the compliant drive), `n_lo`, `n_hi` the least and largest reading of the
+//! window. No circularity: `Θ` needs only the global bound; the curvature then needs the
+//! friction bound on `Θ` only.
+//!
+//! **The bound over `Θ`, exactly per term.** Let `Θ = [c − h, c + h]`. For `a > 0` the term's
+//! maximum is `a·max cos x` over `x ∈ [x_c − kh, x_c + kh]`, `x_c = kc − φ`. Write
+//! `d ∈ [0, π]` for the distance from `x_c` to the nearest multiple `2πj` of `2π`. `cos x`
+//! depends only on the distance of `x` to `2πℤ` and falls with it on `[0, π]`; the point of
+//! the interval nearest `2πj` is at distance `max(0, d − kh)`, and every other multiple is at
+//! least `2π − d ≥ d` from `x_c`, so no nearer one exists. Hence the term's maximum is exactly
+//! `a·cos(max(0, d − kh))` (and `a` when `kh ≥ π`). For `a < 0`, `a·cos x = |a|·cos(x + π)`.
+//! The sum of the terms' maxima bounds the sum's maximum (`max Σ ≤ Σ max`). It is never above
+//! the Lipschitz bound `T(c) + h·Σᵢ|aᵢ|kᵢ`, since `cos(max(0, d − kh)) ≤ cos d + kh`
+//! (`cos` is 1-Lipschitz); for the nominal profile `Σ|aᵢ|kᵢ = 131` N·m/rad = 0.0041 N·m per
+//! count, so the widening `w` costs little. A window spanning a revolution takes
+//! `m + Σ|aᵢ|`. The arguments are reduced in `f64` (`|kθ − φ| < 10⁶`, phases `|φ| ≤ 10⁴`);
+//! each term's reach is widened by 10⁻⁸ rad against their rounding.
+//!
+//! **A compliant drive** (`ε > 0`). The torque into the worms is the shaft's, which changes
+//! sign while the rotor brakes against the command, and part of the friction may sit in
+//! bearings at a constant level (the simulator gives the rotor and the table a share of the
+//! mean). So there the bound is `max(T_A⁺, T_B⁺, m_A, m_B)`: both worms' bounds over `Θ`, and
+//! each worm's mean (any mix `(1 − ρ)T_w(θ) + ρ·m̄` of profile and mean is at most the larger).
 //!
 //! # Stated latencies (`T = 1 ms`; the nominal table's bounds as the laboratory derives them,
-//! `δ = 0.098` N·m; compliant: `ε = 5.90` counts)
+//! `δ = 0.098` N·m, `e_p = 0.45` N·m, `v⁺ = 0.1`; compliant: `ε = 5.90` counts)
 //!
 //! | fault | condition | detected | rigid | compliant |
 //! |---|---|---|---|---|
 //! | jump of `s` counts | `\|s\| ≥ 2(A·T²/q + 2 + 4ε)` | in its tick | 12 counts | 59 counts |
-//! | frozen encoder | 16 ticks of `\|u\| ≥ L₁`, one sign | by their end | 15.70 N·m | 35.46 N·m |
-//! | frozen encoder | 8 ticks of `\|u\| ≥ L₂` | by their end | 20.72 N·m | 99.80 N·m |
-//! | frozen encoder | 128 ticks of `\|u\| ≥ L₀` | ≤ 16 ticks after | 14.05 N·m | 14.36 N·m |
-//! | reversed motor | 8 ticks of `\|u\| ≥ L₂` | by their end | 20.72 N·m | 99.80 N·m |
+//! | frozen encoder at reading `n` | 16 ticks of `\|u\| ≥ L₁(n)`, one sign | by their end | 10.72–15.70 N·m | 33.1–35.46 N·m |
+//! | frozen encoder at reading `n` | 8 ticks of `\|u\| ≥ L₂(n)` | by their end | 15.74–20.72 N·m | 97.4–99.80 N·m |
+//! | frozen encoder at reading `n` | 128 ticks of `\|u\| ≥ L₀(n)` | ≤ 16 ticks after | 9.07–14.05 N·m | 12.0–14.36 N·m |
+//! | reversed motor | 8 ticks of `\|u\| ≥ L₂` over the readings seen | by their end | 15.74–20.72 N·m | 97.4–99.80 N·m |
 //!
-//! The breakaway bound of the default model is 13.22 N·m. A frozen reading while the table
-//! travels stops it dead, which is a jump (caught in its tick).
-//! Below breakaway no motion is required of a healthy table, so a frozen encoder at rest is
-//! indistinguishable from a table at rest (and harmless: nothing moves).
+//! `L_i(n)` is the level with the local bound at the frozen reading (`Model::levels_between(n,
+//! n, σ)`); the ranges run from the lowest friction on the wheel (worm B's trough on the
+//! rigid table; each worm's mean on the compliant drive) to the global figure. The global
+//! breakaway bound of the default model is 13.22 N·m. A frozen reading while the table
+//! travels stops it dead, which is a jump (caught in its tick). Measured from the fault's
+//! onset (`cargo test --test integration fault_monitor -- --nocapture`; 300
+//! injections per fault and plant): frozen encoder, median 290 / 145 ticks, worst 939 / 958
+//! (rigid / compliant), true travel before detection at most 4 226 / 13 047 counts (global
+//! bound alone: 409 / 140, 1017 / 1054, 17 931 / 17 055); reversed motor, median 24 / 20,
+//! worst 649 / 608, travel at most 622 / 221 counts (global: 25 / 21, 649 / 610, 652 / 285).
+//!
+//! Below the local bound no motion is required of a healthy table, so a frozen encoder at
+//! rest under a smaller command is indistinguishable from a table held by its friction: the
+//! encoder reports exactly what a healthy table would. Where the true friction is below the
+//! bound (per-move variation below its 5σ allowance, the profile error allowance, the
+//! compliant drive's split), such a command can still move the table; the tests measure it
+//! (largest undetected travel 3 573 counts rigid, 20 166 compliant, against 14 740 / 20 166
+//! with the global bound).
 //!
 //! # The compliant drive
 //!
@@ -83,7 +150,8 @@
 //! worms; the wheel's offset from the centre of mass is then
 //! `e = ((J_r + J_k)/J)·T/k₂ + (J_r/J)·(T/k₁ + b)` rad. With `T = T_max` this is the
 //! allowance `ε = e/q` (default drive: 5.90 counts). It widens the jump bound by `4ε` and
-//! raises the levels through `a₁`; the checks stay sound as long as the excursion stays
+//! raises the levels through `a₁` (`J·a₁` = 20.4 N·m against 1.6 N·m on the rigid wheel, so
+//! there the local bound gains little); the checks stay sound as long as the excursion stays
 //! within `ε`, which holds for the deflection under any torque the drive can pass statically
 //! (its dynamic overshoot is not bounded by this argument; the fault-monitor tests run every
 //! Table 1 move and 10 000 random moves on both drives without a false alarm).
@@ -1092,6 +1160,14 @@ mod tests {
         let u = 0.5 * (local + global) as f32;
         let found = (0..100).find_map(|k| m.check(n, u).map(|w| (k, w)));
         assert!(matches!(found, Some((k, _)) if k <= 16), "{found:?}");
+        // Just above the local L₀ the slow window catches it within 128 + 16 ticks.
+        let slow = model.levels_between(n, n, 1)[0] + 1e-6;
+        let mut m = Monitor::new(&model).unwrap();
+        let found = feed(&mut m, 0..400, slow, |_| n);
+        assert!(
+            matches!(found, Some((k, Implausibility::NoMotion)) if k <= 144),
+            "{found:?}"
+        );
         // Below the local level no curvature is guaranteed: the reading may rest.
         let mut m = Monitor::new(&model).unwrap();
         let below = model.breakaway_between(n, n, 1) - 0.01;
