@@ -1,7 +1,10 @@
 //! The fault monitor (`twinworm_control::monitor`): no false alarm in Table 1 (rigid and
-//! compliant, all four controllers) nor in 10 000 seeded random moves, and the stated
-//! detection latencies for faults injected at random ticks of random moves through a
-//! `Hardware` wrapper: a frozen encoder, a reversed motor, encoder jumps of random size.
+//! compliant, all four controllers, designed from the true or an identified model) nor in
+//! 10 000 seeded random moves, and the stated detection latencies for faults injected at
+//! random ticks of random moves through a `Hardware` wrapper: a frozen encoder, a reversed
+//! motor, encoder jumps of random size. The latency guarantees are those of the local
+//! breakaway bound (the design's friction profile over the positions a window can visit);
+//! each test also measures the latency from the fault's onset and the table's travel.
 //!
 //! Each latency test prints its measured worst case (`cargo test --test integration
 //! fault_monitor -- --nocapture`).
