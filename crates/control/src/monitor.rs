@@ -415,7 +415,7 @@ impl<F: Real> Model<F> {
     /// Checks every field: all finite; `J`, `κ⁻`, `T_max`, `T`, `q` > 0; `T_s⁺`, `δ`, `ε`
     /// ≥ 0; `κ⁺ ≥ κ⁻`; `ε ≤ 10⁶` counts; every derived threshold finite; a profile's terms
     /// finite, orders ≥ 1, `|φ| ≤ 10⁴`, `m − Σ|a| ≥ 0`, `T_pre`, `e_p` in `[0, 10⁶]`, `v⁺` in
-    /// `[0, 1]`, and `2π/q` a whole number (to 10⁻⁶ relative) of at most 2⁴⁰ counts.
+    /// `[0, 1]`, and `2π/q` a whole number (to 10⁻⁷ relative) of at most 2⁴⁰ counts.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let positive = [
             ("inertia", self.inertia),
@@ -467,9 +467,9 @@ impl<F: Real> Model<F> {
     }
 
     /// `T_s⁺(window)`, N·m: the breakaway bound the curvature checks use for a window whose
-    /// readings lie in `[lowest, highest]` under commands of sign `sign` (> 0 or < 0): the
-    /// local bound of the profile, widened as the module docs derive, never above `T_s⁺`
-    /// (which it is without a profile).
+    /// readings lie in `[lowest, highest]` under commands of sign `sign` (> 0: worm A, < 0:
+    /// worm B, 0: either): the local bound of the profile, widened as the module docs
+    /// derive, never above `T_s⁺` (which it is without a profile).
     pub fn breakaway_between(&self, lowest: i64, highest: i64, sign: i8) -> F {
         F::of(Thresholds::of(self).window_breakaway(lowest, highest, sign))
     }
@@ -482,13 +482,14 @@ impl<F: Real> Model<F> {
     }
 }
 
-/// `2π/q` when it is a whole number of counts within 10⁻⁶ relative, at most 2⁴⁰.
+/// `N = 2π/q` when it is a whole number of counts within 10⁻⁷ relative (an `f32` `q` of
+/// `2π/N` is), at most 2⁴⁰. The encoder is taken to have exactly `N` counts per revolution.
 fn counts_per_rev<F: Real>(rad_per_count: F) -> Option<i64> {
     let n = TAU / rad_per_count.to_f64();
     let whole = libm::round(n);
     (n.is_finite()
         && (1.0..=MAX_COUNTS_PER_REV).contains(&whole)
-        && libm::fabs(n - whole) <= 1e-6 * whole)
+        && libm::fabs(n - whole) <= 1e-7 * whole)
         .then_some(whole as i64)
 }
 
@@ -532,7 +533,7 @@ struct Thresholds<F> {
     /// `[L₀, L₁, L₂, L₃]` with the global bound, N·m of command.
     levels: [F; 4],
     /// `2 + 4(ε + ν)`, counts.
-    slack: F,
+    slack: f64,
     /// The model's `J`, `T_s⁺`, `κ⁻`, `δ`, `T_max`, `T`, `q`.
     inertia: F,
     breakaway: F,
@@ -542,7 +543,7 @@ struct Thresholds<F> {
     period: F,
     rad_per_count: F,
     /// No window's bound is below this, N·m: commands whose drive stays below need no check.
-    floor: F,
+    floor: f64,
     local: Option<Local<F>>,
 }
 
@@ -561,13 +562,20 @@ fn floor_i32<F: Real>(x: F) -> i32 {
 
 impl<F: Real> Thresholds<F> {
     fn of(m: &Model<F>) -> Self {
-        let excursion = m.compliance_counts + m.noise_counts;
-        let slack = F::of(2.0) + F::of(4.0) * excursion;
-        let reach = m.reach_counts();
-        let jump = floor_i32(reach + slack);
+        let jump = floor_i32(
+            m.reach_counts() + F::of(2.0) + F::of(4.0) * (m.compliance_counts + m.noise_counts),
+        );
+        // The curvature checks and the widening in f64, from the model's exact values.
+        let excursion = m.compliance_counts.to_f64() + m.noise_counts.to_f64();
+        let slack = 2.0 + 4.0 * excursion;
         let local = m.breakaway_profile.and_then(|profile| {
             // Positions a window can visit beyond its readings: 2(ε + ν) + A·T²/(8q).
-            let widening = libm::ceil(2.0 * excursion.to_f64() + reach.to_f64() / 8.0);
+            let period = m.period.to_f64();
+            let reach = (m.max_torque.to_f64() + m.breakaway.to_f64()) / m.inertia.to_f64()
+                * period
+                * period
+                / m.rad_per_count.to_f64();
+            let widening = libm::ceil(2.0 * excursion + reach / 8.0);
             let counts_per_rev = counts_per_rev(m.rad_per_count)?;
             (widening.is_finite() && widening < 1e12).then_some(Local {
                 profile,
@@ -599,7 +607,7 @@ impl<F: Real> Thresholds<F> {
             max_torque: m.max_torque,
             period: m.period,
             rad_per_count: m.rad_per_count,
-            floor: F::of(floor),
+            floor,
             local,
         };
         t.levels = t.levels_with(global);
@@ -615,7 +623,7 @@ impl<F: Real> Thresholds<F> {
     /// The curvatures `a₀..a₃` (rad/s²): a frozen reading fails the 128-period window at
     /// `a₀`, the 16-period one at `a₁`, the 8-period one at `a₂ = 4a₁`; `a₃ = 16a₁`.
     fn curvatures(&self) -> [f64; 4] {
-        let slack = self.slack.to_f64();
+        let slack = self.slack;
         let a1 = slack / self.per_curvature(16);
         [slack / self.per_curvature(128), a1, 4.0 * a1, 16.0 * a1]
     }
@@ -652,7 +660,7 @@ impl<F: Real> Thresholds<F> {
             return None;
         }
         let g = excess / self.inertia.to_f64() * self.per_curvature(w);
-        Some(g * (1.0 - ROUNDING_GUARD) - self.slack.to_f64())
+        Some(g * (1.0 - ROUNDING_GUARD) - self.slack)
     }
 
     /// `T_s⁺(window)` for readings in `[lowest, highest]` under torque of sign `sign`, N·m.
@@ -678,10 +686,10 @@ impl<F: Real> Thresholds<F> {
                 profile.upper_bound_near(centre, span as f64 / 2.0 * radians)
             }
         };
-        let profile_bound = if local.either_worm {
+        let profile_bound = if local.either_worm || sign == 0 {
             let means = p.worm_a.mean.to_f64().max(p.worm_b.mean.to_f64());
             bound_of(&p.worm_a).max(bound_of(&p.worm_b)).max(means)
-        } else if sign >= 0 {
+        } else if sign > 0 {
             bound_of(&p.worm_a)
         } else {
             bound_of(&p.worm_b)
@@ -908,7 +916,7 @@ impl<F: Real> Monitor<F> {
         };
         // Each fast window that one sign held through: the curvature test against the least
         // bound any window can have first, and the window's own bound only if that fails.
-        let floor = self.thresholds.floor.to_f64();
+        let floor = self.thresholds.floor;
         for (slot, &w) in FAST.iter().enumerate() {
             if usize::from(self.readings) <= w || usize::from(self.run) < w {
                 continue;
@@ -980,7 +988,7 @@ impl<F: Real> Monitor<F> {
         let window = usize::from(SLOW_WINDOW);
         if d > self
             .thresholds
-            .alarm_bound(window, drive, self.thresholds.floor.to_f64())?
+            .alarm_bound(window, drive, self.thresholds.floor)?
         {
             return None;
         }
@@ -1362,6 +1370,43 @@ mod tests {
         };
         assert_eq!(bad.validate().unwrap_err().field, "compliance_counts");
         assert!(Model::<f32>::default().validate().is_ok());
+        assert!(with_profile().validate().is_ok());
+        let mut p = nominal();
+        p.worm_b.harmonics[0].order = 0;
+        let bad = Model {
+            breakaway_profile: Some(p),
+            ..Model::default()
+        };
+        assert_eq!(
+            bad.validate().unwrap_err().field,
+            "breakaway_profile.worm_b"
+        );
+        let mut p = nominal();
+        p.worm_a.mean = 1.0; // below its amplitudes: negative friction somewhere
+        let bad = Model {
+            breakaway_profile: Some(p),
+            ..Model::default()
+        };
+        assert_eq!(
+            bad.validate().unwrap_err().field,
+            "breakaway_profile.worm_a"
+        );
+        let mut p = nominal();
+        p.variation = 1.5;
+        let bad = Model {
+            breakaway_profile: Some(p),
+            ..Model::default()
+        };
+        assert_eq!(
+            bad.validate().unwrap_err().field,
+            "breakaway_profile.variation"
+        );
+        // A revolution that is not a whole number of counts.
+        let bad = Model {
+            rad_per_count: 1e-5,
+            ..with_profile()
+        };
+        assert_eq!(bad.validate().unwrap_err().field, "rad_per_count");
     }
 
     proptest! {
@@ -1375,6 +1420,38 @@ mod tests {
             let mut m = Monitor::<f64>::default();
             for (k, &n) in readings.iter().enumerate() {
                 let _ = m.check(n, torques[k % torques.len()]);
+            }
+        }
+
+        /// The same with the nominal profiles, in f32 and f64, and any window span.
+        #[test]
+        fn never_panics_with_a_profile(
+            readings in proptest::collection::vec(any::<i64>(), 0..300),
+            torques in proptest::collection::vec(-1e6f64..1e6, 1..300),
+            lowest in any::<i64>(),
+            highest in any::<i64>(),
+        ) {
+            let model = with_profile();
+            let mut m = Monitor::new(&model).unwrap();
+            for (k, &n) in readings.iter().enumerate() {
+                let _ = m.check(n, torques[k % torques.len()]);
+            }
+            let _ = model.breakaway_between(lowest, highest, 0);
+            let bound = model.breakaway_between(lowest, highest, 1);
+            prop_assert!(bound.is_finite() && bound <= model.breakaway);
+            let mut m32 = Monitor::<f32>::new(&Model {
+                breakaway_profile: Some(Breakaway {
+                    worm_a: Profile::constant(7.0),
+                    worm_b: Profile::constant(8.0),
+                    preload: 0.5,
+                    variation: 0.1,
+                    profile_error: 0.2,
+                }),
+                ..Model::default()
+            })
+            .unwrap();
+            for (k, &n) in readings.iter().enumerate() {
+                let _ = m32.check(n, torques[k % torques.len()] as f32);
             }
         }
 
