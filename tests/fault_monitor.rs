@@ -13,7 +13,7 @@ use rand::{Rng, SeedableRng, rngs::SmallRng};
 use twinworm::control::{
     Real,
     hw::{ErrorType, Hardware},
-    monitor::{Implausibility, Model, Monitor},
+    monitor::{Breakaway, Implausibility, Model, Monitor, Profile},
     sim::{Move, Sim},
     supervisor::{FaultCause, Limits, Supervisor},
     telemetry::{Sample, Sink},
@@ -136,8 +136,8 @@ fn bounds(kind: Kind) -> Model<f64> {
     }
 }
 
-fn supervisor(kind: Kind) -> Supervisor<f64> {
-    Supervisor::with_monitor(Limits::default(), Monitor::new(&bounds(kind)).unwrap())
+fn supervisor(model: &Model<f64>) -> Supervisor<f64> {
+    Supervisor::with_monitor(Limits::default(), Monitor::new(model).unwrap())
 }
 
 /// One random protocol move of a random controller with `fault` at `at`: the fault's tick,
@@ -150,6 +150,18 @@ struct Run {
 }
 
 fn run_faulty(kind: Kind, controller: ControllerKind, one: &Move, fault: Injected, at: u32) -> Run {
+    run_monitored(&bounds(kind), kind, controller, one, fault, at)
+}
+
+/// [`run_faulty`] with the monitor's bounds `model`.
+fn run_monitored(
+    model: &Model<f64>,
+    kind: Kind,
+    controller: ControllerKind,
+    one: &Move,
+    fault: Injected,
+    at: u32,
+) -> Run {
     let params = Params::default();
     let controllers = Controllers::default().designed_for(&params);
     let mut commands = Commands::default();
@@ -159,7 +171,7 @@ fn run_faulty(kind: Kind, controller: ControllerKind, one: &Move, fault: Injecte
             plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
             plant.begin_move();
             let mut hw = Faulty::new(plant, fault, at);
-            let s = supervisor(kind);
+            let s = supervisor(model);
             let result = match controller {
                 ControllerKind::Pd => one.drive_supervised(
                     &mut hw,
@@ -339,6 +351,45 @@ fn no_false_alarm_in_ten_thousand_random_moves() {
         per_kind[kind as usize] += 1;
     }
     println!("random moves: {per_kind:?} (rigid, compliant), 0 false alarms");
+}
+
+/// The false-alarm runs can fail: with the profiles understated by 15 % and no allowance
+/// for the variation or the profile error, healthy random moves do raise alarms. (The
+/// laboratory's bounds pass the same moves, `no_false_alarm_in_ten_thousand_random_moves`.)
+#[test]
+fn an_understated_friction_profile_gives_false_alarms() {
+    let mut rng = SmallRng::seed_from_u64(0x5AFE);
+    let understate = |p: Profile<f64>| {
+        let mut out = p;
+        out.mean *= 0.85;
+        for h in &mut out.harmonics {
+            h.amplitude *= 0.85;
+        }
+        out
+    };
+    let model = bounds(Kind::Rigid);
+    let profile = model.breakaway_profile.unwrap();
+    let wrong = Model {
+        breakaway_profile: Some(Breakaway {
+            worm_a: understate(profile.worm_a),
+            worm_b: understate(profile.worm_b),
+            variation: 0.0,
+            profile_error: 0.0,
+            ..profile
+        }),
+        ..model
+    };
+    let moves = 2000;
+    let alarms = (0..moves)
+        .filter(|_| {
+            let one = random_move(&mut rng);
+            let controller = random_controller(&mut rng);
+            let run = run_monitored(&wrong, Kind::Rigid, controller, &one, Injected::Healthy, 0);
+            run.fault.is_some()
+        })
+        .count();
+    println!("understated profile: {alarms} false alarms in {moves} healthy rigid moves");
+    assert!(alarms > 0);
 }
 
 /// The first window the monitor must catch, as `(start, end)` ticks: `W` commands from
