@@ -668,3 +668,30 @@ fn the_monitor_holds_every_harmonic_of_a_plant_profile() {
         twinworm::plant::MAX_HARMONICS
     );
 }
+
+/// Every valid design gives a valid monitor: the variation at its largest (0.5, so
+/// `v⁺ = 2.5`), a noisy encoder, another wheel resolution, harmonics with large phases.
+#[test]
+fn the_laboratory_bounds_of_any_valid_design_are_valid() {
+    let mut designs = vec![Params::default()];
+    let mut p = Params::default();
+    p.friction.variation = 0.5;
+    p.encoder.noise = 3.0;
+    designs.push(p);
+    let mut p = Params::default();
+    p.encoder.counts_per_rev = 4096;
+    let odd = twinworm::plant::Profile::new(2.0, [twinworm::plant::Harmonic::new(7, 1.5, 1e5)]);
+    p.friction.worm_a.static_friction = odd;
+    p.friction.worm_a.dynamic_friction = odd.scaled(0.8);
+    designs.push(p);
+    for design in designs {
+        design.validate().unwrap();
+        let model = monitor_model(&design);
+        assert!(Monitor::new(&model).is_ok(), "{model:?}");
+        let compliant = Model {
+            compliance_counts: PlantModel::COMPLIANT.compliance_counts(&design),
+            ..model
+        };
+        assert!(Monitor::new(&compliant).is_ok(), "{compliant:?}");
+    }
+}

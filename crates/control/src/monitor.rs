@@ -313,7 +313,7 @@ pub struct Breakaway<F> {
     /// `T_pre`: preload drag added to either worm, N·m (≥ 0).
     pub preload: F,
     /// `v⁺`: largest relative rise of the friction over the profile in one move (the
-    /// laboratory: five standard deviations of the per-move variation), in `[0, 1]`.
+    /// laboratory: five standard deviations of the per-move variation), in `[0, 10⁶]`.
     pub variation: F,
     /// `e_p`: largest error of the profiles against the true static friction, N·m (≥ 0): the
     /// identification's accuracy (0 for profiles known exactly).
@@ -333,12 +333,6 @@ impl<F: Real> Breakaway<F> {
             if x > F::of(1e6) {
                 return Err(field_error(field, Problem::OutOfRange));
             }
-        }
-        if self.variation > F::one() {
-            return Err(field_error(
-                "breakaway_profile.variation",
-                Problem::OutOfRange,
-            ));
         }
         Ok(())
     }
@@ -414,8 +408,8 @@ const MAX_COUNTS_PER_REV: f64 = 1_099_511_627_776.0;
 impl<F: Real> Model<F> {
     /// Checks every field: all finite; `J`, `κ⁻`, `T_max`, `T`, `q` > 0; `T_s⁺`, `δ`, `ε`
     /// ≥ 0; `κ⁺ ≥ κ⁻`; `ε ≤ 10⁶` counts; every derived threshold finite; a profile's terms
-    /// finite, orders ≥ 1, `|φ| ≤ 10⁴`, `m − Σ|a| ≥ 0`, `T_pre`, `e_p` in `[0, 10⁶]`, `v⁺` in
-    /// `[0, 1]`, and `2π/q` a whole number (to 10⁻⁷ relative) of at most 2⁴⁰ counts.
+    /// finite, orders ≥ 1, `|φ| ≤ 10⁴`, `m − Σ|a| ≥ 0`, `T_pre`, `e_p`, `v⁺` in `[0, 10⁶]`,
+    /// and `2π/q` a whole number (to 10⁻⁷ relative) of at most 2⁴⁰ counts.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let positive = [
             ("inertia", self.inertia),
@@ -1392,7 +1386,7 @@ mod tests {
             "breakaway_profile.worm_a"
         );
         let mut p = nominal();
-        p.variation = 1.5;
+        p.variation = -0.5;
         let bad = Model {
             breakaway_profile: Some(p),
             ..Model::default()
