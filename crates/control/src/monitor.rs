@@ -6,12 +6,15 @@
 //! tick after its non-finite check; the default supervisor has it [`Monitor::off`], since its
 //! bounds belong to the table. It needs nothing but the readings and the commands; no
 //! allocation, no panic. Cost per tick: a few dozen integer operations; for each fast window
-//! that one command sign held through, its least command (up to 16 compares) and about ten
-//! `f64` operations; the friction profile is evaluated only for a window whose readings
-//! could fail the check against the least bound any window can have (a nearly frozen or
-//! reversed reading), at most one `cos` per harmonic in use per such window, and not again
-//! while the window's span and sign stay the same (a frozen reading costs one evaluation).
-//! The state is about 600 bytes in `f32` (readings, commands, the profiles).
+//! (8 and 16 periods) that one command sign held through, its least command (8 or 16
+//! compares), its span (9 or 17 compares, only when the profile is needed) and about a dozen
+//! `f64` operations; every 16 ticks the slow window's eight blocks likewise. The friction
+//! profile is evaluated only for a window whose readings could fail the check against the
+//! least bound any window can have (a nearly frozen or reversed reading; healthy motion
+//! clears it), at most one `cos` per harmonic in use per such window, and not again while a
+//! fast window's span and sign stay the same (a frozen reading costs one evaluation per
+//! window). The state is 600 bytes in `f32` (readings, commands, blocks, both profiles).
+//! No timing is claimed here: the firmware images do not enable the monitor.
 //!
 //! # Model and notation
 //!
