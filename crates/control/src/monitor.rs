@@ -10,8 +10,9 @@
 //! compares), its span (9 or 17 compares, only when the profile is needed) and about a dozen
 //! `f64` operations; every 16 ticks the slow window's eight blocks likewise. The friction
 //! profile is evaluated only for a window whose readings could fail the check against the
-//! least bound any window can have (a nearly frozen or reversed reading; healthy motion
-//! clears it), at most one `cos` per harmonic in use per such window, and not again while a
+//! least bound any window can have (a frozen or reversed reading, or a healthy table moving
+//! barely faster than the friction where it stands allows; a clear acceleration skips it),
+//! at most one `cos` per harmonic in use per such window, and not again while a
 //! fast window's span and sign stay the same (a frozen reading costs one evaluation per
 //! window). The state is 600 bytes in `f32` (readings, commands, blocks, both profiles).
 //! No timing is claimed here: the firmware images do not enable the monitor.
