@@ -232,20 +232,23 @@ fn random_controller(rng: &mut SmallRng) -> ControllerKind {
     ControllerKind::ALL[rng.random_range(0..4)]
 }
 
-#[test]
-fn no_false_alarm_in_table_1_on_either_plant() {
-    let params = Params::default();
-    let controllers = Controllers::default().designed_for(&params);
+/// Runs every move of Table 1 on both plants (`truth` simulated, `design` for the plan) and
+/// asserts that none ends in a fault; the number of moves.
+fn table_1_on_both_plants_without_a_fault(
+    truth: &Params,
+    design: &Params,
+    controllers: &Controllers,
+) -> usize {
     let mut moves = 0;
     for plant in [PlantModel::Rigid, PlantModel::COMPLIANT] {
         let protocol = Protocol {
             plant,
             ..Protocol::default()
         };
-        let plan = TablePlan::new(&params, &params, &controllers, &protocol).unwrap();
+        let plan = TablePlan::new(truth, design, controllers, &protocol).unwrap();
         for (kind, spec) in &plan.jobs {
             let r = experiment::run_move(
-                &params,
+                truth,
                 &plan.controllers,
                 *kind,
                 &protocol,
@@ -257,6 +260,14 @@ fn no_false_alarm_in_table_1_on_either_plant() {
             moves += 1;
         }
     }
+    moves
+}
+
+#[test]
+fn no_false_alarm_in_table_1_on_either_plant() {
+    let params = Params::default();
+    let controllers = Controllers::default().designed_for(&params);
+    let moves = table_1_on_both_plants_without_a_fault(&params, &params, &controllers);
     assert_eq!(moves, 2 * 3 * 10 * 10 * 4);
     println!("Table 1: {moves} moves on both plants, 0 false alarms");
 }
@@ -307,27 +318,7 @@ fn no_false_alarm_in_table_1_designed_from_an_identified_model() {
             .monitor
             .is_some_and(|m| m.breakaway_profile.is_some())
     );
-    let mut moves = 0;
-    for plant in [PlantModel::Rigid, PlantModel::COMPLIANT] {
-        let protocol = Protocol {
-            plant,
-            ..Protocol::default()
-        };
-        let plan = TablePlan::new(&truth, &design, &controllers, &protocol).unwrap();
-        for (kind, spec) in &plan.jobs {
-            let r = experiment::run_move(
-                &truth,
-                &plan.controllers,
-                *kind,
-                &protocol,
-                spec,
-                &mut Commands::default(),
-            )
-            .unwrap();
-            assert_eq!(r.fault, None, "{} {kind} {spec:?}", plant.name());
-            moves += 1;
-        }
-    }
+    let moves = table_1_on_both_plants_without_a_fault(&truth, &design, &controllers);
     println!(
         "Table 1 designed from an identified model: {moves} moves on both plants, 0 false alarms"
     );

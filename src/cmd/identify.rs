@@ -70,16 +70,11 @@ pub fn run(args: Args) -> super::Result {
         None => {
             let mut plant = truth;
             plant.encoder.noise = args.noise;
-            match args.plant {
-                PlantKind::Rigid => identify_sim(&plant, args.seed, args.mcap.as_deref())?,
-                PlantKind::Compliant => {
-                    let drive = compliant::Params {
-                        rigid: plant,
-                        ..compliant::Params::DEFAULT
-                    };
-                    identify_compliant_sim(&drive, args.seed, args.mcap.as_deref())?
-                }
-            }
+            let drive = (args.plant == PlantKind::Compliant).then_some(compliant::Params {
+                rigid: plant,
+                ..compliant::Params::DEFAULT
+            });
+            identify_sim(&plant, drive.as_ref(), args.seed, args.mcap.as_deref())?
         }
     };
     print!("{}", render_identification(&id, &truth));
@@ -91,43 +86,30 @@ pub fn run(args: Args) -> super::Result {
     Ok(())
 }
 
-/// Runs the identification on the simulated `plant`, logging it to `mcap` if given.
+/// Runs the identification on the simulated `plant` (the compliant drive `drive` when given:
+/// then also the drive's, with its motor encoder, not logged), logging it to `mcap` if given.
 pub fn identify_sim(
     plant: &Params,
+    drive: Option<&compliant::Params>,
     seed: u64,
     mcap: Option<&Path>,
 ) -> Result<Identification, Box<dyn std::error::Error>> {
-    let config = identify::Config::for_plant(plant);
+    let config = drive.map_or_else(
+        || identify::Config::for_plant(plant),
+        identify::Config::for_compliant,
+    );
+    let run = |log: Option<&mut dyn identify::TraceLog>| match drive {
+        None => identify::run_on_sim(plant, seed, &config, log),
+        Some(d) => identify::run_on_compliant_sim(d, seed, &config, log),
+    };
     let Some(path) = mcap else {
-        return Ok(identify::run_on_sim(plant, seed, &config, None)?);
+        return Ok(run(None)?);
     };
     let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let log = mcap::Log::create(path, &mcap::Options::default()).map_err(|e| at(&e))?;
     let mut trace_log =
         identify::log::McapTraceLog::new(log, &config, Some(plant)).map_err(|e| at(&e))?;
-    let id = identify::run_on_sim(plant, seed, &config, Some(&mut trace_log))?;
-    trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
-    trace_log.finish().map_err(|e| at(&e))?;
-    eprintln!("wrote {}", path.display());
-    Ok(id)
-}
-
-/// [`identify_sim`] on the compliant drive `drive`: the rigid experiments (logged to `mcap` if
-/// given), then the drive's with its motor encoder (not logged).
-pub fn identify_compliant_sim(
-    drive: &compliant::Params,
-    seed: u64,
-    mcap: Option<&Path>,
-) -> Result<Identification, Box<dyn std::error::Error>> {
-    let config = identify::Config::for_compliant(drive);
-    let Some(path) = mcap else {
-        return Ok(identify::run_on_compliant_sim(drive, seed, &config, None)?);
-    };
-    let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-    let log = mcap::Log::create(path, &mcap::Options::default()).map_err(|e| at(&e))?;
-    let mut trace_log =
-        identify::log::McapTraceLog::new(log, &config, Some(&drive.rigid)).map_err(|e| at(&e))?;
-    let id = identify::run_on_compliant_sim(drive, seed, &config, Some(&mut trace_log))?;
+    let id = run(Some(&mut trace_log))?;
     trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
     trace_log.finish().map_err(|e| at(&e))?;
     eprintln!("wrote {}", path.display());

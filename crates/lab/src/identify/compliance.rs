@@ -66,7 +66,7 @@
 //! within 5 % and `2b` within 0.1 count (the tests below).
 
 use super::{
-    Config, IdentifyError,
+    Config, IdentifyError, positive,
     trace::{Bench, SegmentKind, Trace},
 };
 use core::f64::consts::{PI, TAU};
@@ -238,13 +238,6 @@ impl DriveConfig {
     /// # Errors
     /// [`IdentifyError::Config`] naming the field.
     pub fn validate(&self) -> Result<(), IdentifyError> {
-        let positive = |x: f64, field: &'static str| {
-            if x.is_finite() && x > 0.0 {
-                Ok(())
-            } else {
-                Err(IdentifyError::Config(field))
-            }
-        };
         positive(self.velocity, "drive.velocity")?;
         positive(self.pole, "drive.pole")?;
         if !(self.settle.is_finite() && (0.0..=60.0).contains(&self.settle)) {

@@ -196,6 +196,15 @@ impl Default for Config {
     }
 }
 
+/// `Ok` for a finite positive `x`, else the configuration error naming `field`.
+pub(crate) fn positive(x: f64, field: &'static str) -> Result<(), IdentifyError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(IdentifyError::Config(field))
+    }
+}
+
 impl Config {
     /// The defaults for the plant `params` (its period, encoder, torque limit and teeth).
     pub fn for_plant(params: &twinworm_plant::Params) -> Self {
@@ -223,13 +232,6 @@ impl Config {
 
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), IdentifyError> {
-        let positive = |x: f64, field: &'static str| {
-            if x.is_finite() && x > 0.0 {
-                Ok(())
-            } else {
-                Err(IdentifyError::Config(field))
-            }
-        };
         positive(self.period, "period")?;
         if self.period > 1.0 {
             return Err(IdentifyError::Config("period"));
