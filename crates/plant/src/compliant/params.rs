@@ -58,8 +58,11 @@ pub struct Drive {
     pub cogging_periods: u16,
     /// Counts per motor revolution of the motor's own encoder, read as
     /// [`Plant::motor_counts`](super::Plant::motor_counts); 0 for a motor without one.
-    /// Default 10,000: a 2,500-line incremental encoder decoded ×4, the commonest servo-motor
-    /// encoder (0.22 wheel counts at 90:1). Range 0 or 1,000 to 2²³ (23-bit absolute).
+    /// Default 131,072: the 17-bit absolute encoder of current AC servo motors (0.17 wheel
+    /// counts at 90:1; premium motors carry 20–24 bits, older ones a 2,500-line incremental
+    /// encoder, 10,000 counts). Range 0 or 1,000 to 2²³. The drive identification needs the
+    /// fine one: at 10,000 counts its stiffness and inertia-split errors grow to tens of
+    /// percent.
     /// Noise-free: a motor encoder's edges are digital, only its quantisation is seen.
     pub motor_counts_per_rev: u32,
 }
