@@ -71,6 +71,10 @@ impl<P: Simulator> ErrorType for Faulty<P> {
 }
 
 impl<F: Real, P: Simulator> Hardware<F> for Faulty<P> {
+    /// The motor's encoder is a separate sensor: none of the injected faults touches it.
+    fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {
+        Hardware::<F>::read_motor_counts(&mut self.sim)
+    }
     fn read_counts(&mut self) -> Result<i64, Self::Error> {
         let counts = Hardware::<F>::read_counts(&mut self.sim)?;
         self.true_counts.push(counts);
@@ -136,8 +140,21 @@ fn bounds(kind: Kind) -> Model<f64> {
     }
 }
 
-fn supervisor(model: &Model<f64>) -> Supervisor<f64> {
-    Supervisor::with_monitor(Limits::default(), Monitor::new(model).unwrap())
+/// The wheel-against-motor encoder check the laboratory adds on `kind` (the compliant drive
+/// has a motor encoder), as `twinworm_lab::experiment::run_move` does.
+fn crosscheck(kind: Kind) -> Option<twinworm::control::crosscheck::Model<f64>> {
+    kind.plant_model().crosscheck(&Params::default())
+}
+
+fn supervisor(
+    model: &Model<f64>,
+    cross: Option<&twinworm::control::crosscheck::Model<f64>>,
+) -> Supervisor<f64> {
+    let s = Supervisor::with_monitor(Limits::default(), Monitor::new(model).unwrap());
+    match cross {
+        Some(c) => s.with_crosscheck(twinworm::control::crosscheck::CrossCheck::new(c).unwrap()),
+        None => s,
+    }
 }
 
 /// One random protocol move of a random controller with `fault` at `at`: the fault's tick,
@@ -150,12 +167,21 @@ struct Run {
 }
 
 fn run_faulty(kind: Kind, controller: ControllerKind, one: &Move, fault: Injected, at: u32) -> Run {
-    run_monitored(&bounds(kind), kind, controller, one, fault, at)
+    run_monitored(
+        &bounds(kind),
+        crosscheck(kind).as_ref(),
+        kind,
+        controller,
+        one,
+        fault,
+        at,
+    )
 }
 
-/// [`run_faulty`] with the monitor's bounds `model`.
+/// [`run_faulty`] with the monitor's bounds `model` and the encoder cross-check `cross`.
 fn run_monitored(
     model: &Model<f64>,
+    cross: Option<&twinworm::control::crosscheck::Model<f64>>,
     kind: Kind,
     controller: ControllerKind,
     one: &Move,
@@ -171,7 +197,7 @@ fn run_monitored(
             plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
             plant.begin_move();
             let mut hw = Faulty::new(plant, fault, at);
-            let s = supervisor(model);
+            let s = supervisor(model, cross);
             let result = match controller {
                 ControllerKind::Pd => one.drive_supervised(
                     &mut hw,
@@ -375,7 +401,15 @@ fn an_understated_friction_profile_gives_false_alarms() {
         .filter(|_| {
             let one = random_move(&mut rng);
             let controller = random_controller(&mut rng);
-            let run = run_monitored(&wrong, Kind::Rigid, controller, &one, Injected::Healthy, 0);
+            let run = run_monitored(
+                &wrong,
+                None,
+                Kind::Rigid,
+                controller,
+                &one,
+                Injected::Healthy,
+                0,
+            );
             run.fault.is_some()
         })
         .count();
@@ -450,7 +484,8 @@ fn a_frozen_encoder_is_caught_within_sixteen_ticks_of_torque_above_the_local_l1(
             let one = random_move(&mut rng);
             let controller = random_controller(&mut rng);
             let at = rng.random_range(1..1400);
-            let run = run_faulty(kind, controller, &one, Injected::Frozen, at);
+            // The curvature checks alone (the motor-encoder cross-check has its own test).
+            let run = run_monitored(&model, None, kind, controller, &one, Injected::Frozen, at);
             // The torque that must move the table where it froze: one sign, above the local
             // L₁ for 16 ticks (or L₂ for 8).
             let pushed = guaranteed(&model, &run, at as usize, &[8, 16]);
@@ -523,6 +558,146 @@ fn a_frozen_encoder_is_caught_within_sixteen_ticks_of_torque_above_the_local_l1(
             caught > 100,
             "{kind:?}: only {caught} freezes were ever pushed"
         );
+    }
+}
+
+/// On the compliant drive, whose motor has its own encoder, a frozen wheel encoder is caught
+/// in any state in which the table moves: the wheel reading stops, the motor's goes on, and
+/// the table travels at most the cross-check's span `S` (plus the one count it may cross in
+/// the detecting period) before the fault. Freezes after which the table never travels `S`
+/// are harmless and uncaught by design. Also measured: the envelope width of healthy moves,
+/// against `S`.
+#[test]
+fn a_frozen_wheel_encoder_is_caught_by_the_motor_encoder_within_the_span() {
+    let mut rng = SmallRng::seed_from_u64(0xC0_55);
+    let kind = Kind::Compliant;
+    let model = bounds(kind);
+    let cross = crosscheck(kind).expect("the compliant drive has a motor encoder");
+    let span = cross.span_counts;
+    let (mut caught, mut by_crosscheck, mut still) = (0, 0, 0);
+    let (mut onset, mut moved) = (Vec::new(), 0i64);
+    for _ in 0..300 {
+        let one = random_move(&mut rng);
+        let controller = random_controller(&mut rng);
+        let at = rng.random_range(1..1400);
+        let run = run_monitored(
+            &model,
+            Some(&cross),
+            kind,
+            controller,
+            &one,
+            Injected::Frozen,
+            at,
+        );
+        match run.fault {
+            Some((tick, cause)) => {
+                assert!(
+                    tick >= at,
+                    "{controller}: fault at {tick} before the freeze at {at}"
+                );
+                let travel = travel(&run.true_counts, at, tick);
+                // The detecting reading may be one period's motion past the span.
+                let step = run.true_counts[tick as usize]
+                    - run.true_counts[(tick as usize).saturating_sub(1)];
+                assert!(
+                    travel as f64 <= span + step.abs() as f64 + 1.0,
+                    "{controller} frozen at {at}: {travel} counts unseen (span {span:.1})"
+                );
+                if cause == FaultCause::Implausible(Implausibility::EncodersDisagree) {
+                    by_crosscheck += 1;
+                }
+                onset.push(tick - at);
+                moved = moved.max(travel);
+                caught += 1;
+            }
+            None => {
+                // Never caught: the table must not have travelled the span after the freeze.
+                let travel = travel(&run.true_counts, at, run.true_counts.len() as u32 - 1);
+                assert!(
+                    (travel as f64) < span + 1.0,
+                    "{controller} frozen at {at}: {travel} counts unseen, no fault"
+                );
+                still += 1;
+            }
+        }
+    }
+    // The healthy envelope of random moves of every controller leaves room below S.
+    let controllers = Controllers::default().designed_for(&Params::default());
+    let mut widest = 0.0f64;
+    for i in 0..300 {
+        let one = random_move(&mut rng);
+        let c = &controllers;
+        widest = widest.max(match ControllerKind::ALL[i % 4] {
+            ControllerKind::Pd => envelope(&one, &cross, &mut c.pd.build().unwrap()),
+            ControllerKind::Fuzzy1 => envelope(&one, &cross, &mut c.fuzzy1.build().unwrap()),
+            ControllerKind::Fuzzy2 => envelope(&one, &cross, &mut c.fuzzy2.build().unwrap()),
+            ControllerKind::Pdf => envelope(&one, &cross, &mut c.pdf.build().unwrap()),
+        });
+    }
+    println!(
+        "frozen wheel encoder, compliant drive with the motor encoder: {caught} caught \
+         ({by_crosscheck} by the cross-check), {}, true travel before detection at most \
+         {moved} counts (span S = {span:.1}); {still} freezes never travelled S; the widest \
+         healthy envelope of 300 moves (all four controllers) {widest:.2} counts",
+        onset_summary(&mut onset)
+    );
+    assert!(
+        by_crosscheck > 100,
+        "only {by_crosscheck} caught by the cross-check"
+    );
+    assert!(
+        widest < span,
+        "a healthy envelope {widest} reached the span {span}"
+    );
+}
+
+/// The envelope width (counts) of the encoders' difference over the healthy move `one` of
+/// `controller` on the default compliant drive.
+fn envelope<C: twinworm::control::Controller<f64>>(
+    one: &Move,
+    cross: &twinworm::control::crosscheck::Model<f64>,
+    controller: &mut C,
+) -> f64 {
+    let mut plant = compliant::Plant::new(compliant::Params::default(), one.seed).unwrap();
+    plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
+    plant.begin_move();
+    let mut sim = Sim::new(plant);
+    let mut check = twinworm::control::crosscheck::CrossCheck::new(cross).unwrap();
+    let mut probe = Probe {
+        hw: &mut sim,
+        check: &mut check,
+    };
+    let run = one.drive_supervised(
+        &mut probe,
+        supervisor(&bounds(Kind::Compliant), None),
+        controller,
+        &mut Commands::default(),
+    );
+    assert_eq!(run.fault, None, "{one:?}");
+    check.width_counts()
+}
+
+/// Passes a simulator through and feeds both of its encoders to a cross-check (outside the
+/// supervisor, to measure the envelope of a healthy move).
+struct Probe<'a, P> {
+    hw: &'a mut Sim<P>,
+    check: &'a mut twinworm::control::crosscheck::CrossCheck,
+}
+
+impl<P: Simulator> ErrorType for Probe<'_, P> {
+    type Error = <Sim<P> as ErrorType>::Error;
+}
+
+impl<P: Simulator> Hardware<f64> for Probe<'_, P> {
+    fn read_counts(&mut self) -> Result<i64, Self::Error> {
+        let wheel = Hardware::<f64>::read_counts(self.hw)?;
+        if let Some(Ok(motor)) = Hardware::<f64>::read_motor_counts(self.hw) {
+            let _ = self.check.check(wheel, motor);
+        }
+        Ok(wheel)
+    }
+    fn write_torque(&mut self, torque_nm: f64) -> Result<(), Self::Error> {
+        self.hw.write_torque(torque_nm)
     }
 }
 

@@ -39,6 +39,7 @@ mod axis;
 mod controller;
 mod real;
 
+pub mod crosscheck;
 pub mod filter;
 pub mod fuzzy1;
 pub mod fuzzy2;

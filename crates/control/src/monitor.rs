@@ -174,6 +174,9 @@ pub enum Implausibility {
     /// The torque exceeds breakaway and the encoder moves against it (a reversed motor or
     /// encoder).
     AgainstTorque,
+    /// The wheel and motor encoders disagree by more than the drive can deflect (a frozen or
+    /// slipping encoder, a slipping coupling; [`crate::crosscheck`]).
+    EncodersDisagree,
 }
 
 impl core::fmt::Display for Implausibility {
@@ -182,6 +185,7 @@ impl core::fmt::Display for Implausibility {
             Self::Jump => "encoder jump",
             Self::NoMotion => "no motion under torque",
             Self::AgainstTorque => "motion against torque",
+            Self::EncodersDisagree => "wheel and motor encoders disagree",
         })
     }
 }

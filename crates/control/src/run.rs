@@ -111,8 +111,21 @@ impl<F: Real> Runner<F> {
             }
         };
         self.last_counts = counts;
+        // The motor's own encoder, on hardware that has one (never on the default path).
+        let motor = match hw.read_motor_counts() {
+            None => None,
+            Some(Ok(motor)) => Some(motor),
+            Some(Err(e)) => {
+                let fault = self.supervisor.latch(FaultCause::Hardware(e.kind()));
+                return self.stopped(hw, Output::default(), fault);
+            }
+        };
         let output = controller.update(counts);
         if let Some(fault) = self.supervisor.check(controller.target(), counts, &output) {
+            return self.stopped(hw, output, fault);
+        }
+        // After the wheel's own checks, so that a jump is reported as one.
+        if let Some(fault) = motor.and_then(|m| self.supervisor.check_motor(counts, m)) {
             return self.stopped(hw, output, fault);
         }
         if let Err(e) = hw.write_torque(output.torque) {

@@ -11,11 +11,12 @@
 //!   `Supervisor::with_monitor`, feature `monitor`):
 //!   the monitor finds the reading inconsistent with the commanded
 //!   torque on the table's model (a jump, too little motion, motion against the torque;
-//!   see [`crate::monitor`] for the bounds and latencies).
+//!   see [`crate::monitor`] for the bounds and latencies), or the wheel encoder
+//!   disagrees with the motor's (`Supervisor::with_crosscheck`, [`crate::crosscheck`]).
 
-#[cfg(feature = "monitor")]
-use crate::monitor::Monitor;
 use crate::{Real, axis::Saturation, controller::Output, hw::ErrorKind, monitor::Implausibility};
+#[cfg(feature = "monitor")]
+use crate::{crosscheck::CrossCheck, monitor::Monitor};
 
 /// Why the loop stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -77,6 +78,8 @@ pub struct Supervisor<F> {
     last_counts: Option<i64>,
     #[cfg(feature = "monitor")]
     monitor: Monitor<F>,
+    #[cfg(feature = "monitor")]
+    crosscheck: Option<CrossCheck>,
 }
 
 impl<F: Real> Default for Supervisor<F> {
@@ -97,6 +100,8 @@ impl<F: Real> Supervisor<F> {
             last_counts: None,
             #[cfg(feature = "monitor")]
             monitor: Monitor::off(),
+            #[cfg(feature = "monitor")]
+            crosscheck: None,
         }
     }
 
@@ -112,7 +117,30 @@ impl<F: Real> Supervisor<F> {
             stalled_for: 0,
             last_counts: None,
             monitor,
+            crosscheck: None,
         }
+    }
+
+    /// This supervisor with the wheel-against-motor encoder check `crosscheck` (a drive whose
+    /// motor has its own encoder; see [`crate::crosscheck`]). Needs the feature `monitor`.
+    #[cfg(feature = "monitor")]
+    #[cfg_attr(docsrs, doc(cfg(feature = "monitor")))]
+    #[must_use]
+    pub const fn with_crosscheck(mut self, crosscheck: CrossCheck) -> Self {
+        self.crosscheck = Some(crosscheck);
+        self
+    }
+
+    /// Checks a tick's wheel reading against the motor encoder's (when the loop's hardware
+    /// has one); latches and returns a fault if they disagree. Without a cross-check (or
+    /// without the feature `monitor`) it checks nothing.
+    #[allow(unused_variables, clippy::missing_const_for_fn)]
+    pub fn check_motor(&mut self, wheel: i64, motor: i64) -> Option<FaultCause> {
+        #[cfg(feature = "monitor")]
+        if let Some(what) = self.crosscheck.as_mut().and_then(|c| c.check(wheel, motor)) {
+            return Some(self.latch(FaultCause::Implausible(what)));
+        }
+        None
     }
 
     /// The latched fault, if any.
@@ -130,7 +158,12 @@ impl<F: Real> Supervisor<F> {
         self.fault = None;
         self.stalled_for = 0;
         #[cfg(feature = "monitor")]
-        self.monitor.reset();
+        {
+            self.monitor.reset();
+            if let Some(c) = self.crosscheck.as_mut() {
+                c.reset();
+            }
+        }
     }
 
     /// Checks a tick's reading and command; latches and returns a fault if one shows.

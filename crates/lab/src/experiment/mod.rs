@@ -367,6 +367,38 @@ impl PlantModel {
         }
     }
 
+    /// The wheel-against-motor encoder check of this plant (`twinworm_control::crosscheck`):
+    /// for the compliant drive with a motor encoder and a whole gear ratio; `None` otherwise.
+    ///
+    /// The span `S` of `δ = θ_r − θ_w`: at most `b + T/k₁` on the shaft (its dead band and
+    /// spring) and `T/k₂` on the mesh either way, for a torque `T` through the chain. The
+    /// torque is bounded as `T = 2·(T_max + T_s⁺)`: the actuator's saturation and the largest
+    /// friction reaction, doubled for the overshoot of a spring loaded by a step (an undamped
+    /// spring swings to twice its static deflection). Then `S = 2(b + T/k₁ + T/k₂)/q`, plus 2
+    /// counts for the two encoders' rounding and `2ν` for the wheel encoder's noise (`ν = 5σ`).
+    /// Resonant pumping beyond a step's overshoot is not bounded by this argument; the
+    /// fault-monitor tests run Table 1 and 10,000 random moves on the compliant drive
+    /// without an alarm.
+    pub fn crosscheck(&self, rigid: &Params) -> Option<twinworm_control::crosscheck::Model<f64>> {
+        let Self::Compliant(d) = self else {
+            return None;
+        };
+        let gear = rigid.actuator.gear_ratio;
+        if d.motor_counts_per_rev == 0 || gear.fract() != 0.0 || !(1.0..=1e6).contains(&gear) {
+            return None;
+        }
+        let motor_counts_per_rev = u64::from(d.motor_counts_per_rev).checked_mul(gear as u64)?;
+        let breakaway = monitor_model(rigid).breakaway;
+        let torque = 2.0 * (rigid.actuator.torque_limit + breakaway);
+        let deflection = 0.5 * d.dead_band + torque / d.shaft_stiffness + torque / d.mesh_stiffness;
+        let q = rigid.encoder.rad_per_count();
+        Some(twinworm_control::crosscheck::Model {
+            wheel_counts_per_rev: u64::from(rigid.encoder.counts_per_rev),
+            motor_counts_per_rev,
+            span_counts: 2.0 * deflection / q + 2.0 + 2.0 * 5.0 * rigid.encoder.noise,
+        })
+    }
+
     /// The fault monitor's compliance allowance `ε` on this plant, counts (0 for the rigid
     /// wheel): the wheel's offset from the drive's centre of mass under the actuator's full
     /// torque `T`, `((J_r + J_k)/J)·T/k₂ + (J_r/J)·(T/k₁ + b)` rad over `q` (see
@@ -598,6 +630,7 @@ pub fn run_move<S: Sink<f64>>(
             compliance_counts: protocol.plant.compliance_counts(params),
             ..controllers.monitor.unwrap_or_else(|| monitor_model(params))
         },
+        crosscheck: protocol.plant.crosscheck(params),
     };
     match (protocol.plant, protocol.friction) {
         (PlantModel::Compliant(drive), _) => {
@@ -629,6 +662,8 @@ struct MoveOn<'a> {
     kind: ControllerKind,
     /// The fault monitor's bounds for this move's plant.
     monitor: monitor::Model<f64>,
+    /// The wheel-against-motor encoder check, on a drive with a motor encoder.
+    crosscheck: Option<twinworm_control::crosscheck::Model<f64>>,
 }
 
 impl MoveOn<'_> {
@@ -640,7 +675,12 @@ impl MoveOn<'_> {
     ) -> Result<MoveResult<f64>, ExperimentError> {
         let plant = fresh()?;
         let c = self.controllers;
-        let supervisor = Supervisor::with_monitor(Limits::default(), Monitor::new(&self.monitor)?);
+        let mut supervisor =
+            Supervisor::with_monitor(Limits::default(), Monitor::new(&self.monitor)?);
+        if let Some(m) = &self.crosscheck {
+            supervisor =
+                supervisor.with_crosscheck(twinworm_control::crosscheck::CrossCheck::new(m)?);
+        }
         // The arms differ only in which configuration is built; the controller types differ,
         // so each arm monomorphises `Move::run_plant` for its own controller.
         Ok(match self.kind {
