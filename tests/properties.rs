@@ -322,4 +322,29 @@ proptest! {
         bytes.extend_from_slice(&tail);
         let _ = twinworm::mcap::read::Recording::from_bytes(&bytes);
     }
+
+    /// The encoder cross-check never panics, and it alarms exactly when the envelope of the
+    /// readings' difference (computed here in exact rationals) is wider than its span.
+    #[test]
+    fn the_encoder_crosscheck_alarms_exactly_beyond_its_span(
+        wheel_per_rev in 1u64..=1 << 24, motor_per_rev in 1u64..=1 << 30,
+        span in 0.001f64..1e6,
+        readings in proptest::collection::vec((any::<i32>(), any::<i32>()), 1..64),
+    ) {
+        use twinworm::control::crosscheck::{CrossCheck, Model};
+        let model = Model { wheel_counts_per_rev: wheel_per_rev, motor_counts_per_rev: motor_per_rev, span_counts: span };
+        let mut check = CrossCheck::new(&model).unwrap();
+        let (w0, m0) = (i128::from(readings[0].0), i128::from(readings[0].1));
+        let (mut low, mut high) = (0i128, 0i128);
+        let limit = (span * motor_per_rev as f64).ceil() as i128;
+        for &(w, m) in &readings {
+            // d·N_m, in units of 1/N_m wheel counts.
+            let d = (i128::from(m) - m0) * i128::from(wheel_per_rev)
+                - (i128::from(w) - w0) * i128::from(motor_per_rev);
+            low = low.min(d);
+            high = high.max(d);
+            let alarm = check.check(i64::from(w), i64::from(m)).is_some();
+            prop_assert_eq!(alarm, high - low > limit);
+        }
+    }
 }
