@@ -440,6 +440,7 @@ fn differences(readings: &[i64], q: f64) -> Vec<f64> {
 /// The response of the first sweep segment of `trace` (see the module docs), with the motor
 /// channel when the trace has motor readings and `drive` their resolution.
 pub fn response(trace: &Trace, drive: &DriveConfig) -> Result<Response, IdentifyError> {
+    drive.validate()?;
     let seg = trace
         .segments
         .iter()
@@ -963,6 +964,41 @@ mod tests {
             assert!((band - d.dead_band / q).abs() < 1.0, "2b {band} counts");
             assert!(e.rms_residual < 1.5, "fit");
         }
+    }
+
+    /// The public analysis entry points refuse a configuration that would divide by zero or
+    /// index before the first bin, instead of panicking.
+    #[test]
+    fn a_bad_drive_config_is_an_error_not_a_panic() {
+        let trace = Trace {
+            period: 1e-3,
+            rad_per_count: 1e-5,
+            ..Trace::default()
+        };
+        for drive in [
+            DriveConfig {
+                multisine_len: 0,
+                ..DriveConfig::default()
+            },
+            DriveConfig {
+                multisine_periods: 0,
+                ..DriveConfig::default()
+            },
+            DriveConfig {
+                amplitude: f64::NAN,
+                ..DriveConfig::default()
+            },
+        ] {
+            assert!(matches!(
+                response(&trace, &drive),
+                Err(IdentifyError::Config(_))
+            ));
+            assert!(matches!(
+                analyze_drive(&trace, 1.62, &drive),
+                Err(IdentifyError::Config(_))
+            ));
+        }
+        assert_eq!(dead_band(&trace, 1e-6, 5e6), None);
     }
 
     #[test]
