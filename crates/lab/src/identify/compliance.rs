@@ -457,11 +457,7 @@ pub fn response(trace: &Trace, drive: &DriveConfig) -> Result<Response, Identify
     let dy = differences(readings, q);
     let motor = match trace.motor_rad_per_count {
         Some(qm) if !trace.motor_counts.is_empty() => {
-            let all = Trace {
-                counts: trace.motor_counts.clone(),
-                ..Trace::default()
-            };
-            let m = all.readings(seg);
+            let m = trace.motor_readings(seg);
             if m.len() != readings.len() {
                 return Err(IdentifyError::Fit("the motor readings are incomplete"));
             }
@@ -523,10 +519,6 @@ pub fn dead_band(trace: &Trace, motor_rad_per_count: f64, shaft_stiffness: f64) 
     if trace.motor_counts.len() != trace.counts.len() {
         return None;
     }
-    let motor = Trace {
-        counts: trace.motor_counts.clone(),
-        ..Trace::default()
-    };
     // The first sweep carries the multisine; the plain sweeps follow it.
     let mut plain = trace
         .segments
@@ -538,7 +530,11 @@ pub fn dead_band(trace: &Trace, motor_rad_per_count: f64, shaft_stiffness: f64) 
             SegmentKind::Sweep { velocity } => (velocity > 0.0) == want_positive,
             _ => false,
         })?;
-        let (c, m, u) = (trace.readings(seg), motor.readings(seg), trace.torques(seg));
+        let (c, m, u) = (
+            trace.readings(seg),
+            trace.motor_readings(seg),
+            trace.torques(seg),
+        );
         let n = u.len();
         if n == 0 || c.len() < n || m.len() < n {
             return None;

@@ -81,24 +81,18 @@ pub struct Trace {
 impl Trace {
     /// The readings of `seg`, plus the one that follows it when there is one, counts.
     pub fn readings(&self, seg: &Segment) -> &[i64] {
-        let a = usize::try_from(seg.start)
-            .unwrap_or(usize::MAX)
-            .min(self.counts.len());
-        let b = usize::try_from(seg.start.saturating_add(seg.len).saturating_add(1))
-            .unwrap_or(usize::MAX)
-            .min(self.counts.len());
-        &self.counts[a..b.max(a)]
+        span(&self.counts, seg, 1)
+    }
+
+    /// The motor encoder's readings of `seg`, plus the one that follows it when there is one
+    /// (as [`Trace::readings`]; empty without motor readings).
+    pub fn motor_readings(&self, seg: &Segment) -> &[i64] {
+        span(&self.motor_counts, seg, 1)
     }
 
     /// The torques commanded during `seg`, N·m.
     pub fn torques(&self, seg: &Segment) -> &[f64] {
-        let a = usize::try_from(seg.start)
-            .unwrap_or(usize::MAX)
-            .min(self.torque.len());
-        let b = usize::try_from(seg.start.saturating_add(seg.len))
-            .unwrap_or(usize::MAX)
-            .min(self.torque.len());
-        &self.torque[a..b.max(a)]
+        span(&self.torque, seg, 0)
     }
 
     /// Checks that the segments tile the periods and that the arrays agree.
@@ -144,6 +138,18 @@ impl Trace {
         }
         Ok(())
     }
+}
+
+/// The values of `seg`'s periods in `all` and `extra` more after it, clipped to what `all`
+/// holds (never a panic: a segment past the end gives an empty slice).
+fn span<'a, T>(all: &'a [T], seg: &Segment, extra: u64) -> &'a [T] {
+    let a = usize::try_from(seg.start)
+        .unwrap_or(usize::MAX)
+        .min(all.len());
+    let b = usize::try_from(seg.start.saturating_add(seg.len).saturating_add(extra))
+        .unwrap_or(usize::MAX)
+        .min(all.len());
+    &all[a..b.max(a)]
 }
 
 /// Receives the run as it happens (an MCAP log, see [`super::log`]).
