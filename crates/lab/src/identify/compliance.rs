@@ -618,22 +618,30 @@ impl DriveEstimate {
     }
 }
 
+/// The forward-difference Jacobian of `residual` at `x` (step 1e-6 in each coordinate, the
+/// logarithms), from its value `e0` there; `None` where the residual cannot be evaluated.
+fn forward_jacobian(
+    residual: &dyn Fn(&[f64]) -> Option<DVector<f64>>,
+    x: &[f64],
+    e0: &DVector<f64>,
+) -> Option<DMatrix<f64>> {
+    let mut jac = DMatrix::zeros(e0.len(), x.len());
+    for i in 0..x.len() {
+        let mut y = x.to_vec();
+        y[i] += 1e-6;
+        let e = residual(&y)?;
+        jac.set_column(i, &((e - e0) / 1e-6));
+    }
+    Some(jac)
+}
+
 /// Levenberg–Marquardt on `cost = |e(x)|²` from each of `starts`; the best end point and its
 /// cost. Steps are clamped to ±0.5 per coordinate (the coordinates are logarithms).
 fn least_squares(
     residual: &dyn Fn(&[f64]) -> Option<DVector<f64>>,
     starts: &[Vec<f64>],
 ) -> Option<(Vec<f64>, f64)> {
-    let jacobian = |x: &[f64], e0: &DVector<f64>| -> Option<DMatrix<f64>> {
-        let mut jac = DMatrix::zeros(e0.len(), x.len());
-        for i in 0..x.len() {
-            let mut y = x.to_vec();
-            y[i] += 1e-6;
-            let e = residual(&y)?;
-            jac.set_column(i, &((e - e0) / 1e-6));
-        }
-        Some(jac)
-    };
+    let jacobian = |x: &[f64], e0: &DVector<f64>| forward_jacobian(residual, x, e0);
     let mut best: Option<(Vec<f64>, f64)> = None;
     for start in starts {
         let mut x = start.clone();
@@ -737,13 +745,7 @@ fn fit_chain(trace: &Trace, inertia: f64, drive: &DriveConfig) -> Result<ChainFi
     let e0 = residual(&x).ok_or(IdentifyError::Fit("bad fitted drive"))?;
     let dof = (e0.len() as f64 - x.len() as f64).max(1.0);
     let s2 = c / dof;
-    let mut jac = DMatrix::zeros(e0.len(), x.len());
-    for i in 0..x.len() {
-        let mut y = x.clone();
-        y[i] += 1e-6;
-        let e = residual(&y).ok_or(IdentifyError::Fit("bad fitted drive"))?;
-        jac.set_column(i, &((e - &e0) / 1e-6));
-    }
+    let jac = forward_jacobian(&residual, &x, &e0).ok_or(IdentifyError::Fit("bad fitted drive"))?;
     let cov = (jac.transpose() * jac)
         .try_inverse()
         .ok_or(IdentifyError::Fit("the drive fit is singular"))?
