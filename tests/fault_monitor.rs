@@ -759,9 +759,9 @@ fn an_impossible_jump_is_caught_in_its_tick() {
     let mut rng = SmallRng::seed_from_u64(0x70_3B);
     for kind in KINDS {
         let model = bounds(kind);
-        // Guaranteed: |s| > 2·(A·T²/q + 2 + 4ε), see the monitor's docs.
+        // Guaranteed: |s| ≥ T²/(Jq)·(W_T + 2T_s⁺) + 4 + 8(ε + ν), see the monitor's docs.
         let reach = model.reach_counts();
-        let least = (2.0 * (reach + 2.0 + 4.0 * model.compliance_counts)).floor() as i64 + 1;
+        let least = model.least_caught_jump().ceil() as i64;
         let mut caught = 0;
         for _ in 0..300 {
             let one = random_move(&mut rng);
@@ -782,7 +782,7 @@ fn an_impossible_jump_is_caught_in_its_tick() {
              (one-period reach {reach:.2} counts)"
         );
         if kind == Kind::Rigid {
-            assert!(least as f64 <= reach + 10.0, "{least} vs reach {reach}");
+            assert!(least <= 10, "{least} counts");
         }
     }
 }

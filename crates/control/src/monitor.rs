@@ -40,13 +40,24 @@
 //!
 //! # Checks
 //!
-//! 1. **Jump** (detected in the tick it happens). Over one period the acceleration is at most
-//!    `A = (T_max + T_s⁺)/J`, so the second difference of three consecutive readings obeys
-//!    `|n_k − 2n_{k−1} + n_{k−2}| < A·T²/q + 2 + 4ε =: D_jump`. A reading beyond it is a jump
-//!    the dynamics cannot produce. A jump of `s` counts moves that second difference by `s`,
-//!    so every jump with `|s| ≥ 2·(A·T²/q + 2 + 4ε)` is caught in its tick: 12 counts on the
-//!    default rigid model (`A·T²/q = 3.80` counts, alarm above 5), within the 10 counts
-//!    beyond the one-period reach `A·T²/q` asked of it.
+//! 1. **Jump** (detected in the tick it happens). Over the two periods before the reading
+//!    `n_k` the commands `u_{k−2}` and `u_{k−1}` were applied in turn, so the torque into the
+//!    table lay in `[T⁻_j, T⁺_j]`: `[κ⁻u_j − δ, κ⁺u_j + δ]` for `u_j ≥ 0`, mirrored for
+//!    `u_j < 0`, within `±T_max` (`±T_max` for a command not known: the first two ticks after
+//!    a reset). The second difference of the true motion is the acceleration weighted by the
+//!    triangle of area `T²` over the two periods, half over each, so with `|T_f| ≤ T_s⁺`
+//!    `D⁻ < n_k − 2n_{k−1} + n_{k−2} < D⁺` with
+//!    `D^∓ = T²/(Jq)·(½(T^∓_{k−2} + T^∓_{k−1}) ∓ T_s⁺) ∓ (2 + 4ε)`.
+//!    A reading at or beyond either is a jump the dynamics cannot produce. A jump of `s`
+//!    counts moves that second difference by `s`, so every jump with
+//!    `|s| ≥ D⁺ − D⁻ ≤ T²/(Jq)·(W_T + 2T_s⁺) + 4 + 8ε` is caught in its tick, where `W_T`
+//!    is the widest torque range a command leaves, `(κ⁺ − κ⁻)/κ⁺·T_max + (1 + κ⁻/κ⁺)·δ`
+//!    ([`Model::least_caught_jump`]): 4.86 counts on the default rigid model, so every jump
+//!    of 5 counts or more. Knowing the commands is what makes it tight: without them the
+//!    acceleration could be anything up to `A = (T_max + T_s⁺)/J`, `A·T²/q = 3.80` counts
+//!    each way ([`Model::reach_counts`]), and only jumps of 12 counts would be sure. A reading
+//!    that freezes while the table moves `v` counts per period is a jump of `−v`: caught in its
+//!    tick from 5 counts per period (5,000 counts/s, 9°/s) on.
 //! 2. **Too little motion, motion against the torque** (a frozen encoder, a reversed motor,
 //!    a seized mechanism). While the last `W` commands all had the same sign `σ` and
 //!    `σu ≥ u_min`, the net torque in direction `σ` was at least `J·a` with
@@ -120,7 +131,8 @@
 //!
 //! | fault | condition | detected | rigid | compliant |
 //! |---|---|---|---|---|
-//! | jump of `s` counts | `\|s\| ≥ 2(A·T²/q + 2 + 4ε)` | in its tick | 12 counts | 59 counts |
+//! | jump of `s` counts | `\|s\| ≥` [`Model::least_caught_jump`] | in its tick | 5 counts | 53 counts |
+//! | frozen encoder, table moving `v` counts per period | `\|v\| ≥` the same | in its tick | 5 counts | 53 counts |
 //! | frozen encoder at reading `n` | 16 ticks of `\|u\| ≥ L₁(n)`, one sign | by their end | 10.72–15.70 N·m | 33.1–35.46 N·m |
 //! | frozen encoder at reading `n` | 8 ticks of `\|u\| ≥ L₂(n)` | by their end | 15.74–20.72 N·m | 97.4–99.80 N·m |
 //! | frozen encoder at reading `n` | 128 ticks of `\|u\| ≥ L₀(n)` | ≤ 16 ticks after | 9.07–14.05 N·m | 12.0–14.36 N·m |
@@ -134,7 +146,7 @@
 //! onset (`cargo test --test integration fault_monitor -- --nocapture`; 300
 //! injections per fault and plant): frozen encoder, median 290 / 145 ticks, worst 939 / 958
 //! (rigid / compliant), true travel before detection at most 4 226 / 13 047 counts (global
-//! bound alone: 409 / 140, 1017 / 1054, 17 931 / 17 055); reversed motor, median 24 / 20,
+//! bound alone: 409 / 140, 1017 / 1054, 17 931 / 17 055); reversed motor, median 22 / 20,
 //! worst 649 / 608, travel at most 622 / 221 counts (global: 25 / 21, 649 / 610, 652 / 285).
 //!
 //! Below the local bound no motion is required of a healthy table, so a frozen encoder at
@@ -166,10 +178,12 @@ use core::f64::consts::{PI, TAU};
 /// What the monitor found implausible.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Implausibility {
-    /// The reading changed by more than any torque can move the table in one period.
+    /// The reading changed by an amount the commanded torque cannot produce in one period
+    /// (a skipped or corrupted count; a reading that stopped dead while the table moved).
     Jump,
     /// The torque exceeds breakaway, yet the encoder shows less motion than it must cause
-    /// (a frozen encoder, a seized mechanism).
+    /// (a frozen encoder, a seized mechanism). Three equal readings under a torque that
+    /// must move the table within two periods are this too.
     NoMotion,
     /// The torque exceeds breakaway and the encoder moves against it (a reversed motor or
     /// encoder).
@@ -450,7 +464,12 @@ impl<F: Real> Model<F> {
             }
         }
         let t = Thresholds::of(self);
-        if !(t.levels.iter().all(|l| !l.is_nan()) && t.jump < i32::MAX && t.slack.is_finite()) {
+        let (low, high) = t.second_difference_range([F::nan(); 2]);
+        if !(t.levels.iter().all(|l| !l.is_nan())
+            && low.is_finite()
+            && high.is_finite()
+            && t.slack.is_finite())
+        {
             return Err(field_error("inertia", Problem::OutOfRange));
         }
         Ok(())
@@ -460,6 +479,23 @@ impl<F: Real> Model<F> {
     pub fn reach_counts(&self) -> F {
         (self.max_torque + self.breakaway) / self.inertia * self.period * self.period
             / self.rad_per_count
+    }
+
+    /// The least jump caught in the tick it happens whatever the commands were, counts:
+    /// `T²/(Jq)·(W_T + 2T_s⁺) + 4 + 8(ε + ν)`, where `W_T` is the widest torque range a
+    /// command leaves, `(κ⁺ − κ⁻)/κ⁺·T_max + (1 + κ⁻/κ⁺)·δ` (module docs, check 1). 4.86 on
+    /// the default rigid model.
+    pub fn least_caught_jump(&self) -> F {
+        let t = Thresholds::of(self);
+        let (t_max, delta) = (self.max_torque.to_f64(), self.torque_resolution.to_f64());
+        let (low_gain, high_gain) = (self.torque_gain_min.to_f64(), self.torque_gain_max.to_f64());
+        let widest = if t_max > delta {
+            t_max - (low_gain * (t_max - delta) / high_gain - delta).max(-t_max)
+        } else {
+            2.0 * t_max
+        };
+        let width = t.per_torque() * (widest + 2.0 * self.breakaway.to_f64()) + 2.0 * t.slack;
+        F::of(width * (1.0 + 4.0 * ROUNDING_GUARD) + 4e-12)
     }
 
     /// The command levels `[L₀, L₁, L₂, L₃]` of the module docs with the global bound
@@ -530,16 +566,15 @@ struct Local<F> {
 /// Thresholds derived once from a [`Model`], in counts and N·m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Thresholds<F> {
-    /// Alarm when `|n_k − 2n_{k−1} + n_{k−2}|` exceeds this.
-    jump: i32,
     /// `[L₀, L₁, L₂, L₃]` with the global bound, N·m of command.
     levels: [F; 4],
     /// `2 + 4(ε + ν)`, counts.
     slack: f64,
-    /// The model's `J`, `T_s⁺`, `κ⁻`, `δ`, `T_max`, `T`, `q`.
+    /// The model's `J`, `T_s⁺`, `κ⁻`, `κ⁺`, `δ`, `T_max`, `T`, `q`.
     inertia: F,
     breakaway: F,
     torque_gain_min: F,
+    torque_gain_max: F,
     torque_resolution: F,
     max_torque: F,
     period: F,
@@ -549,24 +584,8 @@ struct Thresholds<F> {
     local: Option<Local<F>>,
 }
 
-/// `⌊x⌋` as `i32`, saturating (NaN: `i32::MIN`, which never alarms).
-fn floor_i32<F: Real>(x: F) -> i32 {
-    if x.is_nan() {
-        i32::MIN
-    } else if x >= F::of(2_147_483_647.0) {
-        i32::MAX
-    } else if x <= F::of(-2_147_483_648.0) {
-        i32::MIN
-    } else {
-        x.floor().to_i32().unwrap_or(i32::MIN)
-    }
-}
-
 impl<F: Real> Thresholds<F> {
     fn of(m: &Model<F>) -> Self {
-        let jump = floor_i32(
-            m.reach_counts() + F::of(2.0) + F::of(4.0) * (m.compliance_counts + m.noise_counts),
-        );
         // The curvature checks and the widening in f64, from the model's exact values.
         let excursion = m.compliance_counts.to_f64() + m.noise_counts.to_f64();
         let slack = 2.0 + 4.0 * excursion;
@@ -599,12 +618,12 @@ impl<F: Real> Thresholds<F> {
             None => global,
         };
         let mut t = Self {
-            jump,
             levels: [F::infinity(); 4],
             slack,
             inertia: m.inertia,
             breakaway: m.breakaway,
             torque_gain_min: m.torque_gain_min,
+            torque_gain_max: m.torque_gain_max,
             torque_resolution: m.torque_resolution,
             max_torque: m.max_torque,
             period: m.period,
@@ -614,6 +633,48 @@ impl<F: Real> Thresholds<F> {
         };
         t.levels = t.levels_with(global);
         t
+    }
+
+    /// `T²/(Jq)`: counts of second difference per N·m of net torque held over two periods.
+    fn per_torque(&self) -> f64 {
+        let t = self.period.to_f64();
+        t * t / (self.inertia.to_f64() * self.rad_per_count.to_f64())
+    }
+
+    /// `[T⁻, T⁺]`: the torque into the table while the command `u` is applied, N·m:
+    /// `[κ⁻u − δ, κ⁺u + δ]` for `u ≥ 0` (`[κ⁺u − δ, κ⁻u + δ]` for `u < 0`) within `±T_max`;
+    /// `±T_max` for a command not known (NaN: before the first after a reset).
+    fn torque_range(&self, command: F) -> (f64, f64) {
+        let t_max = self.max_torque.to_f64();
+        let u = command.to_f64();
+        if !u.is_finite() {
+            return (-t_max, t_max);
+        }
+        let (low_gain, high_gain) = if u >= 0.0 {
+            (self.torque_gain_min, self.torque_gain_max)
+        } else {
+            (self.torque_gain_max, self.torque_gain_min)
+        };
+        let delta = self.torque_resolution.to_f64();
+        (
+            (low_gain.to_f64() * u - delta).clamp(-t_max, t_max),
+            (high_gain.to_f64() * u + delta).clamp(-t_max, t_max),
+        )
+    }
+
+    /// `(D⁻, D⁺)`: a healthy table's second difference `n_k − 2n_{k−1} + n_{k−2}` lies strictly
+    /// between them, given the commands `[u_{k−2}, u_{k−1}]` applied over the two periods
+    /// (module docs, check 1); widened by a rounding guard, so a reading at or beyond either is
+    /// implausible.
+    fn second_difference_range(&self, applied: [F; 2]) -> (f64, f64) {
+        let (first_low, first_high) = self.torque_range(applied[0]);
+        let (second_low, second_high) = self.torque_range(applied[1]);
+        let friction = self.breakaway.to_f64();
+        let per_torque = self.per_torque();
+        let low = per_torque * (0.5 * (first_low + second_low) - friction) - self.slack;
+        let high = per_torque * (0.5 * (first_high + second_high) + friction) + self.slack;
+        let guard = ROUNDING_GUARD * (libm::fabs(low) + libm::fabs(high)) + 1e-12;
+        (low - guard, high + guard)
     }
 
     /// `W²T²/(4q)`: counts of curvature term per rad/s² over a window of `w` periods.
@@ -723,6 +784,9 @@ pub struct Monitor<F> {
     slow_readings: u8,
     slow_phase: u16,
     last: [i64; 2],
+    /// `u_{k−2}` and `u_{k−1}` when the reading `n_k` arrives: the commands applied over the
+    /// two periods of the jump check (NaN: not known).
+    before_previous_command: F,
     previous_command: Option<F>,
     run_sign: i8,
     /// Consecutive applied commands of sign `run_sign` (≠ 0).
@@ -773,6 +837,7 @@ impl<F: Real> Monitor<F> {
             slow_readings: 0,
             slow_phase: 0,
             last: [0; 2],
+            before_previous_command: F::nan(),
             previous_command: None,
             run_sign: 0,
             run: 0,
@@ -858,8 +923,19 @@ impl<F: Real> Monitor<F> {
             let d2 = counts
                 .saturating_sub(self.last[0])
                 .saturating_sub(self.last[0].saturating_sub(self.last[1]));
-            if d2.unsigned_abs() > u64::from(self.thresholds.jump.unsigned_abs()) {
-                return Some(Implausibility::Jump);
+            let (low, high) = self.thresholds.second_difference_range([
+                self.before_previous_command,
+                self.previous_command.unwrap_or(F::nan()),
+            ]);
+            let d2 = d2 as f64;
+            if d2 <= low || d2 >= high {
+                // Three equal readings under a torque that forces motion: no motion at all.
+                let still = counts == self.last[0] && self.last[0] == self.last[1];
+                return Some(if still {
+                    Implausibility::NoMotion
+                } else {
+                    Implausibility::Jump
+                });
             }
         }
         self.last = [counts, self.last[0]];
@@ -892,6 +968,7 @@ impl<F: Real> Monitor<F> {
             self.command_head = ((usize::from(self.command_head) + 1) % COMMANDS_LEN) as u8;
             self.current.2 = self.current.2.at_most(magnitude);
         }
+        self.before_previous_command = self.previous_command.unwrap_or(F::nan());
         self.previous_command = Some(torque);
         if let Some(slot) = self.fast.get_mut(usize::from(self.head)) {
             *slot = low;
@@ -1021,7 +1098,28 @@ mod tests {
         assert!((m.reach_counts() - reach).abs() < 1e-12);
         assert!((reach - 3.7966).abs() < 1e-4);
         let th = Thresholds::of(&m);
-        assert_eq!(th.jump, 5);
+        // The jump check: without known commands, ±(A·T²/q + 2); with `u` held, the range
+        // of `(κu ± δ ∓ T_s⁺)·T²/(Jq) ± 2`.
+        let c = t * t / (j * q);
+        let (low, high) = th.second_difference_range([f64::NAN; 2]);
+        assert!((high - (reach + 2.0)).abs() < 1e-9 && (low + reach + 2.0).abs() < 1e-9);
+        for u in [100.0, -37.5] {
+            let (low, high) = th.second_difference_range([u, u]);
+            let (small, large) = if u > 0.0 { (0.95, 1.05) } else { (1.05, 0.95) };
+            assert!(
+                (high - (c * (large * u + delta + ts) + 2.0)).abs() < 1e-9,
+                "{u}"
+            );
+            assert!(
+                (low - (c * (small * u - delta - ts) - 2.0)).abs() < 1e-9,
+                "{u}"
+            );
+        }
+        // The widest range: `κ⁺u + δ` reaches `T_max` at `u = (T_max − δ)/κ⁺`.
+        let widest = 180.0 - (0.95 * (180.0 - delta) / 1.05 - delta);
+        let least = c * (widest + 2.0 * ts) + 4.0;
+        assert!((m.least_caught_jump() - least).abs() < 1e-9);
+        assert!((least - 4.8602).abs() < 1e-4, "{least}");
         let g = |w: f64| w * w * t * t / (4.0 * q);
         let a1 = 2.0 / g(16.0);
         let expected =
@@ -1316,7 +1414,7 @@ mod tests {
     #[test]
     fn a_jump_is_caught_in_its_tick() {
         let motion = parabola(60.0);
-        for size in [12, -12, 500, -100_000, i64::MAX / 4] {
+        for size in [5, -5, 12, 500, -100_000, i64::MAX / 4] {
             let mut m = Monitor::default();
             let found = feed(&mut m, 0..300, 60.0, |k| {
                 motion(k) + if k >= 150 { size } else { 0 }
@@ -1458,6 +1556,59 @@ mod tests {
         }
 
         /// A healthy rigid table under any constant command never alarms.
+        #[test]
+        /// A rigid body under random commands (each tick's torque anywhere in its
+        /// `[κ⁻u − δ, κ⁺u + δ]`, the friction anywhere in `±T_s⁺`, both held over the period
+        /// and integrated in closed form), read through a floor with a random offset: no
+        /// alarm while healthy, and a jump of at least `least_caught_jump` counts caught in
+        /// the tick it happens.
+        #[test]
+        fn every_jump_above_the_stated_size_is_caught_in_its_tick(
+            seed in any::<u64>(),
+            offset in 0.0f64..1.0,
+            at in 3usize..60,
+            extra in 0i64..40,
+            negative in any::<bool>(),
+        ) {
+            let m = Model::<f64>::default();
+            let mut monitor = Monitor::new(&m).unwrap();
+            let (t, j, q) = (m.period, m.inertia, m.rad_per_count);
+            let mut rng = seed | 1;
+            let mut uniform = move || {
+                // xorshift64: a stream independent of the monitor's arithmetic.
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                (rng >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let least = m.least_caught_jump().ceil() as i64;
+            prop_assert!(least == 5);
+            let size = (least + extra) * if negative { -1 } else { 1 };
+            let (mut angle, mut speed) = (0.0f64, 0.0f64);
+            let mut command = 0.0;
+            for k in 0..80usize {
+                let reading = (angle / q + offset).floor() as i64
+                    + if k >= at { size } else { 0 };
+                // This tick's command anywhere in ±T_max (and beyond), sometimes held.
+                if uniform() < 0.7 {
+                    command = (2.0 * uniform() - 1.0) * 190.0;
+                }
+                let found = monitor.check(reading, command);
+                if k == at {
+                    prop_assert_eq!(found, Some(Implausibility::Jump), "size {}", size);
+                    break;
+                }
+                prop_assert_eq!(found, None, "healthy tick {}", k);
+                let gain = 0.95 + 0.1 * uniform();
+                let torque = (gain * command + (2.0 * uniform() - 1.0) * m.torque_resolution)
+                    .clamp(-m.max_torque, m.max_torque);
+                let friction = (2.0 * uniform() - 1.0) * m.breakaway;
+                let a = (torque - friction) / j;
+                angle += speed * t + a * t * t / 2.0;
+                speed += a * t;
+            }
+        }
+
         #[test]
         fn a_healthy_parabola_never_alarms(u in -180.0f64..180.0, start in -1_000_000i64..1_000_000) {
             let mut m = Monitor::<f64>::default();
