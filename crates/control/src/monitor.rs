@@ -15,7 +15,10 @@
 //! at most one `cos` per harmonic in use per such window, and not again while a
 //! fast window's span and sign stay the same (a frozen reading costs one evaluation per
 //! window). The state is 600 bytes in `f32` (readings, commands, blocks, both profiles).
-//! No timing is claimed here: the firmware images do not enable the monitor.
+//! On a Cortex-M4F (`scripts/firmware`, the controller image built with the monitor, QEMU
+//! instruction counts) a whole `Runner::tick` with it takes 5,093 instructions on average and
+//! 8,400 at most, against 746 and 800 without; the image grows by 18.8 KB of flash, mostly the
+//! software `f64` arithmetic of the bounds (the FPU is single precision) and `cos`.
 //!
 //! # Model and notation
 //!
@@ -656,9 +659,11 @@ impl<F: Real> Thresholds<F> {
             (self.torque_gain_max, self.torque_gain_min)
         };
         let delta = self.torque_resolution.to_f64();
+        // `max`/`min`, not `clamp`: `clamp` panics on a reversed range (here never, as
+        // `T_max > 0`, but the board's build must not keep the path).
         (
-            (low_gain.to_f64() * u - delta).clamp(-t_max, t_max),
-            (high_gain.to_f64() * u + delta).clamp(-t_max, t_max),
+            (low_gain.to_f64() * u - delta).max(-t_max).min(t_max),
+            (high_gain.to_f64() * u + delta).max(-t_max).min(t_max),
         )
     }
 
@@ -740,14 +745,15 @@ impl<F: Real> Thresholds<F> {
         let n = local.counts_per_rev;
         let span = hi.saturating_sub(lo);
         let p = &local.profile;
-        let bound_of = |profile: &Profile<F>| {
-            if span >= n {
-                profile.upper_bound()
-            } else {
+        // `n ≥ 1` by construction; `checked_rem_euclid` keeps the impossible `n = 0` from
+        // being a panic path on the board (it would take the whole wheel's bound).
+        let bound_of = |profile: &Profile<F>| match lo.checked_rem_euclid(n) {
+            Some(start) if span < n => {
                 let radians = TAU / n as f64;
-                let centre = (lo.rem_euclid(n) as f64 + span as f64 / 2.0) * radians;
+                let centre = (start as f64 + span as f64 / 2.0) * radians;
                 profile.upper_bound_near(centre, span as f64 / 2.0 * radians)
             }
+            _ => profile.upper_bound(),
         };
         let profile_bound = if local.either_worm || sign == 0 {
             let means = p.worm_a.mean.to_f64().max(p.worm_b.mean.to_f64());

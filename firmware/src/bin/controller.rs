@@ -21,6 +21,14 @@
 //! `unwrap` or an assertion left anywhere in the crates makes the link fail, naming that
 //! symbol. The debug build keeps its panics, so it is not built.
 //!
+//! **With the fault monitor** (feature `monitor`, built apart by `scripts/firmware`: a feature
+//! is shared by every binary of the package it is built for): the supervisor runs
+//! `twinworm_control::monitor` on the nominal table's bounds and friction profile, and the
+//! encoder counter follows a rigid body driven by the commanded torque
+//! ([`stimulus::Table`]) instead of the script, since a scripted motion does not obey the
+//! torque and the monitor would rightly refuse it. Its `budget` lines are what the monitor
+//! adds to a board.
+//!
 //! **The registers.** QEMU's mps2-an386 has neither an STM32 timer nor a DAC, so the register
 //! blocks ([`mmio`]) are statics in RAM laid out like the STM32F4's TIM2 and DAC, and the
 //! interrupt moves the encoder counter along a scripted trajectory after each measured tick
@@ -44,6 +52,11 @@ use twinworm_control::{
     Controller,
     fuzzy2::{self, Fixed2},
     run::Runner,
+};
+#[cfg(feature = "monitor")]
+use twinworm_control::{
+    monitor::{Breakaway, Harmonic, Model, Monitor, Profile},
+    supervisor::{Limits, Supervisor},
 };
 use twinworm_firmware::{
     console::Line,
@@ -197,7 +210,7 @@ struct State {
     board: MyBoard,
     controller: fuzzy2::FuzzyPd2<f32, Fixed2>,
     runner: Runner<f32>,
-    stimulus: stimulus::Script,
+    stimulus: Stimulus,
     tick: u32,
 }
 
@@ -234,6 +247,12 @@ static REPORT: Mutex<Cell<Report>> = Mutex::new(Cell::new(Report {
     kp_bits: 0,
 }));
 
+/// What moves the encoder counter: the script, or (with the monitor) the rigid body.
+#[cfg(not(feature = "monitor"))]
+type Stimulus = stimulus::Script;
+#[cfg(feature = "monitor")]
+type Stimulus = stimulus::Table;
+
 /// The encoder's motion: a scripted trajectory, not a model of the table. The counter
 /// approaches each move's target by 1/64 of the remaining distance per tick with ±1 count of
 /// jitter (a deterministic xorshift), so the controller sees large, small and never-quite-zero
@@ -247,12 +266,20 @@ mod stimulus {
     /// Ticks per move.
     pub const MOVE_TICKS: u32 = 1_000;
 
+    /// The target of tick `tick`.
+    pub fn target(tick: u32) -> i64 {
+        let i = (tick / MOVE_TICKS) as usize % TARGETS.len();
+        TARGETS.get(i).copied().unwrap_or(0)
+    }
+
     /// The trajectory's state.
+    #[cfg(not(feature = "monitor"))]
     pub struct Script {
         position: i64,
         rng: u32,
     }
 
+    #[cfg(not(feature = "monitor"))]
     impl Script {
         /// At rest at 0.
         pub const fn new() -> Self {
@@ -262,14 +289,9 @@ mod stimulus {
             }
         }
 
-        /// The target of tick `tick`.
-        pub fn target(tick: u32) -> i64 {
-            let i = (tick / MOVE_TICKS) as usize % TARGETS.len();
-            TARGETS.get(i).copied().unwrap_or(0)
-        }
-
-        /// Moves one tick towards `target`; returns the new position (counts).
-        pub fn step(&mut self, target: i64) -> i64 {
+        /// Moves one tick towards `target` (the torque is ignored); returns the new position
+        /// (counts).
+        pub fn step(&mut self, target: i64, _torque: f32) -> i64 {
             self.rng ^= self.rng << 13;
             self.rng ^= self.rng >> 17;
             self.rng ^= self.rng << 5;
@@ -277,6 +299,68 @@ mod stimulus {
             // `>> 6`, not `/ 64`: at opt-level "z" the division is a call to `__aeabi_ldivmod`.
             self.position += ((target - self.position) >> 6) + jitter;
             self.position
+        }
+    }
+
+    /// The monitored image's table: a rigid body `J·θ'' = T − T_f` under the commanded torque
+    /// `T`, with Coulomb friction `T_c` = 6 N·m (below the lowest breakaway bound the
+    /// monitor allows, 8.2 N·m) that also holds it at rest while `|T| ≤ T_c`. Integrated in
+    /// closed form over each period with the torque held, in counts:
+    /// `θ'' = (T − T_f)·T_s²/(J·q)` counts per period² (`T_s` = 1 ms, `J` = 1.62 kg·m²,
+    /// `q = 2π/200 000` rad). The monitor's model holds exactly (`κ` = 1, `|T_f| ≤ T_c`), so
+    /// a fault latched here is a false alarm and fails the run.
+    #[cfg(feature = "monitor")]
+    pub struct Table {
+        position: f32,
+        speed: f32,
+    }
+
+    #[cfg(feature = "monitor")]
+    impl Table {
+        /// Counts per period² per N·m: `T_s²/(J·q)`.
+        const PER_NM: f32 = 1e-6 / (1.62 * (core::f32::consts::TAU / 200_000.0));
+        /// `T_c`, N·m.
+        const COULOMB: f32 = 6.0;
+
+        /// At rest at 0.
+        pub const fn new() -> Self {
+            Self {
+                position: 0.0,
+                speed: 0.0,
+            }
+        }
+
+        /// One period under `torque` (N·m); returns the reading `⌊θ⌋` (counts).
+        pub fn step(&mut self, _target: i64, torque: f32) -> i64 {
+            let (mut left, mut position, mut speed) = (1.0f32, self.position, self.speed);
+            if speed != 0.0 {
+                let a = (torque - Self::COULOMB.copysign(speed)) * Self::PER_NM;
+                // Friction against the motion may stop the body within the period.
+                let stop = -speed / a;
+                if stop > 0.0 && stop < 1.0 {
+                    position += speed * stop + 0.5 * a * stop * stop;
+                    speed = 0.0;
+                    left = 1.0 - stop;
+                } else {
+                    position += speed + 0.5 * a;
+                    speed += a;
+                    left = 0.0;
+                }
+            }
+            if speed == 0.0 && left > 0.0 && torque.abs() > Self::COULOMB {
+                let a = (torque - Self::COULOMB.copysign(torque)) * Self::PER_NM;
+                position += 0.5 * a * left * left;
+                speed = a * left;
+            }
+            self.position = position;
+            self.speed = speed;
+            // `⌊θ⌋` without libm: truncate, then step down for a negative fraction.
+            let truncated = position as i64;
+            if (truncated as f32) > position {
+                truncated - 1
+            } else {
+                truncated
+            }
         }
     }
 }
@@ -300,7 +384,11 @@ fn main() -> ! {
     stack::paint();
 
     Line::new()
-        .str("twinworm controller: fuzzy-2 PD in f32, ")
+        .str(if cfg!(feature = "monitor") {
+            "twinworm controller: fuzzy-2 PD in f32 with the fault monitor, "
+        } else {
+            "twinworm controller: fuzzy-2 PD in f32, "
+        })
         .uint(u64::from(TICKS))
         .str(" ticks at 1 kHz from SysTick")
         .print();
@@ -360,11 +448,20 @@ fn init() {
         Encoder::new(Tim2Counter::init(&mmio::TIM2)),
         TorqueDac::new(Dac1::init(&mmio::DAC), conversion),
     );
+    #[cfg(not(feature = "monitor"))]
+    let runner = Runner::default();
+    #[cfg(feature = "monitor")]
+    let runner = {
+        let Ok(monitor) = Monitor::new(&monitor_model()) else {
+            fail("the monitor's model was refused");
+        };
+        Runner::new(Supervisor::with_monitor(Limits::default(), monitor))
+    };
     let state = State {
         board,
         controller,
-        runner: Runner::default(),
-        stimulus: stimulus::Script::new(),
+        runner,
+        stimulus: Stimulus::new(),
         tick: 0,
     };
     // The slot is a static, reached once (`singleton!` returns `None` on a second call).
@@ -390,7 +487,7 @@ fn SysTick() {
     if state.tick >= TICKS {
         return;
     }
-    let target = stimulus::Script::target(state.tick);
+    let target = stimulus::target(state.tick);
     if state.tick.is_multiple_of(stimulus::MOVE_TICKS) {
         state.controller.set_target(target);
     }
@@ -399,7 +496,7 @@ fn SysTick() {
     let tick = state.runner.tick(&mut state.board, &mut state.controller);
     let ticks = ticks::elapsed(start, SYST::get_current(), RELOAD);
 
-    let position = state.stimulus.step(target);
+    let position = state.stimulus.step(target, tick.output.torque);
     mmio::TIM2.cnt.write(position as u32);
     state.tick += 1;
     let done = state.tick;
@@ -413,6 +510,39 @@ fn SysTick() {
         r.kp_bits = state.controller.kp().to_bits();
         cell.set(r);
     });
+}
+
+/// The nominal table's bounds (`Model::default`) with its static-friction profile: both worms
+/// `9·[1 + 0.15 cos(θ − φ₁) + 0.10 cos(90θ − φ₉₀) + 0.03 cos(180θ − φ₁₈₀)]` N·m, preload
+/// 0.5 N·m, 10 % variation, 0.45 N·m profile error.
+#[cfg(feature = "monitor")]
+fn monitor_model() -> Model<f32> {
+    let worm = |phases: [f32; 3]| {
+        let term = |order, amplitude, phase| Harmonic {
+            order,
+            amplitude,
+            phase,
+        };
+        Profile {
+            mean: 9.0,
+            harmonics: [
+                term(1, 1.35, phases[0]),
+                term(90, 0.9, phases[1]),
+                term(180, 0.27, phases[2]),
+                Harmonic::unused(),
+            ],
+        }
+    };
+    Model {
+        breakaway_profile: Some(Breakaway {
+            worm_a: worm([0.5, 1.2, 2.6]),
+            worm_b: worm([3.64, 2.9, 0.4]),
+            preload: 0.5,
+            variation: 0.1,
+            profile_error: 0.45,
+        }),
+        ..Model::default()
+    }
 }
 
 /// Average instructions of the two SysTick reads around a tick (the interrupt off).
