@@ -5,10 +5,12 @@
 //! feature `monitor`) runs it every
 //! tick after its non-finite check; the default supervisor has it [`Monitor::off`], since its
 //! bounds belong to the table. It needs nothing but the readings and the commands; no
-//! allocation, no panic. Cost per tick: a few dozen integer operations; for each fast window
-//! (8 and 16 periods) that one command sign held through, its least command (8 or 16
-//! compares), its span (9 or 17 compares, only when the profile is needed) and about a dozen
-//! `f64` operations; every 16 ticks the slow window's eight blocks likewise. The friction
+//! allocation, no panic. Cost per tick: a few dozen integer operations and the jump check's
+//! dozen `F` operations; for each fast window (8 and 16 periods) that one command sign held
+//! through, its least command (8 or 16 compares), a dozen `F` operations that pass most
+//! windows, and only for the rest about a dozen `f64` operations and its span (9 or 17
+//! compares, only when the profile is needed); every 16 ticks the slow window's eight blocks
+//! in `f64`. The friction
 //! profile is evaluated only for a window whose readings could fail the check against the
 //! least bound any window can have (a frozen or reversed reading, or a healthy table moving
 //! barely faster than the friction where it stands allows; a clear acceleration skips it),
@@ -16,9 +18,11 @@
 //! fast window's span and sign stay the same (a frozen reading costs one evaluation per
 //! window). The state is 600 bytes in `f32` (readings, commands, blocks, both profiles).
 //! On a Cortex-M4F (`scripts/firmware`, the controller image built with the monitor, QEMU
-//! instruction counts) a whole `Runner::tick` with it takes 5,093 instructions on average and
-//! 8,400 at most, against 746 and 800 without; the image grows by 18.8 KB of flash, mostly the
-//! software `f64` arithmetic of the bounds (the FPU is single precision) and `cos`.
+//! instruction counts) a whole `Runner::tick` with it takes 1,645 instructions on average and
+//! 2,760 at most, against 699 and 800 with it off on the same trajectory; the image grows by
+//! 20 KB of flash, mostly the software `f64` arithmetic of the exact window test (the FPU is
+//! single precision) and `cos`. The jump check and a first, guarded test of each fast window
+//! run in `F`, so on the board the common path stays in the FPU.
 //!
 //! # Model and notation
 //!
@@ -60,7 +64,10 @@
 //!    acceleration could be anything up to `A = (T_max + T_s⁺)/J`, `A·T²/q = 3.80` counts
 //!    each way ([`Model::reach_counts`]), and only jumps of 12 counts would be sure. A reading
 //!    that freezes while the table moves `v` counts per period is a jump of `−v`: caught in its
-//!    tick from 5 counts per period (5,000 counts/s, 9°/s) on.
+//!    tick from 5 counts per period (5,000 counts/s, 9°/s) on. The bounds are computed in
+//!    `F` (single precision on the board) and widened by `64ε_F·S`, `S = T²/(Jq)·(T_max +
+//!    T_s⁺) + 2 + 4ε` bounding every term, eight times what the check's roundings can add
+//!    up to; then rounded outwards to whole counts, since the readings are whole.
 //! 2. **Too little motion, motion against the torque** (a frozen encoder, a reversed motor,
 //!    a seized mechanism). While the last `W` commands all had the same sign `σ` and
 //!    `σu ≥ u_min`, the net torque in direction `σ` was at least `J·a` with
@@ -467,11 +474,12 @@ impl<F: Real> Model<F> {
             }
         }
         let t = Thresholds::of(self);
-        let (low, high) = t.second_difference_range([F::nan(); 2]);
+        let (low, high) = t.jump_limits([F::nan(); 2]);
         if !(t.levels.iter().all(|l| !l.is_nan())
-            && low.is_finite()
-            && high.is_finite()
-            && t.slack.is_finite())
+            && low > i64::MIN
+            && high < i64::MAX
+            && t.slack.is_finite()
+            && t.floor.is_finite())
         {
             return Err(field_error("inertia", Problem::OutOfRange));
         }
@@ -497,8 +505,11 @@ impl<F: Real> Model<F> {
         } else {
             2.0 * t_max
         };
-        let width = t.per_torque() * (widest + 2.0 * self.breakaway.to_f64()) + 2.0 * t.slack;
-        F::of(width * (1.0 + 4.0 * ROUNDING_GUARD) + 4e-12)
+        let per_torque = t.per_torque().to_f64();
+        let guard = t.jump_guard(t.per_torque(), t.slack).to_f64();
+        let width = per_torque * (widest + 2.0 * self.breakaway.to_f64()) + 2.0 * t.slack.to_f64();
+        // The two guards, and as much again for this sum's own rounding.
+        F::of(width + 4.0 * guard)
     }
 
     /// The command levels `[L₀, L₁, L₂, L₃]` of the module docs with the global bound
@@ -571,8 +582,8 @@ struct Local<F> {
 struct Thresholds<F> {
     /// `[L₀, L₁, L₂, L₃]` with the global bound, N·m of command.
     levels: [F; 4],
-    /// `2 + 4(ε + ν)`, counts.
-    slack: f64,
+    /// `2 + 4(ε + ν)`, counts, rounded up to `F` (the checks widen by it).
+    slack: F,
     /// The model's `J`, `T_s⁺`, `κ⁻`, `κ⁺`, `δ`, `T_max`, `T`, `q`.
     inertia: F,
     breakaway: F,
@@ -583,7 +594,8 @@ struct Thresholds<F> {
     period: F,
     rad_per_count: F,
     /// No window's bound is below this, N·m: commands whose drive stays below need no check.
-    floor: f64,
+    /// Rounded down to `F`.
+    floor: F,
     local: Option<Local<F>>,
 }
 
@@ -591,7 +603,7 @@ impl<F: Real> Thresholds<F> {
     fn of(m: &Model<F>) -> Self {
         // The curvature checks and the widening in f64, from the model's exact values.
         let excursion = m.compliance_counts.to_f64() + m.noise_counts.to_f64();
-        let slack = 2.0 + 4.0 * excursion;
+        let slack = round_up(2.0 + 4.0 * excursion);
         let local = m.breakaway_profile.and_then(|profile| {
             // Positions a window can visit beyond its readings: 2(ε + ν) + A·T²/(8q).
             let period = m.period.to_f64();
@@ -631,55 +643,63 @@ impl<F: Real> Thresholds<F> {
             max_torque: m.max_torque,
             period: m.period,
             rad_per_count: m.rad_per_count,
-            floor,
+            floor: round_down(floor),
             local,
         };
         t.levels = t.levels_with(global);
         t
     }
 
-    /// `T²/(Jq)`: counts of second difference per N·m of net torque held over two periods.
-    fn per_torque(&self) -> f64 {
-        let t = self.period.to_f64();
-        t * t / (self.inertia.to_f64() * self.rad_per_count.to_f64())
+    /// `T²/(Jq)`: counts of second difference per N·m of net torque held over two periods, in
+    /// the monitor's float.
+    fn per_torque(&self) -> F {
+        self.period * self.period / (self.inertia * self.rad_per_count)
     }
 
     /// `[T⁻, T⁺]`: the torque into the table while the command `u` is applied, N·m:
     /// `[κ⁻u − δ, κ⁺u + δ]` for `u ≥ 0` (`[κ⁺u − δ, κ⁻u + δ]` for `u < 0`) within `±T_max`;
     /// `±T_max` for a command not known (NaN: before the first after a reset).
-    fn torque_range(&self, command: F) -> (f64, f64) {
-        let t_max = self.max_torque.to_f64();
-        let u = command.to_f64();
+    fn torque_range(&self, u: F) -> (F, F) {
+        let t_max = self.max_torque;
         if !u.is_finite() {
             return (-t_max, t_max);
         }
-        let (low_gain, high_gain) = if u >= 0.0 {
+        let (low_gain, high_gain) = if u >= F::zero() {
             (self.torque_gain_min, self.torque_gain_max)
         } else {
             (self.torque_gain_max, self.torque_gain_min)
         };
-        let delta = self.torque_resolution.to_f64();
-        // `max`/`min`, not `clamp`: `clamp` panics on a reversed range (here never, as
-        // `T_max > 0`, but the board's build must not keep the path).
+        let delta = self.torque_resolution;
         (
-            (low_gain.to_f64() * u - delta).max(-t_max).min(t_max),
-            (high_gain.to_f64() * u + delta).max(-t_max).min(t_max),
+            (low_gain * u - delta).within(-t_max, t_max),
+            (high_gain * u + delta).within(-t_max, t_max),
         )
     }
 
-    /// `(D⁻, D⁺)`: a healthy table's second difference `n_k − 2n_{k−1} + n_{k−2}` lies strictly
-    /// between them, given the commands `[u_{k−2}, u_{k−1}]` applied over the two periods
-    /// (module docs, check 1); widened by a rounding guard, so a reading at or beyond either is
-    /// implausible.
-    fn second_difference_range(&self, applied: [F; 2]) -> (f64, f64) {
+    /// `S = T²/(Jq)·(T_max + T_s⁺) + 2 + 4(ε + ν)` bounds every term of the jump check, and
+    /// the check's dozen operations in `F` err by less than `8ε_F·S` together (`ε_F` the
+    /// machine epsilon, each rounding at most `ε_F/2` of a term, the quotient `T²/(Jq)` three
+    /// of them); the guard is eight times that.
+    fn jump_guard(&self, per_torque: F, slack: F) -> F {
+        F::of(64.0) * F::epsilon() * (per_torque * (self.max_torque + self.breakaway) + slack)
+    }
+
+    /// `(⌊D⁻⌋, ⌈D⁺⌉)` for the commands `[u_{k−2}, u_{k−1}]` applied over the two periods
+    /// before the reading (module docs, check 1), each bound widened by the rounding guard: a
+    /// healthy table's second difference `n_k − 2n_{k−1} + n_{k−2}` lies strictly between
+    /// them, and one at or beyond either is implausible. Computed in `F` (on the board, in the
+    /// FPU's single precision), since the guard covers its rounding.
+    fn jump_limits(&self, applied: [F; 2]) -> (i64, i64) {
         let (first_low, first_high) = self.torque_range(applied[0]);
         let (second_low, second_high) = self.torque_range(applied[1]);
-        let friction = self.breakaway.to_f64();
-        let per_torque = self.per_torque();
-        let low = per_torque * (0.5 * (first_low + second_low) - friction) - self.slack;
-        let high = per_torque * (0.5 * (first_high + second_high) + friction) + self.slack;
-        let guard = ROUNDING_GUARD * (libm::fabs(low) + libm::fabs(high)) + 1e-12;
-        (low - guard, high + guard)
+        let (per_torque, slack, half) = (self.per_torque(), self.slack, F::of(0.5));
+        let guard = self.jump_guard(per_torque, slack);
+        let low = per_torque * (half * (first_low + second_low) - self.breakaway) - slack;
+        let high = per_torque * (half * (first_high + second_high) + self.breakaway) + slack;
+        (
+            saturating_i64((low - guard).floor(), i64::MIN),
+            saturating_i64((high + guard).ceil(), i64::MAX),
+        )
     }
 
     /// `W²T²/(4q)`: counts of curvature term per rad/s² over a window of `w` periods.
@@ -691,7 +711,7 @@ impl<F: Real> Thresholds<F> {
     /// The curvatures `a₀..a₃` (rad/s²): a frozen reading fails the 128-period window at
     /// `a₀`, the 16-period one at `a₁`, the 8-period one at `a₂ = 4a₁`; `a₃ = 16a₁`.
     fn curvatures(&self) -> [f64; 4] {
-        let slack = self.slack;
+        let slack = self.slack.to_f64();
         let a1 = slack / self.per_curvature(16);
         [slack / self.per_curvature(128), a1, 4.0 * a1, 16.0 * a1]
     }
@@ -728,7 +748,38 @@ impl<F: Real> Thresholds<F> {
             return None;
         }
         let g = excess / self.inertia.to_f64() * self.per_curvature(w);
-        Some(g * (1.0 - ROUNDING_GUARD) - self.slack)
+        Some(g * (1.0 - ROUNDING_GUARD) - self.slack.to_f64())
+    }
+
+    /// Whether a fast window of `w` periods, least command `least` and curvature term `d`
+    /// counts passes against the least bound any window can have, decided in `F` (on the
+    /// board, the FPU's single precision) with a guard over its rounding: `true` only where
+    /// [`alarm_bound`](Self::alarm_bound) in `f64` would pass it too (no curvature
+    /// guaranteed, or `d` above the bound); `false` leaves the decision to it. Most ticks of
+    /// a healthy move end here.
+    fn surely_plausible(&self, w: usize, least: F, d: i64) -> bool {
+        let floor = self.floor;
+        let drive =
+            (self.torque_gain_min * least).at_most(self.max_torque) - self.torque_resolution;
+        let excess = drive - floor;
+        // Each operation errs by at most ε/2 of its magnitude; eight times the sum of them.
+        let epsilon = F::of(64.0) * F::epsilon();
+        let excess_guard = epsilon * (drive.abs() + floor + self.torque_resolution);
+        if !(excess.is_finite() && excess_guard.is_finite()) {
+            return false;
+        }
+        if excess + excess_guard <= F::zero() {
+            return true;
+        }
+        if excess - excess_guard <= F::zero() {
+            return false;
+        }
+        // `G ≤ (excess + guard)·T²/(Jq)·W²/4`, and the bound is `G(1 − γ) − (2 + 4ε) ≤ G − slack`.
+        let quarter_square = F::of((w * w) as f64 / 4.0);
+        let most = (excess + excess_guard) * self.per_torque() * quarter_square;
+        let slack = self.slack;
+        let d = F::of_counts(d);
+        d > most - slack + epsilon * (most.abs() + slack + d.abs())
     }
 
     /// `T_s⁺(window)` for readings in `[lowest, highest]` under torque of sign `sign`, N·m.
@@ -806,6 +857,39 @@ impl<F: Real> Default for Monitor<F> {
     /// The monitor of the nominal rigid table ([`Model::default`]).
     fn default() -> Self {
         Self::build(&Model::default())
+    }
+}
+
+/// `x` in `F`, rounded up (exactly `x` when `F` holds it).
+fn round_up<F: Real>(x: f64) -> F {
+    let y = F::of(x);
+    if y.to_f64() < x {
+        y + y.abs() * F::epsilon()
+    } else {
+        y
+    }
+}
+
+/// `x` in `F`, rounded down (exactly `x` when `F` holds it).
+fn round_down<F: Real>(x: f64) -> F {
+    let y = F::of(x);
+    if y.to_f64() > x {
+        y - y.abs() * F::epsilon()
+    } else {
+        y
+    }
+}
+
+/// The whole number `x` as `i64`, saturating at `±2⁶³`; NaN gives `nan` (the bound that never alarms).
+fn saturating_i64<F: Real>(x: F, nan: i64) -> i64 {
+    if x.is_nan() {
+        nan
+    } else if x >= F::of(9.223_372_036_854_776e18) {
+        i64::MAX
+    } else if x <= F::of(-9.223_372_036_854_776e18) {
+        i64::MIN
+    } else {
+        x.to_i64().unwrap_or(nan)
     }
 }
 
@@ -929,11 +1013,10 @@ impl<F: Real> Monitor<F> {
             let d2 = counts
                 .saturating_sub(self.last[0])
                 .saturating_sub(self.last[0].saturating_sub(self.last[1]));
-            let (low, high) = self.thresholds.second_difference_range([
+            let (low, high) = self.thresholds.jump_limits([
                 self.before_previous_command,
                 self.previous_command.unwrap_or(F::nan()),
             ]);
-            let d2 = d2 as f64;
             if d2 <= low || d2 >= high {
                 // Three equal readings under a torque that forces motion: no motion at all.
                 let still = counts == self.last[0] && self.last[0] == self.last[1];
@@ -1001,18 +1084,23 @@ impl<F: Real> Monitor<F> {
         };
         // Each fast window that one sign held through: the curvature test against the least
         // bound any window can have first, and the window's own bound only if that fails.
-        let floor = self.thresholds.floor;
+        let floor = self.thresholds.floor.to_f64();
         for (slot, &w) in FAST.iter().enumerate() {
             if usize::from(self.readings) <= w || usize::from(self.run) < w {
                 continue;
             }
-            let drive = self.thresholds.drive(self.least_command(w));
+            let least = self.least_command(w);
+            let (newest, middle, oldest) =
+                (self.fast_back(0), self.fast_back(w / 2), self.fast_back(w));
+            let curved = curvature(newest, middle, oldest);
+            if self.thresholds.surely_plausible(w, least, curved) {
+                continue;
+            }
+            let drive = self.thresholds.drive(least);
             let Some(possible) = self.thresholds.alarm_bound(w, drive, floor) else {
                 continue;
             };
-            let (newest, middle, oldest) =
-                (self.fast_back(0), self.fast_back(w / 2), self.fast_back(w));
-            let d = curvature(newest, middle, oldest) as f64;
+            let d = curved as f64;
             if d > possible {
                 continue;
             }
@@ -1073,7 +1161,7 @@ impl<F: Real> Monitor<F> {
         let window = usize::from(SLOW_WINDOW);
         if d > self
             .thresholds
-            .alarm_bound(window, drive, self.thresholds.floor)?
+            .alarm_bound(window, drive, self.thresholds.floor.to_f64())?
         {
             return None;
         }
@@ -1107,20 +1195,23 @@ mod tests {
         // The jump check: without known commands, ±(A·T²/q + 2); with `u` held, the range
         // of `(κu ± δ ∓ T_s⁺)·T²/(Jq) ± 2`.
         let c = t * t / (j * q);
-        let (low, high) = th.second_difference_range([f64::NAN; 2]);
-        assert!((high - (reach + 2.0)).abs() < 1e-9 && (low + reach + 2.0).abs() < 1e-9);
-        for u in [100.0, -37.5] {
-            let (low, high) = th.second_difference_range([u, u]);
+        // The alarm thresholds are those bounds rounded outwards to whole counts.
+        assert_eq!(th.jump_limits([f64::NAN; 2]), (-6, 6));
+        assert!((reach + 2.0 - 5.7966).abs() < 1e-4);
+        for u in [100.0, -37.5, 180.0] {
+            let (low, high) = th.jump_limits([u, u]);
             let (small, large) = if u > 0.0 { (0.95, 1.05) } else { (1.05, 0.95) };
-            assert!(
-                (high - (c * (large * u + delta + ts) + 2.0)).abs() < 1e-9,
-                "{u}"
-            );
-            assert!(
-                (low - (c * (small * u - delta - ts) - 2.0)).abs() < 1e-9,
+            let upper = c * ((large * u + delta).min(180.0) + ts) + 2.0;
+            let lower = c * (small * u - delta - ts) - 2.0;
+            assert_eq!(
+                (low, high),
+                (lower.floor() as i64, upper.ceil() as i64),
                 "{u}"
             );
         }
+        // At full torque a frozen reading (0) is beyond the lower bound: 0.95·180 − 0.1 −
+        // 13.22 N·m leaves 3.10 − 2 = 1.10 counts.
+        assert_eq!(th.jump_limits([180.0, 180.0]).0, 1);
         // The widest range: `κ⁺u + δ` reaches `T_max` at `u = (T_max − δ)/κ⁺`.
         let widest = 180.0 - (0.95 * (180.0 - delta) / 1.05 - delta);
         let least = c * (widest + 2.0 * ts) + 4.0;
@@ -1578,6 +1669,8 @@ mod tests {
         ) {
             let m = Model::<f64>::default();
             let mut monitor = Monitor::new(&m).unwrap();
+            // The board's monitor in `f32` sees the same readings and commands.
+            let mut board = Monitor::<f32>::default();
             let (t, j, q) = (m.period, m.inertia, m.rad_per_count);
             let mut rng = seed | 1;
             let mut uniform = move || {
@@ -1597,14 +1690,17 @@ mod tests {
                     + if k >= at { size } else { 0 };
                 // This tick's command anywhere in ±T_max (and beyond), sometimes held.
                 if uniform() < 0.7 {
-                    command = (2.0 * uniform() - 1.0) * 190.0;
+                    command = f64::from(((2.0 * uniform() - 1.0) * 190.0) as f32);
                 }
                 let found = monitor.check(reading, command);
+                let found_on_board = board.check(reading, command as f32);
                 if k == at {
                     prop_assert_eq!(found, Some(Implausibility::Jump), "size {}", size);
+                    prop_assert_eq!(found_on_board, Some(Implausibility::Jump), "f32, size {}", size);
                     break;
                 }
                 prop_assert_eq!(found, None, "healthy tick {}", k);
+                prop_assert_eq!(found_on_board, None, "f32, healthy tick {}", k);
                 let gain = 0.95 + 0.1 * uniform();
                 let torque = (gain * command + (2.0 * uniform() - 1.0) * m.torque_resolution)
                     .clamp(-m.max_torque, m.max_torque);
