@@ -197,11 +197,16 @@ fn the_cli_identifies_replays_and_reproduces_with_the_model() {
 }
 
 /// `identify --plant compliant` fits the drive through the motor encoder and writes it as the
-/// model file's `[drive]`; `reproduce --model` designs the compliant chain from it, and the
-/// model's drive is what the compliant design uses (its bound is the true drive's within 5 %).
+/// model file's `[drive]`; its MCAP log replays to the same file; `reproduce --model` designs
+/// the compliant chain from it, and the model's drive is what the compliant design uses (its
+/// bound is the true drive's within 5 %).
 #[test]
 fn the_cli_identifies_the_compliant_drive_and_designs_from_it() {
-    let model = temp("drive.toml");
+    let (model, replayed, log) = (
+        temp("drive.toml"),
+        temp("drive-replayed.toml"),
+        temp("drive.mcap"),
+    );
     let s = |p: &PathBuf| p.to_str().unwrap().to_string();
     let (ok, out, err) = cli(&[
         "identify",
@@ -211,12 +216,26 @@ fn the_cli_identifies_the_compliant_drive_and_designs_from_it() {
         "0.5",
         "--out",
         &s(&model),
+        "--mcap",
+        &s(&log),
     ]);
     assert!(ok, "{err}");
     assert!(
         out.contains("shaft k1") && out.contains("dead band 2b"),
         "{out}"
     );
+    // The log holds the drive's run with the motor readings: the same file, `[drive]` too.
+    let (ok, replay_out, err) = cli(&["identify", "--from-mcap", &s(&log), "--out", &s(&replayed)]);
+    assert!(ok, "{err}");
+    assert!(err.contains("with the motor encoder"), "{err}");
+    assert_eq!(replay_out, out);
+    assert_eq!(
+        std::fs::read_to_string(&model).unwrap(),
+        std::fs::read_to_string(&replayed).unwrap()
+    );
+    for p in [&replayed, &log] {
+        std::fs::remove_file(p).unwrap();
+    }
     let m = twinworm::lab::model::Model::load(&model).unwrap();
     let drive = m.drive.expect("a [drive] section");
     let truth = twinworm::plant::compliant::Params::DEFAULT;

@@ -50,9 +50,9 @@ pub fn run(args: Args) -> super::Result {
         Some(path) => {
             let bytes = twinworm::mcap::read::read_log_file(&path)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
-            let (config, trace, truncated) = identify::log::read_trace_reporting(&bytes)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
-            if let Some(why) = truncated {
+            let logged =
+                identify::log::read_run(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+            if let Some(why) = &logged.truncated {
                 eprintln!(
                     "warning: {}: the log is incomplete ({why}); identifying from the periods \
                      before it",
@@ -61,11 +61,17 @@ pub fn run(args: Args) -> super::Result {
             }
             eprintln!(
                 "analysing {} periods ({} segments) from {}",
-                trace.counts.len(),
-                trace.segments.len(),
+                logged.trace.counts.len(),
+                logged.trace.segments.len(),
                 path.display()
             );
-            identify::analyze(&trace, &config)?
+            if let Some(drive) = &logged.drive {
+                eprintln!(
+                    "and the drive identification's {} periods with the motor encoder",
+                    drive.counts.len()
+                );
+            }
+            identify::analyze_run(&logged)?
         }
         None => {
             let mut plant = truth;
@@ -87,7 +93,7 @@ pub fn run(args: Args) -> super::Result {
 }
 
 /// Runs the identification on the simulated `plant` (the compliant drive `drive` when given:
-/// then also the drive's, with its motor encoder, not logged), logging it to `mcap` if given.
+/// then also the drive's, with its motor encoder), logging it to `mcap` if given.
 pub fn identify_sim(
     plant: &Params,
     drive: Option<&compliant::Params>,

@@ -204,8 +204,8 @@ pub fn identify_mcap_py(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyD
     let bytes = mcap::read::read_log_file(&path).map_err(|e| Error::Read(path.clone(), e))?;
     let (id, truncated) = py
         .detach(|| {
-            let (config, trace, truncated) = identify::log::read_trace_reporting(&bytes)?;
-            identify::analyze(&trace, &config).map(|id| (id, truncated))
+            let logged = identify::log::read_run(&bytes)?;
+            identify::analyze_run(&logged).map(|id| (id, logged.truncated))
         })
         .map_err(Error::from)?;
     if let Some(why) = truncated {

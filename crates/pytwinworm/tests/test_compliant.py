@@ -232,11 +232,14 @@ def test_identify_and_model_keep_the_drive():
     assert back.inertia == pytest.approx(p.inertia, rel=0.1)
 
 
-def test_identify_with_the_motor_encoder_finds_the_drive():
+def test_identify_with_the_motor_encoder_finds_the_drive(tmp_path):
     # The default drive has a motor encoder: the identification fits the drive (inertia
     # split, stiffnesses, dead band) and the model file carries it.
     p = tw.Plant(compliant=True, encoder_noise=0.5)
-    ident = tw.identify(p, seed=3)
+    log = tmp_path / "drive.mcap"
+    ident = tw.identify(p, seed=3, mcap=log)
+    # The log replays the whole identification, the drive included.
+    assert tw.identify_mcap(log).model.to_toml() == ident.model.to_toml()
     drive = ident.model.to_dict()["drive"]
     wheel = p.inertia - p.rotor_inertia - p.worm_inertia
     found_wheel = ident.model.to_dict()["inertia"] - drive["rotor_inertia"] - drive["worm_inertia"]

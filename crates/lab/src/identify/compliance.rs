@@ -67,7 +67,7 @@
 
 use super::{
     Config, IdentifyError, positive,
-    trace::{Bench, SegmentKind, Trace},
+    trace::{Bench, SegmentKind, Trace, TraceLog},
 };
 use core::f64::consts::{PI, TAU};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -826,12 +826,17 @@ pub fn identify_drive<H: Hardware<f64> + ?Sized>(
     config: &Config,
     drive: &DriveConfig,
     inertia: f64,
+    log: Option<&mut dyn TraceLog>,
 ) -> Result<DriveEstimate, IdentifyError> {
     config.validate()?;
     drive.validate()?;
-    let mut bench = Bench::new(hw, config, None);
+    let mut log = log;
+    if let Some(l) = log.as_deref_mut() {
+        l.begin_drive().map_err(IdentifyError::Log)?;
+    }
     let flat = vec![drive.amplitude; lines(drive.multisine_len, config.period).len()];
     let Some(_) = config.motor_rad_per_count else {
+        let mut bench = Bench::new(hw, config, log);
         let run = multisine_sweep(
             &mut bench,
             drive,
@@ -844,7 +849,9 @@ pub fn identify_drive<H: Hardware<f64> + ?Sized>(
         run?;
         return analyze_drive(&trace?, inertia, drive);
     };
-    // The pilot: the flat multisine, short, to place the first mode.
+    // The pilot: the flat multisine, short, to place the first mode (not logged: it only
+    // chooses the measured run's amplitudes, which that run's record holds).
+    let mut bench = Bench::new(hw, config, None);
     let run = multisine_sweep(
         &mut bench,
         drive,
@@ -861,7 +868,7 @@ pub fn identify_drive<H: Hardware<f64> + ?Sized>(
     }
     // The shaped run, with the dead-band legs.
     let amplitudes = shaped_amplitudes(drive, config.period, first_mode);
-    let mut bench = Bench::new(hw, config, None);
+    let mut bench = Bench::new(hw, config, log);
     let run = multisine_sweep(
         &mut bench,
         drive,
@@ -904,7 +911,7 @@ pub fn identify_drive_on_sim_with(
         run?;
         super::analysis::inertia(&trace?, config)?.value
     };
-    identify_drive(&mut sim, config, drive, inertia)
+    identify_drive(&mut sim, config, drive, inertia, None)
 }
 
 #[cfg(test)]

@@ -391,7 +391,8 @@ pub struct Identification {
 
 /// Runs the three experiments on `hw` and identifies the model; `log` receives every period.
 /// With a motor encoder ([`Config::motor_rad_per_count`]) the drive identification of
-/// [`compliance`] follows (not logged) and the model gets its `drive` section.
+/// [`compliance`] follows (its measured run logged too) and the model gets its `drive`
+/// section.
 ///
 /// The table must be free to turn (several revolutions each way). It is left at rest with
 /// zero torque, also after an error.
@@ -405,7 +406,13 @@ pub fn run<H: Hardware<f64> + ?Sized>(
     log: Option<&mut dyn TraceLog>,
 ) -> Result<Identification, IdentifyError> {
     config.validate()?;
-    let mut bench = trace::Bench::new(hw, config, log);
+    let mut log = log;
+    // A reborrow for the experiments; the drive identification gets the log after them.
+    let mut bench = trace::Bench::new(
+        hw,
+        config,
+        log.as_deref_mut().map(|l| l as &mut dyn TraceLog),
+    );
     let result = (|| {
         experiments::inertia_pulses(&mut bench, config)?;
         let inertia = analysis::inertia(&bench.trace, config)?;
@@ -425,20 +432,42 @@ pub fn run<H: Hardware<f64> + ?Sized>(
     let trace = bench.finish()?;
     let mut id = analyze(&trace, config)?;
     if config.motor_rad_per_count.is_some() {
-        let e = compliance::identify_drive(hw, config, &config.drive, id.model.inertia)?;
-        let dead_band = e
-            .dead_band
-            .ok_or(IdentifyError::Fit("the dead band was not measured"))?;
-        id.model.drive = Some(crate::model::DriveModel {
-            rotor_inertia: e.rotor_inertia,
-            worm_inertia: e.worm_inertia,
-            shaft_stiffness: e.shaft_stiffness,
-            mesh_stiffness: e.mesh_stiffness,
-            damping_ratio: e.damping_ratio,
-            dead_band,
-        });
-        id.model.validate().map_err(IdentifyError::Model)?;
-        id.drive = Some(e);
+        let e = compliance::identify_drive(hw, config, &config.drive, id.model.inertia, log)?;
+        with_drive(&mut id, e)?;
+    }
+    Ok(id)
+}
+
+/// Puts the drive estimate `e` into the identification and its model's `drive` section.
+fn with_drive(id: &mut Identification, e: compliance::DriveEstimate) -> Result<(), IdentifyError> {
+    let dead_band = e
+        .dead_band
+        .ok_or(IdentifyError::Fit("the dead band was not measured"))?;
+    id.model.drive = Some(crate::model::DriveModel {
+        rotor_inertia: e.rotor_inertia,
+        worm_inertia: e.worm_inertia,
+        shaft_stiffness: e.shaft_stiffness,
+        mesh_stiffness: e.mesh_stiffness,
+        damping_ratio: e.damping_ratio,
+        dead_band,
+    });
+    id.model.validate().map_err(IdentifyError::Model)?;
+    id.drive = Some(e);
+    Ok(())
+}
+
+/// The analysis of a logged run ([`log::read_run`]): [`analyze`] of its experiments and,
+/// when the log holds the drive identification's run, the drive's
+/// ([`compliance::analyze_drive`]). The records are those the live run analysed, so the
+/// result is the same.
+///
+/// # Errors
+/// As [`analyze`] and [`compliance::analyze_drive`].
+pub fn analyze_run(run: &log::LoggedRun) -> Result<Identification, IdentifyError> {
+    let mut id = analyze(&run.trace, &run.config)?;
+    if let Some(drive) = &run.drive {
+        let e = compliance::analyze_drive(drive, id.model.inertia, &run.config.drive)?;
+        with_drive(&mut id, e)?;
     }
     Ok(id)
 }

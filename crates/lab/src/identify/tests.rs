@@ -147,6 +147,31 @@ fn a_log_replays_to_the_same_model() {
 }
 
 #[test]
+fn a_logged_compliant_run_replays_to_the_same_drive() {
+    // The whole identification on the compliant drive with its motor encoder, logged: the
+    // log holds the drive's measured run with the motor readings, and replays to the same
+    // model, drive section included, bit for bit.
+    let mut params = twinworm_plant::compliant::Params::default();
+    params.rigid.encoder.noise = 0.5;
+    let config = Config::for_compliant(&params);
+    let log = Log::with_options(Cursor::new(Vec::new()), &Options::default()).unwrap();
+    let mut trace_log = log::McapTraceLog::new(log, &config, Some(&params.rigid)).unwrap();
+    let live = run_on_compliant_sim(&params, 3, &config, Some(&mut trace_log)).unwrap();
+    assert!(live.model.drive.is_some());
+    let bytes = trace_log.finish().unwrap().into_inner();
+    let logged = log::read_run(&bytes).unwrap();
+    assert_eq!(logged.truncated, None);
+    let drive = logged.drive.as_ref().expect("the drive run is in the log");
+    assert_eq!(drive.motor_counts.len(), drive.counts.len());
+    assert!(drive.motor_rad_per_count.is_some());
+    assert_eq!(analyze_run(&logged).unwrap(), live);
+    // Without the drive topics the same log gives the rigid part alone.
+    let rigid = analyze(&logged.trace, &logged.config).unwrap();
+    assert_eq!(rigid.model.drive, None);
+    assert_eq!(rigid.model.inertia, live.model.inertia);
+}
+
+#[test]
 fn a_run_log_is_not_an_identification_log() {
     use crate::log::RunConfig;
     use twinworm_mcap::McapSink;

@@ -70,7 +70,7 @@ pub struct Trace {
     /// Encoder reading of each period, counts.
     pub counts: Vec<i64>,
     /// The motor encoder's reading of each period, in its counts, when the hardware has one
-    /// ([`Hardware::read_motor_counts`]); empty otherwise. Not carried by the MCAP log.
+    /// ([`Hardware::read_motor_counts`]); empty otherwise.
     pub motor_counts: Vec<i64>,
     /// Torque commanded in each period, N·m.
     pub torque: Vec<f64>,
@@ -154,14 +154,19 @@ fn span<'a, T>(all: &'a [T], seg: &Segment, extra: u64) -> &'a [T] {
 
 /// Receives the run as it happens (an MCAP log, see [`super::log`]).
 pub trait TraceLog {
-    /// Period `index` of segment `segment`: the reading and the command.
+    /// Period `index` of segment `segment`: the wheel reading, the motor encoder's (when the
+    /// hardware has one) and the command.
     fn tick(
         &mut self,
         index: u64,
         segment: u32,
         counts: i64,
+        motor_counts: Option<i64>,
         torque: f64,
     ) -> Result<(), TelemetryError>;
+    /// The drive identification's measured run starts ([`super::compliance`]): its periods
+    /// and segments, numbered from 0 again, are a record of their own from here on.
+    fn begin_drive(&mut self) -> Result<(), TelemetryError>;
     /// A segment has ended.
     fn segment(&mut self, segment: &Segment) -> Result<(), TelemetryError>;
     /// An experiment has ended (a good moment to make the log durable).
@@ -284,7 +289,7 @@ impl<'a, 'l, H: Hardware<f64> + ?Sized> Bench<'a, 'l, H> {
         self.trace.torque.push(u);
         if let Some(log) = self.log.as_mut() {
             let segment = self.trace.segments.len() as u32;
-            log.tick(index, segment, counts, u)
+            log.tick(index, segment, counts, motor, u)
                 .map_err(IdentifyError::Log)?;
         }
         Ok(())

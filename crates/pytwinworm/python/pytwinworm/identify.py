@@ -149,9 +149,11 @@ def identify(plant: Optional["_native.Plant"] = None, seed: int = 1, *,
     nested as its JSON: e.g. ``{"sweep": {"velocity": 0.2}, "pulse": {"positions": 2}}``.
     ``mcap`` logs every period of the experiments (and the model) to that file. The GIL is
     released; on the default plant it takes a few seconds. On ``Plant(compliant=True)`` the
-    same experiments run on the compliant drive (``identify::run_on_compliant_sim``), which
-    they see only through the wheel's encoder, as on a real table; the model is the rigid
-    one (its ``to_plant(plant)`` keeps the plant's drive).
+    same experiments run on the compliant drive (``identify::run_on_compliant_sim``); with
+    its motor encoder (``motor_counts_per_rev > 0``, the default) the drive is identified
+    too, and ``model.to_dict()["drive"]`` holds it (``to_plant(base)`` applies it). Without
+    one the model is the rigid one, and ``to_plant(plant)`` keeps the plant's drive. The log
+    holds the drive's run as well, so ``identify_mcap`` replays all of it.
 
     Raises:
         ValueError: an unknown or invalid ``config`` field (named).
@@ -166,5 +168,6 @@ def identify(plant: Optional["_native.Plant"] = None, seed: int = 1, *,
 
 def identify_mcap(path: PathLike) -> Identification:
     """Replays the analysis of an identification logged with ``identify(..., mcap=path)``
-    (or the CLI's ``identify --mcap``): the same model from the log alone."""
+    (or the CLI's ``identify --mcap``): the same model from the log alone, the compliant
+    drive's ``[drive]`` included when the run identified it."""
     return _result(_native.identify_mcap(os.fspath(path)))
