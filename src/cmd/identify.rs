@@ -29,16 +29,7 @@ pub struct Args {
     /// The simulated plant: the rigid wheel, or the compliant drive (whose motor encoder
     /// lets the identification fit the drive too: the model file gets a `[drive]` section).
     #[arg(long, value_enum, default_value = "rigid")]
-    plant: PlantKind,
-}
-
-/// Which simulated plant `identify` runs on.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PlantKind {
-    /// The rigid wheel.
-    Rigid,
-    /// The compliant drive with its default parameters.
-    Compliant,
+    plant: super::PlantKind,
 }
 
 /// Runs `identify`.
@@ -76,7 +67,7 @@ pub fn run(args: Args) -> super::Result {
         None => {
             let mut plant = truth;
             plant.encoder.noise = args.noise;
-            let drive = (args.plant == PlantKind::Compliant).then_some(compliant::Params {
+            let drive = (args.plant == super::PlantKind::Compliant).then_some(compliant::Params {
                 rigid: plant,
                 ..compliant::Params::DEFAULT
             });

@@ -42,3 +42,12 @@ pub fn progress_bar(len: u64, label: &str, quiet: bool) -> indicatif::ProgressBa
     }
     bar
 }
+
+/// Which simulated plant a command runs on.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlantKind {
+    /// The rigid wheel.
+    Rigid,
+    /// The compliant drive with its default parameters.
+    Compliant,
+}

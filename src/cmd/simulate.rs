@@ -2,9 +2,11 @@
 
 use std::path::PathBuf;
 use twinworm::{
-    control::{sim::PositionClass, telemetry::Discard},
+    control::{hw::fault::Fault, sim::PositionClass, telemetry::Discard},
     lab::{
-        experiment::{self, ControllerKind, Controllers, FrictionModel, MoveSpec, Protocol},
+        experiment::{
+            self, ControllerKind, Controllers, FrictionModel, MoveSpec, PlantModel, Protocol, fault,
+        },
         log::RunConfig,
     },
     mcap::{McapSink, MoveLabel},
@@ -39,6 +41,18 @@ pub struct Args {
     /// Also write the move (every tick, its summary, the configuration) to this MCAP log.
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
+    /// The simulated table: the rigid wheel, or the compliant drive (with its motor encoder,
+    /// which the supervisor cross-checks the wheel encoder against).
+    #[arg(long, value_enum, default_value = "rigid")]
+    plant: super::PlantKind,
+    /// Inject a fault into the move, to see what the supervisor makes of it: stuck-encoder,
+    /// reversed-motor, encoder-jump=COUNTS, read-error, write-error, nan-command or
+    /// friction-jump=FACTOR.
+    #[arg(long, value_name = "FAULT", value_parser = fault::parse)]
+    fault: Option<Fault>,
+    /// When the fault strikes, s from the move's start (within the window).
+    #[arg(long, value_name = "S", default_value_t = 0.1, requires = "fault")]
+    fault_at: f64,
 }
 
 /// Runs `simulate`.
@@ -52,15 +66,32 @@ pub fn run(args: Args) -> super::Result {
         friction,
         pdf_pole,
         mcap,
+        plant,
+        fault,
+        fault_at,
     } = args;
     let protocol = Protocol {
         step: step_deg.to_radians(),
         window,
         seed,
         friction,
+        plant: match plant {
+            super::PlantKind::Rigid => PlantModel::Rigid,
+            super::PlantKind::Compliant => PlantModel::COMPLIANT,
+        },
         ..Protocol::default()
     };
     protocol.validate()?;
+    let params = Params::default();
+    let ticks = protocol.ticks(params.period)?;
+    let injected = match fault {
+        Some(f) => Some((
+            f,
+            fault::period_of(fault_at, params.period, ticks)
+                .map_err(|e| format!("--fault-at: {e}"))?,
+        )),
+        None => None,
+    };
     twinworm::lab::limits::ANGLE
         .check(target_deg.to_radians())
         .map_err(|e| format!("--target-deg: {e}"))?;
@@ -73,14 +104,14 @@ pub fn run(args: Args) -> super::Result {
         target: target_deg.to_radians(),
         seed,
     };
-    let params = Params::default();
     let r = match &mcap {
-        None => experiment::run_move(
+        None => experiment::run_faulty_move(
             &params,
             &controllers,
             controller,
             &protocol,
             &spec,
+            injected,
             &mut Discard,
         )?,
         Some(path) => {
@@ -97,12 +128,13 @@ pub fn run(args: Args) -> super::Result {
                 seed: Some(seed),
                 ..MoveLabel::new(controller.name())
             });
-            let r = experiment::run_move(
+            let r = experiment::run_faulty_move(
                 &params,
                 &controllers,
                 controller,
                 &protocol,
                 &spec,
+                injected,
                 &mut sink,
             )?;
             sink.end_move(&r)
@@ -137,9 +169,20 @@ pub fn run(args: Args) -> super::Result {
         r.final_kp,
         r.final_kp / controllers.pd.kp0()
     );
-    match r.fault {
-        Some((tick, cause)) => println!("fault           {cause} at tick {tick}"),
-        None => println!("fault           none"),
+    if let Some((f, at)) = injected {
+        println!(
+            "injected        {} at {:.3} s (tick {at})",
+            f.name(),
+            f64::from(at) * params.period
+        );
+    }
+    match (r.fault, injected) {
+        (Some((tick, cause)), Some((_, at))) if tick >= at => println!(
+            "fault           {cause} at tick {tick}, {} ticks after the injection",
+            tick - at
+        ),
+        (Some((tick, cause)), _) => println!("fault           {cause} at tick {tick}"),
+        (None, _) => println!("fault           none"),
     }
     Ok(())
 }

@@ -110,3 +110,33 @@ fn inspect_of_a_missing_or_foreign_file_is_an_error_naming_it() {
     let out = cli(&["identify", "--from-mcap", "/dev/zero", "--out", "/dev/null"]);
     assert_refused(&out, &["/dev/zero", "not an MCAP file"]);
 }
+
+#[test]
+fn injected_faults_are_named_and_timed_or_refused() {
+    assert_usage_error(
+        &["simulate", "--fault", "frozen"],
+        &["--fault", "unknown fault `frozen`", "stuck-encoder"],
+    );
+    assert_usage_error(
+        &["simulate", "--fault", "encoder-jump=0"],
+        &["--fault", "out of range"],
+    );
+    assert_usage_error(&["simulate", "--fault-at", "0.3"], &["--fault"]);
+    let out = cli(&["simulate", "--fault", "stuck-encoder", "--fault-at", "9"]);
+    assert_refused(&out, &["--fault-at", "`fault_at`", "0 to 1.5 s"]);
+    // A jump of 20 counts is beyond what any torque does in a period: caught in its tick.
+    let out = cli(&[
+        "simulate",
+        "--fault",
+        "encoder-jump=20",
+        "--fault-at",
+        "0.1",
+    ]);
+    assert!(out.status.success(), "{}", super::stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("injected        encoder-jump at 0.100 s (tick 100)")
+            && text.contains("encoder jump at tick 100, 0 ticks after the injection"),
+        "{text}"
+    );
+}

@@ -189,7 +189,9 @@ use core::f64::consts::{PI, TAU};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Implausibility {
     /// The reading changed by an amount the commanded torque cannot produce in one period
-    /// (a skipped or corrupted count; a reading that stopped dead while the table moved).
+    /// (a skipped or corrupted count; a reading that stopped dead while the table moved; a
+    /// reversed motor under a large command, which accelerates the table the wrong way by
+    /// more than any friction allows).
     Jump,
     /// The torque exceeds breakaway, yet the encoder shows less motion than it must cause
     /// (a frozen encoder, a seized mechanism). Three equal readings under a torque that

@@ -136,6 +136,30 @@ impl Move {
         self.drive_supervised(&mut sim, supervisor, controller, sink)
     }
 
+    /// [`Move::run_plant_supervised`] with `fault` injected from period `at_period` on
+    /// ([`FaultInjector`]): what the loop and its supervisor make of a failing table.
+    ///
+    /// [`FaultInjector`]: crate::hw::fault::FaultInjector
+    pub fn run_plant_faulty<P, F, C, S>(
+        &self,
+        plant: P,
+        supervisor: Supervisor<F>,
+        (fault, at_period): (crate::hw::fault::Fault, u32),
+        controller: &mut C,
+        sink: &mut S,
+    ) -> MoveResult<F>
+    where
+        P: Simulator,
+        F: Real,
+        C: Controller<F>,
+        S: Sink<F>,
+    {
+        let mut sim = Sim::new(plant);
+        self.prepare(sim.plant_mut());
+        let mut hw = crate::hw::fault::FaultInjector::new(sim, fault, at_period);
+        self.drive_supervised(&mut hw, supervisor, controller, sink)
+    }
+
     /// At rest at `target·q − step`, the move's friction variation drawn.
     fn prepare<P: Simulator>(&self, plant: &mut P) {
         plant.reset_to(self.target as f64 * plant.rad_per_count() - self.step);

@@ -215,6 +215,18 @@ pub const FRICTION_TORQUE: Limit<f64> = Limit {
     unit: "N·m",
 };
 
+/// Factor of an injected friction jump (`fault = "friction-jump=X"`).
+pub const FRICTION_JUMP: Limit<f64> = Limit {
+    name: "friction-jump",
+    min: 0.01,
+    max: 100.0,
+    unit: "",
+};
+
+/// Largest injected encoder jump (`fault = "encoder-jump=N"`), counts: the readings stay
+/// within the ±2⁵² the identification and the logs take exactly.
+pub const ENCODER_JUMP_COUNTS: u64 = 1 << 52;
+
 /// Seeds per axis value of a sweep.
 pub const SWEEP_SEEDS: Limit<u64> = Limit {
     name: "seeds",
@@ -248,7 +260,7 @@ pub const COUNTS: [Limit<u64>; 6] = [
 ];
 
 /// Every real-valued limit, for bindings that list them (name, min, max).
-pub const REALS: [Limit<f64>; 4] = [WINDOW, ANGLE, INERTIA, FRICTION_TORQUE];
+pub const REALS: [Limit<f64>; 5] = [WINDOW, ANGLE, INERTIA, FRICTION_TORQUE, FRICTION_JUMP];
 
 #[cfg(test)]
 mod tests {

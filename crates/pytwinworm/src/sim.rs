@@ -19,13 +19,16 @@ use pyo3::types::PyDict;
 use std::path::Path;
 use twinworm_control::{
     Controller, Saturation,
-    hw::{ErrorKind, ErrorType, Hardware},
+    hw::{
+        Disturb, Disturbance, ErrorKind, ErrorType, Hardware,
+        fault::{Fault, FaultInjector},
+    },
     run::MoveResult,
     sim::{self, Move, Sim},
-    supervisor::FaultCause,
+    supervisor::{FaultCause, Supervisor},
     telemetry::Sample,
 };
-use twinworm_lab::experiment::{FrictionModel, PlantModel};
+use twinworm_lab::experiment::{self, FrictionModel, PlantModel};
 use twinworm_lab::limits;
 use twinworm_lab::log::RunConfig;
 use twinworm_mcap::{McapSink, MoveLabel, TelemetryError};
@@ -151,6 +154,11 @@ impl<P: Observed> Hardware<f64> for Recorder<'_, P> {
         Hardware::<f64>::read_counts(&mut self.sim)
     }
 
+    /// The compliant drive's motor encoder, for the supervisor's cross-check.
+    fn read_motor_counts(&mut self) -> Option<Result<i64, ErrorKind>> {
+        Hardware::<f64>::read_motor_counts(&mut self.sim)
+    }
+
     fn write_torque(&mut self, torque_nm: f64) -> Result<(), ErrorKind> {
         // A non-finite command is refused, as `Sim` and every `Hardware` refuse it, and not
         // recorded: the plant does not move, and the runner then commands zero, which is the
@@ -165,6 +173,22 @@ impl<P: Observed> Hardware<f64> for Recorder<'_, P> {
             .record(self.out, self.t0, torque_nm, &self.nominal);
         Hardware::<f64>::write_torque(&mut self.sim, torque_nm)
     }
+}
+
+/// A friction jump reaches the plant as it does through `Sim`.
+impl<P: Observed> Disturb for Recorder<'_, P> {
+    fn disturb(&mut self, disturbance: Disturbance) {
+        self.sim.disturb(disturbance);
+    }
+}
+
+/// How the move is supervised: the laboratory's supervisor for the plant
+/// (`experiment::supervisor`: limits, fault monitor, encoder cross-check), and the fault to
+/// inject, if any, with its period.
+#[derive(Debug, Clone, Copy)]
+struct Supervised {
+    supervisor: Supervisor<f64>,
+    fault: Option<(Fault, u32)>,
 }
 
 /// The protocol move of `setup` on a plant of control period `period` and resolution `q`.
@@ -186,7 +210,7 @@ fn run_on<P: Observed, C: Controller<f64>>(
     mut plant: P,
     params: &Params,
     (one, target_counts, start): (Move, i64, f64),
-    mut controller: C,
+    (mut controller, how): (C, Supervised),
     log: Option<&mut FileSink>,
     variation: impl Fn(&P) -> f64,
 ) -> Result<Recording, TelemetryError> {
@@ -213,7 +237,15 @@ fn run_on<P: Observed, C: Controller<f64>>(
             out: &mut out,
         };
         // A failed log write does not stop the move; the sink keeps the error for end_move.
-        one.drive(&mut hw, &mut controller, &mut tee)
+        match how.fault {
+            None => one.drive_supervised(&mut hw, how.supervisor, &mut controller, &mut tee),
+            Some((fault, at)) => one.drive_supervised(
+                &mut FaultInjector::new(&mut hw, fault, at),
+                how.supervisor,
+                &mut controller,
+                &mut tee,
+            ),
+        }
     };
     if let Some(log) = tee.log {
         log.end_move(&result)?;
@@ -227,7 +259,7 @@ fn run_on<P: Observed, C: Controller<f64>>(
 fn run_with<M: Friction, C: Controller<f64>>(
     params: &Params,
     setup: &MoveSetup,
-    controller: C,
+    controller: (C, Supervised),
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
     let one = move_of(setup, params.period, params.encoder.rad_per_count());
@@ -244,7 +276,7 @@ fn run_compliant<C: Controller<f64>>(
     params: &Params,
     drive: &Drive,
     setup: &MoveSetup,
-    controller: C,
+    controller: (C, Supervised),
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
     let one = move_of(setup, params.period, params.encoder.rad_per_count());
@@ -271,7 +303,7 @@ fn run_model<C: Controller<f64>>(
     model: Model,
     drive: Option<&Drive>,
     setup: &MoveSetup,
-    controller: C,
+    controller: (C, Supervised),
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
     if let Some(drive) = drive {
@@ -330,20 +362,34 @@ pub fn check_setup(setup: &MoveSetup, period: f64) -> Result<(), String> {
     Ok(())
 }
 
-/// Simulates one move of `controller` on the plant, logging it to the MCAP file `mcap` if
-/// given; the error names the argument at fault.
+/// Simulates one move of `controller` on the plant under the laboratory's supervisor, with
+/// `fault` injected `fault.1` s into the move if given, logging it to the MCAP file `mcap`
+/// if given; the error names the argument at fault.
 pub fn simulate(
     params: &Params,
     model: Model,
     drive: Option<&Drive>,
     controller: &ControllerConfig,
     setup: &MoveSetup,
+    fault: Option<(Fault, f64)>,
     mcap: Option<&Path>,
 ) -> Result<Recording, Error> {
     check_setup(setup, params.period)?;
     controller.validate().map_err(|e| e.to_string())?;
     params.validate().map_err(|e| e.to_string())?;
     let plant_model = drive.map_or(PlantModel::Rigid, |d| PlantModel::Compliant(*d));
+    let ticks = sim::window_ticks(setup.duration, params.period);
+    let how = Supervised {
+        supervisor: experiment::supervisor(params, None, plant_model).map_err(s)?,
+        fault: match fault {
+            Some((f, at)) => Some((
+                f,
+                experiment::fault::period_of(at, params.period, ticks)
+                    .map_err(|e| format!("fault_at: {e}"))?,
+            )),
+            None => None,
+        },
+    };
     let mut log = match mcap {
         None => None,
         Some(path) => {
@@ -371,7 +417,7 @@ pub fn simulate(
             model,
             drive,
             setup,
-            c.build().map_err(s)?,
+            (c.build().map_err(s)?, how),
             log.as_mut(),
         ),
         ControllerConfig::Fuzzy1(c) => run_model(
@@ -379,7 +425,7 @@ pub fn simulate(
             model,
             drive,
             setup,
-            c.clone().build().map_err(s)?,
+            (c.clone().build().map_err(s)?, how),
             log.as_mut(),
         ),
         ControllerConfig::Fuzzy2(c) => run_model(
@@ -387,7 +433,7 @@ pub fn simulate(
             model,
             drive,
             setup,
-            c.clone().build().map_err(s)?,
+            (c.clone().build().map_err(s)?, how),
             log.as_mut(),
         ),
         ControllerConfig::Pdf(c) => run_model(
@@ -395,7 +441,7 @@ pub fn simulate(
             model,
             drive,
             setup,
-            c.build().map_err(s)?,
+            (c.build().map_err(s)?, how),
             log.as_mut(),
         ),
     }
@@ -493,7 +539,7 @@ pub fn recording_to_py<'py>(
 
 /// Simulates one move; returns the columns for `pytwinworm.Trace` (see `python/sim.py`).
 #[pyfunction]
-#[pyo3(signature = (plant, controller, target, duration=None, seed=None, *, step=None, start=None, mcap=None))]
+#[pyo3(signature = (plant, controller, target, duration=None, seed=None, *, step=None, start=None, mcap=None, fault=None, fault_at=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_columns<'py>(
     py: Python<'py>,
@@ -505,7 +551,27 @@ pub fn simulate_columns<'py>(
     step: Option<&Bound<'py, PyAny>>,
     start: Option<&Bound<'py, PyAny>>,
     mcap: Option<std::path::PathBuf>,
+    fault: Option<&Bound<'py, PyAny>>,
+    fault_at: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let fault = match fault {
+        Some(f) if !f.is_none() => {
+            let text: String = f.extract().map_err(|_| {
+                value_error(format!(
+                    "fault: expected a fault name such as \"stuck-encoder\", got {}",
+                    type_name(f)
+                ))
+            })?;
+            let parsed =
+                experiment::fault::parse(&text).map_err(|e| value_error(format!("fault: {e}")))?;
+            let at = match fault_at {
+                Some(t) if !t.is_none() => number("fault_at", t)?,
+                _ => 0.1,
+            };
+            Some((parsed, at))
+        }
+        _ => None,
+    };
     let plant = plant
         .cast::<PyPlant>()
         .map_err(|_| {
@@ -541,6 +607,7 @@ pub fn simulate_columns<'py>(
             drive.as_ref(),
             &controller,
             &setup,
+            fault,
             mcap.as_deref(),
         )
     })?;

@@ -22,7 +22,9 @@ use crate::Real;
 pub enum Fault {
     /// Every encoder read fails with [`ErrorKind::Encoder`].
     ReadError,
-    /// Every torque write fails with [`ErrorKind::Actuator`].
+    /// A dead actuator: every torque write, and every stop, fails with
+    /// [`ErrorKind::Actuator`], and the table gets no torque (the wrapped hardware is
+    /// stopped, so that a simulator's period still passes).
     WriteError,
     /// The encoder freezes at its last good reading (a slipped coupling, a dead counter).
     StuckEncoder,
@@ -31,6 +33,28 @@ pub enum Fault {
     NanCommand,
     /// Friction jumps by this factor (a seizing bearing, a chip in the mesh), once.
     FrictionJump(f64),
+    /// Every torque reaches the actuator negated (swapped motor phases, a sign flipped in
+    /// the drive's configuration).
+    ReversedMotor,
+    /// Every reading is offset by this many counts (a burst of lost or extra counts, a
+    /// corrupted counter).
+    EncoderJump(i64),
+}
+
+impl Fault {
+    /// The fault's name (`read-error`, `write-error`, `stuck-encoder`, `nan-command`,
+    /// `friction-jump`, `reversed-motor`, `encoder-jump`), as the CLI and Python spell it.
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Self::ReadError => "read-error",
+            Self::WriteError => "write-error",
+            Self::StuckEncoder => "stuck-encoder",
+            Self::NanCommand => "nan-command",
+            Self::FrictionJump(_) => "friction-jump",
+            Self::ReversedMotor => "reversed-motor",
+            Self::EncoderJump(_) => "encoder-jump",
+        }
+    }
 }
 
 /// Error of a [`FaultInjector`]: an injected fault or the wrapped hardware's own.
@@ -131,7 +155,10 @@ impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
             return Ok(*self.last_good_counts.get_or_insert(counts));
         }
         self.last_good_counts = Some(counts);
-        Ok(counts)
+        match self.fault {
+            Fault::EncoderJump(by) if active => Ok(counts.saturating_add(by)),
+            _ => Ok(counts),
+        }
     }
 
     fn write_torque(&mut self, torque_nm: F) -> Result<(), Self::Error> {
@@ -139,6 +166,10 @@ impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
         match self.fault {
             Fault::WriteError if active => Err(FaultError::Injected(ErrorKind::Actuator)),
             Fault::NanCommand if active => Err(FaultError::Injected(ErrorKind::InvalidCommand)),
+            Fault::ReversedMotor if active => self
+                .inner
+                .write_torque(-torque_nm)
+                .map_err(FaultError::Inner),
             _ => self
                 .inner
                 .write_torque(torque_nm)
@@ -147,9 +178,11 @@ impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
     }
 
     /// The stop path is separate from the command path (an amplifier disable): it works under
-    /// every fault but a dead actuator.
+    /// every fault but a dead actuator, which fails it too, while the wrapped hardware is
+    /// stopped all the same (a dead actuator gives no torque).
     fn stop(&mut self) -> Result<(), Self::Error> {
         if self.fault == Fault::WriteError && self.is_active() {
+            let _ = self.inner.stop();
             return Err(FaultError::Injected(ErrorKind::Actuator));
         }
         self.inner.stop().map_err(FaultError::Inner)
@@ -215,12 +248,49 @@ mod tests {
     }
 
     #[test]
+    fn a_reversed_motor_negates_every_command_from_its_period() {
+        let expected = [
+            Transaction::read(0),
+            Transaction::write(2.0),
+            Transaction::read(0),
+            Transaction::write(-3.0),
+        ];
+        let mut hw = FaultInjector::new(Mock::<f64>::new(&expected), Fault::ReversedMotor, 1);
+        assert_eq!(hw.read_counts(), Ok(0));
+        assert_eq!(hw.write_torque(2.0), Ok(()));
+        assert_eq!(hw.read_counts(), Ok(0));
+        assert_eq!(hw.write_torque(3.0), Ok(()));
+        assert_eq!(hw.inner().done(), Ok(()));
+    }
+
+    #[test]
+    fn an_encoder_jump_offsets_every_reading_from_its_period() {
+        let expected = [
+            Transaction::read(10),
+            Transaction::read(11),
+            Transaction::read(i64::MAX - 1),
+        ];
+        let mut hw = FaultInjector::new(Mock::<f64>::new(&expected), Fault::EncoderJump(40), 1);
+        assert_eq!(hw.read_counts(), Ok(10));
+        assert_eq!(hw.read_counts(), Ok(51));
+        // Saturating, never an overflow.
+        assert_eq!(hw.read_counts(), Ok(i64::MAX));
+        assert_eq!(hw.inner().done(), Ok(()));
+    }
+
+    #[test]
     fn write_error_is_an_actuator_fault() {
-        let expected: [Transaction<f64>; 0] = [];
+        // The failed write reaches nothing; the failed stop still stops the hardware.
+        let expected = [Transaction::write(0.0)];
         let mut hw = FaultInjector::new(Mock::new(&expected), Fault::WriteError, 0);
         assert_eq!(
-            hw.write_torque(0.0f64).map_err(|e| e.kind()),
+            hw.write_torque(1.0f64).map_err(|e| e.kind()),
             Err(ErrorKind::Actuator)
         );
+        assert_eq!(
+            Hardware::<f64>::stop(&mut hw).map_err(|e| e.kind()),
+            Err(ErrorKind::Actuator)
+        );
+        assert_eq!(hw.inner().done(), Ok(()));
     }
 }

@@ -12,6 +12,7 @@
 //! ([`tune_pdf`]) and then used unchanged everywhere.
 
 pub mod classes;
+pub mod fault;
 pub mod stats;
 pub mod table;
 
@@ -19,8 +20,10 @@ use crate::limits::{self, OutOfRange};
 use classes::PositionClass;
 use rayon::prelude::*;
 use twinworm_control::{
+    Controller,
     filter::{LeadLagConfig, NotchConfig, TorqueFilter},
     fuzzy1, fuzzy2,
+    hw::fault::Fault,
     monitor::{self, Monitor},
     pd, pdf,
     run::MoveResult,
@@ -620,17 +623,51 @@ pub fn run_move<S: Sink<f64>>(
     spec: &MoveSpec,
     sink: &mut S,
 ) -> Result<MoveResult<f64>, ExperimentError> {
+    run_faulty_move(params, controllers, kind, protocol, spec, None, sink)
+}
+
+/// The supervisor of every laboratory move on `plant` with parameters `params`: the default
+/// limits, the fault monitor on the design's bounds (`design`, as `Controllers::monitor`
+/// holds them; else [`monitor_model`] of `params`) with the plant's compliance allowance,
+/// and the wheel-against-motor cross-check on a drive with a motor encoder.
+///
+/// # Errors
+/// Bounds the monitor or the cross-check refuses.
+pub fn supervisor(
+    params: &Params,
+    design: Option<monitor::Model<f64>>,
+    plant: PlantModel,
+) -> Result<Supervisor<f64>, ExperimentError> {
+    let bounds = monitor::Model {
+        compliance_counts: plant.compliance_counts(params),
+        ..design.unwrap_or_else(|| monitor_model(params))
+    };
+    let supervisor = Supervisor::with_monitor(Limits::default(), Monitor::new(&bounds)?);
+    Ok(match plant.crosscheck(params) {
+        Some(m) => supervisor.with_crosscheck(twinworm_control::crosscheck::CrossCheck::new(&m)?),
+        None => supervisor,
+    })
+}
+
+/// [`run_move`] with `fault` injected from the given period on
+/// ([`twinworm_control::hw::fault::FaultInjector`]; `None`: a healthy table).
+pub fn run_faulty_move<S: Sink<f64>>(
+    params: &Params,
+    controllers: &Controllers,
+    kind: ControllerKind,
+    protocol: &Protocol,
+    spec: &MoveSpec,
+    fault: Option<(Fault, u32)>,
+    sink: &mut S,
+) -> Result<MoveResult<f64>, ExperimentError> {
     protocol.ticks(params.period)?;
     let seed = spec.seed;
     let on = MoveOn {
         one: protocol.move_of(spec, params.period, params.encoder.rad_per_count()),
         controllers,
         kind,
-        monitor: monitor::Model {
-            compliance_counts: protocol.plant.compliance_counts(params),
-            ..controllers.monitor.unwrap_or_else(|| monitor_model(params))
-        },
-        crosscheck: protocol.plant.crosscheck(params),
+        supervisor: supervisor(params, controllers.monitor, protocol.plant)?,
+        fault,
     };
     match (protocol.plant, protocol.friction) {
         (PlantModel::Compliant(drive), _) => {
@@ -660,10 +697,10 @@ struct MoveOn<'a> {
     one: Move,
     controllers: &'a Controllers,
     kind: ControllerKind,
-    /// The fault monitor's bounds for this move's plant.
-    monitor: monitor::Model<f64>,
-    /// The wheel-against-motor encoder check, on a drive with a motor encoder.
-    crosscheck: Option<twinworm_control::crosscheck::Model<f64>>,
+    /// The loop's supervisor for this move's plant ([`supervisor`]).
+    supervisor: Supervisor<f64>,
+    /// A fault to inject, and its period.
+    fault: Option<(Fault, u32)>,
 }
 
 impl MoveOn<'_> {
@@ -675,32 +712,32 @@ impl MoveOn<'_> {
     ) -> Result<MoveResult<f64>, ExperimentError> {
         let plant = fresh()?;
         let c = self.controllers;
-        let mut supervisor =
-            Supervisor::with_monitor(Limits::default(), Monitor::new(&self.monitor)?);
-        if let Some(m) = &self.crosscheck {
-            supervisor =
-                supervisor.with_crosscheck(twinworm_control::crosscheck::CrossCheck::new(m)?);
-        }
         // The arms differ only in which configuration is built; the controller types differ,
         // so each arm monomorphises `Move::run_plant` for its own controller.
         Ok(match self.kind {
-            ControllerKind::Pd => {
-                self.one
-                    .run_plant_supervised(plant, supervisor, &mut c.pd.build()?, sink)
-            }
-            ControllerKind::Fuzzy1 => {
-                self.one
-                    .run_plant_supervised(plant, supervisor, &mut c.fuzzy1.build()?, sink)
-            }
-            ControllerKind::Fuzzy2 => {
-                self.one
-                    .run_plant_supervised(plant, supervisor, &mut c.fuzzy2.build()?, sink)
-            }
-            ControllerKind::Pdf => {
-                self.one
-                    .run_plant_supervised(plant, supervisor, &mut c.pdf.build()?, sink)
-            }
+            ControllerKind::Pd => self.drive(plant, &mut c.pd.build()?, sink),
+            ControllerKind::Fuzzy1 => self.drive(plant, &mut c.fuzzy1.build()?, sink),
+            ControllerKind::Fuzzy2 => self.drive(plant, &mut c.fuzzy2.build()?, sink),
+            ControllerKind::Pdf => self.drive(plant, &mut c.pdf.build()?, sink),
         })
+    }
+
+    /// The move on `plant` with `controller`, the fault injected if there is one.
+    fn drive<P: Simulator, C: Controller<f64>, S: Sink<f64>>(
+        &self,
+        plant: P,
+        controller: &mut C,
+        sink: &mut S,
+    ) -> MoveResult<f64> {
+        match self.fault {
+            None => self
+                .one
+                .run_plant_supervised(plant, self.supervisor, controller, sink),
+            Some(fault) => {
+                self.one
+                    .run_plant_faulty(plant, self.supervisor, fault, controller, sink)
+            }
+        }
     }
 }
 

@@ -237,6 +237,8 @@ def simulate_columns(
     step: Optional[float] = None,
     start: Optional[float] = None,
     mcap: Optional[str] = None,
+    fault: Optional[str] = None,
+    fault_at: Optional[float] = None,
 ) -> Dict[str, Any]: ...
 @final
 class TableData:

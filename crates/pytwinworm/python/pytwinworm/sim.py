@@ -289,6 +289,8 @@ def simulate(
     step: float = math.pi / 180.0,
     start: Optional[float] = None,
     mcap: Optional[Union[str, "os.PathLike[str]"]] = None,
+    fault: Optional[str] = None,
+    fault_at: float = 0.1,
 ) -> Trace:
     """Simulates one move of ``controller`` on ``plant`` and records every tick.
 
@@ -300,18 +302,33 @@ def simulate(
     the trace then also has the :data:`COMPLIANT_COLUMNS`). The GIL is released.
     With ``mcap``, the move is also logged to that MCAP file (see :func:`read_mcap`).
 
+    The loop runs under the laboratory's supervisor, as ``twinworm simulate`` and
+    :func:`run_table` do: limits, the model-based fault monitor on the plant's bounds and,
+    on the compliant drive, the cross-check of the wheel encoder against the motor's.
+    ``fault`` injects one fault ``fault_at`` s into the move, to see what it makes of it:
+    ``"stuck-encoder"``, ``"reversed-motor"``, ``"encoder-jump=N"`` (counts),
+    ``"read-error"``, ``"write-error"``, ``"nan-command"`` or ``"friction-jump=X"`` (a
+    factor). The trace's ``summary["fault"]`` and ``summary["fault_time"]`` say what was
+    caught and when; from then on the loop commands zero.
+
+    >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, fault="stuck-encoder", fault_at=0.05)
+    >>> t.summary["fault"], round(t.summary["fault_time"] - 0.05, 3)
+    ('implausible: no motion under torque', 0.008)
+
     >>> import pytwinworm as tw
     >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=0.5, seed=3)
     >>> len(t), t.time[1]
     (500, 0.001)
 
     Raises:
-        ValueError: naming the argument (non-finite target, duration <= 0, ...).
+        ValueError: naming the argument (non-finite target, duration <= 0, an unknown fault,
+            ``fault_at`` outside the move, ...).
         OSError: the MCAP log cannot be written.
     """
     cols = _native.simulate_columns(plant, controller, target, duration, seed, step=step,
                                     start=start,
-                                    mcap=None if mcap is None else os.fspath(mcap))
+                                    mcap=None if mcap is None else os.fspath(mcap),
+                                    fault=fault, fault_at=fault_at)
     summary = cols.pop("summary")
     summary["target"] = float(target)
     return Trace(**cols, summary=summary, plant=plant, controller=controller,
