@@ -114,14 +114,19 @@ impl Move {
         C: Controller<F>,
         S: Sink<F>,
     {
-        self.run_plant_supervised(plant, Supervisor::default(), controller, sink)
+        self.run_plant_supervised(plant, Supervisor::default(), None, controller, sink)
     }
 
-    /// [`Move::run_plant`] under `supervisor` (its monitor built for the plant's model).
+    /// [`Move::run_plant`] under `supervisor` (its monitor built for the plant's model), with
+    /// `fault` injected from its period on if given ([`FaultInjector`]): what the loop and
+    /// its supervisor make of a failing table.
+    ///
+    /// [`FaultInjector`]: crate::hw::fault::FaultInjector
     pub fn run_plant_supervised<P, F, C, S>(
         &self,
         plant: P,
         supervisor: Supervisor<F>,
+        fault: Option<(crate::hw::fault::Fault, u32)>,
         controller: &mut C,
         sink: &mut S,
     ) -> MoveResult<F>
@@ -133,31 +138,15 @@ impl Move {
     {
         let mut sim = Sim::new(plant);
         self.prepare(sim.plant_mut());
-        self.drive_supervised(&mut sim, supervisor, controller, sink)
-    }
-
-    /// [`Move::run_plant_supervised`] with `fault` injected from period `at_period` on
-    /// ([`FaultInjector`]): what the loop and its supervisor make of a failing table.
-    ///
-    /// [`FaultInjector`]: crate::hw::fault::FaultInjector
-    pub fn run_plant_faulty<P, F, C, S>(
-        &self,
-        plant: P,
-        supervisor: Supervisor<F>,
-        (fault, at_period): (crate::hw::fault::Fault, u32),
-        controller: &mut C,
-        sink: &mut S,
-    ) -> MoveResult<F>
-    where
-        P: Simulator,
-        F: Real,
-        C: Controller<F>,
-        S: Sink<F>,
-    {
-        let mut sim = Sim::new(plant);
-        self.prepare(sim.plant_mut());
-        let mut hw = crate::hw::fault::FaultInjector::new(sim, fault, at_period);
-        self.drive_supervised(&mut hw, supervisor, controller, sink)
+        match fault {
+            None => self.drive_supervised(&mut sim, supervisor, controller, sink),
+            Some((fault, at_period)) => self.drive_supervised(
+                &mut crate::hw::fault::FaultInjector::new(sim, fault, at_period),
+                supervisor,
+                controller,
+                sink,
+            ),
+        }
     }
 
     /// At rest at `target·q − step`, the move's friction variation drawn.

@@ -729,15 +729,8 @@ impl MoveOn<'_> {
         controller: &mut C,
         sink: &mut S,
     ) -> MoveResult<f64> {
-        match self.fault {
-            None => self
-                .one
-                .run_plant_supervised(plant, self.supervisor, controller, sink),
-            Some(fault) => {
-                self.one
-                    .run_plant_faulty(plant, self.supervisor, fault, controller, sink)
-            }
-        }
+        self.one
+            .run_plant_supervised(plant, self.supervisor, self.fault, controller, sink)
     }
 }
 
