@@ -1,7 +1,7 @@
 //! The fault monitor (`twinworm_control::monitor`): no false alarm in Table 1 (rigid and
 //! compliant, all four controllers, designed from the true or an identified model) nor in
 //! 10 000 seeded random moves, and the stated detection latencies for faults injected at
-//! random ticks of random moves through a `Hardware` wrapper: a frozen encoder, a reversed
+//! random ticks of random moves through the public `FaultInjector`: a frozen encoder, a reversed
 //! motor, encoder jumps of random size. The latency guarantees are those of the local
 //! breakaway bound (the design's friction profile over the positions a window can visit);
 //! each test also measures the latency from the fault's onset and the table's travel.
@@ -12,7 +12,10 @@
 use rand::{Rng, SeedableRng, rngs::SmallRng};
 use twinworm::control::{
     Real,
-    hw::{ErrorType, Hardware},
+    hw::{
+        Disturb, Disturbance, ErrorType, Hardware,
+        fault::{Fault, FaultInjector},
+    },
     monitor::{Breakaway, Implausibility, Model, Monitor, Profile},
     sim::{Move, Sim},
     supervisor::{FaultCause, Limits, Supervisor},
@@ -23,83 +26,77 @@ use twinworm::lab::experiment::{
 };
 use twinworm::plant::{Karnopp, Params, Plant, Simulator, compliant};
 
-/// A fault a real table has, injected from a given period on.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Injected {
-    /// Nothing: a healthy table.
-    Healthy,
-    /// The encoder keeps returning its last reading before the fault.
-    Frozen,
-    /// The motor turns the other way: every command reaches the wheel negated.
-    Reversed,
-    /// The encoder skips: every reading from the fault on is offset by this many counts.
-    Jump(i64),
-}
-
-/// Wraps a simulator, counts periods by reads and injects one fault from `at` on; keeps the
-/// true wheel angle seen at each read.
-struct Faulty<P> {
+/// The wheel reading of every period as the plant has it, below the fault injector.
+struct Truth<P> {
     sim: Sim<P>,
-    fault: Injected,
-    at: u32,
-    reads: u32,
-    frozen: Option<i64>,
-    true_counts: Vec<i64>,
-    /// The readings the controller and the monitor got.
-    seen: Vec<i64>,
+    counts: Vec<i64>,
 }
 
-impl<P: Simulator> Faulty<P> {
-    fn new(plant: P, fault: Injected, at: u32) -> Self {
-        Self {
-            sim: Sim::new(plant),
-            fault,
-            at,
-            reads: 0,
-            frozen: None,
-            true_counts: Vec::new(),
-            seen: Vec::new(),
-        }
-    }
-    fn active(&self) -> bool {
-        self.reads > self.at
-    }
-}
-
-impl<P: Simulator> ErrorType for Faulty<P> {
+impl<P: Simulator> ErrorType for Truth<P> {
     type Error = <Sim<P> as ErrorType>::Error;
 }
 
-impl<F: Real, P: Simulator> Hardware<F> for Faulty<P> {
-    /// The motor's encoder is a separate sensor: none of the injected faults touches it.
+impl<F: Real, P: Simulator> Hardware<F> for Truth<P> {
+    fn read_counts(&mut self) -> Result<i64, Self::Error> {
+        let counts = Hardware::<F>::read_counts(&mut self.sim)?;
+        self.counts.push(counts);
+        Ok(counts)
+    }
+    fn write_torque(&mut self, torque_nm: F) -> Result<(), Self::Error> {
+        self.sim.write_torque(torque_nm)
+    }
     fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {
         Hardware::<F>::read_motor_counts(&mut self.sim)
     }
+}
+
+impl<P: Simulator> Disturb for Truth<P> {
+    fn disturb(&mut self, d: Disturbance) {
+        self.sim.disturb(d);
+    }
+}
+
+/// The readings the controller and the monitor got, above the fault injector.
+struct Seen<H> {
+    inner: H,
+    counts: Vec<i64>,
+}
+
+impl<H: ErrorType> ErrorType for Seen<H> {
+    type Error = H::Error;
+}
+
+impl<F: Real, H: Hardware<F>> Hardware<F> for Seen<H> {
     fn read_counts(&mut self) -> Result<i64, Self::Error> {
-        let counts = Hardware::<F>::read_counts(&mut self.sim)?;
-        self.true_counts.push(counts);
-        self.reads += 1;
-        let reading = if self.active() {
-            match self.fault {
-                Injected::Frozen => self.frozen.unwrap_or(counts),
-                Injected::Healthy => counts,
-                Injected::Jump(by) => counts + by,
-                Injected::Reversed => counts,
-            }
-        } else {
-            self.frozen = Some(counts);
-            counts
-        };
-        self.seen.push(reading);
-        Ok(reading)
+        let counts = self.inner.read_counts()?;
+        self.counts.push(counts);
+        Ok(counts)
     }
     fn write_torque(&mut self, torque_nm: F) -> Result<(), Self::Error> {
-        let torque = if self.fault == Injected::Reversed && self.active() {
-            -torque_nm
-        } else {
-            torque_nm
-        };
-        self.sim.write_torque(torque)
+        self.inner.write_torque(torque_nm)
+    }
+    fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {
+        self.inner.read_motor_counts()
+    }
+}
+
+/// The public fault injector ([`FaultInjector`]) between the plant's readings and the loop's:
+/// `fault` from period `at` on, or none (a healthy table).
+type Faulty<P> = Seen<FaultInjector<Truth<P>>>;
+
+fn faulty<P: Simulator>(plant: P, fault: Option<Fault>, at: u32) -> Faulty<P> {
+    let truth = Truth {
+        sim: Sim::new(plant),
+        counts: Vec::new(),
+    };
+    // Without a fault the injector never becomes active (period `u32::MAX`).
+    let injector = match fault {
+        Some(f) => FaultInjector::new(truth, f, at),
+        None => FaultInjector::new(truth, Fault::StuckEncoder, u32::MAX),
+    };
+    Seen {
+        inner: injector,
+        counts: Vec::new(),
     }
 }
 
@@ -166,7 +163,13 @@ struct Run {
     seen: Vec<i64>,
 }
 
-fn run_faulty(kind: Kind, controller: ControllerKind, one: &Move, fault: Injected, at: u32) -> Run {
+fn run_faulty(
+    kind: Kind,
+    controller: ControllerKind,
+    one: &Move,
+    fault: Option<Fault>,
+    at: u32,
+) -> Run {
     run_monitored(
         &bounds(kind),
         crosscheck(kind).as_ref(),
@@ -185,7 +188,7 @@ fn run_monitored(
     kind: Kind,
     controller: ControllerKind,
     one: &Move,
-    fault: Injected,
+    fault: Option<Fault>,
     at: u32,
 ) -> Run {
     let params = Params::default();
@@ -196,7 +199,7 @@ fn run_monitored(
             let mut plant = $plant;
             plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
             plant.begin_move();
-            let mut hw = Faulty::new(plant, fault, at);
+            let mut hw = faulty(plant, fault, at);
             let s = supervisor(model, cross);
             let result = match controller {
                 ControllerKind::Pd => one.drive_supervised(
@@ -224,7 +227,7 @@ fn run_monitored(
                     &mut commands,
                 ),
             };
-            (result, hw.true_counts, hw.seen)
+            (result, hw.inner.into_inner().counts, hw.counts)
         }};
     }
     let (result, true_counts, seen) = match kind {
@@ -363,7 +366,7 @@ fn no_false_alarm_in_ten_thousand_random_moves() {
         };
         let one = random_move(&mut rng);
         let controller = random_controller(&mut rng);
-        let run = run_faulty(kind, controller, &one, Injected::Healthy, 0);
+        let run = run_faulty(kind, controller, &one, None, 0);
         assert_eq!(run.fault, None, "move {i}: {kind:?} {controller} {one:?}");
         per_kind[kind as usize] += 1;
     }
@@ -401,15 +404,7 @@ fn an_understated_friction_profile_gives_false_alarms() {
         .filter(|_| {
             let one = random_move(&mut rng);
             let controller = random_controller(&mut rng);
-            let run = run_monitored(
-                &wrong,
-                None,
-                Kind::Rigid,
-                controller,
-                &one,
-                Injected::Healthy,
-                0,
-            );
+            let run = run_monitored(&wrong, None, Kind::Rigid, controller, &one, None, 0);
             run.fault.is_some()
         })
         .count();
@@ -485,7 +480,15 @@ fn a_frozen_encoder_is_caught_within_sixteen_ticks_of_torque_above_the_local_l1(
             let controller = random_controller(&mut rng);
             let at = rng.random_range(1..1400);
             // The curvature checks alone (the motor-encoder cross-check has its own test).
-            let run = run_monitored(&model, None, kind, controller, &one, Injected::Frozen, at);
+            let run = run_monitored(
+                &model,
+                None,
+                kind,
+                controller,
+                &one,
+                Some(Fault::StuckEncoder),
+                at,
+            );
             // The torque that must move the table where it froze: one sign, above the local
             // L₁ for 16 ticks (or L₂ for 8).
             let pushed = guaranteed(&model, &run, at as usize, &[8, 16]);
@@ -586,7 +589,7 @@ fn a_frozen_wheel_encoder_is_caught_by_the_motor_encoder_within_the_span() {
             kind,
             controller,
             &one,
-            Injected::Frozen,
+            Some(Fault::StuckEncoder),
             at,
         );
         match run.fault {
@@ -713,7 +716,7 @@ fn a_reversed_motor_is_caught_within_eight_ticks_of_torque_above_the_local_l2() 
             let one = random_move(&mut rng);
             let controller = random_controller(&mut rng);
             let at = rng.random_range(0..1400);
-            let run = run_faulty(kind, controller, &one, Injected::Reversed, at);
+            let run = run_faulty(kind, controller, &one, Some(Fault::ReversedMotor), at);
             let pushed = guaranteed(&model, &run, at as usize, &[8]);
             match run.fault {
                 Some((tick, cause)) => {
@@ -769,7 +772,7 @@ fn an_impossible_jump_is_caught_in_its_tick() {
             let at = rng.random_range(2..1400);
             let size =
                 rng.random_range(least..least + 300) * if rng.random_bool(0.5) { 1 } else { -1 };
-            let run = run_faulty(kind, controller, &one, Injected::Jump(size), at);
+            let run = run_faulty(kind, controller, &one, Some(Fault::EncoderJump(size)), at);
             assert_eq!(
                 run.fault,
                 Some((at, FaultCause::Implausible(Implausibility::Jump))),
