@@ -934,6 +934,42 @@ impl PyPlant {
         crate::convert::map_array(py, "theta", theta, move |t| f.static_slope(w, t))
     }
 
+    /// The fault monitor the laboratory runs on this plant (``twinworm_control::monitor``), with
+    /// what it guarantees: a dict of ``model`` (the bounds, as the Rust ``monitor::Model``
+    /// fields: what a board's supervisor is built with), ``jump_counts`` (every encoder jump
+    /// at least this large is caught in its tick), ``reach_counts`` (the most any torque
+    /// changes the per-period motion in one period), ``levels`` (``L0``..``L3``, N·m: a
+    /// frozen encoder is caught once the command holds above ``L1`` for 16 ticks, ``L2`` for
+    /// 8; with the global breakaway bound, ``inf`` where the drive cannot reach it) and
+    /// ``crosscheck`` (the wheel-against-motor check on a drive with a motor encoder:
+    /// ``wheel_counts_per_rev``, ``motor_counts_per_rev``, ``span_counts``; else ``None``).
+    fn fault_monitor<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let plant = self.plant_model();
+        let model = twinworm_control::monitor::Model {
+            compliance_counts: plant.compliance_counts(&self.params),
+            ..twinworm_lab::experiment::monitor_model(&self.params)
+        };
+        model.validate().map_err(|e| value_error(format!("fault monitor: {e}")))?;
+        let d = PyDict::new(py);
+        let value = serde_json::to_value(model).map_err(internal)?;
+        d.set_item("model", crate::convert::json_to_py(py, &value)?)?;
+        d.set_item("jump_counts", model.least_caught_jump())?;
+        d.set_item("reach_counts", model.reach_counts())?;
+        let levels = PyDict::new(py);
+        for (name, level) in ["L0", "L1", "L2", "L3"].into_iter().zip(model.levels()) {
+            levels.set_item(name, level)?;
+        }
+        d.set_item("levels", levels)?;
+        match plant.crosscheck(&self.params) {
+            Some(c) => {
+                let value = serde_json::to_value(c).map_err(internal)?;
+                d.set_item("crosscheck", crate::convert::json_to_py(py, &value)?)?;
+            }
+            None => d.set_item("crosscheck", py.None())?,
+        }
+        Ok(d)
+    }
+
     /// ``k`` (default 10) target angles (rad) of a Table 1 position class (``"friction-increase"``,
     /// ``"friction-decrease"`` or ``"random"``), drawn with ``seed`` (default 1) as the experiment does.
     #[pyo3(signature = (position_class, k=None, seed=None))]

@@ -97,3 +97,53 @@ def test_a_bad_fault_is_refused_naming_the_argument(fault, at, why):
     with pytest.raises(ValueError, match="fault") as e:
         _move(tw.Plant(), fault, at)
     assert why in str(e.value)
+
+
+def _closed_form(m):
+    """The monitor's figures from its model's fields, by the equations of its docs."""
+    q, t, j = m["rad_per_count"], m["period"], m["inertia"]
+    k_lo, k_hi, delta = m["torque_gain_min"], m["torque_gain_max"], m["torque_resolution"]
+    t_max, t_s = m["max_torque"], m["breakaway"]
+    excursion = m["compliance_counts"] + m["noise_counts"]
+    slack = 2.0 + 4.0 * excursion
+    c = t * t / (j * q)
+    widest = t_max - (k_lo * (t_max - delta) / k_hi - delta)
+    jump = c * (widest + 2.0 * t_s) + 2.0 * slack
+    reach = (t_max + t_s) / j * t * t / q
+    per_curvature = lambda w: w * w * t * t / (4.0 * q)
+    a1 = slack / per_curvature(16)
+    curvatures = [slack / per_curvature(128), a1, 4.0 * a1, 16.0 * a1]
+    levels = [(j * a + t_s + delta) / k_lo for a in curvatures]
+    levels = [l if k_lo * l <= t_max else math.inf for l in levels]
+    return jump, reach, levels
+
+
+@pytest.mark.parametrize("compliant", [False, True])
+def test_the_fault_monitor_s_figures_follow_from_its_model(compliant):
+    plant = tw.Plant(compliant=compliant, encoder_noise=0.5)
+    fm = plant.fault_monitor()
+    m = fm["model"]
+    assert m["inertia"] == plant.inertia
+    assert m["noise_counts"] == pytest.approx(5 * 0.5)
+    assert (m["compliance_counts"] > 0) == compliant
+    jump, reach, levels = _closed_form(m)
+    assert fm["jump_counts"] == pytest.approx(jump, rel=1e-9)
+    assert fm["reach_counts"] == pytest.approx(reach, rel=1e-12)
+    for name, level in zip(["L0", "L1", "L2", "L3"], levels):
+        assert fm["levels"][name] == pytest.approx(level, rel=1e-9), name
+    if compliant:
+        c = fm["crosscheck"]
+        assert c["wheel_counts_per_rev"] == plant.counts_per_rev
+        assert c["span_counts"] > 0
+    else:
+        assert fm["crosscheck"] is None
+
+
+def test_the_nominal_rigid_monitor_catches_every_jump_of_five_counts():
+    fm = tw.Plant().fault_monitor()
+    assert math.ceil(fm["jump_counts"]) == 5
+    # ... and the stated latency holds on the simulator: a 5-count jump while the table
+    # stands at its target.
+    t = _move(tw.Plant(), "encoder-jump=5", at=1.2)
+    assert t.summary["fault"] == "implausible: encoder jump"
+    assert t.summary["fault_time"] == pytest.approx(1.2, abs=1e-12)
