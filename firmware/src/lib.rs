@@ -1,11 +1,12 @@
-//! What the two QEMU images of twinworm share: console lines without `core::fmt`
+//! What the QEMU images of twinworm share: console lines without `core::fmt`
 //! ([`console`]), `u64` division without compiler-builtins' routine ([`div`]), stack painting
 //! ([`stack`]) and instruction counting from SysTick under `-icount shift=0` ([`ticks`]).
 //!
 //! The images are the binaries of this package: `twinworm-firmware` (`src/main.rs`, the
 //! hardware-in-the-loop scenario with the simulated plant) and `twinworm-controller`
 //! (`src/bin/controller.rs`, the controller alone on a 1 kHz interrupt, linked with no panic
-//! path). Nothing here can panic reachably: the controller image would not link.
+//! path; built a second time with the feature `monitor`, the fault monitor in its
+//! supervisor). Nothing here can panic reachably: the controller images would not link.
 #![no_std]
 
 pub mod console;
