@@ -6,7 +6,10 @@
 use criterion::{BatchSize, Criterion, Throughput, criterion_group};
 use rand::{Rng, SeedableRng, rngs::SmallRng};
 use std::hint::black_box;
-use twinworm::control::{Controller, fuzzy2, pd, pdf, run::Runner, sim::Sim, telemetry::Discard};
+use twinworm::control::{
+    Controller, fuzzy2, pd, pdf, run::Runner, sim::Sim, supervisor::Supervisor, telemetry::Discard,
+};
+use twinworm::lab::experiment::PlantModel;
 use twinworm::plant::{Params, Plant};
 
 /// Encoder readings within ±40 counts of the target 0, moving by a few counts per tick.
@@ -50,8 +53,29 @@ fn ticks(c: &mut Criterion) {
 fn closed_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("loop");
     group.throughput(Throughput::Elements(1500));
+    // `loop/fuzzy2_move_1500_ticks` under the default supervisor (no monitor), and the same
+    // moves under the laboratory's (`experiment::supervisor`: the fault monitor on the
+    // nominal bounds and friction profile): the difference is the monitor's cost per tick.
+    let params = Params::default();
+    let monitored =
+        twinworm::lab::experiment::supervisor(&params, None, PlantModel::Rigid).unwrap();
+    for (id, supervisor) in [
+        ("fuzzy2_move_1500_ticks", Supervisor::default()),
+        ("fuzzy2_move_1500_ticks_monitored", monitored),
+    ] {
+        move_loop(&mut group, id, supervisor);
+    }
+    group.finish();
+}
+
+/// One 1500-tick fuzzy-2 move per iteration, on a fresh seeded plant, under `supervisor`.
+fn move_loop(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    id: &str,
+    supervisor: Supervisor<f64>,
+) {
     let mut seed = 0u64;
-    group.bench_function("fuzzy2_move_1500_ticks", |b| {
+    group.bench_function(id, |b| {
         b.iter_batched(
             || {
                 seed += 1;
@@ -66,7 +90,7 @@ fn closed_loop(c: &mut Criterion) {
                 )
             },
             |(mut sim, mut controller, target)| {
-                black_box(Runner::default().run_move(
+                black_box(Runner::new(supervisor).run_move(
                     &mut sim,
                     &mut controller,
                     target,
@@ -77,7 +101,6 @@ fn closed_loop(c: &mut Criterion) {
             BatchSize::SmallInput,
         )
     });
-    group.finish();
 }
 
 criterion_group!(benches, ticks, closed_loop);

@@ -949,7 +949,9 @@ impl PyPlant {
             compliance_counts: plant.compliance_counts(&self.params),
             ..twinworm_lab::experiment::monitor_model(&self.params)
         };
-        model.validate().map_err(|e| value_error(format!("fault monitor: {e}")))?;
+        model
+            .validate()
+            .map_err(|e| value_error(format!("fault monitor: {e}")))?;
         let d = PyDict::new(py);
         let value = serde_json::to_value(model).map_err(internal)?;
         d.set_item("model", crate::convert::json_to_py(py, &value)?)?;
