@@ -138,15 +138,7 @@ impl Move {
     {
         let mut sim = Sim::new(plant);
         self.prepare(sim.plant_mut());
-        match fault {
-            None => self.drive_supervised(&mut sim, supervisor, controller, sink),
-            Some((fault, at_period)) => self.drive_supervised(
-                &mut crate::hw::fault::FaultInjector::new(sim, fault, at_period),
-                supervisor,
-                controller,
-                sink,
-            ),
-        }
+        self.drive_faulty(&mut sim, supervisor, fault, controller, sink)
     }
 
     /// At rest at `target·q − step`, the move's friction variation drawn.
@@ -166,6 +158,35 @@ impl Move {
         S: Sink<F>,
     {
         self.drive_supervised(hw, Supervisor::default(), controller, sink)
+    }
+
+    /// [`Move::drive_supervised`] with `fault` injected from its period on if given
+    /// ([`FaultInjector`] around `hw`).
+    ///
+    /// [`FaultInjector`]: crate::hw::fault::FaultInjector
+    pub fn drive_faulty<F, H, C, S>(
+        &self,
+        hw: &mut H,
+        supervisor: Supervisor<F>,
+        fault: Option<(crate::hw::fault::Fault, u32)>,
+        controller: &mut C,
+        sink: &mut S,
+    ) -> MoveResult<F>
+    where
+        F: Real,
+        H: Hardware<F> + crate::hw::Disturb,
+        C: Controller<F>,
+        S: Sink<F>,
+    {
+        match fault {
+            None => self.drive_supervised(hw, supervisor, controller, sink),
+            Some((fault, at_period)) => self.drive_supervised(
+                &mut crate::hw::fault::FaultInjector::new(hw, fault, at_period),
+                supervisor,
+                controller,
+                sink,
+            ),
+        }
     }
 
     /// [`Move::drive`] under `supervisor` instead of the default one.

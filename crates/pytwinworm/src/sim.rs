@@ -19,10 +19,7 @@ use pyo3::types::PyDict;
 use std::path::Path;
 use twinworm_control::{
     Controller, Saturation,
-    hw::{
-        Disturb, Disturbance, ErrorKind, ErrorType, Hardware,
-        fault::{Fault, FaultInjector},
-    },
+    hw::{Disturb, Disturbance, ErrorKind, ErrorType, Hardware, fault::Fault},
     run::MoveResult,
     sim::{self, Move, Sim},
     supervisor::{FaultCause, Supervisor},
@@ -237,15 +234,13 @@ fn run_on<P: Observed, C: Controller<f64>>(
             out: &mut out,
         };
         // A failed log write does not stop the move; the sink keeps the error for end_move.
-        match how.fault {
-            None => one.drive_supervised(&mut hw, how.supervisor, &mut controller, &mut tee),
-            Some((fault, at)) => one.drive_supervised(
-                &mut FaultInjector::new(&mut hw, fault, at),
-                how.supervisor,
-                &mut controller,
-                &mut tee,
-            ),
-        }
+        one.drive_faulty(
+            &mut hw,
+            how.supervisor,
+            how.fault,
+            &mut controller,
+            &mut tee,
+        )
     };
     if let Some(log) = tee.log {
         log.end_move(&result)?;
