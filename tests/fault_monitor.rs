@@ -475,6 +475,10 @@ fn a_frozen_encoder_is_caught_within_sixteen_ticks_of_torque_above_the_local_l1(
         let mut moved = 0i64;
         let mut worst_drift = (0i64, 0.0f64);
         let mut local_l1 = (f64::INFINITY, 0.0f64);
+        // A freeze hides the period's true step: a jump of minus that step, caught in its
+        // tick once the step reaches the least caught jump.
+        let least_jump = model.least_caught_jump().ceil() as i64;
+        let mut in_tick = 0;
         for _ in 0..300 {
             let one = random_move(&mut rng);
             let controller = random_controller(&mut rng);
@@ -489,6 +493,16 @@ fn a_frozen_encoder_is_caught_within_sixteen_ticks_of_torque_above_the_local_l1(
                 Some(Fault::StuckEncoder),
                 at,
             );
+            let k = at as usize;
+            let hidden = run.true_counts[k] - run.true_counts[k - 1];
+            if k >= 2 && hidden.abs() >= least_jump {
+                assert_eq!(
+                    run.fault.map(|(tick, _)| tick),
+                    Some(at),
+                    "{kind:?} {controller}: frozen at {at} hiding a step of {hidden} counts"
+                );
+                in_tick += 1;
+            }
             // The torque that must move the table where it froze: one sign, above the local
             // L₁ for 16 ticks (or L₂ for 8).
             let pushed = guaranteed(&model, &run, at as usize, &[8, 16]);
@@ -548,7 +562,9 @@ fn a_frozen_encoder_is_caught_within_sixteen_ticks_of_torque_above_the_local_l1(
             "frozen encoder, {kind:?}: {caught} caught, worst {worst} ticks after a window above \
              the local level began (local L1 {:.2}–{:.2} N·m at the frozen readings, global {:.2}); \
              {}, true travel before detection at most {moved} counts; {harmless} never pushed \
-             past the local level; largest undetected travel {} counts (peak command {:.2} N·m)",
+             past the local level; largest undetected travel {} counts (peak command {:.2} N·m); \
+             {in_tick} froze while the table moved at least {least_jump} counts per period, each \
+             caught in that tick",
             local_l1.0,
             local_l1.1,
             model.levels()[1],
@@ -755,6 +771,43 @@ fn a_reversed_motor_is_caught_within_eight_ticks_of_torque_above_the_local_l2() 
             "{kind:?}: only {caught} reversals were ever pushed"
         );
     }
+}
+
+/// A freeze while the table moves hides that period's step: a jump of minus the step, so it
+/// is caught in its tick once the step reaches `least_caught_jump` (5 counts on the rigid
+/// table). Freezes during the moves' first 80 ticks, where the table travels.
+#[test]
+fn a_freeze_while_the_table_moves_fast_is_caught_in_its_tick() {
+    let mut rng = SmallRng::seed_from_u64(0xFA57);
+    let model = bounds(Kind::Rigid);
+    let least = model.least_caught_jump().ceil() as i64;
+    let (mut fast, mut slow_caught, mut slowest) = (0, 0, i64::MAX);
+    for _ in 0..300 {
+        let one = random_move(&mut rng);
+        let controller = random_controller(&mut rng);
+        let at = rng.random_range(2..80);
+        let run = run_faulty(Kind::Rigid, controller, &one, Some(Fault::StuckEncoder), at);
+        let k = at as usize;
+        let hidden = run.true_counts[k] - run.true_counts[k - 1];
+        let in_tick = run.fault.map(|(tick, _)| tick) == Some(at);
+        if hidden.abs() >= least {
+            assert!(
+                in_tick,
+                "{controller}: frozen at {at} hiding a step of {hidden} counts: {:?}",
+                run.fault
+            );
+            fast += 1;
+        } else if in_tick {
+            slow_caught += 1;
+            slowest = slowest.min(hidden.abs());
+        }
+    }
+    println!(
+        "freeze at speed, Rigid: {fast} freezes hid a step of at least {least} counts, all caught \
+         in their tick; {slow_caught} slower ones were caught in their tick too (steps down to \
+         {slowest} counts)"
+    );
+    assert!(fast > 100, "only {fast} freezes at speed");
 }
 
 #[test]
