@@ -14,16 +14,27 @@
 use crate::limits::{self, OutOfRange};
 use twinworm_control::hw::fault::Fault;
 
-/// The faults' names, in the table's order.
-pub const NAMES: [&str; 7] = [
-    "stuck-encoder",
-    "reversed-motor",
-    "encoder-jump=N",
-    "read-error",
-    "write-error",
-    "nan-command",
-    "friction-jump=X",
+/// Every fault, a placeholder where it takes a value, in the table's order: the one list
+/// the parser and its error message read the names from ([`Fault::name`]).
+const FAULTS: [Fault; 7] = [
+    Fault::StuckEncoder,
+    Fault::ReversedMotor,
+    Fault::EncoderJump(0),
+    Fault::ReadError,
+    Fault::WriteError,
+    Fault::NanCommand,
+    Fault::FrictionJump(0.0),
 ];
+
+/// How a fault is typed: its name, with `=N` (counts) or `=X` (a factor) where it takes a
+/// value.
+fn usage(fault: Fault) -> String {
+    match fault {
+        Fault::EncoderJump(_) => format!("{}=N", fault.name()),
+        Fault::FrictionJump(_) => format!("{}=X", fault.name()),
+        _ => fault.name().to_string(),
+    }
+}
 
 /// Reads a fault from its text (module table).
 ///
@@ -34,43 +45,40 @@ pub fn parse(text: &str) -> Result<Fault, String> {
         Some((name, value)) => (name.trim(), Some(value.trim())),
         None => (text.trim(), None),
     };
-    let plain = |fault: Fault| match value {
-        None => Ok(fault),
-        Some(_) => Err(format!("`{name}` takes no value")),
+    let Some(kind) = FAULTS.into_iter().find(|f| f.name() == name) else {
+        let valid: Vec<String> = FAULTS.into_iter().map(usage).collect();
+        return Err(format!(
+            "unknown fault `{name}` (valid: {})",
+            valid.join(", ")
+        ));
     };
     let needed = || value.ok_or_else(|| format!("`{name}` needs a value: `{name}=...`"));
-    match name {
-        "stuck-encoder" => plain(Fault::StuckEncoder),
-        "reversed-motor" => plain(Fault::ReversedMotor),
-        "read-error" => plain(Fault::ReadError),
-        "write-error" => plain(Fault::WriteError),
-        "nan-command" => plain(Fault::NanCommand),
-        "encoder-jump" => {
+    match kind {
+        Fault::EncoderJump(_) => {
             let text = needed()?;
             let counts: i64 = text
                 .parse()
-                .map_err(|_| format!("`encoder-jump`: `{text}` is not a whole number of counts"))?;
+                .map_err(|_| format!("`{name}`: `{text}` is not a whole number of counts"))?;
             if counts == 0 || counts.unsigned_abs() > limits::ENCODER_JUMP_COUNTS {
                 return Err(format!(
-                    "`encoder-jump` = {counts} is out of range (valid: a non-zero count within \
-                     ±{})",
+                    "`{name}` = {counts} is out of range (valid: a non-zero count within ±{})",
                     limits::ENCODER_JUMP_COUNTS
                 ));
             }
             Ok(Fault::EncoderJump(counts))
         }
-        "friction-jump" => {
+        Fault::FrictionJump(_) => {
             let text = needed()?;
             let factor = text
                 .parse::<f64>()
-                .map_err(|_| format!("`friction-jump`: `{text}` is not a number"))
+                .map_err(|_| format!("`{name}`: `{text}` is not a number"))
                 .and_then(|x| limits::FRICTION_JUMP.check(x).map_err(|e| e.to_string()))?;
             Ok(Fault::FrictionJump(factor))
         }
-        _ => Err(format!(
-            "unknown fault `{name}` (valid: {})",
-            NAMES.join(", ")
-        )),
+        plain => match value {
+            None => Ok(plain),
+            Some(_) => Err(format!("`{name}` takes no value")),
+        },
     }
 }
 
