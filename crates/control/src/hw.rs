@@ -40,6 +40,7 @@ use core::convert::Infallible;
 
 /// What went wrong at the hardware boundary, independent of the board.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum ErrorKind {
     /// The encoder could not be read (bus error, counter fault, lost index).

@@ -43,10 +43,13 @@ pub mod crosscheck;
 pub mod filter;
 pub mod fuzzy1;
 pub mod fuzzy2;
+pub mod hash;
 pub mod hw;
+pub mod job;
 pub mod monitor;
 pub mod pd;
 pub mod pdf;
+pub mod primitive;
 pub mod run;
 pub mod schedule;
 #[cfg(feature = "sim")]

@@ -187,6 +187,7 @@ use core::f64::consts::{PI, TAU};
 
 /// What the monitor found implausible.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Implausibility {
     /// The reading changed by an amount the commanded torque cannot produce in one period
     /// (a skipped or corrupted count; a reading that stopped dead while the table moved; a

@@ -22,6 +22,9 @@ use crate::{
 pub struct Tick<F> {
     /// Encoder reading, counts (the last good one if the read failed).
     pub counts: i64,
+    /// The motor encoder's reading, on hardware that has one (`None` in a period that
+    /// latched a fault).
+    pub motor: Option<i64>,
     /// The controller's output; `torque` is what was commanded (0 under a fault).
     pub output: Output<F>,
     /// The latched fault, if any.
@@ -134,6 +137,7 @@ impl<F: Real> Runner<F> {
         }
         Tick {
             counts,
+            motor,
             output,
             fault: None,
         }
@@ -149,6 +153,7 @@ impl<F: Real> Runner<F> {
         let _ = hw.stop();
         Tick {
             counts: self.last_counts,
+            motor: None,
             output: Output {
                 torque: F::zero(),
                 ..output
@@ -173,12 +178,9 @@ impl<F: Real> Runner<F> {
         C: Controller<F> + ?Sized,
         S: Sink<F> + ?Sized,
     {
-        controller.set_target(target);
-        let mut summary = Summary::new(target, ticks);
+        let mut run = MoveRun::start(target, ticks);
         let mut sink_error = None;
-        for tick in 0..ticks {
-            let t = self.tick(hw, controller);
-            summary.observe(tick, &t);
+        while let Some((tick, t)) = run.tick(self, hw, controller) {
             if sink_error.is_none() {
                 let sample = Sample {
                     tick,
@@ -190,7 +192,7 @@ impl<F: Real> Runner<F> {
                 sink_error = sink.record(&sample).err();
             }
         }
-        let result = summary.finish();
+        let result = run.finish();
         match sink_error {
             None => Ok(result),
             Some(error) => Err(SinkFailure { error, result }),
@@ -198,7 +200,76 @@ impl<F: Real> Runner<F> {
     }
 }
 
+/// A move under way, one period at a time: what [`Runner::run_move`] loops over, for a
+/// caller that must return between periods (a board's timer interrupt).
+///
+/// ```
+/// use twinworm_control::{fuzzy2, hw::mock::{Mock, Transaction}, run::{MoveRun, Runner}};
+///
+/// let mut controller = fuzzy2::Config::<f32>::default().build()?;
+/// let expected = [Transaction::read(0), Transaction::write(0.0)];
+/// let mut board = Mock::new(&expected);
+/// let mut runner = Runner::default();
+/// let mut run = MoveRun::start(0, 1);
+/// while run.tick(&mut runner, &mut board, &mut controller).is_some() {}
+/// assert_eq!(run.finish().final_error, 0);
+/// # Ok::<(), twinworm_control::ConfigError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoveRun<F> {
+    summary: Summary<F>,
+    next: u32,
+}
+
+impl<F: Real> MoveRun<F> {
+    /// A move of `ticks` periods to `target` (counts); its first period sets the
+    /// controller's target.
+    pub fn start(target: i64, ticks: u32) -> Self {
+        Self {
+            summary: Summary::new(target, ticks),
+            next: 0,
+        }
+    }
+
+    /// Runs the next period through `runner`; `None` once the window is over.
+    pub fn tick<H, C>(
+        &mut self,
+        runner: &mut Runner<F>,
+        hw: &mut H,
+        controller: &mut C,
+    ) -> Option<(u32, Tick<F>)>
+    where
+        H: Hardware<F> + ?Sized,
+        C: Controller<F> + ?Sized,
+    {
+        if self.next >= self.summary.ticks {
+            return None;
+        }
+        let tick = self.next;
+        if tick == 0 {
+            controller.set_target(self.summary.target);
+        }
+        let t = runner.tick(hw, controller);
+        self.summary.observe(tick, &t);
+        self.next += 1;
+        Some((tick, t))
+    }
+
+    /// Periods run so far.
+    pub const fn ticks_run(&self) -> u32 {
+        self.next
+    }
+
+    /// The move's summary (of the periods run so far, if it is cut short).
+    pub fn finish(&self) -> MoveResult<F> {
+        let mut summary = self.summary;
+        summary.ticks = self.next;
+        summary.finish()
+    }
+}
+
 /// Online bookkeeping of a move.
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Summary<F> {
     target: i64,
     ticks: u32,
@@ -344,6 +415,7 @@ mod tests {
             for (k, e) in errors.iter().enumerate() {
                 let t = Tick {
                     counts: -e,
+                    motor: None,
                     output: Output::default(),
                     fault: None,
                 };

@@ -20,6 +20,7 @@ use crate::{crosscheck::CrossCheck, monitor::Monitor};
 
 /// Why the loop stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum FaultCause {
     /// The hardware reported an error.
     Hardware(ErrorKind),

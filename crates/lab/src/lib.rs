@@ -35,5 +35,6 @@ pub mod identify;
 pub mod limits;
 pub mod log;
 pub mod model;
+pub mod rig;
 pub mod stability;
 pub mod sweep;

@@ -37,6 +37,7 @@ pub mod compliance;
 mod experiments;
 pub mod fourier;
 pub mod log;
+mod program;
 mod trace;
 
 pub use analysis::{InertiaEstimate, analyze};
@@ -436,6 +437,34 @@ pub fn run<H: Hardware<f64> + ?Sized>(
         with_drive(&mut id, e)?;
     }
     Ok(id)
+}
+
+/// The three experiments of [`run`] as jobs on `rig` (in this process or on a board), and
+/// the model identified from them. The drive identification is not part of it yet.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_on(
+    rig: &mut dyn crate::rig::Rig,
+    config: &Config,
+    log: Option<&mut dyn TraceLog>,
+) -> Result<Identification, IdentifyError> {
+    config.validate()?;
+    let mut rec = program::Recorder::new(rig, config, log);
+    let result = (|| {
+        program::inertia_pulses(&mut rec, config)?;
+        let inertia = analysis::inertia(&rec.trace, config)?;
+        program::sweeps(&mut rec, config, inertia.value)?;
+        let dynamic = analysis::dynamic(&rec.trace, inertia.value, &config.fit)?;
+        program::breakaways(&mut rec, config, [&dynamic[0].profile, &dynamic[1].profile])?;
+        Ok::<(), IdentifyError>(())
+    })();
+    if let Err(e) = result {
+        let _ = rec.finish();
+        return Err(e);
+    }
+    let trace = rec.finish()?;
+    analyze(&trace, config)
 }
 
 /// Puts the drive estimate `e` into the identification and its model's `drive` section.
