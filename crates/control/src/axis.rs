@@ -38,6 +38,7 @@ pub struct ConfigError {
 
 /// The ways a parameter can be wrong.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Problem {
     /// NaN or infinite.
     NotFinite,
@@ -53,17 +54,28 @@ pub enum Problem {
     OutOfRange,
 }
 
+impl Problem {
+    /// What is wrong, as the end of a sentence naming the field ("must be finite").
+    pub const fn describe(self) -> &'static str {
+        match self {
+            Self::NotFinite => "must be finite",
+            Self::NotPositive => "must be > 0",
+            Self::Negative => "must be >= 0",
+            Self::BelowOne => "must be >= 1",
+            Self::Unstable => "makes the discrete closed loop unstable",
+            Self::OutOfRange => "is outside its documented range",
+        }
+    }
+}
+
 impl core::fmt::Display for ConfigError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let what = match self.problem {
-            Problem::NotFinite => "must be finite",
-            Problem::NotPositive => "must be > 0",
-            Problem::Negative => "must be >= 0",
-            Problem::BelowOne => "must be >= 1",
-            Problem::Unstable => "makes the discrete closed loop unstable",
-            Problem::OutOfRange => "is outside its documented range",
-        };
-        write!(f, "invalid controller parameter `{}`: {what}", self.field)
+        write!(
+            f,
+            "invalid controller parameter `{}`: {}",
+            self.field,
+            self.problem.describe()
+        )
     }
 }
 

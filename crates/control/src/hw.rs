@@ -124,6 +124,14 @@ pub trait Hardware<F: Real>: ErrorType {
         self.write_torque(F::zero())
     }
 
+    /// Enables the actuator again after [`Hardware::stop`] (the amplifier enable, a released
+    /// brake), before a new job commands torque. The default does nothing (hardware whose
+    /// stop only writes zero). Never called while a fault is latched: a board re-arms only
+    /// when the application clears it.
+    fn arm(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
+
     /// Reads the motor-side encoder, for a board that has one (most servo motors carry an
     /// encoder on their shaft): its position in its own counts, multi-turn, increasing with
     /// the wheel angle. `None`, the default, for a table read at the wheel only.
@@ -149,6 +157,10 @@ impl<F: Real, T: Hardware<F> + ?Sized> Hardware<F> for &mut T {
     #[inline]
     fn stop(&mut self) -> Result<(), Self::Error> {
         T::stop(self)
+    }
+    #[inline]
+    fn arm(&mut self) -> Result<(), Self::Error> {
+        T::arm(self)
     }
     #[inline]
     fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {

@@ -160,6 +160,7 @@ pub enum Ticked<F> {
 
 /// A primitive under way.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // one job at a time, in place; no allocator to box it
 enum Primitive {
     Hold(primitive::Holding),
     Position(primitive::Positioning),
@@ -169,6 +170,7 @@ enum Primitive {
 }
 
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 enum Kind<F> {
     Primitive(Primitive),
     Move(MoveRun<F>),
@@ -197,7 +199,9 @@ impl<F: Real> Running<F> {
         let primitive = |p| Kind::Primitive(p);
         let kind = match job {
             Job::Hold(p) => primitive(Primitive::Hold(primitive::Holding::new(p))),
-            Job::Position(p) => primitive(Primitive::Position(primitive::Positioning::new(p, t, q))),
+            Job::Position(p) => {
+                primitive(Primitive::Position(primitive::Positioning::new(p, t, q)))
+            }
             Job::Pulse(p) => primitive(Primitive::Pulse(primitive::Pulsing::new(p))),
             Job::Track(p) => primitive(Primitive::Track(primitive::Tracking::new(p, t, q))),
             Job::Breakaway(p) => primitive(Primitive::Breakaway(primitive::Breaking::new(p, q))),
@@ -260,6 +264,8 @@ impl<F: Real> Running<F> {
                     })
                 }
                 None => {
+                    // A move leaves its last command applied: the table idles at zero torque.
+                    let _ = hw.write_torque(F::zero());
                     let summary = run.finish();
                     let end = match summary.fault {
                         Some((_, cause)) => End::Fault(cause),
@@ -272,7 +278,11 @@ impl<F: Real> Running<F> {
         }
     }
 
-    fn primitive_tick<H: Hardware<F> + ?Sized>(&mut self, hw: &mut H, excitation: &[f64]) -> Ticked<F> {
+    fn primitive_tick<H: Hardware<F> + ?Sized>(
+        &mut self,
+        hw: &mut H,
+        excitation: &[f64],
+    ) -> Ticked<F> {
         let reading = match read(hw) {
             Ok(r) => r,
             Err(cause) => {
@@ -288,9 +298,7 @@ impl<F: Real> Running<F> {
             Primitive::Hold(p) => p.step(),
             Primitive::Position(p) => p.step(&reading),
             Primitive::Pulse(p) => p.step(&reading),
-            Primitive::Track(p) => p.step(&reading, |k| {
-                excitation_at(excitation, k)
-            }),
+            Primitive::Track(p) => p.step(&reading, |k| excitation_at(excitation, k)),
             Primitive::Breakaway(p) => p.step(&reading),
         };
         let (torque, phase) = match step {
@@ -353,6 +361,21 @@ impl<F: Real> Running<F> {
         };
         self.finished = Some(outcome);
         outcome
+    }
+}
+
+/// The controller of jobs that need none: primitives never call it, and a move with it does
+/// nothing (zero torque).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct NoController;
+
+impl<F: Real> Controller<F> for NoController {
+    fn set_target(&mut self, _: i64) {}
+    fn target(&self) -> i64 {
+        0
+    }
+    fn update(&mut self, _: i64) -> crate::Output<F> {
+        crate::Output::default()
     }
 }
 
@@ -423,7 +446,10 @@ mod tests {
 
     #[test]
     fn a_failed_read_stops_the_hardware_and_ends_the_job() {
-        let expected = [Transaction::Read(Err(ErrorKind::Encoder)), Transaction::write(0.0)];
+        let expected = [
+            Transaction::Read(Err(ErrorKind::Encoder)),
+            Transaction::write(0.0),
+        ];
         let mut hw = Mock::<f64>::new(&expected);
         let mut pd = crate::pd::Config::<f64>::default().build().unwrap();
         let job = Job::Hold(Hold { ticks: 5 });

@@ -41,11 +41,10 @@ pub struct Config<F> {
     pub axis: Axis<F>,
     /// Optional filter on the torque command `Kp·e − Kd·ω̂`, before saturation (for a
     /// compliant drive, see [`crate::filter`]). Default `None`: the paper's law. Not checked
-    /// by the rigid-wheel stability test of [`Config::validate`].
-    #[cfg_attr(
-        feature = "serde",
-        serde(default = "no_filter", skip_serializing_if = "Option::is_none")
-    )]
+    /// by the rigid-wheel stability test of [`Config::validate`]. Always serialized (`null`
+    /// when off): a compact format such as the board link's postcard has no field names, so
+    /// it needs every field written; records without it read back as `None`.
+    #[cfg_attr(feature = "serde", serde(default = "no_filter"))]
     pub torque_filter: Option<TorqueFilter<F>>,
 }
 

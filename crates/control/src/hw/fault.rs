@@ -188,6 +188,10 @@ impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
         self.inner.stop().map_err(FaultError::Inner)
     }
 
+    fn arm(&mut self) -> Result<(), Self::Error> {
+        self.inner.arm().map_err(FaultError::Inner)
+    }
+
     /// The motor encoder is a separate sensor: the injected faults (all on the wheel encoder,
     /// the actuator or the mechanism) leave it alone.
     fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {

@@ -199,9 +199,7 @@ impl Breaking {
                 } => {
                     let progress = i64::from(s.direction) * (c - start);
                     if progress >= s.spacing {
-                        self.stage = Stage::Stop {
-                            left: s.stop_ticks,
-                        };
+                        self.stage = Stage::Stop { left: s.stop_ticks };
                         continue;
                     }
                     if progress > best {

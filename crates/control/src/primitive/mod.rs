@@ -89,8 +89,13 @@ pub enum Failure {
 impl core::fmt::Display for Failure {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            Self::NoTravel { from } => write!(f, "a pulse from {from} counts did not travel its distance in time"),
-            Self::NoBreakaway { at } => write!(f, "no breakaway below the torque limit at {at} counts"),
+            Self::NoTravel { from } => write!(
+                f,
+                "a pulse from {from} counts did not travel its distance in time"
+            ),
+            Self::NoBreakaway { at } => {
+                write!(f, "no breakaway below the torque limit at {at} counts")
+            }
             Self::NoSlide { at } => write!(f, "the wheel does not slide on at {at} counts"),
         }
     }
@@ -115,7 +120,12 @@ impl core::error::Error for InvalidPrimitive {}
 pub const MAX_TICKS: u32 = 10_000_000;
 
 /// `Ok` for a finite `x` with `lo ≤ x ≤ hi`, else the field's error.
-pub(crate) fn within(x: f64, lo: f64, hi: f64, field: &'static str) -> Result<(), InvalidPrimitive> {
+pub(crate) fn within(
+    x: f64,
+    lo: f64,
+    hi: f64,
+    field: &'static str,
+) -> Result<(), InvalidPrimitive> {
     if x.is_finite() && x >= lo && x <= hi {
         Ok(())
     } else {

@@ -52,7 +52,9 @@ impl Multisine {
     /// The first field out of its domain.
     pub fn validate(&self) -> Result<(), InvalidPrimitive> {
         if !(2..=MAX_MULTISINE_LEN as u32).contains(&self.len) {
-            return Err(InvalidPrimitive { field: "multisine.len" });
+            return Err(InvalidPrimitive {
+                field: "multisine.len",
+            });
         }
         for line in &self.lines {
             if line.harmonic == 0 || 2 * u32::from(line.harmonic) >= self.len {

@@ -63,7 +63,9 @@ impl Position {
         within(self.omega, 1e-3, 1e5, "omega")?;
         within(self.max_speed, 1e-6, 1e3, "max_speed")?;
         if !(0..=1 << 20).contains(&self.still_band) {
-            return Err(InvalidPrimitive { field: "still_band" });
+            return Err(InvalidPrimitive {
+                field: "still_band",
+            });
         }
         if self.target.unsigned_abs() > 1 << 52 {
             return Err(InvalidPrimitive { field: "target" });
@@ -130,7 +132,11 @@ impl Positioning {
         }
         self.seen += 1;
         let s = self.spec.max_speed;
-        let wanted = clamp(self.kp / self.kd * (self.spec.target - c) as f64 * self.q, -s, s);
+        let wanted = clamp(
+            self.kp / self.kd * (self.spec.target - c) as f64 * self.q,
+            -s,
+            s,
+        );
         let torque = self.kd * (wanted - v);
         let still = k >= 2 * STILL_WINDOW && {
             let (lo, hi) = self

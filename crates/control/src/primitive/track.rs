@@ -103,7 +103,9 @@ impl Track {
         }
         let total = self.ticks();
         if total == 0 || total > u64::from(super::MAX_TICKS) {
-            return Err(InvalidPrimitive { field: "phases.ticks" });
+            return Err(InvalidPrimitive {
+                field: "phases.ticks",
+            });
         }
         if let Some(m) = &self.multisine {
             m.validate()?;
@@ -179,7 +181,8 @@ impl Tracking {
             -s.integral_limit,
             s.integral_limit,
         );
-        let pid = s.kp * e + s.kd * (self.omega_ref - self.velocity) + self.integral + s.inertia * accel;
+        let pid =
+            s.kp * e + s.kd * (self.omega_ref - self.velocity) + self.integral + s.inertia * accel;
         let torque = if s.multisine.is_some() {
             let extra = if excite {
                 let k = self.excited;

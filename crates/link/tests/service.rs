@@ -1,0 +1,260 @@
+//! The board's service and the host's client, end to end over an in-memory byte stream: the
+//! board's two halves run in a thread of their own at about 1 kHz, on the simulated table.
+
+use std::{
+    collections::VecDeque,
+    io,
+    sync::{
+        Arc, Mutex,
+        atomic::{AtomicBool, Ordering},
+    },
+    thread,
+    time::{Duration, Instant},
+};
+use twinworm_control::{
+    hw::{ErrorKind, ErrorType, Hardware},
+    job::{Job, Setup},
+    primitive::Hold,
+    sim::Sim,
+};
+use twinworm_link::{
+    board::{Control, Link, Port, Queues, Shared, Simulate, Table},
+    host::{Client, HostError, JobEvent, Transport},
+    settings::Settings,
+    wire::{Capabilities, Command, Ending, Fault, Float, Source},
+};
+use twinworm_plant::{Params, Plant};
+
+type Pipe = Arc<Mutex<VecDeque<u8>>>;
+
+/// The host's end of an in-memory link.
+struct HostEnd {
+    to_board: Pipe,
+    from_board: Pipe,
+}
+
+impl Transport for HostEnd {
+    fn read(&mut self, buf: &mut [u8], deadline: Instant) -> io::Result<usize> {
+        loop {
+            {
+                let mut q = self.from_board.lock().unwrap();
+                if !q.is_empty() {
+                    let n = buf.len().min(q.len());
+                    for slot in buf.iter_mut().take(n) {
+                        *slot = q.pop_front().unwrap();
+                    }
+                    return Ok(n);
+                }
+            }
+            if Instant::now() >= deadline {
+                return Ok(0);
+            }
+            thread::sleep(Duration::from_micros(200));
+        }
+    }
+
+    fn write(&mut self, bytes: &[u8], _: Instant) -> io::Result<()> {
+        self.to_board.lock().unwrap().extend(bytes);
+        Ok(())
+    }
+}
+
+/// The board's end.
+struct BoardEnd {
+    to_board: Pipe,
+    from_board: Pipe,
+}
+
+impl Port for BoardEnd {
+    fn read(&mut self, buf: &mut [u8]) -> usize {
+        let mut q = self.to_board.lock().unwrap();
+        let n = buf.len().min(q.len());
+        for slot in buf.iter_mut().take(n) {
+            *slot = q.pop_front().unwrap();
+        }
+        n
+    }
+
+    fn write(&mut self, bytes: &[u8]) -> usize {
+        self.from_board.lock().unwrap().extend(bytes);
+        bytes.len()
+    }
+}
+
+/// The rigid simulated table as the board's hardware.
+struct Board(Sim<Plant>);
+
+impl ErrorType for Board {
+    type Error = ErrorKind;
+}
+
+impl Hardware<f32> for Board {
+    fn read_counts(&mut self) -> Result<i64, ErrorKind> {
+        Hardware::<f32>::read_counts(&mut self.0)
+    }
+    fn write_torque(&mut self, torque_nm: f32) -> Result<(), ErrorKind> {
+        self.0.write_torque(torque_nm)
+    }
+}
+
+impl Simulate for Board {}
+
+fn caps() -> Capabilities {
+    Capabilities {
+        float: Float::F32,
+        period_ns: 1_000_000,
+        counts_per_rev: 200_000,
+        motor_counts_per_rev: 0,
+        torque_limit: 180.0,
+        simulated: false,
+        sample_capacity: 255,
+    }
+}
+
+/// Runs a board in a thread until `stop`; returns the host's client.
+fn board(stop: Arc<AtomicBool>) -> (Client, thread::JoinHandle<()>) {
+    let to_board: Pipe = Arc::default();
+    let from_board: Pipe = Arc::default();
+    let mut port = BoardEnd {
+        to_board: to_board.clone(),
+        from_board: from_board.clone(),
+    };
+    let handle = thread::spawn(move || {
+        let mut table = Table::new();
+        let shared = Shared::new();
+        let mut queues = Queues::<256>::new();
+        let (c, l) = queues.split();
+        let hw = Board(Sim::new(Plant::new(Params::default(), 1).unwrap()));
+        let mut control = Control::new(hw, &caps(), Settings::default(), c, &shared);
+        let mut link = Link::new(
+            "test board",
+            caps(),
+            (Settings::default(), Source::Defaults),
+            l,
+            &shared,
+            &mut table,
+        );
+        let mut next = Instant::now();
+        while !stop.load(Ordering::Relaxed) {
+            if Instant::now() >= next {
+                control.tick();
+                next += Duration::from_millis(1);
+            }
+            link.poll(&mut port);
+            thread::yield_now();
+        }
+    });
+    let client = Client::over(Box::new(HostEnd {
+        to_board,
+        from_board,
+    }))
+    .unwrap();
+    (client, handle)
+}
+
+#[test]
+fn a_job_streams_every_period_and_matches_the_same_job_in_process() {
+    let stop = Arc::new(AtomicBool::new(false));
+    let (mut client, handle) = board(stop.clone());
+    assert_eq!(client.info().firmware_name(), "test board");
+
+    let job = Job::Hold(Hold { ticks: 300 });
+    client
+        .request(Command::Start(job.clone()), "starting a hold")
+        .unwrap();
+    let mut samples = Vec::new();
+    let finished = loop {
+        match client.next_event(Duration::from_secs(2)).unwrap() {
+            Some(JobEvent::Samples { samples: s, .. }) => samples.extend(s),
+            Some(JobEvent::Finished(f)) => break f,
+            None => panic!("no event"),
+        }
+    };
+    assert_eq!(samples.len(), 300);
+    assert_eq!((finished.ticks, finished.dropped), (300, 0));
+    assert_eq!(
+        finished.end,
+        Ending::Job(twinworm_control::job::End::Completed)
+    );
+    // The same job on the same table in this process: the same hash.
+    let mut sim = Sim::new(Plant::new(Params::default(), 1).unwrap());
+    let setup = Setup {
+        period: 1e-3,
+        rad_per_count: caps().rad_per_count(),
+        torque_limit: 180.0,
+    };
+    let mut running = twinworm_control::job::Running::<f32>::start(&job, &setup).unwrap();
+    let mut runner = twinworm_control::run::Runner::default();
+    let outcome = loop {
+        if let twinworm_control::job::Ticked::Finished(o) = running.tick(
+            &mut sim,
+            &mut runner,
+            &mut twinworm_control::job::NoController,
+            &[],
+        ) {
+            break o;
+        }
+    };
+    assert_eq!(outcome.hash, finished.hash);
+    stop.store(true, Ordering::Relaxed);
+    handle.join().unwrap();
+}
+
+#[test]
+fn refused_settings_name_the_field_and_keep_the_old_ones() {
+    let stop = Arc::new(AtomicBool::new(false));
+    let (mut client, handle) = board(stop.clone());
+    let bad = Settings {
+        watchdog_ms: 5,
+        ..Settings::default()
+    };
+    let e = client
+        .request(Command::SetSettings(bad), "setting the watchdog")
+        .unwrap_err();
+    assert!(
+        matches!(&e, HostError::Refused(_, why) if why.contains("settings.watchdog_ms")),
+        "{e}"
+    );
+    assert_eq!(client.settings().unwrap(), Settings::default());
+    stop.store(true, Ordering::Relaxed);
+    handle.join().unwrap();
+}
+
+#[test]
+fn a_silent_host_trips_the_watchdog_and_only_a_clear_re_arms() {
+    let stop = Arc::new(AtomicBool::new(false));
+    let (mut client, handle) = board(stop.clone());
+    client
+        .request(
+            Command::Start(Job::Hold(Hold { ticks: 5_000 })),
+            "starting a hold",
+        )
+        .unwrap();
+    thread::sleep(Duration::from_millis(400)); // no heartbeat
+    let status = client.status().unwrap();
+    let latched = status.fault.expect("a latched fault");
+    let Fault::LinkLost {
+        last_heard,
+        timeout_ms,
+    } = latched.fault
+    else {
+        panic!("{latched:?}");
+    };
+    assert_eq!(timeout_ms, 100);
+    assert_eq!(
+        latched.at - last_heard,
+        100,
+        "tripped 100 periods after the last frame"
+    );
+    let e = client
+        .request(
+            Command::Start(Job::Hold(Hold { ticks: 5 })),
+            "starting again",
+        )
+        .unwrap_err();
+    assert!(e.to_string().contains("fault is latched"), "{e}");
+    client.request(Command::ClearFault, "clearing").unwrap();
+    assert!(client.status().unwrap().fault.is_none());
+    stop.store(true, Ordering::Relaxed);
+    handle.join().unwrap();
+}
