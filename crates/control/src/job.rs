@@ -460,7 +460,6 @@ mod tests {
             Ticked::Finished(Outcome {
                 end: End::Fault(FaultCause::Hardware(ErrorKind::Encoder)),
                 ..
-            })
         ));
         assert_eq!(hw.done(), Ok(()));
     }

@@ -14,7 +14,7 @@
 use twinworm_control::{
     Controller, Real,
     hw::{Error as _, ErrorKind, Hardware},
-    job::{Job, Outcome, Running, Sample, Setup, Ticked},
+    job::{Job, NoController, Outcome, Running, Sample, Setup, Ticked},
     primitive::{InvalidPrimitive, MAX_MULTISINE_LEN},
     run::{MoveResult, Runner},
 };
@@ -64,7 +64,8 @@ pub trait Rig {
     /// # Errors
     /// A job the rig refuses, or a failed link. A job that starts and then fails (a fault,
     /// a pulse that did not travel) is not an error: its [`Outcome`] says how it ended.
-    fn run(&mut self, job: &Job, sample: &mut dyn FnMut(&Sample)) -> Result<Outcome<f64>, RigError>;
+    fn run(&mut self, job: &Job, sample: &mut dyn FnMut(&Sample))
+    -> Result<Outcome<f64>, RigError>;
 
     /// Stops the table: zero torque, and the actuator disabled where the hardware can (the
     /// next job enables it again).
@@ -123,9 +124,10 @@ pub struct HardwareRig<'h, F: Real, H: Hardware<F> + ?Sized, C: Controller<F>> {
     pub runner: Runner<F>,
     /// The controller of moves.
     pub controller: Option<C>,
+    idle: NoController,
 }
 
-impl<'h, F: Real, H: Hardware<F> + ?Sized> HardwareRig<'h, F, H, twinworm_control::pd::Pd<F>> {
+impl<'h, F: Real, H: Hardware<F> + ?Sized> HardwareRig<'h, F, H, NoController> {
     /// A rig for primitives only (moves are refused).
     pub fn new(hw: &'h mut H, setup: Setup, motor_rad_per_count: Option<f64>) -> Self {
         Self {
@@ -134,6 +136,7 @@ impl<'h, F: Real, H: Hardware<F> + ?Sized> HardwareRig<'h, F, H, twinworm_contro
             motor_rad_per_count,
             runner: Runner::default(),
             controller: None,
+            idle: NoController,
         }
     }
 }
@@ -153,6 +156,7 @@ impl<'h, F: Real, H: Hardware<F> + ?Sized, C: Controller<F>> HardwareRig<'h, F, 
             motor_rad_per_count,
             runner,
             controller: Some(controller),
+            idle: NoController,
         }
     }
 
@@ -171,10 +175,13 @@ impl<F: Real, H: Hardware<F> + ?Sized, C: Controller<F>> Rig for HardwareRig<'_,
         self.motor_rad_per_count
     }
 
-    fn run(&mut self, job: &Job, sample: &mut dyn FnMut(&Sample)) -> Result<Outcome<f64>, RigError> {
+    fn run(
+        &mut self,
+        job: &Job,
+        sample: &mut dyn FnMut(&Sample),
+    ) -> Result<Outcome<f64>, RigError> {
         let table = excitation(job)?;
         let mut running = Running::<F>::start(job, &self.setup)?;
-        let mut idle;
         let controller: &mut dyn Controller<F> = match (&mut self.controller, job) {
             (Some(c), _) => c,
             (None, Job::Move(_)) => {
@@ -182,13 +189,8 @@ impl<F: Real, H: Hardware<F> + ?Sized, C: Controller<F>> Rig for HardwareRig<'_,
                     "a move needs a configured controller",
                 ));
             }
-            (None, _) => {
-                // Primitives never call the controller.
-                idle = twinworm_control::pd::Config::<F>::default()
-                    .build()
-                    .map_err(|_| RigError::Unsupported("no controller"))?;
-                &mut idle
-            }
+            // Primitives never call the controller.
+            (None, _) => &mut self.idle,
         };
         loop {
             match running.tick(self.hw, &mut self.runner, controller, &table) {

@@ -28,7 +28,11 @@ pub(crate) struct Recorder<'r, 'l> {
 }
 
 impl<'r, 'l> Recorder<'r, 'l> {
-    pub(crate) fn new(rig: &'r mut dyn Rig, config: &Config, log: Option<&'l mut dyn TraceLog>) -> Self {
+    pub(crate) fn new(
+        rig: &'r mut dyn Rig,
+        config: &Config,
+        log: Option<&'l mut dyn TraceLog>,
+    ) -> Self {
         Self {
             rig,
             log,
@@ -70,7 +74,11 @@ impl<'r, 'l> Recorder<'r, 'l> {
 
     /// Runs `job`; each of its phases is a segment of kind `kinds(phase)`. A job that
     /// cannot be carried out, or that a fault stopped, is an error.
-    fn run(&mut self, job: &Job, kinds: &dyn Fn(u8) -> SegmentKind) -> Result<Outcome<f64>, IdentifyError> {
+    fn run(
+        &mut self,
+        job: &Job,
+        kinds: &dyn Fn(u8) -> SegmentKind,
+    ) -> Result<Outcome<f64>, IdentifyError> {
         self.run_or(job, kinds, &|_| None)
     }
 
@@ -124,7 +132,9 @@ impl<'r, 'l> Recorder<'r, 'l> {
             trace.torque.push(s.torque);
             if let Some(log) = log.as_mut() {
                 let segment = trace.segments.len() as u32;
-                if let Err(e) = log.tick(index, segment, s.reading.counts, s.reading.motor, s.torque) {
+                if let Err(e) =
+                    log.tick(index, segment, s.reading.counts, s.reading.motor, s.torque)
+                {
                     failed = Some(IdentifyError::Log(e));
                 }
             }
@@ -158,7 +168,9 @@ impl<'r, 'l> Recorder<'r, 'l> {
                 0.95 * self.rig.setup().torque_limit,
                 at * q
             ),
-            Failure::NoSlide { at } => format!("the wheel does not slide on at {:.4} rad", at as f64 * q),
+            Failure::NoSlide { at } => {
+                format!("the wheel does not slide on at {:.4} rad", at as f64 * q)
+            }
         }
     }
 
@@ -216,7 +228,10 @@ fn rig_error(e: RigError) -> IdentifyError {
 
 /// Experiment 1: pairs of torque pulses of the two amplitudes, at `positions` starts, both
 /// directions; each pulse is braked and the wheel brought back to the pair's start.
-pub(crate) fn inertia_pulses(r: &mut Recorder<'_, '_>, config: &Config) -> Result<(), IdentifyError> {
+pub(crate) fn inertia_pulses(
+    r: &mut Recorder<'_, '_>,
+    config: &Config,
+) -> Result<(), IdentifyError> {
     let p = &config.pulse;
     let q = r.rad_per_count();
     r.segment(SegmentKind::Other)?;
@@ -268,7 +283,11 @@ pub(crate) fn inertia_pulses(r: &mut Recorder<'_, '_>, config: &Config) -> Resul
 
 /// Experiment 2: one sweep per direction at constant velocity, PID tracking with a triple
 /// pole designed for `inertia`.
-pub(crate) fn sweeps(r: &mut Recorder<'_, '_>, config: &Config, inertia: f64) -> Result<(), IdentifyError> {
+pub(crate) fn sweeps(
+    r: &mut Recorder<'_, '_>,
+    config: &Config,
+    inertia: f64,
+) -> Result<(), IdentifyError> {
     let s = &config.sweep;
     let t = r.period();
     let pole = s.pole;
@@ -288,14 +307,34 @@ pub(crate) fn sweeps(r: &mut Recorder<'_, '_>, config: &Config, inertia: f64) ->
         r.hold(50)?;
         let v = direction * s.velocity;
         let phases = [
-            TrackPhase { ticks: ramp, accel: v / s.ramp, excite: false },
-            TrackPhase { ticks: settle, accel: 0.0, excite: false },
-            TrackPhase { ticks: measure, accel: 0.0, excite: false },
-            TrackPhase { ticks: ramp, accel: -v / s.ramp, excite: false },
+            TrackPhase {
+                ticks: ramp,
+                accel: v / s.ramp,
+                excite: false,
+            },
+            TrackPhase {
+                ticks: settle,
+                accel: 0.0,
+                excite: false,
+            },
+            TrackPhase {
+                ticks: measure,
+                accel: 0.0,
+                excite: false,
+            },
+            TrackPhase {
+                ticks: ramp,
+                accel: -v / s.ramp,
+                excite: false,
+            },
         ];
         let track = Track::new(gains, inertia, beta, integral_limit, &phases, None);
         r.run(&Job::Track(track), &|phase| {
-            if phase == 2 { SegmentKind::Sweep { velocity: v } } else { SegmentKind::Other }
+            if phase == 2 {
+                SegmentKind::Sweep { velocity: v }
+            } else {
+                SegmentKind::Other
+            }
         })?;
         r.segment(SegmentKind::Other)?;
         r.hold(200)?;

@@ -252,13 +252,27 @@ fn the_jobs_on_a_rig_reproduce_the_bench_bit_for_bit() {
     use twinworm_control::{job::Setup, sim::Sim};
     struct Collect(Vec<(u64, u32, i64, u64)>, Vec<Segment>);
     impl TraceLog for Collect {
-        fn tick(&mut self, index: u64, segment: u32, counts: i64, _: Option<i64>, torque: f64) -> Result<(), twinworm_mcap::TelemetryError> {
+        fn tick(
+            &mut self,
+            index: u64,
+            segment: u32,
+            counts: i64,
+            _: Option<i64>,
+            torque: f64,
+        ) -> Result<(), twinworm_mcap::TelemetryError> {
             self.0.push((index, segment, counts, torque.to_bits()));
             Ok(())
         }
-        fn begin_drive(&mut self) -> Result<(), twinworm_mcap::TelemetryError> { Ok(()) }
-        fn segment(&mut self, s: &Segment) -> Result<(), twinworm_mcap::TelemetryError> { self.1.push(*s); Ok(()) }
-        fn checkpoint(&mut self) -> Result<(), twinworm_mcap::TelemetryError> { Ok(()) }
+        fn begin_drive(&mut self) -> Result<(), twinworm_mcap::TelemetryError> {
+            Ok(())
+        }
+        fn segment(&mut self, s: &Segment) -> Result<(), twinworm_mcap::TelemetryError> {
+            self.1.push(*s);
+            Ok(())
+        }
+        fn checkpoint(&mut self) -> Result<(), twinworm_mcap::TelemetryError> {
+            Ok(())
+        }
     }
     let mut params = twinworm_plant::Params::default();
     params.encoder.noise = 0.3;
@@ -266,7 +280,11 @@ fn the_jobs_on_a_rig_reproduce_the_bench_bit_for_bit() {
     let mut old = Collect(Vec::new(), Vec::new());
     let a = run_on_sim(&params, 3, &config, Some(&mut old)).unwrap();
     let mut sim = Sim::new(twinworm_plant::Plant::new(params, 3).unwrap());
-    let setup = Setup { period: config.period, rad_per_count: config.rad_per_count, torque_limit: config.torque_limit };
+    let setup = Setup {
+        period: config.period,
+        rad_per_count: config.rad_per_count,
+        torque_limit: config.torque_limit,
+    };
     let mut rig = crate::rig::HardwareRig::<f64, _, _>::new(&mut sim, setup, None);
     let mut new = Collect(Vec::new(), Vec::new());
     let b = run_on(&mut rig, &config, Some(&mut new)).unwrap();
