@@ -466,7 +466,6 @@ mod tests {
 
     #[test]
     fn a_bad_job_is_refused_with_its_field() {
-        let mut pd = crate::pd::Config::<f64>::default().build().unwrap();
         let job = Job::Hold(Hold { ticks: 0 });
         let e = Running::<f64>::start(&job, &setup()).unwrap_err();
         assert_eq!(e.field, "ticks");
