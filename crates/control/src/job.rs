@@ -460,6 +460,7 @@ mod tests {
             Ticked::Finished(Outcome {
                 end: End::Fault(FaultCause::Hardware(ErrorKind::Encoder)),
                 ..
+            })
         ));
         assert_eq!(hw.done(), Ok(()));
     }
