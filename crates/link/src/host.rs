@@ -6,9 +6,10 @@
 //! UART). It asks for [`Info`](crate::wire::Info) first and refuses a board on another
 //! protocol version or interface hash, naming both. [`Client::request`] sends a command and
 //! waits for its reply (events that arrive meanwhile are kept); during a job,
-//! [`Client::next_event`] hands out its samples and its end while it keeps the board's link
-//! watchdog fed with heartbeats. A lost connection or a timeout is an error; the client does
-//! not reconnect on its own ([`Client::reconnect`] does, when told to).
+//! [`Client::next_event`] hands out its samples and its end. A thread of the client writes a
+//! heartbeat every 20 ms for as long as it lives, so the board's link watchdog trips when the
+//! host is gone, not when it is merely busy. A lost connection or a timeout is an error; the
+//! client does not reconnect on its own ([`Client::reconnect`] does, when told to).
 
 use crate::{
     frame::{self, Decoder, Fed, MAX_FRAME, MAX_PAYLOAD},
@@ -23,6 +24,11 @@ use std::{
     collections::VecDeque,
     io::{self, Read, Write},
     net::{TcpStream, ToSocketAddrs},
+    sync::{
+        Arc, Mutex,
+        atomic::{AtomicBool, Ordering},
+    },
+    thread,
     time::{Duration, Instant},
 };
 use twinworm_control::job::Sample;
@@ -102,6 +108,12 @@ pub trait Transport: Send {
     /// # Errors
     /// The stream failed, was closed, or did not take the bytes in time (`TimedOut`).
     fn write(&mut self, bytes: &[u8], deadline: Instant) -> io::Result<()>;
+
+    /// A second handle on the same stream, for the heartbeat thread's writes.
+    ///
+    /// # Errors
+    /// The stream cannot be shared.
+    fn try_clone(&self) -> io::Result<Box<dyn Transport>>;
 }
 
 /// The time left until `deadline`, at least 1 ms (a zero timeout means "none" to the OS).
@@ -153,6 +165,10 @@ impl Transport for TcpStream {
         }
         Ok(())
     }
+
+    fn try_clone(&self) -> io::Result<Box<dyn Transport>> {
+        Ok(Box::new(TcpStream::try_clone(self)?))
+    }
 }
 
 /// A serial device.
@@ -175,6 +191,12 @@ impl Transport for Serial {
             .set_timeout(left(deadline))
             .map_err(io::Error::other)?;
         self.0.write_all(bytes)
+    }
+
+    fn try_clone(&self) -> io::Result<Box<dyn Transport>> {
+        Ok(Box::new(Self(
+            self.0.try_clone().map_err(io::Error::other)?,
+        )))
     }
 }
 
@@ -278,21 +300,55 @@ pub enum JobEvent {
 /// A connection to a board.
 pub struct Client {
     address: Option<Address>,
-    transport: Box<dyn Transport>,
+    reader: Box<dyn Transport>,
+    writer: Arc<Mutex<Box<dyn Transport>>>,
+    heart: Option<Heart>,
     decoder: Decoder,
     seq: u16,
     info: Info,
     events: VecDeque<JobEvent>,
     /// How long one request may wait for its reply.
     pub timeout: Duration,
-    /// How often a heartbeat goes out during a job.
-    pub heartbeat: Duration,
-    last_sent: Instant,
+}
+
+/// The heartbeat thread: a heartbeat frame every [`Client::HEARTBEAT`] for as long as the
+/// client lives, so the board's watchdog never trips while the host is merely busy (writing
+/// a log, fitting) but does as soon as the host is gone.
+struct Heart {
+    stop: Arc<AtomicBool>,
+    handle: Option<thread::JoinHandle<()>>,
+}
+
+impl Drop for Heart {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+/// One request as a frame.
+fn framed(seq: u16, command: Command) -> Result<Vec<u8>, HostError> {
+    let request = Request { seq, command };
+    let mut payload = vec![0u8; MAX_PAYLOAD];
+    let n = postcard::to_slice(&request, &mut payload)
+        .map_err(|e| HostError::Protocol(format!("a request does not encode: {e}")))?
+        .len();
+    let mut scratch = vec![0u8; MAX_PAYLOAD + frame::CRC_LEN];
+    let mut out = vec![0u8; MAX_FRAME];
+    let len = frame::encode(&payload[..n], &mut scratch, &mut out)
+        .map_err(|e| HostError::Protocol(format!("a request does not frame: {e}")))?;
+    out.truncate(len);
+    Ok(out)
 }
 
 impl Client {
     /// The default time a request waits for its reply.
     pub const TIMEOUT: Duration = Duration::from_secs(2);
+
+    /// How often the heartbeat thread writes: a fifth of the board's default 100 ms watchdog.
+    pub const HEARTBEAT: Duration = Duration::from_millis(20);
 
     /// Opens `port` (`tcp:HOST:PORT` or a serial device at `baud`) and shakes hands.
     ///
@@ -311,9 +367,14 @@ impl Client {
     /// # Errors
     /// As [`Client::open`].
     pub fn over(transport: Box<dyn Transport>) -> Result<Self, HostError> {
+        let writer = transport
+            .try_clone()
+            .map_err(|e| HostError::Io("sharing the link with the heartbeat".into(), e))?;
         let mut client = Self {
             address: None,
-            transport,
+            reader: transport,
+            writer: Arc::new(Mutex::new(writer)),
+            heart: None,
             decoder: Decoder::new(),
             seq: 0,
             info: Info {
@@ -332,17 +393,43 @@ impl Client {
             },
             events: VecDeque::new(),
             timeout: Self::TIMEOUT,
-            heartbeat: Duration::from_millis(25),
-            last_sent: Instant::now(),
         };
         client.handshake()?;
+        client.heart = Some(client.beat()?);
         Ok(client)
+    }
+
+    fn beat(&self) -> Result<Heart, HostError> {
+        let frame = framed(0, Command::Heartbeat)?;
+        let writer = Arc::clone(&self.writer);
+        let stop = Arc::new(AtomicBool::new(false));
+        let stopped = Arc::clone(&stop);
+        let handle = thread::Builder::new()
+            .name("twinworm-heartbeat".into())
+            .spawn(move || {
+                while !stopped.load(Ordering::Relaxed) {
+                    thread::sleep(Self::HEARTBEAT);
+                    let Ok(mut w) = writer.lock() else { return };
+                    if w.write(&frame, Instant::now() + Duration::from_secs(1))
+                        .is_err()
+                    {
+                        return; // the link is gone: the main thread finds out on its own
+                    }
+                }
+            })
+            .map_err(|e| HostError::Io("starting the heartbeat".into(), e))?;
+        Ok(Heart {
+            stop,
+            handle: Some(handle),
+        })
     }
 
     fn handshake(&mut self) -> Result<(), HostError> {
         // A half-sent frame of an earlier connection ends at this delimiter.
         let deadline = Instant::now() + self.timeout;
-        self.transport
+        self.writer
+            .lock()
+            .map_err(|_| HostError::Protocol("the link's writer is poisoned".into()))?
             .write(&[0], deadline)
             .map_err(|e| HostError::Io("greeting the board".into(), e))?;
         let Answer::Info(info) = self.request(Command::Info, "asking the board what it is")? else {
@@ -372,10 +459,18 @@ impl Client {
                 "this client has no address to reconnect to".into(),
             ));
         };
-        self.transport = address.open(self.timeout)?;
+        self.heart = None;
+        let transport = address.open(self.timeout)?;
+        let writer = transport
+            .try_clone()
+            .map_err(|e| HostError::Io("sharing the link with the heartbeat".into(), e))?;
+        self.reader = transport;
+        self.writer = Arc::new(Mutex::new(writer));
         self.decoder.reset();
         self.events.clear();
-        self.handshake()
+        self.handshake()?;
+        self.heart = Some(self.beat()?);
+        Ok(())
     }
 
     /// What the board is.
@@ -389,24 +484,15 @@ impl Client {
     }
 
     fn send(&mut self, command: Command, what: &str) -> Result<u16, HostError> {
-        self.seq = self.seq.wrapping_add(1);
-        let request = Request {
-            seq: self.seq,
-            command,
-        };
-        let mut payload = vec![0u8; MAX_PAYLOAD];
-        let n = postcard::to_slice(&request, &mut payload)
-            .map_err(|e| HostError::Protocol(format!("{what}: the request does not encode: {e}")))?
-            .len();
-        let mut scratch = vec![0u8; MAX_PAYLOAD + frame::CRC_LEN];
-        let mut out = vec![0u8; MAX_FRAME];
-        let len = frame::encode(&payload[..n], &mut scratch, &mut out)
-            .map_err(|e| HostError::Protocol(format!("{what}: {e}")))?;
+        self.seq = self.seq.wrapping_add(1).max(1);
+        let frame = framed(self.seq, command)?;
         let deadline = Instant::now() + self.timeout;
-        self.transport
-            .write(&out[..len], deadline)
-            .map_err(|e| self.io_error(what, e))?;
-        self.last_sent = Instant::now();
+        let result = self
+            .writer
+            .lock()
+            .map_err(|_| HostError::Protocol("the link's writer is poisoned".into()))?
+            .write(&frame, deadline);
+        result.map_err(|e| self.io_error(what, e))?;
         Ok(self.seq)
     }
 
@@ -453,7 +539,7 @@ impl Client {
     ) -> Result<Option<Result<Answer, HostError>>, HostError> {
         let mut buf = [0u8; 512];
         let n = self
-            .transport
+            .reader
             .read(&mut buf, deadline)
             .map_err(|e| self.io_error(what, e))?;
         let mut answer = None;
@@ -497,8 +583,7 @@ impl Client {
         Ok(answer)
     }
 
-    /// The next event of a running job, waiting at most `wait`; heartbeats go out meanwhile.
-    /// `None`: nothing came in time.
+    /// The next event of a running job, waiting at most `wait`. `None`: nothing came in time.
     ///
     /// # Errors
     /// The link failed or the board sent something malformed.
@@ -508,15 +593,10 @@ impl Client {
             if let Some(e) = self.events.pop_front() {
                 return Ok(Some(e));
             }
-            if self.last_sent.elapsed() >= self.heartbeat {
-                self.send(Command::Heartbeat, "keeping the link alive")?;
-            }
-            let now = Instant::now();
-            if now >= until {
+            if Instant::now() >= until {
                 return Ok(None);
             }
-            let deadline = (now + self.heartbeat).min(until);
-            self.receive(deadline, "waiting for the job's samples", None)?;
+            self.receive(until, "waiting for the job's samples", None)?;
         }
     }
 

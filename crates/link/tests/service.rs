@@ -6,19 +6,18 @@ use std::{
     io,
     sync::{
         Arc, Mutex,
-        atomic::{AtomicBool, Ordering},
+        atomic::{AtomicBool, AtomicU32, Ordering},
     },
     thread,
     time::{Duration, Instant},
 };
 use twinworm_control::{
-    hw::{ErrorKind, ErrorType, Hardware},
     job::{Job, Setup},
     primitive::Hold,
     sim::Sim,
 };
 use twinworm_link::{
-    board::{Control, Link, Port, Queues, Shared, Simulate, Table},
+    board::{Control, Link, Port, Queues, Shared, Table, sim::SimTable},
     host::{Client, HostError, JobEvent, Transport},
     settings::Settings,
     wire::{Capabilities, Command, Ending, Fault, Float, Source},
@@ -57,6 +56,13 @@ impl Transport for HostEnd {
         self.to_board.lock().unwrap().extend(bytes);
         Ok(())
     }
+
+    fn try_clone(&self) -> io::Result<Box<dyn Transport>> {
+        Ok(Box::new(Self {
+            to_board: self.to_board.clone(),
+            from_board: self.from_board.clone(),
+        }))
+    }
 }
 
 /// The board's end.
@@ -81,24 +87,6 @@ impl Port for BoardEnd {
     }
 }
 
-/// The rigid simulated table as the board's hardware.
-struct Board(Sim<Plant>);
-
-impl ErrorType for Board {
-    type Error = ErrorKind;
-}
-
-impl Hardware<f32> for Board {
-    fn read_counts(&mut self) -> Result<i64, ErrorKind> {
-        Hardware::<f32>::read_counts(&mut self.0)
-    }
-    fn write_torque(&mut self, torque_nm: f32) -> Result<(), ErrorKind> {
-        self.0.write_torque(torque_nm)
-    }
-}
-
-impl Simulate for Board {}
-
 fn caps() -> Capabilities {
     Capabilities {
         float: Float::F32,
@@ -111,8 +99,11 @@ fn caps() -> Capabilities {
     }
 }
 
-/// Runs a board in a thread until `stop`; returns the host's client.
-fn board(stop: Arc<AtomicBool>) -> (Client, thread::JoinHandle<()>) {
+/// Runs a board in a thread until `stop`; returns the host's client, its line, and the
+/// periods the board has run (the test's view of board time).
+fn board(stop: Arc<AtomicBool>) -> (Client, HostEnd, Arc<AtomicU32>, thread::JoinHandle<()>) {
+    let board_ticks = Arc::new(AtomicU32::new(0));
+    let published = board_ticks.clone();
     let to_board: Pipe = Arc::default();
     let from_board: Pipe = Arc::default();
     let mut port = BoardEnd {
@@ -124,7 +115,7 @@ fn board(stop: Arc<AtomicBool>) -> (Client, thread::JoinHandle<()>) {
         let shared = Shared::new();
         let mut queues = Queues::<256>::new();
         let (c, l) = queues.split();
-        let hw = Board(Sim::new(Plant::new(Params::default(), 1).unwrap()));
+        let hw = SimTable::rigid(Params::default(), 1).unwrap();
         let mut control = Control::new(hw, &caps(), Settings::default(), c, &shared);
         let mut link = Link::new(
             "test board",
@@ -136,26 +127,33 @@ fn board(stop: Arc<AtomicBool>) -> (Client, thread::JoinHandle<()>) {
         );
         let mut next = Instant::now();
         while !stop.load(Ordering::Relaxed) {
-            if Instant::now() >= next {
+            let now = Instant::now();
+            if now >= next {
+                // A period missed is missed, as a timer interrupt's would be.
                 control.tick();
-                next += Duration::from_millis(1);
+                published.store(shared.ticks(), Ordering::Relaxed);
+                next = now + Duration::from_millis(1);
             }
             link.poll(&mut port);
             thread::yield_now();
         }
     });
+    let line = HostEnd {
+        to_board: to_board.clone(),
+        from_board: from_board.clone(),
+    };
     let client = Client::over(Box::new(HostEnd {
         to_board,
         from_board,
     }))
     .unwrap();
-    (client, handle)
+    (client, line, board_ticks, handle)
 }
 
 #[test]
 fn a_job_streams_every_period_and_matches_the_same_job_in_process() {
     let stop = Arc::new(AtomicBool::new(false));
-    let (mut client, handle) = board(stop.clone());
+    let (mut client, _line, _ticks, handle) = board(stop.clone());
     assert_eq!(client.info().firmware_name(), "test board");
 
     let job = Job::Hold(Hold { ticks: 300 });
@@ -170,7 +168,7 @@ fn a_job_streams_every_period_and_matches_the_same_job_in_process() {
             None => panic!("no event"),
         }
     };
-    assert_eq!(samples.len(), 300);
+    assert_eq!(samples.len(), 300, "{finished:?}");
     assert_eq!((finished.ticks, finished.dropped), (300, 0));
     assert_eq!(
         finished.end,
@@ -203,7 +201,7 @@ fn a_job_streams_every_period_and_matches_the_same_job_in_process() {
 #[test]
 fn refused_settings_name_the_field_and_keep_the_old_ones() {
     let stop = Arc::new(AtomicBool::new(false));
-    let (mut client, handle) = board(stop.clone());
+    let (mut client, _line, _ticks, handle) = board(stop.clone());
     let bad = Settings {
         watchdog_ms: 5,
         ..Settings::default()
@@ -223,14 +221,22 @@ fn refused_settings_name_the_field_and_keep_the_old_ones() {
 #[test]
 fn a_silent_host_trips_the_watchdog_and_only_a_clear_re_arms() {
     let stop = Arc::new(AtomicBool::new(false));
-    let (mut client, handle) = board(stop.clone());
+    let (mut client, line, ticks, handle) = board(stop.clone());
     client
         .request(
             Command::Start(Job::Hold(Hold { ticks: 5_000 })),
             "starting a hold",
         )
         .unwrap();
-    thread::sleep(Duration::from_millis(400)); // no heartbeat
+    drop(client); // the host is gone: no more heartbeats
+    // Wait 300 periods of board time (however long the machine takes to run them).
+    let from = ticks.load(Ordering::Relaxed);
+    let give_up = Instant::now() + Duration::from_secs(60);
+    while ticks.load(Ordering::Relaxed).wrapping_sub(from) < 300 {
+        assert!(Instant::now() < give_up, "the board thread does not run");
+        thread::sleep(Duration::from_millis(5));
+    }
+    let mut client = Client::over(Box::new(line)).unwrap();
     let status = client.status().unwrap();
     let latched = status.fault.expect("a latched fault");
     let Fault::LinkLost {

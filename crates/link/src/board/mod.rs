@@ -56,6 +56,9 @@
 
 mod control;
 mod link;
+#[cfg(feature = "sim")]
+#[cfg_attr(docsrs, doc(cfg(feature = "sim")))]
+pub mod sim;
 pub mod store;
 
 pub use control::Control;
