@@ -141,12 +141,20 @@ impl<'q, 's, 't> Link<'q, 's, 't> {
     }
 
     /// One slice of background work: the loop's events, up to 64 received bytes, a few
-    /// multisine values, and what the port takes of the next frame out.
-    pub fn poll(&mut self, port: &mut impl Port) {
+    /// multisine values, and what the port takes of the next frame out. Returns whether work
+    /// is left (a board may sleep until its next interrupt when there is none).
+    pub fn poll(&mut self, port: &mut impl Port) -> bool {
         self.events();
-        self.receive(port);
+        let read = self.receive(port);
         self.prepare();
         self.transmit(port);
+        read > 0
+            || self.out_at < self.out_len
+            || self.preparing.is_some()
+            || !self.replies.is_empty()
+            || !self.ends.samples.is_empty()
+            || self.held.is_some()
+            || !self.finished.is_empty()
     }
 
     fn events(&mut self) {
@@ -180,7 +188,7 @@ impl<'q, 's, 't> Link<'q, 's, 't> {
         }
     }
 
-    fn receive(&mut self, port: &mut impl Port) {
+    fn receive(&mut self, port: &mut impl Port) -> usize {
         let mut buf = [0u8; READ_CHUNK];
         let n = port.read(&mut buf);
         for &byte in buf.iter().take(n) {
@@ -199,6 +207,7 @@ impl<'q, 's, 't> Link<'q, 's, 't> {
                 }
             }
         }
+        n
     }
 
     fn handle(&mut self, request: Request) {
