@@ -1,0 +1,337 @@
+//! The table's bounds the monitor checks against ([`Model`]), the static-friction profile of
+//! each worm ([`Breakaway`], [`Profile`]), their validation and the figures the model states.
+
+use super::thresholds::Thresholds;
+use crate::{ConfigError, Problem, Real};
+use core::f64::consts::{PI, TAU};
+
+/// Most harmonics a [`Profile`] holds: as many as a friction profile of the simulator.
+pub const PROFILE_HARMONICS: usize = 4;
+
+/// One term `a·cos(k·θ − φ)` of a [`Profile`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Harmonic<F> {
+    /// Order `k`: cycles per revolution of the wheel (≥ 1).
+    pub order: u16,
+    /// Amplitude `a`, N·m (0: the slot is unused).
+    pub amplitude: F,
+    /// Phase `φ`, rad, `|φ| ≤ 10⁴` (the term peaks at `θ = φ/k`).
+    pub phase: F,
+}
+
+impl<F: Real> Harmonic<F> {
+    /// An unused slot.
+    pub fn unused() -> Self {
+        Self {
+            order: 1,
+            amplitude: F::zero(),
+            phase: F::zero(),
+        }
+    }
+}
+
+/// A static-friction profile of one worm, `T(θ) = m + Σᵢ aᵢ·cos(kᵢθ − φᵢ)` (N·m; `θ` the
+/// wheel angle in the encoder's frame, `θ = n·2π/N` for the reading `n` and `N` counts per
+/// revolution), preload excluded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Profile<F> {
+    /// The mean `m`, N·m.
+    pub mean: F,
+    /// Up to [`PROFILE_HARMONICS`] terms; unused slots have amplitude 0.
+    pub harmonics: [Harmonic<F>; PROFILE_HARMONICS],
+}
+
+impl<F: Real> Profile<F> {
+    /// The flat profile `T(θ) = mean`.
+    pub fn constant(mean: F) -> Self {
+        Self {
+            mean,
+            harmonics: [Harmonic::unused(); PROFILE_HARMONICS],
+        }
+    }
+
+    /// `T(θ)`, N·m (in `f64`).
+    pub fn value(&self, theta: f64) -> f64 {
+        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
+            acc + h.amplitude.to_f64() * libm::cos(f64::from(h.order) * theta - h.phase.to_f64())
+        })
+    }
+
+    /// `m + Σ|aᵢ|`, N·m: the bound over all positions.
+    pub fn upper_bound(&self) -> f64 {
+        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
+            acc + libm::fabs(h.amplitude.to_f64())
+        })
+    }
+
+    /// `m − Σ|aᵢ|`, N·m: a bound from below over all positions.
+    pub fn lower_bound(&self) -> f64 {
+        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
+            acc - libm::fabs(h.amplitude.to_f64())
+        })
+    }
+
+    /// An upper bound of `T(θ)` over `|θ − centre| ≤ half` (rad), the maximum of each term
+    /// over the interval, exactly (docs/design.md §14, the local breakaway bound): one `cos` per
+    /// harmonic in use.
+    pub fn upper_bound_near(&self, centre: f64, half: f64) -> f64 {
+        let mut sum = self.mean.to_f64();
+        for h in &self.harmonics {
+            let a = h.amplitude.to_f64();
+            if a == 0.0 {
+                continue;
+            }
+            let k = f64::from(h.order);
+            // A negative amplitude peaks where the cosine is −1: shift by π.
+            let x = k * centre - h.phase.to_f64() + if a < 0.0 { PI } else { 0.0 };
+            let distance = libm::fabs(x - TAU * libm::round(x / TAU));
+            let reach = k * half + ARGUMENT_GUARD;
+            sum += libm::fabs(a)
+                * if distance <= reach {
+                    1.0
+                } else {
+                    libm::cos(distance - reach)
+                };
+        }
+        sum
+    }
+
+    fn check(&self, field: &'static str) -> Result<(), ConfigError> {
+        if !self.mean.is_finite() {
+            return Err(field_error(field, Problem::NotFinite));
+        }
+        for h in &self.harmonics {
+            if !(h.amplitude.is_finite() && h.phase.is_finite()) {
+                return Err(field_error(field, Problem::NotFinite));
+            }
+            if h.order == 0 || h.phase.abs() > F::of(1e4) {
+                return Err(field_error(field, Problem::OutOfRange));
+            }
+        }
+        if self.lower_bound() < 0.0 || self.upper_bound() > 1e9 {
+            return Err(field_error(field, Problem::OutOfRange));
+        }
+        Ok(())
+    }
+}
+
+/// Widening of each harmonic's phase reach, rad: covers the rounding of `k·θ − φ` and of
+/// its reduction (`|k·θ − φ| < 10⁶`, so each is below 10⁻¹⁰ rad).
+pub(super) const ARGUMENT_GUARD: f64 = 1e-8;
+
+/// The identified static friction by position: the curvature checks bound the friction over
+/// the positions a window can have visited instead of over the whole wheel (docs/design.md §14).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Breakaway<F> {
+    /// `T_s,A(θ)`: worm A, the control worm while the torque into the worms is positive.
+    pub worm_a: Profile<F>,
+    /// `T_s,B(θ)`: worm B, the control worm while it is negative.
+    pub worm_b: Profile<F>,
+    /// `T_pre`: preload drag added to either worm, N·m (≥ 0).
+    pub preload: F,
+    /// `v⁺`: largest relative rise of the friction over the profile in one move (the
+    /// laboratory: five standard deviations of the per-move variation), in `[0, 10⁶]`.
+    pub variation: F,
+    /// `e_p`: largest error of the profiles against the true static friction, N·m (≥ 0): the
+    /// identification's accuracy (0 for profiles known exactly).
+    pub profile_error: F,
+}
+
+impl<F: Real> Breakaway<F> {
+    fn check(&self) -> Result<(), ConfigError> {
+        self.worm_a.check("breakaway_profile.worm_a")?;
+        self.worm_b.check("breakaway_profile.worm_b")?;
+        for (field, x) in [
+            ("breakaway_profile.preload", self.preload),
+            ("breakaway_profile.variation", self.variation),
+            ("breakaway_profile.profile_error", self.profile_error),
+        ] {
+            crate::axis::non_negative(field, x)?;
+            if x > F::of(1e6) {
+                return Err(field_error(field, Problem::OutOfRange));
+            }
+        }
+        Ok(())
+    }
+
+    /// `(T⁺ + e_p + T_pre)·(1 + v⁺)` for a profile bound `T⁺`, N·m.
+    pub(super) fn total(&self, profile_bound: f64) -> f64 {
+        (profile_bound + self.profile_error.to_f64() + self.preload.to_f64())
+            * (1.0 + self.variation.to_f64())
+    }
+}
+
+/// Bounds of the table the monitor checks against (SI at the wheel; docs/design.md §14).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Model<F> {
+    /// `J`, kg·m². Default 1.62 (the nominal table).
+    pub inertia: F,
+    /// `T_s⁺`: upper bound of the breakaway friction over all positions, preload and per-move
+    /// variation included, N·m. Default 13.22: `(9·1.28 + 0.5)·(1 + 5·0.02)`, the nominal
+    /// profile's peak and preload with five standard deviations of the 2 % move variation.
+    pub breakaway: F,
+    /// `κ⁻`: least actual wheel torque per commanded N·m. Default 0.95.
+    pub torque_gain_min: F,
+    /// `κ⁺`: largest actual wheel torque per commanded N·m. Default 1.05.
+    pub torque_gain_max: F,
+    /// `δ`: command resolution and offset, N·m (a DAC step, an amplifier offset). Default 0.1.
+    pub torque_resolution: F,
+    /// `T_max`: saturation of the actuator, N·m. Default 180.
+    pub max_torque: F,
+    /// `T`: control period, s. Default 1 ms.
+    pub period: F,
+    /// `q`: encoder resolution, rad per count. Default `2π/200 000`.
+    pub rad_per_count: F,
+    /// `ε`: largest elastic excursion of the encoder from the centre of mass, counts.
+    /// Default 0 (a rigid wheel). Range `[0, 10⁶]`.
+    pub compliance_counts: F,
+    /// `ν`: largest read noise of the encoder, counts (for Gaussian noise of `σ` counts the
+    /// laboratory takes `5σ`). It adds to `ε` wherever the excursion enters. Default 0.
+    /// Range `[0, 10⁶]`.
+    pub noise_counts: F,
+    /// The static friction by position, if known: the curvature checks then use the local
+    /// bound `T_s⁺(window)` (never above `T_s⁺`). Default `None` (the global bound only).
+    /// Needs a whole number of counts per revolution, `2π/q`.
+    pub breakaway_profile: Option<Breakaway<F>>,
+}
+
+impl<F: Real> Default for Model<F> {
+    fn default() -> Self {
+        Self {
+            inertia: F::of(1.62),
+            breakaway: F::of((9.0 * 1.28 + 0.5) * 1.1),
+            torque_gain_min: F::of(0.95),
+            torque_gain_max: F::of(1.05),
+            torque_resolution: F::of(0.1),
+            max_torque: F::of(180.0),
+            period: F::of(1e-3),
+            rad_per_count: F::of(TAU / 200_000.0),
+            compliance_counts: F::zero(),
+            noise_counts: F::zero(),
+            breakaway_profile: None,
+        }
+    }
+}
+
+fn field_error(field: &'static str, problem: Problem) -> ConfigError {
+    ConfigError { field, problem }
+}
+
+/// Most counts per revolution a profile is used with (`2⁴⁰`).
+const MAX_COUNTS_PER_REV: f64 = 1_099_511_627_776.0;
+
+impl<F: Real> Model<F> {
+    /// Checks every field: all finite; `J`, `κ⁻`, `T_max`, `T`, `q` > 0; `T_s⁺`, `δ`, `ε`
+    /// ≥ 0; `κ⁺ ≥ κ⁻`; `ε ≤ 10⁶` counts; every derived threshold finite; a profile's terms
+    /// finite, orders ≥ 1, `|φ| ≤ 10⁴`, `m − Σ|a| ≥ 0`, `T_pre`, `e_p`, `v⁺` in `[0, 10⁶]`,
+    /// and `2π/q` a whole number (to 10⁻⁷ relative) of at most 2⁴⁰ counts.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let positive = [
+            ("inertia", self.inertia),
+            ("torque_gain_min", self.torque_gain_min),
+            ("max_torque", self.max_torque),
+            ("period", self.period),
+            ("rad_per_count", self.rad_per_count),
+        ];
+        for (field, x) in positive {
+            crate::axis::positive(field, x)?;
+        }
+        crate::axis::non_negative("breakaway", self.breakaway)?;
+        crate::axis::non_negative("torque_resolution", self.torque_resolution)?;
+        crate::axis::non_negative("compliance_counts", self.compliance_counts)?;
+        crate::axis::non_negative("noise_counts", self.noise_counts)?;
+        crate::axis::positive("torque_gain_max", self.torque_gain_max)?;
+        if self.torque_gain_max < self.torque_gain_min {
+            return Err(field_error("torque_gain_max", Problem::OutOfRange));
+        }
+        if self.compliance_counts > F::of(1e6) {
+            return Err(field_error("compliance_counts", Problem::OutOfRange));
+        }
+        if self.noise_counts > F::of(1e6) {
+            return Err(field_error("noise_counts", Problem::OutOfRange));
+        }
+        if let Some(p) = &self.breakaway_profile {
+            p.check()?;
+            if counts_per_rev(self.rad_per_count).is_none() {
+                return Err(field_error("rad_per_count", Problem::OutOfRange));
+            }
+        }
+        let t = Thresholds::of(self);
+        let (low, high) = t.jump_limits([F::nan(); 2]);
+        if !(t.levels.iter().all(|l| !l.is_nan())
+            && low > i64::MIN
+            && high < i64::MAX
+            && t.slack.is_finite()
+            && t.floor.is_finite())
+        {
+            return Err(field_error("inertia", Problem::OutOfRange));
+        }
+        Ok(())
+    }
+
+    /// `A·T²/q`: the most the table can change its per-period motion in one period, counts.
+    pub fn reach_counts(&self) -> F {
+        (self.max_torque + self.breakaway) / self.inertia * self.period * self.period
+            / self.rad_per_count
+    }
+
+    /// The least jump caught in the tick it happens whatever the commands were, counts:
+    /// `T²/(Jq)·(W_T + 2T_s⁺) + 4 + 8(ε + ν)`, where `W_T` is the widest torque range a
+    /// command leaves, `(κ⁺ − κ⁻)/κ⁺·T_max + (1 + κ⁻/κ⁺)·δ` (docs/design.md §14, jump). 4.86 on
+    /// the default rigid model.
+    pub fn least_caught_jump(&self) -> F {
+        let t = Thresholds::of(self);
+        let (t_max, delta) = (self.max_torque.to_f64(), self.torque_resolution.to_f64());
+        let (low_gain, high_gain) = (self.torque_gain_min.to_f64(), self.torque_gain_max.to_f64());
+        let widest = if t_max > delta {
+            t_max - (low_gain * (t_max - delta) / high_gain - delta).max(-t_max)
+        } else {
+            2.0 * t_max
+        };
+        let per_torque = t.per_torque().to_f64();
+        let guard = t.jump_guard(t.per_torque(), t.slack).to_f64();
+        let width = per_torque * (widest + 2.0 * self.breakaway.to_f64()) + 2.0 * t.slack.to_f64();
+        // The two guards, and as much again for this sum's own rounding.
+        F::of(width + 4.0 * guard)
+    }
+
+    /// The command levels `[L₀, L₁, L₂, L₃]` (docs/design.md §14, curvature) with the global bound
+    /// `T_s⁺`, N·m (`∞`: unreachable).
+    pub fn levels(&self) -> [F; 4] {
+        Thresholds::of(self).levels
+    }
+
+    /// `T_s⁺(window)`, N·m: the breakaway bound the curvature checks use for a window whose
+    /// readings lie in `[lowest, highest]` under commands of sign `sign` (> 0: worm A, < 0:
+    /// worm B, 0: either): the local bound of the profile, widened as docs/design.md §14
+    /// derives, never above `T_s⁺` (which it is without a profile).
+    pub fn breakaway_between(&self, lowest: i64, highest: i64, sign: i8) -> F {
+        F::of(Thresholds::of(self).window_breakaway(lowest, highest, sign))
+    }
+
+    /// The levels `[L₀, L₁, L₂, L₃]` with the local bound
+    /// [`breakaway_between`](Model::breakaway_between) in place of `T_s⁺`, N·m.
+    pub fn levels_between(&self, lowest: i64, highest: i64, sign: i8) -> [F; 4] {
+        let t = Thresholds::of(self);
+        t.levels_with(t.window_breakaway(lowest, highest, sign))
+    }
+}
+
+/// `N = 2π/q` when it is a whole number of counts within 10⁻⁷ relative (an `f32` `q` of
+/// `2π/N` is), at most 2⁴⁰. The encoder is taken to have exactly `N` counts per revolution.
+pub(super) fn counts_per_rev<F: Real>(rad_per_count: F) -> Option<i64> {
+    let n = TAU / rad_per_count.to_f64();
+    let whole = libm::round(n);
+    (n.is_finite()
+        && (1.0..=MAX_COUNTS_PER_REV).contains(&whole)
+        && libm::fabs(n - whole) <= 1e-7 * whole)
+        .then_some(whole as i64)
+}
