@@ -14,9 +14,10 @@
 //!   see [`crate::monitor`] for the bounds and latencies), or the wheel encoder
 //!   disagrees with the motor's (`Supervisor::with_crosscheck`, [`crate::crosscheck`]).
 
+mod checks;
+
 use crate::{Real, axis::Saturation, controller::Output, hw::ErrorKind, monitor::Implausibility};
-#[cfg(feature = "monitor")]
-use crate::{crosscheck::CrossCheck, monitor::Monitor};
+use checks::Checks;
 
 /// Why the loop stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -76,10 +77,8 @@ pub struct Supervisor<F> {
     fault: Option<FaultCause>,
     stalled_for: u32,
     last_counts: Option<i64>,
-    #[cfg(feature = "monitor")]
-    monitor: Monitor<F>,
-    #[cfg(feature = "monitor")]
-    crosscheck: Option<CrossCheck>,
+    /// The monitor and the cross-check (zero-sized without the feature `monitor`).
+    checks: Checks<F>,
 }
 
 impl<F: Real> Default for Supervisor<F> {
@@ -93,54 +92,26 @@ impl<F: Real> Supervisor<F> {
     /// (`Monitor::off`, see [`crate::monitor`]; `Supervisor::with_monitor`, feature
     /// `monitor`, adds one for the table's model).
     pub fn new(limits: Limits<F>) -> Self {
+        Self::with_checks(limits, Checks::off())
+    }
+
+    /// A healthy supervisor enforcing `limits` with `checks`.
+    const fn with_checks(limits: Limits<F>, checks: Checks<F>) -> Self {
         Self {
             limits,
             fault: None,
             stalled_for: 0,
             last_counts: None,
-            #[cfg(feature = "monitor")]
-            monitor: Monitor::off(),
-            #[cfg(feature = "monitor")]
-            crosscheck: None,
+            checks,
         }
-    }
-
-    /// A healthy supervisor enforcing `limits` with `monitor` (built for the table's model by
-    /// [`Monitor::new`]). Needs the feature `monitor` (its state stays out of boards that do
-    /// not use it).
-    #[cfg(feature = "monitor")]
-    #[cfg_attr(docsrs, doc(cfg(feature = "monitor")))]
-    pub const fn with_monitor(limits: Limits<F>, monitor: Monitor<F>) -> Self {
-        Self {
-            limits,
-            fault: None,
-            stalled_for: 0,
-            last_counts: None,
-            monitor,
-            crosscheck: None,
-        }
-    }
-
-    /// This supervisor with the wheel-against-motor encoder check `crosscheck` (a drive whose
-    /// motor has its own encoder; see [`crate::crosscheck`]). Needs the feature `monitor`.
-    #[cfg(feature = "monitor")]
-    #[cfg_attr(docsrs, doc(cfg(feature = "monitor")))]
-    #[must_use]
-    pub const fn with_crosscheck(mut self, crosscheck: CrossCheck) -> Self {
-        self.crosscheck = Some(crosscheck);
-        self
     }
 
     /// Checks a tick's wheel reading against the motor encoder's (when the loop's hardware
     /// has one); latches and returns a fault if they disagree. Without a cross-check (or
     /// without the feature `monitor`) it checks nothing.
-    #[allow(unused_variables, clippy::missing_const_for_fn)]
     pub fn check_motor(&mut self, wheel: i64, motor: i64) -> Option<FaultCause> {
-        #[cfg(feature = "monitor")]
-        if let Some(what) = self.crosscheck.as_mut().and_then(|c| c.check(wheel, motor)) {
-            return Some(self.latch(FaultCause::Implausible(what)));
-        }
-        None
+        let what = self.checks.motor(wheel, motor)?;
+        Some(self.latch(FaultCause::Implausible(what)))
     }
 
     /// The latched fault, if any.
@@ -157,13 +128,7 @@ impl<F: Real> Supervisor<F> {
     pub fn clear(&mut self) {
         self.fault = None;
         self.stalled_for = 0;
-        #[cfg(feature = "monitor")]
-        {
-            self.monitor.reset();
-            if let Some(c) = self.crosscheck.as_mut() {
-                c.reset();
-            }
-        }
+        self.checks.reset();
     }
 
     /// Checks a tick's reading and command; latches and returns a fault if one shows.
@@ -171,8 +136,7 @@ impl<F: Real> Supervisor<F> {
         if !out.torque.is_finite() {
             return Some(self.latch(FaultCause::NonFinite));
         }
-        #[cfg(feature = "monitor")]
-        if let Some(what) = self.monitor.check(counts, out.torque) {
+        if let Some(what) = self.checks.reading(counts, out.torque) {
             return Some(self.latch(FaultCause::Implausible(what)));
         }
         let runaway = target.saturating_sub(counts).unsigned_abs()
