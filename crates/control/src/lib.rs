@@ -3,13 +3,23 @@
 //! Position controllers for the antibacklash twin-worm index table, the [`hw::Hardware`] trait
 //! they drive, and the closed loop that runs them under a fault supervisor.
 //!
+//! Controllers:
 //! - [`pd`]: PD with real-axis poles, `Kd = 2ζ·sqrt(J·Kp)`, `Kp0 = J·ωn²`;
 //! - [`fuzzy1`]: the paper's one-variable fuzzy adjustable PD (adjusts `Kp` at steady states);
 //! - [`fuzzy2`]: the paper's two-variable fuzzy adjustable PD (adjusts `Kp` every tick);
+//! - [`schedule`]: the gain schedules the fuzzy adjustable PDs ask for `δKp`;
 //! - [`pdf`]: Phelan's PDF with triple-pole tuning, the paper's baseline;
+//! - [`filter`]: a notch and a lead/lag on the torque command for a compliant drive.
+//!
+//! The loop:
 //! - [`hw`]: the hardware boundary, with a mock and a fault injector;
-//! - [`run`]: one tick and one move under the [`supervisor`] and its model-based
-//!   [`monitor`], recording into a [`telemetry::Sink`].
+//! - [`run`]: one tick and one move under the [`supervisor`], recording into a
+//!   [`telemetry::Sink`];
+//! - [`supervisor`]: the fault latch (hardware errors, non-finite commands, runaway, stall);
+//! - [`monitor`]: the model-based fault monitor the supervisor runs with the feature
+//!   `monitor`, and [`crosscheck`]: the wheel encoder against the motor's;
+//! - [`telemetry`]: the sink a loop records its ticks into;
+//! - `sim` (feature `sim`): the twin-worm simulator as hardware, and the one move protocol.
 //!
 //! Every controller is `no_std`, allocation-free, generic over `f32`/`f64` ([`Real`]), keeps
 //! its validated configuration apart from its state, and returns every term of its law in an
@@ -58,3 +68,34 @@ pub mod telemetry;
 pub use axis::{Axis, ConfigError, Problem, Saturation};
 pub use controller::{Controller, Output};
 pub use real::Real;
+
+#[cfg(test)]
+mod tests {
+    /// The crate docs name every public module: each `pub mod` line of this file has its
+    /// entry in the lists above.
+    #[test]
+    fn the_docs_list_every_public_module() {
+        let source = include_str!("lib.rs");
+        let docs: String = source
+            .lines()
+            .filter_map(|line| line.strip_prefix("//!"))
+            .collect();
+        let modules: Vec<&str> = source
+            .lines()
+            .filter_map(|line| line.strip_prefix("pub mod ")?.strip_suffix(';'))
+            .collect();
+        // The scan finds the modules, the feature-gated `sim` among them.
+        assert!(
+            modules.contains(&"monitor") && modules.contains(&"sim"),
+            "{modules:?}"
+        );
+        for module in modules {
+            assert!(
+                docs.contains(&format!("- [`{module}`]:"))
+                    || docs.contains(&format!("[`{module}`]: "))
+                    || docs.contains(&format!("- `{module}` (feature")),
+                "the crate docs do not list `{module}`"
+            );
+        }
+    }
+}
