@@ -57,7 +57,7 @@ fn the_scenario_is_the_start_of_the_table_1_plan() {
             .take(4)
         {
             let target = (s.target / q).round() as i64;
-            expected.push(hil::Move {
+            expected.push(hil::ScenarioMove {
                 class,
                 target,
                 seed: s.seed,
@@ -68,7 +68,7 @@ fn the_scenario_is_the_start_of_the_table_1_plan() {
         .iter()
         .map(|m| {
             format!(
-                "    Move {{ class: PositionClass::{:?}, target: {}, seed: {:#018x} }},\n",
+                "    ScenarioMove {{ class: PositionClass::{:?}, target: {}, seed: {:#018x} }},\n",
                 m.class, m.target, m.seed
             )
         })

@@ -4,13 +4,13 @@
 //! Cortex-M4F. Not public API: the firmware (`firmware/`) and the facade's bit-identity
 //! test (`tests/firmware.rs`) share it, and it changes whenever they need it to.
 //!
-//! The scenario is a fixed list of [`MOVES`] of the Table 1 protocol, each run by the one
-//! move protocol ([`sim::Move`]): a fresh plant seeded for that move, at rest one index step
-//! (1°) before its target, then a 1.5 s window at a 1 ms period (1 500 ticks). The controller
-//! is the two-variable fuzzy adjustable PD ([`fuzzy2`], default configuration) **in `f32`**,
-//! as on the microcontroller; the simulated table ([`sim::Sim`], `f64` inside) is driven
-//! through the same [`Hardware`](twinworm_control::hw::Hardware) trait a board implements,
-//! under the loop's `Runner` and its supervisor.
+//! The scenario is a fixed list of [`MOVES`] ([`ScenarioMove`]) of the Table 1 protocol, each
+//! run by the one move protocol ([`sim::Move`]): a fresh plant seeded for that move, at rest
+//! one index step (1°) before its target, then a 1.5 s window at a 1 ms period (1 500 ticks).
+//! The controller is the two-variable fuzzy adjustable PD ([`fuzzy2`], default configuration)
+//! **in `f32`**, as on the microcontroller; the simulated table ([`sim::Sim`], `f64` inside)
+//! is driven through the same [`Hardware`](twinworm_control::hw::Hardware) trait a board
+//! implements, under the loop's `Runner` and its supervisor.
 //!
 //! Each move yields a [`MoveReport`]: the final error in counts, the final `Kp` as `f32` bits,
 //! and a 64-bit FNV-1a hash of its whole trajectory (every tick's encoder counts as `i64` and
@@ -48,9 +48,9 @@ use twinworm_control::{
 };
 use twinworm_plant::{Karnopp, ParamError, Params};
 
-/// One move of the scenario.
+/// One move of the scenario: where it goes and the plant it runs on ([`sim::Move`] runs it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Move {
+pub struct ScenarioMove {
     /// Position class of the target.
     pub class: PositionClass,
     /// Target, encoder counts (the protocol's target angle rounded to the nearest count).
@@ -68,63 +68,63 @@ pub const WINDOW_TICKS: u32 = 1_500;
 /// The scenario: the first four targets of each position class of the Table 1 plan
 /// (the laboratory's `experiment::plan` with default plant parameters and protocol, first
 /// repeat), with their seeds. `tests/firmware.rs` checks that they still are.
-pub const MOVES: [Move; 12] = [
-    Move {
+pub const MOVES: [ScenarioMove; 12] = [
+    ScenarioMove {
         class: PositionClass::FrictionIncrease,
         target: 188993,
         seed: 0xe4d971771b652c20,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::FrictionIncrease,
         target: 37882,
         seed: 0xeb29b9e7717c5856,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::FrictionIncrease,
         target: 153438,
         seed: 0x6a0f2ab8f01a288a,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::FrictionIncrease,
         target: 13438,
         seed: 0x8012e556796f4352,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::FrictionDecrease,
         target: 63021,
         seed: 0xbeeb8da1658eec67,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::FrictionDecrease,
         target: 118576,
         seed: 0x46e538622227ed58,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::FrictionDecrease,
         target: 187465,
         seed: 0x48bad9426337c31d,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::FrictionDecrease,
         target: 23021,
         seed: 0x1f8a9604d093bf0a,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::Random,
         target: 126147,
         seed: 0x382ff84cb27281e9,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::Random,
         target: 7633,
         seed: 0xa508a16505731f5e,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::Random,
         target: 34249,
         seed: 0x71e9aa1924215ff7,
     },
-    Move {
+    ScenarioMove {
         class: PositionClass::Random,
         target: 123322,
         seed: 0x218bc92c37556ad3,
@@ -137,7 +137,7 @@ pub struct MoveReport {
     /// Position of the move in the list, from 0.
     pub index: u32,
     /// The move.
-    pub spec: Move,
+    pub spec: ScenarioMove,
     /// `target − counts` at the end of the window, counts.
     pub final_error: i64,
     /// `Kp` at the end of the window, as the bits of its `f32` value (N·m/rad).
@@ -260,7 +260,7 @@ pub fn run_scenario(on_move: impl FnMut(&MoveReport)) -> Result<ScenarioReport, 
 /// Every move gets a fresh plant (default [`Params`], the move's seed) and a freshly built
 /// controller: the one protocol of [`sim::Move`].
 pub fn run_moves<P: Probe + ?Sized>(
-    moves: &[Move],
+    moves: &[ScenarioMove],
     probe: &mut P,
     on_move: impl FnMut(&MoveReport),
 ) -> Result<ScenarioReport, Error> {
@@ -283,7 +283,7 @@ pub fn run_moves<P: Probe + ?Sized>(
 /// # Ok::<(), hil::Error>(())
 /// ```
 pub fn run_moves_with<R: Schedule2<f32> + Clone, P: Probe + ?Sized>(
-    moves: &[Move],
+    moves: &[ScenarioMove],
     config: fuzzy2::Config<f32, R>,
     probe: &mut P,
     mut on_move: impl FnMut(&MoveReport),
@@ -310,7 +310,7 @@ pub fn run_moves_with<R: Schedule2<f32> + Clone, P: Probe + ?Sized>(
 
 fn run_move<R: Schedule2<f32>, P: Probe + ?Sized>(
     index: u32,
-    spec: &Move,
+    spec: &ScenarioMove,
     params: &Params,
     config: fuzzy2::Config<f32, R>,
     probe: &mut P,
@@ -439,7 +439,7 @@ mod tests {
     fn reports_print_integers_only() {
         let report = MoveReport {
             index: 3,
-            spec: Move {
+            spec: ScenarioMove {
                 class: PositionClass::Random,
                 target: -12,
                 seed: 7,
