@@ -103,7 +103,7 @@
 //!
 //! # Features
 //!
-//! - `std` (default): host conveniences only; the simulation is the same without it.
+//! None by default, and none pulls in `std`.
 //! - `serde`: `Serialize`/`Deserialize` for [`Params`] and everything in it, for model files;
 //!   still `no_std`. [`Params`] documents the file format.
 //!

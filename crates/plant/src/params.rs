@@ -458,11 +458,6 @@ impl Params {
         self.stribeck.validate()
     }
 
-    /// Teeth `Z` of the wheel.
-    pub const fn teeth(&self) -> u16 {
-        self.teeth
-    }
-
     /// Nominal static friction of worm A (the control worm of a positive move) at `theta`,
     /// preload included, no variation, N·m. See [`FrictionParams::static_friction`].
     pub fn nominal_static_friction(&self, theta: f64) -> f64 {

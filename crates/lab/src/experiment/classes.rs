@@ -31,7 +31,7 @@ pub fn select(params: &Params, class: PositionClass, k: usize, seed: u64) -> Vec
 
 /// The steepest rise (or fall) of `T_s` in each meshing period, rad.
 pub fn extremal_slopes(params: &Params, class: PositionClass) -> Vec<f64> {
-    let periods = params.teeth().max(1) as usize;
+    let periods = params.teeth.max(1) as usize;
     let n = periods * POINTS_PER_PERIOD;
     let h = core::f64::consts::TAU / n as f64;
     let slope = |i: usize| {
