@@ -34,16 +34,15 @@ pub const LOG_SCHEMA: &str = "foxglove.Log";
 pub use twinworm_control::Saturation;
 pub use twinworm_plant::Worm;
 
-/// The control worm after commanding `torque` (N·m), as the twin-worm power flow has it: A
-/// if positive, B if negative, `previous` at zero or NaN (the last control worm stays in
-/// mesh).
+/// The control worm after commanding `torque` (N·m), as the twin-worm power flow has it
+/// ([`Worm::carrying`]: A if positive, B if negative, `previous` at zero or NaN); `None` until
+/// a torque with a sign has been commanded.
 pub fn control_worm(torque: f64, previous: Option<Worm>) -> Option<Worm> {
-    if torque > 0.0 {
-        Some(Worm::A)
-    } else if torque < 0.0 {
-        Some(Worm::B)
-    } else {
-        previous
+    match previous {
+        Some(worm) => Some(Worm::carrying(torque, worm)),
+        // Before the first torque with a sign there is no control worm yet.
+        None if torque.abs() > 0.0 => Some(Worm::carrying(torque, Worm::A)),
+        None => None,
     }
 }
 

@@ -402,3 +402,16 @@ fn render_survives_extreme_values() {
     };
     assert!(rec.render(5).contains("moves: 2"));
 }
+
+/// The logged control worm follows the plant's rule and stays unknown until a torque with a
+/// sign was commanded.
+#[test]
+fn the_control_worm_is_none_until_a_torque_with_a_sign() {
+    assert_eq!(control_worm(0.0, None), None);
+    assert_eq!(control_worm(f64::NAN, None), None);
+    assert_eq!(control_worm(2.0, None), Some(Worm::A));
+    assert_eq!(control_worm(-2.0, None), Some(Worm::B));
+    assert_eq!(control_worm(0.0, Some(Worm::B)), Some(Worm::B));
+    assert_eq!(control_worm(f64::NAN, Some(Worm::A)), Some(Worm::A));
+    assert_eq!(control_worm(-0.5, Some(Worm::A)), Some(Worm::B));
+}

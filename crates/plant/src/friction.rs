@@ -493,7 +493,7 @@ mod tests {
         fn resting_wheel_holds_below_breakaway(theta in -20.0f64..20.0, frac in -0.99f64..0.99) {
             let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
             plant.reset_to(theta);
-            let worm = if frac >= 0.0 { Worm::A } else { Worm::B };
+            let worm = Worm::carrying(frac, Worm::A);
             let u = frac * (design_static(worm, theta) - STEP);
             for _ in 0..50 {
                 let m = plant.step(u);
