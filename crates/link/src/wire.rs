@@ -27,7 +27,7 @@ use twinworm_control::{
 pub const PROTOCOL_VERSION: u16 = 1;
 
 /// FNV-1a 64 of the traced layout of every message type (the test `interface` recomputes it).
-pub const INTERFACE_HASH: u64 = 0;
+pub const INTERFACE_HASH: u64 = 0x3237_0929_e227_ee0f;
 
 /// A request from the host.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
