@@ -133,6 +133,17 @@ pub(crate) fn at_least_one<F: Real>(field: &'static str, x: F) -> Result<F, Conf
 }
 
 impl<F: Real> Axis<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Axis<G> {
+        Axis {
+            period: G::of(self.period.to_f64()),
+            rad_per_count: G::of(self.rad_per_count.to_f64()),
+            torque_limit: G::of(self.torque_limit.to_f64()),
+            velocity_filter_tau: G::of(self.velocity_filter_tau.to_f64()),
+        }
+    }
+
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("period", self.period)?;

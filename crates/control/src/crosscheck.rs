@@ -48,6 +48,16 @@ pub struct Model<F> {
 pub const MAX_COUNTS_PER_REV: u64 = 1 << 40;
 
 impl<F: Real> Model<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Model<G> {
+        Model {
+            wheel_counts_per_rev: self.wheel_counts_per_rev,
+            motor_counts_per_rev: self.motor_counts_per_rev,
+            span_counts: G::of(self.span_counts.to_f64()),
+        }
+    }
+
     /// Checks every field.
     ///
     /// # Errors

@@ -77,6 +77,16 @@ pub struct Coefficients<F> {
 }
 
 impl<F: Real> NotchConfig<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> NotchConfig<G> {
+        NotchConfig {
+            frequency: G::of(self.frequency.to_f64()),
+            damping: G::of(self.damping.to_f64()),
+            depth: G::of(self.depth.to_f64()),
+        }
+    }
+
     /// Checks every field for a loop of period `period` (s); errors name the field as
     /// `notch.frequency`, `notch.damping`, `notch.depth`.
     pub fn validate(&self, period: F) -> Result<(), ConfigError> {
@@ -141,6 +151,15 @@ pub struct LeadLagConfig<F> {
 }
 
 impl<F: Real> LeadLagConfig<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> LeadLagConfig<G> {
+        LeadLagConfig {
+            zero: G::of(self.zero.to_f64()),
+            pole: G::of(self.pole.to_f64()),
+        }
+    }
+
     /// Checks both corners (errors name `lead_lag.zero`, `lead_lag.pole`) and the period.
     pub fn validate(&self, period: F) -> Result<(), ConfigError> {
         positive("period", period)?;
@@ -180,6 +199,15 @@ pub enum TorqueFilter<F> {
 }
 
 impl<F: Real> TorqueFilter<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> TorqueFilter<G> {
+        match self {
+            Self::Notch(c) => TorqueFilter::Notch(c.cast()),
+            Self::LeadLag(c) => TorqueFilter::LeadLag(c.cast()),
+        }
+    }
+
     /// Checks the parameters for a loop of period `period` (s).
     pub fn validate(&self, period: F) -> Result<(), ConfigError> {
         match self {

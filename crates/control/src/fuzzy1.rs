@@ -70,6 +70,22 @@ where
     }
 }
 
+impl<F: Real> Config<F> {
+    /// The same tuning in another float `G`, with the paper's rules (each value rounded to
+    /// nearest: exact from `f32` to `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Config<G> {
+        Config {
+            pd: self.pd.cast(),
+            error_scale_counts: G::of(self.error_scale_counts.to_f64()),
+            gain_step: G::of(self.gain_step.to_f64()),
+            still_ticks: self.still_ticks,
+            max_adjustments: self.max_adjustments,
+            kp_max_ratio: G::of(self.kp_max_ratio.to_f64()),
+            rules: OneInput::default(),
+        }
+    }
+}
+
 impl<F: Real, R: Schedule1<F>> Config<F, R> {
     /// Uses another rule base (or a closure `Fn(F) -> Option<F>`).
     pub fn with_rules<S: Schedule1<F>>(self, rules: S) -> Config<F, S> {

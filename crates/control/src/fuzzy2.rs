@@ -86,6 +86,28 @@ impl<F: Real> Config<F, Fixed2> {
     }
 }
 
+impl<F: Real, R: PaperRules> Config<F, R> {
+    /// The same tuning in another float `G`, with the paper's rules as [`Fixed2`] (each value
+    /// rounded to nearest: exact from `f32` to `f64`; a board runs the host's `f64` design in
+    /// `f32`). Only for the paper's rules, built ([`TwoInput`]) or fixed ([`Fixed2`]): another
+    /// rule base cannot change its float this way.
+    pub fn cast<G: Real>(&self) -> Config<G, Fixed2> {
+        Config {
+            pd: self.pd.cast(),
+            error_scale_counts: G::of(self.error_scale_counts.to_f64()),
+            velocity_scale: G::of(self.velocity_scale.to_f64()),
+            gain_step: G::of(self.gain_step.to_f64()),
+            kp_max_ratio: G::of(self.kp_max_ratio.to_f64()),
+            rules: Fixed2,
+        }
+    }
+}
+
+/// The rule bases that are the paper's (so [`Config::cast`] may give them as [`Fixed2`]).
+pub trait PaperRules {}
+impl<F> PaperRules for TwoInput<F> {}
+impl PaperRules for Fixed2 {}
+
 impl<F: Real, R> Config<F, R> {
     /// The default tuning with `rules`.
     fn tuned(rules: R) -> Self {

@@ -66,6 +66,18 @@ impl<F: Real> Default for Config<F> {
 }
 
 impl<F: Real> Config<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Config<G> {
+        Config {
+            inertia: G::of(self.inertia.to_f64()),
+            omega_n: G::of(self.omega_n.to_f64()),
+            zeta: G::of(self.zeta.to_f64()),
+            axis: self.axis.cast(),
+            torque_filter: self.torque_filter.map(|f| f.cast()),
+        }
+    }
+
     /// Nominal proportional gain `Kp0 = J·ωn²`, N·m/rad.
     pub fn kp0(&self) -> F {
         self.inertia * self.omega_n * self.omega_n

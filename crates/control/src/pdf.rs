@@ -59,6 +59,16 @@ pub struct Gains<F> {
 }
 
 impl<F: Real> Config<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Config<G> {
+        Config {
+            inertia: G::of(self.inertia.to_f64()),
+            pole: G::of(self.pole.to_f64()),
+            axis: self.axis.cast(),
+        }
+    }
+
     /// Triple-pole gains `Kd = 3Jp`, `Kp = 3Jp²`, `Ki = Jp³`.
     pub fn gains(&self) -> Gains<F> {
         let three = F::of(3.0);

@@ -60,6 +60,18 @@ pub struct Limits<F> {
     pub stall_ticks: u32,
 }
 
+impl<F: Real> Limits<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Limits<G> {
+        Limits {
+            max_error_counts: self.max_error_counts,
+            max_velocity: G::of(self.max_velocity.to_f64()),
+            stall_ticks: self.stall_ticks,
+        }
+    }
+}
+
 impl<F: Real> Default for Limits<F> {
     fn default() -> Self {
         Self {

@@ -22,6 +22,16 @@ pub struct Harmonic<F> {
 }
 
 impl<F: Real> Harmonic<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Harmonic<G> {
+        Harmonic {
+            order: self.order,
+            amplitude: G::of(self.amplitude.to_f64()),
+            phase: G::of(self.phase.to_f64()),
+        }
+    }
+
     /// An unused slot.
     pub fn unused() -> Self {
         Self {
@@ -46,6 +56,15 @@ pub struct Profile<F> {
 }
 
 impl<F: Real> Profile<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Profile<G> {
+        Profile {
+            mean: G::of(self.mean.to_f64()),
+            harmonics: self.harmonics.map(|h| h.cast()),
+        }
+    }
+
     /// The flat profile `T(θ) = mean`.
     pub fn constant(mean: F) -> Self {
         Self {
@@ -144,6 +163,18 @@ pub struct Breakaway<F> {
 }
 
 impl<F: Real> Breakaway<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Breakaway<G> {
+        Breakaway {
+            worm_a: self.worm_a.cast(),
+            worm_b: self.worm_b.cast(),
+            preload: G::of(self.preload.to_f64()),
+            variation: G::of(self.variation.to_f64()),
+            profile_error: G::of(self.profile_error.to_f64()),
+        }
+    }
+
     fn check(&self) -> Result<(), ConfigError> {
         self.worm_a.check("breakaway_profile.worm_a")?;
         self.worm_b.check("breakaway_profile.worm_b")?;
@@ -229,6 +260,24 @@ fn field_error(field: &'static str, problem: Problem) -> ConfigError {
 const MAX_COUNTS_PER_REV: f64 = 1_099_511_627_776.0;
 
 impl<F: Real> Model<F> {
+    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
+    /// `f64`; a board runs the host's `f64` design in `f32`).
+    pub fn cast<G: Real>(&self) -> Model<G> {
+        Model {
+            inertia: G::of(self.inertia.to_f64()),
+            breakaway: G::of(self.breakaway.to_f64()),
+            torque_gain_min: G::of(self.torque_gain_min.to_f64()),
+            torque_gain_max: G::of(self.torque_gain_max.to_f64()),
+            torque_resolution: G::of(self.torque_resolution.to_f64()),
+            max_torque: G::of(self.max_torque.to_f64()),
+            period: G::of(self.period.to_f64()),
+            rad_per_count: G::of(self.rad_per_count.to_f64()),
+            compliance_counts: G::of(self.compliance_counts.to_f64()),
+            noise_counts: G::of(self.noise_counts.to_f64()),
+            breakaway_profile: self.breakaway_profile.map(|b| b.cast()),
+        }
+    }
+
     /// Checks every field: all finite; `J`, `κ⁻`, `T_max`, `T`, `q` > 0; `T_s⁺`, `δ`, `ε`
     /// ≥ 0; `κ⁺ ≥ κ⁻`; `ε ≤ 10⁶` counts; every derived threshold finite; a profile's terms
     /// finite, orders ≥ 1, `|φ| ≤ 10⁴`, `m − Σ|a| ≥ 0`, `T_pre`, `e_p`, `v⁺` in `[0, 10⁶]`,
