@@ -84,11 +84,11 @@ mod tests {
     /// A design cast to `f32` is the nearest `f32` of each value, and back to `f64` exact.
     #[test]
     fn a_cast_rounds_each_value_and_round_trips_from_f32() {
-        let design = fuzzy2::Config::<f64>::default();
+        let design = crate::fuzzy2::Config::<f64>::default();
         let board = design.cast::<f32>();
         assert_eq!(board.pd.inertia, 1.62f32);
         assert_eq!(board.cast::<f64>().cast::<f32>(), board);
-        let monitor = monitor::Model::<f64>::default();
+        let monitor = crate::monitor::Model::<f64>::default();
         assert_eq!(monitor.cast::<f32>().cast::<f64>().cast::<f32>(), monitor.cast::<f32>());
     }
 
