@@ -1,0 +1,88 @@
+//! The laboratory on a real table, through its board: the same jobs, fits, designs and logs as
+//! on the simulator, with the board running the jobs (`twinworm_link`).
+//!
+//! - [`Board`]: a connection to a board (a serial device, or `tcp:HOST:PORT` for the QEMU
+//!   board of `scripts/board-sim`), its capabilities, and the [`Rig`](crate::rig::Rig) that
+//!   runs the laboratory's jobs on it: [`Board::rig`].
+//!
+//! A board runs each job in its control interrupt and streams every period back; the
+//! identification ([`crate::identify::run_on`]) and Table 1 run on it exactly as they run on
+//! the simulator in this process ([`crate::rig::HardwareRig`]). A board whose hardware is the
+//! simulator (the QEMU board) gives the same samples, bit for bit, as the same jobs on the
+//! same simulated table in this process with the board's float.
+
+mod rig;
+
+pub use rig::BoardRig;
+
+use twinworm_control::job::Setup;
+use twinworm_link::{
+    host::{Client, HostError},
+    wire::{Capabilities, Command},
+};
+
+/// A board on the other end of the link.
+pub struct Board {
+    client: Client,
+}
+
+impl Board {
+    /// The default baud rate of a board's UART.
+    pub const BAUD: u32 = 921_600;
+
+    /// Connects to the board at `port` (a serial device at `baud`, or `tcp:HOST:PORT`) and
+    /// checks that it speaks this host's protocol.
+    ///
+    /// # Errors
+    /// The port cannot be opened, the board does not answer, or it speaks another protocol
+    /// (the error names both versions).
+    pub fn connect(port: &str, baud: u32) -> Result<Self, HostError> {
+        Ok(Self {
+            client: Client::open(port, baud)?,
+        })
+    }
+
+    /// A board behind an already connected client.
+    pub fn with_client(client: Client) -> Self {
+        Self { client }
+    }
+
+    /// What the board has.
+    pub fn capabilities(&self) -> Capabilities {
+        self.client.info().capabilities
+    }
+
+    /// The period, encoder resolution and torque limit jobs run with on this board.
+    pub fn setup(&self) -> Setup {
+        let c = self.capabilities();
+        Setup {
+            period: c.period(),
+            rad_per_count: c.rad_per_count(),
+            torque_limit: c.torque_limit,
+        }
+    }
+
+    /// The link's client, for requests of its own.
+    pub fn client(&mut self) -> &mut Client {
+        &mut self.client
+    }
+
+    /// A rig that runs jobs on this board; `motor` says whether the table's motor encoder is
+    /// to be read (a board with one, or the QEMU board's compliant drive).
+    pub fn rig(&mut self, motor: bool) -> BoardRig<'_> {
+        let motor_rad_per_count = if motor {
+            self.capabilities().motor_rad_per_count()
+        } else {
+            None
+        };
+        BoardRig::new(&mut self.client, motor_rad_per_count)
+    }
+
+    /// Sends a command and expects `Done`.
+    ///
+    /// # Errors
+    /// The board refused, or the link failed.
+    pub fn command(&mut self, command: Command, what: &str) -> Result<(), HostError> {
+        self.client.request(command, what).map(|_| ())
+    }
+}

@@ -1,0 +1,143 @@
+//! [`BoardRig`]: the laboratory's jobs on a board.
+
+use crate::rig::{Rig, RigError};
+use std::time::Duration;
+use twinworm_control::{
+    job::{Job, Outcome, Sample, Setup},
+    run::MoveResult,
+};
+use twinworm_link::{
+    host::{Answer, Client, HostError, JobEvent},
+    wire::{Command, Ending, Finished},
+};
+
+/// How long a job may go without a sample before the host gives up on the board.
+const SILENCE: Duration = Duration::from_secs(5);
+
+/// Runs jobs on a board: each job is started, its samples collected in order (a gap, a
+/// dropped sample or an end that does not count them all is an error: the laboratory never
+/// fits a record with holes), and its end returned as the job's outcome.
+pub struct BoardRig<'c> {
+    client: &'c mut Client,
+    motor_rad_per_count: Option<f64>,
+}
+
+impl<'c> BoardRig<'c> {
+    /// Jobs through `client`; `motor_rad_per_count` is the motor encoder's resolution when
+    /// the experiments read it.
+    pub fn new(client: &'c mut Client, motor_rad_per_count: Option<f64>) -> Self {
+        Self {
+            client,
+            motor_rad_per_count,
+        }
+    }
+}
+
+fn link(e: HostError) -> RigError {
+    RigError::Link(e.to_string())
+}
+
+/// A board's end of a job as the laboratory's outcome.
+fn outcome(f: &Finished) -> Result<Outcome<f64>, RigError> {
+    let end = match f.end {
+        Ending::Job(end) => end,
+        Ending::Stopped => {
+            return Err(RigError::Link("the job was stopped on the board".into()));
+        }
+        Ending::LinkLost => {
+            return Err(RigError::Link(
+                "the board's link watchdog stopped the job (no frame from this host in time); \
+                 it stays latched until cleared"
+                    .into(),
+            ));
+        }
+    };
+    Ok(Outcome {
+        ticks: f.ticks,
+        last: f.last,
+        end,
+        summary: f.summary.map(|s| MoveResult {
+            target: s.target,
+            final_counts: s.final_counts,
+            final_error: s.target.saturating_sub(s.final_counts),
+            settling_tick: s.settling_tick,
+            overshoot: s.overshoot,
+            limit_cycle: s.limit_cycle,
+            final_kp: s.final_kp,
+            fault: s.fault,
+            ticks: s.ticks,
+        }),
+        hash: f.hash,
+    })
+}
+
+impl Rig for BoardRig<'_> {
+    fn setup(&self) -> Setup {
+        let c = self.client.info().capabilities;
+        Setup {
+            period: c.period(),
+            rad_per_count: c.rad_per_count(),
+            torque_limit: c.torque_limit,
+        }
+    }
+
+    fn motor_rad_per_count(&self) -> Option<f64> {
+        self.motor_rad_per_count
+    }
+
+    fn run(&mut self, job: &Job, sample: &mut dyn FnMut(&Sample)) -> Result<Outcome<f64>, RigError> {
+        let what = format!("starting a {} job", job.name());
+        let run = match self.client.request(Command::Start(job.clone()), &what).map_err(link)? {
+            Answer::Started(run) => run,
+            other => return Err(RigError::Link(format!("{what}: the board answered {other:?}"))),
+        };
+        let mut next = 0u32;
+        loop {
+            let event = self.client.next_event(SILENCE).map_err(link)?;
+            match event {
+                Some(JobEvent::Samples { run: r, samples }) if r == run => {
+                    for s in &samples {
+                        if s.tick != next {
+                            return Err(RigError::Link(format!(
+                                "the {} job's samples jump from period {next} to {}: the link \
+                                 dropped some",
+                                job.name(),
+                                s.tick
+                            )));
+                        }
+                        next += 1;
+                        sample(s);
+                    }
+                }
+                Some(JobEvent::Finished(f)) if f.run == run => {
+                    if f.dropped > 0 || f.samples != next {
+                        return Err(RigError::Link(format!(
+                            "the board dropped {} of the {} job's {} samples (its buffer to the \
+                             link was full), and {} arrived",
+                            f.dropped,
+                            job.name(),
+                            f.samples + f.dropped,
+                            next
+                        )));
+                    }
+                    return outcome(&f);
+                }
+                Some(_) => {} // another run's leftovers
+                None => {
+                    return Err(RigError::Link(format!(
+                        "no sample from the board for {} s during a {} job (at period {next})",
+                        SILENCE.as_secs(),
+                        job.name()
+                    )));
+                }
+            }
+        }
+    }
+
+    fn stop(&mut self) -> Result<(), RigError> {
+        self.client
+            .request(Command::Stop, "stopping the table")
+            .map(|_| ())
+            .map_err(link)
+    }
+}
