@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 use twinworm::{
-    control::{hw::fault::Fault, sim::PositionClass, telemetry::Discard},
+    control::{hw::fault::Fault, telemetry::Discard},
     lab::{
         experiment::{
             self, ControllerKind, Controllers, FrictionModel, MoveSpec, PlantModel, Protocol, fault,
@@ -97,13 +97,7 @@ pub fn run(args: Args) -> super::Result {
         .map_err(|e| format!("--target-deg: {e}"))?;
     let mut controllers = Controllers::default();
     controllers.pdf.pole = pdf_pole;
-    let spec = MoveSpec {
-        class: PositionClass::Random,
-        target_index: 0,
-        repeat: 0,
-        target: target_deg.to_radians(),
-        seed,
-    };
+    let spec = MoveSpec::single(target_deg.to_radians(), seed);
     let r = match &mcap {
         None => experiment::run_faulty_move(
             &params,

@@ -66,13 +66,7 @@ fn a_move_shorter_than_one_tick_is_an_error_not_50000_counts() {
         window: 1e-4,
         ..Protocol::default()
     };
-    let spec = MoveSpec {
-        class: twinworm::control::sim::PositionClass::Random,
-        target_index: 0,
-        repeat: 0,
-        target: 1.0,
-        seed: 1,
-    };
+    let spec = MoveSpec::single(1.0, 1);
     let r = experiment::run_move(
         &Params::default(),
         &Controllers::default(),

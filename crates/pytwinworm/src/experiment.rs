@@ -555,13 +555,7 @@ pub fn reference_run_move<'py>(
     protocol.validate().map_err(Error::from)?;
     let mut controllers = Controllers::default();
     controllers.pdf.pole = pdf_pole;
-    let spec = MoveSpec {
-        class: PositionClass::Random,
-        target_index: 0,
-        repeat: 0,
-        target,
-        seed,
-    };
+    let spec = MoveSpec::single(target, seed);
     let mut samples: Vec<Sample<f64>> = Vec::new();
     let r = experiment::run_move(&params, &controllers, kind, &protocol, &spec, &mut samples)
         .map_err(Error::from)?;

@@ -25,6 +25,21 @@ pub struct MoveSpec {
     pub seed: u64,
 }
 
+impl MoveSpec {
+    /// One move on its own, outside a table (`twinworm simulate`, Python's `simulate`): to
+    /// `target` (rad) with plant seed `seed`, filed as the first repeat of the first random
+    /// target.
+    pub fn single(target: f64, seed: u64) -> Self {
+        Self {
+            class: PositionClass::Random,
+            target_index: 0,
+            repeat: 0,
+            target,
+            seed,
+        }
+    }
+}
+
 /// A seed for each move that depends only on its coordinates: SplitMix64's mixer of the
 /// run's seed and the coordinates, each scaled by an odd constant.
 pub fn mix_seed(seed: u64, a: u64, b: u64, c: u64) -> u64 {

@@ -329,7 +329,6 @@ pub fn run_plan(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use twinworm_control::sim::PositionClass;
     #[test]
     fn protocol_errors_name_the_field() {
         let p = Protocol {
@@ -378,13 +377,7 @@ mod tests {
             &Controllers::default(),
             ControllerKind::Pd,
             &p,
-            &MoveSpec {
-                class: PositionClass::Random,
-                target_index: 0,
-                repeat: 0,
-                target: 1.0,
-                seed: 1,
-            },
+            &MoveSpec::single(1.0, 1),
             &mut twinworm_control::telemetry::Discard,
         )
         .unwrap_err();
