@@ -58,16 +58,28 @@ pub struct Gains<F> {
     pub ki: F,
 }
 
+/// The gains that place a triple closed-loop pole at `−pole` (rad/s) on the wheel
+/// `J·θ'' = u` of inertia `inertia` (kg·m²): `Kd = 3Jp`, `Kp = 3Jp²`, `Ki = Jp³` (module
+/// docs). PDF's, and those of any PID loop tuned the same way (the laboratory's tracking loop).
+///
+/// ```
+/// let g = twinworm_control::pdf::triple_pole_gains(2.0f64, 10.0);
+/// assert_eq!((g.kp, g.kd, g.ki), (600.0, 60.0, 2000.0));
+/// ```
+pub fn triple_pole_gains<F: Real>(inertia: F, pole: F) -> Gains<F> {
+    let three = F::of(3.0);
+    let (j, p) = (inertia, pole);
+    Gains {
+        kp: three * j * p * p,
+        kd: three * j * p,
+        ki: j * p * p * p,
+    }
+}
+
 impl<F: Real> Config<F> {
-    /// Triple-pole gains `Kd = 3Jp`, `Kp = 3Jp²`, `Ki = Jp³`.
+    /// Triple-pole gains `Kd = 3Jp`, `Kp = 3Jp²`, `Ki = Jp³` ([`triple_pole_gains`]).
     pub fn gains(&self) -> Gains<F> {
-        let three = F::of(3.0);
-        let (j, p) = (self.inertia, self.pole);
-        Gains {
-            kp: three * j * p * p,
-            kd: three * j * p,
-            ki: j * p * p * p,
-        }
+        triple_pole_gains(self.inertia, self.pole)
     }
 
     /// Checks every field, that the gains are finite, and that the sampled loop is stable

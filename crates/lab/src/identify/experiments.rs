@@ -4,7 +4,7 @@
 //! inertia it is given); where the wheel stops short of its target does not matter, because
 //! every analysis measures from where each test actually started.
 
-use super::{Config, IdentifyError, trace::Bench, trace::SegmentKind};
+use super::{Config, IdentifyError, trace::Bench, trace::SegmentKind, tracking::Tracking};
 use core::f64::consts::TAU;
 use twinworm_control::hw::Hardware;
 use twinworm_plant::Profile;
@@ -123,14 +123,6 @@ pub(super) fn sweeps<H: Hardware<f64> + ?Sized>(
 ) -> Result<(), IdentifyError> {
     let s = &config.sweep;
     let (q, t) = (b.rad_per_count(), b.period());
-    let pole = s.pole;
-    let (kp, kd, ki) = (
-        3.0 * inertia * pole * pole,
-        3.0 * inertia * pole,
-        inertia * pole.powi(3),
-    );
-    // Velocity filter: first order, 2 ms, well above the loop's bandwidth.
-    let beta = 1.0 - (-t / 2e-3f64).exp();
     let ramp = (s.ramp / t).round().max(1.0) as u32;
     let settle = (s.settle / t).round() as u32;
     let measure = (s.revolutions * TAU / s.velocity / t).round() as u32;
@@ -138,12 +130,7 @@ pub(super) fn sweeps<H: Hardware<f64> + ?Sized>(
     for direction in [1.0f64, -1.0] {
         b.segment(SegmentKind::Other)?;
         b.hold_zero(50)?;
-        let c0 = b.read()?;
-        let mut theta_ref = c0 as f64 * q;
-        let mut omega_ref = 0.0f64;
-        let mut integral = 0.0f64;
-        let mut velocity = 0.0f64;
-        let mut previous = c0;
+        let mut tracking = Tracking::new(inertia, s.pole, q, t, integral_limit, b.read()?);
         let v = direction * s.velocity;
         let phases = [
             (SegmentKind::Other, ramp, v / s.ramp),
@@ -155,13 +142,7 @@ pub(super) fn sweeps<H: Hardware<f64> + ?Sized>(
             b.segment(kind)?;
             for _ in 0..ticks {
                 let c = b.read()?;
-                velocity += beta * ((c - previous) as f64 * q / t - velocity);
-                previous = c;
-                let e = theta_ref - c as f64 * q;
-                integral = (integral + ki * e * t).clamp(-integral_limit, integral_limit);
-                b.write(kp * e + kd * (omega_ref - velocity) + integral + inertia * accel)?;
-                theta_ref += omega_ref * t + 0.5 * accel * t * t;
-                omega_ref += accel * t;
+                b.write(tracking.command(c, accel))?;
             }
         }
         b.segment(SegmentKind::Other)?;

@@ -38,6 +38,7 @@ mod experiments;
 pub mod fourier;
 pub mod log;
 mod trace;
+mod tracking;
 
 pub use analysis::{InertiaEstimate, analyze};
 pub use trace::{Segment, SegmentKind, Trace, TraceLog};

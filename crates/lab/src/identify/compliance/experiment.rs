@@ -5,6 +5,7 @@
 use super::super::{
     IdentifyError, positive,
     trace::{Bench, SegmentKind},
+    tracking::Tracking,
 };
 use core::f64::consts::{PI, TAU};
 use twinworm_control::hw::Hardware;
@@ -153,13 +154,6 @@ pub(super) fn multisine_sweep<H: Hardware<f64> + ?Sized>(
     dead_band_legs: bool,
 ) -> Result<(), IdentifyError> {
     let (q, t) = (b.rad_per_count(), b.period());
-    let pole = drive.pole;
-    let (kp, kd, ki) = (
-        3.0 * inertia * pole * pole,
-        3.0 * inertia * pole,
-        inertia * pole.powi(3),
-    );
-    let beta = 1.0 - (-t / 2e-3f64).exp();
     let n = drive.multisine_len;
     let harmonics = lines(n, t);
     let count = harmonics.len() as f64;
@@ -182,10 +176,7 @@ pub(super) fn multisine_sweep<H: Hardware<f64> + ?Sized>(
     let integral_limit = b.torque_limit() / 2.0;
     b.segment(SegmentKind::Other)?;
     b.hold_zero(50)?;
-    let c0 = b.read()?;
-    let (mut theta_ref, mut omega_ref, mut integral, mut velocity) =
-        (c0 as f64 * q, 0.0f64, 0.0f64, 0.0f64);
-    let mut previous = c0;
+    let mut tracking = Tracking::new(inertia, drive.pole, q, t, integral_limit, b.read()?);
     let v = drive.velocity;
     let accel = v / (ramp as f64 * t);
     let mut phases = vec![
@@ -214,17 +205,11 @@ pub(super) fn multisine_sweep<H: Hardware<f64> + ?Sized>(
         b.segment(kind)?;
         for _ in 0..ticks {
             let c = b.read()?;
-            velocity += beta * ((c - previous) as f64 * q / t - velocity);
-            previous = c;
-            let e = theta_ref - c as f64 * q;
-            integral = (integral + ki * e * t).clamp(-integral_limit, integral_limit);
             let extra = if excite { table[k % n] } else { 0.0 };
             if excite {
                 k += 1;
             }
-            b.write(kp * e + kd * (omega_ref - velocity) + integral + inertia * accel + extra)?;
-            theta_ref += omega_ref * t + 0.5 * accel * t * t;
-            omega_ref += accel * t;
+            b.write(tracking.command(c, accel) + extra)?;
         }
     }
     b.segment(SegmentKind::Other)?;
