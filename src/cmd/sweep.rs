@@ -1,13 +1,14 @@
-//! `twinworm sweep`: what explains the paper's numbers — a reduced Table 1 swept over PDF's
-//! pole (fixed), the mesh stiffness, the dead band and `T_d/T_s`, beside the paper's figures;
-//! or, with `--design KEY=V1,V2,...`, a design sweep: Table 1 per point of the grid of named
-//! parameters, in parallel, as CSV (`twinworm_lab::design`).
+//! `twinworm sweep`: what explains the paper's numbers — the sensitivity of a reduced Table 1
+//! to PDF's pole (fixed), the mesh stiffness, the dead band and `T_d/T_s`, beside the paper's
+//! figures (`twinworm_lab::sensitivity`); or, with `--design KEY=V1,V2,...`, a design sweep:
+//! Table 1 per point of the grid of named parameters, in parallel, as CSV
+//! (`twinworm_lab::design_sweep`).
 
 use super::progress_bar;
 use std::path::PathBuf;
 use twinworm::lab::{
     limits,
-    sweep::{self, Axis, Config},
+    sensitivity::{self, Config, Parameter},
 };
 
 /// Arguments of `sweep`.
@@ -16,7 +17,7 @@ pub struct Args {
     /// Axes to sweep (repeatable): pole-rigid, pole-compliant, mesh-stiffness, dead-band,
     /// dynamic-ratio. Default: all.
     #[arg(long = "axis", value_name = "AXIS")]
-    axes: Vec<Axis>,
+    axes: Vec<Parameter>,
     /// Targets per position class of each point's reduced Table 1 (the paper: 10), 1 to
     /// 100,000.
     #[arg(long, default_value_t = 4, value_parser = super::count_in(&limits::TARGETS_PER_CLASS))]
@@ -39,9 +40,6 @@ pub struct Args {
     /// Also write one CSV line per point (axis, value, seed) to this file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
-    /// Also write an SVG plot (PDF's untuned-class average vs each axis) to this file.
-    #[arg(long, value_name = "FILE")]
-    svg: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -51,7 +49,7 @@ pub struct Args {
     /// `reproduce` designs) once per point of the grid and prints one CSV line per point,
     /// class and controller.
     #[arg(long = "design", value_name = "KEY=VALUES", value_parser = parse_axis,
-          conflicts_with_all = ["axes", "svg", "seeds", "span", "steps"])]
+          conflicts_with_all = ["axes", "seeds", "span", "steps"])]
     designs: Vec<(String, Vec<f64>)>,
     /// With `--design`: run on the compliant drive instead of the rigid wheel.
     #[arg(long, requires = "designs")]
@@ -84,7 +82,7 @@ fn parse_axis(text: &str) -> Result<(String, Vec<f64>), String> {
 fn run_designs(args: &Args) -> super::Result {
     use twinworm::lab::{
         defaults::{DesignSource, Setup},
-        design,
+        design_sweep,
         experiment::{PlantModel, Protocol},
     };
     let base = Setup {
@@ -107,17 +105,17 @@ fn run_designs(args: &Args) -> super::Result {
         ..Setup::default()
     };
     base.protocol.validate()?;
-    let designs = design::grid(&args.designs);
+    let designs = design_sweep::grid(&args.designs);
     let bar = progress_bar(designs.len() as u64, "designs", args.quiet);
     let started = std::time::Instant::now();
-    let tables = design::run(&base, &designs, &|| bar.inc(1))?;
+    let tables = design_sweep::run(&base, &designs, &|| bar.inc(1))?;
     bar.finish_and_clear();
     eprintln!(
         "{} designs in {:.2} s",
         designs.len(),
         started.elapsed().as_secs_f64()
     );
-    let csv = design::to_csv(&designs, &tables);
+    let csv = design_sweep::to_csv(&designs, &tables);
     match &args.csv {
         Some(path) => {
             std::fs::write(path, csv)
@@ -129,8 +127,8 @@ fn run_designs(args: &Args) -> super::Result {
     Ok(())
 }
 
-/// Runs `sweep`: every point in parallel, then the table, the CSV and the SVG (with
-/// `--design`, the design sweep instead).
+/// Runs `sweep`: every point in parallel, then the table and the CSV (with `--design`, the
+/// design sweep instead). The figure is Python's (`pytwinworm.plot.sweep_figure`).
 pub fn run(args: Args) -> super::Result {
     if !args.designs.is_empty() {
         return run_designs(&args);
@@ -144,7 +142,7 @@ pub fn run(args: Args) -> super::Result {
         steps: args.steps,
     };
     let axes = if args.axes.is_empty() {
-        Axis::ALL.to_vec()
+        Parameter::ALL.to_vec()
     } else {
         args.axes
     };
@@ -158,17 +156,12 @@ pub fn run(args: Args) -> super::Result {
         .as_deref()
         .map(|p| super::create_output("--csv", p))
         .transpose()?;
-    let svg = args
-        .svg
-        .as_deref()
-        .map(|p| super::create_output("--svg", p))
-        .transpose()?;
     let bar = progress_bar(points.len() as u64, "points", args.quiet);
     let started = std::time::Instant::now();
-    let outcomes = sweep::run(&points, &config, &|| bar.inc(1))?;
+    let outcomes = sensitivity::run(&points, &config, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    let summaries = sweep::summarize(&outcomes);
-    print!("{}", sweep::render(&summaries, &config));
+    let summaries = sensitivity::summarize(&outcomes);
+    print!("{}", sensitivity::render(&summaries, &config));
     eprintln!(
         "{} points in {:.2} s",
         points.len(),
@@ -179,11 +172,7 @@ pub fn run(args: Args) -> super::Result {
             .map_err(|e| format!("cannot write {}: {e}", path.display()))
     };
     if let (Some(path), Some(file)) = (&args.csv, csv) {
-        write(path, file, sweep::to_csv(&outcomes))?;
-        eprintln!("wrote {}", path.display());
-    }
-    if let (Some(path), Some(file)) = (&args.svg, svg) {
-        write(path, file, sweep::to_svg(&summaries))?;
+        write(path, file, sensitivity::to_csv(&outcomes))?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())

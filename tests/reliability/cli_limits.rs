@@ -65,7 +65,6 @@ fn output_paths_are_checked_before_the_computation() {
         (vec!["reproduce", "--json", p], "--json"),
         (vec!["reproduce", "--mcap", p], "--mcap"),
         (vec!["sweep", "--csv", p], "--csv"),
-        (vec!["sweep", "--svg", p], "--svg"),
         (vec!["identify", "--out", p], "--out"),
     ] {
         let out = cli(&args);
@@ -73,6 +72,8 @@ fn output_paths_are_checked_before_the_computation() {
         let text = super::stderr(&out);
         assert!(!text.contains("design:"), "{args:?} ran first: {text}");
     }
+    // `sweep` has no SVG output any more (Python's `plot.sweep_figure` draws the figure).
+    assert_usage_error(&["sweep", "--svg", p], &["--svg"]);
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Design sweeps: Table 1 once per design, a design being parameters set by name on the
 //! default setup ([`crate::defaults::Setup`]), every design in parallel (`twinworm sweep
-//! --design`; Python's `pytwinworm.sweep` is the same idea on any executor).
+//! --design`; Python's `pytwinworm.sweep` is the same idea on any executor). The other kind
+//! of sweep, the sensitivity of Table 1 to the plant, is [`crate::sensitivity`].
 //!
 //! A [`Setting`] names a parameter by a dotted key: `controller.path` (`pd`, `fuzzy1`,
 //! `fuzzy2`, `pdf`) or `plant.path`, the path being that of the serde form of

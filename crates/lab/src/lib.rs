@@ -5,7 +5,7 @@
 //! `std` to do it.
 //!
 //! - [`defaults`]: the one default Table 1 run and design rule of the CLI and Python;
-//! - [`design`]: design sweeps, Table 1 per design of named parameters, in parallel;
+//! - [`design_sweep`]: design sweeps, Table 1 per design of named parameters, in parallel;
 //! - [`experiment`]: the paper's Table 1 (position classes, repeated moves, statistics, PDF
 //!   tuned at one position), each move run by the one protocol of `twinworm_control::sim::Move`;
 //! - [`identify`]: system identification through the `Hardware` trait (inertia, friction
@@ -13,7 +13,11 @@
 //! - [`model`]: the identified model as a TOML file;
 //! - [`limits`]: the valid range of every numeric parameter, shared by the CLI and Python;
 //! - [`log`]: MCAP records of a run (its configuration, a whole Table 1) on top of the
-//!   experiment-agnostic `twinworm-mcap`.
+//!   experiment-agnostic `twinworm-mcap`;
+//! - [`sensitivity`]: the sensitivity of Table 1 to the plant, against the paper's figures
+//!   (`twinworm sweep`);
+//! - [`stability`]: the sampled closed loop's stability limit of `Kp` on the rigid wheel and
+//!   the compliant drive (the fuzzy controllers' gain bound).
 //!
 //! Dependencies run one way: `lab → mcap → control → {fuzzy, plant}`; nothing here is needed
 //! on a board.
@@ -29,11 +33,11 @@
 //! ```
 
 pub mod defaults;
-pub mod design;
+pub mod design_sweep;
 pub mod experiment;
 pub mod identify;
 pub mod limits;
 pub mod log;
 pub mod model;
+pub mod sensitivity;
 pub mod stability;
-pub mod sweep;

@@ -17,7 +17,7 @@ use pyo3::types::{PyDict, PyList};
 use std::sync::atomic::{AtomicU64, Ordering};
 use twinworm_control::telemetry::Sample;
 use twinworm_lab::defaults::{DesignSource, Setup};
-use twinworm_lab::design;
+use twinworm_lab::design_sweep;
 use twinworm_lab::experiment::{
     self, ComplianceFilter, ControllerKind, Controllers, FrictionModel, MoveSpec, PlantModel,
     Protocol, Table, classes::PositionClass,
@@ -330,7 +330,7 @@ pub fn run_table_py<'py>(
             done.fetch_add(1, Ordering::Relaxed);
         };
         let mut designed = setup.design()?;
-        designed.controllers = design::hold_keys(&designed.controllers, &controllers, &keep)
+        designed.controllers = design_sweep::hold_keys(&designed.controllers, &controllers, &keep)
             .map_err(|e| Error::Internal(e.to_string()))?;
         let plan = setup.plan(&designed)?;
         let design = (!as_given).then_some(designed.params);
@@ -405,7 +405,7 @@ fn design_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<DesignSource>> 
 }
 
 /// `keep`: None or a sequence of "controller.parameter" names (checked against
-/// `controllers`): held through the design by `twinworm_lab::design::hold_keys`, and
+/// `controllers`): held through the design by `twinworm_lab::design_sweep::hold_keys`, and
 /// `"pdf.pole"` fixes the pole.
 fn keep_arg(obj: Option<&Bound<'_, PyAny>>, controllers: &Controllers) -> PyResult<Vec<String>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
@@ -414,7 +414,7 @@ fn keep_arg(obj: Option<&Bound<'_, PyAny>>, controllers: &Controllers) -> PyResu
     let mut out = Vec::new();
     for (i, item) in crate::convert::sequence("keep", obj)?.iter().enumerate() {
         let name = string(&format!("keep[{i}]"), item)?;
-        design::hold_keys(controllers, controllers, &[name.as_str()])
+        design_sweep::hold_keys(controllers, controllers, &[name.as_str()])
             .map_err(|e| value_error(format!("keep[{i}]: {e}")))?;
         out.push(name);
     }

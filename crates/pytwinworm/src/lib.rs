@@ -12,7 +12,7 @@
 //! - [`sim`]: one simulated move, every tick recorded (`simulate`), on the rigid plant or the
 //!   compliant drive (its rotor, worms and spring torques too);
 //! - [`experiment`]: the paper's Table 1 (`run_table`);
-//! - [`sweep`]: the lab's sweep of Table 1 over PDF's pole and the drive's physics
+//! - [`sweep`]: the lab's sensitivity study of Table 1 to PDF's pole and the drive's physics
 //!   (`paper_sweep`);
 //! - [`telemetry`]: MCAP logs (`read_mcap`, the `mcap=` option of `simulate`/`run_table`);
 //! - [`identify`]: system identification on the simulator and the model file;
@@ -85,7 +85,10 @@ mod _pytwinworm {
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         // The statistics of a Table 1 row, in the lab's order (one list for Rust and Python).
-        m.add("TABLE_STATS", twinworm_lab::design::STATS_ORDER.to_vec())?;
+        m.add(
+            "TABLE_STATS",
+            twinworm_lab::design_sweep::STATS_ORDER.to_vec(),
+        )?;
         Ok(())
     }
 }

@@ -1,20 +1,22 @@
-//! The lab's sweep of Table 1 (`twinworm_lab::sweep`) from Python: `paper_sweep`, which
-//! `pytwinworm.sweep_paper` wraps.
+//! The lab's sensitivity study of Table 1 (`twinworm_lab::sensitivity`) from Python:
+//! `paper_sweep`, which `pytwinworm.sweep_paper` wraps (Python calls the varied parameters
+//! axes).
 //!
 //! The points are the lab's own (`Config::points`, or the given values checked by
-//! `Axis::check`), run by `sweep::run` (rayon, the GIL released) and averaged over the seeds by
-//! `sweep::summarize`; each `Summary` crosses into Python as one flat dict built here, its
-//! keys those of `sweep::to_csv` (`pdf_dec_mean`, `fuzzy2_rnd_avg_dev`, ...) plus the seed
-//! ranges, the distances from the paper and the verdicts. No JSON on the way.
+//! `Parameter::check`), run by `sensitivity::run` (rayon, the GIL released) and averaged over
+//! the seeds by `sensitivity::summarize`; each `Summary` crosses into Python as one flat dict
+//! built here, its keys those of `sensitivity::to_csv` (`pdf_dec_mean`, `fuzzy2_rnd_avg_dev`,
+//! ...) plus the seed ranges, the distances from the paper and the verdicts. No JSON on the
+//! way.
 
 use crate::convert::{finite, integer, sequence, string, type_name, value_error};
 use crate::error::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use twinworm_lab::limits::{self, Limit};
-use twinworm_lab::sweep::{self, Axis, Cell, Config, Point, Summary, SweepError};
+use twinworm_lab::sensitivity::{self, Cell, Config, Parameter, Point, SensitivityError, Summary};
 
-/// The class names of the row keys, in `PositionClass::ALL` order (those of `sweep::to_csv`).
+/// The class names of the row keys, in `PositionClass::ALL` order (those of `sensitivity::to_csv`).
 pub const CLASS_KEYS: [&str; 3] = ["inc", "dec", "rnd"];
 
 /// The Python name of a `Config` field named by `Config::validate`, and what it must be.
@@ -29,11 +31,11 @@ fn config_field(field: &str) -> (&'static str, &'static str) {
     }
 }
 
-/// A `SweepError` as the Python exception: every one is the caller's (`ValueError`), named by
+/// A `SensitivityError` as the Python exception: every one is the caller's (`ValueError`), named by
 /// its argument.
-fn sweep_error(e: SweepError, config: &Config) -> PyErr {
+fn sweep_error(e: SensitivityError, config: &Config) -> PyErr {
     match e {
-        SweepError::Config(field) => {
+        SensitivityError::Config(field) => {
             let (name, what) = config_field(field);
             let got = match field {
                 "targets_per_class" => config.targets_per_class.to_string(),
@@ -45,10 +47,10 @@ fn sweep_error(e: SweepError, config: &Config) -> PyErr {
             };
             value_error(format!("{name}: {what}, got {got}"))
         }
-        e @ SweepError::OutOfRange { axis, .. } => {
-            value_error(format!("values[{:?}]: {e}", axis.name()))
-        }
-        SweepError::Experiment(e) => Error::from(e).into(),
+        e @ SensitivityError::OutOfRange {
+            parameter: axis, ..
+        } => value_error(format!("values[{:?}]: {e}", axis.name())),
+        SensitivityError::Experiment(e) => Error::from(e).into(),
     }
 }
 
@@ -58,9 +60,9 @@ fn given<'a, 'py>(v: Option<&'a Bound<'py, PyAny>>) -> Option<&'a Bound<'py, PyA
 }
 
 /// `axes`: None (all, in table order), one name, or a list or tuple of distinct names.
-fn axes_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Axis>> {
+fn axes_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Parameter>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok(Axis::ALL.to_vec());
+        return Ok(Parameter::ALL.to_vec());
     };
     let items = if obj.is_instance_of::<pyo3::types::PyString>() {
         vec![obj.clone()]
@@ -73,7 +75,7 @@ fn axes_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Axis>> {
     let mut out = Vec::with_capacity(items.len());
     for (i, item) in items.iter().enumerate() {
         let name = string(&format!("axes[{i}]"), item)?;
-        let axis: Axis = name
+        let axis: Parameter = name
             .parse()
             .map_err(|e| value_error(format!("axes[{i}]: {e}")))?;
         if out.contains(&axis) {
@@ -85,8 +87,11 @@ fn axes_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Axis>> {
 }
 
 /// `values`: None, or `{axis name: [value, ...]}` for swept axes, each value checked by the
-/// lab's `Axis::check`.
-fn values_arg(obj: Option<&Bound<'_, PyAny>>, axes: &[Axis]) -> PyResult<Vec<(Axis, Vec<f64>)>> {
+/// lab's `Parameter::check`.
+fn values_arg(
+    obj: Option<&Bound<'_, PyAny>>,
+    axes: &[Parameter],
+) -> PyResult<Vec<(Parameter, Vec<f64>)>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(Vec::new());
     };
@@ -96,11 +101,11 @@ fn values_arg(obj: Option<&Bound<'_, PyAny>>, axes: &[Axis]) -> PyResult<Vec<(Ax
             type_name(obj)
         ))
     })?;
-    let mut out: Vec<(Axis, Vec<f64>)> = Vec::new();
+    let mut out: Vec<(Parameter, Vec<f64>)> = Vec::new();
     for (key, v) in d.iter() {
         let name = string("values key", &key)?;
         let what = format!("values[{name:?}]");
-        let axis: Axis = name
+        let axis: Parameter = name
             .parse()
             .map_err(|e| value_error(format!("{what}: {e}")))?;
         if !axes.contains(&axis) {
@@ -132,7 +137,7 @@ fn values_arg(obj: Option<&Bound<'_, PyAny>>, axes: &[Axis]) -> PyResult<Vec<(Ax
 }
 
 /// The sweep's configuration and points from the Python arguments (every check the lab's:
-/// `Config::validate`, `Axis::check`).
+/// `Config::validate`, `Parameter::check`).
 #[allow(clippy::too_many_arguments)]
 fn plan(
     axes: Option<&Bound<'_, PyAny>>,
@@ -189,7 +194,7 @@ fn plan(
                 for &value in values {
                     for s in 0..config.seeds as u64 {
                         points.push(Point {
-                            axis,
+                            parameter: axis,
                             value,
                             seed: config.first_seed.wrapping_add(s),
                         });
@@ -202,15 +207,15 @@ fn plan(
 }
 
 /// Runs the points with the GIL released.
-fn run(py: Python<'_>, config: &Config, points: &[Point]) -> PyResult<Vec<sweep::Outcome>> {
-    py.detach(|| sweep::run(points, config, &|| ()))
+fn run(py: Python<'_>, config: &Config, points: &[Point]) -> PyResult<Vec<sensitivity::Outcome>> {
+    py.detach(|| sensitivity::run(points, config, &|| ()))
         .map_err(|e| sweep_error(e, config))
 }
 
 /// One summary as a flat dict (see `pytwinworm.sweep_paper` for the keys).
 pub fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("axis", s.axis.name())?;
+    d.set_item("axis", s.parameter.name())?;
     d.set_item("value", s.value)?;
     d.set_item("seeds", s.seeds)?;
     d.set_item("pdf_pole", s.pdf_pole.mean)?;
@@ -275,14 +280,14 @@ pub fn paper_sweep<'py>(
     )?;
     let outcomes = run(py, &config, &points)?;
     let rows = PyList::empty(py);
-    for s in sweep::summarize(&outcomes) {
+    for s in sensitivity::summarize(&outcomes) {
         rows.append(summary_dict(py, &s)?)?;
     }
     Ok(rows)
 }
 
-/// Test support: the same sweep published by the lab itself, `(sweep::to_csv of the
-/// outcomes, sweep::render of the summaries)`.
+/// Test support: the same sweep published by the lab itself, `(sensitivity::to_csv of the
+/// outcomes, sensitivity::render of the summaries)`.
 #[pyfunction]
 #[pyo3(signature = (axes=None, *, values=None, targets_per_class=None, repeats=None, seeds=None, seed=None, span=None, steps=None))]
 #[allow(clippy::too_many_arguments)]
@@ -308,12 +313,12 @@ pub fn reference_sweep<'py>(
         steps,
     )?;
     let outcomes = run(py, &config, &points)?;
-    let text = sweep::render(&sweep::summarize(&outcomes), &config);
-    Ok((sweep::to_csv(&outcomes), text))
+    let text = sensitivity::render(&sensitivity::summarize(&outcomes), &config);
+    Ok((sensitivity::to_csv(&outcomes), text))
 }
 
 /// The swept axes, in table order: `name`, `title`, `label`, `default`, `range` (inclusive),
-/// `is_pole` and the `values` a sweep of `span` and `steps` runs (`Axis::values`).
+/// `is_pole` and the `values` a sweep of `span` and `steps` runs (`Parameter::values`).
 #[pyfunction]
 #[pyo3(signature = (span=None, steps=None))]
 pub fn sweep_axes<'py>(
@@ -331,7 +336,7 @@ pub fn sweep_axes<'py>(
     };
     config.validate().map_err(|e| sweep_error(e, &config))?;
     let out = PyList::empty(py);
-    for axis in Axis::ALL {
+    for axis in Parameter::ALL {
         let d = PyDict::new(py);
         d.set_item("name", axis.name())?;
         d.set_item("title", axis.title())?;
@@ -346,8 +351,11 @@ pub fn sweep_axes<'py>(
 }
 
 /// The ranges the paper's PDF lands in at the untuned classes: `(average range, avg deviation
-/// range)`, counts (`sweep::PAPER_MEAN_RANGE`, `sweep::PAPER_DEVIATION_RANGE`).
+/// range)`, counts (`sensitivity::PAPER_MEAN_RANGE`, `sensitivity::PAPER_DEVIATION_RANGE`).
 #[pyfunction]
 pub fn sweep_paper_ranges() -> ((f64, f64), (f64, f64)) {
-    (sweep::PAPER_MEAN_RANGE, sweep::PAPER_DEVIATION_RANGE)
+    (
+        sensitivity::PAPER_MEAN_RANGE,
+        sensitivity::PAPER_DEVIATION_RANGE,
+    )
 }
