@@ -20,7 +20,8 @@ pub struct State {
     pub time: f64,
 }
 
-/// What one control period produced.
+/// What one control period produced, on the rigid plant and on the compliant drive
+/// ([`crate::compliant::Plant::step`]) alike.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
     /// Simulated time at the end of the period, s.
@@ -31,13 +32,14 @@ pub struct Measurement {
     pub theta: f64,
     /// True wheel velocity, rad/s.
     pub omega: f64,
-    /// Wheel torque the actuator applied during the period, N·m.
+    /// Torque the actuator applied during the period, N·m at the wheel (on the compliant
+    /// drive: to the rotor, the amplifier offset included, cogging excluded).
     pub torque: f64,
     /// Whether the command was clipped by the DAC range or the torque limit.
     pub saturated: bool,
-    /// The worm that carried the torque.
+    /// The worm that carried the torque (the control worm at the end of the period).
     pub worm: Worm,
-    /// Stuck or sliding at the end of the period.
+    /// The wheel stuck or sliding at the end of the period.
     pub contact: Contact,
 }
 

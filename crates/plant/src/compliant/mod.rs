@@ -152,7 +152,7 @@ mod params;
 mod plant;
 
 pub use params::{Drive, Params};
-pub use plant::{Clutch, Measurement, Plant};
+pub use plant::{Clutch, Plant};
 
 #[cfg(test)]
 mod tests;

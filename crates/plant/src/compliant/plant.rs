@@ -6,6 +6,7 @@ use crate::actuator::Actuator;
 use crate::encoder::Encoder;
 use crate::error::ParamError;
 use crate::motion::Contact;
+use crate::plant::Measurement;
 use crate::profile::Local;
 use crate::rng::{Rng, splitmix64};
 use crate::twin::{Kind, TwinWorm};
@@ -30,32 +31,6 @@ pub enum Clutch {
     Gap,
 }
 
-/// What one control period produced.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measurement {
-    /// Simulated time at the end of the period, s.
-    pub time: f64,
-    /// Encoder reading at the end of the period (noise included), counts.
-    pub counts: i64,
-    /// True wheel angle `θ_w`, rad.
-    pub theta: f64,
-    /// True wheel velocity `ω_w`, rad/s.
-    pub omega: f64,
-    /// Torque the actuator applied to the rotor during the period (amplifier offset
-    /// included, cogging excluded), N·m at the wheel.
-    pub torque: f64,
-    /// Whether the command was clipped by the DAC range or the torque limit.
-    pub saturated: bool,
-    /// The control worm at the end of the period.
-    pub worm: Worm,
-    /// Shaft torque `T₁` at the end of the period, N·m.
-    pub shaft_torque: f64,
-    /// Mesh torque `T₂` at the end of the period, N·m.
-    pub mesh_torque: f64,
-    /// Contact of rotor, worm group and wheel at the end of the period.
-    pub contacts: [Contact; 3],
-}
-
 /// The compliant twin-worm index table; one [`Plant::step`] is one control period. See the
 /// [module docs](super) for the model.
 ///
@@ -67,7 +42,7 @@ pub struct Measurement {
 /// // 5 N·m breaks the rotor away (it carries 10 % of the friction) but only takes up the
 /// // dead band and winds the shaft: the wheel stays.
 /// let m = plant.step(5.0);
-/// assert_eq!(m.contacts[2], Contact::Stuck);
+/// assert_eq!(m.contact, Contact::Stuck); // the wheel's; `plant.contacts()` has all three
 /// assert_eq!(m.theta, 0.1);
 /// // 60 N·m moves everything.
 /// for _ in 0..5 {
@@ -221,7 +196,9 @@ impl Plant {
     }
 
     /// Holds `command_nm` (N·m at the wheel; NaN counts as 0) through the actuator for one
-    /// period and returns the measurement at its end.
+    /// period and returns the measurement at its end: the wheel's, as the rigid plant's
+    /// ([`Measurement`]); the spring torques and every body's contact are
+    /// [`Plant::shaft_torque`], [`Plant::mesh_torque`] and [`Plant::contacts`].
     pub fn step(&mut self, command_nm: f64) -> Measurement {
         let drive = self.actuator.drive(command_nm);
         let torque = drive.torque + self.offset;
@@ -241,9 +218,7 @@ impl Plant {
             torque,
             saturated: drive.saturated,
             worm: self.worm,
-            shaft_torque: self.shaft_torque(),
-            mesh_torque: self.mesh_torque(),
-            contacts: self.contacts(),
+            contact: self.contacts()[WHEEL],
         }
     }
 

@@ -121,7 +121,7 @@ fn plant_and_params_are_send_and_sync() {
     fn check<T: Send + Sync>() {}
     check::<Plant>();
     check::<Params>();
-    check::<crate::compliant::Measurement>();
+    check::<crate::Measurement>();
 }
 
 /// A clone continues bit for bit like the original.
