@@ -6,7 +6,7 @@ use twinworm::control::{
     sim::Sim,
     telemetry::Discard,
 };
-use twinworm::plant::{Params, Plant};
+use twinworm::plant::{Params, Plant, SplitMix64};
 
 /// Index step before every target: 1°, rad.
 pub const STEP: f64 = core::f64::consts::PI / 180.0;
@@ -41,16 +41,9 @@ pub fn run_move<C: Controller<f64>>(
     (result, sim.into_inner())
 }
 
-/// Uniform target counts within one revolution, reproducible from `seed` (SplitMix64).
+/// Uniform target counts within one revolution, reproducible from `seed` (the project's
+/// SplitMix64, `twinworm_plant::SplitMix64`).
 pub fn random_targets(n: usize, seed: u64) -> Vec<i64> {
-    let mut state = seed;
-    (0..n)
-        .map(|_| {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) % 200_000) as i64
-        })
-        .collect()
+    let mut rng = SplitMix64::new(seed);
+    (0..n).map(|_| (rng.next_u64() % 200_000) as i64).collect()
 }
