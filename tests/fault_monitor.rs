@@ -139,13 +139,13 @@ fn bounds(kind: Kind) -> Model<f64> {
 
 /// The wheel-against-motor encoder check the laboratory adds on `kind` (the compliant drive
 /// has a motor encoder), as `twinworm_lab::experiment::run_move` does.
-fn crosscheck(kind: Kind) -> Option<twinworm::control::crosscheck::Model<f64>> {
+fn crosscheck(kind: Kind) -> Option<twinworm::control::crosscheck::Encoders<f64>> {
     kind.plant_model().crosscheck(&Params::default())
 }
 
 fn supervisor(
     model: &Model<f64>,
-    cross: Option<&twinworm::control::crosscheck::Model<f64>>,
+    cross: Option<&twinworm::control::crosscheck::Encoders<f64>>,
 ) -> Supervisor<f64> {
     let s = Supervisor::with_monitor(Limits::default(), Monitor::new(model).unwrap());
     match cross {
@@ -184,7 +184,7 @@ fn run_faulty(
 /// [`run_faulty`] with the monitor's bounds `model` and the encoder cross-check `cross`.
 fn run_monitored(
     model: &Model<f64>,
-    cross: Option<&twinworm::control::crosscheck::Model<f64>>,
+    cross: Option<&twinworm::control::crosscheck::Encoders<f64>>,
     kind: Kind,
     controller: ControllerKind,
     one: &Move,
@@ -674,7 +674,7 @@ fn a_frozen_wheel_encoder_is_caught_by_the_motor_encoder_within_the_span() {
 /// `controller` on the default compliant drive.
 fn envelope<C: twinworm::control::Controller<f64>>(
     one: &Move,
-    cross: &twinworm::control::crosscheck::Model<f64>,
+    cross: &twinworm::control::crosscheck::Encoders<f64>,
     controller: &mut C,
 ) -> f64 {
     let mut plant = compliant::Plant::new(compliant::Params::default(), one.seed).unwrap();

@@ -236,7 +236,7 @@ fn the_cli_identifies_the_compliant_drive_and_designs_from_it() {
     for p in [&replayed, &log] {
         std::fs::remove_file(p).unwrap();
     }
-    let m = twinworm::lab::model::Model::load(&model).unwrap();
+    let m = twinworm::lab::model::IdentifiedModel::load(&model).unwrap();
     let drive = m.drive.expect("a [drive] section");
     let truth = twinworm::plant::compliant::Params::DEFAULT;
     let rel = |a: f64, b: f64| (a / b - 1.0).abs();

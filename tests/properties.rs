@@ -285,7 +285,7 @@ proptest! {
 
     #[test]
     fn the_model_file_parser_never_panics(text in "(?s).{0,400}") {
-        if let Ok(model) = twinworm::lab::model::Model::from_toml_str(&text) {
+        if let Ok(model) = twinworm::lab::model::IdentifiedModel::from_toml_str(&text) {
             let _ = model.validate();
             let _ = model.to_params(&twinworm::plant::Params::default());
         }
@@ -296,8 +296,8 @@ proptest! {
         inertia in any::<f64>(), mean in any::<f64>(), amplitude in any::<f64>(),
         order in any::<u16>(), teeth in any::<u16>(),
     ) {
-        use twinworm::lab::model::Model;
-        let mut model = Model::of_params(&twinworm::plant::Params::default());
+        use twinworm::lab::model::IdentifiedModel;
+        let mut model = IdentifiedModel::of_params(&twinworm::plant::Params::default());
         model.inertia = inertia;
         model.teeth = teeth;
         model.worm_a.static_friction.mean = mean;
@@ -307,7 +307,7 @@ proptest! {
             Ok(text) => text,
             Err(_) => return Ok(()),
         };
-        if let Ok(read) = Model::from_toml_str(&text)
+        if let Ok(read) = IdentifiedModel::from_toml_str(&text)
             && let Ok(params) = read.to_params(&twinworm::plant::Params::default())
         {
             prop_assert!(params.validate().is_ok(), "{text}");
@@ -331,8 +331,8 @@ proptest! {
         span in 0.001f64..1e6,
         readings in proptest::collection::vec((any::<i32>(), any::<i32>()), 1..64),
     ) {
-        use twinworm::control::crosscheck::{CrossCheck, Model};
-        let model = Model { wheel_counts_per_rev: wheel_per_rev, motor_counts_per_rev: motor_per_rev, span_counts: span };
+        use twinworm::control::crosscheck::{CrossCheck, Encoders};
+        let model = Encoders { wheel_counts_per_rev: wheel_per_rev, motor_counts_per_rev: motor_per_rev, span_counts: span };
         let mut check = CrossCheck::new(&model).unwrap();
         let (w0, m0) = (i128::from(readings[0].0), i128::from(readings[0].1));
         let (mut low, mut high) = (0i128, 0i128);

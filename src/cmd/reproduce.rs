@@ -15,11 +15,11 @@ use twinworm::{
         experiment::{self, ComplianceFilter, Controllers, FrictionModel, PlantModel, Protocol},
         limits,
         log::{RunConfig, log_table_until},
-        model::Model,
+        model::IdentifiedModel,
         stability,
     },
     mcap::McapSink,
-    plant::{Params, compliant::Drive},
+    plant::Params,
 };
 
 /// Which simulated table(s) `reproduce` runs.
@@ -130,11 +130,11 @@ pub fn run(args: Args) -> super::Result {
         (_, true) => DesignSource::TrueModel,
         (Some(path), false) => {
             eprintln!("design: model file {}", path.display());
-            let model = Model::load(path)?;
+            let model = IdentifiedModel::load(path)?;
             // A `[drive]` section (identified with a motor encoder) designs the compliant
-            // drive's chain; the drive's other fields are the simulated drive's defaults.
-            let drive = model.drive.map(|d| d.apply(&Drive::DEFAULT));
-            DesignSource::Given(Box::new(model.to_params(&params)?), drive)
+            // drive's chain; the drive's other fields are the simulated drive's defaults (as
+            // the model file reads them).
+            DesignSource::Given(Box::new(model.to_params(&params)?), model.drive)
         }
         (None, false) => DesignSource::Identified,
     };

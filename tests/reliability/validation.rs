@@ -5,7 +5,7 @@ use twinworm::{
     control::{ConfigError, pdf},
     lab::{
         experiment::{self, ControllerKind, Controllers, ExperimentError, MoveSpec, Protocol},
-        model::{Model, ModelError},
+        model::{IdentifiedModel, ModelError},
     },
     mcap::read::{ReadError, Recording},
     plant::{ParamError, Params, Plant},
@@ -49,11 +49,11 @@ fn pdf_poles_past_the_sampled_loop_bound_are_refused() {
 
 #[test]
 fn a_model_with_inertia_1e300_is_refused() {
-    let text = Model::of_params(&Params::default())
+    let text = IdentifiedModel::of_params(&Params::default())
         .to_toml_string()
         .unwrap()
         .replace("inertia = 1.62", "inertia = 1e300");
-    let e = Model::from_toml_str(&text).unwrap_err();
+    let e = IdentifiedModel::from_toml_str(&text).unwrap_err();
     assert!(
         matches!(&e, ModelError::OutOfRange { field, .. } if field == "inertia"),
         "{e}"

@@ -3,7 +3,7 @@
 //! On a drive whose motor carries an encoder ([`Hardware::read_motor_counts`]), the two
 //! readings differ only by the drive's deflection `δ = θ_r − θ_w` (shafts, clutch dead band,
 //! mesh) and by their quantisation and noise. A deflection is bounded by the drive: it never
-//! spans more than `S` wheel counts ([`Model::span_counts`]; the laboratory derives `S` from
+//! spans more than `S` wheel counts ([`Encoders::span_counts`]; the laboratory derives `S` from
 //! the stiffnesses, the dead band and the torque the drive can pass). So the envelope of
 //! `d = θ_m − θ_w` over the readings since the last reset is at most `S` wide on a healthy
 //! table, and wider only when an encoder or the coupling has failed.
@@ -32,7 +32,7 @@ use crate::{ConfigError, Problem, Real, monitor::Implausibility};
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
-pub struct Model<F> {
+pub struct Encoders<F> {
     /// `N_w`: wheel-encoder counts per wheel revolution.
     pub wheel_counts_per_rev: u64,
     /// `N_m`: motor-encoder counts per wheel revolution (per motor turn times the gear
@@ -47,7 +47,7 @@ pub struct Model<F> {
 /// The largest `N_w` or `N_m` accepted (`2⁴⁰`): every product stays exact in `i128`.
 pub const MAX_COUNTS_PER_REV: u64 = 1 << 40;
 
-impl<F: Real> Model<F> {
+impl<F: Real> Encoders<F> {
     /// Checks every field.
     ///
     /// # Errors
@@ -89,17 +89,17 @@ pub struct CrossCheck {
 }
 
 impl CrossCheck {
-    /// A cross-check for `model`, after [`Model::validate`].
+    /// A cross-check of `encoders`, after [`Encoders::validate`].
     ///
     /// # Errors
-    /// The first invalid field of `model`.
-    pub fn new<F: Real>(model: &Model<F>) -> Result<Self, ConfigError> {
-        model.validate()?;
-        let motor = i128::from(model.motor_counts_per_rev);
+    /// The first invalid field of `encoders`.
+    pub fn new<F: Real>(encoders: &Encoders<F>) -> Result<Self, ConfigError> {
+        encoders.validate()?;
+        let motor = i128::from(encoders.motor_counts_per_rev);
         // S·N_m ≤ 10⁶·2⁴⁰: exact enough in f64 and far inside i128.
-        let span = libm::ceil(model.span_counts.to_f64() * model.motor_counts_per_rev as f64);
+        let span = libm::ceil(encoders.span_counts.to_f64() * encoders.motor_counts_per_rev as f64);
         Ok(Self {
-            wheel_counts_per_rev: i128::from(model.wheel_counts_per_rev),
+            wheel_counts_per_rev: i128::from(encoders.wheel_counts_per_rev),
             motor_counts_per_rev: motor,
             span: span as i128,
             reference: None,
@@ -139,8 +139,8 @@ mod tests {
     use super::*;
 
     /// 200,000 wheel counts and 90 × 131,072 motor counts per revolution.
-    fn model(span: f64) -> Model<f64> {
-        Model {
+    fn model(span: f64) -> Encoders<f64> {
+        Encoders {
             wheel_counts_per_rev: 200_000,
             motor_counts_per_rev: 90 * 131_072,
             span_counts: span,
@@ -198,7 +198,7 @@ mod tests {
 
     #[test]
     fn extreme_readings_do_not_overflow() {
-        let mut c = CrossCheck::new(&Model {
+        let mut c = CrossCheck::new(&Encoders {
             wheel_counts_per_rev: MAX_COUNTS_PER_REV,
             motor_counts_per_rev: MAX_COUNTS_PER_REV,
             span_counts: 1e6,
@@ -215,14 +215,14 @@ mod tests {
     fn invalid_models_are_refused_by_field() {
         let bad = [
             (
-                Model {
+                Encoders {
                     wheel_counts_per_rev: 0,
                     ..model(1.0)
                 },
                 "wheel_counts_per_rev",
             ),
             (
-                Model {
+                Encoders {
                     motor_counts_per_rev: MAX_COUNTS_PER_REV + 1,
                     ..model(1.0)
                 },

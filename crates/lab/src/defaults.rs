@@ -42,9 +42,9 @@ pub enum DesignSource {
     Identified,
     /// The simulator's true parameters (`reproduce --true-model`).
     TrueModel,
-    /// These design parameters (a model file's, `Model::to_params`) and, for the compliant
-    /// drive, this design drive (a model file's `[drive]`, `DriveModel::apply`); without one
-    /// the chain uses the protocol's drive.
+    /// These design parameters (a model file's, `IdentifiedModel::to_params`) and, for the
+    /// compliant drive, this design drive (a model file's `[drive]`, the identified fields on
+    /// the drive's defaults); without one the chain uses the protocol's drive.
     Given(Box<Params>, Option<compliant::Drive>),
     /// No design: the controllers run exactly as configured, positions and tuning from the
     /// true plant (`experiment::run_table`).

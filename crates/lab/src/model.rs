@@ -2,12 +2,12 @@
 //! experiments are designed from, as a TOML file.
 //!
 //! The paper designs its controller "by using system parameters obtained from
-//! identification". A [`Model`] holds exactly those: the inertia `J` (for `Kd = 2ζ·sqrt(J·Kp)`
-//! and the PDF gains) and, per worm, the static and dynamic friction profiles
+//! identification". An [`IdentifiedModel`] holds exactly those: the inertia `J` (for
+//! `Kd = 2ζ·sqrt(J·Kp)` and the PDF gains) and, per worm, the static and dynamic friction profiles
 //! `T(θ) = m + Σ aᵢ·cos(kᵢθ − φᵢ)` (for the position classes of Table 1 and the friction
 //! levels). Profiles include the load worm's preload drag: a model has no separate `T_pre`.
 //! Everything else (period, encoder, actuator) is hardware data, not identified, and comes
-//! from a base [`Params`] in [`Model::to_params`].
+//! from a base [`Params`] in [`IdentifiedModel::to_params`].
 //!
 //! ```toml
 //! format = 1
@@ -27,7 +27,7 @@
 //! error naming the field, e.g. `worm_b.static_friction.harmonics[1].amplitude is not finite`.
 
 use crate::limits;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::path::Path;
 use twinworm_plant::compliant::{self, Drive};
 use twinworm_plant::{Harmonic, MAX_HARMONICS, ParamError, Params, Profile, WormFriction};
@@ -54,7 +54,7 @@ impl ProfileModel {
         }
     }
 
-    /// As a plant [`Profile`] (call [`Model::validate`] first for a clear error).
+    /// As a plant [`Profile`] (call [`IdentifiedModel::validate`] first for a clear error).
     pub fn to_profile(&self) -> Result<Profile, ParamError> {
         Profile::from_slice(self.mean, &self.harmonics)
     }
@@ -142,7 +142,7 @@ pub struct Report {
 
 /// The identified model (see the module docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Model {
+pub struct IdentifiedModel {
     /// File format version ([`FORMAT`]).
     pub format: u32,
     /// Inertia `J` at the worm wheel, kg·m².
@@ -156,53 +156,116 @@ pub struct Model {
     /// Goodness of fit, when the model came from an identification.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub report: Option<Report>,
-    /// The compliant drive, when it was identified (hardware with a motor encoder).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub drive: Option<DriveModel>,
+    /// The compliant drive, when it was identified (hardware with a motor encoder): the
+    /// fields of [`IDENTIFIED_DRIVE`] are the identification's, the others the drive's
+    /// defaults (not identified, not written: the design takes them from its base drive,
+    /// [`IdentifiedModel::to_compliant_params`]).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "drive_section::serialize",
+        deserialize_with = "drive_section::deserialize"
+    )]
+    pub drive: Option<Drive>,
 }
 
-/// The identified compliant drive (SI at the wheel; see
-/// [`crate::identify::compliance`] and `twinworm_plant::compliant::Drive` for the meaning of
-/// each field). The wheel inertia is `inertia − rotor_inertia − worm_inertia`.
+/// The parameters of the compliant drive (`twinworm_plant::compliant::Drive`) that the drive
+/// identification measures ([`crate::identify::compliance`]), by their names in the drive's
+/// serde form: the model file's `[drive]` section holds exactly these (SI at the wheel; the
+/// wheel inertia is `inertia − rotor_inertia − worm_inertia`).
 ///
 /// ```toml
 /// [drive]
-/// rotor_inertia = 0.80      # kg·m²
-/// worm_inertia = 0.50       # kg·m²
-/// shaft_stiffness = 5.0e6   # N·m/rad
-/// mesh_stiffness = 1.0e6    # N·m/rad
-/// damping_ratio = 0.05
+/// rotor_inertia = 0.80      # kg·m², J_r
+/// worm_inertia = 0.50       # kg·m², J_k
+/// shaft_stiffness = 5.0e6   # N·m/rad, k₁
+/// mesh_stiffness = 1.0e6    # N·m/rad, k₂
+/// damping_ratio = 0.05      # ζ of each coupling
 /// dead_band = 9.4e-5        # rad, the full width 2b
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DriveModel {
-    /// `J_r`, kg·m².
-    pub rotor_inertia: f64,
-    /// `J_k`, kg·m².
-    pub worm_inertia: f64,
-    /// `k₁`, N·m/rad.
-    pub shaft_stiffness: f64,
-    /// `k₂`, N·m/rad.
-    pub mesh_stiffness: f64,
-    /// `ζ` of each coupling.
-    pub damping_ratio: f64,
-    /// `2b`, rad.
-    pub dead_band: f64,
+pub const IDENTIFIED_DRIVE: [&str; 6] = [
+    "rotor_inertia",
+    "worm_inertia",
+    "shaft_stiffness",
+    "mesh_stiffness",
+    "damping_ratio",
+    "dead_band",
+];
+
+/// `onto` with the fields of [`IDENTIFIED_DRIVE`] taken from `from`, through the drive's serde
+/// form (so the list of names is the only thing written here).
+///
+/// # Errors
+/// The drive's serde form cannot be built (not for a `Drive`: every field is a number).
+pub fn with_identified(onto: &Drive, from: &Drive) -> Result<Drive, ModelError> {
+    let encode = |e: toml::ser::Error| ModelError::Encode(std::sync::Arc::new(e));
+    let from = toml::Table::try_from(from).map_err(encode)?;
+    let mut table = toml::Table::try_from(onto).map_err(encode)?;
+    for key in IDENTIFIED_DRIVE {
+        if let Some(v) = from.get(key) {
+            table.insert(key.to_string(), v.clone());
+        }
+    }
+    toml::Value::Table(table)
+        .try_into()
+        .map_err(|e| ModelError::Parse(std::sync::Arc::new(e)))
 }
 
-impl DriveModel {
-    /// `base` with this model's inertias, stiffnesses, damping and dead band.
-    pub fn apply(&self, base: &Drive) -> Drive {
-        Drive {
-            rotor_inertia: self.rotor_inertia,
-            worm_inertia: self.worm_inertia,
-            shaft_stiffness: self.shaft_stiffness,
-            mesh_stiffness: self.mesh_stiffness,
-            damping_ratio: self.damping_ratio,
-            dead_band: self.dead_band,
-            ..*base
+/// The fields of [`IDENTIFIED_DRIVE`] of `drive`, by name, in that order.
+///
+/// # Errors
+/// The drive's serde form cannot be built (not for a `Drive`: every field is a number).
+pub fn identified_fields(drive: &Drive) -> Result<Vec<(&'static str, f64)>, ModelError> {
+    let table =
+        toml::Table::try_from(drive).map_err(|e| ModelError::Encode(std::sync::Arc::new(e)))?;
+    Ok(IDENTIFIED_DRIVE
+        .into_iter()
+        .map(|key| {
+            let value = table.get(key).and_then(toml::Value::as_float);
+            (key, value.unwrap_or(f64::NAN))
+        })
+        .collect())
+}
+
+/// The model file's `[drive]` section: the drive's serde form, restricted to
+/// [`IDENTIFIED_DRIVE`] in that order; every one of them must be present and no other key.
+mod drive_section {
+    use super::{Deserialize, Deserializer, Drive, IDENTIFIED_DRIVE, Serializer};
+    use serde::de::Error as _;
+    use serde::ser::{Error as _, SerializeMap as _};
+
+    pub fn serialize<S: Serializer>(drive: &Option<Drive>, s: S) -> Result<S::Ok, S::Error> {
+        let Some(drive) = drive else {
+            return s.serialize_none();
+        };
+        let table = toml::Table::try_from(drive).map_err(S::Error::custom)?;
+        let mut map = s.serialize_map(Some(IDENTIFIED_DRIVE.len()))?;
+        for key in IDENTIFIED_DRIVE {
+            let value = table
+                .get(key)
+                .ok_or_else(|| S::Error::custom(format!("the drive has no field `{key}`")))?;
+            map.serialize_entry(key, value)?;
         }
+        map.end()
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Drive>, D::Error> {
+        let given = toml::Table::deserialize(d)?;
+        if let Some(key) = given
+            .keys()
+            .find(|k| !IDENTIFIED_DRIVE.contains(&k.as_str()))
+        {
+            return Err(D::Error::unknown_field(key, &IDENTIFIED_DRIVE));
+        }
+        let mut table = toml::Table::try_from(Drive::DEFAULT).map_err(D::Error::custom)?;
+        for key in IDENTIFIED_DRIVE {
+            let value = given.get(key).ok_or_else(|| D::Error::missing_field(key))?;
+            table.insert(key.to_string(), value.clone());
+        }
+        toml::Value::Table(table)
+            .try_into()
+            .map(Some)
+            .map_err(D::Error::custom)
     }
 }
 
@@ -329,7 +392,7 @@ fn finite(x: f64, field: &str) -> Result<(), ModelError> {
     }
 }
 
-impl Model {
+impl IdentifiedModel {
     /// The model of known plant parameters (the "true model"): `J` and the four profiles with
     /// the preload drag folded into their means.
     pub fn of_params(params: &Params) -> Self {
@@ -378,19 +441,12 @@ impl Model {
                 .validate(&format!("{name}.dynamic_friction"))?;
         }
         if let Some(d) = &self.drive {
-            for (field, v) in [
-                ("drive.rotor_inertia", d.rotor_inertia),
-                ("drive.worm_inertia", d.worm_inertia),
-                ("drive.shaft_stiffness", d.shaft_stiffness),
-                ("drive.mesh_stiffness", d.mesh_stiffness),
-                ("drive.damping_ratio", d.damping_ratio),
-                ("drive.dead_band", d.dead_band),
-            ] {
-                finite(v, field)?;
+            for (key, v) in identified_fields(d)? {
+                finite(v, &format!("drive.{key}"))?;
             }
             let mut params = compliant::Params::DEFAULT;
             params.rigid.inertia = self.inertia;
-            params.drive = d.apply(&params.drive);
+            params.drive = with_identified(&params.drive, d)?;
             params.validate().map_err(|e| ModelError::Invalid {
                 field: e.field().to_string(),
                 problem: match e {
@@ -444,11 +500,11 @@ impl Model {
         Ok(p)
     }
 
-    /// The compliant design parameters: `base` with [`Model::to_params`] of its rigid part and
+    /// The compliant design parameters: `base` with [`IdentifiedModel::to_params`] of its rigid part and
     /// this model's drive.
     ///
     /// # Errors
-    /// As [`Model::to_params`]; [`ModelError::Invalid`] at `drive` when the model has no
+    /// As [`IdentifiedModel::to_params`]; [`ModelError::Invalid`] at `drive` when the model has no
     /// drive section (it was identified without a motor encoder).
     pub fn to_compliant_params(
         &self,
@@ -461,7 +517,7 @@ impl Model {
         })?;
         let params = compliant::Params {
             rigid,
-            drive: drive.apply(&base.drive),
+            drive: with_identified(&base.drive, &drive)?,
         };
         params.validate().map_err(|e| ModelError::Invalid {
             field: e.field().to_string(),
@@ -533,21 +589,21 @@ mod tests {
 
     #[test]
     fn non_physical_values_are_refused_by_name_and_range() {
-        let text = Model::of_params(&Params::default())
+        let text = IdentifiedModel::of_params(&Params::default())
             .to_toml_string()
             .unwrap();
-        let e = Model::from_toml_str(&text.replace("inertia = 1.62", "inertia = 1e300"))
+        let e = IdentifiedModel::from_toml_str(&text.replace("inertia = 1.62", "inertia = 1e300"))
             .unwrap_err()
             .to_string();
         assert!(e.contains("`inertia` = 1e300"), "{e}");
         assert!(e.contains("0.0001 to 10000 kg·m²"), "{e}");
-        let e = Model::from_toml_str(&text.replacen("mean = ", "mean = 1e200 + ", 1))
+        let e = IdentifiedModel::from_toml_str(&text.replacen("mean = ", "mean = 1e200 + ", 1))
             .map(drop)
             .unwrap_err();
         // TOML has no `+`: a parse error; a plain huge mean is out of range.
         assert!(matches!(e, ModelError::Parse(_)), "{e}");
         let mean_line = text.lines().find(|l| l.starts_with("mean = ")).unwrap();
-        let e = Model::from_toml_str(&text.replacen(mean_line, "mean = 1e200", 1))
+        let e = IdentifiedModel::from_toml_str(&text.replacen(mean_line, "mean = 1e200", 1))
             .unwrap_err()
             .to_string();
         assert!(e.contains("static_friction.mean` = 1e200"), "{e}");
@@ -555,31 +611,32 @@ mod tests {
 
     #[test]
     fn an_endless_or_huge_file_is_refused_before_it_is_read() {
-        let e = Model::load(Path::new("/dev/zero")).unwrap_err();
+        let e = IdentifiedModel::load(Path::new("/dev/zero")).unwrap_err();
         assert!(matches!(e, ModelError::TooLarge { .. }), "{e}");
         assert!(e.to_string().contains("/dev/zero"), "{e}");
     }
 
     #[test]
     fn the_true_model_round_trips_through_toml() {
-        let m = Model::of_params(&Params::default());
+        let m = IdentifiedModel::of_params(&Params::default());
         let text = m.to_toml_string().unwrap();
-        assert_eq!(Model::from_toml_str(&text).unwrap(), m);
+        assert_eq!(IdentifiedModel::from_toml_str(&text).unwrap(), m);
         assert!(text.contains("inertia = 1.62"), "{text}");
     }
 
-    fn with_drive() -> Model {
+    fn with_drive() -> IdentifiedModel {
         let d = compliant::Drive::DEFAULT;
-        Model {
-            drive: Some(DriveModel {
+        IdentifiedModel {
+            drive: Some(Drive {
                 rotor_inertia: 0.81,
                 worm_inertia: 0.49,
                 shaft_stiffness: 4.9e6,
                 mesh_stiffness: 1.02e6,
                 damping_ratio: 0.051,
                 dead_band: d.dead_band * 1.01,
+                ..d
             }),
-            ..Model::of_params(&Params::default())
+            ..IdentifiedModel::of_params(&Params::default())
         }
     }
 
@@ -588,7 +645,7 @@ mod tests {
         let m = with_drive();
         let text = m.to_toml_string().unwrap();
         assert!(text.contains("[drive]"), "{text}");
-        let back = Model::from_toml_str(&text).unwrap();
+        let back = IdentifiedModel::from_toml_str(&text).unwrap();
         assert_eq!(back, m);
         let base = compliant::Params::DEFAULT;
         let p = back.to_compliant_params(&base).unwrap();
@@ -600,11 +657,36 @@ mod tests {
         assert_eq!(p.drive.rotor_friction, base.drive.rotor_friction);
         assert_eq!(p.rigid.inertia, m.inertia);
         // Without the section the compliant design is refused, by name.
-        let e = Model::of_params(&Params::default())
+        let e = IdentifiedModel::of_params(&Params::default())
             .to_compliant_params(&base)
             .unwrap_err()
             .to_string();
         assert!(e.contains("`drive` is missing"), "{e}");
+    }
+
+    /// The section is the drive's serde form cut to the identified fields: the same six
+    /// lines, in the same order, as the file format has always had.
+    #[test]
+    fn the_drive_section_holds_the_identified_fields_in_order() {
+        let text = with_drive().to_toml_string().unwrap();
+        let section: Vec<&str> = text
+            .lines()
+            .skip_while(|l| *l != "[drive]")
+            .skip(1)
+            .take_while(|l| !l.is_empty() && !l.starts_with('['))
+            .collect();
+        let keys: Vec<&str> = section
+            .iter()
+            .map(|l| l.split(" = ").next().unwrap_or(""))
+            .collect();
+        assert_eq!(keys, IDENTIFIED_DRIVE);
+        assert!(section.contains(&"shaft_stiffness = 4900000.0"), "{text}");
+        assert!(section.contains(&"damping_ratio = 0.051"), "{text}");
+        // A missing field is named, as the former struct's parser named it.
+        let e = IdentifiedModel::from_toml_str(&text.replace("damping_ratio = 0.051\n", ""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("missing field `damping_ratio`"), "{e}");
     }
 
     #[test]
@@ -639,7 +721,7 @@ mod tests {
         ];
         for (from, to, field) in cases {
             assert!(text.contains(from), "{from} not in {text}");
-            let e = Model::from_toml_str(&text.replace(from, to))
+            let e = IdentifiedModel::from_toml_str(&text.replace(from, to))
                 .unwrap_err()
                 .to_string();
             assert!(e.contains(field), "{to}: {e}");
@@ -649,7 +731,7 @@ mod tests {
     #[test]
     fn design_params_reproduce_the_nominal_friction() {
         let truth = Params::default();
-        let p = Model::of_params(&truth)
+        let p = IdentifiedModel::of_params(&truth)
             .to_params(&Params::default())
             .unwrap();
         for i in 0..200 {
@@ -672,29 +754,29 @@ mod tests {
 
     #[test]
     fn a_missing_field_is_named() {
-        let text = Model::of_params(&Params::default())
+        let text = IdentifiedModel::of_params(&Params::default())
             .to_toml_string()
             .unwrap();
-        let err = Model::from_toml_str(&without(&text, "inertia")).unwrap_err();
+        let err = IdentifiedModel::from_toml_str(&without(&text, "inertia")).unwrap_err();
         assert!(matches!(err, ModelError::Parse(_)));
         assert!(err.to_string().contains("missing field `inertia`"), "{err}");
     }
 
     #[test]
     fn a_nan_field_is_named() {
-        let text = Model::of_params(&Params::default())
+        let text = IdentifiedModel::of_params(&Params::default())
             .to_toml_string()
             .unwrap();
-        let err =
-            Model::from_toml_str(&text.replace("inertia = 1.62", "inertia = nan")).unwrap_err();
+        let err = IdentifiedModel::from_toml_str(&text.replace("inertia = 1.62", "inertia = nan"))
+            .unwrap_err();
         assert!(
             matches!(&err, ModelError::NotFinite(f) if f == "inertia"),
             "{err}"
         );
-        let mut m = Model::of_params(&Params::default());
+        let mut m = IdentifiedModel::of_params(&Params::default());
         m.worm_b.static_friction.harmonics[1].amplitude = f64::NAN;
         let text = m.to_toml_string().unwrap();
-        let err = Model::from_toml_str(&text).unwrap_err();
+        let err = IdentifiedModel::from_toml_str(&text).unwrap_err();
         assert_eq!(
             err.to_string(),
             "model file: `worm_b.static_friction.harmonics[1].amplitude` is not finite"
@@ -703,7 +785,7 @@ mod tests {
 
     #[test]
     fn dynamic_above_static_is_refused_by_worm() {
-        let mut m = Model::of_params(&Params::default());
+        let mut m = IdentifiedModel::of_params(&Params::default());
         m.worm_a.dynamic_friction.mean = m.worm_a.static_friction.mean * 1.5;
         let err = m.to_params(&Params::default()).unwrap_err();
         assert!(err.to_string().contains("`worm_a`"), "{err}");
@@ -718,7 +800,10 @@ mod tests {
             "format = 1\ninertia = \"heavy\"",
         ] {
             assert!(
-                matches!(Model::from_toml_str(text), Err(ModelError::Parse(_))),
+                matches!(
+                    IdentifiedModel::from_toml_str(text),
+                    Err(ModelError::Parse(_))
+                ),
                 "{text}"
             );
         }

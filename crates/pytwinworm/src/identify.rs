@@ -12,7 +12,9 @@ use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use twinworm_lab::identify::{self, Identification};
-use twinworm_lab::model::{FitReport, Model, ProfileModel, WormModel};
+use twinworm_lab::model::{
+    FitReport, IdentifiedModel, ProfileModel, WormModel, identified_fields, with_identified,
+};
 use twinworm_mcap as mcap;
 use twinworm_plant::Params;
 
@@ -113,7 +115,7 @@ fn fit_py<'py>(py: Python<'py>, f: &FitReport) -> PyResult<Bound<'py, PyDict>> {
 
 /// The model file's fields as Python objects, in the file's (serde) names and order: what
 /// `json.loads` made of the model's serde JSON (`report` and `drive` only when present).
-fn model_py<'py>(py: Python<'py>, m: &Model) -> PyResult<Bound<'py, PyDict>> {
+fn model_py<'py>(py: Python<'py>, m: &IdentifiedModel) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("format", m.format)?;
     d.set_item("inertia", json_float(m.inertia))?;
@@ -132,12 +134,9 @@ fn model_py<'py>(py: Python<'py>, m: &Model) -> PyResult<Bound<'py, PyDict>> {
     }
     if let Some(drive) = &m.drive {
         let dd = PyDict::new(py);
-        dd.set_item("rotor_inertia", json_float(drive.rotor_inertia))?;
-        dd.set_item("worm_inertia", json_float(drive.worm_inertia))?;
-        dd.set_item("shaft_stiffness", json_float(drive.shaft_stiffness))?;
-        dd.set_item("mesh_stiffness", json_float(drive.mesh_stiffness))?;
-        dd.set_item("damping_ratio", json_float(drive.damping_ratio))?;
-        dd.set_item("dead_band", json_float(drive.dead_band))?;
+        for (key, value) in identified_fields(drive).map_err(Error::from)? {
+            dd.set_item(key, json_float(value))?;
+        }
         d.set_item("drive", dd)?;
     }
     Ok(d)
@@ -227,29 +226,30 @@ pub fn identify_mcap_py(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyD
 /// Checks a model file's text; returns its fields (see `model_py`).
 #[pyfunction]
 pub fn model_dict<'py>(py: Python<'py>, toml: &str) -> PyResult<Bound<'py, PyDict>> {
-    let m = Model::from_toml_str(toml).map_err(Error::from)?;
+    let m = IdentifiedModel::from_toml_str(toml).map_err(Error::from)?;
     model_py(py, &m)
 }
 
 /// The "true model" of a plant (its inertia and profiles, preload folded in), as TOML.
 #[pyfunction]
 pub fn model_of_plant(plant: PyRef<'_, PyPlant>) -> PyResult<String> {
-    Model::of_params(&plant.params)
+    IdentifiedModel::of_params(&plant.params)
         .to_toml_string()
         .map_err(|e| Error::from(e).into())
 }
 
-/// The plant `base` with the model's inertia and friction profiles (`Model::to_params`).
+/// The plant `base` with the model's inertia and friction profiles (`IdentifiedModel::to_params`).
 #[pyfunction]
 pub fn model_to_plant(toml: &str, base: PyRef<'_, PyPlant>) -> PyResult<PyPlant> {
-    let m = Model::from_toml_str(toml).map_err(Error::from)?;
+    let m = IdentifiedModel::from_toml_str(toml).map_err(Error::from)?;
     let params = m.to_params(&base.params).map_err(Error::from)?;
     params.validate().map_err(Error::from)?;
     // A compliant base keeps its drive, with the model's identified inertias, stiffnesses,
     // damping and dead band when it has a `drive` section; the model sets the total inertia
     // and the profiles.
-    let drive = base
-        .drive
-        .map(|d| m.drive.map_or(d, |identified| identified.apply(&d)));
+    let drive = match (base.drive, &m.drive) {
+        (Some(d), Some(identified)) => Some(with_identified(&d, identified).map_err(Error::from)?),
+        (d, _) => d,
+    };
     PyPlant::with_drive_checked(params, base.model, drive)
 }

@@ -253,7 +253,10 @@ impl PlantModel {
     /// Resonant pumping beyond a step's overshoot is not bounded by this argument; the
     /// fault-monitor tests run Table 1 and 10,000 random moves on the compliant drive
     /// without an alarm.
-    pub fn crosscheck(&self, rigid: &Params) -> Option<twinworm_control::crosscheck::Model<f64>> {
+    pub fn crosscheck(
+        &self,
+        rigid: &Params,
+    ) -> Option<twinworm_control::crosscheck::Encoders<f64>> {
         let Self::Compliant(d) = self else {
             return None;
         };
@@ -266,7 +269,7 @@ impl PlantModel {
         let torque = 2.0 * (rigid.actuator.torque_limit + breakaway);
         let deflection = 0.5 * d.dead_band + torque / d.shaft_stiffness + torque / d.mesh_stiffness;
         let q = rigid.encoder.rad_per_count();
-        Some(twinworm_control::crosscheck::Model {
+        Some(twinworm_control::crosscheck::Encoders {
             wheel_counts_per_rev: u64::from(rigid.encoder.counts_per_rev),
             motor_counts_per_rev,
             span_counts: 2.0 * deflection / q + 2.0 + 2.0 * 5.0 * rigid.encoder.noise,

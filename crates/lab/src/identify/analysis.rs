@@ -5,7 +5,7 @@ use super::{
     fourier::{Fit, fit_profile},
     trace::{SegmentKind, Trace},
 };
-use crate::model::{FORMAT, Model, ProfileModel, Report, WormModel};
+use crate::model::{FORMAT, IdentifiedModel, ProfileModel, Report, WormModel};
 
 /// The inertia from the pulse pairs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -239,7 +239,7 @@ pub fn analyze(trace: &Trace, config: &Config) -> Result<Identification, Identif
     }
     let sa = fit_profile(&ta, &ya, &config.fit)?;
     let sb = fit_profile(&tb, &yb, &config.fit)?;
-    let model = Model {
+    let model = IdentifiedModel {
         format: FORMAT,
         inertia: inertia.value,
         teeth: config.teeth,

@@ -14,7 +14,7 @@
 //! identification, drive included ([`read_run`], [`super::analyze_run`]).
 
 use super::{Config, IdentifyError, Segment, Trace, TraceLog};
-use crate::{log::params_json, model::Model};
+use crate::{log::params_json, model::IdentifiedModel};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::io::{Seek, Write};
@@ -156,8 +156,8 @@ impl<W: Write + Seek> McapTraceLog<W> {
         )?;
         let model = log.channel(
             MODEL_TOPIC,
-            "twinworm.IdentifiedModel",
-            &schema("twinworm.IdentifiedModel", json!({}), &[]),
+            "twinworm.Model",
+            &schema("twinworm.Model", json!({}), &[]),
         )?;
         let message = ConfigMessage {
             crate_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -187,7 +187,7 @@ impl<W: Write + Seek> McapTraceLog<W> {
     }
 
     /// Writes the identified model at the end of the run (at `end` periods).
-    pub fn write_model(&mut self, end: u64, model: &Model) -> Result<(), TelemetryError> {
+    pub fn write_model(&mut self, end: u64, model: &IdentifiedModel) -> Result<(), TelemetryError> {
         let t = self.time_ns(end);
         self.log.write(self.model, t, model)?;
         self.log.flush()

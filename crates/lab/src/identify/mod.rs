@@ -24,8 +24,8 @@
 //!    pushed on by a small step and stopped; one revolution is covered per direction.
 //!
 //! Every profile is fitted by least squares with harmonics chosen from the data (see
-//! [`fourier`]); the result is a [`Model`] with a goodness-of-fit [`Report`]. The experiments
-//! are recorded in a [`Trace`] (and, optionally, an MCAP log: [`log`]), and the analysis
+//! [`fourier`]); the result is an [`IdentifiedModel`] with a goodness-of-fit [`Report`]. The
+//! experiments are recorded in a [`Trace`] (and, optionally, an MCAP log: [`log`]), and the analysis
 //! ([`analyze`]) needs nothing else, so a log read back gives the same model.
 //!
 //! Units: rad, rad/s, N·m, kg·m², s at the worm wheel; counts only at the encoder.
@@ -43,7 +43,7 @@ mod tracking;
 pub use analysis::{InertiaEstimate, analyze};
 pub use trace::{Segment, SegmentKind, Trace, TraceLog};
 
-use crate::model::{Model, ModelError};
+use crate::model::{IdentifiedModel, ModelError};
 use serde::{Deserialize, Serialize};
 use twinworm_control::hw::{ErrorKind, Hardware};
 use twinworm_mcap::{TelemetryError, read::ReadError};
@@ -382,7 +382,7 @@ impl From<ReadError> for IdentifyError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Identification {
     /// The model (with its goodness-of-fit report), ready for a model file.
-    pub model: Model,
+    pub model: IdentifiedModel,
     /// The inertia estimate in detail.
     pub inertia: InertiaEstimate,
     /// The compliant drive's estimate in detail, when it was identified (a motor encoder,
@@ -444,13 +444,14 @@ fn with_drive(id: &mut Identification, e: compliance::DriveEstimate) -> Result<(
     let dead_band = e
         .dead_band
         .ok_or(IdentifyError::Fit("the dead band was not measured"))?;
-    id.model.drive = Some(crate::model::DriveModel {
+    id.model.drive = Some(twinworm_plant::compliant::Drive {
         rotor_inertia: e.rotor_inertia,
         worm_inertia: e.worm_inertia,
         shaft_stiffness: e.shaft_stiffness,
         mesh_stiffness: e.mesh_stiffness,
         damping_ratio: e.damping_ratio,
         dead_band,
+        ..twinworm_plant::compliant::Drive::DEFAULT
     });
     id.model.validate().map_err(IdentifyError::Model)?;
     id.drive = Some(e);
