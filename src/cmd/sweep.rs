@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long, default_value_t = 4, value_parser = super::count_in(&limits::REPEATS))]
     repeats: usize,
     /// Seeds per axis value, 1 to 10,000.
-    #[arg(long, default_value_t = 3, value_parser = super::count_in(&limits::SWEEP_SEEDS))]
+    #[arg(long, default_value_t = 3, value_parser = super::count_in(&limits::SENSITIVITY_SEEDS))]
     seeds: usize,
     /// First seed.
     #[arg(long, default_value_t = 1)]
@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0.3)]
     span: f64,
     /// Values per non-pole axis, 1 to 41 (the pole axes always run 20, 30, …, 120 rad/s).
-    #[arg(long, default_value_t = 5, value_parser = super::count_in(&limits::SWEEP_STEPS))]
+    #[arg(long, default_value_t = 5, value_parser = super::count_in(&limits::SENSITIVITY_STEPS))]
     steps: usize,
     /// Also write one CSV line per point (axis, value, seed) to this file.
     #[arg(long, value_name = "FILE")]
@@ -43,8 +43,9 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// A design axis (repeatable): `controller.parameter=V1,V2,...` (pd, fuzzy1, fuzzy2,
-    /// pdf) or `plant.parameter=...`, e.g. `fuzzy2.gain_step=0.02,0.05`, `pdf.pole=40,60`.
+    /// A design axis (repeatable, each key once): `controller.parameter=V1,V2,...` (pd,
+    /// fuzzy1, fuzzy2, pdf) or `plant.parameter=...`, e.g. `fuzzy2.gain_step=0.02,0.05`,
+    /// `pdf.pole=40,60`. At most 10,000 designs (the product of the value counts).
     /// Runs Table 1 (K = `--targets`, M = `--repeats`, seed `--seed`, designed as
     /// `reproduce` designs) once per point of the grid and prints one CSV line per point,
     /// class and controller.
@@ -105,8 +106,26 @@ fn run_designs(args: &Args) -> super::Result {
         ..Setup::default()
     };
     base.protocol.validate()?;
-    let designs = design_sweep::grid(&args.designs);
-    let bar = progress_bar(designs.len() as u64, "designs", args.quiet);
+    // The grid's rule (each key once, at most `limits::DESIGNS` designs) is checked before
+    // a design is built.
+    let designs = design_sweep::grid(&args.designs).map_err(|e| format!("--design: {e}"))?;
+    let moves = design_sweep::move_count(&base, designs.len());
+    eprintln!(
+        "{} designs x {} moves (each: {}, then Table 1 with {} targets x {} moves per class)",
+        designs.len(),
+        moves / designs.len().max(1) as u64,
+        if args.true_model {
+            "designed from the true model"
+        } else {
+            "its design model identified first"
+        },
+        args.targets,
+        args.repeats
+    );
+    let bar = progress_bar(moves, "moves", args.quiet);
+    // The bar moves per move and its clock ticks on its own, through each design's
+    // identification too.
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
     let started = std::time::Instant::now();
     let tables = design_sweep::run(&base, &designs, &|| bar.inc(1))?;
     bar.finish_and_clear();

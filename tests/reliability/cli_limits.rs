@@ -124,7 +124,22 @@ fn injected_faults_are_named_and_timed_or_refused() {
     );
     assert_usage_error(&["simulate", "--fault-at", "0.3"], &["--fault"]);
     let out = cli(&["simulate", "--fault", "stuck-encoder", "--fault-at", "9"]);
-    assert_refused(&out, &["--fault-at", "`fault_at`", "0 to 1.5 s"]);
+    assert_refused(&out, &["--fault-at", "`fault_at`", "0 to 1.499 s"]);
+    // The move's last period is 1499: a fault at 1.5 s (period 1500) would never strike, yet
+    // was reported as "injected ... (tick 1500)" beside "fault none".
+    let out = cli(&["simulate", "--fault", "read-error", "--fault-at", "1.5"]);
+    assert_refused(&out, &["--fault-at", "`fault_at` = 1.5", "0 to 1.499 s"]);
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let out = cli(&["simulate", "--fault", "read-error", "--fault-at", "1.499"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("(tick 1499)") && text.contains("encoder read failed at tick 1499"),
+        "{text}"
+    );
     // A jump of 20 counts is beyond what any torque does in a period: caught in its tick.
     let out = cli(&[
         "simulate",
@@ -140,4 +155,46 @@ fn injected_faults_are_named_and_timed_or_refused() {
             && text.contains("encoder jump at tick 100, 0 ticks after the injection"),
         "{text}"
     );
+}
+
+/// 1000 × 1000 design values made 10⁶ designs that ran for minutes without a word: the grid
+/// is refused at once, its count and the cap named.
+#[test]
+fn a_design_grid_past_the_cap_is_refused_at_once() {
+    let values = |from: f64, step: f64| {
+        (0..1000)
+            .map(|i| (from + step * f64::from(i)).to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let poles = format!("pdf.pole={}", values(20.0, 0.1));
+    let zetas = format!("pd.zeta={}", values(0.8, 0.001));
+    let started = std::time::Instant::now();
+    let out = cli(&["sweep", "--design", &poles, "--design", &zetas]);
+    assert_refused(
+        &out,
+        &[
+            "--design",
+            &format!(
+                "`designs` = 1000000 is out of range (valid: {})",
+                limits::DESIGNS.range()
+            ),
+            "1000 pdf.pole x 1000 pd.zeta",
+        ],
+    );
+    assert!(started.elapsed().as_secs() < 30, "{:?}", started.elapsed());
+}
+
+/// `--design pdf.pole=40 --design pdf.pole=60` ran the second design only: a key given twice
+/// is refused, with how to give its values.
+#[test]
+fn a_design_key_given_twice_is_refused() {
+    let out = cli(&[
+        "sweep",
+        "--design",
+        "pdf.pole=40",
+        "--design",
+        "pdf.pole=60",
+    ]);
+    assert_refused(&out, &["`pdf.pole` is given twice", "pdf.pole=V1,V2"]);
 }

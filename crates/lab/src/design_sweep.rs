@@ -15,6 +15,7 @@
 
 use crate::defaults::{Setup, SetupError};
 use crate::experiment::{Table, run_plan};
+use crate::limits::{self, OutOfRange};
 use rayon::prelude::*;
 use serde_json::Value;
 
@@ -44,11 +45,16 @@ pub const HELD: [&str; 8] = [
     "fuzzy2.kp_max_ratio",
 ];
 
-/// Why a design cannot run.
+/// Why a design, or a grid of them, cannot run.
 #[derive(Debug)]
 pub enum DesignError {
     /// A setting's key or value is not usable (the key, why).
     Setting(String, String),
+    /// A key given twice in a grid ([`grid`]): its values would replace each other, so all
+    /// but the last would silently not run.
+    Repeated(String),
+    /// More designs than [`limits::DESIGNS`] (the count, and the value counts it multiplies).
+    TooMany(OutOfRange, String),
     /// The designed setup is invalid or its design failed.
     Setup(SetupError),
 }
@@ -57,6 +63,11 @@ impl core::fmt::Display for DesignError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             Self::Setting(key, why) => write!(f, "design key `{key}`: {why}"),
+            Self::Repeated(key) => write!(
+                f,
+                "design key `{key}` is given twice: give all its values once (`{key}=V1,V2,...`)"
+            ),
+            Self::TooMany(e, counts) => write!(f, "{e}: the grid of {counts} values"),
             Self::Setup(e) => write!(f, "{e}"),
         }
     }
@@ -66,7 +77,8 @@ impl std::error::Error for DesignError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Self::Setup(e) => Some(e),
-            Self::Setting(..) => None,
+            Self::TooMany(e, _) => Some(e),
+            Self::Setting(..) | Self::Repeated(_) => None,
         }
     }
 }
@@ -77,9 +89,40 @@ impl From<SetupError> for DesignError {
     }
 }
 
-/// The cartesian product of `axes` (key, values), the first axis varying slowest.
-pub fn grid(axes: &[(String, Vec<f64>)]) -> Vec<Design> {
-    axes.iter()
+/// The designs a grid of `axes` (key, values) makes, `Π nᵢ` for `nᵢ` values of each key,
+/// within [`limits::DESIGNS`] (the product saturates, so no count overflows).
+///
+/// # Errors
+/// [`DesignError::TooMany`] naming the count, the range and the value counts.
+pub fn grid_size(axes: &[(String, Vec<f64>)]) -> Result<u64, DesignError> {
+    let count = axes.iter().fold(1u64, |n, (_, values)| {
+        n.saturating_mul(u64::try_from(values.len()).unwrap_or(u64::MAX))
+    });
+    limits::DESIGNS.check(count).map_err(|e| {
+        let counts: Vec<String> = axes
+            .iter()
+            .map(|(key, values)| format!("{} {key}", values.len()))
+            .collect();
+        DesignError::TooMany(e, counts.join(" x "))
+    })
+}
+
+/// The cartesian product of `axes` (key, values), the first axis varying slowest: the one
+/// grid rule of the command line (`sweep --design`) and Python (`pytwinworm.grid`, whose
+/// keys are a dict's and so distinct): each key once, at most [`limits::DESIGNS`] designs.
+/// Checked before any design is built.
+///
+/// # Errors
+/// [`DesignError::Repeated`] for a key given twice; [`DesignError::TooMany`] past the cap.
+pub fn grid(axes: &[(String, Vec<f64>)]) -> Result<Vec<Design>, DesignError> {
+    for (i, (key, _)) in axes.iter().enumerate() {
+        if axes[..i].iter().any(|(k, _)| k == key) {
+            return Err(DesignError::Repeated(key.clone()));
+        }
+    }
+    grid_size(axes)?;
+    Ok(axes
+        .iter()
         .fold(vec![Vec::new()], |designs, (key, values)| {
             designs
                 .iter()
@@ -94,7 +137,7 @@ pub fn grid(axes: &[(String, Vec<f64>)]) -> Vec<Design> {
                     })
                 })
                 .collect()
-        })
+        }))
 }
 
 /// The full path of `segments` in `tree`: as given if it leads to a number, else (one
@@ -224,6 +267,11 @@ pub fn hold_keys(
 }
 
 /// `base` with `design` applied, and the controller paths the design step must hold.
+///
+/// # Errors
+/// A key that names no numeric parameter, a value it cannot take, or two keys that name the
+/// same parameter (`fuzzy2.omega_n` and `fuzzy2.pd.omega_n`): one would silently replace the
+/// other.
 pub fn apply(base: &Setup, design: &[Setting]) -> Result<(Setup, Vec<Vec<String>>), DesignError> {
     let bad = |key: &str, why: String| DesignError::Setting(key.to_string(), why);
     let mut controllers =
@@ -231,6 +279,8 @@ pub fn apply(base: &Setup, design: &[Setting]) -> Result<(Setup, Vec<Vec<String>
     let mut plant = serde_json::to_value(base.plant).map_err(|e| bad("plant", e.to_string()))?;
     let mut setup = base.clone();
     let mut held = Vec::new();
+    // The parameters set so far: (plant or not, full path) and the key that set it.
+    let mut set_by: Vec<((bool, Vec<String>), &str)> = Vec::new();
     for Setting { key, value } in design {
         let segments: Vec<&str> = key.split('.').collect();
         let (tree, root) = match segments.first() {
@@ -252,6 +302,14 @@ pub fn apply(base: &Setup, design: &[Setting]) -> Result<(Setup, Vec<Vec<String>
         if let Some(c) = root {
             path.insert(0, c.to_string());
         }
+        let parameter = (root.is_none(), path.clone());
+        if let Some((_, first)) = set_by.iter().find(|(p, _)| *p == parameter) {
+            return Err(bad(
+                key,
+                format!("sets the same parameter as `{first}`: give it once"),
+            ));
+        }
+        set_by.push((parameter, key));
         set(tree, &path, *value).map_err(|why| bad(key, why))?;
         if path == ["pdf", "pole"] {
             setup.pdf_pole = Some(*value);
@@ -269,6 +327,15 @@ pub fn apply(base: &Setup, design: &[Setting]) -> Result<(Setup, Vec<Vec<String>
 
 /// Designs, holds, plans and runs one design's Table 1 (its moves in parallel).
 pub fn run_design(base: &Setup, design: &[Setting]) -> Result<Table, DesignError> {
+    run_design_with(base, design, &|| ())
+}
+
+/// [`run_design`], `progress` called once per finished move of the table.
+fn run_design_with(
+    base: &Setup,
+    design: &[Setting],
+    progress: &(dyn Fn() + Sync),
+) -> Result<Table, DesignError> {
     let (setup, held) = apply(base, design)?;
     let mut designed = setup.design()?;
     let given = serde_json::to_value(setup.controllers)
@@ -276,24 +343,36 @@ pub fn run_design(base: &Setup, design: &[Setting]) -> Result<Table, DesignError
     designed.controllers = hold(&designed.controllers, &given, &held)
         .map_err(|why| DesignError::Setting("controllers".into(), why))?;
     let plan = setup.plan(&designed)?;
-    Ok(run_plan(&setup.plant, &plan, &setup.protocol, &|| ()).map_err(SetupError::from)?)
+    Ok(run_plan(&setup.plant, &plan, &setup.protocol, progress).map_err(SetupError::from)?)
+}
+
+/// The moves [`run`] reports through its `progress` for `designs` designs on `base`: each
+/// design's Table 1 ([`crate::experiment::move_count`]; its design step and PDF tuning come
+/// before them).
+pub fn move_count(base: &Setup, designs: usize) -> u64 {
+    crate::experiment::move_count(&base.protocol)
+        .saturating_mul(u64::try_from(designs).unwrap_or(u64::MAX))
 }
 
 /// Every design's Table 1, in parallel, in the order of `designs`; `progress` once per
-/// finished design (from worker threads). The tables depend on the designs only, never on
-/// the thread count.
+/// finished move ([`move_count`] in all, from worker threads), so a sweep shows its progress
+/// within its first designs. The tables depend on the designs only, never on the thread
+/// count.
+///
+/// # Errors
+/// More designs than [`limits::DESIGNS`], or the first design that cannot run.
 pub fn run(
     base: &Setup,
     designs: &[Design],
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<Table>, DesignError> {
+    // An empty sweep runs nothing; the cap is on the other side.
+    limits::DESIGNS
+        .check_usize(designs.len().max(1))
+        .map_err(|e| DesignError::TooMany(e, format!("{} designs", designs.len())))?;
     designs
         .par_iter()
-        .map(|d| {
-            let table = run_design(base, d);
-            progress();
-            table
-        })
+        .map(|d| run_design_with(base, d, progress))
         .collect()
 }
 
@@ -438,10 +517,60 @@ mod tests {
         let g = grid(&[
             ("a.x".into(), vec![1.0, 2.0]),
             ("b.y".into(), vec![3.0, 4.0, 5.0]),
-        ]);
+        ])
+        .unwrap();
         assert_eq!(g.len(), 6);
         assert_eq!(g[1], vec![s("a.x", 1.0), s("b.y", 4.0)]);
         assert_eq!(g[5], vec![s("a.x", 2.0), s("b.y", 5.0)]);
+    }
+
+    /// `--design pdf.pole=40 --design pdf.pole=60` ran only the second: a key given twice is
+    /// refused, as are two keys that reach the same parameter.
+    #[test]
+    fn a_key_given_twice_is_refused_not_dropped() {
+        let e = grid(&[
+            ("pdf.pole".into(), vec![40.0]),
+            ("pdf.pole".into(), vec![60.0]),
+        ])
+        .unwrap_err();
+        assert!(
+            matches!(&e, DesignError::Repeated(k) if k == "pdf.pole"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("`pdf.pole` is given twice"), "{e}");
+        let e = apply(
+            &small(),
+            &[s("fuzzy2.omega_n", 90.0), s("fuzzy2.pd.omega_n", 110.0)],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("`fuzzy2.pd.omega_n`") && e.contains("same parameter as `fuzzy2.omega_n`"),
+            "{e}"
+        );
+    }
+
+    /// 1000 × 1000 values made 10⁶ designs and ran for minutes: the count is checked against
+    /// `limits::DESIGNS` before a design is built, the product saturating.
+    #[test]
+    fn a_grid_past_the_design_cap_is_refused_before_it_is_built() {
+        let values = vec![1.0; 1000];
+        let axes = [
+            ("pdf.pole".to_string(), values.clone()),
+            ("pd.zeta".to_string(), values),
+        ];
+        let e = grid(&axes).unwrap_err().to_string();
+        assert!(
+            e.contains("`designs` = 1000000 is out of range (valid: 1 to 10000)"),
+            "{e}"
+        );
+        assert!(e.contains("1000 pdf.pole x 1000 pd.zeta"), "{e}");
+        let huge: Vec<(String, Vec<f64>)> = (0..40)
+            .map(|i| (format!("k{i}.x"), vec![0.0; 1 << 10]))
+            .collect();
+        assert!(matches!(grid_size(&huge), Err(DesignError::TooMany(..))));
+        let at_cap = [("pdf.pole".to_string(), vec![50.0; 10_000])];
+        assert_eq!(grid_size(&at_cap).unwrap(), 10_000);
     }
 
     #[test]
@@ -526,8 +655,15 @@ mod tests {
     #[test]
     fn parallel_tables_are_the_serial_ones_and_the_csv_has_a_line_per_row() {
         let base = small();
-        let designs = grid(&[("fuzzy2.gain_step".into(), vec![0.02, 0.06])]);
-        let tables = run(&base, &designs, &|| ()).unwrap();
+        let designs = grid(&[("fuzzy2.gain_step".into(), vec![0.02, 0.06])]).unwrap();
+        // Progress comes per move, not per design: a sweep shows it within its first table.
+        let moves = std::sync::atomic::AtomicU64::new(0);
+        let tables = run(&base, &designs, &|| {
+            moves.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        })
+        .unwrap();
+        assert_eq!(moves.into_inner(), move_count(&base, designs.len()));
+        assert_eq!(move_count(&base, designs.len()), 2 * 12);
         for (d, t) in designs.iter().zip(&tables) {
             assert_eq!(&run_design(&base, d).unwrap(), t);
         }

@@ -13,8 +13,9 @@
 //! | [`ANGLE`] | −1e9 to 1e9 rad | a target, a start, an index step: counts stay exact in `i64` |
 //! | [`INERTIA`] | 1e-4 to 1e4 kg·m² | four decades about the table's 1.62 kg·m² |
 //! | [`FRICTION_TORQUE`] | 0 to 1e4 N·m | any coefficient of a friction profile, in magnitude |
-//! | [`SWEEP_SEEDS`] | 1 to 10,000 | seeds per value of a sweep |
-//! | [`SWEEP_STEPS`] | 1 to 41 | values per non-pole axis of a sweep |
+//! | [`SENSITIVITY_SEEDS`] | 1 to 10,000 | seeds per value of the sensitivity study (`sweep`) |
+//! | [`SENSITIVITY_STEPS`] | 1 to 41 | values per non-pole parameter of the sensitivity study |
+//! | [`DESIGNS`] | 1 to 10,000 | designs of a design sweep (`sweep --design`): each is a Table 1 |
 //! | [`MODEL_FILE_BYTES`] | 1 MiB | a model file is a page of TOML |
 //! | [`LOG_FILE_BYTES`] | 4 GiB | a log is read into memory whole |
 //! | `lugre.substep` | `period / 4096` and up | [`twinworm_plant::LuGreParams::MAX_SUBSTEPS`] |
@@ -227,19 +228,29 @@ pub const FRICTION_JUMP: Limit<f64> = Limit {
 /// within the ±2⁵² the identification and the logs take exactly.
 pub const ENCODER_JUMP_COUNTS: u64 = 1 << 52;
 
-/// Seeds per axis value of a sweep.
-pub const SWEEP_SEEDS: Limit<u64> = Limit {
+/// Seeds per parameter value of the sensitivity study ([`crate::sensitivity`]).
+pub const SENSITIVITY_SEEDS: Limit<u64> = Limit {
     name: "seeds",
     min: 1,
     max: 10_000,
     unit: "",
 };
 
-/// Values per non-pole axis of a sweep.
-pub const SWEEP_STEPS: Limit<u64> = Limit {
+/// Values per non-pole parameter of the sensitivity study ([`crate::sensitivity`]).
+pub const SENSITIVITY_STEPS: Limit<u64> = Limit {
     name: "steps",
     min: 1,
     max: 41,
+    unit: "",
+};
+
+/// Designs of one design sweep ([`crate::design_sweep`]): each runs a whole Table 1 (with the
+/// identification of its design model by default, about a second), so the cap keeps a sweep
+/// within hours, as [`MOVES_PER_CLASS`] keeps one table's moves.
+pub const DESIGNS: Limit<u64> = Limit {
+    name: "designs",
+    min: 1,
+    max: 10_000,
     unit: "",
 };
 
@@ -250,13 +261,14 @@ pub const MODEL_FILE_BYTES: u64 = 1 << 20;
 pub const LOG_FILE_BYTES: u64 = twinworm_mcap::read::MAX_LOG_BYTES;
 
 /// Every count limit, for bindings that list them (name, min, max).
-pub const COUNTS: [Limit<u64>; 6] = [
+pub const COUNTS: [Limit<u64>; 7] = [
     TARGETS_PER_CLASS,
     REPEATS,
     MOVES_PER_CLASS,
     WINDOW_TICKS,
-    SWEEP_SEEDS,
-    SWEEP_STEPS,
+    SENSITIVITY_SEEDS,
+    SENSITIVITY_STEPS,
+    DESIGNS,
 ];
 
 /// Every real-valued limit, for bindings that list them (name, min, max).

@@ -163,12 +163,12 @@ fn plan(
             d.targets_per_class,
         )?,
         repeats: count(&limits::REPEATS, repeats, d.repeats)?,
-        seeds: count(&limits::SWEEP_SEEDS, seeds, d.seeds)?,
+        seeds: count(&limits::SENSITIVITY_SEEDS, seeds, d.seeds)?,
         first_seed: given(seed).map_or(Ok(d.first_seed), |v| {
             integer("seed", v, 0, i128::from(u64::MAX)).map(|n| n as u64)
         })?,
         span: given(span).map_or(Ok(d.span), |v| finite("span", v))?,
-        steps: count(&limits::SWEEP_STEPS, steps, d.steps)?,
+        steps: count(&limits::SENSITIVITY_STEPS, steps, d.steps)?,
     };
     config.validate().map_err(|e| sweep_error(e, &config))?;
     // As run_table: at most a million moves per class and controller of each point.

@@ -101,6 +101,18 @@ def test_progress_plant_keys_and_errors():
         tw.run_table(targets_per_class=1, repeats=1, keep=["pdf.pole", "fuzzy2.nothing"])
 
 
+def test_a_grid_past_the_design_cap_is_refused_before_it_is_built():
+    # 1000 x 1000 values made a million designs; the command line's cap applies here too.
+    low, high, _ = tw.parameter_limits()["designs"]
+    assert (low, high) == (1, 10_000)
+    with pytest.raises(ValueError, match=r"`designs` = 1000000 is out of range \(valid: 1 to "
+                                         r"10000\): the grid of 1000 pdf.pole x 1000 pd.zeta"):
+        tw.grid({"pdf.pole": [50.0] * 1000, "pd.zeta": [1.0] * 1000})
+    assert len(tw.grid({"pdf.pole": [50.0] * high})) == high
+    with pytest.raises(ValueError, match="`designs` = 10001"):
+        tw.sweep([{}] * (high + 1), progress=False)
+
+
 def test_a_held_error_scale_survives_the_design_a_free_one_does_not():
     # The design step sets fuzzy2's error scale from the design model's friction; a design
     # that sets it keeps it (the frame shows different results), one that does not, not.

@@ -89,6 +89,8 @@ def test_the_cli_reports_the_same_fault_at_the_same_tick():
         ("friction-jump=1e9", AT, "out of range"),
         (3, AT, "expected a fault name"),
         ("stuck-encoder", 2.0, "fault_at"),
+        # The 1.5 s move's last period is 1499: at 1.5 s nothing would be injected.
+        ("read-error", 1.5, "0 to 1.499 s"),
         ("stuck-encoder", -1.0, "fault_at"),
         ("stuck-encoder", float("nan"), "fault_at"),
     ],

@@ -83,21 +83,26 @@ pub fn parse(text: &str) -> Result<Fault, String> {
 }
 
 /// The period a fault strikes `at` seconds into a move of `ticks` periods of `period` s:
-/// `round(at/period)`, the first period counted 0.
+/// `round(at/period)`, the first period counted 0. The one check of the fault's time, for
+/// `twinworm simulate --fault-at` and Python's `simulate(fault_at=)` alike.
+///
+/// The move's periods are `0 ..= ticks − 1`, so `at` is valid from 0 to `(ticks − 1)·period`
+/// (1.499 s of the default 1.5 s window): a fault due at the window's end would never strike,
+/// and the move would be reported as injected with nothing injected.
 ///
 /// # Errors
-/// `at` negative, not finite or after the move's end.
+/// `at` negative, not finite or after the move's last period, the valid range named.
 pub fn period_of(at: f64, period: f64, ticks: u32) -> Result<u32, OutOfRange> {
-    let window = f64::from(ticks) * period;
+    let last = ticks.saturating_sub(1);
     let limit = limits::Limit {
         name: "fault_at",
         min: 0.0,
-        max: window,
+        max: f64::from(last) * period,
         unit: "s",
     };
     let at = limit.check(at)?;
-    // `at/period ≤ ticks`, so the rounded value fits.
-    Ok(((at / period).round() as u32).min(ticks))
+    // `at/period ≤ ticks − 1` up to rounding, so the rounded value fits.
+    Ok(((at / period).round() as u32).min(last))
 }
 
 #[cfg(test)]
@@ -146,10 +151,23 @@ mod tests {
     #[test]
     fn the_period_is_within_the_move() {
         assert_eq!(period_of(0.3, 1e-3, 1500), Ok(300));
-        assert_eq!(period_of(1.5, 1e-3, 1500), Ok(1500));
+        assert_eq!(period_of(1.499, 1e-3, 1500), Ok(1499));
         assert_eq!(period_of(0.0, 1e-3, 1500), Ok(0));
         for bad in [-0.1, 1.6, f64::NAN, f64::INFINITY] {
             assert!(period_of(bad, 1e-3, 1500).is_err(), "{bad}");
         }
+    }
+
+    /// A 1.5 s move has periods 0 to 1499: `--fault-at 1.5` (period 1500) was reported as
+    /// injected although the move had ended; it is refused with the move's range.
+    #[test]
+    fn a_fault_after_the_last_period_is_refused() {
+        let e = period_of(1.5, 1e-3, 1500).unwrap_err();
+        assert_eq!(e.name, "fault_at");
+        assert_eq!(e.range, "0 to 1.499 s");
+        // Half a period past the last one rounds to the end of the move: refused too.
+        assert!(period_of(1.4995, 1e-3, 1500).is_err());
+        assert_eq!(period_of(0.0, 1e-3, 1), Ok(0));
+        assert!(period_of(1e-3, 1e-3, 1).is_err());
     }
 }

@@ -100,13 +100,13 @@ impl Config {
         if limits::REPEATS.check_usize(self.repeats).is_err() {
             return Err(SensitivityError::Config("repeats"));
         }
-        if limits::SWEEP_SEEDS.check_usize(self.seeds).is_err() {
+        if limits::SENSITIVITY_SEEDS.check_usize(self.seeds).is_err() {
             return Err(SensitivityError::Config("seeds"));
         }
         if !(self.span.is_finite() && self.span > 0.0 && self.span <= 0.9) {
             return Err(SensitivityError::Config("span"));
         }
-        if limits::SWEEP_STEPS.check_usize(self.steps).is_err() {
+        if limits::SENSITIVITY_STEPS.check_usize(self.steps).is_err() {
             return Err(SensitivityError::Config("steps"));
         }
         Ok(())

@@ -22,6 +22,7 @@ table runs.
 from __future__ import annotations
 
 import itertools
+import math
 import sys
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -39,11 +40,24 @@ TABLE_OPTIONS = ("plant", "controllers", "targets_per_class", "repeats", "seed",
 Design = Mapping[str, Any]
 
 
+def _check_design_count(count: int, what: str) -> None:
+    """The design cap of ``twinworm sweep --design`` (``parameter_limits()["designs"]``,
+    ``twinworm_lab::limits::DESIGNS``): ValueError past it, naming the count and the range."""
+    low, high, _ = _native.parameter_limits()["designs"]
+    if count > high:
+        raise ValueError(f"`designs` = {count} is out of range (valid: {low} to {high}): {what}")
+
+
 def grid(axes: Mapping[str, Sequence[Any]]) -> List[Dict[str, Any]]:
     """The cartesian product of ``{"key": [values...], ...}`` as designs, the first key
-    varying slowest (``itertools.product`` order)."""
+    varying slowest (``itertools.product`` order). A dict holds each key once (the
+    command line refuses a repeated ``--design`` key); at most
+    ``parameter_limits()["designs"]`` designs, checked before any is built (ValueError)."""
     keys = list(axes)
     values = [list(axes[k]) for k in keys]
+    _check_design_count(math.prod(len(v) for v in values),
+                        "the grid of " + " x ".join(f"{len(v)} {k}" for k, v in zip(keys, values))
+                        + " values")
     return [dict(zip(keys, combo)) for combo in itertools.product(*values)]
 
 
@@ -173,7 +187,8 @@ def sweep(
     The frame's ``attrs["table_options"]`` holds the options. Needs pandas.
 
     Raises:
-        ValueError: a bad design key or value (naming the design), or table option.
+        ValueError: a bad design key or value (naming the design), or table option; more
+            designs than ``parameter_limits()["designs"]``.
         TypeError: an unknown table option.
     """
     pd = _optional.pandas()
@@ -184,6 +199,7 @@ def sweep(
     if table_options.get("plant") == "both":
         raise ValueError("plant: a sweep runs one plant at a time (\"rigid\" or \"compliant\")")
     designs = [dict(d) if isinstance(d, Mapping) else d for d in designs]
+    _check_design_count(len(designs), f"{len(designs)} designs")
     for i, d in enumerate(designs):
         _build(d, table_options, f"designs[{i}]")
     report = _text_progress if progress is True else (progress or None)
