@@ -140,6 +140,62 @@ fn cli(args: &[&str]) -> (bool, String, String) {
     )
 }
 
+/// What the identification's own checks make of a good run: nothing to report.
+#[test]
+fn an_identification_within_its_stated_accuracy_is_trusted() {
+    let report = identified().model.report.as_ref().expect("a report");
+    assert!(report.untrusted.is_empty(), "{:?}", report.untrusted);
+}
+
+/// `identify --noise 30` was accepted silently, J 43 % off (and 76 % at `--noise 100`): the
+/// fit's own residuals and standard errors now flag it, on stderr and in the model file's
+/// `report.untrusted`, which `reproduce --model` repeats.
+#[test]
+fn an_identification_its_residuals_cannot_support_is_flagged() {
+    let model = temp("noisy.toml");
+    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let (ok, _, err) = cli(&["identify", "--out", &s(&model), "--noise", "30"]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("warning: the identification cannot be trusted"),
+        "{err}"
+    );
+    let m = twinworm::lab::model::IdentifiedModel::load(&model).unwrap();
+    let untrusted = &m.report.as_ref().expect("a report").untrusted;
+    for quantity in [
+        "inertia:",
+        "worm_a.static_friction:",
+        "worm_b.dynamic_friction:",
+    ] {
+        assert!(
+            untrusted.iter().any(|w| w.starts_with(quantity)),
+            "{quantity} {untrusted:?}"
+        );
+        assert!(err.contains(quantity), "{err}");
+    }
+    assert!(
+        untrusted[0].contains("(trusted up to 2 %)"),
+        "{untrusted:?}"
+    );
+    let text = std::fs::read_to_string(&model).unwrap();
+    assert!(text.contains("untrusted = ["), "{text}");
+    let (ok, _, err) = cli(&[
+        "reproduce",
+        "--model",
+        &s(&model),
+        "--quiet",
+        "--targets",
+        "1",
+        "--repeats",
+        "1",
+        "--plant",
+        "rigid",
+    ]);
+    assert!(ok, "{err}");
+    assert!(err.contains("report.untrusted: inertia:"), "{err}");
+    std::fs::remove_file(&model).unwrap();
+}
+
 #[test]
 fn the_cli_identifies_replays_and_reproduces_with_the_model() {
     let (model, replayed, log) = (temp("model.toml"), temp("replayed.toml"), temp("id.mcap"));
@@ -152,6 +208,9 @@ fn the_cli_identifies_replays_and_reproduces_with_the_model() {
     assert!(ok, "{err}");
     let text = std::fs::read_to_string(&model).unwrap();
     assert_eq!(text, std::fs::read_to_string(&replayed).unwrap());
+    // A clean run says so too: nothing untrusted.
+    assert!(text.contains("untrusted = []"), "{text}");
+    assert!(!err.contains("warning"), "{err}");
     // reproduce designs from it.
     let small = ["--quiet", "--targets", "1", "--repeats", "1"];
     let (ok, out, err) = cli(&[&["reproduce", "--model", &s(&model)], &small[..]].concat());

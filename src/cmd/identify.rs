@@ -78,6 +78,22 @@ pub fn run(args: Args) -> super::Result {
     if let Some(e) = &id.drive {
         print!("{}", render_drive(e, &compliant::Params::DEFAULT));
     }
+    let untrusted = id
+        .model
+        .report
+        .as_ref()
+        .map_or(&[][..], |r| &r.untrusted[..]);
+    if !untrusted.is_empty() {
+        // The fit's own residuals say it cannot be trusted (`lab::identify::trust`): said
+        // here and in the model file's `report.untrusted`, which `reproduce --model` repeats.
+        eprintln!(
+            "warning: the identification cannot be trusted (the model file's report.untrusted \
+             says so):"
+        );
+        for why in untrusted {
+            eprintln!("  {why}");
+        }
+    }
     id.model.save(&args.out)?;
     eprintln!("wrote {}", args.out.display());
     Ok(())

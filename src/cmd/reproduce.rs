@@ -131,6 +131,9 @@ pub fn run(args: Args) -> super::Result {
         (Some(path), false) => {
             eprintln!("design: model file {}", path.display());
             let model = IdentifiedModel::load(path)?;
+            for why in model.report.iter().flat_map(|r| &r.untrusted) {
+                eprintln!("warning: {}: report.untrusted: {why}", path.display());
+            }
             // A `[drive]` section (identified with a motor encoder) designs the compliant
             // drive's chain; the drive's other fields are the simulated drive's defaults (as
             // the model file reads them).

@@ -130,6 +130,12 @@ pub struct Report {
     pub inertia_pairs: usize,
     /// Standard error of the inertia, kg·m².
     pub inertia_std_error: f64,
+    /// Why the identification cannot be trusted, one sentence per failed check of
+    /// [`crate::identify::trust`] (its own residuals and standard errors against the accuracy
+    /// it states); empty when every check holds. A model with any is not to be designed
+    /// from. Absent in files written before the checks: read as empty.
+    #[serde(default)]
+    pub untrusted: Vec<String>,
     /// Static friction of worm A.
     pub worm_a_static: FitReport,
     /// Dynamic friction of worm A.

@@ -126,6 +126,7 @@ fn model_py<'py>(py: Python<'py>, m: &IdentifiedModel) -> PyResult<Bound<'py, Py
         let rd = PyDict::new(py);
         rd.set_item("inertia_pairs", r.inertia_pairs)?;
         rd.set_item("inertia_std_error", json_float(r.inertia_std_error))?;
+        rd.set_item("untrusted", r.untrusted.clone())?;
         rd.set_item("worm_a_static", fit_py(py, &r.worm_a_static)?)?;
         rd.set_item("worm_a_dynamic", fit_py(py, &r.worm_a_dynamic)?)?;
         rd.set_item("worm_b_static", fit_py(py, &r.worm_b_static)?)?;

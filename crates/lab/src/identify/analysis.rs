@@ -239,7 +239,7 @@ pub fn analyze(trace: &Trace, config: &Config) -> Result<Identification, Identif
     }
     let sa = fit_profile(&ta, &ya, &config.fit)?;
     let sb = fit_profile(&tb, &yb, &config.fit)?;
-    let model = IdentifiedModel {
+    let mut model = IdentifiedModel {
         format: FORMAT,
         inertia: inertia.value,
         teeth: config.teeth,
@@ -248,6 +248,7 @@ pub fn analyze(trace: &Trace, config: &Config) -> Result<Identification, Identif
         report: Some(Report {
             inertia_pairs: inertia.pairs,
             inertia_std_error: inertia.std_error,
+            untrusted: Vec::new(),
             worm_a_static: sa.report.clone(),
             worm_a_dynamic: da.report.clone(),
             worm_b_static: sb.report.clone(),
@@ -255,6 +256,10 @@ pub fn analyze(trace: &Trace, config: &Config) -> Result<Identification, Identif
         }),
         drive: None,
     };
+    let untrusted = super::trust::untrusted(&model, 2 * ACCEL_STENCIL + 1);
+    if let Some(r) = model.report.as_mut() {
+        r.untrusted = untrusted;
+    }
     model.validate().map_err(IdentifyError::Model)?;
     Ok(Identification {
         model,

@@ -39,6 +39,7 @@ pub mod fourier;
 pub mod log;
 mod trace;
 mod tracking;
+pub mod trust;
 
 pub use analysis::{InertiaEstimate, analyze};
 pub use trace::{Segment, SegmentKind, Trace, TraceLog};
