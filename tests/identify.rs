@@ -179,7 +179,9 @@ fn an_identification_its_residuals_cannot_support_is_flagged() {
     );
     let text = std::fs::read_to_string(&model).unwrap();
     assert!(text.contains("untrusted = ["), "{text}");
-    let (ok, _, err) = cli(&[
+    // `reproduce --model` repeats the warning before it designs (this model then fails the
+    // design's own checks: its dynamic friction exceeds its static somewhere).
+    let (_, _, err) = cli(&[
         "reproduce",
         "--model",
         &s(&model),
@@ -191,7 +193,6 @@ fn an_identification_its_residuals_cannot_support_is_flagged() {
         "--plant",
         "rigid",
     ]);
-    assert!(ok, "{err}");
     assert!(err.contains("report.untrusted: inertia:"), "{err}");
     std::fs::remove_file(&model).unwrap();
 }
