@@ -21,7 +21,8 @@ pub struct Controllers {
     pub fuzzy1: fuzzy1::Config<f64>,
     /// Two-variable fuzzy PD.
     pub fuzzy2: fuzzy2::Config<f64>,
-    /// PDF (its pole is replaced by [`tune_pdf`] in [`run_table`]).
+    /// PDF (its pole is replaced by [`tune_pdf`](super::tune_pdf) in
+    /// [`run_table`](super::run_table)).
     pub pdf: pdf::Config<f64>,
     /// The bounds the fault monitor checks every move against: those of the model the
     /// controllers were designed for ([`Controllers::designed_for`]), or, when `None`, those

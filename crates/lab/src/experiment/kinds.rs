@@ -75,7 +75,8 @@ impl core::str::FromStr for ControllerKind {
     }
 }
 
-/// Which filter [`Controllers::with_compliance_filter`] puts on the torque command.
+/// Which filter [`Controllers::with_compliance_filter`](super::Controllers::with_compliance_filter)
+/// puts on the torque command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum ComplianceFilter {
     /// None: the paper's law.

@@ -134,8 +134,8 @@ pub fn tune_pdf_with_design(
 /// A Table 1 run ready to go: the controllers with the PDF pole tuned, and every move of
 /// every controller in table order (controller, then class, target, repeat).
 ///
-/// [`run_table_with_design`] runs the jobs in parallel and forgets their samples; the
-/// laboratory's `log::log_table` runs the same jobs once each and writes them to a log too,
+/// [`run_table_with_design`](super::run_table_with_design) runs the jobs in parallel and
+/// forgets their samples; the laboratory's `log::log_table` runs the same jobs once each and writes them to a log too,
 /// and both give the same [`Table`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct TablePlan {
@@ -180,7 +180,8 @@ impl TablePlan {
     }
 }
 
-/// Number of moves [`run_table`] runs (for a progress bar), including the PDF tuning.
+/// Number of moves [`run_table`](super::run_table) runs after the PDF tuning (for a progress
+/// bar).
 pub fn move_count(protocol: &Protocol) -> u64 {
     let per_controller = PositionClass::ALL.len() * protocol.targets_per_class * protocol.repeats;
     (per_controller * ControllerKind::ALL.len()) as u64

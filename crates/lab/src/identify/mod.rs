@@ -25,8 +25,8 @@
 //!
 //! Every profile is fitted by least squares with harmonics chosen from the data (see
 //! [`fourier`]); the result is an [`IdentifiedModel`] with a goodness-of-fit [`Report`]. The
-//! experiments are recorded in a [`Trace`] (and, optionally, an MCAP log: [`log`]), and the analysis
-//! ([`analyze`]) needs nothing else, so a log read back gives the same model.
+//! experiments are recorded in a [`Trace`] (and, optionally, an MCAP log: [`log`]), and the
+//! analysis ([`analyze`]) needs nothing else, so a log read back gives the same model.
 //!
 //! Units: rad, rad/s, N·m, kg·m², s at the worm wheel; counts only at the encoder.
 //!

@@ -36,8 +36,8 @@
 //! y  = θ_w
 //! ```
 //!
-//! `(c₁, c₂)` are [`compliant::Params::damping`], `B` the rigid parameters' viscous term
-//! (0 by default); the friction profiles, shares, dead band, actuator and encoder of the
+//! `(c₁, c₂)` are [`compliant::Params::damping`](twinworm_plant::compliant::Params::damping),
+//! `B` the rigid parameters' viscous term (0 by default); the friction profiles, shares, dead band, actuator and encoder of the
 //! parameters are not used. The bound is that of the linear chain about a sliding, engaged
 //! operating point; stick-slip and the handover rattle are outside it.
 //!
@@ -95,11 +95,12 @@
 //! and [`critical_kp_ratio`] includes a configured `pd.torque_filter`. On the default
 //! compliant drive (first mode `ω₁` ≈ 1884 rad/s, [`ChainModel::modes`]) the plain loop
 //! goes unstable at 9.31·Kp0 through a pole near 1411 rad/s, between the loop's crossover
-//! and the mode, not at the mode itself; hence what the survey (the example `stability_survey` of this
-//! crate, `cargo run -p twinworm-lab --release --example stability_survey`) finds: a notch at `ω₁` (ζ_p 0.5, full depth) only reaches 13.3
-//! (best over frequency, width and depth ≈ 13.9, on either path), a first-order velocity
-//! low-pass 17.2 (τ = 1 ms), a second-order low-pass ≤ 12.3, a lag on the derivative path
-//! ≤ 28, and a lag on the torque command, `(s/ω_z + 1)/(s/ω_p + 1)` with `ω_z = ω₁/4`,
+//! and the mode, not at the mode itself; hence what the survey finds (the example
+//! `stability_survey` of this crate, `cargo run -p twinworm-lab --release --example
+//! stability_survey`): a notch at `ω₁` (ζ_p 0.5, full depth) only reaches 13.3 (best over
+//! frequency, width and depth ≈ 13.9, on either path), a first-order velocity low-pass 17.2
+//! (τ = 1 ms), a second-order low-pass ≤ 12.3, a lag on the derivative path ≤ 28, and a lag
+//! on the torque command, `(s/ω_z + 1)/(s/ω_p + 1)` with `ω_z = ω₁/4`,
 //! `ω_p = ω_z/3`, 65.3: it keeps `Kp` at DC (the stiffness against friction) and cuts the
 //! loop gain at and above the mode to a third.
 //!

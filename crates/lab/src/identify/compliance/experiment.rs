@@ -25,7 +25,7 @@ pub struct DriveConfig {
     /// Multisine periods measured (default 100).
     pub multisine_periods: usize,
     /// Amplitude of each line, N·m (default 0.5): every line of the wheel-only run and of
-    /// the pilot run of [`identify_drive`].
+    /// the pilot run of [`identify_drive`](super::identify_drive).
     pub amplitude: f64,
     /// With a motor encoder: multisine periods of the pilot run that locates the first mode
     /// before the shaped run (default 20).
