@@ -99,7 +99,7 @@ def _build(design: Design, options: Mapping[str, Any], where: str) -> Dict[str, 
             raise ValueError(f"{where}: {name}: {e}") from e
     args = {k: v for k, v in options.items() if k not in ("plant", "controllers")}
     # Every controller key is held through the design step (run_table(keep=...)); the
-    # design changes only a few of them (twinworm_lab::design::HELD), the rest pass as set.
+    # design changes only a few of them (twinworm_lab::design_sweep::HELD), the rest pass as set.
     keep = [f"{c}.{p}" for c, kw in ctrl_kw.items() for p, v in kw.items()
             if isinstance(v, (int, float)) and not isinstance(v, bool)]
     return dict(args, plant=plant, controllers=controllers, keep=keep)

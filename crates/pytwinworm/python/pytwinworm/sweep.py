@@ -2,7 +2,7 @@
 
 The paper's PDF misses by −13.3 / −17.0 counts at the positions it was not tuned for, while
 the simulator's PDF, tuned the same way, lands within a count or two. The sweep
-(``twinworm_lab::sweep``, the same as ``twinworm sweep``) runs a reduced Table 1 of fuzzy2
+(``twinworm_lab::sensitivity``, the same as ``twinworm sweep``) runs a reduced Table 1 of fuzzy2
 and PDF with one parameter varied at a time, controllers designed from each point's true
 parameters:
 
