@@ -1,13 +1,14 @@
-//! `twinworm sweep`: what explains the paper's numbers — a reduced Table 1 swept over PDF's
-//! pole (fixed), the mesh stiffness, the dead band and `T_d/T_s`, beside the paper's figures;
-//! or, with `--design KEY=V1,V2,...`, a design sweep: Table 1 per point of the grid of named
-//! parameters, in parallel, as CSV (`twinworm_lab::design`).
+//! `twinworm sweep`: what explains the paper's numbers — the sensitivity of a reduced Table 1
+//! to PDF's pole (fixed), the mesh stiffness, the dead band and `T_d/T_s`, beside the paper's
+//! figures (`twinworm_lab::sensitivity`); or, with `--design KEY=V1,V2,...`, a design sweep:
+//! Table 1 per point of the grid of named parameters, in parallel, as CSV
+//! (`twinworm_lab::design_sweep`).
 
 use super::progress_bar;
 use std::path::PathBuf;
 use twinworm::lab::{
     limits,
-    sweep::{self, Axis, Config},
+    sensitivity::{self, Config, Parameter},
 };
 
 /// Arguments of `sweep`.
@@ -16,7 +17,7 @@ pub struct Args {
     /// Axes to sweep (repeatable): pole-rigid, pole-compliant, mesh-stiffness, dead-band,
     /// dynamic-ratio. Default: all.
     #[arg(long = "axis", value_name = "AXIS")]
-    axes: Vec<Axis>,
+    axes: Vec<Parameter>,
     /// Targets per position class of each point's reduced Table 1 (the paper: 10), 1 to
     /// 100,000.
     #[arg(long, default_value_t = 4, value_parser = super::count_in(&limits::TARGETS_PER_CLASS))]
@@ -25,7 +26,7 @@ pub struct Args {
     #[arg(long, default_value_t = 4, value_parser = super::count_in(&limits::REPEATS))]
     repeats: usize,
     /// Seeds per axis value, 1 to 10,000.
-    #[arg(long, default_value_t = 3, value_parser = super::count_in(&limits::SWEEP_SEEDS))]
+    #[arg(long, default_value_t = 3, value_parser = super::count_in(&limits::SENSITIVITY_SEEDS))]
     seeds: usize,
     /// First seed.
     #[arg(long, default_value_t = 1)]
@@ -34,24 +35,22 @@ pub struct Args {
     #[arg(long, default_value_t = 0.3)]
     span: f64,
     /// Values per non-pole axis, 1 to 41 (the pole axes always run 20, 30, …, 120 rad/s).
-    #[arg(long, default_value_t = 5, value_parser = super::count_in(&limits::SWEEP_STEPS))]
+    #[arg(long, default_value_t = 5, value_parser = super::count_in(&limits::SENSITIVITY_STEPS))]
     steps: usize,
     /// Also write one CSV line per point (axis, value, seed) to this file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
-    /// Also write an SVG plot (PDF's untuned-class average vs each axis) to this file.
-    #[arg(long, value_name = "FILE")]
-    svg: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// A design axis (repeatable): `controller.parameter=V1,V2,...` (pd, fuzzy1, fuzzy2,
-    /// pdf) or `plant.parameter=...`, e.g. `fuzzy2.gain_step=0.02,0.05`, `pdf.pole=40,60`.
+    /// A design axis (repeatable, each key once): `controller.parameter=V1,V2,...` (pd,
+    /// fuzzy1, fuzzy2, pdf) or `plant.parameter=...`, e.g. `fuzzy2.gain_step=0.02,0.05`,
+    /// `pdf.pole=40,60`. At most 10,000 designs (the product of the value counts).
     /// Runs Table 1 (K = `--targets`, M = `--repeats`, seed `--seed`, designed as
     /// `reproduce` designs) once per point of the grid and prints one CSV line per point,
     /// class and controller.
     #[arg(long = "design", value_name = "KEY=VALUES", value_parser = parse_axis,
-          conflicts_with_all = ["axes", "svg", "seeds", "span", "steps"])]
+          conflicts_with_all = ["axes", "seeds", "span", "steps"])]
     designs: Vec<(String, Vec<f64>)>,
     /// With `--design`: run on the compliant drive instead of the rigid wheel.
     #[arg(long, requires = "designs")]
@@ -84,7 +83,7 @@ fn parse_axis(text: &str) -> Result<(String, Vec<f64>), String> {
 fn run_designs(args: &Args) -> super::Result {
     use twinworm::lab::{
         defaults::{DesignSource, Setup},
-        design,
+        design_sweep,
         experiment::{PlantModel, Protocol},
     };
     let base = Setup {
@@ -107,17 +106,35 @@ fn run_designs(args: &Args) -> super::Result {
         ..Setup::default()
     };
     base.protocol.validate()?;
-    let designs = design::grid(&args.designs);
-    let bar = progress_bar(designs.len() as u64, "designs", args.quiet);
+    // The grid's rule (each key once, at most `limits::DESIGNS` designs) is checked before
+    // a design is built.
+    let designs = design_sweep::grid(&args.designs).map_err(|e| format!("--design: {e}"))?;
+    let moves = design_sweep::move_count(&base, designs.len());
+    eprintln!(
+        "{} designs x {} moves (each: {}, then Table 1 with {} targets x {} moves per class)",
+        designs.len(),
+        moves / designs.len().max(1) as u64,
+        if args.true_model {
+            "designed from the true model"
+        } else {
+            "its design model identified first"
+        },
+        args.targets,
+        args.repeats
+    );
+    let bar = progress_bar(moves, "moves", args.quiet);
+    // The bar moves per move and its clock ticks on its own, through each design's
+    // identification too.
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
     let started = std::time::Instant::now();
-    let tables = design::run(&base, &designs, &|| bar.inc(1))?;
+    let tables = design_sweep::run(&base, &designs, &|| bar.inc(1))?;
     bar.finish_and_clear();
     eprintln!(
         "{} designs in {:.2} s",
         designs.len(),
         started.elapsed().as_secs_f64()
     );
-    let csv = design::to_csv(&designs, &tables);
+    let csv = design_sweep::to_csv(&designs, &tables);
     match &args.csv {
         Some(path) => {
             std::fs::write(path, csv)
@@ -129,8 +146,8 @@ fn run_designs(args: &Args) -> super::Result {
     Ok(())
 }
 
-/// Runs `sweep`: every point in parallel, then the table, the CSV and the SVG (with
-/// `--design`, the design sweep instead).
+/// Runs `sweep`: every point in parallel, then the table and the CSV (with `--design`, the
+/// design sweep instead). The figure is Python's (`pytwinworm.plot.sweep_figure`).
 pub fn run(args: Args) -> super::Result {
     if !args.designs.is_empty() {
         return run_designs(&args);
@@ -144,7 +161,7 @@ pub fn run(args: Args) -> super::Result {
         steps: args.steps,
     };
     let axes = if args.axes.is_empty() {
-        Axis::ALL.to_vec()
+        Parameter::ALL.to_vec()
     } else {
         args.axes
     };
@@ -158,17 +175,12 @@ pub fn run(args: Args) -> super::Result {
         .as_deref()
         .map(|p| super::create_output("--csv", p))
         .transpose()?;
-    let svg = args
-        .svg
-        .as_deref()
-        .map(|p| super::create_output("--svg", p))
-        .transpose()?;
     let bar = progress_bar(points.len() as u64, "points", args.quiet);
     let started = std::time::Instant::now();
-    let outcomes = sweep::run(&points, &config, &|| bar.inc(1))?;
+    let outcomes = sensitivity::run(&points, &config, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    let summaries = sweep::summarize(&outcomes);
-    print!("{}", sweep::render(&summaries, &config));
+    let summaries = sensitivity::summarize(&outcomes);
+    print!("{}", sensitivity::render(&summaries, &config));
     eprintln!(
         "{} points in {:.2} s",
         points.len(),
@@ -179,11 +191,7 @@ pub fn run(args: Args) -> super::Result {
             .map_err(|e| format!("cannot write {}: {e}", path.display()))
     };
     if let (Some(path), Some(file)) = (&args.csv, csv) {
-        write(path, file, sweep::to_csv(&outcomes))?;
-        eprintln!("wrote {}", path.display());
-    }
-    if let (Some(path), Some(file)) = (&args.svg, svg) {
-        write(path, file, sweep::to_svg(&summaries))?;
+        write(path, file, sensitivity::to_csv(&outcomes))?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())
