@@ -84,6 +84,63 @@ pub fn string(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
         .map_err(|_| value_error(format!("{what}: expected a str, got {}", type_name(obj))))
 }
 
+/// The index in `names` of the string option `obj`: how every string option of the Python
+/// API is read. A name matches ignoring ASCII case, with `_` read as `-`
+/// (`"Friction_Increase"` is `"friction-increase"`), so no option is case-sensitive where
+/// another is not.
+///
+/// # Errors
+/// A `ValueError` naming `what` and the allowed values, for a value that is not a `str` or
+/// that names none of them.
+pub fn choice(what: &str, obj: &Bound<'_, PyAny>, names: &[&str]) -> PyResult<usize> {
+    let allowed = || {
+        names
+            .iter()
+            .map(|n| format!("{n:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let given = obj.cast::<PyString>().map_err(|_| {
+        value_error(format!(
+            "{what}: expected one of {}, got {}",
+            allowed(),
+            type_name(obj)
+        ))
+    })?;
+    let given = given.to_cow()?;
+    let key = |s: &str| -> String {
+        s.chars()
+            .map(|c| {
+                if c == '_' {
+                    '-'
+                } else {
+                    c.to_ascii_lowercase()
+                }
+            })
+            .collect()
+    };
+    let wanted = key(&given);
+    names.iter().position(|n| key(n) == wanted).ok_or_else(|| {
+        value_error(format!(
+            "{what}: expected one of {}, got {given:?}",
+            allowed()
+        ))
+    })
+}
+
+/// `choose(argument, value, allowed)`: the name among `allowed` that the string option
+/// `value` names, read by [`choice`]; the Python package reads its own string options with
+/// it (`pytwinworm.vocabulary.choose`).
+///
+/// # Errors
+/// As [`choice`], naming `argument`.
+#[pyfunction]
+pub fn choose(argument: &str, value: &Bound<'_, PyAny>, allowed: Vec<String>) -> PyResult<String> {
+    let names: Vec<&str> = allowed.iter().map(String::as_str).collect();
+    let i = choice(argument, value, &names)?;
+    Ok(allowed[i].clone())
+}
+
 /// The items of a list or tuple (a str is not a sequence here).
 pub fn sequence<'py>(what: &str, obj: &Bound<'py, PyAny>) -> PyResult<Vec<Bound<'py, PyAny>>> {
     if let Ok(t) = obj.cast::<PyTuple>() {

@@ -16,7 +16,8 @@
 //!   (`paper_sweep`);
 //! - [`telemetry`]: MCAP logs (`read_mcap`, the `mcap=` option of `simulate`/`run_table`);
 //! - [`identify`]: system identification on the simulator and the model file;
-//! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it;
+//! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it, every
+//!   string option read by one rule ([`convert::choice`]);
 //! - [`error`]: the one error type, [`error::Error`], and its mapping to Python exceptions.
 //!
 //! Long calls (`evaluate_many`, `simulate`, `run_table`, `paper_sweep`) release the GIL. No code path panics
@@ -54,6 +55,9 @@ mod _pytwinworm {
 
     #[pymodule_export]
     use crate::plant::{PyPlant, plant_serde_fields};
+
+    #[pymodule_export]
+    use crate::convert::choose;
 
     #[pymodule_export]
     use crate::control::{PyFuzzy1, PyFuzzy2, PyPd, PyPdf};
