@@ -13,6 +13,7 @@
 //! | [`ANGLE`] | −1e9 to 1e9 rad | a target, a start, an index step: counts stay exact in `i64` |
 //! | [`INERTIA`] | 1e-4 to 1e4 kg·m² | four decades about the table's 1.62 kg·m² |
 //! | [`FRICTION_TORQUE`] | 0 to 1e4 N·m | any coefficient of a friction profile, in magnitude |
+//! | [`ENCODER_NOISE`] | 0 to 200,000 counts (1σ) | the fault monitor allows for 5σ, at most 10⁶ counts |
 //! | [`SWEEP_SEEDS`] | 1 to 10,000 | seeds per value of a sweep |
 //! | [`SWEEP_STEPS`] | 1 to 41 | values per non-pole axis of a sweep |
 //! | [`MODEL_FILE_BYTES`] | 1 MiB | a model file is a page of TOML |
@@ -215,6 +216,16 @@ pub const FRICTION_TORQUE: Limit<f64> = Limit {
     unit: "N·m",
 };
 
+/// Encoder read noise of a simulated plant, counts (1σ): the fault monitor built for the plant
+/// ([`monitor_model`](crate::experiment::monitor_model)) allows for `5σ`, and its model takes
+/// at most 10⁶ counts of noise.
+pub const ENCODER_NOISE: Limit<f64> = Limit {
+    name: "encoder_noise",
+    min: 0.0,
+    max: 2e5,
+    unit: "counts",
+};
+
 /// Factor of an injected friction jump (`fault = "friction-jump=X"`).
 pub const FRICTION_JUMP: Limit<f64> = Limit {
     name: "friction-jump",
@@ -260,7 +271,14 @@ pub const COUNTS: [Limit<u64>; 6] = [
 ];
 
 /// Every real-valued limit, for bindings that list them (name, min, max).
-pub const REALS: [Limit<f64>; 5] = [WINDOW, ANGLE, INERTIA, FRICTION_TORQUE, FRICTION_JUMP];
+pub const REALS: [Limit<f64>; 6] = [
+    WINDOW,
+    ANGLE,
+    INERTIA,
+    FRICTION_TORQUE,
+    ENCODER_NOISE,
+    FRICTION_JUMP,
+];
 
 #[cfg(test)]
 mod tests {
@@ -301,5 +319,17 @@ mod tests {
                 .to_string()
                 .contains("0.0001 to 10000 kg·m²")
         );
+    }
+
+    #[test]
+    fn the_encoder_noise_range_is_what_the_fault_monitor_takes() {
+        let monitor = |noise: f64| {
+            let mut p = twinworm_plant::Params::DEFAULT;
+            p.encoder.noise = noise;
+            crate::experiment::monitor_model(&p).validate()
+        };
+        assert!(monitor(ENCODER_NOISE.max).is_ok());
+        assert!(monitor(ENCODER_NOISE.max * (1.0 + 1e-9)).is_err());
+        assert!(ENCODER_NOISE.check(1e300).is_err());
     }
 }

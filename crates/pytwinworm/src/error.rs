@@ -15,7 +15,7 @@ use twinworm_lab::identify::IdentifyError;
 use twinworm_lab::model::ModelError;
 use twinworm_mcap::TelemetryError;
 use twinworm_mcap::read::ReadError;
-use twinworm_plant::ParamError;
+use twinworm_plant::{LuGreParams, ParamError};
 
 /// Anything that goes wrong in a call of the bindings.
 #[derive(Debug)]
@@ -104,21 +104,41 @@ impl From<ModelError> for Error {
 }
 
 /// A plant validation error under the Python keyword of the field: the plant crate names the
-/// model-file path (`actuator.torque_limit`), Python calls it `torque_limit`.
+/// model-file path (`actuator.torque_limit`), Python calls it `torque_limit`. An error of a
+/// rule between fields names each of them, so it names the one the user gave.
 fn param_message(e: ParamError) -> String {
     let text = e.to_string();
     let what = text.strip_prefix(e.field()).unwrap_or(&text).trim_start();
     let keyword = crate::plant::keyword_of(e.field());
-    let keyword = match e {
+    match e {
         // A `min`/`max` pair in the wrong order: either keyword may be the one to fix.
         ParamError::InvertedLimits(min) => match min.replace("_min", "_max") {
-            max if max != min => format!("{keyword}/{}", crate::plant::keyword_of(&max)),
-            _ => keyword,
+            max if max != min => {
+                format!("{keyword}/{} {what}", crate::plant::keyword_of(&max))
+            }
+            _ => format!("{keyword} {what}"),
         },
-        _ => keyword,
-    };
-    format!("{keyword} {what}")
+        // The sub-step's only range is the one the period sets.
+        ParamError::OutOfRange(LUGRE_SUBSTEP) => format!(
+            "{}/{keyword}: a control period takes at most {MAX} LuGre sub-steps \
+             ({keyword} must be at least period / {MAX})",
+            crate::plant::keyword_of("period"),
+            MAX = LuGreParams::MAX_SUBSTEPS,
+        ),
+        ParamError::StepTooLarge(LUGRE_SUBSTEP) => format!(
+            "{keyword} {what}: h·√({stiffness}/{inertia}) and h·({damping} + {viscous})/{inertia} \
+             must be at most 1",
+            stiffness = crate::plant::keyword_of("lugre.stiffness"),
+            damping = crate::plant::keyword_of("lugre.damping"),
+            viscous = crate::plant::keyword_of("friction.viscous"),
+            inertia = crate::plant::keyword_of("inertia"),
+        ),
+        _ => format!("{keyword} {what}"),
+    }
 }
+
+/// The field of the LuGre sub-step in the plant's validation errors.
+const LUGRE_SUBSTEP: &str = "lugre.substep";
 
 impl From<Error> for PyErr {
     fn from(e: Error) -> Self {
