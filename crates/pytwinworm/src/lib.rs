@@ -20,8 +20,10 @@
 //!   string option read by one rule ([`convert::choice`]);
 //! - [`error`]: the one error type, [`error::Error`], and its mapping to Python exceptions.
 //!
-//! Long calls (`evaluate_many`, `simulate`, `run_table`, `paper_sweep`) release the GIL. No code path panics
-//! on bad input: everything is checked and reported as `ValueError` first.
+//! Long calls (`evaluate_many`, `simulate`, `run_table`, `paper_sweep`) release the GIL. No
+//! code path panics on bad input: everything is checked and reported as `ValueError` first.
+//! The references the tests compare the bindings with are in the submodule `_testing`, not
+//! among the module's names (`pytwinworm._testing` reads them).
 //!
 //! Build it with `pip install ./crates/pytwinworm`; `scripts/python-test` runs its tests.
 
@@ -45,16 +47,13 @@ mod _pytwinworm {
     use pyo3::prelude::*;
 
     #[pymodule_export]
-    use crate::fuzzy::{
-        PyMamdani, paper_one_input, paper_two_input, reference_paper_one_input,
-        reference_paper_two_input,
-    };
+    use crate::fuzzy::{PyMamdani, paper_one_input, paper_two_input};
 
     #[pymodule_export]
     use crate::fuzzy::file::{PyFuzzySystem, load_fuzzy};
 
     #[pymodule_export]
-    use crate::plant::{PyPlant, plant_serde_fields};
+    use crate::plant::PyPlant;
 
     #[pymodule_export]
     use crate::convert::choose;
@@ -67,12 +66,11 @@ mod _pytwinworm {
 
     #[pymodule_export]
     use crate::experiment::{
-        PyTableData, paper_table, reference_run_move, render_side_by_side, run_table_py,
-        tables_from_json,
+        PyTableData, paper_table, render_side_by_side, run_table_py, tables_from_json,
     };
 
     #[pymodule_export]
-    use crate::sweep::{paper_sweep, reference_sweep, sweep_axes, sweep_paper_ranges};
+    use crate::sweep::{paper_sweep, sweep_axes, sweep_paper_ranges};
 
     #[pymodule_export]
     use crate::telemetry::read_mcap_columns;
@@ -85,11 +83,42 @@ mod _pytwinworm {
         identify_mcap_py, identify_py, model_dict, model_of_plant, model_to_plant,
     };
 
+    /// Test support: the Rust computations the tests compare the bindings with.
+    #[pymodule]
+    mod _testing {
+        #[pymodule_export]
+        use crate::fuzzy::{reference_paper_one_input, reference_paper_two_input};
+
+        #[pymodule_export]
+        use crate::experiment::reference_run_move;
+
+        #[pymodule_export]
+        use crate::sweep::reference_sweep;
+
+        #[pymodule_export]
+        use crate::plant::plant_serde_fields;
+    }
+
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        use twinworm_control::sim::PositionClass;
+        use twinworm_lab::experiment::ControllerKind;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-        // The statistics of a Table 1 row, in the lab's order (one list for Rust and Python).
+        // The names the Python package shares (`pytwinworm.vocabulary`), in table order, from
+        // the crates that define them.
         m.add("TABLE_STATS", twinworm_lab::design::STATS_ORDER.to_vec())?;
+        m.add(
+            "POSITION_CLASSES",
+            PositionClass::ALL.map(PositionClass::name),
+        )?;
+        m.add("CONTROLLERS", ControllerKind::ALL.map(ControllerKind::name))?;
+        let plants = twinworm_lab::defaults::DEFAULT_PLANTS.map(|p| p.name());
+        m.add("PLANTS", plants)?;
+        let designs = [
+            twinworm_lab::defaults::DesignSource::Identified,
+            twinworm_lab::defaults::DesignSource::TrueModel,
+        ];
+        m.add("DESIGNS", designs.map(|d| d.name()))?;
         Ok(())
     }
 }

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pytwinworm as tw
-from pytwinworm import _pytwinworm as native
+from pytwinworm import _testing
 from pytwinworm.sim import COLUMNS, COMPLIANT_COLUMNS
 
 CONTROLLERS = {"pd": tw.PD, "fuzzy1": tw.Fuzzy1, "fuzzy2": tw.Fuzzy2, "pdf": tw.PDF}
@@ -108,7 +108,7 @@ def test_drive_attributes_of_a_rigid_plant():
               amplifier_offset=0.2), 4.2, 7),
 ])
 def test_simulate_equals_the_rust_compliant_move_bit_for_bit(kind, plant, target, seed):
-    ref = native.reference_run_move(kind, target, math.pi / 180, 0.6, seed, plant=plant)
+    ref = _testing.reference_run_move(kind, target, math.pi / 180, 0.6, seed, plant=plant)
     t = tw.simulate(plant, CONTROLLERS[kind](), target, 0.6, seed)
     for col in ("counts", "torque", "error", "velocity", "kp", "kd", "delta_kp", "p", "d",
                 "i"):
@@ -121,12 +121,12 @@ def test_simulate_equals_the_rust_compliant_move_bit_for_bit(kind, plant, target
 
 
 def test_the_reference_itself_tells_the_plants_apart():
-    rigid = native.reference_run_move("pd", 1.0, math.pi / 180, 0.3, 1)
-    compliant = native.reference_run_move("pd", 1.0, math.pi / 180, 0.3, 1,
+    rigid = _testing.reference_run_move("pd", 1.0, math.pi / 180, 0.3, 1)
+    compliant = _testing.reference_run_move("pd", 1.0, math.pi / 180, 0.3, 1,
                                           plant=tw.Plant(compliant=True))
     assert not np.array_equal(rigid["torque"], compliant["torque"])
     assert np.array_equal(rigid["counts"],
-                          native.reference_run_move("pd", 1.0, math.pi / 180, 0.3, 1,
+                          _testing.reference_run_move("pd", 1.0, math.pi / 180, 0.3, 1,
                                                     plant=tw.Plant())["counts"])
 
 

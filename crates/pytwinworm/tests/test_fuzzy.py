@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import pytwinworm as tw
-from pytwinworm import _pytwinworm as native
+from pytwinworm import _testing
 
 #: The paper's two-input system at hand-computed points (the Rust unit test's table).
 HAND = [
@@ -49,7 +49,7 @@ def test_paper_two_input_is_the_rust_code_bit_for_bit(paper2):
     e, v = grid()
     many = paper2.evaluate_many(e, v)
     for k in range(len(e)):
-        ref = native.reference_paper_two_input(e[k], v[k])
+        ref = _testing.reference_paper_two_input(e[k], v[k])
         assert bits(paper2.evaluate(e[k], v[k])) == bits(ref), (e[k], v[k])
         assert (ref is None and np.isnan(many[k])) or bits(float(many[k])) == bits(ref)
 
@@ -64,7 +64,7 @@ def test_paper_one_input_hand_values_and_rust_bits(paper1):
     x = np.concatenate([np.linspace(-0.5, 1.5, 2001), [np.nan, np.inf, -np.inf]])
     many = paper1.evaluate_many(x)
     for k, xk in enumerate(x):
-        ref = native.reference_paper_one_input(xk)
+        ref = _testing.reference_paper_one_input(xk)
         assert bits(paper1.evaluate(xk)) == bits(ref)
         assert (ref is None and np.isnan(many[k])) or bits(float(many[k])) == bits(ref)
 

@@ -10,6 +10,7 @@ import sys
 import numpy as np
 
 import pytwinworm as tw
+from pytwinworm import _testing
 from conftest import README_INPUTS, README_OUTPUT, README_RULES, REPO
 
 
@@ -67,6 +68,16 @@ def test_module_command_line_help():
 def test_public_names():
     for name in tw.__all__:
         assert hasattr(tw, name), name
+    # The test hooks live in pytwinworm._testing only: neither the package nor the native
+    # module's own namespace offers them.
+    for module in (tw, tw._pytwinworm):
+        hooks = [n for n in dir(module) if n.startswith("reference_") or "serde_fields" in n]
+        assert hooks == [], (module, hooks)
+    assert "_testing" not in tw.__all__
+    assert callable(_testing.reference_run_move)
+    # tw.sweep is the design sweep, a function; the sensitivity sweep's module has its own name.
+    assert callable(tw.sweep) and type(tw.sweep).__name__ == "function"
+    assert tw.sweep is tw.design_sweep.sweep and tw.sensitivity.sweep_paper is tw.sweep_paper
     assert isinstance(tw.PD(), tw.Controller) and isinstance(tw.PDF(), tw.Controller)
     assert tw.fuzzy.Mamdani is tw._pytwinworm.Mamdani
 
@@ -93,7 +104,7 @@ PLANT_KEYWORDS = [
 
 
 def test_plant_parameters_are_the_serde_fields():
-    serde = tw._pytwinworm._plant_serde_fields()
+    serde = _testing.plant_serde_fields()
     keywords = [k for k, _ in tw.Plant.PARAMETERS]
     assert keywords == list(tw.Plant.PATHS) == PLANT_KEYWORDS
     assert all(what for _, what in tw.Plant.PARAMETERS)

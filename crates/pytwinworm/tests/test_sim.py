@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import pytwinworm as tw
-from pytwinworm import _pytwinworm as native
+from pytwinworm import _testing
 
 CONTROLLERS = {"pd": tw.PD, "fuzzy1": tw.Fuzzy1, "fuzzy2": tw.Fuzzy2, "pdf": tw.PDF}
 COLUMNS = ("counts", "torque", "error", "velocity", "kp", "kd", "delta_kp", "p", "d", "i")
@@ -19,7 +19,7 @@ COLUMNS = ("counts", "torque", "error", "velocity", "kp", "kd", "delta_kp", "p",
 @pytest.mark.parametrize("kind", list(CONTROLLERS))
 @pytest.mark.parametrize("target, seed", [(1.0, 1), (math.radians(90.0), 7), (4.2, 123)])
 def test_simulate_equals_the_rust_experiment_move_bit_for_bit(kind, target, seed):
-    ref = native.reference_run_move(kind, target, math.pi / 180, 1.5, seed)
+    ref = _testing.reference_run_move(kind, target, math.pi / 180, 1.5, seed)
     t = tw.simulate(tw.Plant(), CONTROLLERS[kind](), target, 1.5, seed)
     for col in COLUMNS:
         a, b = np.asarray(getattr(t, col)), ref[col]
@@ -35,7 +35,7 @@ def test_simulate_equals_the_rust_experiment_move_bit_for_bit(kind, target, seed
 
 @pytest.mark.parametrize("model", ["stribeck", "lugre"])
 def test_other_friction_models_equal_the_rust_experiment(model):
-    ref = native.reference_run_move("fuzzy2", 2.0, math.pi / 180, 0.6, 3, friction=model)
+    ref = _testing.reference_run_move("fuzzy2", 2.0, math.pi / 180, 0.6, 3, friction=model)
     t = tw.simulate(tw.Plant(model=model), tw.Fuzzy2(), 2.0, 0.6, 3)
     assert np.array_equal(t.counts, ref["counts"])
     assert np.array_equal(t.torque.view(np.uint64), ref["torque"].view(np.uint64))

@@ -20,7 +20,8 @@ import pytest
 
 import pytwinworm as tw
 from pytwinworm import _pytwinworm as native
-from pytwinworm.sweep import CLASS_KEYS, FIGURES, paper_untuned
+from pytwinworm import _testing
+from pytwinworm.sensitivity import CLASS_KEYS, FIGURES, paper_untuned
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 #: A tiny sweep: 2 dead-band values and the 11 rigid poles, 2 seeds, 1 x 2 moves per class.
@@ -52,7 +53,7 @@ def rows() -> list:
 def test_rows_equal_the_cli_sweep(rows, tmp_path):
     text = cli_sweep_csv(tmp_path)
     # The lab's own CSV of the same points, through the bindings, is the CLI's to the byte.
-    ref_csv, rendered = native.reference_sweep(TINY_AXES, **TINY)
+    ref_csv, rendered = _testing.reference_sweep(TINY_AXES, **TINY)
     assert ref_csv == text
     points = list(csv.DictReader(io.StringIO(text)))
     assert len(points) == (2 + 11) * TINY["seeds"]
@@ -85,7 +86,7 @@ def test_rows_equal_the_cli_sweep(rows, tmp_path):
 def test_one_seed_rows_carry_the_points_rms(tmp_path):
     one = {**TINY, "seeds": 1}
     rows = tw.sweep_paper("dead-band", frame=False, **one)
-    ref_csv, _ = native.reference_sweep("dead-band", **one)
+    ref_csv, _ = _testing.reference_sweep("dead-band", **one)
     points = list(csv.DictReader(io.StringIO(ref_csv)))
     assert len(points) == len(rows) == 2
     for r, p in zip(rows, points):
@@ -122,8 +123,8 @@ def test_distances_and_verdicts_are_consistent(rows):
 
 
 def test_axes_and_given_values():
-    info = tw.sweep.axes(span=0.3, steps=5)
-    assert [a["name"] for a in info] == list(tw.sweep.AXES)
+    info = tw.sensitivity.axes(span=0.3, steps=5)
+    assert [a["name"] for a in info] == list(tw.vocabulary.AXES)
     ratio = next(a for a in info if a["name"] == "dynamic-ratio")
     assert ratio["range"] == (0.3, 1.0) and ratio["values"][-1] == 1.0  # 1.04 clipped
     rows = tw.sweep_paper("dynamic-ratio", values={"dynamic-ratio": [0.5, 0.9]}, frame=False,
@@ -184,9 +185,9 @@ def test_bad_arguments_raise_value_error_naming_them(kwargs, name):
 
 def test_sweep_axes_refuses_bad_span_and_steps():
     with pytest.raises(ValueError, match="span"):
-        tw.sweep.axes(span=1.0)
+        tw.sensitivity.axes(span=1.0)
     with pytest.raises(ValueError, match="steps"):
-        tw.sweep.axes(steps=0)
+        tw.sensitivity.axes(steps=0)
 
 
 def test_sweep_figure_has_one_panel_per_axis_and_the_paper_lines(rows):

@@ -8,11 +8,11 @@ this package gives them numpy arrays in and out:
   three-body drive), the controllers :class:`PD`, :class:`Fuzzy1`, :class:`Fuzzy2`,
   :class:`PDF`, and :func:`simulate`, which returns a :class:`Trace`;
 - :func:`run_table`: the paper's Table 1 on the simulator, as a :class:`Table`;
-- ``sweep(designs, ...)`` and :func:`grid`: design sweeps, Table 1 per design on threads,
-  processes, Dask or Ray, as a tidy DataFrame (:func:`pytwinworm.design_sweep.sweep`; the
-  module :mod:`pytwinworm.sweep` is callable as it);
-- :func:`sweep_paper`: the lab's sweep of Table 1 over PDF's pole, the mesh stiffness, the
-  dead band and ``T_d/T_s``, beside the paper's figures (a DataFrame with pandas);
+- :func:`sweep` and :func:`grid`: design sweeps, Table 1 per design on threads, processes,
+  Dask or Ray, as a tidy DataFrame (:mod:`pytwinworm.design_sweep`);
+- :func:`sweep_paper`: the sensitivity of Table 1 to the plant, the lab's sweep over PDF's
+  pole, the mesh stiffness, the dead band and ``T_d/T_s``, beside the paper's figures (a
+  DataFrame with pandas; :mod:`pytwinworm.sensitivity`);
 - :func:`identify`: system identification on the simulator, the identified :class:`Model`;
 - :func:`read_mcap`: the MCAP logs (``mcap=`` of ``simulate``, ``run_table``, ``identify``);
 - :mod:`pytwinworm.plot` (extra ``plot``): the figures; ``python -m pytwinworm report OUTDIR``.
@@ -20,6 +20,12 @@ this package gives them numpy arrays in and out:
 Units are SI at the worm wheel (rad, rad/s, N·m, s). Bad arguments raise ``ValueError``
 naming the argument (an unknown keyword, as in any Python call, ``TypeError``); no Rust panic
 reaches Python. Every object pickles; long calls release the GIL.
+
+The modules are layered, each importing only those below it: :mod:`pytwinworm.vocabulary`
+(the shared names); the data classes (:mod:`~pytwinworm.sim`,
+:mod:`~pytwinworm.experiment`, :mod:`~pytwinworm.sensitivity`, :mod:`~pytwinworm.identify`,
+:mod:`~pytwinworm.telemetry`); :mod:`pytwinworm.design_sweep`; :mod:`pytwinworm.plot`;
+:mod:`pytwinworm.report`.
 
 >>> import pytwinworm as tw
 >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=1.5, seed=1)
@@ -32,16 +38,17 @@ from __future__ import annotations
 import abc
 
 from . import _pytwinworm
-from . import fuzzy
+from . import fuzzy, vocabulary
 from ._pytwinworm import PD, PDF, Fuzzy1, Fuzzy2, Plant
 from ._pytwinworm import parameter_limits
 from .experiment import Table, Tables, run_table
 from .identify import Identification, Model, identify, identify_mcap
 from .sim import Trace, simulate, step_info
-from . import sweep
-from .design_sweep import grid
-from .sweep import sweep_paper
+from .sensitivity import sweep_paper
+from .design_sweep import grid, sweep
 from .telemetry import Log, read_mcap
+# The figures last: importing them registers what Table.plot() and Trace.plot() draw.
+from . import plot
 
 __version__: str = _pytwinworm.__version__
 
@@ -74,10 +81,12 @@ __all__ = [
     "identify",
     "identify_mcap",
     "parameter_limits",
+    "plot",
     "read_mcap",
     "run_table",
     "simulate",
     "step_info",
     "sweep",
     "sweep_paper",
+    "vocabulary",
 ]

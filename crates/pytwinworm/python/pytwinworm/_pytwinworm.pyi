@@ -11,6 +11,10 @@ import numpy.typing as npt
 __version__: str
 #: The statistics of a Table 1 row, in the lab's order.
 TABLE_STATS: List[str]
+POSITION_CLASSES: List[str]
+CONTROLLERS: List[str]
+PLANTS: List[str]
+DESIGNS: List[str]
 
 _ArrayLike = npt.ArrayLike
 _Float = Union[float, int, np.floating, np.integer]
@@ -81,8 +85,6 @@ def paper_one_input(
 def paper_two_input(
     no_rule: Optional[float] = None, defuzzifier: Optional[str] = None, and_: Optional[str] = None
 ) -> Mamdani: ...
-def reference_paper_one_input(error: float) -> Optional[float]: ...
-def reference_paper_two_input(error: float, velocity: float) -> Optional[float]: ...
 
 _Profile = Union[float, Tuple[float, Sequence[Tuple[int, float, float]]]]
 
@@ -141,9 +143,9 @@ class Plant:
     def __new__(cls, **params: Any) -> "Plant": ...
     def replace(self, **params: Any) -> "Plant": ...
     def params(self) -> Dict[str, Any]: ...
-    def static_friction(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
-    def dynamic_friction(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
-    def static_slope(self, theta: _ArrayLike, worm: str = "A") -> npt.NDArray[np.float64]: ...
+    def static_friction(self, theta: _ArrayLike, worm: Optional[str] = "A") -> npt.NDArray[np.float64]: ...
+    def dynamic_friction(self, theta: _ArrayLike, worm: Optional[str] = "A") -> npt.NDArray[np.float64]: ...
+    def static_slope(self, theta: _ArrayLike, worm: Optional[str] = "A") -> npt.NDArray[np.float64]: ...
     def fault_monitor(self) -> Dict[str, Any]: ...
     def class_targets(
         self, position_class: str, k: Optional[int] = None, seed: Optional[int] = None
@@ -302,30 +304,8 @@ def paper_sweep(
 ) -> List[Dict[str, Any]]:
     """The lab's sweep of Table 1, one flat dict per (axis, value); see
     ``pytwinworm.sweep_paper``."""
-def reference_sweep(
-    axes: Union[None, str, Sequence[str]] = None,
-    *,
-    values: Optional[Mapping[str, Sequence[float]]] = None,
-    targets_per_class: Optional[int] = None,
-    repeats: Optional[int] = None,
-    seeds: Optional[int] = None,
-    seed: Optional[int] = None,
-    span: Optional[float] = None,
-    steps: Optional[int] = None,
-) -> Tuple[str, str]:
-    """Test support: the same sweep as the lab's ``(to_csv of the points, render)``."""
 def sweep_axes(span: Optional[float] = None, steps: Optional[int] = None) -> List[_SweepAxis]: ...
 def sweep_paper_ranges() -> Tuple[Tuple[float, float], Tuple[float, float]]: ...
-def reference_run_move(
-    controller: str,
-    target: float,
-    step: float,
-    window: float,
-    seed: int,
-    pdf_pole: float = 60.0,
-    friction: str = "karnopp",
-    plant: Optional[Plant] = None,
-) -> Dict[str, Any]: ...
 def read_mcap_columns(path: str) -> Dict[str, Any]: ...
 def parameter_limits() -> Dict[str, Tuple[float, float, str]]:
     """The valid range of every count and length, shared with the command line:
@@ -337,7 +317,6 @@ def identify_mcap(path: str) -> Dict[str, Any]: ...
 def model_dict(toml: str) -> Dict[str, Any]: ...
 def model_of_plant(plant: Plant) -> str: ...
 def model_to_plant(toml: str, base: Plant) -> Plant: ...
-def _plant_serde_fields() -> List[str]: ...
 def _write_torque_probe(torque: float) -> Tuple[Optional[str], int]: ...
 
 class FuzzySystem:
@@ -358,3 +337,38 @@ class FuzzySystem:
     def trace(self, *inputs: float) -> Dict[str, Any]: ...
 
 def load_fuzzy(path: str) -> FuzzySystem: ...
+
+class _testing:
+    """The native submodule ``_pytwinworm._testing``: the Rust computations the tests compare
+    the bindings with (``pytwinworm._testing``), not part of the API."""
+
+    @staticmethod
+    def reference_paper_one_input(error: float) -> Optional[float]: ...
+    @staticmethod
+    def reference_paper_two_input(error: float, velocity: float) -> Optional[float]: ...
+    @staticmethod
+    def reference_sweep(
+        axes: Union[None, str, Sequence[str]] = None,
+        *,
+        values: Optional[Mapping[str, Sequence[float]]] = None,
+        targets_per_class: Optional[int] = None,
+        repeats: Optional[int] = None,
+        seeds: Optional[int] = None,
+        seed: Optional[int] = None,
+        span: Optional[float] = None,
+        steps: Optional[int] = None,
+    ) -> Tuple[str, str]:
+        """Test support: the same sweep as the lab's ``(to_csv of the points, render)``."""
+    @staticmethod
+    def reference_run_move(
+        controller: str,
+        target: float,
+        step: float,
+        window: float,
+        seed: int,
+        pdf_pole: float = 60.0,
+        friction: str = "karnopp",
+        plant: Optional[Plant] = None,
+    ) -> Dict[str, Any]: ...
+    @staticmethod
+    def plant_serde_fields() -> List[str]: ...

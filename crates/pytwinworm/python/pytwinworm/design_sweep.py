@@ -27,7 +27,8 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 from . import _optional
 from . import _pytwinworm as _native
-from .experiment import CONTROLLERS, STATS, run_table
+from .experiment import run_table
+from .vocabulary import CONTROLLERS, STATS
 
 #: The controller classes by the name a design key starts with.
 _CLASSES = {"pd": _native.PD, "fuzzy1": _native.Fuzzy1, "fuzzy2": _native.Fuzzy2,

@@ -7,16 +7,11 @@ import os
 import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
-from . import _optional
+from . import _figures, _optional
 from . import _pytwinworm as _native
+from .vocabulary import CLASSES, CONTROLLERS, PLANTS, STATS
 
-#: Position classes, in table order.
-CLASSES = ("friction-increase", "friction-decrease", "random")
-#: Controllers, in table order.
-CONTROLLERS = ("pd", "fuzzy1", "fuzzy2", "pdf")
-#: The statistics of each row (counts, except ``within_one`` in [0, 1] and
-#: ``mean_settling`` in s).
-STATS = tuple(_native.TABLE_STATS)
+__all__ = ["CLASSES", "CONTROLLERS", "PLANTS", "STATS", "Table", "Tables", "run_table"]
 
 
 class Table:
@@ -117,9 +112,7 @@ class Table:
         """Bars of ``|average|`` and average deviation (counts) per class and controller,
         the paper's hatched (:func:`pytwinworm.plot.table_bars`), on two matplotlib axes:
         ``ax`` (a pair) if given, else a new figure's. Returns the two axes."""
-        from .plot import table_bars
-
-        fig = table_bars(self, ax=ax)
+        fig = _figures.draw("table_bars", self, ax=ax)
         return list(ax) if ax is not None else fig.axes[:2]
 
     def to_markdown(self) -> str:
@@ -175,11 +168,6 @@ def _html_table(table: Table) -> str:
         out.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>")
     out.append("</tbody></table>")
     return "".join(out)
-
-
-#: The simulated plants of ``twinworm reproduce --plant``, in its order; ``"both"`` (its
-#: default) runs them all.
-PLANTS = ("rigid", "compliant")
 
 
 class Tables(Mapping[str, Table]):

@@ -6,21 +6,29 @@ Table 1 (:func:`pytwinworm.sweep_paper`) against the paper's figures.
 Every function draws into ``ax`` (or a new figure) and returns the ``Figure``, except
 :func:`sweep_heatmap`, which returns its axes (as the ``plot()`` methods of
 :class:`pytwinworm.Table` and :class:`pytwinworm.Trace` do).
+
+This module is the top of the package: it imports the data classes it draws, and none of
+them imports it. ``Table.plot()`` and ``Trace.plot()`` reach :func:`table_bars` and
+:func:`response` through the names registered below (``pytwinworm._figures``).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _optional
+from . import _figures, _optional
 from . import _pytwinworm as _native
-from .experiment import CLASSES, CONTROLLERS, Table
-from .fuzzy import Mamdani, paper_two_input
+from .experiment import Table
+from .fuzzy import paper_two_input
+from .sensitivity import paper_untuned, rows_of
 from .sim import Trace
-from .sweep import paper_untuned, rows_of
+from .vocabulary import CLASSES, CONTROLLERS
+
+if TYPE_CHECKING:
+    from .fuzzy import Mamdani
 
 __all__ = ["fuzzy_surface", "memberships", "response", "compliant_response", "friction_profile",
            "table_bars", "sweep_figure", "sweep_heatmap"]
@@ -323,3 +331,7 @@ def sweep_heatmap(frame: Any, x: str, y: str, metric: str = "mean_abs", *,
     ax.set_title(f"{_LABELS.get(controller, controller)}, {position_class}: {metric}",
                  fontsize="medium")
     return ax
+
+
+_figures.register("table_bars", table_bars)
+_figures.register("response", response)

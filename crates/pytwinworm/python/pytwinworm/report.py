@@ -12,7 +12,8 @@ from ._pytwinworm import PD, PDF, Fuzzy1, Fuzzy2, Plant
 from .experiment import run_table
 from .fuzzy import paper_two_input
 from .sim import simulate
-from .sweep import paper_untuned, rows_of, sweep_paper
+from .sensitivity import paper_untuned, rows_of, sweep_paper
+from .vocabulary import CLASSES
 
 #: The files the report writes, with what each shows.
 FILES = {
@@ -64,9 +65,8 @@ def sweep_markdown(sweep: Any) -> str:
     paper: Dict[str, Sequence[float]] = {}
     for cls, (fd, fm), (pdv, pm) in _native.paper_table():
         paper[cls] = (fm, fd, pm, pdv)
-    order = ("friction-increase", "friction-decrease", "random")
-    cells = [f"{paper[c][0]:.1f} / {paper[c][1]:.2f}" for c in order]
-    cells += [f"{paper[c][2]:.1f} / {paper[c][3]:.2f}" for c in order]
+    cells = [f"{paper[c][0]:.1f} / {paper[c][1]:.2f}" for c in CLASSES]
+    cells += [f"{paper[c][2]:.1f} / {paper[c][3]:.2f}" for c in CLASSES]
     lines.append("| paper | – | – | " + " | ".join(cells) + " | 2/2 | 2/2 | 4/4 | 0.00 |")
     for r in rows:
         cells = [f"{r[f'{k}_{c}_mean']:.1f} / {r[f'{k}_{c}_avg_dev']:.2f}"

@@ -9,7 +9,7 @@ from typing import Any, Dict, Iterator, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _optional
+from . import _figures, _optional
 from . import _pytwinworm as _native
 
 Controller = Union["_native.PD", "_native.Fuzzy1", "_native.Fuzzy2", "_native.PDF"]
@@ -171,9 +171,7 @@ class Trace:
     def plot(self, ax: Any = None) -> Any:
         """The error in counts and ``Kp/Kp0`` over time (:func:`pytwinworm.plot.response`)
         on two matplotlib axes, ``ax`` (a pair) if given; returns the two axes."""
-        from .plot import response
-
-        fig = response(self, ax=ax)
+        fig = _figures.draw("response", self, ax=ax)
         return list(ax) if ax is not None else fig.axes[:2]
 
     def _summary_rows(self) -> Sequence[Tuple[str, str]]:

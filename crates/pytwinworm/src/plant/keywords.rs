@@ -235,7 +235,7 @@ pub fn keyword_of(path: &str) -> String {
 
 /// Every key path of the serde form of `Params::default()`, sections and the keys inside
 /// values included, sorted (for the test that `Plant.PARAMETERS` covers the serde fields).
-#[pyfunction(name = "_plant_serde_fields")]
+#[pyfunction]
 pub fn plant_serde_fields() -> Vec<String> {
     fn walk(v: &Value, prefix: &str, out: &mut std::collections::BTreeSet<String>) {
         match v {

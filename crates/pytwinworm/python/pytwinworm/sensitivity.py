@@ -1,4 +1,5 @@
-"""What explains the paper's numbers: the lab's sweep of Table 1 (:func:`sweep_paper`).
+"""What explains the paper's numbers: the sensitivity of Table 1 to the plant, the lab's
+sweep of Table 1 over the plant's physics (:func:`sweep_paper`).
 
 The paper's PDF misses by −13.3 / −17.0 counts at the positions it was not tuned for, while
 the simulator's PDF, tuned the same way, lands within a count or two. The sweep
@@ -15,22 +16,20 @@ parameters:
 On the last three PDF's pole is tuned as in the paper; their values span ``±span`` about the
 default in ``steps`` values, clipped to the axis's sane range (:func:`axes`).
 
-This module is also callable: ``pytwinworm.sweep(designs, ...)`` runs a design sweep
-(:func:`pytwinworm.design_sweep.sweep`), so ``tw.sweep(...)`` and ``tw.sweep.axes()`` both
-work.
+The design sweeps, Table 1 per controller or plant design, are another thing:
+:func:`pytwinworm.sweep` (:mod:`pytwinworm.design_sweep`).
 """
 
 from __future__ import annotations
 
-import sys
-import types
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _optional
 from . import _pytwinworm as _native
+from .vocabulary import AXES
 
-#: The axes, in table order.
-AXES = ("pole-rigid", "pole-compliant", "mesh-stiffness", "dead-band", "dynamic-ratio")
+__all__ = ["AXES", "CLASS_KEYS", "FIGURES", "axes", "paper_untuned", "rows_of", "sweep_paper"]
+
 #: The class keys of the row columns: friction increase (where PDF was tuned), decrease,
 #: random.
 CLASS_KEYS = ("inc", "dec", "rnd")
@@ -122,18 +121,3 @@ def rows_of(sweep: Any) -> List[Dict[str, Any]]:
     if to_dict is not None:
         return list(to_dict("records"))
     return [dict(r) for r in sweep]
-
-
-class _SweepModule(types.ModuleType):
-    """This module, callable as :func:`pytwinworm.design_sweep.sweep`."""
-
-    def __call__(self, designs: Any, *, executor: Any = None, progress: Any = True,
-                 **table_options: Any) -> Any:
-        """Runs a design sweep: :func:`pytwinworm.design_sweep.sweep` (Table 1 per design,
-        a tidy DataFrame), e.g. ``tw.sweep(tw.grid({"pdf.pole": [40, 60]}), executor=pool)``."""
-        from .design_sweep import sweep
-
-        return sweep(designs, executor=executor, progress=progress, **table_options)
-
-
-sys.modules[__name__].__class__ = _SweepModule

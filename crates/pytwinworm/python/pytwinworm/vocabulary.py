@@ -1,0 +1,24 @@
+"""The names every layer of the package shares.
+
+This module is the bottom of the package: it imports only the native module. The lists come
+from the Rust crates that define them (the native module's constants), in table order, so
+Python never spells a name the crates do not know.
+"""
+
+from __future__ import annotations
+
+from . import _pytwinworm as _native
+
+#: Position classes of Table 1, in table order.
+CLASSES = tuple(_native.POSITION_CLASSES)
+#: Controllers, in table order.
+CONTROLLERS = tuple(_native.CONTROLLERS)
+#: The statistics of each row of a Table 1 (counts, except ``within_one`` in [0, 1] and
+#: ``mean_settling`` in s).
+STATS = tuple(_native.TABLE_STATS)
+#: The simulated plants of ``twinworm reproduce --plant``, in its order; ``"both"`` (its
+#: default) runs them all.
+PLANTS = tuple(_native.PLANTS)
+#: The axes of the sensitivity sweep (:func:`pytwinworm.sweep_paper`), in table order.
+AXES = tuple(a["name"] for a in _native.sweep_axes())
+
