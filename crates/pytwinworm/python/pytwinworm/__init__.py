@@ -18,7 +18,9 @@ this package gives them numpy arrays in and out:
 - :mod:`pytwinworm.plot` (extra ``plot``): the figures; ``python -m pytwinworm report OUTDIR``.
 
 Units are SI at the worm wheel (rad, rad/s, N·m, s). Bad arguments raise ``ValueError``
-naming the argument (an unknown keyword, as in any Python call, ``TypeError``); no Rust panic
+naming the argument (an unknown keyword, as in any Python call, ``TypeError``); a string
+option names one of its allowed values, ASCII case ignored and ``_`` read as ``-``
+(:func:`pytwinworm.vocabulary.choose`), or is a ``ValueError`` listing them. No Rust panic
 reaches Python. Every object pickles; long calls release the GIL.
 
 The modules are layered, each importing only those below it: :mod:`pytwinworm.vocabulary`

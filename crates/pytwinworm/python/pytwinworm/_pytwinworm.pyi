@@ -16,6 +16,10 @@ CONTROLLERS: List[str]
 PLANTS: List[str]
 DESIGNS: List[str]
 
+def choose(argument: str, value: object, allowed: Sequence[str]) -> str:
+    """The name among ``allowed`` that the string option ``value`` names, ASCII case ignored
+    and ``_`` read as ``-``; ``ValueError`` naming ``argument`` and ``allowed`` otherwise."""
+
 _ArrayLike = npt.ArrayLike
 _Float = Union[float, int, np.floating, np.integer]
 _Params = Union[Tuple[float, float, float], Tuple[float, float, float, float], Sequence[float]]

@@ -28,7 +28,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 from . import _optional
 from . import _pytwinworm as _native
 from .experiment import run_table
-from .vocabulary import CONTROLLERS, STATS
+from .vocabulary import CONTROLLERS, PLANTS, STATS, choose
 
 #: The controller classes by the name a design key starts with.
 _CLASSES = {"pd": _native.PD, "fuzzy1": _native.Fuzzy1, "fuzzy2": _native.Fuzzy2,
@@ -71,8 +71,10 @@ def _build(design: Design, options: Mapping[str, Any], where: str) -> Dict[str, 
     """The :func:`run_table` arguments of one design (ValueError names a bad key)."""
     plant_kw, ctrl_kw = _split(design, where)
     base = options.get("plant")
-    if base is None or isinstance(base, str):
-        base = _native.Plant(compliant=base == "compliant")
+    if base is None:
+        base = _native.Plant()
+    elif isinstance(base, str):
+        base = _native.Plant(compliant=choose("plant", base, PLANTS) == "compliant")
     try:
         plant = base.replace(**plant_kw) if plant_kw else base
     except (TypeError, ValueError) as e:
@@ -121,6 +123,8 @@ def _submitter(executor: Any) -> Callable[[Design, Mapping[str, Any]], Callable[
             rows = run_design(design, options)
             return lambda: rows
         return serial
+    if isinstance(executor, str):
+        executor = choose("executor", executor, ("ray",))
     if executor == "ray" or getattr(executor, "__name__", None) == "ray":
         import ray
 
@@ -182,8 +186,10 @@ def sweep(
     if unknown:
         raise TypeError(f"sweep() got unexpected table options {unknown} "
                         f"(expected {', '.join(TABLE_OPTIONS)})")
-    if table_options.get("plant") == "both":
-        raise ValueError("plant: a sweep runs one plant at a time (\"rigid\" or \"compliant\")")
+    plant = table_options.get("plant")
+    if isinstance(plant, str):
+        # One plant per sweep: "both" (which run_table takes) is not among the choices.
+        table_options["plant"] = choose("plant", plant, PLANTS)
     designs = [dict(d) if isinstance(d, Mapping) else d for d in designs]
     for i, d in enumerate(designs):
         _build(d, table_options, f"designs[{i}]")

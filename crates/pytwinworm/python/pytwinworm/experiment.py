@@ -9,9 +9,15 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 from . import _figures, _optional
 from . import _pytwinworm as _native
-from .vocabulary import CLASSES, CONTROLLERS, PLANTS, STATS
+from .vocabulary import CLASSES, CONTROLLERS, PLANTS, STATS, choose
 
 __all__ = ["CLASSES", "CONTROLLERS", "PLANTS", "STATS", "Table", "Tables", "run_table"]
+
+#: What ``run_table(design=...)`` takes by name: the identified model, or the true one.
+DESIGNS = tuple(_native.DESIGNS)
+#: The torque filters of ``run_table(compliance_filter=...)`` (``reproduce
+#: --compliance-filter``).
+COMPLIANCE_FILTERS = ("none", "notch", "lag")
 
 
 class Table:
@@ -74,7 +80,15 @@ class Table:
         return isinstance(other, Table) and self._table == other._table
 
     def get(self, position_class: str, controller: str) -> Dict[str, Any]:
-        """The row of one class and controller."""
+        """The row of one class and controller (names as :func:`pytwinworm.vocabulary.choose`
+        reads them).
+
+        Raises:
+            ValueError: an unknown class or controller.
+            KeyError: a controller the table did not run.
+        """
+        position_class = choose("position_class", position_class, CLASSES)
+        controller = choose("controller", controller, CONTROLLERS)
         for r in self.rows:
             if r["class"] == position_class and r["controller"] == controller:
                 return r
@@ -320,6 +334,7 @@ def run_table(
         ValueError: naming the argument.
     """
     if isinstance(plant, str):
+        plant = choose("plant", plant, PLANTS + ("both",))
         if plant == "both":
             if mcap is not None:
                 raise ValueError("mcap: one plant at a time (plant=\"rigid\" or \"compliant\")")
@@ -327,15 +342,14 @@ def run_table(
                 name, controllers, targets_per_class=targets_per_class, repeats=repeats,
                 seed=seed, step=step, window=window, progress=progress, design=design,
                 compliance_filter=compliance_filter, keep=keep) for name in PLANTS})
-        if plant not in PLANTS:
-            raise ValueError(f"plant: expected a Plant, \"rigid\", \"compliant\" or \"both\", "
-                             f"got {plant!r}")
         plant = _native.Plant(compliant=plant == "compliant")
     if progress is True:
         progress = _text_progress
     elif progress is False:
         progress = None
-    if design is not None and not isinstance(design, (str, _native.Plant)):
+    if isinstance(design, str):
+        design = choose("design", design, DESIGNS)
+    elif design is not None and not isinstance(design, _native.Plant):
         to_plant = getattr(design, "to_plant", None)
         if to_plant is None:
             raise ValueError(f"design: expected \"identified\", \"true\", a Model or a Plant, "
@@ -352,7 +366,8 @@ def run_table(
         progress=progress,
         design=design,
         mcap=None if mcap is None else os.fspath(mcap),
-        compliance_filter=compliance_filter,
+        compliance_filter=None if compliance_filter is None
+        else choose("compliance_filter", compliance_filter, COMPLIANCE_FILTERS),
         keep=list(keep),
     )
     return Table(table)

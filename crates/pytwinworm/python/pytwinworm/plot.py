@@ -25,7 +25,7 @@ from .experiment import Table
 from .fuzzy import paper_two_input
 from .sensitivity import paper_untuned, rows_of
 from .sim import Trace
-from .vocabulary import CLASSES, CONTROLLERS
+from .vocabulary import CLASSES, CONTROLLERS, choose
 
 if TYPE_CHECKING:
     from .fuzzy import Mamdani
@@ -301,6 +301,8 @@ def sweep_heatmap(frame: Any, x: str, y: str, metric: str = "mean_abs", *,
         ValueError: a column or a (controller, class) the frame does not have.
     """
     plt = _optional.pyplot()
+    controller = choose("controller", controller, CONTROLLERS)
+    position_class = choose("position_class", position_class, CLASSES)
     for column in (x, y, metric):
         if column not in frame.columns:
             raise ValueError(f"{column!r}: not a column of the sweep "

@@ -26,7 +26,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _optional
 from . import _pytwinworm as _native
-from .vocabulary import AXES
+from .vocabulary import AXES, choose
 
 __all__ = ["AXES", "CLASS_KEYS", "FIGURES", "axes", "paper_untuned", "rows_of", "sweep_paper"]
 
@@ -95,7 +95,18 @@ def sweep_paper(
     Raises:
         ValueError: naming the argument.
     """
-    given = dict(values) if isinstance(values, Mapping) else values
+    if isinstance(axes, str):
+        axes = choose("axes", axes, AXES)
+    elif isinstance(axes, Sequence):
+        axes = [choose(f"axes[{i}]", a, AXES) for i, a in enumerate(axes)]
+    given = values
+    if isinstance(values, Mapping):
+        given = {}
+        for key, v in values.items():
+            axis = choose("values key", key, AXES)
+            if axis in given:
+                raise ValueError(f"values: the axis {axis!r} given twice")
+            given[axis] = v
     rows = _native.paper_sweep(axes, values=given,
                                targets_per_class=targets_per_class, repeats=repeats,
                                seeds=seeds, seed=seed, span=span, steps=steps)

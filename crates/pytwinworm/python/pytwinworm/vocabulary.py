@@ -1,11 +1,14 @@
-"""The names every layer of the package shares.
+"""The names every layer of the package shares, and the one check of a string option.
 
 This module is the bottom of the package: it imports only the native module. The lists come
 from the Rust crates that define them (the native module's constants), in table order, so
-Python never spells a name the crates do not know.
+Python never spells a name the crates do not know; :func:`choose` is how every string option
+of the Python API is read.
 """
 
 from __future__ import annotations
+
+from typing import Any, Sequence
 
 from . import _pytwinworm as _native
 
@@ -22,3 +25,14 @@ PLANTS = tuple(_native.PLANTS)
 #: The axes of the sensitivity sweep (:func:`pytwinworm.sweep_paper`), in table order.
 AXES = tuple(a["name"] for a in _native.sweep_axes())
 
+
+def choose(argument: str, value: Any, allowed: Sequence[str]) -> str:
+    """The name among ``allowed`` that the string option ``value`` names, matched as every
+    string option is: ASCII case ignored, ``_`` read as ``-`` (``"Friction_Increase"`` is
+    ``"friction-increase"``).
+
+    Raises:
+        ValueError: naming ``argument`` and the allowed values, for a value that is not a
+            string or names none of them.
+    """
+    return _native.choose(argument, value, list(allowed))
