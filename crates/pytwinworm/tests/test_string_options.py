@@ -63,7 +63,7 @@ OPTIONS: List[Tuple[str, Callable[[Any], Any], str, List[str], bool]] = [
      False),
     ("sweep_paper axes", lambda v: tw.sweep_paper(v, targets_per_class=1, repeats=1, seeds=1,
                                                   steps=1),
-     "axes", list(tw.vocabulary.AXES), False),
+     "axes[0]", list(tw.vocabulary.AXES), False),
     ("sweep_paper values key",
      lambda v: tw.sweep_paper(values={v: [1.0]}, targets_per_class=1, repeats=1, seeds=1),
      "values key", list(tw.vocabulary.AXES), True),

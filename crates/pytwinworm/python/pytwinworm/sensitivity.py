@@ -96,7 +96,8 @@ def sweep_paper(
         ValueError: naming the argument.
     """
     if isinstance(axes, str):
-        axes = choose("axes", axes, AXES)
+        # One name is a list of one, as the native sweep reads it.
+        axes = choose("axes[0]", axes, AXES)
     elif isinstance(axes, Sequence):
         axes = [choose(f"axes[{i}]", a, AXES) for i, a in enumerate(axes)]
     given = values
