@@ -88,13 +88,15 @@ OPTIONS: List[Tuple[str, Callable[[Any], Any], str, List[str], bool]] = [
 ]
 
 
-@pytest.mark.parametrize("label,call,argument,allowed,only_strings", OPTIONS,
-                         ids=[o[0] for o in OPTIONS])
-@pytest.mark.parametrize("bad", ["bogus", "rigid wheel", "", 5, 1.5])
-def test_an_unknown_value_names_the_argument_and_every_allowed_value(
-        label, call, argument, allowed, only_strings, bad):
-    if not isinstance(bad, str) and not only_strings:
-        pytest.skip("this option also takes objects, and names a wrong type its own way")
+#: Each option with each wrong value that reaches its string check: not a name, and (for the
+#: options that take only strings) not a string.
+CASES = [(o, bad) for o in OPTIONS for bad in ("bogus", "rigid wheel", "", 5, 1.5)
+         if isinstance(bad, str) or o[4]]
+
+
+@pytest.mark.parametrize("option,bad", CASES, ids=[f"{o[0]}-{b!r}" for o, b in CASES])
+def test_an_unknown_value_names_the_argument_and_every_allowed_value(option, bad):
+    _label, call, argument, allowed, _only_strings = option
     with pytest.raises(ValueError) as e:
         call(bad)
     message = str(e.value)
