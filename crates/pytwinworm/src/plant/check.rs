@@ -26,7 +26,7 @@ pub fn check(params: &Params, model: Model, drive: Option<Drive>) -> PyResult<()
     // between fields would blame another one (an inertia of 1e-5 kg·m² makes the LuGre
     // sub-step too long). A value that is not finite, or a profile that can become negative,
     // the plant's own check names more exactly.
-    let ranges = model_file::Model::of_params(params).validate();
+    let ranges = model_file::IdentifiedModel::of_params(params).validate();
     if let Err(e @ ModelError::OutOfRange { .. }) = ranges {
         return Err(model_error(e));
     }
