@@ -13,8 +13,10 @@
 //! | [`ANGLE`] | −1e9 to 1e9 rad | a target, a start, an index step: counts stay exact in `i64` |
 //! | [`INERTIA`] | 1e-4 to 1e4 kg·m² | four decades about the table's 1.62 kg·m² |
 //! | [`FRICTION_TORQUE`] | 0 to 1e4 N·m | any coefficient of a friction profile, in magnitude |
-//! | [`SWEEP_SEEDS`] | 1 to 10,000 | seeds per value of a sweep |
-//! | [`SWEEP_STEPS`] | 1 to 41 | values per non-pole axis of a sweep |
+//! | [`ENCODER_NOISE`] | 0 to 200,000 counts (1σ) | the fault monitor allows for 5σ, at most 10⁶ counts |
+//! | [`SENSITIVITY_SEEDS`] | 1 to 10,000 | seeds per value of the sensitivity study (`sweep`) |
+//! | [`SENSITIVITY_STEPS`] | 1 to 41 | values per non-pole parameter of the sensitivity study |
+//! | [`DESIGNS`] | 1 to 10,000 | designs of a design sweep (`sweep --design`): each is a Table 1 |
 //! | [`MODEL_FILE_BYTES`] | 1 MiB | a model file is a page of TOML |
 //! | [`LOG_FILE_BYTES`] | 4 GiB | a log is read into memory whole |
 //! | `lugre.substep` | `period / 4096` and up | [`twinworm_plant::LuGreParams::MAX_SUBSTEPS`] |
@@ -215,6 +217,16 @@ pub const FRICTION_TORQUE: Limit<f64> = Limit {
     unit: "N·m",
 };
 
+/// Encoder read noise of a simulated plant, counts (1σ): the fault monitor built for the plant
+/// ([`monitor_model`](crate::experiment::monitor_model)) allows for `5σ`, and its model takes
+/// at most 10⁶ counts of noise.
+pub const ENCODER_NOISE: Limit<f64> = Limit {
+    name: "encoder_noise",
+    min: 0.0,
+    max: 2e5,
+    unit: "counts",
+};
+
 /// Factor of an injected friction jump (`fault = "friction-jump=X"`).
 pub const FRICTION_JUMP: Limit<f64> = Limit {
     name: "friction-jump",
@@ -227,19 +239,29 @@ pub const FRICTION_JUMP: Limit<f64> = Limit {
 /// within the ±2⁵² the identification and the logs take exactly.
 pub const ENCODER_JUMP_COUNTS: u64 = 1 << 52;
 
-/// Seeds per axis value of a sweep.
-pub const SWEEP_SEEDS: Limit<u64> = Limit {
+/// Seeds per parameter value of the sensitivity study ([`crate::sensitivity`]).
+pub const SENSITIVITY_SEEDS: Limit<u64> = Limit {
     name: "seeds",
     min: 1,
     max: 10_000,
     unit: "",
 };
 
-/// Values per non-pole axis of a sweep.
-pub const SWEEP_STEPS: Limit<u64> = Limit {
+/// Values per non-pole parameter of the sensitivity study ([`crate::sensitivity`]).
+pub const SENSITIVITY_STEPS: Limit<u64> = Limit {
     name: "steps",
     min: 1,
     max: 41,
+    unit: "",
+};
+
+/// Designs of one design sweep ([`crate::design_sweep`]): each runs a whole Table 1 (with the
+/// identification of its design model by default, about a second), so the cap keeps a sweep
+/// within hours, as [`MOVES_PER_CLASS`] keeps one table's moves.
+pub const DESIGNS: Limit<u64> = Limit {
+    name: "designs",
+    min: 1,
+    max: 10_000,
     unit: "",
 };
 
@@ -250,17 +272,25 @@ pub const MODEL_FILE_BYTES: u64 = 1 << 20;
 pub const LOG_FILE_BYTES: u64 = twinworm_mcap::read::MAX_LOG_BYTES;
 
 /// Every count limit, for bindings that list them (name, min, max).
-pub const COUNTS: [Limit<u64>; 6] = [
+pub const COUNTS: [Limit<u64>; 7] = [
     TARGETS_PER_CLASS,
     REPEATS,
     MOVES_PER_CLASS,
     WINDOW_TICKS,
-    SWEEP_SEEDS,
-    SWEEP_STEPS,
+    SENSITIVITY_SEEDS,
+    SENSITIVITY_STEPS,
+    DESIGNS,
 ];
 
 /// Every real-valued limit, for bindings that list them (name, min, max).
-pub const REALS: [Limit<f64>; 5] = [WINDOW, ANGLE, INERTIA, FRICTION_TORQUE, FRICTION_JUMP];
+pub const REALS: [Limit<f64>; 6] = [
+    WINDOW,
+    ANGLE,
+    INERTIA,
+    FRICTION_TORQUE,
+    ENCODER_NOISE,
+    FRICTION_JUMP,
+];
 
 #[cfg(test)]
 mod tests {
@@ -301,5 +331,17 @@ mod tests {
                 .to_string()
                 .contains("0.0001 to 10000 kg·m²")
         );
+    }
+
+    #[test]
+    fn the_encoder_noise_range_is_what_the_fault_monitor_takes() {
+        let monitor = |noise: f64| {
+            let mut p = twinworm_plant::Params::DEFAULT;
+            p.encoder.noise = noise;
+            crate::experiment::monitor_model(&p).validate()
+        };
+        assert!(monitor(ENCODER_NOISE.max).is_ok());
+        assert!(monitor(ENCODER_NOISE.max * (1.0 + 1e-9)).is_err());
+        assert!(ENCODER_NOISE.check(1e300).is_err());
     }
 }

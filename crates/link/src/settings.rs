@@ -132,7 +132,7 @@ pub struct Settings {
     /// The fault monitor's model of the table (`None`: the monitor is off).
     pub monitor: Option<monitor::Model<f32>>,
     /// The wheel-against-motor encoder check, on a drive with a motor encoder.
-    pub crosscheck: Option<crosscheck::Model<f32>>,
+    pub crosscheck: Option<crosscheck::Encoders<f32>>,
     /// The link watchdog: during a job, a frame from the host at least this often, ms
     /// (default 100, range 10 to 60 000), else the board stops and latches `LinkLost`.
     pub watchdog_ms: u32,

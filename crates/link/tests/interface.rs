@@ -288,7 +288,7 @@ fn full_settings() -> Settings {
             }),
             ..monitor::Model::default()
         }),
-        crosscheck: Some(twinworm_control::crosscheck::Model {
+        crosscheck: Some(twinworm_control::crosscheck::Encoders {
             wheel_counts_per_rev: 200_000,
             motor_counts_per_rev: 11_796_480,
             span_counts: 34.5,

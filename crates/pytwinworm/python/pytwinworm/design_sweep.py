@@ -22,12 +22,14 @@ table runs.
 from __future__ import annotations
 
 import itertools
+import math
 import sys
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _optional
 from . import _pytwinworm as _native
-from .experiment import CONTROLLERS, STATS, run_table
+from .experiment import run_table
+from .vocabulary import CONTROLLERS, PLANTS, STATS, choose
 
 #: The controller classes by the name a design key starts with.
 _CLASSES = {"pd": _native.PD, "fuzzy1": _native.Fuzzy1, "fuzzy2": _native.Fuzzy2,
@@ -39,11 +41,24 @@ TABLE_OPTIONS = ("plant", "controllers", "targets_per_class", "repeats", "seed",
 Design = Mapping[str, Any]
 
 
+def _check_design_count(count: int, what: str) -> None:
+    """The design cap of ``twinworm sweep --design`` (``parameter_limits()["designs"]``,
+    ``twinworm_lab::limits::DESIGNS``): ValueError past it, naming the count and the range."""
+    low, high, _ = _native.parameter_limits()["designs"]
+    if count > high:
+        raise ValueError(f"`designs` = {count} is out of range (valid: {low} to {high}): {what}")
+
+
 def grid(axes: Mapping[str, Sequence[Any]]) -> List[Dict[str, Any]]:
     """The cartesian product of ``{"key": [values...], ...}`` as designs, the first key
-    varying slowest (``itertools.product`` order)."""
+    varying slowest (``itertools.product`` order). A dict holds each key once (the
+    command line refuses a repeated ``--design`` key); at most
+    ``parameter_limits()["designs"]`` designs, checked before any is built (ValueError)."""
     keys = list(axes)
     values = [list(axes[k]) for k in keys]
+    _check_design_count(math.prod(len(v) for v in values),
+                        "the grid of " + " x ".join(f"{len(v)} {k}" for k, v in zip(keys, values))
+                        + " values")
     return [dict(zip(keys, combo)) for combo in itertools.product(*values)]
 
 
@@ -70,8 +85,10 @@ def _build(design: Design, options: Mapping[str, Any], where: str) -> Dict[str, 
     """The :func:`run_table` arguments of one design (ValueError names a bad key)."""
     plant_kw, ctrl_kw = _split(design, where)
     base = options.get("plant")
-    if base is None or isinstance(base, str):
-        base = _native.Plant(compliant=base == "compliant")
+    if base is None:
+        base = _native.Plant()
+    elif isinstance(base, str):
+        base = _native.Plant(compliant=choose("plant", base, PLANTS) == "compliant")
     try:
         plant = base.replace(**plant_kw) if plant_kw else base
     except (TypeError, ValueError) as e:
@@ -85,7 +102,7 @@ def _build(design: Design, options: Mapping[str, Any], where: str) -> Dict[str, 
             raise ValueError(f"{where}: {name}: {e}") from e
     args = {k: v for k, v in options.items() if k not in ("plant", "controllers")}
     # Every controller key is held through the design step (run_table(keep=...)); the
-    # design changes only a few of them (twinworm_lab::design::HELD), the rest pass as set.
+    # design changes only a few of them (twinworm_lab::design_sweep::HELD), the rest pass as set.
     keep = [f"{c}.{p}" for c, kw in ctrl_kw.items() for p, v in kw.items()
             if isinstance(v, (int, float)) and not isinstance(v, bool)]
     return dict(args, plant=plant, controllers=controllers, keep=keep)
@@ -120,6 +137,8 @@ def _submitter(executor: Any) -> Callable[[Design, Mapping[str, Any]], Callable[
             rows = run_design(design, options)
             return lambda: rows
         return serial
+    if isinstance(executor, str):
+        executor = choose("executor", executor, ("ray",))
     if executor == "ray" or getattr(executor, "__name__", None) == "ray":
         import ray
 
@@ -173,7 +192,8 @@ def sweep(
     The frame's ``attrs["table_options"]`` holds the options. Needs pandas.
 
     Raises:
-        ValueError: a bad design key or value (naming the design), or table option.
+        ValueError: a bad design key or value (naming the design), or table option; more
+            designs than ``parameter_limits()["designs"]``.
         TypeError: an unknown table option.
     """
     pd = _optional.pandas()
@@ -181,9 +201,12 @@ def sweep(
     if unknown:
         raise TypeError(f"sweep() got unexpected table options {unknown} "
                         f"(expected {', '.join(TABLE_OPTIONS)})")
-    if table_options.get("plant") == "both":
-        raise ValueError("plant: a sweep runs one plant at a time (\"rigid\" or \"compliant\")")
+    plant = table_options.get("plant")
+    if isinstance(plant, str):
+        # One plant per sweep: "both" (which run_table takes) is not among the choices.
+        table_options["plant"] = choose("plant", plant, PLANTS)
     designs = [dict(d) if isinstance(d, Mapping) else d for d in designs]
+    _check_design_count(len(designs), f"{len(designs)} designs")
     for i, d in enumerate(designs):
         _build(d, table_options, f"designs[{i}]")
     report = _text_progress if progress is True else (progress or None)
