@@ -15,7 +15,7 @@
 use crate::{
     Controller, Real,
     hash::TrajectoryHash,
-    hw::{Error as _, ErrorKind, Hardware},
+    hw::{Error as _, Hardware},
     primitive::{
         self, Breakaway, Failure, Hold, InvalidPrimitive, Position, Pulse, Reading, Step, Track,
     },
@@ -131,6 +131,11 @@ pub enum End {
     Failed(Failure),
     /// The hardware or the supervisor stopped it.
     Fault(FaultCause),
+    /// An encoder read `counts`, beyond ±[`MAX_COUNTS`] (the hardware was stopped).
+    Beyond {
+        /// The reading, counts.
+        counts: i64,
+    },
 }
 
 /// What a finished job reports.
@@ -285,9 +290,9 @@ impl<F: Real> Running<F> {
     ) -> Ticked<F> {
         let reading = match read(hw) {
             Ok(r) => r,
-            Err(cause) => {
+            Err(end) => {
                 let _ = hw.stop();
-                return self.finish(End::Fault(cause), None);
+                return self.finish(end, None);
             }
         };
         self.last = reading;
@@ -388,11 +393,11 @@ fn excitation_at(table: &[f64], k: usize) -> f64 {
 }
 
 /// Reads both encoders, each within ±[`MAX_COUNTS`].
-fn read<F: Real, H: Hardware<F> + ?Sized>(hw: &mut H) -> Result<Reading, FaultCause> {
-    let hardware = |e: H::Error| FaultCause::Hardware(e.kind());
+fn read<F: Real, H: Hardware<F> + ?Sized>(hw: &mut H) -> Result<Reading, End> {
+    let hardware = |e: H::Error| End::Fault(FaultCause::Hardware(e.kind()));
     let checked = |c: i64| {
         if c.unsigned_abs() > MAX_COUNTS as u64 {
-            Err(FaultCause::Hardware(ErrorKind::Encoder))
+            Err(End::Beyond { counts: c })
         } else {
             Ok(c)
         }
@@ -408,7 +413,10 @@ fn read<F: Real, H: Hardware<F> + ?Sized>(hw: &mut H) -> Result<Reading, FaultCa
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hw::mock::{Mock, Transaction};
+    use crate::hw::{
+        ErrorKind,
+        mock::{Mock, Transaction},
+    };
 
     fn setup() -> Setup {
         Setup {

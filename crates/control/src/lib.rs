@@ -89,7 +89,10 @@ mod tests {
         assert_eq!(board.pd.inertia, 1.62f32);
         assert_eq!(board.cast::<f64>().cast::<f32>(), board);
         let monitor = crate::monitor::Model::<f64>::default();
-        assert_eq!(monitor.cast::<f32>().cast::<f64>().cast::<f32>(), monitor.cast::<f32>());
+        assert_eq!(
+            monitor.cast::<f32>().cast::<f64>().cast::<f32>(),
+            monitor.cast::<f32>()
+        );
     }
 
     /// The crate docs name every public module: each `pub mod` line of this file has its

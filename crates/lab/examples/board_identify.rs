@@ -8,7 +8,9 @@ use twinworm_lab::{
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let port = std::env::args().nth(1).unwrap_or_else(|| "tcp:127.0.0.1:4444".into());
+    let port = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "tcp:127.0.0.1:4444".into());
     let mut board = Board::connect(&port, Board::BAUD)?;
     let params = twinworm_plant::Params::default();
     let mut config = Config::for_plant(&params);
@@ -17,7 +19,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     config.breakaway.revolutions = 0.02;
     let t = std::time::Instant::now();
     let on_board = identify::run_on(&mut board.rig(false), &config, None)?;
-    println!("board: {:.1} s, J = {}", t.elapsed().as_secs_f64(), on_board.model.inertia);
+    println!(
+        "board: {:.1} s, J = {}",
+        t.elapsed().as_secs_f64(),
+        on_board.model.inertia
+    );
     let mut sim = twinworm_control::sim::Sim::new(twinworm_plant::Plant::new(params, 1)?);
     let mut rig = HardwareRig::<f32, _, _>::new(&mut sim, board.setup(), None);
     let here = identify::run_on(&mut rig, &config, None)?;

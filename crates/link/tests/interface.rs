@@ -561,6 +561,7 @@ fn messages() -> Vec<Message<'static>> {
         Ending::Job(End::Failed(Failure::NoBreakaway { at: 0.0 })),
         Ending::Job(End::Failed(Failure::NoSlide { at: 0 })),
         Ending::Job(End::Fault(FaultCause::Stall)),
+        Ending::Job(End::Beyond { counts: 0 }),
         Ending::Stopped,
         Ending::LinkLost,
     ];

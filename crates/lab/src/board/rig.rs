@@ -85,11 +85,23 @@ impl Rig for BoardRig<'_> {
         self.motor_rad_per_count
     }
 
-    fn run(&mut self, job: &Job, sample: &mut dyn FnMut(&Sample)) -> Result<Outcome<f64>, RigError> {
+    fn run(
+        &mut self,
+        job: &Job,
+        sample: &mut dyn FnMut(&Sample),
+    ) -> Result<Outcome<f64>, RigError> {
         let what = format!("starting a {} job", job.name());
-        let run = match self.client.request(Command::Start(job.clone()), &what).map_err(link)? {
+        let run = match self
+            .client
+            .request(Command::Start(job.clone()), &what)
+            .map_err(link)?
+        {
             Answer::Started(run) => run,
-            other => return Err(RigError::Link(format!("{what}: the board answered {other:?}"))),
+            other => {
+                return Err(RigError::Link(format!(
+                    "{what}: the board answered {other:?}"
+                )));
+            }
         };
         let mut next = 0u32;
         loop {

@@ -34,12 +34,10 @@
 
 mod analysis;
 pub mod compliance;
-mod experiments;
 pub mod fourier;
 pub mod log;
 mod program;
 mod trace;
-mod tracking;
 pub mod trust;
 
 pub use analysis::{InertiaEstimate, analyze};
@@ -209,6 +207,15 @@ pub(crate) fn positive(x: f64, field: &'static str) -> Result<(), IdentifyError>
 }
 
 impl Config {
+    /// The period, encoder resolution and torque limit the experiments' jobs run with.
+    pub const fn setup(&self) -> twinworm_control::job::Setup {
+        twinworm_control::job::Setup {
+            period: self.period,
+            rad_per_count: self.rad_per_count,
+            torque_limit: self.torque_limit,
+        }
+    }
+
     /// The defaults for the plant `params` (its period, encoder, torque limit and teeth).
     pub fn for_plant(params: &twinworm_plant::Params) -> Self {
         Self {
@@ -408,41 +415,14 @@ pub fn run<H: Hardware<f64> + ?Sized>(
     config: &Config,
     log: Option<&mut dyn TraceLog>,
 ) -> Result<Identification, IdentifyError> {
-    config.validate()?;
-    let mut log = log;
-    // A reborrow for the experiments; the drive identification gets the log after them.
-    let mut bench = trace::Bench::new(
-        hw,
-        config,
-        log.as_deref_mut().map(|l| l as &mut dyn TraceLog),
-    );
-    let result = (|| {
-        experiments::inertia_pulses(&mut bench, config)?;
-        let inertia = analysis::inertia(&bench.trace, config)?;
-        experiments::sweeps(&mut bench, config, inertia.value)?;
-        let dynamic = analysis::dynamic(&bench.trace, inertia.value, &config.fit)?;
-        experiments::breakaways(
-            &mut bench,
-            config,
-            [&dynamic[0].profile, &dynamic[1].profile],
-        )?;
-        Ok::<(), IdentifyError>(())
-    })();
-    if let Err(e) = result {
-        let _ = bench.finish();
-        return Err(e);
-    }
-    let trace = bench.finish()?;
-    let mut id = analyze(&trace, config)?;
-    if config.motor_rad_per_count.is_some() {
-        let e = compliance::identify_drive(hw, config, &config.drive, id.model.inertia, log)?;
-        with_drive(&mut id, e)?;
-    }
-    Ok(id)
+    let mut rig =
+        crate::rig::HardwareRig::<f64, _, _>::new(hw, config.setup(), config.motor_rad_per_count);
+    run_on(&mut rig, config, log)
 }
 
-/// The three experiments of [`run`] as jobs on `rig` (in this process or on a board), and
-/// the model identified from them. The drive identification is not part of it yet.
+/// [`run`] as jobs on `rig`: in this process ([`crate::rig::HardwareRig`]) or on a board
+/// ([`crate::board::BoardRig`]). With a motor encoder on the rig's table
+/// ([`Config::motor_rad_per_count`]) the drive identification follows.
 ///
 /// # Errors
 /// As [`run`].
@@ -452,7 +432,12 @@ pub fn run_on(
     log: Option<&mut dyn TraceLog>,
 ) -> Result<Identification, IdentifyError> {
     config.validate()?;
-    let mut rec = program::Recorder::new(rig, config, log);
+    let mut log = log;
+    let mut rec = program::Recorder::new(
+        rig,
+        config,
+        log.as_deref_mut().map(|l| l as &mut dyn TraceLog),
+    );
     let result = (|| {
         program::inertia_pulses(&mut rec, config)?;
         let inertia = analysis::inertia(&rec.trace, config)?;
@@ -466,7 +451,12 @@ pub fn run_on(
         return Err(e);
     }
     let trace = rec.finish()?;
-    analyze(&trace, config)
+    let mut id = analyze(&trace, config)?;
+    if config.motor_rad_per_count.is_some() {
+        let e = program::identify_drive(rig, config, &config.drive, id.model.inertia, log)?;
+        with_drive(&mut id, e)?;
+    }
+    Ok(id)
 }
 
 /// Puts the drive estimate `e` into the identification and its model's `drive` section.

@@ -6,13 +6,20 @@
 //! [`Trace`], cut into segments by job and by phase. The jobs themselves run where the rig
 //! runs them: in this process or on a board. See [`super`] for what each experiment measures.
 
-use super::{Config, IdentifyError, SegmentKind, Trace, TraceLog, trace::Segment};
+use super::{
+    Config, IdentifyError, SegmentKind, Trace, TraceLog,
+    compliance::{self, DriveConfig},
+    trace::Segment,
+};
 use crate::rig::{Rig, RigError};
-use core::f64::consts::TAU;
+use core::f64::consts::{PI, TAU};
 use twinworm_control::{
     job::{End, Job, Outcome},
-    monitor,
-    primitive::{Breakaway, Failure, Hold, Position, Pulse, Reading, Track, TrackPhase},
+    monitor, pdf,
+    primitive::{
+        Breakaway, Failure, Hold, Line, Multisine, Position, Pulse, Reading, Track, TrackPhase,
+    },
+    supervisor::FaultCause,
 };
 use twinworm_plant::Profile;
 
@@ -149,8 +156,12 @@ impl<'r, 'l> Recorder<'r, 'l> {
             End::Failed(why) => Err(IdentifyError::Experiment(
                 describe(why).unwrap_or_else(|| self.failure(why)),
             )),
+            End::Fault(FaultCause::Hardware(kind)) => Err(IdentifyError::Hardware(kind)),
             End::Fault(cause) => Err(IdentifyError::Experiment(format!(
                 "the table stopped: {cause}"
+            ))),
+            End::Beyond { counts } => Err(IdentifyError::Experiment(format!(
+                "an encoder read {counts} counts, beyond the ±2^52 the identification accepts"
             ))),
         }
     }
@@ -290,14 +301,7 @@ pub(crate) fn sweeps(
 ) -> Result<(), IdentifyError> {
     let s = &config.sweep;
     let t = r.period();
-    let pole = s.pole;
-    let gains = [
-        3.0 * inertia * pole * pole,
-        3.0 * inertia * pole,
-        inertia * pole.powi(3),
-    ];
-    // Velocity filter: first order, 2 ms, well above the loop's bandwidth.
-    let beta = 1.0 - (-t / 2e-3f64).exp();
+    let (gains, beta) = tracking(inertia, s.pole, t);
     let ramp = (s.ramp / t).round().max(1.0) as u32;
     let settle = (s.settle / t).round() as u32;
     let measure = (s.revolutions * TAU / s.velocity / t).round() as u32;
@@ -339,6 +343,106 @@ pub(crate) fn sweeps(
         r.segment(SegmentKind::Other)?;
         r.hold(200)?;
     }
+    r.checkpoint()
+}
+
+/// Time constant of the tracking loop's first-order velocity filter, s: well above the loop's
+/// bandwidth.
+const VELOCITY_FILTER: f64 = 2e-3;
+
+/// The tracking loop's gains (a triple pole at `−pole` for `inertia`) and its velocity
+/// filter's coefficient at period `t`.
+fn tracking(inertia: f64, pole: f64, t: f64) -> ([f64; 3], f64) {
+    let g = pdf::triple_pole_gains(inertia, pole);
+    ([g.kp, g.kd, g.ki], 1.0 - (-t / VELOCITY_FILTER).exp())
+}
+
+/// The drive identification's multisine (line `m` of amplitude `amplitudes[m]`, N·m, on the
+/// lines of `compliance::lines`, Schroeder phases) on top of a constant-velocity PID sweep
+/// (`+velocity`), one [`SegmentKind::Sweep`] segment of exactly `periods · multisine_len`
+/// periods; then, with `dead_band_legs`, the plain sweeps at `±velocity` of the dead band.
+pub(crate) fn multisine_sweep(
+    r: &mut Recorder<'_, '_>,
+    drive: &DriveConfig,
+    inertia: f64,
+    amplitudes: &[f64],
+    periods: usize,
+    dead_band_legs: bool,
+) -> Result<(), IdentifyError> {
+    let t = r.period();
+    let n = drive.multisine_len;
+    let harmonics = compliance::lines(n, t);
+    let count = harmonics.len() as f64;
+    let lines: Vec<Line> = harmonics
+        .iter()
+        .enumerate()
+        .map(|(i, &h)| Line {
+            harmonic: h as u16,
+            amplitude: amplitudes.get(i).copied().unwrap_or(0.0),
+            phase: -PI * (i * (i + 1)) as f64 / count,
+        })
+        .collect();
+    let ramp = (drive.settle / 2.0 / t).round().max(1.0) as u32;
+    let len = n as u32;
+    let settle = ramp + len; // one multisine period of transient before measuring
+    let measure = periods as u32 * len;
+    let integral_limit = r.torque_limit() / 2.0;
+    r.segment(SegmentKind::Other)?;
+    r.hold(50)?;
+    let v = drive.velocity;
+    let accel = v / (f64::from(ramp) * t);
+    let phase = |ticks, accel, excite| TrackPhase {
+        ticks,
+        accel,
+        excite,
+    };
+    let mut phases = vec![
+        (SegmentKind::Other, phase(ramp, accel, false)),
+        (SegmentKind::Other, phase(ramp, 0.0, false)),
+        (SegmentKind::Other, phase(settle, 0.0, true)),
+        (
+            SegmentKind::Sweep { velocity: v },
+            phase(measure, 0.0, true),
+        ),
+    ];
+    if dead_band_legs {
+        // The dead-band legs: the multisine's transient dies out, then plain sweeps at +v and
+        // at −v, each after a settling stretch.
+        let dwell = drive.dead_band_periods.max(1) as u32;
+        phases.extend([
+            (SegmentKind::Other, phase(ramp, 0.0, false)),
+            (SegmentKind::Sweep { velocity: v }, phase(dwell, 0.0, false)),
+            (SegmentKind::Other, phase(2 * ramp, -accel, false)),
+            (SegmentKind::Other, phase(ramp, 0.0, false)),
+            (
+                SegmentKind::Sweep { velocity: -v },
+                phase(dwell, 0.0, false),
+            ),
+            (SegmentKind::Other, phase(ramp, accel, false)),
+        ]);
+    } else {
+        phases.push((SegmentKind::Other, phase(ramp, -accel, false)));
+    }
+    let (gains, beta) = tracking(inertia, drive.pole, t);
+    let steps: Vec<TrackPhase> = phases.iter().map(|(_, p)| *p).collect();
+    let multisine = Multisine::new(len, &lines);
+    let track = Track::new(
+        gains,
+        inertia,
+        beta,
+        integral_limit,
+        &steps,
+        Some(multisine),
+    );
+    let kinds: Vec<SegmentKind> = phases.iter().map(|(k, _)| *k).collect();
+    r.run(&Job::Track(track), &|phase| {
+        kinds
+            .get(usize::from(phase))
+            .copied()
+            .unwrap_or(SegmentKind::Other)
+    })?;
+    r.segment(SegmentKind::Other)?;
+    r.hold(200)?;
     r.checkpoint()
 }
 
@@ -398,4 +502,50 @@ pub(crate) fn breakaways(
         r.checkpoint()?;
     }
     Ok(())
+}
+
+/// The drive identification with its motor encoder, as jobs on `rig`: the pilot (a flat
+/// multisine, not logged: it only places the first mode), then the shaped run with the
+/// dead-band legs (logged), analysed by `compliance::analyze_drive`. Without a motor encoder,
+/// one flat run of `multisine_periods`.
+pub(crate) fn identify_drive(
+    rig: &mut dyn Rig,
+    config: &Config,
+    drive: &DriveConfig,
+    inertia: f64,
+    log: Option<&mut dyn TraceLog>,
+) -> Result<compliance::DriveEstimate, IdentifyError> {
+    config.validate()?;
+    drive.validate()?;
+    let mut log = log;
+    if let Some(l) = log.as_deref_mut() {
+        l.begin_drive().map_err(IdentifyError::Log)?;
+    }
+    let flat = vec![drive.amplitude; compliance::lines(drive.multisine_len, config.period).len()];
+    let run_with = |rig: &mut dyn Rig,
+                    log: Option<&mut dyn TraceLog>,
+                    amplitudes: &[f64],
+                    periods: usize,
+                    legs: bool| {
+        let mut r = Recorder::new(rig, config, log);
+        let run = multisine_sweep(&mut r, drive, inertia, amplitudes, periods, legs);
+        let trace = r.finish();
+        run?;
+        trace
+    };
+    if config.motor_rad_per_count.is_none() {
+        let trace = run_with(rig, log, &flat, drive.multisine_periods, false)?;
+        return compliance::analyze_drive(&trace, inertia, drive);
+    }
+    let pilot = run_with(rig, None, &flat, drive.pilot_periods, false)?;
+    let first_mode = compliance::fit_chain(&pilot, inertia, drive)?
+        .chain
+        .modes()
+        .0;
+    if !(first_mode.is_finite() && first_mode > 0.0) {
+        return Err(IdentifyError::Fit("the pilot run found no first mode"));
+    }
+    let amplitudes = compliance::shaped_amplitudes(drive, config.period, first_mode);
+    let trace = run_with(rig, log, &amplitudes, drive.shaped_periods, true)?;
+    compliance::analyze_drive(&trace, inertia, drive)
 }

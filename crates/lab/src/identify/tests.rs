@@ -41,17 +41,15 @@ fn inertia_of_a_frictionless_wheel() {
     let params = Params::default();
     let mut sim = Sim::new(Plant::<Frictionless>::with_model(params, 0).unwrap());
     let config = Config::for_plant(&params);
-    let mut bench = trace::Bench::new(
-        &mut sim,
-        &Config {
-            period: 1e-3,
-            torque_limit: 180.0,
-            ..config
-        },
-        None,
-    );
-    experiments::inertia_pulses(&mut bench, &config).unwrap();
-    let j = analysis::inertia(&bench.trace, &config).unwrap();
+    let config = Config {
+        period: 1e-3,
+        torque_limit: 180.0,
+        ..config
+    };
+    let mut rig = crate::rig::HardwareRig::<f64, _, _>::new(&mut sim, config.setup(), None);
+    let mut r = program::Recorder::new(&mut rig, &config, None);
+    program::inertia_pulses(&mut r, &config).unwrap();
+    let j = analysis::inertia(&r.trace, &config).unwrap();
     assert_eq!(j.pairs, 2 * config.pulse.positions as usize);
     // Only the DAC's quantisation of the two torques (±0.044 N·m each) remains.
     assert!((j.value / 1.62 - 1.0).abs() < 2e-3, "{j:?}");
@@ -243,53 +241,4 @@ fn extreme_readings_are_refused_not_overflowed() {
     assert!(err.contains("beyond"), "{err}");
     trace.counts = vec![0; 4];
     assert!(analyze(&trace, &Config::default()).is_err());
-}
-
-/// The experiments as jobs on a rig give the record and the model of the experiments driven
-/// period by period through the hardware, bit for bit.
-#[test]
-fn the_jobs_on_a_rig_reproduce_the_bench_bit_for_bit() {
-    use twinworm_control::{job::Setup, sim::Sim};
-    struct Collect(Vec<(u64, u32, i64, u64)>, Vec<Segment>);
-    impl TraceLog for Collect {
-        fn tick(
-            &mut self,
-            index: u64,
-            segment: u32,
-            counts: i64,
-            _: Option<i64>,
-            torque: f64,
-        ) -> Result<(), twinworm_mcap::TelemetryError> {
-            self.0.push((index, segment, counts, torque.to_bits()));
-            Ok(())
-        }
-        fn begin_drive(&mut self) -> Result<(), twinworm_mcap::TelemetryError> {
-            Ok(())
-        }
-        fn segment(&mut self, s: &Segment) -> Result<(), twinworm_mcap::TelemetryError> {
-            self.1.push(*s);
-            Ok(())
-        }
-        fn checkpoint(&mut self) -> Result<(), twinworm_mcap::TelemetryError> {
-            Ok(())
-        }
-    }
-    let mut params = twinworm_plant::Params::default();
-    params.encoder.noise = 0.3;
-    let config = Config::for_plant(&params);
-    let mut old = Collect(Vec::new(), Vec::new());
-    let a = run_on_sim(&params, 3, &config, Some(&mut old)).unwrap();
-    let mut sim = Sim::new(twinworm_plant::Plant::new(params, 3).unwrap());
-    let setup = Setup {
-        period: config.period,
-        rad_per_count: config.rad_per_count,
-        torque_limit: config.torque_limit,
-    };
-    let mut rig = crate::rig::HardwareRig::<f64, _, _>::new(&mut sim, setup, None);
-    let mut new = Collect(Vec::new(), Vec::new());
-    let b = run_on(&mut rig, &config, Some(&mut new)).unwrap();
-    assert_eq!(old.1, new.1, "segments");
-    assert_eq!(old.0.len(), new.0.len());
-    assert!(old.0 == new.0, "periods differ");
-    assert_eq!(a, b);
 }

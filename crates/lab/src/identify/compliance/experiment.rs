@@ -2,13 +2,8 @@
 //! their amplitudes, and the plain sweeps of the dead-band measurement (module docs of
 //! [`super`]).
 
-use super::super::{
-    IdentifyError, positive,
-    trace::{Bench, SegmentKind},
-    tracking::Tracking,
-};
-use core::f64::consts::{PI, TAU};
-use twinworm_control::hw::Hardware;
+use super::super::{IdentifyError, positive};
+use core::f64::consts::TAU;
 
 /// The multisine sweep and the fit.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -130,7 +125,7 @@ impl DriveConfig {
 }
 
 /// The excited lines, in multisine harmonics (cycles per multisine period).
-pub(super) fn lines(len: usize, period: f64) -> Vec<usize> {
+pub(crate) fn lines(len: usize, period: f64) -> Vec<usize> {
     let hz = |f: f64| (f * len as f64 * period).round() as usize;
     let mut l: Vec<usize> = (0..23).map(|i| hz(40.0 + 20.0 * f64::from(i))).collect();
     l.extend((0..21).map(|i| hz(285.0 + 3.0 * f64::from(i))));
@@ -141,86 +136,10 @@ pub(super) fn lines(len: usize, period: f64) -> Vec<usize> {
     l
 }
 
-/// Experiment: the multisine (line `m` of amplitude `amplitudes[m]`, N·m, on the lines of
-/// [`lines`]) on top of a constant-velocity PID sweep (`+velocity`), one
-/// [`SegmentKind::Sweep`] segment of exactly `periods · multisine_len` periods; then, with
-/// `dead_band_legs`, the plain sweeps at `±velocity` of [`dead_band`].
-pub(super) fn multisine_sweep<H: Hardware<f64> + ?Sized>(
-    b: &mut Bench<'_, '_, H>,
-    drive: &DriveConfig,
-    inertia: f64,
-    amplitudes: &[f64],
-    periods: usize,
-    dead_band_legs: bool,
-) -> Result<(), IdentifyError> {
-    let (q, t) = (b.rad_per_count(), b.period());
-    let n = drive.multisine_len;
-    let harmonics = lines(n, t);
-    let count = harmonics.len() as f64;
-    let phases: Vec<f64> = (0..harmonics.len())
-        .map(|i| -PI * (i * (i + 1)) as f64 / count)
-        .collect();
-    let table: Vec<f64> = (0..n)
-        .map(|k| {
-            harmonics
-                .iter()
-                .zip(&phases)
-                .zip(amplitudes.iter().chain(core::iter::repeat(&0.0)))
-                .map(|((&h, &p), &a)| a * (TAU * (h * k) as f64 / n as f64 + p).sin())
-                .sum::<f64>()
-        })
-        .collect();
-    let ramp = (drive.settle / 2.0 / t).round().max(1.0) as usize;
-    let settle = ramp + n; // one multisine period of transient before measuring
-    let measure = periods * n;
-    let integral_limit = b.torque_limit() / 2.0;
-    b.segment(SegmentKind::Other)?;
-    b.hold_zero(50)?;
-    let mut tracking = Tracking::new(inertia, drive.pole, q, t, integral_limit, b.read()?);
-    let v = drive.velocity;
-    let accel = v / (ramp as f64 * t);
-    let mut phases = vec![
-        (SegmentKind::Other, ramp, accel, false),
-        (SegmentKind::Other, ramp, 0.0, false),
-        (SegmentKind::Other, settle, 0.0, true),
-        (SegmentKind::Sweep { velocity: v }, measure, 0.0, true),
-    ];
-    if dead_band_legs {
-        // The dead-band legs: the multisine's transient dies out, then plain sweeps at +v and
-        // at −v, each after a settling stretch (see `dead_band`).
-        let dwell = drive.dead_band_periods.max(1);
-        phases.extend([
-            (SegmentKind::Other, ramp, 0.0, false),
-            (SegmentKind::Sweep { velocity: v }, dwell, 0.0, false),
-            (SegmentKind::Other, 2 * ramp, -accel, false),
-            (SegmentKind::Other, ramp, 0.0, false),
-            (SegmentKind::Sweep { velocity: -v }, dwell, 0.0, false),
-            (SegmentKind::Other, ramp, accel, false),
-        ]);
-    } else {
-        phases.push((SegmentKind::Other, ramp, -accel, false));
-    }
-    let mut k = 0usize;
-    for (kind, ticks, accel, excite) in phases {
-        b.segment(kind)?;
-        for _ in 0..ticks {
-            let c = b.read()?;
-            let extra = if excite { table[k % n] } else { 0.0 };
-            if excite {
-                k += 1;
-            }
-            b.write(tracking.command(c, accel) + extra)?;
-        }
-    }
-    b.segment(SegmentKind::Other)?;
-    b.hold_zero(200)?;
-    b.checkpoint()
-}
-
 /// The shaped run's line amplitudes (N·m): [`DriveConfig::shaped_amplitude`], times
 /// [`DriveConfig::resonance_attenuation`] for the lines within
 /// [`DriveConfig::resonance_band`] of the first mode `first_mode` (rad/s).
-pub(super) fn shaped_amplitudes(drive: &DriveConfig, period: f64, first_mode: f64) -> Vec<f64> {
+pub(crate) fn shaped_amplitudes(drive: &DriveConfig, period: f64, first_mode: f64) -> Vec<f64> {
     let n = drive.multisine_len as f64;
     let [lo, hi] = drive.resonance_band;
     lines(drive.multisine_len, period)

@@ -191,8 +191,8 @@ fn least_squares(
 }
 
 /// The chain fitted to a multisine response, with the fit's statistics.
-pub(super) struct ChainFit {
-    pub(super) chain: ChainParams,
+pub(crate) struct ChainFit {
+    pub(crate) chain: ChainParams,
     pub(super) rel_std_error: [f64; 4],
     pub(super) rotor_inertia_rel_std_error: Option<f64>,
     pub(super) rms_residual: f64,
@@ -202,7 +202,7 @@ pub(super) struct ChainFit {
 /// Fits the chain to the multisine response of `trace` with `J = inertia`: over
 /// `ln(J_k, k₁, k₂, ζ)` with `J_r` held at [`DriveConfig::rotor_inertia`] when the trace has
 /// no motor readings, over `ln(J_k, k₁, k₂, ζ, J_r)` when it has.
-pub(super) fn fit_chain(
+pub(crate) fn fit_chain(
     trace: &Trace,
     inertia: f64,
     drive: &DriveConfig,

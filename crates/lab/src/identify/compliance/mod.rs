@@ -70,15 +70,15 @@ mod fit;
 mod response;
 
 pub use experiment::DriveConfig;
+pub(crate) use experiment::{lines, shaped_amplitudes};
 pub use fit::ChainParams;
+pub(crate) use fit::fit_chain;
 pub use response::{Response, dead_band, response};
 
 use super::{
     Config, IdentifyError,
-    trace::{Bench, Trace, TraceLog},
+    trace::{Trace, TraceLog},
 };
-use experiment::{lines, multisine_sweep, shaped_amplitudes};
-use fit::fit_chain;
 use twinworm_control::hw::Hardware;
 
 /// What the drive identification found.
@@ -194,58 +194,9 @@ pub fn identify_drive<H: Hardware<f64> + ?Sized>(
     inertia: f64,
     log: Option<&mut dyn TraceLog>,
 ) -> Result<DriveEstimate, IdentifyError> {
-    config.validate()?;
-    drive.validate()?;
-    let mut log = log;
-    if let Some(l) = log.as_deref_mut() {
-        l.begin_drive().map_err(IdentifyError::Log)?;
-    }
-    let flat = vec![drive.amplitude; lines(drive.multisine_len, config.period).len()];
-    let Some(_) = config.motor_rad_per_count else {
-        let mut bench = Bench::new(hw, config, log);
-        let run = multisine_sweep(
-            &mut bench,
-            drive,
-            inertia,
-            &flat,
-            drive.multisine_periods,
-            false,
-        );
-        let trace = bench.finish();
-        run?;
-        return analyze_drive(&trace?, inertia, drive);
-    };
-    // The pilot: the flat multisine, short, to place the first mode (not logged: it only
-    // chooses the measured run's amplitudes, which that run's record holds).
-    let mut bench = Bench::new(hw, config, None);
-    let run = multisine_sweep(
-        &mut bench,
-        drive,
-        inertia,
-        &flat,
-        drive.pilot_periods,
-        false,
-    );
-    let pilot = bench.finish();
-    run?;
-    let first_mode = fit_chain(&pilot?, inertia, drive)?.chain.modes().0;
-    if !(first_mode.is_finite() && first_mode > 0.0) {
-        return Err(IdentifyError::Fit("the pilot run found no first mode"));
-    }
-    // The shaped run, with the dead-band legs.
-    let amplitudes = shaped_amplitudes(drive, config.period, first_mode);
-    let mut bench = Bench::new(hw, config, log);
-    let run = multisine_sweep(
-        &mut bench,
-        drive,
-        inertia,
-        &amplitudes,
-        drive.shaped_periods,
-        true,
-    );
-    let trace = bench.finish();
-    run?;
-    analyze_drive(&trace?, inertia, drive)
+    let mut rig =
+        crate::rig::HardwareRig::<f64, _, _>::new(hw, config.setup(), config.motor_rad_per_count);
+    super::program::identify_drive(&mut rig, config, drive, inertia, log)
 }
 
 /// On the simulated compliant drive `params` (seed `seed`): the inertia pulses of the rigid
@@ -271,9 +222,10 @@ pub fn identify_drive_on_sim_with(
         .map_err(|e| IdentifyError::Experiment(format!("invalid plant: {e}")))?;
     let mut sim = twinworm_control::sim::Sim::new(plant);
     let inertia = {
-        let mut bench = Bench::new(&mut sim, config, None);
-        let run = super::experiments::inertia_pulses(&mut bench, config);
-        let trace = bench.finish();
+        let mut rig = crate::rig::HardwareRig::<f64, _, _>::new(&mut sim, config.setup(), None);
+        let mut r = super::program::Recorder::new(&mut rig, config, None);
+        let run = super::program::inertia_pulses(&mut r, config);
+        let trace = r.finish();
         run?;
         super::analysis::inertia(&trace?, config)?.value
     };
