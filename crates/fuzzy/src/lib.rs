@@ -47,7 +47,7 @@
 //! ## Names
 //!
 //! The rule tables are [`RuleTable1`] and [`RuleTable2`] (one and two inputs), so that "table"
-//! alone never competes with the paper's Table 1, the experiment of `twinworm-control`.
+//! alone never competes with the paper's Table 1, the experiment of `twinworm-lab`.
 //!
 //! ## Features
 //!
