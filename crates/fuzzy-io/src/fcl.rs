@@ -35,7 +35,7 @@ use twinworm_fuzzy::fis::{Hedge, Method, SNorm, Shape, TNorm};
 use crate::model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, TermDef,
 };
-use crate::text::ParseError;
+use crate::text::{ParseError, not_a_number, number, number_len};
 
 #[derive(Debug, Clone, PartialEq)]
 enum Tok {
@@ -113,29 +113,14 @@ fn lex(file: &str, text: &str) -> Result<Vec<Token>, ParseError> {
                 line: l0,
                 column: c0,
             });
-        } else if c.is_ascii_digit()
-            || ((c == '-' || c == '+' || c == '.')
-                && at(i + 1).is_some_and(|d| d.is_ascii_digit())
-                && !(c == '.' && at(i + 1) == Some('.')))
+        } else if let len @ 1.. = number_len(|k| at(i + k).filter(char::is_ascii).map(|c| c as u8))
         {
             let mut s = String::new();
-            s.push(c);
-            step(&mut i, &mut line, &mut col);
-            while let Some(d) = at(i) {
-                let exp_sign = (d == '-' || d == '+') && s.ends_with(['e', 'E']);
-                let dot = d == '.' && at(i + 1) != Some('.');
-                if d.is_ascii_digit() || dot || d == 'e' || d == 'E' || exp_sign {
-                    s.push(d);
-                    step(&mut i, &mut line, &mut col);
-                } else {
-                    break;
-                }
+            for _ in 0..len {
+                s.extend(at(i));
+                step(&mut i, &mut line, &mut col);
             }
-            let v = s
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| err(l0, c0, "a number", format!("`{s}`")))?;
+            let v = number(&s).ok_or_else(|| err(l0, c0, "a number", not_a_number(&s)))?;
             out.push(Token {
                 tok: Tok::Num(v),
                 line: l0,

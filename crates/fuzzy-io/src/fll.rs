@@ -140,9 +140,15 @@ fn term(
     if !KNOWN.contains(&kind.text) {
         return Err(here.error(kind.column, TERM_TYPES, format!("`{}`", kind.text)));
     }
+    // A Binary term's direction is the one term parameter fuzzylite writes as `inf`/`-inf`.
     let nums = params
         .iter()
-        .map(|w| here.number(*w, "a number"))
+        .enumerate()
+        .map(|(k, w)| match (kind.text, k, w.text) {
+            ("Binary", 1, "inf" | "+inf") => Ok(f64::INFINITY),
+            ("Binary", 1, "-inf") => Ok(f64::NEG_INFINITY),
+            _ => here.number(*w, "a number"),
+        })
         .collect::<Result<Vec<f64>, _>>()?;
     let end_col = params
         .last()
@@ -484,7 +490,12 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                 model.outputs[o].method = method;
             }
             "default:" => {
-                let v = here.number(need(0, "a number or `nan`")?, "a number or `nan`")?;
+                // `nan` (fuzzylite's spelling of "no value") is the one word read as a default.
+                let w = need(0, "a number or `nan`")?;
+                let v = match w.text {
+                    "nan" | "NaN" => f64::NAN,
+                    _ => here.number(w, "a number or `nan`")?,
+                };
                 let Section::Output(o) = section else {
                     return Err(here.error(
                         key.column,

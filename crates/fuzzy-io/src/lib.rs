@@ -13,6 +13,15 @@
 //!
 //! Errors name the file, the line and column, and what was expected ([`ParseError`]); no
 //! input makes a reader panic.
+//!
+//! ## Numbers
+//!
+//! The three readers share one number rule: an optional sign, decimal digits with at most
+//! one point and at least one digit, an optional exponent (`[+-]? (D+ (. D*)? | . D+)
+//! ([eE] [+-]? D+)?`, ASCII digits), rounded to the nearest `f64`, which must be finite
+//! (`1e999` is refused, `1e-400` reads as `0`). `nan`, `inf` and `infinity` are not numbers
+//! in any case or sign; FLL alone reads the two words fuzzylite writes where it writes them:
+//! `default: nan` (no default) and `inf`/`-inf` as a `Binary` term's direction.
 
 pub mod codegen;
 pub mod fcl;

@@ -154,3 +154,39 @@ fn long_chains_need_only_a_short_stack() {
     let y = s.evaluate(&[0.0])[0].unwrap();
     assert!((y - 5.0).abs() < 1e-12, "{y}");
 }
+
+/// fuzzylite spells a Binary term's direction `inf`/`-inf` and "no default" `nan`: the only
+/// words read as numbers, and only there.
+#[test]
+fn the_words_fuzzylite_writes_are_read_where_it_writes_them() {
+    let text = TIPPER
+        .replace(
+            "term: cheap Triangle 0.000 5.000 10.000",
+            "term: cheap Binary 5 -inf",
+        )
+        .replace(
+            "term: generous Triangle 20.000 25.000 30.000",
+            "term: generous Binary 20 inf",
+        );
+    let m = parse("t.fll", &text).unwrap();
+    let shapes: Vec<_> = m.outputs[0].terms.iter().map(|t| t.shape.clone()).collect();
+    assert_eq!(
+        shapes,
+        [
+            ShapeDef::Fixed(Shape::Binary {
+                start: 5.0,
+                rising: false
+            }),
+            ShapeDef::Fixed(Shape::Binary {
+                start: 20.0,
+                rising: true
+            }),
+        ]
+    );
+    assert_eq!(m.outputs[0].default, None);
+    assert_eq!(parse("t.fll", &write(&m).unwrap()).unwrap(), m);
+    let e = parse("t.fll", &text.replace("Binary 5 -inf", "Binary -inf 5")).unwrap_err();
+    assert_eq!(e.found, "`-inf`", "{e}");
+    let e = parse("t.fll", &text.replace("default: nan", "default: inf")).unwrap_err();
+    assert_eq!(e.expected, "a number or `nan`", "{e}");
+}
