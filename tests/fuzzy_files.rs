@@ -3,6 +3,7 @@
 //! imported system on the host; and the imported paper system agrees with the built-in one.
 //!
 //! The generated modules in `fuzzy_files/` are compiled into this test crate as they are.
+//! Hostile files and arguments of `twinworm fuzzy` are in `fuzzy_files_reliability.rs`.
 
 use std::path::{Path, PathBuf};
 
@@ -17,6 +18,8 @@ mod tipper_fis;
 #[rustfmt::skip]
 #[path = "fuzzy_files/gauss_fll.rs"]
 mod gauss_fll;
+#[path = "fuzzy_files_reliability.rs"]
+mod reliability;
 
 fn dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzzy_files")

@@ -38,11 +38,35 @@ pub use model::{
 pub use text::ParseError;
 pub use twinworm_fuzzy::fis::{Fis, Hedge, Method, SNorm, Shape, TNorm};
 
-/// Reads a system from a file, choosing the format by its extension (`.fis`, `.fcl`, `.fll`).
+/// The longest file [`load`] reads, bytes (1 MiB, the model file's limit): the largest
+/// systems shipped with fuzzylite and MATLAB are a few kilobytes.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// Reads a system from a file, choosing the format by its extension (`.fis`, `.fcl`, `.fll`);
+/// a file (or stream, such as a device) longer than [`MAX_FILE_BYTES`] is refused without
+/// being read whole.
 pub fn load(path: &std::path::Path) -> Result<System, LoadError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| LoadError::Io(path.display().to_string(), e))?;
+    use std::io::Read as _;
     let file = path.display().to_string();
+    let io = |e: std::io::Error| LoadError::Io(file.clone(), e);
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(LoadError::TooLarge {
+            file,
+            limit: MAX_FILE_BYTES,
+        });
+    }
+    let text = String::from_utf8(bytes).map_err(|_| {
+        io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "not UTF-8 text",
+        ))
+    })?;
     let model = match path
         .extension()
         .and_then(|e| e.to_str())
@@ -62,6 +86,13 @@ pub fn load(path: &std::path::Path) -> Result<System, LoadError> {
 pub enum LoadError {
     /// The file could not be read.
     Io(String, std::io::Error),
+    /// The file is longer than `limit` ([`MAX_FILE_BYTES`]).
+    TooLarge {
+        /// The file.
+        file: String,
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// The extension names no known format.
     Format(String),
     /// The text does not parse.
@@ -80,6 +111,10 @@ impl std::fmt::Display for LoadError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::Io(p, e) => write!(f, "{p}: {e}"),
+            Self::TooLarge { file, limit } => write!(
+                f,
+                "fuzzy system file: {file} is longer than {limit} bytes: not a fuzzy system"
+            ),
             Self::Format(p) => write!(f, "{p}: unknown format (expected .fis, .fcl or .fll)"),
             Self::Parse(e) => e.fmt(f),
             Self::System(e) => e.fmt(f),
@@ -107,3 +142,6 @@ pub fn to_text(model: &Model, path: &std::path::Path) -> Result<String, String> 
         )),
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -268,3 +268,13 @@ def test_nan_inputs_never_give_nan(paper2, design):
         assert m.evaluate(float("nan"), float("nan")) is None
         assert m.with_options(no_rule=0.25).evaluate(float("nan"), 0.0) == 0.25
     assert not math.isnan(paper2.evaluate(float("inf"), 1.0))
+
+
+def test_an_endless_or_huge_fuzzy_file_is_refused_while_reading(tmp_path):
+    with pytest.raises(ValueError, match="/dev/zero is longer than 1048576 bytes"):
+        tw.fuzzy.load("/dev/zero")
+    big = tmp_path / "big.fll"
+    with open(big, "wb") as f:
+        f.truncate(200_000_000)
+    with pytest.raises(ValueError, match="longer than 1048576 bytes"):
+        tw.fuzzy.load(big)

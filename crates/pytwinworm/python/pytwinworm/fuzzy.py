@@ -40,7 +40,9 @@ def load(path: "str | os.PathLike[str]") -> FuzzySystem:
     with one value per output (``None`` where no rule fired), ``evaluate_many(*arrays)`` an
     array with the outputs on a last axis (NaN where no rule fired), ``trace`` the degree of
     every conclusion, and ``save(path)`` writes it in the format of ``path``'s extension.
-    Errors name the file, line and column (``ValueError``).
+    Errors name the file, line and column (``ValueError``); a file longer than 1 MiB (the
+    model file's limit; checked while reading, so ``/dev/zero`` fails at once) is a
+    ``ValueError`` too.
 
     >>> import pathlib, tempfile
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "paper.fis"
