@@ -137,6 +137,7 @@ impl<F: Float> Fis<'_, F> {
                     if let Some(term) = terms.get(c.term as usize) {
                         f(Contribution {
                             term,
+                            index: c.term as usize,
                             degree,
                             implication: block.implication,
                             complement: c.complement,
@@ -152,7 +153,7 @@ impl<F: Float> Fis<'_, F> {
         let y = if out.method.is_sugeno() {
             self.sugeno(o, values, degrees, levels)
         } else {
-            integrate::defuzzify(self, o, degrees)
+            integrate::defuzzify(self, o, degrees, levels)
         };
         let y = y.filter(|v| v.is_finite()).or(out.default)?;
         Some(if out.clamp {

@@ -3,7 +3,13 @@
 //! The universe `[lo, hi]` is cut at every kink of every term that some rule concludes with a
 //! positive degree, and, for minimum implication, at every clip point `μ_k(y) = α` (solved in
 //! closed form on a straight piece, by bisection on a smooth one, which is monotone between
-//! kinks). On each resulting piece every implied set is one smooth function.
+//! kinks). On each resulting piece every implied set is one smooth function. The clip points
+//! of a kink interval are computed from its ends, a fixed set of numbers, so the walk visits
+//! every piece and ends; it has no cap and never drops part of the set.
+//!
+//! With maximum aggregation, one implication and no complement, `max_k T(d_k, μ_t) =
+//! T(max_k d_k, μ_t)` (a t-norm is monotone): the rules concluding one term count as one
+//! implied set at their largest degree, so the cost grows with the terms, not the rules.
 //!
 //! * If every concluded term is piecewise linear, implication is minimum or product and
 //!   aggregation is maximum or the unbounded sum, each implied set is a straight line on the
@@ -33,8 +39,6 @@ use super::shape::FisTerm;
 use super::{Fis, Float, Method, SNorm, TNorm, positive};
 use crate::real::{max, min};
 
-/// Most pieces one output set is cut into (a guard; real systems need far fewer).
-const MAX_PIECES: usize = 1 << 16;
 /// Deepest bisection of the adaptive quadrature.
 const MAX_DEPTH: u32 = 48;
 
@@ -42,6 +46,8 @@ const MAX_DEPTH: u32 = 48;
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Contribution<'t, F> {
     pub(crate) term: &'t FisTerm<F>,
+    /// The term's index among the output's terms.
+    pub(crate) index: usize,
     pub(crate) degree: F,
     pub(crate) implication: TNorm,
     pub(crate) complement: bool,
@@ -65,14 +71,35 @@ struct Walker<'s, 'a, F> {
     fis: &'s Fis<'a, F>,
     o: usize,
     degrees: &'s [F],
+    /// With maximum aggregation, one implication and no complement, the set depends on the
+    /// largest degree of each term only (`max_k T(d_k, μ) = T(max_k d_k, μ)`, a t-norm being
+    /// monotone): those degrees, one per term of the output, and the implication.
+    levels: Option<(&'s [F], TNorm)>,
     aggregation: SNorm,
     lo: F,
     hi: F,
 }
 
 impl<F: Float> Walker<'_, '_, F> {
-    fn each(&self, f: impl FnMut(Contribution<'_, F>)) {
-        self.fis.contributions(self.o, self.degrees, f);
+    /// Calls `f` with every implied set of the output.
+    fn each(&self, mut f: impl FnMut(Contribution<'_, F>)) {
+        match self.levels {
+            Some((levels, implication)) => {
+                let terms = self.fis.output_terms(self.o).iter();
+                for (index, (term, &degree)) in terms.zip(levels).enumerate() {
+                    if positive(degree) {
+                        f(Contribution {
+                            term,
+                            index,
+                            degree,
+                            implication,
+                            complement: false,
+                        });
+                    }
+                }
+            }
+            None => self.fis.contributions(self.o, self.degrees, f),
+        }
     }
 
     /// The aggregated membership at `y`.
@@ -94,45 +121,62 @@ impl<F: Float> Walker<'_, '_, F> {
         ok
     }
 
-    /// The end of the piece that starts at `y`.
-    fn next(&self, y: F) -> F {
+    /// The first kink of a concluded term after `y`, or `hi`.
+    fn next_kink(&self, y: F) -> F {
         let mut kink = self.hi;
         self.each(|c| {
-            c.term.kinks(self.fis.points, |k| {
-                if k > y && k < kink {
-                    kink = k;
-                }
-            })
+            if let Some(k) = c.term.next_kink(y, self.fis.points)
+                && k < kink
+            {
+                kink = k;
+            }
         });
-        let at = y + (kink - y) * F::of(0.5);
-        let mut next = kink;
+        kink
+    }
+
+    /// The first clip point after `y` inside the kink interval `(a, b)`, or `b`. The clip point
+    /// of each implied set, `μ(y) = α`, is found from the values at `a` and `b` (on a straight
+    /// piece in closed form, on a smooth one, monotone between kinks, by bisection), so it is
+    /// the same number whatever `y` is: the pieces of an interval are at most one more than
+    /// its implied sets, and a walk always ends.
+    fn next_clip(&self, a: F, b: F, y: F) -> F {
+        let at = a + (b - a) * F::of(0.5);
+        let mut next = b;
         self.each(|c| {
             if c.implication != TNorm::Minimum {
                 return;
             }
             let d = c.degree;
-            let v0 = c.shape_at(self.fis, y, at);
-            let v1 = c.shape_at(self.fis, next, at);
-            if !((v0 < d && v1 > d) || (v0 > d && v1 < d)) {
+            let crosses = |u: F, v: F| (u < d && v > d) || (u > d && v < d);
+            // Only a clip point between `y` and the nearest end found so far matters: the
+            // others are not bisected.
+            if !crosses(
+                c.shape_at(self.fis, y, at),
+                c.shape_at(self.fis, next, at),
+            ) {
+                return;
+            }
+            let (v0, v1) = (c.shape_at(self.fis, a, at), c.shape_at(self.fis, b, at));
+            if !crosses(v0, v1) {
                 return;
             }
             let root = if c.term.is_linear() {
-                y + (next - y) * ((d - v0) / (v1 - v0))
+                a + (b - a) * ((d - v0) / (v1 - v0))
             } else {
-                let (mut a, mut b) = (y, next);
+                let (mut l, mut r) = (a, b);
                 for _ in 0..200 {
-                    let m = a + (b - a) * F::of(0.5);
-                    if !(m > a && m < b) {
+                    let m = l + (r - l) * F::of(0.5);
+                    if !(m > l && m < r) {
                         break;
                     }
                     let vm = c.shape_at(self.fis, m, m);
                     if (vm < d) == (v0 < d) {
-                        a = m;
+                        l = m;
                     } else {
-                        b = m;
+                        r = m;
                     }
                 }
-                a + (b - a) * F::of(0.5)
+                l + (r - l) * F::of(0.5)
             };
             if root > y && root < next {
                 next = root;
@@ -141,24 +185,29 @@ impl<F: Float> Walker<'_, '_, F> {
         next
     }
 
-    /// Calls `visit` with every piece, left to right.
+    /// Calls `visit` with every piece, left to right: each kink interval of the concluded
+    /// terms, cut at the clip points inside it. Both loops advance through finite sets of
+    /// numbers (the kinks; the clip points of an interval), so every piece is visited and
+    /// the walk ends.
     fn walk(&self, mut visit: impl FnMut(Piece<F>)) {
         let straight = self.straight();
-        let mut y = self.lo;
-        for _ in 0..MAX_PIECES {
-            if !positive(self.hi - y) {
+        let mut a = self.lo;
+        while positive(self.hi - a) {
+            let b = min(self.next_kink(a), self.hi);
+            if !positive(b - a) {
                 break;
             }
-            let next = min(self.next(y), self.hi);
-            if !positive(next - y) {
-                break;
+            let mut y = a;
+            while positive(b - y) {
+                let next = self.next_clip(a, b, y);
+                if straight {
+                    self.lines(y, next, &mut visit);
+                } else {
+                    visit(Piece::Smooth { ya: y, yb: next });
+                }
+                y = next;
             }
-            if straight {
-                self.lines(y, next, &mut visit);
-            } else {
-                visit(Piece::Smooth { ya: y, yb: next });
-            }
-            y = next;
+            a = b;
         }
     }
 
@@ -200,7 +249,11 @@ impl<F: Float> Walker<'_, '_, F> {
         });
         let w = yb - ya;
         let mut t = F::zero();
-        for _ in 0..4096 {
+        // Each step moves to a strictly steeper line, so there are at most as many steps as
+        // implied sets (and the loop's bound never cuts the envelope short).
+        let mut lines = 1usize;
+        self.each(|_| lines += 1);
+        for _ in 0..lines {
             let slope = b - a;
             let (mut tc, mut na, mut nb) = (F::one(), a, b);
             self.each(|c| {
@@ -329,14 +382,49 @@ fn gk15<F: Float>(f: impl Fn(F) -> F, a: F, b: F, c: F) -> (F, F, F, F) {
     )
 }
 
+/// The largest degree of each term of output `o` into `levels` (one per term), if the set
+/// depends on those alone: maximum aggregation, one implication for every conclusion of the
+/// output, no complement. Then the walk sees one implied set per term, not one per rule.
+fn collapse<'l, F: Float>(
+    fis: &Fis<'_, F>,
+    o: usize,
+    degrees: &[F],
+    levels: &'l mut [F],
+) -> Option<(&'l [F], TNorm)> {
+    let out = fis.outputs.get(o)?;
+    let levels = levels.get_mut(..out.terms as usize)?;
+    if out.aggregation != SNorm::Maximum {
+        return None;
+    }
+    let (mut implication, mut uniform) = (None, true);
+    fis.contributions(o, degrees, |c| {
+        uniform &= !c.complement && implication.is_none_or(|i| i == c.implication);
+        implication = Some(c.implication);
+    });
+    let implication = implication.filter(|_| uniform)?;
+    levels.iter_mut().for_each(|l| *l = F::zero());
+    fis.contributions(o, degrees, |c| {
+        if let Some(l) = levels.get_mut(c.index) {
+            *l = max(*l, c.degree);
+        }
+    });
+    Some((levels, implication))
+}
+
 /// The value of Mamdani output `o` for the conclusion degrees `degrees`; `None` if the output
-/// set is empty.
-pub(crate) fn defuzzify<F: Float>(fis: &Fis<'_, F>, o: usize, degrees: &[F]) -> Option<F> {
+/// set is empty. `levels` is scratch, one number per term of the output.
+pub(crate) fn defuzzify<F: Float>(
+    fis: &Fis<'_, F>,
+    o: usize,
+    degrees: &[F],
+    levels: &mut [F],
+) -> Option<F> {
     let out = fis.outputs.get(o)?;
     let w = Walker {
         fis,
         o,
         degrees,
+        levels: collapse(fis, o, degrees, levels),
         aggregation: out.aggregation,
         lo: out.lo,
         hi: out.hi,
@@ -367,10 +455,11 @@ pub(crate) fn defuzzify<F: Float>(fis: &Fis<'_, F>, o: usize, degrees: &[F]) -> 
     y.or_else(|| singletons(&w))
 }
 
-/// The weighted average of the concluded singletons inside the universe.
+/// The weighted average of the concluded singletons inside the universe (each conclusion
+/// counted, as the rules give them).
 fn singletons<F: Float>(w: &Walker<'_, '_, F>) -> Option<F> {
     let (mut sum, mut moment) = (F::zero(), F::zero());
-    w.each(|c| {
+    w.fis.contributions(w.o, w.degrees, |c| {
         if let Some(x) = c.term.singleton_at()
             && !c.complement
             && x >= w.lo

@@ -337,6 +337,37 @@ impl<F: Float> FisTerm<F> {
         }
     }
 
+    /// The first kink of the shape after `y` (see [`FisTerm::kinks`]), if there is one: by
+    /// bisection for a point list, so that walking a set of `n` points costs `O(n log n)`.
+    pub fn next_kink(&self, y: F, points: &[[F; 2]]) -> Option<F> {
+        if let Shape::Points { first, len } = self.shape {
+            let start = first as usize;
+            let pts = points
+                .get(start..start.saturating_add(len as usize))
+                .unwrap_or(&[]);
+            return pts.get(pts.partition_point(|p| p[0] <= y)).map(|p| p[0]);
+        }
+        let mut next = None::<F>;
+        self.kinks(points, |k| {
+            if k > y && next.is_none_or(|n| k < n) {
+                next = Some(k);
+            }
+        });
+        next
+    }
+
+    /// How many kinks [`FisTerm::kinks`] reports (a bound on the pieces of an output set).
+    pub fn kink_count(&self) -> usize {
+        match self.shape {
+            Shape::Points { len, .. } => len as usize,
+            _ => {
+                let mut n = 0;
+                self.kinks(&[], |_| n += 1);
+                n
+            }
+        }
+    }
+
     /// Calls `f` with every kink of the shape (see the module documentation), in no
     /// particular order.
     pub fn kinks(&self, points: &[[F; 2]], mut f: impl FnMut(F)) {
@@ -432,16 +463,13 @@ fn points_value<F: Real>(pts: &[[F; 2]], x: F, at: F) -> F {
     if at >= last[0] {
         return clamp01(last[1]);
     }
-    // The segment whose x range contains `at` (the first one when `at` is a vertex).
-    for w in pts.windows(2) {
-        if let [p, q] = w
-            && at >= p[0]
-            && at <= q[0]
-        {
-            return clamp01(lerp(x, p[0], p[1], q[0], q[1]));
-        }
+    // The segment whose x range contains `at` (the first one when `at` is a vertex), found by
+    // bisection: `j` is the first point at or after `at`, so the segment is `j − 1 .. j`.
+    let j = pts.partition_point(|p| p[0] < at);
+    match (j.checked_sub(1).and_then(|i| pts.get(i)), pts.get(j)) {
+        (Some(p), Some(q)) => clamp01(lerp(x, p[0], p[1], q[0], q[1])),
+        _ => F::zero(),
     }
-    F::zero()
 }
 
 #[cfg(test)]

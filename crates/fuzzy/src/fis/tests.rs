@@ -308,3 +308,97 @@ fn malformed_systems_are_rejected_not_panicking() {
         Err(Error::Term { index: 2, .. })
     ));
 }
+
+/// One input `x ∈ [0, 1]` (a triangle peaking at 1), one rule `x is a → y is b`, the output
+/// `y ∈ [lo, hi]` with the point list `points` as its only term.
+fn one_point_list(points: &[[f64; 2]], lo: f64, hi: f64, x: f64) -> Option<f64> {
+    let inputs = [Input {
+        lo: 0.0,
+        hi: 1.0,
+        first_term: 0,
+        terms: 1,
+        clamp: true,
+    }];
+    let outputs = [Output {
+        lo,
+        hi,
+        ..output(1, 1, Method::Centroid, SNorm::Maximum)
+    }];
+    let terms = [
+        tri(0.0, 1.0, 1.0),
+        FisTerm {
+            shape: Shape::Points {
+                first: 0,
+                len: points.len() as u32,
+            },
+            height: 1.0,
+        },
+    ];
+    let blocks = [Block {
+        and: TNorm::Minimum,
+        or: SNorm::Maximum,
+        implication: TNorm::Minimum,
+        first_rule: 0,
+        rules: 1,
+    }];
+    let rules = [Rule {
+        first_op: 0,
+        ops: 1,
+        first_conclusion: 0,
+        conclusions: 1,
+        weight: 1.0,
+    }];
+    let conclusions = [Conclusion {
+        output: 0,
+        term: 0,
+        hedges: ONE,
+        complement: false,
+    }];
+    let f = Fis {
+        inputs: &inputs,
+        outputs: &outputs,
+        terms: &terms,
+        points,
+        params: &[],
+        blocks: &blocks,
+        rules: &rules,
+        program: &[is(0, 0)],
+        conclusions: &conclusions,
+    };
+    f.validate().unwrap();
+    let mut scratch = vec![0.0; f.scratch_len()];
+    f.evaluate1(&[x], &mut scratch)
+}
+
+/// A zigzag of `n − 1` segments over `[0, 1]` (membership 0, 1, 0, …), clipped at ½, has
+/// two pieces per segment; a flat tail at 1 over `[1, 2]` follows. With 32,770 points that
+/// is more than the 65,536 pieces at which the walk used to stop, silently dropping the
+/// tail. Each clipped rising segment of width `h` has area `3h/8` and centroid `x + 11h/18`,
+/// a falling one `x + 7h/18`; the tail area ½ and centroid 3/2: the exact centroid in closed
+/// form, independent of the engine.
+#[test]
+fn every_piece_of_a_long_point_list_is_integrated() {
+    for n in [32_760usize, 32_770, 65_536] {
+        let segments = (n - 1) as f64;
+        let mut points: Vec<[f64; 2]> = (0..n)
+            .map(|k| [k as f64 / segments, (k % 2) as f64])
+            .collect();
+        points.push([2.0, 1.0]);
+        let (mut area, mut moment) = (0.0, 0.0);
+        for k in 0..n - 1 {
+            let (x, h) = (k as f64 / segments, 1.0 / segments);
+            let c = if k % 2 == 0 { 11.0 / 18.0 } else { 7.0 / 18.0 };
+            area += 3.0 * h / 8.0;
+            moment += 3.0 * h / 8.0 * (x + c * h);
+        }
+        area += 0.5;
+        moment += 0.5 * 1.5;
+        let exact = moment / area;
+        let t = std::time::Instant::now();
+        let y = one_point_list(&points, 0.0, 2.0, 0.5).unwrap();
+        assert!((y - exact).abs() < 1e-9, "{n} points: {y} != {exact}");
+        // Far from the 0.5 of the zigzag alone, which a cut walk gives.
+        assert!(y > 1.0, "{y}");
+        assert!(t.elapsed().as_secs_f64() < 2.0, "{n} points: {:?}", t.elapsed());
+    }
+}
