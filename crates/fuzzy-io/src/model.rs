@@ -352,6 +352,11 @@ impl System {
                 "output `{}`: the range needs finite lo < hi (and a finite default)",
                 self.model.outputs.get(index).map_or("?", |v| &v.name)
             ),
+            fis::Error::Cost { output, steps } => format!(
+                "output `{}`: {}",
+                self.model.outputs.get(output).map_or("?", |v| &v.name),
+                fis::cost::explain(steps)
+            ),
             fis::Error::OutputKind { output } => format!(
                 "output `{}`: a weighted-average/sum defuzzifier needs constant or linear \
                  terms, the others membership shapes",

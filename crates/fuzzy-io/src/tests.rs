@@ -26,7 +26,16 @@ fn a_huge_file_is_refused_and_the_limit_is_exact() {
         .and_then(|f| f.set_len(200_000_000))
         .unwrap();
     let e = load(&big).unwrap_err();
-    assert!(matches!(e, LoadError::TooLarge { limit: MAX_FILE_BYTES, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            LoadError::TooLarge {
+                limit: MAX_FILE_BYTES,
+                ..
+            }
+        ),
+        "{e}"
+    );
     // At the limit the file is read (and is no system: only comments), one byte more is not.
     let at = temp("at.fll");
     let text = |n: u64| format!("#{}\n", " ".repeat(n as usize - 2));

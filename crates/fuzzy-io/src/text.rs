@@ -221,9 +221,33 @@ mod tests {
             assert_eq!(number(slot).map(f64::to_bits), want, "`{slot}`");
         }
         let refused = [
-            "nan", "NaN", "-nan", "inf", "+inf", "-inf", "Inf", "-Inf", "infinity", "-Infinity",
-            "1e999", "-1e999", "1e", "1e+", "e1", ".", "-", "+", "--1", "+-1", "1..2", "1.2.3",
-            "0x10", "1_000", "1f", "١", "１",
+            "nan",
+            "NaN",
+            "-nan",
+            "inf",
+            "+inf",
+            "-inf",
+            "Inf",
+            "-Inf",
+            "infinity",
+            "-Infinity",
+            "1e999",
+            "-1e999",
+            "1e",
+            "1e+",
+            "e1",
+            ".",
+            "-",
+            "+",
+            "--1",
+            "+-1",
+            "1..2",
+            "1.2.3",
+            "0x10",
+            "1_000",
+            "1f",
+            "١",
+            "１",
         ];
         for slot in refused {
             assert_eq!(first_parameter(slot), [None; 3], "`{slot}`");

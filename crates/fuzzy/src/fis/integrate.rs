@@ -150,10 +150,7 @@ impl<F: Float> Walker<'_, '_, F> {
             let crosses = |u: F, v: F| (u < d && v > d) || (u > d && v < d);
             // Only a clip point between `y` and the nearest end found so far matters: the
             // others are not bisected.
-            if !crosses(
-                c.shape_at(self.fis, y, at),
-                c.shape_at(self.fis, next, at),
-            ) {
+            if !crosses(c.shape_at(self.fis, y, at), c.shape_at(self.fis, next, at)) {
                 return;
             }
             let (v0, v1) = (c.shape_at(self.fis, a, at), c.shape_at(self.fis, b, at));

@@ -25,6 +25,7 @@
 //! 5. If no rule fired (all degrees `0`, or an empty output set) the output is its
 //!    [`Output::default`], `None` unless the file declares a value; never NaN.
 
+pub mod cost;
 mod eval;
 pub mod integrate;
 pub mod norm;
@@ -260,6 +261,14 @@ pub enum Error {
         /// The output.
         output: usize,
     },
+    /// Evaluating Mamdani output `output` may cost `steps`, more than
+    /// [`cost::MAX_STEPS`] (see [`cost`]).
+    Cost {
+        /// The output.
+        output: usize,
+        /// Its bound on the steps of one evaluation.
+        steps: u64,
+    },
     /// The inputs, scratch or outputs given to [`Fis::evaluate`] have the wrong length.
     Buffers,
 }
@@ -280,6 +289,7 @@ impl fmt::Display for Error {
                 "output {output}: Takagi-Sugeno outputs need constant or linear terms, \
                  Mamdani outputs need membership shapes"
             ),
+            Self::Cost { output, steps } => write!(f, "output {output}: {}", cost::explain(steps)),
             Self::Buffers => f.write_str("input, scratch or output buffer has the wrong length"),
         }
     }
@@ -321,8 +331,9 @@ impl<'a, F: Float> Fis<'a, F> {
         self.inputs.len() + self.conclusions.len() + out_terms
     }
 
-    /// Checks every index, range and parameter; a system that passes evaluates every input
-    /// to `None` or a finite value (inside the range for Mamdani outputs). Evaluating one that
+    /// Checks every index, range and parameter, and bounds the cost of an evaluation
+    /// ([`cost`]); a system that passes evaluates every input to `None` or a finite value
+    /// (inside the range for Mamdani outputs) in bounded time. Evaluating one that
     /// does not never panics either, but its results mean nothing.
     pub fn validate(&self) -> Result<(), Error> {
         for (index, v) in self.inputs.iter().enumerate() {
@@ -381,6 +392,12 @@ impl<'a, F: Float> Fis<'a, F> {
         for (rule, r) in self.rules.iter().enumerate() {
             self.check_rule(r)
                 .map_err(|reason| Error::Rule { rule, reason })?;
+        }
+        for output in 0..self.outputs.len() {
+            let steps = self.output_steps(output);
+            if steps > cost::MAX_STEPS {
+                return Err(Error::Cost { output, steps });
+            }
         }
         Ok(())
     }

@@ -399,6 +399,10 @@ fn every_piece_of_a_long_point_list_is_integrated() {
         assert!((y - exact).abs() < 1e-9, "{n} points: {y} != {exact}");
         // Far from the 0.5 of the zigzag alone, which a cut walk gives.
         assert!(y > 1.0, "{y}");
-        assert!(t.elapsed().as_secs_f64() < 2.0, "{n} points: {:?}", t.elapsed());
+        assert!(
+            t.elapsed().as_secs_f64() < 2.0,
+            "{n} points: {:?}",
+            t.elapsed()
+        );
     }
 }
