@@ -35,6 +35,9 @@ use twinworm_fuzzy::fis::{Hedge, Method, SNorm, Shape, TNorm};
 use crate::model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, TermDef,
 };
+use std::collections::{HashMap, HashSet};
+
+use crate::check::{MAX_POINTS, MAX_RULES, MAX_TERMS, MAX_VARIABLES, NAME, is_name};
 use crate::text::{ParseError, not_a_number, number, number_len};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -254,6 +257,13 @@ impl P<'_> {
             _ => Err(self.err(what.to_string())),
         }
     }
+    /// A name (see [`is_name`]): an identifier that is no keyword.
+    fn name(&mut self, what: &str) -> Result<String, ParseError> {
+        match self.peek() {
+            Some(Tok::Ident(s)) if !is_name(s) => Err(self.err(NAME)),
+            _ => self.ident(what),
+        }
+    }
     fn upper(&mut self, what: &str) -> Result<String, ParseError> {
         self.ident(what).map(|s| s.to_ascii_uppercase())
     }
@@ -272,7 +282,11 @@ fn term_def(p: &mut P<'_>, name: String) -> Result<TermDef, ParseError> {
     let fixed = ShapeDef::Fixed;
     let shape = if matches!(p.peek(), Some(Tok::Sym("("))) {
         let mut pts = vec![];
-        while p.eat_sym("(") {
+        while matches!(p.peek(), Some(Tok::Sym("("))) {
+            if pts.len() == MAX_POINTS {
+                return Err(p.err(format!("at most {MAX_POINTS} points in a term")));
+            }
+            p.k += 1;
             let x = p.num("a point's x")?;
             p.expect_sym(",")?;
             let y = p.num("a point's membership")?;
@@ -339,6 +353,7 @@ fn range(p: &mut P<'_>) -> Result<(f64, f64), ParseError> {
 
 fn var_block(p: &mut P<'_>, end: &str, output: bool) -> Result<Var, ParseError> {
     let name = p.ident("a variable name")?;
+    let mut term_names = HashSet::new();
     let mut v = Var {
         name,
         range: None,
@@ -351,8 +366,16 @@ fn var_block(p: &mut P<'_>, end: &str, output: bool) -> Result<Var, ParseError> 
         if p.eat_kw(end) {
             return Ok(v);
         }
+        if p.keyword("TERM") && v.terms.len() == MAX_TERMS {
+            return Err(p.err(format!("at most {MAX_TERMS} terms in a variable")));
+        }
         if p.eat_kw("TERM") {
-            let n = p.ident("a term name")?;
+            let n = p.name("a term name")?;
+            // Rules name terms: a second term of the same name would be ambiguous.
+            if !term_names.insert(n.clone()) {
+                p.k -= 1;
+                return Err(p.err("a term name not used before in this variable"));
+            }
             p.expect_sym(":=")?;
             v.terms.push(term_def(p, n)?);
         } else if p.eat_kw("RANGE") {
@@ -412,34 +435,38 @@ fn accu(p: &mut P<'_>) -> Result<SNorm, ParseError> {
     })
 }
 
-type Names = Vec<(String, Vec<String>)>;
+/// Variables of one kind, by name, with their terms by name: rules look names up in
+/// constant time, so reading is linear in the rules and terms.
+type Names = HashMap<String, (usize, HashMap<String, usize>)>;
+
+fn names(vs: &[Var]) -> Names {
+    vs.iter()
+        .enumerate()
+        .map(|(k, v)| {
+            let terms = v.terms.iter().enumerate();
+            let terms = terms.map(|(t, d)| (d.name.clone(), t)).collect();
+            (v.name.clone(), (k, terms))
+        })
+        .collect()
+}
 
 fn find(
-    p: &P<'_>,
+    p: &mut P<'_>,
     names: &Names,
     var: &str,
     term: &str,
     role: &str,
     back: usize,
 ) -> Result<(usize, usize), ParseError> {
-    let v = names.iter().position(|(n, _)| n == var);
-    let Some(v) = v else {
-        let q = P {
-            file: p.file,
-            toks: p.toks.clone(),
-            k: p.k - back,
-        };
-        return Err(q.err(format!("an {role} variable")));
+    let Some((v, terms)) = names.get(var) else {
+        p.k -= back;
+        return Err(p.err(format!("an {role} variable")));
     };
-    let t = names[v].1.iter().position(|t| t == term).ok_or_else(|| {
-        let q = P {
-            file: p.file,
-            toks: p.toks.clone(),
-            k: p.k - 1,
-        };
-        q.err(format!("a term of `{var}`"))
-    })?;
-    Ok((v, t))
+    let Some(&t) = terms.get(term) else {
+        p.k -= 1;
+        return Err(p.err(format!("a term of `{var}`")));
+    };
+    Ok((*v, t))
 }
 
 fn prop(p: &mut P<'_>, inputs: &Names) -> Result<Expr, ParseError> {
@@ -535,11 +562,13 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
     p.expect_kw("FUNCTION_BLOCK")?;
     let name = if matches!(p.peek(), Some(Tok::Ident(s)) if !s.eq_ignore_ascii_case("VAR_INPUT") && !s.eq_ignore_ascii_case("VAR_OUTPUT"))
     {
-        p.ident("a name")?
+        p.name("a name")?
     } else {
         String::new()
     };
-    let (mut in_names, mut out_names) = (vec![], vec![]);
+    let (mut in_names, mut out_names) = (HashSet::new(), HashSet::new());
+    let mut fuzzified = HashSet::new();
+    let mut rules = 0;
     let (mut ins, mut outs): (Vec<Var>, Vec<Var>) = (vec![], vec![]);
     let mut blocks = vec![];
     loop {
@@ -550,15 +579,27 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             let output = p.keyword("VAR_OUTPUT");
             p.k += 1;
             while !p.eat_kw("END_VAR") {
-                let n = p.ident("a variable name or END_VAR")?;
+                if p.keyword("END_VAR") {
+                    continue;
+                }
+                let n = p.name("a variable name or END_VAR")?;
+                if in_names.contains(&n) || out_names.contains(&n) {
+                    p.k -= 1;
+                    return Err(p.err("a variable name not declared before"));
+                }
+                let declared = if output {
+                    &mut out_names
+                } else {
+                    &mut in_names
+                };
+                if declared.len() == MAX_VARIABLES {
+                    p.k -= 1;
+                    return Err(p.err(format!("at most {MAX_VARIABLES} variables of a kind")));
+                }
+                declared.insert(n);
                 p.expect_sym(":")?;
                 p.expect_kw("REAL")?;
                 p.expect_sym(";")?;
-                if output {
-                    out_names.push(n)
-                } else {
-                    in_names.push(n)
-                }
             }
         } else if p.eat_kw("FUZZIFY") {
             let at = p.k;
@@ -566,6 +607,10 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             if !in_names.contains(&v.name) {
                 p.k = at;
                 return Err(p.err("a variable declared in VAR_INPUT"));
+            }
+            if !fuzzified.insert(v.name.clone()) {
+                p.k = at;
+                return Err(p.err("a variable not fuzzified before"));
             }
             ins.push(v);
         } else if p.eat_kw("DEFUZZIFY") {
@@ -575,9 +620,15 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                 p.k = at;
                 return Err(p.err("a variable declared in VAR_OUTPUT"));
             }
+            if !fuzzified.insert(v.name.clone()) {
+                p.k = at;
+                return Err(p.err("a variable not defuzzified before"));
+            }
             outs.push(v);
         } else if p.eat_kw("RULEBLOCK") {
-            blocks.push(rule_block(&mut p, &ins, &outs)?);
+            let block = rule_block(&mut p, &ins, &outs, rules)?;
+            rules += block.0.rules.len();
+            blocks.push(block);
         } else {
             return Err(p.err(
                 "VAR_INPUT, VAR_OUTPUT, FUZZIFY, DEFUZZIFY, RULEBLOCK or END_FUNCTION_BLOCK",
@@ -586,6 +637,15 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
     }
     if p.k < p.toks.len() {
         return Err(p.err("the end of the file"));
+    }
+    if ins.is_empty() || outs.is_empty() {
+        return Err(ParseError {
+            file: file.into(),
+            line: 1,
+            column: 1,
+            expected: "a FUZZIFY and a DEFUZZIFY block (a system)".into(),
+            found: format!("{} inputs and {} outputs", ins.len(), outs.len()),
+        });
     }
     let extent = |v: &Var| -> Option<(f64, f64)> {
         let mut xs = vec![];
@@ -687,22 +747,13 @@ fn rule_block(
     p: &mut P<'_>,
     ins: &[Var],
     outs: &[Var],
+    rules_before: usize,
 ) -> Result<(BlockDef, Option<SNorm>), ParseError> {
     let name = if matches!(p.peek(), Some(Tok::Ident(s)) if !["AND", "OR", "ACT", "ACCU", "RULE", "END_RULEBLOCK"].iter().any(|k| s.eq_ignore_ascii_case(k)))
     {
-        p.ident("a name")?
+        p.name("a name")?
     } else {
         String::new()
-    };
-    let names = |vs: &[Var]| -> Names {
-        vs.iter()
-            .map(|v| {
-                (
-                    v.name.clone(),
-                    v.terms.iter().map(|t| t.name.clone()).collect(),
-                )
-            })
-            .collect()
     };
     let (inputs, outputs) = (names(ins), names(outs));
     let mut b = BlockDef {
@@ -764,6 +815,8 @@ fn rule_block(
             p.expect_sym(":")?;
             acc = Some(accu(p)?);
             p.expect_sym(";")?;
+        } else if p.keyword("RULE") && rules_before + b.rules.len() == MAX_RULES {
+            return Err(p.err(format!("at most {MAX_RULES} rules")));
         } else if p.eat_kw("RULE") {
             let _ = p
                 .num("a rule number")
@@ -837,6 +890,7 @@ fn expr(m: &Model, e: &Expr, parent_and: bool) -> Result<String, String> {
 
 /// Writes `model` as FCL; an error names what FCL cannot express.
 pub fn write(model: &Model) -> Result<String, String> {
+    crate::check::model(model)?;
     let mut o = vec![
         format!("FUNCTION_BLOCK {}", model.name)
             .trim_end()

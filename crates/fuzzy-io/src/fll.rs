@@ -20,6 +20,9 @@ use twinworm_fuzzy::fis::{Hedge, Method, SNorm, Shape, TNorm};
 use crate::model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, TermDef,
 };
+use std::collections::{HashMap, HashSet};
+
+use crate::check::{MAX_POINTS, MAX_RULES, MAX_TERMS, MAX_VARIABLES, NAME, is_name};
 use crate::text::{Here, ParseError, Word, words};
 
 fn tnorm(name: &str) -> Option<Option<TNorm>> {
@@ -269,6 +272,13 @@ fn term(
             if pairs.is_empty() {
                 return Err(here.error(end_col, "pairs `x y` for Discrete", "none"));
             }
+            if pairs.len() > 2 * MAX_POINTS {
+                return Err(here.error(
+                    params[2 * MAX_POINTS].column,
+                    format!("at most {MAX_POINTS} points in a Discrete term"),
+                    format!("{} points", pairs.len() / 2),
+                ));
+            }
             (
                 ShapeDef::Points(
                     pairs
@@ -317,6 +327,9 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
     };
     // Blocks whose implication/conjunction/disjunction is `none`.
     let mut block_none: Vec<[bool; 3]> = vec![];
+    // The variables' names, and the term names of the variable being read.
+    let mut variables: HashSet<String> = HashSet::new();
+    let mut terms_here: HashSet<String> = HashSet::new();
     let mut output_aggregation_none: Vec<bool> = vec![];
     for (n, raw) in text.lines().enumerate() {
         let here = Here { file, line: n + 1 };
@@ -324,7 +337,6 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
         let ws = words(line);
         let Some(&key) = ws.first() else { continue };
         let rest = &ws[1..];
-        let value_text = || -> String { rest.iter().map(|w| w.text).collect::<Vec<_>>().join(" ") };
         let need = |i: usize, what: &str| -> Result<Word<'_>, ParseError> {
             rest.get(i).copied().ok_or_else(|| {
                 here.error(
@@ -333,6 +345,45 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                     "the end of the line",
                 )
             })
+        };
+        // A name (a variable's, a term's: one word) or an optional one (the engine's and a
+        // block's: the rest of the line, maybe empty).
+        let named = |w: Word<'_>| -> Result<String, ParseError> {
+            if is_name(w.text) {
+                Ok(w.text.to_string())
+            } else {
+                Err(here.error(w.column, NAME, format!("`{}`", w.text)))
+            }
+        };
+        let optional_name = || -> Result<String, ParseError> {
+            match rest {
+                [] => Ok(String::new()),
+                [w] => named(*w),
+                [_, w, ..] => Err(here.error(
+                    w.column,
+                    "the end of the line (a name is one word)",
+                    format!("`{}`", w.text),
+                )),
+            }
+        };
+        let variable = |variables: &mut HashSet<String>| -> Result<String, ParseError> {
+            let w = need(0, "a variable name")?;
+            let name = named(w)?;
+            if let Some(extra) = rest.get(1) {
+                return Err(here.error(
+                    extra.column,
+                    "the end of the line (a name is one word)",
+                    format!("`{}`", extra.text),
+                ));
+            }
+            if !variables.insert(name.clone()) {
+                return Err(here.error(
+                    w.column,
+                    "a variable name not used before",
+                    format!("`{name}` again"),
+                ));
+            }
+            Ok(name)
         };
         let boolean = |w: Word<'_>| -> Result<bool, ParseError> {
             match w.text {
@@ -343,13 +394,21 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
         };
         match key.text {
             "Engine:" => {
-                model.name = value_text();
+                model.name = optional_name()?;
                 section = Section::None;
             }
             "InputVariable:" => {
-                let name = need(0, "a variable name")?;
+                let name = variable(&mut variables)?;
+                if model.inputs.len() == MAX_VARIABLES {
+                    return Err(here.error(
+                        key.column,
+                        format!("at most {MAX_VARIABLES} inputs"),
+                        "another",
+                    ));
+                }
+                terms_here.clear();
                 model.inputs.push(InputDef {
-                    name: name.text.to_string(),
+                    name,
                     range: (f64::NAN, f64::NAN),
                     clamp: false,
                     terms: vec![],
@@ -357,9 +416,17 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                 section = Section::Input(model.inputs.len() - 1);
             }
             "OutputVariable:" => {
-                let name = need(0, "a variable name")?;
+                let name = variable(&mut variables)?;
+                if model.outputs.len() == MAX_VARIABLES {
+                    return Err(here.error(
+                        key.column,
+                        format!("at most {MAX_VARIABLES} outputs"),
+                        "another",
+                    ));
+                }
+                terms_here.clear();
                 model.outputs.push(OutputDef {
-                    name: name.text.to_string(),
+                    name,
                     range: (f64::NAN, f64::NAN),
                     clamp: false,
                     aggregation: SNorm::Maximum,
@@ -372,7 +439,7 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             }
             "RuleBlock:" => {
                 model.blocks.push(BlockDef {
-                    name: value_text(),
+                    name: optional_name()?,
                     and: TNorm::Minimum,
                     or: SNorm::Maximum,
                     implication: TNorm::Minimum,
@@ -508,22 +575,30 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             "term:" => {
                 let name = need(0, "a term name")?;
                 let kind = need(1, "a term type")?;
-                let t = term(&here, name.text, kind, &rest[2..])?;
-                let terms = match section {
-                    Section::Input(i) => &model.inputs[i].terms,
-                    Section::Output(o) => &model.outputs[o].terms,
+                let count = match section {
+                    Section::Input(i) => model.inputs[i].terms.len(),
+                    Section::Output(o) => model.outputs[o].terms.len(),
                     _ => {
                         return Err(here.error(key.column, "`term:` inside a variable", "`term:`"));
                     }
                 };
+                if count == MAX_TERMS {
+                    return Err(here.error(
+                        key.column,
+                        format!("at most {MAX_TERMS} terms in a variable"),
+                        "another",
+                    ));
+                }
+                named(name)?;
                 // Rules name terms: a second term of the same name would be ambiguous.
-                if terms.iter().any(|t| t.name == name.text) {
+                if !terms_here.insert(name.text.to_string()) {
                     return Err(here.error(
                         name.column,
                         "a term name not used before in this variable",
                         format!("`{}` again", name.text),
                     ));
                 }
+                let t = term(&here, name.text, kind, &rest[2..])?;
                 match section {
                     Section::Input(i) => model.inputs[i].terms.push(t),
                     Section::Output(o) => model.outputs[o].terms.push(t),
@@ -573,6 +648,13 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                     return Err(here.error(key.column, "`rule:` inside a rule block", "`rule:`"));
                 };
                 let start = rest.first().map_or(key.column, |w| w.column);
+                if pending.rule_lines.len() == MAX_RULES {
+                    return Err(here.error(
+                        key.column,
+                        format!("at most {MAX_RULES} rules"),
+                        "another",
+                    ));
+                }
                 pending
                     .rule_lines
                     .push((b, start, line.to_string(), here, n));
@@ -582,9 +664,23 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             }
         }
     }
+    if model.inputs.is_empty() || model.outputs.is_empty() {
+        let here = Here { file, line: 1 };
+        return Err(here.error(
+            1,
+            "an `InputVariable:` and an `OutputVariable:` (a system)",
+            format!(
+                "{} inputs and {} outputs",
+                model.inputs.len(),
+                model.outputs.len()
+            ),
+        ));
+    }
+    let names = (Names::of(&model, true), Names::of(&model, false));
+    let mut rules = Vec::with_capacity(pending.rule_lines.len());
     for (b, _start, line, here, _) in std::mem::take(&mut pending.rule_lines) {
         let ws = words(&line);
-        let rule = parse_rule(&here, &model, &ws[1..])?;
+        let rule = parse_rule(&here, &names, &ws[1..])?;
         let none = block_none[b];
         let disabled = model.blocks[b].name.starts_with('\u{0}');
         if disabled {
@@ -616,6 +712,10 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                 }
             }
         }
+        rules.push((b, rule));
+    }
+    drop(names);
+    for (b, rule) in rules {
         model.blocks[b].rules.push(rule);
     }
     model.blocks.retain(|b| !b.name.starts_with('\u{0}'));
@@ -641,25 +741,63 @@ fn uses_op(e: &Expr, and: bool) -> bool {
     }
 }
 
+/// The variables of one kind and their terms, by name: what rules look names up in (in
+/// constant time, so reading is linear in the rules and terms).
+struct Names<'m> {
+    variables: HashMap<&'m str, usize>,
+    terms: Vec<(&'m str, HashMap<&'m str, usize>)>,
+}
+
+impl<'m> Names<'m> {
+    fn of(model: &'m Model, inputs: bool) -> Self {
+        let vars: Vec<(&str, Vec<&str>)> = if inputs {
+            let terms = |v: &'m InputDef| v.terms.iter().map(|t| t.name.as_str()).collect();
+            model
+                .inputs
+                .iter()
+                .map(|v| (v.name.as_str(), terms(v)))
+                .collect()
+        } else {
+            let terms = |v: &'m OutputDef| v.terms.iter().map(|t| t.name.as_str()).collect();
+            model
+                .outputs
+                .iter()
+                .map(|v| (v.name.as_str(), terms(v)))
+                .collect()
+        };
+        Self {
+            variables: vars.iter().enumerate().map(|(k, (n, _))| (*n, k)).collect(),
+            terms: vars
+                .into_iter()
+                .map(|(n, ts)| (n, ts.into_iter().enumerate().map(|(k, t)| (t, k)).collect()))
+                .collect(),
+        }
+    }
+}
+
 /// A proposition `VAR is HEDGE* TERM` starting at `ws[*i]`; names are looked up in `vars`.
-fn proposition<'a>(
+fn proposition(
     here: &Here<'_>,
-    ws: &[Word<'a>],
+    ws: &[Word<'_>],
     i: &mut usize,
-    vars: &[(&str, Vec<&str>)],
+    vars: &Names<'_>,
     role: &str,
 ) -> Result<(usize, usize, Vec<Hedge>), ParseError> {
     let end = ws.last().map_or(1, |w| w.column + w.text.len());
     let at = |i: usize| ws.get(i).copied();
     let v = at(*i)
         .ok_or_else(|| here.error(end, format!("an {role} variable"), "the end of the rule"))?;
-    let var = vars.iter().position(|(n, _)| *n == v.text).ok_or_else(|| {
-        here.error(
-            v.column,
-            format!("an {role} variable"),
-            format!("`{}`", v.text),
-        )
-    })?;
+    let (var, (var_name, terms)) = vars
+        .variables
+        .get(v.text)
+        .and_then(|&k| Some((k, vars.terms.get(k)?)))
+        .ok_or_else(|| {
+            here.error(
+                v.column,
+                format!("an {role} variable"),
+                format!("`{}`", v.text),
+            )
+        })?;
     *i += 1;
     match at(*i) {
         Some(w) if w.text == "is" => *i += 1,
@@ -670,23 +808,19 @@ fn proposition<'a>(
     loop {
         let w = at(*i).ok_or_else(|| here.error(end, "a term", "the end of the rule"))?;
         if let Some(h) = hedge(w.text)
-            && !vars[var].1.contains(&w.text)
+            && !terms.contains_key(w.text)
         {
             hedges.push(h);
             *i += 1;
             continue;
         }
-        let term = vars[var]
-            .1
-            .iter()
-            .position(|t| *t == w.text)
-            .ok_or_else(|| {
-                here.error(
-                    w.column,
-                    format!("a term of `{}`", vars[var].0),
-                    format!("`{}`", w.text),
-                )
-            })?;
+        let term = *terms.get(w.text).ok_or_else(|| {
+            here.error(
+                w.column,
+                format!("a term of `{var_name}`"),
+                format!("`{}`", w.text),
+            )
+        })?;
         *i += 1;
         // Written outermost first; applied innermost first.
         hedges.reverse();
@@ -699,7 +833,7 @@ fn expr_or(
     here: &Here<'_>,
     ws: &[Word<'_>],
     i: &mut usize,
-    vars: &[(&str, Vec<&str>)],
+    vars: &Names<'_>,
 ) -> Result<Expr, ParseError> {
     let mut left = expr_and(here, ws, i, vars)?;
     while ws.get(*i).is_some_and(|w| w.text == "or") {
@@ -714,7 +848,7 @@ fn expr_and(
     here: &Here<'_>,
     ws: &[Word<'_>],
     i: &mut usize,
-    vars: &[(&str, Vec<&str>)],
+    vars: &Names<'_>,
 ) -> Result<Expr, ParseError> {
     let mut left = atom(here, ws, i, vars)?;
     while ws.get(*i).is_some_and(|w| w.text == "and") {
@@ -729,7 +863,7 @@ fn atom(
     here: &Here<'_>,
     ws: &[Word<'_>],
     i: &mut usize,
-    vars: &[(&str, Vec<&str>)],
+    vars: &Names<'_>,
 ) -> Result<Expr, ParseError> {
     if ws.get(*i).is_some_and(|w| w.text == "(") {
         *i += 1;
@@ -794,7 +928,11 @@ fn tokens<'a>(ws: &[Word<'a>]) -> Vec<Word<'a>> {
 /// Most `and`/`or` of one rule (each nests the expression tree one level).
 const MAX_JOINS: usize = 256;
 
-fn parse_rule(here: &Here<'_>, model: &Model, ws: &[Word<'_>]) -> Result<RuleDef, ParseError> {
+fn parse_rule(
+    here: &Here<'_>,
+    (inputs, outputs): &(Names<'_>, Names<'_>),
+    ws: &[Word<'_>],
+) -> Result<RuleDef, ParseError> {
     let ws = tokens(ws);
     let end = ws.last().map_or(1, |w| w.column + w.text.len());
     // The parser recurses per parenthesis: bound the nesting before parsing.
@@ -822,28 +960,8 @@ fn parse_rule(here: &Here<'_>, model: &Model, ws: &[Word<'_>]) -> Result<RuleDef
         Some(w) => return Err(here.error(w.column, "`if`", format!("`{}`", w.text))),
         None => return Err(here.error(end, "`if`", "an empty rule")),
     }
-    let inputs: Vec<(&str, Vec<&str>)> = model
-        .inputs
-        .iter()
-        .map(|v| {
-            (
-                v.name.as_str(),
-                v.terms.iter().map(|t| t.name.as_str()).collect(),
-            )
-        })
-        .collect();
-    let outputs: Vec<(&str, Vec<&str>)> = model
-        .outputs
-        .iter()
-        .map(|v| {
-            (
-                v.name.as_str(),
-                v.terms.iter().map(|t| t.name.as_str()).collect(),
-            )
-        })
-        .collect();
     let mut i = 1;
-    let antecedent = expr_or(here, &ws, &mut i, &inputs)?;
+    let antecedent = expr_or(here, &ws, &mut i, inputs)?;
     match ws.get(i) {
         Some(w) if w.text == "then" => i += 1,
         Some(w) => {
@@ -854,7 +972,7 @@ fn parse_rule(here: &Here<'_>, model: &Model, ws: &[Word<'_>]) -> Result<RuleDef
     let mut conclusions = vec![];
     let mut carried: Vec<Hedge> = vec![];
     loop {
-        let (output, term, hedges) = proposition(here, &ws, &mut i, &outputs, "output")?;
+        let (output, term, hedges) = proposition(here, &ws, &mut i, outputs, "output")?;
         carried.extend(hedges);
         conclusions.push(ConclusionDef {
             output,
@@ -997,6 +1115,7 @@ fn expr_text(m: &Model, e: &Expr, parent_and: bool) -> String {
 /// Writes `model` as FLL; an error names what FLL cannot express (singletons, negated
 /// conclusions, hedges of a conclusion that are not those of the one before plus its own).
 pub fn write(model: &Model) -> Result<String, String> {
+    crate::check::model(model)?;
     let mut out = vec![format!("Engine: {}", model.name)];
     for v in &model.inputs {
         out.push(format!("InputVariable: {}", v.name));

@@ -23,6 +23,7 @@
 //! in any case or sign; FLL alone reads the two words fuzzylite writes where it writes them:
 //! `default: nan` (no default) and `inf`/`-inf` as a `Binary` term's direction.
 
+mod check;
 pub mod codegen;
 pub mod fcl;
 pub mod fixed;
@@ -31,6 +32,7 @@ pub mod matlab;
 mod model;
 mod text;
 
+pub use check::{MAX_POINTS, MAX_RULES, MAX_TERMS, MAX_VARIABLES, NAME, is_name};
 pub use model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, System,
     SystemError, TermDef,
@@ -67,18 +69,10 @@ pub fn load(path: &std::path::Path) -> Result<System, LoadError> {
             "not UTF-8 text",
         ))
     })?;
-    let model = match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("fll") => fll::parse(&file, &text)?,
-        Some("fis") => matlab::parse(&file, &text)?,
-        Some("fcl") => fcl::parse(&file, &text)?,
-        _ => return Err(LoadError::Format(file)),
+    let Some(format) = Format::of(path) else {
+        return Err(LoadError::Format(file));
     };
-    System::new(model).map_err(LoadError::System)
+    System::new(format.parse(&file, &text)?).map_err(LoadError::System)
 }
 
 /// Why [`load`] failed.
@@ -127,21 +121,100 @@ impl std::error::Error for LoadError {}
 /// Writes `model` in the format named by `path`'s extension (`.fis`, `.fcl`, `.fll`); an error
 /// says what the format cannot express.
 pub fn to_text(model: &Model, path: &std::path::Path) -> Result<String, String> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("fll") => fll::write(model),
-        Some("fis") => matlab::write(model),
-        Some("fcl") => fcl::write(model),
-        _ => Err(format!(
+    match Format::of(path) {
+        Some(format) => format.write(model),
+        None => Err(format!(
             "{}: unknown format (expected .fis, .fcl or .fll)",
             path.display()
         )),
     }
 }
 
+/// A file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// MATLAB's `.fis` ([`matlab`]).
+    Fis,
+    /// IEC 61131-7 `.fcl` ([`fcl`]).
+    Fcl,
+    /// fuzzylite's `.fll` ([`fll`]).
+    Fll,
+}
+
+impl Format {
+    /// Every format.
+    pub const ALL: [Format; 3] = [Format::Fis, Format::Fcl, Format::Fll];
+
+    /// The format named by `path`'s extension (any case).
+    pub fn of(path: &std::path::Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Self::ALL.into_iter().find(|f| f.extension() == ext)
+    }
+
+    /// The extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Self::Fis => "fis",
+            Self::Fcl => "fcl",
+            Self::Fll => "fll",
+        }
+    }
+
+    /// Reads a text of this format (`file` names it in errors).
+    pub fn parse(self, file: &str, text: &str) -> Result<Model, ParseError> {
+        match self {
+            Self::Fis => matlab::parse(file, text),
+            Self::Fcl => fcl::parse(file, text),
+            Self::Fll => fll::parse(file, text),
+        }
+    }
+
+    /// Writes `model` in this format; an error says what the format cannot express.
+    pub fn write(self, model: &Model) -> Result<String, String> {
+        match self {
+            Self::Fis => matlab::write(model),
+            Self::Fcl => fcl::write(model),
+            Self::Fll => fll::write(model),
+        }
+    }
+
+    /// `model` as this format reads back what its writer wrote: the same, but for what the
+    /// format does not keep and the system's values do not depend on (`.fis` has one
+    /// unnamed block, orders a rule's conclusions by output and its propositions by input:
+    /// [`matlab::write`] refuses the rules whose value that order would change).
+    pub fn kept(self, model: &Model) -> Model {
+        match self {
+            Self::Fis => matlab::as_read(model),
+            Self::Fcl | Self::Fll => model.clone(),
+        }
+    }
+}
+
+/// The rule every reader and writer keeps: a model that a reader accepts is written by every
+/// format that can express it (a writer may refuse, saying what its format lacks), and
+/// reading what was written gives the same model ([`Format::kept`]), so the same system to
+/// the bit. `Err` names the format that wrote a text its reader refuses, or reads as another
+/// model.
+pub fn reads_back_everywhere(model: &Model) -> Result<(), String> {
+    for format in Format::ALL {
+        let Ok(text) = format.write(model) else {
+            continue;
+        };
+        let ext = format.extension();
+        match format.parse(&format!("written.{ext}"), &text) {
+            Ok(back) if back == format.kept(model) => {}
+            Ok(back) => {
+                return Err(format!(
+                    ".{ext} reads what it wrote as another model:\n{text}\n{back:?}\n{model:?}"
+                ));
+            }
+            Err(e) => return Err(format!(".{ext} refuses what it wrote: {e}\n{text}")),
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod roundtrip_tests;
 #[cfg(test)]
 mod tests;

@@ -22,13 +22,19 @@ use twinworm_fuzzy::fis::{Hedge, Method, SNorm, Shape, TNorm};
 use crate::model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, TermDef,
 };
+use std::collections::{HashMap, HashSet};
+
+use crate::check::{MAX_RULES, MAX_TERMS, NAME, is_name};
 use crate::text::{Here, ParseError, Word, words};
 
 #[derive(Default)]
 struct Var {
     name: String,
+    /// Where `Name=` was (line, column), for the error about a second variable of the name.
+    name_at: (usize, usize),
     range: Option<(f64, f64)>,
     terms: Vec<TermDef>,
+    term_names: HashSet<String>,
 }
 
 fn unquote(s: &str) -> &str {
@@ -169,8 +175,7 @@ enum Section {
     Rules,
 }
 
-/// Most inputs (and most outputs) of a `.fis` system.
-const MAX_VARIABLES: usize = 256;
+use crate::check::MAX_VARIABLES;
 
 /// Reads a `.fis` text (`file` names it in errors).
 pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
@@ -247,6 +252,9 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             continue;
         }
         if let Section::Rules = section {
+            if rule_lines.len() == MAX_RULES {
+                return Err(here.error(indent, format!("at most {MAX_RULES} rules"), "another"));
+            }
             rule_lines.push((here, line.to_string()));
             continue;
         }
@@ -259,7 +267,12 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
         let bad = |what: &str| here.error(vcol, what.to_string(), format!("`{}`", value.trim()));
         match section {
             Section::System => match key.as_str() {
-                "name" => name = unquote(value).to_string(),
+                "name" => {
+                    name = unquote(value).to_string();
+                    if !name.is_empty() && !is_name(&name) {
+                        return Err(bad(NAME));
+                    }
+                }
                 "type" => {
                     sugeno = match sval.as_str() {
                         "mamdani" => false,
@@ -323,6 +336,10 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                 };
                 if key == "name" {
                     v.name = unquote(value).to_string();
+                    v.name_at = (n + 1, vcol);
+                    if !is_name(&v.name) {
+                        return Err(bad(NAME));
+                    }
                 } else if key == "range" {
                     let r = list(&here, value, vcol)?;
                     if r.len() != 2 {
@@ -334,14 +351,36 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                     .and_then(|i| i.parse::<usize>().ok())
                     .filter(|&i| i >= 1)
                 {
-                    let t = mf(
-                        &here,
-                        value.trim(),
-                        vcol + (value.len() - value.trim_start().len()),
-                        is_out && sugeno,
-                    )?;
+                    let mcol = vcol + (value.len() - value.trim_start().len());
+                    let t = mf(&here, value.trim(), mcol, is_out && sugeno)?;
+                    if !is_name(&t.name) {
+                        return Err(here.error(mcol, NAME, format!("`{}`", t.name)));
+                    }
                     // Membership functions come in order: MFk after k − 1 of them.
-                    match idx.checked_sub(1).map(|i| i.cmp(&v.terms.len())) {
+                    let order = idx.checked_sub(1).map(|i| i.cmp(&v.terms.len()));
+                    if order == Some(std::cmp::Ordering::Equal) && idx > MAX_TERMS {
+                        return Err(here.error(
+                            indent,
+                            format!("at most {MAX_TERMS} terms (MF{MAX_TERMS})"),
+                            format!("MF{idx}"),
+                        ));
+                    }
+                    if let Some(std::cmp::Ordering::Less) = order {
+                        // MFk again replaces the first one.
+                        v.term_names.remove(&v.terms[idx - 1].name);
+                    }
+                    if matches!(
+                        order,
+                        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+                    ) && !v.term_names.insert(t.name.clone())
+                    {
+                        return Err(here.error(
+                            mcol,
+                            "a term name not used before in this variable",
+                            format!("`{}` again", t.name),
+                        ));
+                    }
+                    match order {
                         Some(std::cmp::Ordering::Less) => v.terms[idx - 1] = t,
                         Some(std::cmp::Ordering::Equal) => v.terms.push(t),
                         _ => {
@@ -369,6 +408,31 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
     }
     if sugeno && !matches!(method, Method::WeightedAverage | Method::WeightedSum) {
         method = Method::WeightedAverage;
+    }
+    if inputs.is_empty() || outputs.is_empty() {
+        return Err(here0.error(
+            1,
+            "an [Input1] and an [Output1] section (a system)",
+            format!("{} inputs and {} outputs", inputs.len(), outputs.len()),
+        ));
+    }
+    // One name per variable: a rule of another format names it.
+    let mut seen = HashMap::new();
+    for v in inputs.iter().chain(&outputs) {
+        if v.name.is_empty() {
+            return Err(here0.error(1, "Name= in every [InputN] and [OutputN]", "none"));
+        }
+        if let Some(first) = seen.insert(v.name.as_str(), v.name_at.0) {
+            let here = Here {
+                file,
+                line: v.name_at.0.max(1),
+            };
+            return Err(here.error(
+                v.name_at.1.max(1),
+                format!("a variable name not used before (line {first})"),
+                format!("`{}` again", v.name),
+            ));
+        }
     }
     let model_inputs: Vec<InputDef> = inputs
         .into_iter()
@@ -565,6 +629,7 @@ fn shape_text(t: &TermDef) -> Result<(&'static str, Vec<f64>), String> {
 /// Writes `model` as a `.fis` file; an error names what the format cannot express (several
 /// rule blocks, hedges, mixed AND/OR, non-MATLAB norms, heights, ...).
 pub fn write(model: &Model) -> Result<String, String> {
+    crate::check::model(model)?;
     let [block] = model.blocks.as_slice() else {
         return Err(".fis holds exactly one rule block".into());
     };
@@ -675,6 +740,20 @@ pub fn write(model: &Model) -> Result<String, String> {
         let mut per_input = vec![0i64; model.inputs.len()];
         let mut connective = None;
         flatten(&r.antecedent, &mut per_input, &mut connective)?;
+        // The file keeps one proposition per input, in input order: another order or nesting
+        // reads back as another antecedent, the same value only under min and max.
+        let exact = if connective == Some(true) {
+            block.or == SNorm::Maximum
+        } else {
+            block.and == TNorm::Minimum
+        };
+        if !exact && canonical(&r.antecedent).as_ref() != Some(&r.antecedent) {
+            return Err(
+                ".fis orders a rule's propositions by input, which changes this rule's \
+                        value under its AND/OR"
+                    .into(),
+            );
+        }
         let mut per_output = vec![0i64; model.outputs.len()];
         for c in &r.conclusions {
             if !c.hedges.is_empty() {
@@ -698,6 +777,62 @@ pub fn write(model: &Model) -> Result<String, String> {
     }
     o.push(String::new());
     Ok(o.join("\n"))
+}
+
+/// `model` as the `.fis` reader reads back what [`write`] wrote: its one block unnamed,
+/// each rule's conclusions in output order and its propositions in input order, joined left
+/// to right (as [`write`] writes them only where that changes no value).
+pub(crate) fn as_read(model: &Model) -> Model {
+    let mut m = model.clone();
+    for b in &mut m.blocks {
+        b.name.clear();
+        for r in &mut b.rules {
+            r.conclusions.sort_by_key(|c| c.output);
+            if let Some(e) = canonical(&r.antecedent) {
+                r.antecedent = e;
+            }
+        }
+    }
+    m
+}
+
+/// The antecedent with its propositions in input order, joined left to right by its one
+/// connective (what the reader builds); `None` if it has no such form.
+fn canonical(e: &Expr) -> Option<Expr> {
+    let mut props = vec![];
+    let mut or = None;
+    fn collect<'e>(e: &'e Expr, props: &mut Vec<&'e Expr>, or: &mut Option<bool>) -> bool {
+        match e {
+            Expr::Is { .. } => {
+                props.push(e);
+                true
+            }
+            Expr::And(a, b) | Expr::Or(a, b) => {
+                let this = matches!(e, Expr::Or(..));
+                if or.is_some_and(|o| o != this) {
+                    return false;
+                }
+                *or = Some(this);
+                collect(a, props, or) && collect(b, props, or)
+            }
+        }
+    }
+    if !collect(e, &mut props, &mut or) {
+        return None;
+    }
+    props.sort_by_key(|p| match p {
+        Expr::Is { input, .. } => *input,
+        _ => usize::MAX,
+    });
+    let mut it = props.into_iter().cloned();
+    let first = it.next()?;
+    Some(it.fold(first, |a, b| {
+        if or == Some(true) {
+            Expr::Or(Box::new(a), Box::new(b))
+        } else {
+            Expr::And(Box::new(a), Box::new(b))
+        }
+    }))
 }
 
 /// One proposition per input, all joined by the same connective (`Some(true)`: OR).

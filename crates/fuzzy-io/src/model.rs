@@ -177,8 +177,10 @@ fn hedges_of(list: &[Hedge]) -> Result<Hedges, SystemError> {
 }
 
 impl System {
-    /// Checks `model` and compiles it.
+    /// Checks `model` (names, sizes: see [`crate::is_name`], [`crate::MAX_TERMS`]; the
+    /// engine's own checks, cost included) and compiles it.
     pub fn new(model: Model) -> Result<Self, SystemError> {
+        crate::check::model(&model).map_err(SystemError)?;
         let mut s = Self {
             model: Model {
                 name: String::new(),
