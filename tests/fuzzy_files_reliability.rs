@@ -30,3 +30,172 @@ fn an_endless_or_huge_fuzzy_file_is_refused_while_reading() {
     assert_refused(&out, &[&path, "longer than 1048576 bytes"]);
     let _ = std::fs::remove_file(big);
 }
+
+/// Writes `text` to a fresh temporary file named `name`; its path as text.
+fn file(name: &str, text: &str) -> String {
+    let path = temp(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+const FLL: &str = "\
+Engine: e
+InputVariable: x
+  range: 0 1
+  term: low Triangle 0 0 1
+  term: high Triangle 0 1 1
+OutputVariable: y
+  range: 0 1
+  term: small Triangle 0 0 1
+  term: large Triangle 0 1 1
+RuleBlock: r
+  rule: if x is low then y is small
+  rule: if x is high then y is large
+";
+
+#[test]
+fn surface_rows_and_columns_have_a_range() {
+    for (flag, bad) in [
+        ("--rows", "1000000000"),
+        ("--columns", "1001"),
+        ("--rows", "0"),
+    ] {
+        let out = timed(&["fuzzy", "surface", "paper", flag, bad], 5.0);
+        let text = crate::reliability::stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        assert!(
+            text.contains(flag) && text.contains("valid: 1 to 1000"),
+            "{text}"
+        );
+    }
+    let out = timed(
+        &[
+            "fuzzy",
+            "surface",
+            "paper",
+            "--rows",
+            "1000",
+            "--columns",
+            "3",
+        ],
+        10.0,
+    );
+    assert!(out.status.success());
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 1001);
+}
+
+#[test]
+fn surface_labels_a_huge_range_with_finite_numbers() {
+    let path = file(
+        "huge.fll",
+        &FLL.replace("range: 0 1\n  term: low", "range: 0 1e308\n  term: low"),
+    );
+    let out = timed(&["fuzzy", "surface", &path, "--rows", "5"], 5.0);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", crate::reliability::stderr(&out));
+    let labels: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            "0.0000",
+            "2.5000e307",
+            "5.0000e307",
+            "7.5000e307",
+            "1.0000e308"
+        ],
+        "{text}"
+    );
+}
+
+#[test]
+fn files_that_are_no_systems_are_refused() {
+    for (name, text) in [
+        ("empty.fll", ""),
+        ("comment.fll", "# nothing\n"),
+        ("cr.fll", "\r\r\r"),
+    ] {
+        let path = file(name, text);
+        let out = timed(&["fuzzy", "eval", &path], 5.0);
+        assert_refused(&out, &[&path, "`InputVariable:`", "0 inputs and 0 outputs"]);
+    }
+    let fis = "[System]\nName='e'\n[Input1]\nName='x'\nRange=[0 1]\nMF1='a':'trimf',[0 0 1]\n\
+               [Input2]\nName='x'\nRange=[0 1]\nMF1='a':'trimf',[0 0 1]\n\
+               [Output1]\nName='y'\nRange=[0 1]\nMF1='b':'trimf',[0 0 1]\n[Rules]\n1 1, 1 (1) : 1\n";
+    let path = file("dup.fis", fis);
+    let out = timed(
+        &[
+            "fuzzy",
+            "convert",
+            &path,
+            &temp("dup.fll").to_string_lossy(),
+        ],
+        5.0,
+    );
+    assert_refused(&out, &[&path, ":8:", "`x` again"]);
+    let path = file(
+        "accent.fll",
+        &FLL.replace("term: low", "term: bås")
+            .replace("is low", "is bås"),
+    );
+    let out = timed(&["fuzzy", "eval", &path, "-i", "x=0.5"], 5.0);
+    assert_refused(&out, &[&path, ":4:", "ASCII letters"]);
+}
+
+#[test]
+fn a_million_terms_or_points_are_refused_naming_the_bound_at_once() {
+    // What `save()` wrote for a system of a million terms, before the bounds: past the size
+    // cap, and past the term bound when read as text.
+    let mut text = String::from("Engine: big\nInputVariable: x\n  range: 0 1\n");
+    for k in 0..1_000_000 {
+        text.push_str(&format!("  term: t{k} Triangle 0.0 0.5 1.0\n"));
+    }
+    text.push_str(
+        &FLL[FLL.find("OutputVariable").unwrap()..]
+            .replace("is low", "is t0")
+            .replace("is high", "is t1"),
+    );
+    let path = file("million.fll", &text);
+    let out = timed(&["fuzzy", "eval", &path, "-i", "x=0.5"], 5.0);
+    assert_refused(&out, &[&path, "longer than 1048576 bytes"]);
+    let t = Instant::now();
+    let e = twinworm_fuzzy_io::fll::parse("million.fll", &text).unwrap_err();
+    assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
+    assert!(e.to_string().contains("at most 4096 terms"), "{e}");
+    // A point list of a million points: refused naming the bound of 65536.
+    let points: String = (0..1_000_000).map(|k| format!(" {k} 1")).collect();
+    let e = twinworm_fuzzy_io::fll::parse(
+        "points.fll",
+        &FLL.replace(
+            "term: large Triangle 0 1 1",
+            &format!("term: large Discrete{points}"),
+        ),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("at most 65536 points"), "{e}");
+    let _ = std::fs::remove_file(path);
+}
+
+#[test]
+fn a_system_at_the_point_bound_evaluates_and_prints_a_surface_in_seconds() {
+    let n = twinworm_fuzzy_io::MAX_POINTS;
+    // Whole numbers, so that the file stays under the size cap.
+    let points: String = (0..n).map(|k| format!(" {k} {}", k % 2)).collect();
+    let system = FLL
+        .replace(
+            "range: 0 1\n  term: small Triangle 0 0 1",
+            &format!("range: 0 {}\n  term: small Triangle 0 0 1", n - 1),
+        )
+        .replace(
+            "term: large Triangle 0 1 1",
+            &format!("term: large Discrete{points}"),
+        );
+    let path = file("points.fll", &system);
+    let out = timed(&["fuzzy", "eval", &path, "-i", "x=0.7"], 5.0);
+    assert!(out.status.success(), "{}", crate::reliability::stderr(&out));
+    let out = timed(&["fuzzy", "surface", &path, "--rows", "11"], 10.0);
+    assert!(out.status.success(), "{}", crate::reliability::stderr(&out));
+}

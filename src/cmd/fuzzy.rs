@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use clap::{Args as ClapArgs, Subcommand};
+use twinworm::lab::limits;
 use twinworm_fuzzy_io::{Model, System};
 
 /// Arguments of `twinworm fuzzy`.
@@ -28,11 +29,11 @@ enum Command {
     Surface {
         /// The system, or `paper`.
         file: String,
-        /// Rows (points of the first input).
-        #[arg(long, default_value_t = 11)]
+        /// Rows (points of the first input), 1 to 1000.
+        #[arg(long, default_value_t = 11, value_parser = super::count_in(&limits::SURFACE_ROWS))]
         rows: usize,
-        /// Columns (points of the second input).
-        #[arg(long, default_value_t = 11)]
+        /// Columns (points of the second input), 1 to 1000.
+        #[arg(long, default_value_t = 11, value_parser = super::count_in(&limits::SURFACE_COLUMNS))]
         columns: usize,
     },
     /// Convert a system to another format, chosen by the extension of OUT.
@@ -87,11 +88,26 @@ fn names(m: &Model) -> String {
         .join(", ")
 }
 
+/// Point `k` of `n` evenly spaced over `[lo, hi]`, both ends included (`hi − lo` is finite
+/// for a valid system; the fraction is taken first so that the product cannot overflow).
 fn grid(lo: f64, hi: f64, n: usize, k: usize) -> f64 {
     if n <= 1 {
         lo
+    } else if k + 1 >= n {
+        hi
     } else {
-        lo + (hi - lo) * k as f64 / (n - 1) as f64
+        lo + (hi - lo) * (k as f64 / (n - 1) as f64)
+    }
+}
+
+/// `x` with `decimals` decimals, or in exponent form (`decimals` digits after the point)
+/// when it is below 1e-3 or from 1e6 on in magnitude, so that every label and cell stays a
+/// few characters wide.
+fn number(x: f64, decimals: usize) -> String {
+    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.decimals$e}")
     }
 }
 
@@ -122,23 +138,24 @@ pub fn run(args: Args) -> super::Result {
                     for i in 0..rows {
                         let x = grid(a.range.0, a.range.1, rows, i);
                         println!(
-                            "{x:>12.4} {:>12}",
-                            s.evaluate(&[x])[0].map_or(String::new(), |y| format!("{y:.4}"))
+                            "{:>12} {:>12}",
+                            number(x, 4),
+                            s.evaluate(&[x])[0].map_or(String::new(), |y| number(y, 4))
                         );
                     }
                 }
                 [a, b] => {
                     print!("{:>10}", format!("{}\\{}", a.name, b.name));
                     for j in 0..columns {
-                        print!(" {:>9.3}", grid(b.range.0, b.range.1, columns, j));
+                        print!(" {:>9}", number(grid(b.range.0, b.range.1, columns, j), 3));
                     }
                     println!();
                     for i in 0..rows {
                         let x = grid(a.range.0, a.range.1, rows, i);
-                        print!("{x:>10.3}");
+                        print!("{:>10}", number(x, 3));
                         for j in 0..columns {
                             let y = s.evaluate(&[x, grid(b.range.0, b.range.1, columns, j)])[0];
-                            print!(" {:>9}", y.map_or(String::new(), |y| format!("{y:.4}")));
+                            print!(" {:>9}", y.map_or(String::new(), |y| number(y, 4)));
                         }
                         println!();
                     }

@@ -15,6 +15,7 @@
 //! | [`FRICTION_TORQUE`] | 0 to 1e4 N·m | any coefficient of a friction profile, in magnitude |
 //! | [`SWEEP_SEEDS`] | 1 to 10,000 | seeds per value of a sweep |
 //! | [`SWEEP_STEPS`] | 1 to 41 | values per non-pole axis of a sweep |
+//! | [`SURFACE_ROWS`], [`SURFACE_COLUMNS`] | 1 to 1,000 | `fuzzy surface`: a table printed whole |
 //! | [`MODEL_FILE_BYTES`] | 1 MiB | a model file is a page of TOML |
 //! | [`LOG_FILE_BYTES`] | 4 GiB | a log is read into memory whole |
 //! | `lugre.substep` | `period / 4096` and up | [`twinworm_plant::LuGreParams::MAX_SUBSTEPS`] |
@@ -240,6 +241,22 @@ pub const SWEEP_STEPS: Limit<u64> = Limit {
     name: "steps",
     min: 1,
     max: 41,
+    unit: "",
+};
+
+/// Rows of `twinworm fuzzy surface` (points of the first input).
+pub const SURFACE_ROWS: Limit<u64> = Limit {
+    name: "rows",
+    min: 1,
+    max: 1000,
+    unit: "",
+};
+
+/// Columns of `twinworm fuzzy surface` (points of the second input).
+pub const SURFACE_COLUMNS: Limit<u64> = Limit {
+    name: "columns",
+    min: 1,
+    max: 1000,
     unit: "",
 };
 
