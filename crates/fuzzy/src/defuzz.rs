@@ -9,7 +9,8 @@
 //!   evenly over the universe, both ends included, `Σ yᵢ μ(yᵢ) / Σ μ(yᵢ)`, which is what MATLAB,
 //!   scikit-fuzzy and fuzzylite compute (their error is `O(1/N)`);
 //! * [`Defuzzifier::WeightedAverage`] returns `Σ h_k c_k / Σ h_k` with `c_k` the centroid of the
-//!   whole (unclipped) term `k`: cheap, and exact for symmetric terms that do not overlap.
+//!   (unclipped) term `k` over the universe (of the whole term when it lies inside): cheap,
+//!   and exact for symmetric terms that do not overlap.
 //!
 //! When no rule fired (all `h_k = 0`) every method returns `None`; it never returns NaN or a
 //! made-up mid-range value. If rules fired but the aggregated set has no area inside the universe
@@ -35,7 +36,7 @@ pub enum Defuzzifier {
         /// Number of sample points.
         points: u32,
     },
-    /// Weighted average of the term centroids.
+    /// Weighted average of the term centroids (each over the universe).
     WeightedAverage,
 }
 
@@ -81,15 +82,10 @@ impl<F: Real, const M: usize> Output<F, M> {
     pub fn with_active(variable: Variable<F, M>, active: &[bool; M]) -> Self {
         let terms = variable.terms();
         Self {
-            // A term wholly outside the universe has no centroid in it: NaN marks it, and
+            // The centroid of each term over the universe (a foot far outside must not drag
+            // it to the edge); a term with no area inside has none: NaN marks it, and
             // `weighted` leaves it out.
-            centroids: terms.map(|t| {
-                if t.d() < variable.lo() || t.a() > variable.hi() {
-                    F::nan()
-                } else {
-                    t.centroid()
-                }
-            }),
+            centroids: terms.map(|t| t.centroid_within(variable.lo(), variable.hi())),
             segments: Segments::new(variable.lo(), variable.hi(), terms, active, true),
             variable,
         }

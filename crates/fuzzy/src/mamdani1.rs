@@ -196,6 +196,39 @@ mod tests {
         }
     }
 
+    /// A consequent `trapezoid(-1e100, .5, .9, 1)` on the universe [0, 1]: the weighted
+    /// average used the whole term's centroid, about -3e99, and returned the clamp edge 0.
+    /// It is the centroid of the term's part inside the universe, checked against a
+    /// 10^6-cell midpoint integral of the membership, and near the exact centroid of the
+    /// clipped set.
+    #[test]
+    fn weighted_average_of_a_term_with_a_far_foot_is_its_centroid_inside() {
+        use crate::{Defuzzifier, Term};
+        let far = Term::<f64>::trapezoid(-1e100, 0.5, 0.9, 1.0).unwrap();
+        let input =
+            Variable::new(0.0, 1.0, [Term::<f64>::triangle(0.0, 0.5, 1.0).unwrap()]).unwrap();
+        let output = Variable::new(0.0, 1.0, [far]).unwrap();
+        let sys = |defuzzifier| {
+            let config = Config {
+                defuzzifier,
+                ..Config::default()
+            };
+            Mamdani1::new(input, output, RuleTable1::new([Some(0)]), config).unwrap()
+        };
+        let cells = 1_000_000;
+        let (mut area, mut moment) = (0.0, 0.0);
+        for k in 0..cells {
+            let x = (k as f64 + 0.5) / cells as f64;
+            area += far.membership(x);
+            moment += x * far.membership(x);
+        }
+        let reference = moment / area;
+        let y = sys(Defuzzifier::WeightedAverage).evaluate(0.3).unwrap();
+        assert!((y - reference).abs() < 1e-9, "{y} vs {reference}");
+        let exact = sys(Defuzzifier::Centroid).evaluate(0.3).unwrap();
+        assert!((y - exact).abs() < 0.02, "{y} vs the centroid {exact}");
+    }
+
     #[test]
     fn rejects_bad_rules() {
         let (x, y) = (paper::error::<f64>(), paper::delta_kp::<f64>());

@@ -20,7 +20,7 @@
 
 use core::fmt;
 
-use crate::real::{Real, clamp01, min};
+use crate::real::{Real, clamp01, max, min};
 
 /// Why a membership function was rejected. Each variant names the offending parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -343,6 +343,63 @@ impl<F: Real> Term<F> {
         let (af, xf) = ((w - v) * half, v + (w - v) * third);
         let t = (ar * xr + ap * xp + af * xf) / (ar + ap + af);
         a + s * t
+    }
+
+    /// Centroid of the membership over `[lo, hi]` only, `∫ xμ / ∫ μ` on that interval: the
+    /// term's [`Term::centroid`] when it lies inside, else the centroid of its part inside
+    /// (exact: the part is linear between `lo`, the vertices inside and `hi`, and each piece
+    /// is integrated in closed form about the middle of the interval, so a foot at −1e100
+    /// costs no precision); NaN if that part has no area.
+    ///
+    /// ```
+    /// use twinworm_fuzzy::Term;
+    /// let far = Term::<f64>::trapezoid(-1e100, 0.5, 0.9, 1.0)?;
+    /// assert!(far.centroid() < -1e99);
+    /// // Over [0, 1]: 1 up to 0.9, then falling to 0 at 1.
+    /// let c = far.centroid_within(0.0, 1.0);
+    /// assert!((c - (0.405 + 0.7 / 15.0) / 0.95).abs() < 1e-12);
+    /// # Ok::<(), twinworm_fuzzy::membership::Error>(())
+    /// ```
+    pub fn centroid_within(&self, lo: F, hi: F) -> F {
+        if self.a >= lo && self.d <= hi {
+            return self.centroid();
+        }
+        let (a, b, c, d) = (self.a, self.b, self.c, self.d);
+        let half = F::of(0.5);
+        let mid = lo + (hi - lo) * half;
+        // The straight line of the piece that contains `m`, at `x`.
+        let line = |m: F, x: F| {
+            if m < a || m > d {
+                F::zero()
+            } else if m >= b && m <= c {
+                F::one()
+            } else if m < b {
+                (x - a) / (b - a)
+            } else {
+                (d - x) / (d - c)
+            }
+        };
+        let at = |x: F| max(lo, min(hi, x));
+        let xs = [lo, at(a), at(b), at(c), at(d), hi];
+        let (mut area, mut moment) = (F::zero(), F::zero());
+        for w in xs.windows(2) {
+            let (x1, x2) = (w[0], w[1]);
+            let h = x2 - x1;
+            if h.partial_cmp(&F::zero()) != Some(core::cmp::Ordering::Greater) {
+                continue;
+            }
+            let m = x1 + h * half;
+            let (f1, f2) = (line(m, x1), line(m, x2));
+            area = area + h * (f1 + f2) * half;
+            moment = moment
+                + h * ((x1 - mid) * (F::of(2.0) * f1 + f2) + (x2 - mid) * (f1 + F::of(2.0) * f2))
+                    / F::of(6.0);
+        }
+        if area.partial_cmp(&F::zero()) == Some(core::cmp::Ordering::Greater) {
+            mid + moment / area
+        } else {
+            F::nan()
+        }
     }
 
     /// The membership of `x`, in `[0, 1]`: exactly `1` on `[b, c]`, `0` for NaN and outside
