@@ -61,9 +61,10 @@ pub const NAME: &str = "a name of ASCII letters, digits and `_` that does not st
                         digit and is no keyword (if, is, and, or, then, with, not, hedges, FCL's)";
 
 /// Whether `name` can name a system, variable, term or rule block: an FCL identifier
-/// (`[A-Za-z_][A-Za-z0-9_]*`, the narrowest of the three formats) that is no [`RESERVED`]
-/// word. The empty name is not one (a system and a block may be unnamed: their readers and
-/// writers handle that apart).
+/// (`[A-Za-z_][A-Za-z0-9_]*`, the narrowest of the three formats) that is no
+/// reserved word: a rule word or hedge of FLL and FCL (`if`, `is`, `and`, `or`, `then`,
+/// `with`, `not`, `very`, …) or an FCL keyword, in any case. The empty name is not one (a
+/// system and a block may be unnamed: their readers and writers handle that apart).
 pub fn is_name(name: &str) -> bool {
     let mut chars = name.chars();
     chars
@@ -94,8 +95,10 @@ pub(crate) fn points(t: &TermDef) -> Result<(), String> {
     }
 }
 
-/// Checks the whole model (see the [module](self)); the error names what is wrong.
-pub(crate) fn model(m: &Model) -> Result<(), String> {
+/// Checks the whole model: names ([`is_name`], variables and the terms of a variable named
+/// apart), at least one input and one output, and the bounds ([`MAX_VARIABLES`],
+/// [`MAX_TERMS`], [`MAX_POINTS`], [`MAX_RULES`]); the error names what is wrong.
+pub fn model(m: &Model) -> Result<(), String> {
     if !m.name.is_empty() {
         name("system", &m.name)?;
     }

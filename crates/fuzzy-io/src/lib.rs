@@ -11,6 +11,18 @@
 //! [`System::fis`] borrows them as a [`Fis`], which evaluates without allocating. Writers
 //! turn a model back into text; reading what a writer wrote gives the same model.
 //!
+//! ## What a file may hold
+//!
+//! One rule for all three formats: what a reader accepts, every writer writes (or refuses,
+//! naming what its format lacks) and reading it back gives the same model
+//! ([`reads_back_everywhere`]). So a name is an ASCII identifier that is no keyword of any
+//! format ([`is_name`]), variables and the terms of one variable are named apart, and a file
+//! with no input or no output is no system. The sizes are bounded: [`load`] reads at most
+//! [`MAX_FILE_BYTES`] (1 MiB), a system has at most [`MAX_VARIABLES`] inputs and outputs,
+//! [`MAX_TERMS`] terms per variable, [`MAX_POINTS`] points per list and [`MAX_RULES`] rules,
+//! and its evaluation at most [`twinworm_fuzzy::fis::cost::MAX_STEPS`] steps; readers check
+//! where they read, in time linear in the text, and their errors name the bound.
+//!
 //! Errors name the file, the line and column, and what was expected ([`ParseError`]); no
 //! input makes a reader panic.
 //!
@@ -32,7 +44,7 @@ pub mod matlab;
 mod model;
 mod text;
 
-pub use check::{MAX_POINTS, MAX_RULES, MAX_TERMS, MAX_VARIABLES, NAME, is_name};
+pub use check::{MAX_POINTS, MAX_RULES, MAX_TERMS, MAX_VARIABLES, NAME, is_name, model as check};
 pub use model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, System,
     SystemError, TermDef,
