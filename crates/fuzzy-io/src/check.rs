@@ -83,8 +83,22 @@ pub(crate) fn name(what: &str, name: &str) -> Result<(), String> {
     }
 }
 
+/// `model` if it passes [`model`], else an error about the whole file: what a reader returns
+/// last, so that no reader accepts what a writer would refuse (each reader checks the rules
+/// where it reads them first, with a precise position).
+pub(crate) fn whole(file: &str, m: Model) -> Result<Model, crate::ParseError> {
+    model(&m).map_err(|e| crate::ParseError {
+        file: file.to_string(),
+        line: 1,
+        column: 1,
+        expected: "a system every format writes and reads back".into(),
+        found: e,
+    })?;
+    Ok(m)
+}
+
 /// `Err` if the point list of `t` is longer than [`MAX_POINTS`].
-pub(crate) fn points(t: &TermDef) -> Result<(), String> {
+fn points(t: &TermDef) -> Result<(), String> {
     match &t.shape {
         ShapeDef::Points(p) if p.len() > MAX_POINTS => Err(format!(
             "term `{}`: {} points, more than the bound of {MAX_POINTS}",
@@ -119,13 +133,18 @@ pub fn model(m: &Model) -> Result<(), String> {
     let variables = m
         .inputs
         .iter()
-        .map(|v| (&v.name, &v.terms))
-        .chain(m.outputs.iter().map(|v| (&v.name, &v.terms)));
+        .map(|v| (&v.name, &v.terms, false))
+        .chain(m.outputs.iter().map(|v| (&v.name, &v.terms, true)));
     let mut seen = HashSet::new();
-    for (v, terms) in variables {
+    for (v, terms, output) in variables {
         name("variable", v)?;
         if !seen.insert(v.as_str()) {
             return Err(format!("variable `{v}`: a second variable of that name"));
+        }
+        if output && terms.is_empty() {
+            return Err(format!(
+                "output `{v}`: no term (an output with no term has no value)"
+            ));
         }
         if terms.len() > MAX_TERMS {
             return Err(format!(

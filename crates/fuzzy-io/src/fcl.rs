@@ -677,6 +677,16 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
         found: "none".into(),
         ..end.clone()
     };
+    if let Some(v) = outs.iter().find(|v| v.terms.is_empty()) {
+        return Err(ParseError {
+            expected: format!(
+                "a TERM in `{}` (an output with no term has no value)",
+                v.name
+            ),
+            found: "none".into(),
+            ..end
+        });
+    }
     let mut model = Model {
         name,
         inputs: vec![],
@@ -740,7 +750,7 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
         });
     }
     model.blocks = blocks.into_iter().map(|(b, _)| b).collect();
-    Ok(model)
+    crate::check::whole(file, model)
 }
 
 fn rule_block(

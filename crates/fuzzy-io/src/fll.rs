@@ -330,6 +330,8 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
     // The variables' names, and the term names of the variable being read.
     let mut variables: HashSet<String> = HashSet::new();
     let mut terms_here: HashSet<String> = HashSet::new();
+    // The line of each variable's header (inputs, then outputs), for a missing `range:`.
+    let (mut input_lines, mut output_lines) = (vec![], vec![]);
     let mut output_aggregation_none: Vec<bool> = vec![];
     for (n, raw) in text.lines().enumerate() {
         let here = Here { file, line: n + 1 };
@@ -407,6 +409,7 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                     ));
                 }
                 terms_here.clear();
+                input_lines.push(n + 1);
                 model.inputs.push(InputDef {
                     name,
                     range: (f64::NAN, f64::NAN),
@@ -425,6 +428,7 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
                     ));
                 }
                 terms_here.clear();
+                output_lines.push(n + 1);
                 model.outputs.push(OutputDef {
                     name,
                     range: (f64::NAN, f64::NAN),
@@ -676,6 +680,25 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             ),
         ));
     }
+    // fuzzylite's default range is unbounded, which no system here has: `range:` is needed.
+    let ranges = model.inputs.iter().map(|v| (&v.name, v.range));
+    let ranges = ranges.chain(model.outputs.iter().map(|v| (&v.name, v.range)));
+    for ((name, (lo, hi)), line) in ranges.zip(input_lines.iter().chain(&output_lines)) {
+        if lo.is_nan() || hi.is_nan() {
+            let here = Here { file, line: *line };
+            return Err(here.error(1, format!("`range:` in `{name}`"), "none"));
+        }
+    }
+    for (v, line) in model.outputs.iter().zip(&output_lines) {
+        if v.terms.is_empty() {
+            let here = Here { file, line: *line };
+            let what = format!(
+                "a `term:` in `{}` (an output with no term has no value)",
+                v.name
+            );
+            return Err(here.error(1, what, "none"));
+        }
+    }
     let names = (Names::of(&model, true), Names::of(&model, false));
     let mut rules = Vec::with_capacity(pending.rule_lines.len());
     for (b, _start, line, here, _) in std::mem::take(&mut pending.rule_lines) {
@@ -730,7 +753,7 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             });
         }
     }
-    Ok(model)
+    crate::check::whole(file, model)
 }
 
 fn uses_op(e: &Expr, and: bool) -> bool {

@@ -416,6 +416,16 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             format!("{} inputs and {} outputs", inputs.len(), outputs.len()),
         ));
     }
+    if let Some(k) = outputs.iter().position(|v| v.terms.is_empty()) {
+        return Err(here0.error(
+            1,
+            format!(
+                "MF1= in [Output{}] (an output with no term has no value)",
+                k + 1
+            ),
+            "none",
+        ));
+    }
     // One name per variable: a rule of another format names it.
     let mut seen = HashMap::new();
     for v in inputs.iter().chain(&outputs) {
@@ -469,7 +479,7 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
     for (here, line) in rule_lines {
         rules.push(rule(&here, &line, &model_inputs, &model_outputs)?);
     }
-    Ok(Model {
+    let model = Model {
         name,
         inputs: model_inputs,
         outputs: model_outputs,
@@ -480,7 +490,8 @@ pub fn parse(file: &str, text: &str) -> Result<Model, ParseError> {
             implication: imp,
             rules,
         }],
-    })
+    };
+    crate::check::whole(file, model)
 }
 
 fn rule(

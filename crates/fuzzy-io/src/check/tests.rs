@@ -268,3 +268,46 @@ fn a_system_too_costly_to_evaluate_is_refused_naming_the_bound() {
     let max = fll.replace("aggregation: BoundedSum", "aggregation: Maximum");
     assert!(System::new(fll::parse("t.fll", &max).unwrap()).is_ok());
 }
+
+/// Found by the fuzz target: an FLL variable without `range:` was read with a NaN range,
+/// which the `.fis` writer wrote as `NaN` and its reader refused.
+#[test]
+fn a_variable_without_a_range_is_refused_where_it_starts() {
+    let e = fll::parse(
+        "t.fll",
+        &FLL.replace("  range: 0 1\n  term: small", "  term: small"),
+    )
+    .unwrap_err();
+    assert_eq!((e.line, e.expected.as_str()), (6, "`range:` in `y`"), "{e}");
+}
+
+/// Found by the fuzz target: a Takagi–Sugeno output of no term read from `.fis` was written
+/// to `.fcl` as `METHOD : COGS`, which reads back as a centroid. An output with no term has
+/// no value: every reader refuses it.
+#[test]
+fn an_output_without_terms_is_refused() {
+    let fll = FLL.replace(
+        "  term: small Triangle 0 0 1\n  term: large Triangle 0 1 1\n",
+        "",
+    );
+    let e = fll::parse("t.fll", &fll).unwrap_err();
+    assert_eq!(e.line, 6, "{e}");
+    assert!(e.expected.contains("an output with no term"), "{e}");
+    let fis = FIS.replace(
+        "MF1='small':'trimf',[0 0 1]\nMF2='large':'trimf',[0 1 1]\n",
+        "",
+    );
+    let fis = &fis[..fis.find("[Rules]").unwrap()];
+    let e = matlab::parse("t.fis", fis).unwrap_err();
+    assert!(e.expected.contains("MF1= in [Output1]"), "{e}");
+    let fcl = FCL.replace(
+        "  TERM small := trian 0 0 1;\n  TERM large := trian 0 1 1;\n",
+        "",
+    );
+    let fcl = fcl.replace(
+        "  RULE 1 : IF x IS low THEN y IS small;\n  RULE 2 : IF x IS high THEN y IS large;\n",
+        "",
+    );
+    let e = fcl::parse("t.fcl", &fcl).unwrap_err();
+    assert!(e.expected.contains("a TERM in `y`"), "{e}");
+}
