@@ -164,6 +164,22 @@ pub fn model(m: &Model) -> Result<(), String> {
             points(t)?;
         }
     }
+    for v in &m.outputs {
+        let sugeno = |t: &TermDef| {
+            matches!(
+                t.shape,
+                ShapeDef::Linear(_) | ShapeDef::Fixed(twinworm_fuzzy::fis::Shape::Constant(_))
+            )
+        };
+        // Formats tell the kind of an output by its method or by its terms: both must agree.
+        if v.terms.iter().any(|t| sugeno(t) != v.method.is_sugeno()) {
+            return Err(format!(
+                "output `{}`: a weighted-average/sum defuzzifier needs constant or linear terms, \
+                 the others membership shapes",
+                v.name
+            ));
+        }
+    }
     let rules: usize = m.blocks.iter().map(|b| b.rules.len()).sum();
     if rules > MAX_RULES {
         return Err(format!("{rules} rules, more than the bound of {MAX_RULES}"));

@@ -100,6 +100,13 @@ fn mf(
             ))
         }
     };
+    if sugeno_output && !matches!(kind.as_str(), "constant" | "linear") {
+        return Err(here.error(
+            column + name.len() + 1,
+            "constant or linear (the terms of a Sugeno output)",
+            format!("`{kind}`"),
+        ));
+    }
     let fixed = ShapeDef::Fixed;
     let shape = match kind.as_str() {
         "trimf" => {

@@ -311,3 +311,23 @@ fn an_output_without_terms_is_refused() {
     let e = fcl::parse("t.fcl", &fcl).unwrap_err();
     assert!(e.expected.contains("a TERM in `y`"), "{e}");
 }
+
+/// Found by the fuzz target: a `.fis` Sugeno output with a `trapmf` term was read, and its
+/// `.fcl` (`METHOD : COGS` over a trapezoid) read back as a centroid. An output's method and
+/// its terms must agree in every format.
+#[test]
+fn an_output_whose_method_and_terms_disagree_is_refused() {
+    let fis = FIS.replace("Name='e'", "Name='e'\nType='sugeno'");
+    let e = matlab::parse("t.fis", &fis).unwrap_err();
+    assert_eq!(
+        (e.line, e.expected.as_str()),
+        (12, "constant or linear (the terms of a Sugeno output)"),
+        "{e}"
+    );
+    let fll = FLL.replace(
+        "  range: 0 1\n  term: small",
+        "  range: 0 1\n  defuzzifier: WeightedAverage\n  term: small",
+    );
+    let e = fll::parse("t.fll", &fll).unwrap_err();
+    assert!(e.found.contains("needs constant or linear terms"), "{e}");
+}
