@@ -210,7 +210,8 @@ impl PyFuzzySystem {
 }
 
 /// Reads a fuzzy system from ``path`` (``.fis``, ``.fcl`` or ``.fll``, by extension). Raises ``ValueError`` naming the file, line
-/// and column of what does not parse, ``OSError`` if the file cannot be read.
+/// and column of what does not parse, or that the file is longer than 1 MiB (checked while
+/// reading); ``OSError`` if the file cannot be read.
 #[pyfunction]
 pub fn load_fuzzy(path: std::path::PathBuf) -> PyResult<PyFuzzySystem> {
     match twinworm_fuzzy_io::load(&path) {
