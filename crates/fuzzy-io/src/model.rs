@@ -177,8 +177,10 @@ fn hedges_of(list: &[Hedge]) -> Result<Hedges, SystemError> {
 }
 
 impl System {
-    /// Checks `model` and compiles it.
+    /// Checks `model` (names, sizes: see [`crate::is_name`], [`crate::MAX_TERMS`]; the
+    /// engine's own checks, cost included) and compiles it.
     pub fn new(model: Model) -> Result<Self, SystemError> {
+        crate::check::model(&model).map_err(SystemError)?;
         let mut s = Self {
             model: Model {
                 name: String::new(),
@@ -351,6 +353,11 @@ impl System {
             } => format!(
                 "output `{}`: the range needs finite lo < hi (and a finite default)",
                 self.model.outputs.get(index).map_or("?", |v| &v.name)
+            ),
+            fis::Error::Cost { output, steps } => format!(
+                "output `{}`: {}",
+                self.model.outputs.get(output).map_or("?", |v| &v.name),
+                fis::cost::explain(steps)
             ),
             fis::Error::OutputKind { output } => format!(
                 "output `{}`: a weighted-average/sum defuzzifier needs constant or linear \

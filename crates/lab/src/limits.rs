@@ -17,6 +17,7 @@
 //! | [`SENSITIVITY_SEEDS`] | 1 to 10,000 | seeds per value of the sensitivity study (`sweep`) |
 //! | [`SENSITIVITY_STEPS`] | 1 to 41 | values per non-pole parameter of the sensitivity study |
 //! | [`DESIGNS`] | 1 to 10,000 | designs of a design sweep (`sweep --design`): each is a Table 1 |
+//! | [`SURFACE_ROWS`], [`SURFACE_COLUMNS`] | 1 to 1,000 | `fuzzy surface`: a table printed whole |
 //! | [`MODEL_FILE_BYTES`] | 1 MiB | a model file is a page of TOML |
 //! | [`LOG_FILE_BYTES`] | 4 GiB | a log is read into memory whole |
 //! | `lugre.substep` | `period / 4096` and up | [`twinworm_plant::LuGreParams::MAX_SUBSTEPS`] |
@@ -262,6 +263,22 @@ pub const DESIGNS: Limit<u64> = Limit {
     name: "designs",
     min: 1,
     max: 10_000,
+    unit: "",
+};
+
+/// Rows of `twinworm fuzzy surface` (points of the first input).
+pub const SURFACE_ROWS: Limit<u64> = Limit {
+    name: "rows",
+    min: 1,
+    max: 1000,
+    unit: "",
+};
+
+/// Columns of `twinworm fuzzy surface` (points of the second input).
+pub const SURFACE_COLUMNS: Limit<u64> = Limit {
+    name: "columns",
+    min: 1,
+    max: 1000,
     unit: "",
 };
 
