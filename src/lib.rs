@@ -11,7 +11,8 @@
 //!   one move protocol;
 //! - [`lab`]: the host laboratory: Table 1 and the other experiments, identification, the
 //!   model file;
-//! - [`mcap`]: MCAP telemetry, written and read.
+//! - [`mcap`]: MCAP telemetry, written and read;
+//! - [`link`]: the board link: the protocol, the board's service and the host's client.
 //!
 //! One move of the two-variable fuzzy adjustable PD on the simulated table (the README's
 //! example):
@@ -34,6 +35,7 @@
 pub use twinworm_control as control;
 pub use twinworm_fuzzy as fuzzy;
 pub use twinworm_lab as lab;
+pub use twinworm_link as link;
 pub use twinworm_mcap as mcap;
 pub use twinworm_plant as plant;
 

@@ -33,6 +33,9 @@ enum Command {
     Surface,
     /// Fuzzy systems from FIS, FCL and FLL files: eval, surface, convert, codegen.
     Fuzzy(cmd::fuzzy::Args),
+    /// A real table through its board (or the QEMU board of scripts/board-sim): info,
+    /// identify, configure, move, reproduce, watch, clear.
+    Board(cmd::board::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +46,7 @@ fn main() -> ExitCode {
         Command::Identify(args) => cmd::identify::run(args),
         Command::Sweep(args) => cmd::sweep::run(args),
         Command::Fuzzy(args) => cmd::fuzzy::run(args),
+        Command::Board(args) => cmd::board::run(args),
         Command::Surface => {
             print!("{}", twinworm::surface::render_paper_surfaces());
             Ok(())

@@ -130,7 +130,7 @@ pub fn identify_sim(
 }
 
 /// The identified drive against the simulator's true one.
-fn render_drive(e: &compliance::DriveEstimate, truth: &compliant::Params) -> String {
+pub fn render_drive(e: &compliance::DriveEstimate, truth: &compliant::Params) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
     let d = &truth.drive;
@@ -174,7 +174,7 @@ fn render_drive(e: &compliance::DriveEstimate, truth: &compliant::Params) -> Str
 
 /// The identified values, their goodness of fit, and their errors against the simulator's
 /// true parameters `truth`.
-fn render_identification(id: &Identification, truth: &Params) -> String {
+pub fn render_identification(id: &Identification, truth: &Params) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
     let m = &id.model;

@@ -1,5 +1,6 @@
 //! The subcommands, one module each.
 
+pub mod board;
 pub mod fuzzy;
 pub mod identify;
 pub mod inspect;
@@ -19,6 +20,23 @@ pub fn create_output(
 ) -> std::result::Result<std::fs::File, String> {
     std::fs::File::create(path)
         .map_err(|e| format!("{flag} {}: cannot create the file: {e}", path.display()))
+}
+
+/// Checks that `path` can be written without touching an existing file: an existing file
+/// must open for writing, a new one's directory must take a file.
+pub fn check_writable(flag: &str, path: &std::path::Path) -> std::result::Result<(), String> {
+    let cannot =
+        |e: std::io::Error| format!("{flag} {}: cannot write the file: {e}", path.display());
+    if path.exists() {
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map(drop)
+            .map_err(cannot)
+    } else {
+        std::fs::File::create(path).map_err(cannot)?;
+        std::fs::remove_file(path).map_err(cannot)
+    }
 }
 
 /// A command-line parser of a whole number within `limit` (the range shared with Python,

@@ -11,9 +11,14 @@
 //! simulator (the QEMU board) gives the same samples, bit for bit, as the same jobs on the
 //! same simulated table in this process with the board's float.
 
+pub mod design;
+mod replay;
 mod rig;
+pub mod table;
 
+pub use design::{BoardDesign, design};
 pub use rig::BoardRig;
+pub use table::{BoardTable, Check, TableError, run_table};
 
 use twinworm_control::job::Setup;
 use twinworm_link::{

@@ -91,7 +91,7 @@ pub struct Verdict {
 }
 
 impl Table {
-    pub(super) fn from_results(
+    pub(crate) fn from_results(
         jobs: &[(ControllerKind, MoveSpec)],
         results: &[MoveResult<f64>],
         protocol: &Protocol,

@@ -216,6 +216,26 @@ impl Config {
         }
     }
 
+    /// The same identification, shortened for a first look at a table (under three minutes
+    /// at 1 kHz on the rigid table, against about a quarter of an hour): one pulse position;
+    /// the sweeps at 0.5 rad/s; a breakaway test every 0.02 rad (still more than two per
+    /// period of the mesh's order-90 harmonic) on a ramp of 30 N·m/s; a quarter of the
+    /// multisine periods. Each profile still covers a whole revolution per direction; the
+    /// faster ramp reads the static friction higher by its rate times the creep before the
+    /// wheel slides visibly (about 0.15 N·m on the simulator, three times the default's).
+    #[must_use]
+    pub const fn quick(mut self) -> Self {
+        self.pulse.positions = 1;
+        self.sweep.velocity = 0.5;
+        self.breakaway.spacing = 0.02;
+        self.breakaway.ramp_rate = 30.0;
+        self.drive.pilot_periods = 5;
+        self.drive.shaped_periods = 50;
+        self.drive.multisine_periods = 25;
+        self.drive.dead_band_periods = 500;
+        self
+    }
+
     /// The defaults for the plant `params` (its period, encoder, torque limit and teeth).
     pub fn for_plant(params: &twinworm_plant::Params) -> Self {
         Self {

@@ -1,0 +1,304 @@
+//! The paper's Table 1 on a board: the laboratory's plan and statistics, every move run by
+//! the board.
+//!
+//! Each move starts at rest one index step before its target. On a board whose hardware is
+//! the simulator a fresh table is placed there with the move's seed (the start of a protocol
+//! move, exactly as the laboratory places one); on a real table the board positions it there
+//! first (a [`Position`] job, then the move). PDF's pole is tuned on the board too, at the
+//! first friction-increase target, as the paper did. Each move can be checked against the
+//! same move run in this process with the board's float on the same simulated table
+//! ([`Check`]): the board's trajectory hash and the host's must be equal.
+
+use super::{Board, design::BoardDesign, replay};
+use crate::{
+    experiment::{self, ControllerKind, MoveSpec, PDF_POLES, Protocol, Stats, Table},
+    rig::{HardwareRig, Rig},
+};
+use std::io::{Seek, Write};
+use twinworm_control::{
+    job::{End, Job, MoveJob, Sample},
+    primitive::Position,
+    run::{MoveResult, Runner},
+    sim::Sim,
+};
+use twinworm_link::{
+    settings::Settings,
+    wire::{Command, SimCommand},
+};
+use twinworm_mcap::McapSink;
+use twinworm_plant::{Karnopp, Plant, compliant};
+
+/// The simulated table a board stands on (the one its simulator commands built), for the
+/// host's check of every move.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Check {
+    /// No check (a real table).
+    None,
+    /// The rigid wheel with these parameters.
+    Rigid(twinworm_plant::Params),
+    /// The compliant drive with these parameters.
+    Compliant(compliant::Params),
+}
+
+/// What went wrong running Table 1 on a board.
+#[derive(Debug)]
+pub enum TableError {
+    /// The plan or a setting is invalid.
+    Experiment(experiment::ExperimentError),
+    /// The board or the link failed (what was happening, and why).
+    Board(String),
+    /// A move's trajectory differs from the same move in this process.
+    Mismatch(String),
+    /// The log could not be written.
+    Log(twinworm_mcap::TelemetryError),
+}
+
+impl core::fmt::Display for TableError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Experiment(e) => write!(f, "{e}"),
+            Self::Board(why) => f.write_str(why),
+            Self::Mismatch(why) => f.write_str(why),
+            Self::Log(e) => write!(f, "log: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for TableError {}
+
+impl From<experiment::ExperimentError> for TableError {
+    fn from(e: experiment::ExperimentError) -> Self {
+        Self::Experiment(e)
+    }
+}
+
+fn board(e: impl core::fmt::Display) -> TableError {
+    TableError::Board(e.to_string())
+}
+
+/// A Table 1 run on a board.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoardTable {
+    /// The table, as the laboratory tabulates it.
+    pub table: Table,
+    /// Moves run (PDF's tuning included).
+    pub moves: usize,
+    /// Moves checked against the same move in this process, and how many agreed bit for bit.
+    pub checked: (usize, usize),
+}
+
+/// Runs Table 1 of `protocol` on the board with the design `design` (positions and tuning
+/// target from its model), every move logged to `log` when given; `check` compares each move
+/// with the host's; `progress(done, total)` after each move.
+///
+/// # Errors
+/// A bad plan, a refusal or failure of the board, a move the host does not reproduce, a
+/// failed log write.
+pub fn run_table<W: Write + Seek>(
+    board: &mut Board,
+    design: &BoardDesign,
+    protocol: &Protocol,
+    check: Check,
+    mut log: Option<&mut McapSink<W>>,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<BoardTable, TableError> {
+    let params = &design.designed.params;
+    let specs = experiment::plan(params, protocol)?;
+    let tuning: Vec<MoveSpec> = specs
+        .iter()
+        .filter(|s| {
+            s.class == experiment::classes::PositionClass::FrictionIncrease && s.target_index == 0
+        })
+        .copied()
+        .collect();
+    let total = PDF_POLES.len() * tuning.len() + ControllerKind::ALL.len() * specs.len();
+    let mut runner = MoveRunner {
+        board,
+        design,
+        protocol,
+        check,
+        done: 0,
+        total,
+        checked: (0, 0),
+        configured: None,
+    };
+    // PDF's pole at the first friction-increase target, as the paper tuned it.
+    let mut best = (f64::INFINITY, PDF_POLES[0]);
+    for pole in PDF_POLES {
+        let settings = design.settings(ControllerKind::Pdf, Some(pole));
+        let mut errors = Vec::new();
+        for spec in &tuning {
+            let (result, _) = runner.run(&settings, spec, progress)?;
+            errors.push(result.final_error);
+        }
+        let s = Stats::from_errors(&errors);
+        let score = s.mean_abs + s.average_deviation;
+        if score < best.0 {
+            best = (score, pole);
+        }
+    }
+    let pole = best.1;
+    let jobs: Vec<(ControllerKind, MoveSpec)> = ControllerKind::ALL
+        .into_iter()
+        .flat_map(|k| specs.iter().map(move |s| (k, *s)))
+        .collect();
+    let mut results = Vec::with_capacity(jobs.len());
+    for (kind, spec) in &jobs {
+        let settings = design.settings(*kind, Some(pole));
+        let (result, samples) = runner.run(&settings, spec, progress)?;
+        if let Some(sink) = log.as_deref_mut() {
+            let target = runner.target(spec);
+            let full = replay::replay(&settings, target, &samples).map_err(TableError::Mismatch)?;
+            sink.begin_move(&crate::log::move_label(*kind, spec, &protocol.plant));
+            for s in &full {
+                twinworm_control::telemetry::Sink::record(sink, s).map_err(TableError::Log)?;
+            }
+            sink.end_move(&result).map_err(TableError::Log)?;
+        }
+        results.push(result);
+    }
+    let period = runner.board.setup().period;
+    let table = Table::from_results(&jobs, &results, protocol, pole, period);
+    Ok(BoardTable {
+        table,
+        moves: runner.done,
+        checked: runner.checked,
+    })
+}
+
+/// Runs the moves of a table on the board, one at a time.
+struct MoveRunner<'a> {
+    board: &'a mut Board,
+    design: &'a BoardDesign,
+    protocol: &'a Protocol,
+    check: Check,
+    done: usize,
+    total: usize,
+    checked: (usize, usize),
+    configured: Option<Settings>,
+}
+
+impl MoveRunner<'_> {
+    fn target(&self, spec: &MoveSpec) -> i64 {
+        let q = self.board.setup().rad_per_count;
+        (spec.target / q).round() as i64
+    }
+
+    /// One protocol move with `settings` on the board: configured if they changed, the table
+    /// placed (simulated) or positioned (real), the move run; checked against the host's when
+    /// a check is set. Returns the move's summary and its samples.
+    fn run(
+        &mut self,
+        settings: &Settings,
+        spec: &MoveSpec,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<(MoveResult<f64>, Vec<Sample>), TableError> {
+        let setup = self.board.setup();
+        let one = self
+            .protocol
+            .move_of(spec, setup.period, setup.rad_per_count);
+        if self.configured.as_ref() != Some(settings) {
+            self.board
+                .command(Command::SetSettings(*settings), "configuring the board")
+                .map_err(board)?;
+            self.configured = Some(*settings);
+        }
+        let start = one.target as f64 * setup.rad_per_count - one.step;
+        let simulated = self.board.capabilities().simulated;
+        if simulated {
+            self.board
+                .command(
+                    Command::Simulator(SimCommand::Place {
+                        seed: one.seed,
+                        angle: start,
+                    }),
+                    "placing the simulated table",
+                )
+                .map_err(board)?;
+        } else {
+            let inertia = self.design.designed.params.inertia;
+            let from = (start / setup.rad_per_count).round() as i64;
+            let mut rig = self.board.rig(false);
+            let to = rig
+                .run(
+                    &Job::Position(Position::to(from, inertia, setup.period)),
+                    &mut |_| {},
+                )
+                .map_err(board)?;
+            if to.end != End::Completed {
+                return Err(TableError::Board(format!(
+                    "positioning before the move ended {:?}",
+                    to.end
+                )));
+            }
+        }
+        let job = Job::Move(MoveJob {
+            target: one.target,
+            ticks: one.ticks,
+        });
+        let mut samples = Vec::with_capacity(one.ticks as usize);
+        let outcome = self
+            .board
+            .rig(false)
+            .run(&job, &mut |s| samples.push(*s))
+            .map_err(board)?;
+        let result = outcome
+            .summary
+            .ok_or_else(|| TableError::Board("the board's move ended without a summary".into()))?;
+        if let End::Fault(_) = outcome.end {
+            // A supervisor fault ends one move of the protocol, not the run: clear it.
+            self.board
+                .command(Command::ClearFault, "clearing a move's fault")
+                .map_err(board)?;
+        }
+        if let Some(hash) = self.host_hash(settings, &job, one.seed, start)? {
+            self.checked.0 += 1;
+            if hash == outcome.hash {
+                self.checked.1 += 1;
+            } else {
+                return Err(TableError::Mismatch(format!(
+                    "the board's move to {} (seed {:#x}) differs from the same move in this \
+                     process: trajectory hash {:#018x} against {:#018x}",
+                    one.target, one.seed, outcome.hash, hash
+                )));
+            }
+        }
+        self.done += 1;
+        progress(self.done, self.total);
+        Ok((result, samples))
+    }
+
+    /// The trajectory hash of the same move on the same simulated table in this process, with
+    /// the board's float and settings.
+    fn host_hash(
+        &self,
+        settings: &Settings,
+        job: &Job,
+        seed: u64,
+        start: f64,
+    ) -> Result<Option<u64>, TableError> {
+        let setup = self.board.setup();
+        let controller = settings.controller.build().map_err(board)?;
+        let runner = Runner::new(settings.supervisor().map_err(board)?);
+        let outcome = match self.check {
+            Check::None => return Ok(None),
+            Check::Rigid(params) => {
+                let mut plant = Plant::<Karnopp>::with_model_ref(&params, seed).map_err(board)?;
+                plant.reset_to(start);
+                plant.begin_move();
+                let mut sim = Sim::new(plant);
+                HardwareRig::with_controller(&mut sim, setup, None, runner, controller)
+                    .run(job, &mut |_| {})
+            }
+            Check::Compliant(params) => {
+                let mut plant = compliant::Plant::new(params, seed).map_err(board)?;
+                plant.reset_to(start);
+                plant.begin_move();
+                let mut sim = Sim::new(plant);
+                HardwareRig::with_controller(&mut sim, setup, None, runner, controller)
+                    .run(job, &mut |_| {})
+            }
+        };
+        Ok(Some(outcome.map_err(board)?.hash))
+    }
+}
