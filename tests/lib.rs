@@ -1,8 +1,10 @@
-//! Integration tests: the paper's claims, and those of `docs/design.md`, checked on the simulator.
+//! Integration tests: the paper's claims, and those of `docs/design.md`, checked on the simulator
+//! and, over its link, on the QEMU board (`board`).
 //!
 //! One test crate (`tests/lib.rs` plus modules), so the simulator and the controllers are
 //! compiled once for all of them.
 
+mod board;
 mod common;
 mod determinism;
 mod fault_monitor;

@@ -19,7 +19,10 @@ use twinworm::{
         model::IdentifiedModel,
         rig::{Rig, RigError},
     },
-    link::wire::{Command, Float, SimCommand, State},
+    link::{
+        settings::Settings,
+        wire::{Command, Float, SimCommand, State},
+    },
     mcap::McapSink,
     plant::{Params, compliant},
 };
@@ -33,6 +36,10 @@ pub struct Args {
     /// The serial line's baud rate (ignored over TCP).
     #[arg(long, default_value_t = Board::BAUD)]
     baud: u32,
+    /// How long one request waits for the board's answer, in seconds (a simulated board on a
+    /// loaded machine may need more than a real one).
+    #[arg(long, value_name = "SECONDS", default_value_t = 2.0, value_parser = timeout_seconds)]
+    timeout: f64,
     /// Hide the progress bars.
     #[arg(long)]
     quiet: bool,
@@ -56,6 +63,16 @@ enum BoardCommand {
     Watch(MoveArgs),
     /// Clear a latched fault (a link-lost watchdog, a supervisor fault): the board re-arms.
     Clear,
+}
+
+/// A reply timeout: finite, from 0.1 s to an hour.
+fn timeout_seconds(text: &str) -> Result<f64, String> {
+    let s: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if (0.1..=3600.0).contains(&s) {
+        Ok(s)
+    } else {
+        Err(format!("{s} s is outside 0.1 s ..= 3600 s"))
+    }
 }
 
 /// Which simulated table a simulated board stands on.
@@ -126,6 +143,10 @@ struct ConfigureArgs {
     /// Commit the settings in force to the board's flash (refused while a job runs).
     #[arg(long, group = "what")]
     save: bool,
+    /// Set the link watchdog alone: during a job the board stops and latches `LinkLost` when
+    /// no frame comes for this long, ms (default 100; a design keeps the board's value).
+    #[arg(long, value_name = "MS", group = "what")]
+    watchdog_ms: Option<u32>,
     /// The controller of the board's moves.
     #[arg(long, default_value = "fuzzy2", requires = "model")]
     controller: String,
@@ -174,6 +195,7 @@ struct ReproduceArgs {
 /// Runs `board`.
 pub fn run(args: Args) -> super::Result {
     let mut board = Board::connect(&args.port, args.baud)?;
+    board.client().timeout = std::time::Duration::from_secs_f64(args.timeout);
     match args.command {
         BoardCommand::Info => info(&mut board),
         BoardCommand::Identify(a) => identify_on(&mut board, &a, args.quiet),
@@ -233,6 +255,10 @@ fn info(board: &mut Board) -> super::Result {
                 format!("running {job:?} (run {run}, period {tick})"),
         }
     );
+    println!(
+        "torque         {} N·m (the last command to the amplifier)",
+        s.torque
+    );
     match s.fault {
         Some(l) => println!(
             "fault          {} (latched at period {}; `board clear` re-arms)",
@@ -282,25 +308,6 @@ fn select(
     Ok(check)
 }
 
-/// The identification's configuration for the board's hardware.
-pub fn board_config(
-    setup: &Setup,
-    motor_rad_per_count: Option<f64>,
-    quick: bool,
-) -> identify::Config {
-    let mut config = identify::Config {
-        period: setup.period,
-        rad_per_count: setup.rad_per_count,
-        torque_limit: setup.torque_limit,
-        motor_rad_per_count,
-        ..identify::Config::default()
-    };
-    if quick {
-        config = config.quick();
-    }
-    config
-}
-
 fn identify_on(board: &mut Board, args: &IdentifyArgs, quiet: bool) -> super::Result {
     super::check_writable("--out", &args.out)?;
     if let Some(path) = &args.mcap {
@@ -314,13 +321,13 @@ fn identify_on(board: &mut Board, args: &IdentifyArgs, quiet: bool) -> super::Re
     let motor =
         !matches!(check, Check::Rigid(_)) && board.capabilities().motor_rad_per_count().is_some();
     let setup = board.setup();
-    let config = board_config(
-        &setup,
-        motor
-            .then(|| board.capabilities().motor_rad_per_count())
-            .flatten(),
-        args.quick,
-    );
+    let motor_rad_per_count = motor
+        .then(|| board.capabilities().motor_rad_per_count())
+        .flatten();
+    let mut config = identify::Config::for_setup(&setup, motor_rad_per_count);
+    if args.quick {
+        config = config.quick();
+    }
     let bar = super::progress_bar(0, "identifying: jobs", quiet);
     let started = Instant::now();
     let mut rig = Progress {
@@ -341,11 +348,22 @@ fn identify_on(board: &mut Board, args: &IdentifyArgs, quiet: bool) -> super::Re
                 .map_err(|e| at(&e))?;
             let mut trace_log = identify::log::McapTraceLog::new(log, &config, plant.as_ref())
                 .map_err(|e| at(&e))?;
-            let id = identify::run_on(&mut rig, &config, Some(&mut trace_log))?;
-            trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
+            // A failure mid-run still closes the log with what arrived (footer written).
+            let id = identify::run_on(&mut rig, &config, Some(&mut trace_log));
+            if let Ok(id) = &id {
+                trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
+            }
             trace_log.finish().map_err(|e| at(&e))?;
-            eprintln!("wrote {}", path.display());
-            id
+            eprintln!(
+                "wrote {}{}",
+                path.display(),
+                if id.is_err() {
+                    " (the jobs before the error)"
+                } else {
+                    ""
+                }
+            );
+            id?
         }
     };
     bar.finish_and_clear();
@@ -446,8 +464,19 @@ fn configure(board: &mut Board, args: &ConfigureArgs) -> super::Result {
         println!("saved: the settings in force are in the board's flash");
         return Ok(());
     }
+    let watchdog_ms = board.client().settings()?.watchdog_ms;
+    if let Some(ms) = args.watchdog_ms {
+        let settings = Settings {
+            watchdog_ms: ms,
+            ..board.client().settings()?
+        };
+        settings.validate()?;
+        board.command(Command::SetSettings(settings), "setting the link watchdog")?;
+        println!("link watchdog: {ms} ms (was {watchdog_ms} ms); in RAM until `configure --save`");
+        return Ok(());
+    }
     let Some(path) = &args.model else {
-        return Err("configure needs --model, --show or --save".into());
+        return Err("configure needs --model, --show, --save or --watchdog-ms".into());
     };
     let model = IdentifiedModel::load(path)?;
     let kind = controller_kind(&args.controller)?;
@@ -457,7 +486,10 @@ fn configure(board: &mut Board, args: &ConfigureArgs) -> super::Result {
         &Controllers::default(),
         args.compliance_filter.choice(),
     )?;
-    let settings = design.settings(kind, None);
+    let settings = Settings {
+        watchdog_ms,
+        ..design.settings(kind, None)
+    };
     settings.validate()?;
     board.command(Command::SetSettings(settings), "uploading the settings")?;
     println!("design: {}", design.reason);
@@ -541,61 +573,81 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
     };
     let mut sink = None;
     let mut tables = Vec::new();
-    for filter in filters {
-        let design: BoardDesign =
-            lab_board::design(&model, &Params::default(), &Controllers::default(), filter)?;
-        eprintln!("design: {}", design.reason);
-        let protocol = Protocol {
-            targets_per_class: args.targets,
-            repeats: args.repeats,
-            seed: args.seed,
-            plant: design.plant,
-            ..Protocol::default()
-        };
-        protocol.validate()?;
-        if let (None, Some(path)) = (&sink, &args.mcap) {
-            let config = RunConfig::new("board-reproduce")
-                .with_seed(protocol.seed)
-                .with_design(&design.designed.params)
-                .with_controllers(&design.designed.controllers)
-                .with_protocol(&protocol);
-            let file =
-                std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            sink = Some(
-                McapSink::new(BufWriter::new(file), &config)
-                    .map_err(|e| format!("{}: {e}", path.display()))?,
+    // A failure mid-run still closes the log: the moves that arrived are kept, footer
+    // written, and the error is reported after.
+    let ran = (|| -> super::Result {
+        for filter in filters {
+            let design: BoardDesign =
+                lab_board::design(&model, &Params::default(), &Controllers::default(), filter)?;
+            eprintln!("design: {}", design.reason);
+            let protocol = Protocol {
+                targets_per_class: args.targets,
+                repeats: args.repeats,
+                seed: args.seed,
+                plant: design.plant,
+                ..Protocol::default()
+            };
+            protocol.validate()?;
+            if let (None, Some(path)) = (&sink, &args.mcap) {
+                let config = RunConfig::new("board-reproduce")
+                    .with_seed(protocol.seed)
+                    .with_design(&design.designed.params)
+                    .with_controllers(&design.designed.controllers)
+                    .with_protocol(&protocol);
+                let file =
+                    std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+                sink = Some(
+                    McapSink::new(BufWriter::new(file), &config)
+                        .map_err(|e| format!("{}: {e}", path.display()))?,
+                );
+            }
+            let bar = super::progress_bar(0, "moves on the board", quiet);
+            let started = Instant::now();
+            let run = lab_board::run_table(
+                board,
+                &design,
+                &protocol,
+                check,
+                sink.as_mut(),
+                &mut |done, total| {
+                    bar.set_length(total as u64);
+                    bar.set_position(done as u64);
+                },
+            )?;
+            bar.finish_and_clear();
+            if !tables.is_empty() {
+                println!();
+            }
+            print!("{}", run.table.render());
+            eprintln!(
+                "{} moves on the board in {:.1} s{}",
+                run.moves,
+                started.elapsed().as_secs_f64(),
+                match run.checked {
+                    (0, _) => String::new(),
+                    (n, same) =>
+                        format!("; {same} of {n} bit-identical to the same moves in this process"),
+                }
             );
+            tables.push((design, run.table));
         }
-        let bar = super::progress_bar(0, "moves on the board", quiet);
-        let started = Instant::now();
-        let run = lab_board::run_table(
-            board,
-            &design,
-            &protocol,
-            check,
-            sink.as_mut(),
-            &mut |done, total| {
-                bar.set_length(total as u64);
-                bar.set_position(done as u64);
-            },
-        )?;
-        bar.finish_and_clear();
-        if !tables.is_empty() {
-            println!();
-        }
-        print!("{}", run.table.render());
+        Ok(())
+    })();
+    if let (Some(sink), Some(path)) = (sink, &args.mcap) {
+        sink.finish()
+            .and_then(|w| w.into_inner().map_err(|e| e.into_error().into()))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!(
-            "{} moves on the board in {:.1} s{}",
-            run.moves,
-            started.elapsed().as_secs_f64(),
-            match run.checked {
-                (0, _) => String::new(),
-                (n, same) =>
-                    format!("; {same} of {n} bit-identical to the same moves in this process"),
+            "wrote {}{}",
+            path.display(),
+            if ran.is_err() {
+                " (the moves before the error)"
+            } else {
+                ""
             }
         );
-        tables.push((design, run.table));
     }
+    ran?;
     if tables.len() > 1 {
         println!();
         println!("the paper's law and the lag design, side by side:");
@@ -605,12 +657,6 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
                 &tables.iter().map(|(_, t)| t).collect::<Vec<_>>()
             )
         );
-    }
-    if let (Some(sink), Some(path)) = (sink, &args.mcap) {
-        sink.finish()
-            .and_then(|w| w.into_inner().map_err(|e| e.into_error().into()))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -12,7 +12,7 @@
 //! client does not reconnect on its own ([`Client::reconnect`] does, when told to).
 
 use crate::{
-    frame::{self, Decoder, Fed, MAX_FRAME, MAX_PAYLOAD},
+    frame::{self, Counters, Decoder, Fed, MAX_FRAME, MAX_PAYLOAD},
     samples::BatchReader,
     settings::Settings,
     wire::{
@@ -476,6 +476,12 @@ impl Client {
     /// What the board is.
     pub const fn info(&self) -> &Info {
         &self.info
+    }
+
+    /// The frames this host has received and rejected (CRC, malformed, oversized) on this
+    /// connection.
+    pub const fn counters(&self) -> Counters {
+        self.decoder.counters()
     }
 
     /// Where it is, when opened by address.

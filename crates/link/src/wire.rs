@@ -27,7 +27,7 @@ use twinworm_control::{
 pub const PROTOCOL_VERSION: u16 = 1;
 
 /// FNV-1a 64 of the traced layout of every message type (the test `interface` recomputes it).
-pub const INTERFACE_HASH: u64 = 0x0329_af4f_e490_b1cb;
+pub const INTERFACE_HASH: u64 = 0x769c_f9da_743f_282f;
 
 /// A request from the host.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -398,6 +398,9 @@ pub struct Status {
     pub settings: Source,
     /// Periods since boot.
     pub ticks: u32,
+    /// The torque last written to the amplifier, N·m: 0 after a stop (a watchdog's, a
+    /// fault's, the end of a move), NaN when a stop failed.
+    pub torque: f32,
 }
 
 /// A job ended: [`Event::Finished`].

@@ -517,6 +517,7 @@ fn messages() -> Vec<Message<'static>> {
             samples_dropped: 0,
             settings: [Source::Defaults, Source::Flash, Source::Host][i % 3],
             ticks: 3,
+            torque: 0.0,
         }));
     }
     let problems = [

@@ -12,7 +12,7 @@ use std::{
     time::{Duration, Instant},
 };
 use twinworm_control::{
-    job::{Job, Setup},
+    job::{Job, MoveJob, Setup},
     primitive::Hold,
     sim::Sim,
 };
@@ -20,7 +20,7 @@ use twinworm_link::{
     board::{Control, Link, Port, Queues, Shared, Table, sim::SimTable},
     host::{Client, HostError, JobEvent, Transport},
     settings::Settings,
-    wire::{Capabilities, Command, Ending, Fault, Float, Source},
+    wire::{Capabilities, Command, Ending, Fault, Float, Source, State},
 };
 use twinworm_plant::{Params, Plant};
 
@@ -222,12 +222,25 @@ fn refused_settings_name_the_field_and_keep_the_old_ones() {
 fn a_silent_host_trips_the_watchdog_and_only_a_clear_re_arms() {
     let stop = Arc::new(AtomicBool::new(false));
     let (mut client, line, ticks, handle) = board(stop.clone());
+    // A move of 10° (5556 counts) over 5 s: torque on the table when the host goes.
     client
         .request(
-            Command::Start(Job::Hold(Hold { ticks: 5_000 })),
-            "starting a hold",
+            Command::Start(Job::Move(MoveJob {
+                target: 5_556,
+                ticks: 5_000,
+            })),
+            "starting a move",
         )
         .unwrap();
+    let moving = Instant::now() + Duration::from_secs(60);
+    loop {
+        let s = client.status().unwrap();
+        if matches!(s.state, State::Running { tick, .. } if tick >= 20) {
+            assert!(s.torque != 0.0, "the move drives the table: {s:?}");
+            break;
+        }
+        assert!(Instant::now() < moving, "the move does not run: {s:?}");
+    }
     drop(client); // the host is gone: no more heartbeats
     // Wait 300 periods of board time (however long the machine takes to run them).
     let from = ticks.load(Ordering::Relaxed);
@@ -252,6 +265,11 @@ fn a_silent_host_trips_the_watchdog_and_only_a_clear_re_arms() {
         100,
         "tripped 100 periods after the last frame"
     );
+    assert_eq!(
+        status.torque, 0.0,
+        "the watchdog stopped the table: {status:?}"
+    );
+    assert_eq!(status.state, State::Idle);
     let e = client
         .request(
             Command::Start(Job::Hold(Hold { ticks: 5 })),

@@ -2,9 +2,9 @@
 //! simulated table standing in for the encoder and the amplifier.
 //!
 //! - the **control half** of `twinworm_link::board` runs in SysTick's interrupt at 1 kHz of
-//!   QEMU's virtual time, which follows the host's clock when QEMU runs without `-icount`
-//!   (`scripts/board-sim` starts it so: with `-icount` and `sleep=off` virtual time would jump
-//!   while the core sleeps, and the 100 ms link watchdog would mean nothing);
+//!   QEMU's virtual time (`scripts/board-sim` starts QEMU with `-icount shift=0,sleep=on`:
+//!   1 ns per instruction while the core works, the host's clock while it sleeps, so the
+//!   board slows down rather than bursting through missed periods when QEMU is starved);
 //! - the **link half** runs in the main loop over UART0 (QEMU's first `-serial`, a TCP
 //!   socket), and sleeps (`wfi`) whenever it has nothing to do: the UART's interrupts and
 //!   SysTick wake it;

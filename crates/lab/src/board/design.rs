@@ -97,6 +97,13 @@ pub fn design(
             show(critical),
             gain_limit
         ),
+        (ComplianceFilter::None, true) if plant.is_rigid() => format!(
+            "the paper's law: the sampled loop on the identified wheel goes unstable at {}·Kp0, \
+             so the fuzzy gain is bounded at {:.1}·Kp0 (a 6 dB margin) instead of the configured \
+             {configured}·Kp0",
+            show(critical),
+            gain_limit
+        ),
         (ComplianceFilter::None, true) => format!(
             "the paper's law as asked: the identified drive goes unstable at {}·Kp0, so the fuzzy \
              gain is bounded at {:.1}·Kp0 (friction then holds the table short of the target)",

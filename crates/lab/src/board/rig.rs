@@ -103,6 +103,31 @@ impl Rig for BoardRig<'_> {
                 )));
             }
         };
+        let collected = self.collect(job, run, sample);
+        if collected.is_err() {
+            // The job may still run on the board: stop it now rather than at its end (or the
+            // watchdog's). Best effort: the error that got here is the one to report.
+            let _ = self.client.request(Command::Stop, "stopping the table");
+        }
+        collected
+    }
+
+    fn stop(&mut self) -> Result<(), RigError> {
+        self.client
+            .request(Command::Stop, "stopping the table")
+            .map(|_| ())
+            .map_err(link)
+    }
+}
+
+impl BoardRig<'_> {
+    /// The samples and the end of run `run` of `job`, in order and complete.
+    fn collect(
+        &mut self,
+        job: &Job,
+        run: u32,
+        sample: &mut dyn FnMut(&Sample),
+    ) -> Result<Outcome<f64>, RigError> {
         let mut next = 0u32;
         loop {
             let event = self.client.next_event(SILENCE).map_err(link)?;
@@ -110,11 +135,17 @@ impl Rig for BoardRig<'_> {
                 Some(JobEvent::Samples { run: r, samples }) if r == run => {
                     for s in &samples {
                         if s.tick != next {
+                            let c = self.client.counters();
                             return Err(RigError::Link(format!(
                                 "the {} job's samples jump from period {next} to {}: the link \
-                                 dropped some",
+                                 dropped some (this host rejected {} frames: {} CRC, {} \
+                                 malformed, {} oversized)",
                                 job.name(),
-                                s.tick
+                                s.tick,
+                                c.rejected(),
+                                c.crc_errors,
+                                c.malformed,
+                                c.oversized
                             )));
                         }
                         next += 1;
@@ -144,12 +175,5 @@ impl Rig for BoardRig<'_> {
                 }
             }
         }
-    }
-
-    fn stop(&mut self) -> Result<(), RigError> {
-        self.client
-            .request(Command::Stop, "stopping the table")
-            .map(|_| ())
-            .map_err(link)
     }
 }

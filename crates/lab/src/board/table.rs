@@ -72,7 +72,7 @@ impl From<experiment::ExperimentError> for TableError {
     }
 }
 
-fn board(e: impl core::fmt::Display) -> TableError {
+fn board_error(e: impl core::fmt::Display) -> TableError {
     TableError::Board(e.to_string())
 }
 
@@ -112,6 +112,12 @@ pub fn run_table<W: Write + Seek>(
         .copied()
         .collect();
     let total = PDF_POLES.len() * tuning.len() + ControllerKind::ALL.len() * specs.len();
+    // The design's settings keep the board's link watchdog.
+    let watchdog_ms = board.client().settings().map_err(board_error)?.watchdog_ms;
+    let settings_of = |kind, pole| Settings {
+        watchdog_ms,
+        ..design.settings(kind, Some(pole))
+    };
     let mut runner = MoveRunner {
         board,
         design,
@@ -125,7 +131,7 @@ pub fn run_table<W: Write + Seek>(
     // PDF's pole at the first friction-increase target, as the paper tuned it.
     let mut best = (f64::INFINITY, PDF_POLES[0]);
     for pole in PDF_POLES {
-        let settings = design.settings(ControllerKind::Pdf, Some(pole));
+        let settings = settings_of(ControllerKind::Pdf, pole);
         let mut errors = Vec::new();
         for spec in &tuning {
             let (result, _) = runner.run(&settings, spec, progress)?;
@@ -144,7 +150,7 @@ pub fn run_table<W: Write + Seek>(
         .collect();
     let mut results = Vec::with_capacity(jobs.len());
     for (kind, spec) in &jobs {
-        let settings = design.settings(*kind, Some(pole));
+        let settings = settings_of(*kind, pole);
         let (result, samples) = runner.run(&settings, spec, progress)?;
         if let Some(sink) = log.as_deref_mut() {
             let target = runner.target(spec);
@@ -200,7 +206,7 @@ impl MoveRunner<'_> {
         if self.configured.as_ref() != Some(settings) {
             self.board
                 .command(Command::SetSettings(*settings), "configuring the board")
-                .map_err(board)?;
+                .map_err(board_error)?;
             self.configured = Some(*settings);
         }
         let start = one.target as f64 * setup.rad_per_count - one.step;
@@ -214,7 +220,7 @@ impl MoveRunner<'_> {
                     }),
                     "placing the simulated table",
                 )
-                .map_err(board)?;
+                .map_err(board_error)?;
         } else {
             let inertia = self.design.designed.params.inertia;
             let from = (start / setup.rad_per_count).round() as i64;
@@ -224,7 +230,7 @@ impl MoveRunner<'_> {
                     &Job::Position(Position::to(from, inertia, setup.period)),
                     &mut |_| {},
                 )
-                .map_err(board)?;
+                .map_err(board_error)?;
             if to.end != End::Completed {
                 return Err(TableError::Board(format!(
                     "positioning before the move ended {:?}",
@@ -241,7 +247,7 @@ impl MoveRunner<'_> {
             .board
             .rig(false)
             .run(&job, &mut |s| samples.push(*s))
-            .map_err(board)?;
+            .map_err(board_error)?;
         let result = outcome
             .summary
             .ok_or_else(|| TableError::Board("the board's move ended without a summary".into()))?;
@@ -249,7 +255,7 @@ impl MoveRunner<'_> {
             // A supervisor fault ends one move of the protocol, not the run: clear it.
             self.board
                 .command(Command::ClearFault, "clearing a move's fault")
-                .map_err(board)?;
+                .map_err(board_error)?;
         }
         if let Some(hash) = self.host_hash(settings, &job, one.seed, start)? {
             self.checked.0 += 1;
@@ -278,12 +284,13 @@ impl MoveRunner<'_> {
         start: f64,
     ) -> Result<Option<u64>, TableError> {
         let setup = self.board.setup();
-        let controller = settings.controller.build().map_err(board)?;
-        let runner = Runner::new(settings.supervisor().map_err(board)?);
+        let controller = settings.controller.build().map_err(board_error)?;
+        let runner = Runner::new(settings.supervisor().map_err(board_error)?);
         let outcome = match self.check {
             Check::None => return Ok(None),
             Check::Rigid(params) => {
-                let mut plant = Plant::<Karnopp>::with_model_ref(&params, seed).map_err(board)?;
+                let mut plant =
+                    Plant::<Karnopp>::with_model_ref(&params, seed).map_err(board_error)?;
                 plant.reset_to(start);
                 plant.begin_move();
                 let mut sim = Sim::new(plant);
@@ -291,7 +298,7 @@ impl MoveRunner<'_> {
                     .run(job, &mut |_| {})
             }
             Check::Compliant(params) => {
-                let mut plant = compliant::Plant::new(params, seed).map_err(board)?;
+                let mut plant = compliant::Plant::new(params, seed).map_err(board_error)?;
                 plant.reset_to(start);
                 plant.begin_move();
                 let mut sim = Sim::new(plant);
@@ -299,6 +306,6 @@ impl MoveRunner<'_> {
                     .run(job, &mut |_| {})
             }
         };
-        Ok(Some(outcome.map_err(board)?.hash))
+        Ok(Some(outcome.map_err(board_error)?.hash))
     }
 }

@@ -247,6 +247,22 @@ impl Config {
         }
     }
 
+    /// The defaults for a rig of `setup` (a board's period, encoder and torque limit), with
+    /// the motor encoder of `motor_rad_per_count` read where the table has one (rad per
+    /// count at the wheel).
+    pub fn for_setup(
+        setup: &twinworm_control::job::Setup,
+        motor_rad_per_count: Option<f64>,
+    ) -> Self {
+        Self {
+            period: setup.period,
+            rad_per_count: setup.rad_per_count,
+            torque_limit: setup.torque_limit,
+            motor_rad_per_count,
+            ..Self::default()
+        }
+    }
+
     /// The defaults for the compliant drive `params`: [`Config::for_plant`] of its rigid part
     /// with the motor encoder it has (`None` without one).
     pub fn for_compliant(params: &twinworm_plant::compliant::Params) -> Self {

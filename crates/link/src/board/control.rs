@@ -6,7 +6,7 @@ use crate::{
     wire::{Capabilities, Ending, Fault, Finished, Latched, Summary},
 };
 use twinworm_control::{
-    hw::{Error as _, Hardware},
+    hw::{Error as _, ErrorType, Hardware},
     job::{End, NoController, Outcome, Running, Setup, Ticked},
     run::{MoveResult, Runner},
     supervisor::FaultCause,
@@ -21,9 +21,44 @@ struct Run<'t> {
     dropped: u32,
 }
 
+/// The hardware, with the torque last written to it (0 after a stop): what the board reports
+/// as its commanded torque, exact by construction.
+struct Commanded<H> {
+    hw: H,
+    torque: f32,
+}
+
+impl<H: ErrorType> ErrorType for Commanded<H> {
+    type Error = H::Error;
+}
+
+impl<H: Hardware<f32>> Hardware<f32> for Commanded<H> {
+    fn read_counts(&mut self) -> Result<i64, Self::Error> {
+        self.hw.read_counts()
+    }
+    fn write_torque(&mut self, torque_nm: f32) -> Result<(), Self::Error> {
+        self.hw.write_torque(torque_nm)?;
+        self.torque = torque_nm;
+        Ok(())
+    }
+    fn stop(&mut self) -> Result<(), Self::Error> {
+        // A stop that fails may have left the torque as it was: report it as unknown.
+        self.torque = f32::NAN;
+        self.hw.stop()?;
+        self.torque = 0.0;
+        Ok(())
+    }
+    fn arm(&mut self) -> Result<(), Self::Error> {
+        self.hw.arm()
+    }
+    fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {
+        self.hw.read_motor_counts()
+    }
+}
+
 /// The control half of the service: the hardware, the job in progress, the watchdog.
 pub struct Control<'q, 's, 't, H> {
-    hw: H,
+    hw: Commanded<H>,
     setup: Setup,
     period_ns: u32,
     settings: Settings,
@@ -52,7 +87,7 @@ where
         shared: &'s Shared,
     ) -> Self {
         Self {
-            hw,
+            hw: Commanded { hw, torque: 0.0 },
             setup: Setup {
                 period: capabilities.period(),
                 rad_per_count: capabilities.rad_per_count(),
@@ -78,7 +113,7 @@ where
 
     /// The hardware (for a board's own checks between jobs).
     pub fn hardware(&mut self) -> &mut H {
-        &mut self.hw
+        &mut self.hw.hw
     }
 
     /// One control period: the link's commands, the watchdog, then one period of the job.
@@ -89,6 +124,11 @@ where
         while let Some(command) = self.ends.commands.dequeue() {
             self.command(command);
         }
+        self.period();
+        self.shared.set_torque(self.hw.torque);
+    }
+
+    fn period(&mut self) {
         let heard = self.shared.heard();
         if heard != self.heard.0 {
             self.heard = (heard, self.ticks);
@@ -160,7 +200,11 @@ where
                 let result = if self.run.is_some() {
                     Err(crate::wire::Refusal::Busy)
                 } else {
-                    self.hw.simulate(&command)
+                    // A simulator command puts a fresh table there, at rest and unpowered.
+                    self.hw
+                        .hw
+                        .simulate(&command)
+                        .inspect(|()| self.hw.torque = 0.0)
                 };
                 let _ = self.ends.events.enqueue(FromControl::Simulated(result));
             }

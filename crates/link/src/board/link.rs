@@ -412,6 +412,7 @@ impl<'q, 's, 't> Link<'q, 's, 't> {
             link: self.counters(),
             samples_dropped: self.samples_dropped,
             settings: self.source,
+            torque: self.shared.torque(),
             ticks,
         }
     }

@@ -165,6 +165,7 @@ pub trait Simulate {
 pub struct Shared {
     heard: AtomicU32,
     ticks: AtomicU32,
+    torque: AtomicU32,
 }
 
 impl Shared {
@@ -173,6 +174,7 @@ impl Shared {
         Self {
             heard: AtomicU32::new(0),
             ticks: AtomicU32::new(0),
+            torque: AtomicU32::new(0),
         }
     }
 
@@ -193,6 +195,16 @@ impl Shared {
 
     pub(crate) fn set_ticks(&self, ticks: u32) {
         self.ticks.store(ticks, Ordering::Relaxed);
+    }
+
+    /// The torque last written to the hardware at the end of the latest period, N·m (0 after
+    /// a stop; NaN if a stop failed).
+    pub fn torque(&self) -> f32 {
+        f32::from_bits(self.torque.load(Ordering::Relaxed))
+    }
+
+    pub(crate) fn set_torque(&self, torque: f32) {
+        self.torque.store(torque.to_bits(), Ordering::Relaxed);
     }
 }
 
