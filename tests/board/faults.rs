@@ -173,9 +173,14 @@ fn a_corrupting_line_is_counted_and_never_reaches_a_sample() {
         let _idle = connect_through(&proxy.port);
         thread::sleep(Duration::from_secs(1));
     }
-    // Whatever arrived is in the log, footer written; every move in it was checked first.
-    let (ok_log, out_log, err_log) = cli(&["inspect", log.to_str().unwrap()]);
-    assert!(ok_log, "{out_log}{err_log}");
+    // Whatever arrived is in the log, footer written; every move in it was checked first. A
+    // run that failed before its first move (a request lost on the way) has no log at all.
+    if log.exists() {
+        let (ok_log, out_log, err_log) = cli(&["inspect", log.to_str().unwrap()]);
+        assert!(ok_log, "{out_log}{err_log}");
+    } else {
+        assert!(!ok && err.contains("while"), "a run without a log: {err}");
+    }
 
     // Healed: the board counted the harmed frames, and the session recovers.
     proxy.harm.heal();
