@@ -22,9 +22,17 @@ use twinworm::{
     plant::Params,
 };
 
-/// Opens `port` through a bad line: the handshake is retried until one gets through.
+/// Opens `port` through a bad line: the handshake is retried, for up to 20 s, until one
+/// gets through.
 fn connect_through(port: &str) -> Option<Client> {
-    (0..20).find_map(|_| Client::open(port, Board::BAUD).ok())
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while Instant::now() < deadline {
+        if let Ok(client) = Client::open(port, Board::BAUD) {
+            return Some(client);
+        }
+        thread::sleep(Duration::from_millis(100));
+    }
+    None
 }
 
 /// Opens `port`, retrying for a few seconds while QEMU takes the last connection down; its
@@ -148,15 +156,12 @@ fn a_corrupting_line_is_counted_and_never_reaches_a_sample() {
         ])
     };
 
-    // A bad line: to the board a bit flipped in one byte of 300 (its heartbeats and
-    // requests are a few hundred bytes a second), from it a bit flipped in one byte of 4000
-    // and a byte dropped in one of 8000 (the samples are about 7 kB/s at 1 kHz).
-    proxy.harm.to_board.set(300, 0);
+    // A bad line from the board while it streams: a bit flipped in one byte of 4000 and a
+    // byte dropped in one of 8000 (the samples are about 7 kB/s at 1 kHz).
     proxy.harm.from_board.set(4000, 8000);
     let (ok, out, err) = reproduce(&proxy.port, log.to_str().unwrap());
     eprintln!(
-        "harmed run: to the board {:?}, from it {:?} (bits flipped, bytes dropped); ok {ok}; {}",
-        proxy.harm.to_board.harmed(),
+        "harmed run: from the board {:?} (bits flipped, bytes dropped); ok {ok}; {}",
         proxy.harm.from_board.harmed(),
         err.lines().last().unwrap_or("")
     );
@@ -168,11 +173,20 @@ fn a_corrupting_line_is_counted_and_never_reaches_a_sample() {
         assert!(err.contains("error: "), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
-    // A host that stays connected through the bad line a while: its heartbeats are hit.
+    // A host that stays connected a while through a line that harms what it sends: a bit
+    // flipped in one byte of 100 hits its heartbeats (8 bytes every 20 ms), which the board
+    // must count and drop.
+    proxy.harm.to_board.set(100, 0);
     {
-        let _idle = connect_through(&proxy.port);
-        thread::sleep(Duration::from_secs(1));
+        let idle = connect_through(&proxy.port);
+        assert!(
+            idle.is_some(),
+            "no handshake got through a line that harms one byte in 100"
+        );
+        thread::sleep(Duration::from_secs(2));
     }
+    let (flipped, _) = proxy.harm.to_board.harmed();
+    assert!(flipped > 0, "the line harmed none of the idle host's bytes");
     // Whatever arrived is in the log, footer written; every move in it was checked first. A
     // run that failed before its first move (a request lost on the way) has no log at all.
     if log.exists() {
