@@ -87,8 +87,9 @@ fn a_host_killed_mid_move_leaves_the_board_stopped_with_link_lost() {
     host.kill().unwrap(); // SIGKILL: no goodbye, no stop
     host.wait().unwrap();
     // Any frame is a heartbeat, so a host back within the watchdog's time would keep the move
-    // going: come back well after it.
-    thread::sleep(Duration::from_secs(1));
+    // going: come back well after it (30 times it, as a QEMU starved by a loaded machine runs
+    // its periods slower than the host's clock).
+    thread::sleep(Duration::from_secs(3));
 
     let mut client = connect(&sim.port);
     let status = client.status().unwrap();
