@@ -216,7 +216,7 @@ impl Config {
         }
     }
 
-    /// The same identification, shortened for a first look at a table (under three minutes
+    /// The same identification, shortened for a first look at a table (about three minutes
     /// at 1 kHz on the rigid table, against about a quarter of an hour): one pulse position;
     /// the sweeps at 0.5 rad/s; a breakaway test every 0.02 rad (still more than two per
     /// period of the mesh's order-90 harmonic) on a ramp of 30 N·m/s; a quarter of the
