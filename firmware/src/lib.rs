@@ -1,6 +1,8 @@
 //! What the QEMU images of twinworm share: console lines without `core::fmt`
 //! ([`console`]), `u64` division without compiler-builtins' routine ([`div`]), stack painting
-//! ([`stack`]) and instruction counting from SysTick under `-icount shift=0` ([`ticks`]).
+//! ([`stack`]), instruction counting from SysTick under `-icount shift=0` ([`ticks`]), the
+//! interrupt vectors ([`vectors`]), and the controller images' board: encoder-timer and DAC
+//! registers ([`mmio`]) and what moves the encoder ([`stimulus`]).
 //!
 //! The images are the binaries of this package: `twinworm-firmware` (`src/main.rs`, the
 //! hardware-in-the-loop scenario with the simulated plant) and `twinworm-controller`
@@ -11,6 +13,8 @@
 
 pub mod console;
 pub mod div;
+pub mod mmio;
 pub mod stack;
+pub mod stimulus;
 pub mod ticks;
 pub mod vectors;

@@ -42,12 +42,6 @@ use cortex_m::interrupt::{self as irq, Mutex};
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
-use twinworm_board_example::{
-    board::Board,
-    dac::{DacOutput, Scale, TorqueDac},
-    encoder::{Encoder, QuadratureCounter},
-    regs::bits,
-};
 use twinworm_control::{
     Controller,
     fuzzy2::{self, Fixed2},
@@ -55,12 +49,12 @@ use twinworm_control::{
 };
 #[cfg(feature = "monitor")]
 use twinworm_control::{
-    monitor::{Breakaway, Harmonic, Model, Monitor, Profile},
+    monitor::Monitor,
     supervisor::{Limits, Supervisor},
 };
 use twinworm_firmware::{
     console::Line,
-    div, stack,
+    div, mmio, stack, stimulus,
     ticks::{self, Stats},
 };
 
@@ -70,144 +64,9 @@ const RELOAD: u32 = 24_999;
 /// Ticks run before the report: 8 s of control, 8 moves of 1 s.
 const TICKS: u32 = 8_000;
 
-/// The memory-mapped registers the board's `Hardware` reads and writes.
-pub mod mmio {
-    use core::sync::atomic::{AtomicU32, Ordering::Relaxed};
-
-    /// One 32-bit register. On QEMU it is RAM; an `AtomicU32` accessed `Relaxed` compiles to
-    /// one `ldr` or `str`, as a volatile register access does, and can be shared with the
-    /// interrupt without `unsafe`. A board uses its PAC's registers instead.
-    #[repr(transparent)]
-    pub struct Reg(AtomicU32);
-
-    impl Reg {
-        const fn new(value: u32) -> Self {
-            Self(AtomicU32::new(value))
-        }
-        /// Reads the register.
-        #[inline(always)]
-        pub fn read(&self) -> u32 {
-            self.0.load(Relaxed)
-        }
-        /// Writes the register.
-        #[inline(always)]
-        pub fn write(&self, value: u32) {
-            self.0.store(value, Relaxed);
-        }
-        /// Read-modify-write (not atomic as a whole; only the thread writes it, at set-up).
-        pub fn modify(&self, f: impl FnOnce(u32) -> u32) {
-            self.write(f(self.read()));
-        }
-    }
-
-    /// A general-purpose timer, STM32F4 TIM2 layout (RM0090 §18.4, offsets 0x00..=0x2C).
-    #[repr(C)]
-    #[allow(missing_docs)]
-    pub struct Tim {
-        pub cr1: Reg,
-        pub cr2: Reg,
-        pub smcr: Reg,
-        pub dier: Reg,
-        pub sr: Reg,
-        pub egr: Reg,
-        pub ccmr1: Reg,
-        pub ccmr2: Reg,
-        pub ccer: Reg,
-        pub cnt: Reg,
-        pub psc: Reg,
-        pub arr: Reg,
-    }
-
-    /// The DAC, STM32F4 layout up to channel 1's 12-bit right-aligned holding register
-    /// (RM0090 §14.5, offsets 0x00..=0x08).
-    #[repr(C)]
-    #[allow(missing_docs)]
-    pub struct Dac {
-        pub cr: Reg,
-        pub swtrigr: Reg,
-        pub dhr12r1: Reg,
-    }
-
-    // A constant on purpose: every use is a fresh register (the point of interior mutability
-    // here is the register, not the constant).
-    #[allow(clippy::declare_interior_mutable_const)]
-    const ZERO: Reg = Reg::new(0);
-
-    /// TIM2 (32-bit counter) in quadrature-encoder mode.
-    pub static TIM2: Tim = Tim {
-        cr1: ZERO,
-        cr2: ZERO,
-        smcr: ZERO,
-        dier: ZERO,
-        sr: ZERO,
-        egr: ZERO,
-        ccmr1: ZERO,
-        ccmr2: ZERO,
-        ccer: ZERO,
-        cnt: ZERO,
-        psc: ZERO,
-        arr: ZERO,
-    };
-
-    /// The DAC.
-    pub static DAC: Dac = Dac {
-        cr: ZERO,
-        swtrigr: ZERO,
-        dhr12r1: ZERO,
-    };
-}
-
-/// TIM2's counter as the board example's [`QuadratureCounter`].
-struct Tim2Counter(&'static mmio::Tim);
-
-impl Tim2Counter {
-    /// The set-up of `twinworm_board_example::regs::TimCounter::init`, on these registers.
-    fn init(tim: &'static mmio::Tim) -> Self {
-        tim.cr1.modify(|v| v & !bits::CR1_CEN);
-        tim.ccmr1
-            .write(bits::CCMR1_CC1S_TI1 | bits::CCMR1_CC2S_TI2 | bits::CCMR1_IC_FILTER_8);
-        tim.ccer.write(bits::CCER_NON_INVERTED);
-        tim.smcr
-            .modify(|v| (v & !0b111) | bits::SMCR_SMS_ENCODER_MODE_3);
-        tim.arr.write(u32::MAX);
-        tim.cnt.write(0);
-        tim.cr1.modify(|v| v | bits::CR1_CEN);
-        Self(tim)
-    }
-}
-
-impl QuadratureCounter for Tim2Counter {
-    const BITS: u32 = 32;
-    #[inline(always)]
-    fn count(&self) -> u32 {
-        self.0.cnt.read()
-    }
-}
-
-/// DAC channel 1 as the board example's [`DacOutput`].
-struct Dac1(&'static mmio::Dac);
-
-impl Dac1 {
-    /// Mid-scale (zero torque) first, then the channel on.
-    fn init(dac: &'static mmio::Dac) -> Self {
-        dac.dhr12r1.write(2048);
-        dac.cr.modify(|v| v | bits::DAC_CR_EN1);
-        Self(dac)
-    }
-}
-
-impl DacOutput for Dac1 {
-    #[inline(always)]
-    fn write_code(&mut self, code: u16) {
-        self.0.dhr12r1.write(u32::from(code & 0x0FFF));
-    }
-}
-
-type MyBoard = Board<Tim2Counter, Dac1>;
-
 /// Everything the interrupt owns.
 struct State {
-    board: MyBoard,
+    board: mmio::RegisterBoard,
     controller: fuzzy2::FuzzyPd2<f32, Fixed2>,
     runner: Runner<f32>,
     stimulus: Stimulus,
@@ -252,118 +111,6 @@ static REPORT: Mutex<Cell<Report>> = Mutex::new(Cell::new(Report {
 type Stimulus = stimulus::Script;
 #[cfg(feature = "monitor")]
 type Stimulus = stimulus::Table;
-
-/// The encoder's motion: a scripted trajectory, not a model of the table. The counter
-/// approaches each move's target by 1/64 of the remaining distance per tick with ±1 count of
-/// jitter (a deterministic xorshift), so the controller sees large, small and never-quite-zero
-/// errors and velocities, as during real moves, and the supervisor's runaway and stall checks
-/// stay quiet (at most ~70 counts per tick, about 2 rad/s).
-mod stimulus {
-    /// Targets of the moves, counts (within ±5 000 of each other: under the supervisor's
-    /// 20 000-count error limit).
-    pub const TARGETS: [i64; 8] = [4_000, 1_000, -3_000, 500, 5_000, 2_000, -1_500, 0];
-
-    /// Ticks per move.
-    pub const MOVE_TICKS: u32 = 1_000;
-
-    /// The target of tick `tick`.
-    pub fn target(tick: u32) -> i64 {
-        let i = (tick / MOVE_TICKS) as usize % TARGETS.len();
-        TARGETS.get(i).copied().unwrap_or(0)
-    }
-
-    /// The trajectory's state.
-    #[cfg(not(feature = "monitor"))]
-    pub struct Script {
-        position: i64,
-        rng: u32,
-    }
-
-    #[cfg(not(feature = "monitor"))]
-    impl Script {
-        /// At rest at 0.
-        pub const fn new() -> Self {
-            Self {
-                position: 0,
-                rng: 0x9E37_79B9,
-            }
-        }
-
-        /// Moves one tick towards `target` (the torque is ignored); returns the new position
-        /// (counts).
-        pub fn step(&mut self, target: i64, _torque: f32) -> i64 {
-            self.rng ^= self.rng << 13;
-            self.rng ^= self.rng >> 17;
-            self.rng ^= self.rng << 5;
-            let jitter = i64::from(self.rng % 3) - 1;
-            // `>> 6`, not `/ 64`: at opt-level "z" the division is a call to `__aeabi_ldivmod`.
-            self.position += ((target - self.position) >> 6) + jitter;
-            self.position
-        }
-    }
-
-    /// The monitored image's table: a rigid body `J·θ'' = T − T_f` under the commanded torque
-    /// `T`, with Coulomb friction `T_c` = 6 N·m (below the lowest breakaway bound the
-    /// monitor allows, 8.2 N·m) that also holds it at rest while `|T| ≤ T_c`. Integrated in
-    /// closed form over each period with the torque held, in counts:
-    /// `θ'' = (T − T_f)·T_s²/(J·q)` counts per period² (`T_s` = 1 ms, `J` = 1.62 kg·m²,
-    /// `q = 2π/200 000` rad). The monitor's model holds exactly (`κ` = 1, `|T_f| ≤ T_c`), so
-    /// a fault latched here is a false alarm and fails the run.
-    #[cfg(feature = "monitor")]
-    pub struct Table {
-        position: f32,
-        speed: f32,
-    }
-
-    #[cfg(feature = "monitor")]
-    impl Table {
-        /// Counts per period² per N·m: `T_s²/(J·q)`.
-        const PER_NM: f32 = 1e-6 / (1.62 * (core::f32::consts::TAU / 200_000.0));
-        /// `T_c`, N·m.
-        const COULOMB: f32 = 6.0;
-
-        /// At rest at 0.
-        pub const fn new() -> Self {
-            Self {
-                position: 0.0,
-                speed: 0.0,
-            }
-        }
-
-        /// One period under `torque` (N·m); returns the reading `⌊θ⌋` (counts).
-        pub fn step(&mut self, _target: i64, torque: f32) -> i64 {
-            let (mut left, mut position, mut speed) = (1.0f32, self.position, self.speed);
-            if speed != 0.0 {
-                let a = (torque - Self::COULOMB.copysign(speed)) * Self::PER_NM;
-                // Friction against the motion may stop the body within the period.
-                let stop = -speed / a;
-                if stop > 0.0 && stop < 1.0 {
-                    position += speed * stop + 0.5 * a * stop * stop;
-                    speed = 0.0;
-                    left = 1.0 - stop;
-                } else {
-                    position += speed + 0.5 * a;
-                    speed += a;
-                    left = 0.0;
-                }
-            }
-            if speed == 0.0 && left > 0.0 && torque.abs() > Self::COULOMB {
-                let a = (torque - Self::COULOMB.copysign(torque)) * Self::PER_NM;
-                position += 0.5 * a * left * left;
-                speed = a * left;
-            }
-            self.position = position;
-            self.speed = speed;
-            // `⌊θ⌋` without libm: truncate, then step down for a negative fraction.
-            let truncated = position as i64;
-            if (truncated as f32) > position {
-                truncated - 1
-            } else {
-                truncated
-            }
-        }
-    }
-}
 
 #[entry]
 fn main() -> ! {
@@ -438,21 +185,17 @@ fn main() -> ! {
 /// its large frame is not part of `main`'s for the whole run.
 #[inline(never)]
 fn init() {
-    let Ok(conversion) = Scale::default().build() else {
-        fail("the DAC scale was refused");
-    };
     let Ok(controller) = fuzzy2::Config::<f32, Fixed2>::fixed().build() else {
         fail("the controller configuration was refused");
     };
-    let board = Board::new(
-        Encoder::new(Tim2Counter::init(&mmio::TIM2)),
-        TorqueDac::new(Dac1::init(&mmio::DAC), conversion),
-    );
+    let Some(board) = mmio::board() else {
+        fail("the DAC scale was refused");
+    };
     #[cfg(not(feature = "monitor"))]
     let runner = Runner::default();
     #[cfg(feature = "monitor")]
     let runner = {
-        let Ok(monitor) = Monitor::new(&monitor_model()) else {
+        let Ok(monitor) = Monitor::new(&stimulus::monitor_model()) else {
             fail("the monitor's model was refused");
         };
         Runner::new(Supervisor::with_monitor(Limits::default(), monitor))
@@ -510,39 +253,6 @@ fn SysTick() {
         r.kp_bits = state.controller.kp().to_bits();
         cell.set(r);
     });
-}
-
-/// The nominal table's bounds (`Model::default`) with its static-friction profile: both worms
-/// `9·[1 + 0.15 cos(θ − φ₁) + 0.10 cos(90θ − φ₉₀) + 0.03 cos(180θ − φ₁₈₀)]` N·m, preload
-/// 0.5 N·m, 10 % variation, 0.45 N·m profile error.
-#[cfg(feature = "monitor")]
-fn monitor_model() -> Model<f32> {
-    let worm = |phases: [f32; 3]| {
-        let term = |order, amplitude, phase| Harmonic {
-            order,
-            amplitude,
-            phase,
-        };
-        Profile {
-            mean: 9.0,
-            harmonics: [
-                term(1, 1.35, phases[0]),
-                term(90, 0.9, phases[1]),
-                term(180, 0.27, phases[2]),
-                Harmonic::unused(),
-            ],
-        }
-    };
-    Model {
-        breakaway_profile: Some(Breakaway {
-            worm_a: worm([0.5, 1.2, 2.6]),
-            worm_b: worm([3.64, 2.9, 0.4]),
-            preload: 0.5,
-            variation: 0.1,
-            profile_error: 0.45,
-        }),
-        ..Model::default()
-    }
 }
 
 /// Average instructions of the two SysTick reads around a tick (the interrupt off).
