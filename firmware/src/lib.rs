@@ -2,7 +2,7 @@
 //! ([`console`]), `u64` division without compiler-builtins' routine ([`div`]), stack painting
 //! ([`stack`]), instruction counting from SysTick under `-icount shift=0` ([`ticks`]), the
 //! interrupt vectors ([`vectors`]), and the controller images' board: encoder-timer and DAC
-//! registers ([`mmio`]) and what moves the encoder ([`stimulus`]).
+//! registers ([`mmio`]), the moves they run ([`moves`]) and what drives the encoder ([`stimulus`]).
 //!
 //! The images are the binaries of this package: `twinworm-firmware` (`src/main.rs`, the
 //! hardware-in-the-loop scenario with the simulated plant) and `twinworm-controller`
@@ -14,6 +14,7 @@
 pub mod console;
 pub mod div;
 pub mod mmio;
+pub mod moves;
 pub mod stack;
 pub mod stimulus;
 pub mod ticks;

@@ -117,6 +117,19 @@ impl Clock {
         }
     }
 
+    /// Average instructions of two SysTick reads back to back: what reading the counter around
+    /// a piece of code adds to its figure. Call it with the interrupt off.
+    pub fn reads_overhead(&self, calibration: &Calibration) -> u64 {
+        const N: u32 = 10_000;
+        let mut total = 0u64;
+        for _ in 0..N {
+            let start = core::hint::black_box(SYST::get_current());
+            let now = core::hint::black_box(SYST::get_current());
+            total += u64::from(elapsed(start, now, self.reload));
+        }
+        div(calibration.instructions_of(total), u64::from(N))
+    }
+
     /// Average instructions of an empty measurement (the two SysTick reads and the
     /// bookkeeping of [`UpdateProbe`]), over many repetitions to beat the 40-instruction grain.
     pub fn probe_overhead(&self, calibration: &Calibration) -> u64 {

@@ -54,7 +54,7 @@ use twinworm_control::{
 };
 use twinworm_firmware::{
     console::Line,
-    div, mmio, stack, stimulus,
+    mmio, moves, stack, stimulus,
     ticks::{self, Stats},
 };
 
@@ -120,7 +120,7 @@ fn main() -> ! {
     };
     let mut clock = ticks::Clock::start_periodic(peripherals.SYST, RELOAD);
     let calibration = clock.calibrate();
-    let overhead = probe_overhead(&clock, &calibration);
+    let overhead = clock.reads_overhead(&calibration);
 
     init();
     // The controller is built by value (a few hundred bytes; the rule base is `Fixed2`, a
@@ -230,8 +230,8 @@ fn SysTick() {
     if state.tick >= TICKS {
         return;
     }
-    let target = stimulus::target(state.tick);
-    if state.tick.is_multiple_of(stimulus::MOVE_TICKS) {
+    let target = moves::target(state.tick);
+    if state.tick.is_multiple_of(moves::MOVE_TICKS) {
         state.controller.set_target(target);
     }
 
@@ -253,18 +253,6 @@ fn SysTick() {
         r.kp_bits = state.controller.kp().to_bits();
         cell.set(r);
     });
-}
-
-/// Average instructions of the two SysTick reads around a tick (the interrupt off).
-fn probe_overhead(clock: &ticks::Clock, calibration: &ticks::Calibration) -> u64 {
-    const N: u32 = 10_000;
-    let mut total = 0u64;
-    for _ in 0..N {
-        let start = core::hint::black_box(SYST::get_current());
-        let now = core::hint::black_box(SYST::get_current());
-        total += u64::from(ticks::elapsed(start, now, clock.reload()));
-    }
-    div::div(calibration.instructions_of(total), u64::from(N))
 }
 
 /// Prints `why` and ends the run with failure.
