@@ -59,7 +59,9 @@ impl TrajectoryHash {
     }
 
     /// Adds one period.
-    #[inline]
+    // Always inlined: a caller that widens an `f32` command to pass it here then sees the
+    // narrowing check fold away (no soft-float `f64` conversions on a single-precision FPU).
+    #[inline(always)]
     pub fn observe(&mut self, counts: i64, torque: f64) {
         self.0.write(&counts.to_le_bytes());
         let narrow = torque as f32;

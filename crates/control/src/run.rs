@@ -274,7 +274,9 @@ struct Summary<F> {
     target: i64,
     ticks: u32,
     start: Option<i64>,
-    last: Option<Tick<F>>,
+    /// The last period's reading and `Kp` (what the summary reports of it; a copy of the
+    /// whole period would cost every tick a copy of the controller's output).
+    last: Option<(i64, F)>,
     last_outside_band: Option<u32>,
     overshoot: i64,
     late_sign: i8,
@@ -319,14 +321,12 @@ impl<F: Real> Summary<F> {
         if self.fault.is_none() {
             self.fault = t.fault.map(|cause| (tick, cause));
         }
-        self.last = Some(*t);
+        self.last = Some((t.counts, t.output.kp));
     }
 
     fn finish(self) -> MoveResult<F> {
         let (final_counts, final_kp) =
-            self.last.map_or((self.start.unwrap_or(0), F::zero()), |t| {
-                (t.counts, t.output.kp)
-            });
+            self.last.unwrap_or((self.start.unwrap_or(0), F::zero()));
         let final_error = self.target.saturating_sub(final_counts);
         let settling_tick = match self.last_outside_band {
             _ if final_error.unsigned_abs() > 1 => None,

@@ -27,6 +27,9 @@ pub struct Control<'q, 's, 't, H> {
     setup: Setup,
     period_ns: u32,
     settings: Settings,
+    /// The link watchdog's limit in periods, from `settings` (a 64-bit division, so not
+    /// computed in every period).
+    watchdog_ticks: u32,
     runner: Runner<f32>,
     controller: Option<Built>,
     run: Option<Run<'t>>,
@@ -59,6 +62,7 @@ where
                 torque_limit: capabilities.torque_limit,
             },
             period_ns: capabilities.period_ns,
+            watchdog_ticks: settings.watchdog_ticks(capabilities.period_ns),
             settings,
             runner: Runner::default(),
             controller: None,
@@ -96,8 +100,7 @@ where
         if self.run.is_none() {
             return;
         }
-        let limit = self.settings.watchdog_ticks(self.period_ns);
-        if self.ticks.wrapping_sub(self.heard.1) >= limit {
+        if self.ticks.wrapping_sub(self.heard.1) >= self.watchdog_ticks {
             let _ = self.hw.stop();
             self.latch(Fault::LinkLost {
                 last_heard: self.heard.1,
@@ -135,6 +138,11 @@ where
         }
     }
 
+    // The rare paths (a command, a job's start and end, a fault) are out of line: inlined into
+    // the period's code, they made the interrupt handler's frame and its prologue larger on
+    // every period, job or not.
+    #[cold]
+    #[inline(never)]
     fn command(&mut self, command: ToControl<'t>) {
         match command {
             ToControl::Start { run, job, table } => {
@@ -155,7 +163,10 @@ where
                 self.fault = None;
                 self.runner.supervisor.clear();
             }
-            ToControl::Configure(settings) => self.settings = settings,
+            ToControl::Configure(settings) => {
+                self.watchdog_ticks = settings.watchdog_ticks(self.period_ns);
+                self.settings = settings;
+            }
             ToControl::Simulator(command) => {
                 let result = if self.run.is_some() {
                     Err(crate::wire::Refusal::Busy)
@@ -167,6 +178,8 @@ where
         }
     }
 
+    #[cold]
+    #[inline(never)]
     fn start(&mut self, id: u32, job: &twinworm_control::job::Job, table: Option<&'t mut Table>) {
         let running = match Running::<f32>::start(job, &self.setup) {
             Ok(r) => r,
@@ -205,6 +218,8 @@ where
     }
 
     /// Reports a job that never started, and returns its table.
+    #[cold]
+    #[inline(never)]
     fn give_back(&mut self, run: u32, table: Option<&'t mut Table>) {
         let finished = Finished {
             run,
@@ -222,6 +237,8 @@ where
             .enqueue(FromControl::Finished { finished, table });
     }
 
+    #[cold]
+    #[inline(never)]
     fn latch(&mut self, fault: Fault) {
         if self.fault.is_none() {
             let latched = Latched {
@@ -234,6 +251,8 @@ where
     }
 
     /// Ends the job in progress with `ending`.
+    #[cold]
+    #[inline(never)]
     fn end(&mut self, ending: Ending, outcome: Option<Outcome<f32>>) {
         let Some(mut run) = self.run.take() else {
             return;

@@ -397,7 +397,8 @@ impl<'q, 's, 't> Link<'q, 's, 't> {
         }
     }
 
-    fn status(&self) -> Status {
+    /// The board's state, as [`Command::Status`] answers it (for a board's own checks).
+    pub fn status(&self) -> Status {
         let ticks = self.shared.ticks();
         Status {
             state: match self.running {
