@@ -17,7 +17,11 @@ use twinworm_control::{
     sim::Sim,
 };
 use twinworm_link::{
-    board::{Control, Link, Port, Queues, Shared, Table, sim::SimTable},
+    board::{
+        Control, Link, Port, Queues, Shared, Table,
+        sim::SimTable,
+        store::{FlashStore, RamFlash},
+    },
     host::{Client, HostError, JobEvent, Transport},
     settings::Settings,
     wire::{Capabilities, Command, Ending, Fault, Float, Source},
@@ -117,6 +121,7 @@ fn board(stop: Arc<AtomicBool>) -> (Client, HostEnd, Arc<AtomicU32>, thread::Joi
         let (c, l) = queues.split();
         let hw = SimTable::rigid(Params::default(), 1).unwrap();
         let mut control = Control::new(hw, &caps(), Settings::default(), c, &shared);
+        let mut store = FlashStore::new(RamFlash::<1024, 2>::new(), 0..2048).unwrap();
         let mut link = Link::new(
             "test board",
             caps(),
@@ -124,7 +129,8 @@ fn board(stop: Arc<AtomicBool>) -> (Client, HostEnd, Arc<AtomicU32>, thread::Joi
             l,
             &shared,
             &mut table,
-        );
+        )
+        .with_store(&mut store);
         let mut next = Instant::now();
         while !stop.load(Ordering::Relaxed) {
             let now = Instant::now();
@@ -214,6 +220,40 @@ fn refused_settings_name_the_field_and_keep_the_old_ones() {
         "{e}"
     );
     assert_eq!(client.settings().unwrap(), Settings::default());
+    stop.store(true, Ordering::Relaxed);
+    handle.join().unwrap();
+}
+
+#[test]
+fn settings_are_saved_only_while_no_job_runs() {
+    let stop = Arc::new(AtomicBool::new(false));
+    let (mut client, _line, _ticks, handle) = board(stop.clone());
+    client
+        .request(
+            Command::Start(Job::Hold(Hold { ticks: 300 })),
+            "starting a hold",
+        )
+        .unwrap();
+    let e = client
+        .request(Command::SaveSettings, "saving the settings")
+        .unwrap_err();
+    assert!(
+        matches!(&e, HostError::Refused(_, why) if why.contains("only while no job runs")),
+        "{e}"
+    );
+    assert_eq!(client.status().unwrap().settings, Source::Defaults);
+    // Once the job and its samples are out, the same request writes the record.
+    loop {
+        match client.next_event(Duration::from_secs(2)).unwrap() {
+            Some(JobEvent::Finished(_)) => break,
+            Some(JobEvent::Samples { .. }) => {}
+            None => panic!("no event"),
+        }
+    }
+    client
+        .request(Command::SaveSettings, "saving the settings")
+        .unwrap();
+    assert_eq!(client.status().unwrap().settings, Source::Flash);
     stop.store(true, Ordering::Relaxed);
     handle.join().unwrap();
 }
