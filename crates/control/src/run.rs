@@ -325,8 +325,7 @@ impl<F: Real> Summary<F> {
     }
 
     fn finish(self) -> MoveResult<F> {
-        let (final_counts, final_kp) =
-            self.last.unwrap_or((self.start.unwrap_or(0), F::zero()));
+        let (final_counts, final_kp) = self.last.unwrap_or((self.start.unwrap_or(0), F::zero()));
         let final_error = self.target.saturating_sub(final_counts);
         let settling_tick = match self.last_outside_band {
             _ if final_error.unsigned_abs() > 1 => None,
