@@ -4,6 +4,7 @@
 mod cli_limits;
 mod corrupt_logs;
 mod interrupts;
+mod outputs;
 mod validation;
 
 use std::path::PathBuf;
@@ -15,6 +16,30 @@ pub fn temp(name: &str) -> PathBuf {
         "twinworm-reliability-{}-{name}",
         std::process::id()
     ))
+}
+
+/// The partial files of an output at `path` (`NAME.XXXXXX.part` beside `NAME`): what a
+/// command writes into until its output is complete.
+pub fn partials(path: &std::path::Path) -> Vec<PathBuf> {
+    let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else {
+        return Vec::new();
+    };
+    let prefix = format!("{}.", name.to_string_lossy());
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(Result::ok)
+                .map(|e| e.path())
+                .filter(|p| {
+                    p.file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .is_some_and(|n| n.starts_with(&prefix) && n.ends_with(".part"))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    found.sort();
+    found
 }
 
 /// Runs the `twinworm` binary with `args`.

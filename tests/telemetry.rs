@@ -47,7 +47,7 @@ fn a_logged_table_holds_every_move_and_sample_of_the_table() {
     let config = RunConfig::new("test").with_plant(&params);
     let mut sink = McapSink::create(&path, &config).unwrap();
     let results = log::log_table(&mut sink, &params, &plan, &protocol, &|| {}).unwrap();
-    sink.finish().unwrap();
+    sink.finish().unwrap().persist().unwrap();
     // The logged moves give the same table as the unlogged run.
     assert_eq!(plan.table(&results, &protocol, params.period), table);
     let log = Recording::open(&path).unwrap();

@@ -4,15 +4,15 @@
 //! of `scripts/board-sim`, a serial-to-network bridge). The commands, in the order of a
 //! commissioning: `info`, `identify`, `configure`, `move`, `reproduce`, `watch`, `clear`.
 
+use super::interrupt::{Interrupt, close_interrupted};
 use std::{
-    io::BufWriter,
     path::PathBuf,
     time::{Duration, Instant},
 };
 use twinworm::{
     control::job::{End, Job, MoveJob, Outcome, Sample, Setup},
     lab::{
-        board::{self as lab_board, Board, BoardDesign, Check},
+        board::{self as lab_board, Board, BoardDesign, Check, TableError},
         experiment::{self, ComplianceFilter, ControllerKind, Controllers, Protocol},
         identify::{self, Identification},
         log::RunConfig,
@@ -336,16 +336,9 @@ fn identify_on(board: &mut Board, args: &IdentifyArgs, quiet: bool) -> super::Re
                 Check::Compliant(p) => Some(p.rigid),
                 Check::None => None,
             };
-            let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-            let log = twinworm::mcap::Log::create(path, &twinworm::mcap::Options::default())
-                .map_err(|e| at(&e))?;
-            let mut trace_log = identify::log::McapTraceLog::new(log, &config, plant.as_ref())
-                .map_err(|e| at(&e))?;
-            let id = identify::run_on(&mut rig, &config, Some(&mut trace_log))?;
-            trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
-            trace_log.finish().map_err(|e| at(&e))?;
-            eprintln!("wrote {}", path.display());
-            id
+            super::identify::log_identification(path, &config, plant.as_ref(), &mut |log| {
+                identify::run_on(&mut rig, &config, Some(log))
+            })?
         }
     };
     bar.finish_and_clear();
@@ -539,6 +532,11 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
         (Filter::Auto, Some(_)) => vec![Some(ComplianceFilter::None), None],
         (f, _) => vec![f.choice()],
     };
+    // A signal stops the run before its next move; the log is closed with the moves run.
+    let interrupt = match &args.mcap {
+        Some(_) => Some(Interrupt::install()?),
+        None => None,
+    };
     let mut sink = None;
     let mut tables = Vec::new();
     for filter in filters {
@@ -559,16 +557,13 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
                 .with_design(&design.designed.params)
                 .with_controllers(&design.designed.controllers)
                 .with_protocol(&protocol);
-            let file =
-                std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
             sink = Some(
-                McapSink::new(BufWriter::new(file), &config)
-                    .map_err(|e| format!("{}: {e}", path.display()))?,
+                McapSink::create(path, &config).map_err(|e| format!("{}: {e}", path.display()))?,
             );
         }
         let bar = super::progress_bar(0, "moves on the board", quiet);
         let started = Instant::now();
-        let run = lab_board::run_table(
+        let run = match lab_board::run_table(
             board,
             &design,
             &protocol,
@@ -578,7 +573,14 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
                 bar.set_length(total as u64);
                 bar.set_position(done as u64);
             },
-        )?;
+            &|| interrupt.as_ref().is_some_and(Interrupt::requested),
+        ) {
+            Err(TableError::Stopped { logged }) => {
+                bar.finish_and_clear();
+                return Err(close_interrupted(sink, args.mcap.as_deref(), logged));
+            }
+            run => run?,
+        };
         bar.finish_and_clear();
         if !tables.is_empty() {
             println!();
@@ -608,7 +610,7 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
     }
     if let (Some(sink), Some(path)) = (sink, &args.mcap) {
         sink.finish()
-            .and_then(|w| w.into_inner().map_err(|e| e.into_error().into()))
+            .and_then(|out| out.persist().map_err(Into::into))
             .map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }

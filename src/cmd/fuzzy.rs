@@ -166,7 +166,7 @@ pub fn run(args: Args) -> super::Result {
         Command::Convert { input, output } => {
             let s = open(&input)?;
             let text = twinworm_fuzzy_io::to_text(s.model(), &output)?;
-            std::fs::write(&output, text).map_err(|e| format!("{}: {e}", output.display()))?;
+            super::write_output("convert", &output, text)?;
         }
         Command::Codegen { file } => {
             let s = open(&file)?;

@@ -1,9 +1,10 @@
 //! `twinworm identify`: identification of the simulated table, or of a logged run, through
 //! the hardware interface; writes the model file.
 
+use super::interrupt::{Interrupt, Interrupted, StopOnSignal};
 use std::path::{Path, PathBuf};
 use twinworm::{
-    lab::identify::{self, Identification, compliance},
+    lab::identify::{self, Identification, IdentifyError, TraceLog, compliance},
     mcap,
     plant::{Params, Worm, compliant},
 };
@@ -34,8 +35,11 @@ pub struct Args {
 
 /// Runs `identify`.
 pub fn run(args: Args) -> super::Result {
-    // The model file must be writable before the identification runs.
-    drop(super::create_output("--out", &args.out)?);
+    // The outputs must be writable before the identification runs.
+    super::check_writable("--out", &args.out)?;
+    if let Some(path) = &args.mcap {
+        super::check_writable("--mcap", path)?;
+    }
     let truth = Params::default();
     let id = match args.from_mcap {
         Some(path) => {
@@ -118,14 +122,59 @@ pub fn identify_sim(
     let Some(path) = mcap else {
         return Ok(run(None)?);
     };
+    log_identification(path, &config, Some(plant), &mut |log| run(Some(log)))
+}
+
+/// Runs an identification (`run`, on the trace log it is given) logged to the MCAP file
+/// `path` with its `config` and simulated `plant` (if any). The log replaces `path` once
+/// complete. A signal stops the run at its next period: the log is closed with what was
+/// recorded, and the error is [`Interrupted`] (so nothing else is written); after any other
+/// error `path` is left as it was.
+///
+/// # Errors
+/// The identification's, the log's, or [`Interrupted`].
+pub fn log_identification(
+    path: &Path,
+    config: &identify::Config,
+    plant: Option<&Params>,
+    run: &mut dyn FnMut(&mut dyn TraceLog) -> Result<Identification, IdentifyError>,
+) -> Result<Identification, Box<dyn std::error::Error>> {
     let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let interrupt = Interrupt::install()?;
     let log = mcap::Log::create(path, &mcap::Options::default()).map_err(|e| at(&e))?;
-    let mut trace_log =
-        identify::log::McapTraceLog::new(log, &config, Some(plant)).map_err(|e| at(&e))?;
-    let id = run(Some(&mut trace_log))?;
+    let mut trace_log = identify::log::McapTraceLog::new(log, config, plant).map_err(|e| at(&e))?;
+    let mut stoppable = StopOnSignal::new(&mut trace_log, &interrupt);
+    let result = run(&mut stoppable);
+    let periods = stoppable.periods;
+    let close = |trace_log: identify::log::McapTraceLog<mcap::Output>| {
+        trace_log
+            .finish()
+            .and_then(|out| out.persist().map_err(Into::into))
+            .map_err(|e| at(&e))
+    };
+    let id = match result {
+        Err(e) if interrupt.requested() => {
+            // Not a failure of the run: a signal stopped it. The log keeps what was run.
+            drop(e);
+            close(trace_log)?;
+            return Err(Box::new(Interrupted {
+                kept: format!(
+                    "{} holds the {periods} periods recorded before it, with its summary and \
+                     footer",
+                    path.display()
+                ),
+            }));
+        }
+        result => result?,
+    };
     trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
-    trace_log.finish().map_err(|e| at(&e))?;
+    close(trace_log)?;
     eprintln!("wrote {}", path.display());
+    if interrupt.requested() {
+        return Err(Box::new(Interrupted {
+            kept: format!("{} holds the whole identification", path.display()),
+        }));
+    }
     Ok(id)
 }
 

@@ -12,31 +12,29 @@ pub mod sweep;
 /// What a subcommand returns: success, or an error printed as `error: …`.
 pub type Result = std::result::Result<(), Box<dyn std::error::Error>>;
 
-/// The output file of `flag`, created (or truncated) before any computation, so a path
-/// that cannot be written is reported at once rather than after the whole run.
-pub fn create_output(
-    flag: &str,
-    path: &std::path::Path,
-) -> std::result::Result<std::fs::File, String> {
-    std::fs::File::create(path)
-        .map_err(|e| format!("{flag} {}: cannot create the file: {e}", path.display()))
+/// Checks, before any computation, that the output of `flag` can be written at `path`,
+/// without touching an existing file there: every output is written into a partial file
+/// beside it and renamed over it only when complete ([`twinworm::mcap::output`]), so a
+/// command that fails or is killed leaves an existing file as it was.
+pub fn check_writable(flag: &str, path: &std::path::Path) -> std::result::Result<(), String> {
+    twinworm::mcap::output::check(path).map_err(|e| cannot(flag, path, &e))
 }
 
-/// Checks that `path` can be written without touching an existing file: an existing file
-/// must open for writing, a new one's directory must take a file.
-pub fn check_writable(flag: &str, path: &std::path::Path) -> std::result::Result<(), String> {
-    let cannot =
-        |e: std::io::Error| format!("{flag} {}: cannot write the file: {e}", path.display());
-    if path.exists() {
-        std::fs::OpenOptions::new()
-            .append(true)
-            .open(path)
-            .map(drop)
-            .map_err(cannot)
-    } else {
-        std::fs::File::create(path).map_err(cannot)?;
-        std::fs::remove_file(path).map_err(cannot)
-    }
+/// Writes the whole output `bytes` of `flag` to `path`, replacing an existing file only
+/// once they are all written ([`twinworm::mcap::output::write`]).
+pub fn write_output(
+    flag: &str,
+    path: &std::path::Path,
+    bytes: impl AsRef<[u8]>,
+) -> std::result::Result<(), String> {
+    twinworm::mcap::output::write(path, bytes).map_err(|e| cannot(flag, path, &e))
+}
+
+/// The error of an output that cannot be written: `--flag PATH: cannot create the file: …`
+/// for a new file, `cannot write the file` for an existing one.
+fn cannot(flag: &str, path: &std::path::Path, e: &std::io::Error) -> String {
+    let what = if path.exists() { "write" } else { "create" };
+    format!("{flag} {}: cannot {what} the file: {e}", path.display())
 }
 
 /// A command-line parser of a whole number within `limit` (the range shared with Python,

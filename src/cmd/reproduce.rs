@@ -1,14 +1,11 @@
 //! `twinworm reproduce`: the paper's Table 1 on the simulator, beside the paper's figures.
 
 use super::{
-    count_in, create_output,
-    interrupt::{Interrupt, Interrupted},
-    progress_bar,
+    check_writable, count_in,
+    interrupt::{Interrupt, close_interrupted},
+    progress_bar, write_output,
 };
-use std::{
-    io::BufWriter,
-    path::{Path, PathBuf},
-};
+use std::path::PathBuf;
 use twinworm::{
     lab::{
         defaults::{self, DesignNote, DesignSource, Designed, Setup},
@@ -107,20 +104,16 @@ pub fn run(args: Args) -> super::Result {
         plant,
         ..Protocol::default()
     };
-    // Every protocol is checked, and every output opened, before anything is computed.
+    // Every protocol and every output is checked before anything is computed.
     for model in models {
         protocol_for(*model).validate()?;
     }
-    let mut json_file = args
-        .json
-        .as_deref()
-        .map(|path| create_output("--json", path))
-        .transpose()?;
-    let mut mcap_file = args
-        .mcap
-        .as_deref()
-        .map(|path| create_output("--mcap", path))
-        .transpose()?;
+    if let Some(path) = &args.json {
+        check_writable("--json", path)?;
+    }
+    if let Some(path) = &args.mcap {
+        check_writable("--mcap", path)?;
+    }
     let interrupt = match &args.mcap {
         Some(_) => Some(Interrupt::install()?),
         None => None,
@@ -181,12 +174,9 @@ pub fn run(args: Args) -> super::Result {
                 .with_controllers(&plan.controllers)
                 .with_protocol(&protocol);
             config.extra = Some(serde_json::json!({ "plants": models }));
-            if let Some(file) = mcap_file.take() {
-                sink = Some(
-                    McapSink::new(BufWriter::new(file), &config)
-                        .map_err(|e| format!("{}: {e}", path.display()))?,
-                );
-            }
+            sink = Some(
+                McapSink::create(path, &config).map_err(|e| format!("{}: {e}", path.display()))?,
+            );
         }
         let bar = progress_bar(experiment::move_count(&protocol), "moves", args.quiet);
         let started = std::time::Instant::now();
@@ -206,11 +196,8 @@ pub fn run(args: Args) -> super::Result {
         };
         bar.finish_and_clear();
         let Some(table) = table else {
-            // A signal: close the log with what was run, write nothing else.
-            if let Some(path) = &args.json {
-                drop(json_file.take());
-                let _ = std::fs::remove_file(path);
-            }
+            // A signal: close the log with what was run, write nothing else (an existing
+            // `--json` file stays as it was).
             return Err(close_interrupted(sink, args.mcap.as_deref(), logged_moves));
         };
         if i > 0 {
@@ -234,11 +221,11 @@ pub fn run(args: Args) -> super::Result {
     }
     if let (Some(sink), Some(path)) = (sink, &args.mcap) {
         sink.finish()
-            .and_then(|w| w.into_inner().map_err(|e| e.into_error().into()))
+            .and_then(|out| out.persist().map_err(Into::into))
             .map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
-    if let (Some(path), Some(mut file)) = (args.json, json_file) {
+    if let Some(path) = &args.json {
         let text = match tables.as_slice() {
             [one] => serde_json::to_string_pretty(one)?,
             _ => serde_json::to_string_pretty(&serde_json::json!({
@@ -246,40 +233,9 @@ pub fn run(args: Args) -> super::Result {
                 "compliant": tables[1],
             }))?,
         };
-        std::io::Write::write_all(&mut file, text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        write_output("--json", path, text)?;
     }
     Ok(())
-}
-
-/// Finishes the log of a run stopped by a signal (its last chunk, summary and footer) and
-/// the error that says what it holds.
-fn close_interrupted(
-    sink: Option<McapSink<BufWriter<std::fs::File>>>,
-    path: Option<&Path>,
-    moves: usize,
-) -> Box<dyn std::error::Error> {
-    let (Some(sink), Some(path)) = (sink, path) else {
-        return Box::new(Interrupted {
-            kept: "no log was open".to_string(),
-        });
-    };
-    match sink
-        .finish()
-        .and_then(|w| w.into_inner().map_err(|e| e.into_error().into()))
-    {
-        Ok(_) => Box::new(Interrupted {
-            kept: format!(
-                "{} holds the {moves} moves run before it, with its summary and footer",
-                path.display()
-            ),
-        }),
-        Err(e) => format!(
-            "{}: interrupted, and closing the log failed: {e}",
-            path.display()
-        )
-        .into(),
-    }
 }
 
 /// Prints how the design model of `reproduce` was obtained (`seconds`: the design's time).

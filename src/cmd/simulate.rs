@@ -132,7 +132,8 @@ pub fn run(args: Args) -> super::Result {
                 &mut sink,
             )?;
             sink.end_move(&r)
-                .and_then(|()| sink.finish().map(drop))
+                .and_then(|()| sink.finish())
+                .and_then(|out| out.persist().map_err(Into::into))
                 .map_err(|e| format!("{}: {e}", path.display()))?;
             eprintln!("wrote {} ({} ticks)", path.display(), r.ticks);
             if interrupt.requested() {

@@ -106,6 +106,9 @@ fn run_designs(args: &Args) -> super::Result {
         ..Setup::default()
     };
     base.protocol.validate()?;
+    if let Some(path) = &args.csv {
+        super::check_writable("--csv", path)?;
+    }
     // The grid's rule (each key once, at most `limits::DESIGNS` designs) is checked before
     // a design is built.
     let designs = design_sweep::grid(&args.designs).map_err(|e| format!("--design: {e}"))?;
@@ -137,8 +140,7 @@ fn run_designs(args: &Args) -> super::Result {
     let csv = design_sweep::to_csv(&designs, &tables);
     match &args.csv {
         Some(path) => {
-            std::fs::write(path, csv)
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            super::write_output("--csv", path, csv)?;
             eprintln!("wrote {}", path.display());
         }
         None => print!("{csv}"),
@@ -169,12 +171,10 @@ pub fn run(args: Args) -> super::Result {
         .check_usize(config.targets_per_class.saturating_mul(config.repeats))
         .map_err(|e| format!("--targets x --repeats: {e}"))?;
     let points = config.points(&axes)?;
-    // The outputs are opened before the sweep runs.
-    let csv = args
-        .csv
-        .as_deref()
-        .map(|p| super::create_output("--csv", p))
-        .transpose()?;
+    // The output is checked before the sweep runs.
+    if let Some(path) = &args.csv {
+        super::check_writable("--csv", path)?;
+    }
     let bar = progress_bar(points.len() as u64, "points", args.quiet);
     let started = std::time::Instant::now();
     let outcomes = sensitivity::run(&points, &config, &|| bar.inc(1))?;
@@ -186,12 +186,8 @@ pub fn run(args: Args) -> super::Result {
         points.len(),
         started.elapsed().as_secs_f64()
     );
-    let write = |path: &PathBuf, mut file: std::fs::File, text: String| {
-        std::io::Write::write_all(&mut file, text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))
-    };
-    if let (Some(path), Some(file)) = (&args.csv, csv) {
-        write(path, file, sensitivity::to_csv(&outcomes))?;
+    if let Some(path) = &args.csv {
+        super::write_output("--csv", path, sensitivity::to_csv(&outcomes))?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())

@@ -579,9 +579,10 @@ impl IdentifiedModel {
         Self::from_toml_str(&text)
     }
 
-    /// Writes the model file at `path`.
+    /// Writes the model file at `path`, replacing an existing one only once the new one is
+    /// complete ([`twinworm_mcap::output::write`]).
     pub fn save(&self, path: &Path) -> Result<(), ModelError> {
-        std::fs::write(path, self.to_toml_string()?).map_err(|e| ModelError::Io {
+        twinworm_mcap::output::write(path, self.to_toml_string()?).map_err(|e| ModelError::Io {
             path: path.to_path_buf(),
             action: "write",
             source: std::sync::Arc::new(e),

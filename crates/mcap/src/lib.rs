@@ -28,7 +28,11 @@
 //! **Durability.** Messages go into zstd-compressed chunks (1 MiB uncompressed by default).
 //! The configuration is flushed in a chunk of its own and every move summary ends a chunk
 //! ([`McapSink::end_move`]), so a process killed mid-run leaves a file whose complete chunks —
-//! at least every finished move — still read (see [`read::Recording::truncated`]).
+//! at least every finished move — still read (see [`read::Recording::truncated`]). A log
+//! made by [`McapSink::create`] or [`Log::create`] is that file only until it is finished:
+//! it is written beside its destination and renamed over it by [`Output::persist`]
+//! ([`output`]), so an existing log is replaced by a complete one or not at all, and a killed
+//! run's partial log is the `NAME.XXXXXX.part` beside `NAME`.
 //!
 //! **Errors.** Every write returns a [`TelemetryError`]; the loop keeps controlling and hands
 //! it back ([`twinworm_control::run::SinkFailure`]). Nothing is ever dropped silently.
@@ -60,6 +64,7 @@
 //! ```
 
 pub mod linear;
+pub mod output;
 pub mod read;
 pub mod schema;
 
@@ -68,11 +73,12 @@ pub use schema::{
     SampleMessage, Saturation, Timestamp, Worm, control_worm,
 };
 
+pub use output::Output;
 use serde::Serialize;
+
 use std::{
     collections::BTreeMap,
-    fs::File,
-    io::{BufWriter, Seek, Write},
+    io::{Seek, Write},
     path::Path,
     sync::Arc,
 };
@@ -206,11 +212,12 @@ impl<W: Write + Seek> core::fmt::Debug for Log<W> {
     }
 }
 
-impl Log<BufWriter<File>> {
-    /// Creates (or truncates) the file at `path`.
+impl Log<Output> {
+    /// A log to be written to `path`: into a partial file beside it, which the
+    /// [`Output::persist`] of what [`Log::finish`] returns renames over `path`
+    /// ([`output`]), so an existing file is replaced only by a complete log.
     pub fn create(path: &Path, options: &Options) -> Result<Self, TelemetryError> {
-        let file = File::create(path)?;
-        Self::with_options(BufWriter::new(file), options)
+        Self::with_options(Output::create(path)?, options)
     }
 }
 
@@ -362,11 +369,12 @@ impl<W: Write + Seek> core::fmt::Debug for McapSink<W> {
     }
 }
 
-impl McapSink<BufWriter<File>> {
-    /// Creates the log file at `path` and writes `config` to it.
+impl McapSink<Output> {
+    /// A log to be written to `path` (as [`Log::create`]: into a partial file that the
+    /// [`Output::persist`] of what [`McapSink::finish`] returns renames over `path`), with
+    /// `config` written at once.
     pub fn create(path: &Path, config: &dyn RunRecord) -> Result<Self, TelemetryError> {
-        let file = File::create(path)?;
-        Self::with_options(BufWriter::new(file), config, &Options::default())
+        Self::with_options(Output::create(path)?, config, &Options::default())
     }
 }
 

@@ -1,6 +1,6 @@
 use super::read::{ReadError, Recording};
 use super::*;
-use std::io::Cursor;
+use std::io::{BufWriter, Cursor};
 use twinworm_control::{pd, run::Runner, sim::Sim, telemetry::Sample};
 use twinworm_plant::{Params, Plant};
 

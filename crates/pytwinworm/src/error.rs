@@ -17,6 +17,13 @@ use twinworm_mcap::TelemetryError;
 use twinworm_mcap::read::ReadError;
 use twinworm_plant::{LuGreParams, ParamError};
 
+/// Writes a whole output file (`twinworm_mcap::output::write`: an existing file is replaced
+/// only once the new one is complete); an I/O error is an `OSError` naming the path.
+pub fn write_output(path: &std::path::Path, bytes: impl AsRef<[u8]>) -> pyo3::PyResult<()> {
+    twinworm_mcap::output::write(path, bytes)
+        .map_err(|e| PyOSError::new_err(format!("{}: cannot write the file: {e}", path.display())))
+}
+
 /// Anything that goes wrong in a call of the bindings.
 #[derive(Debug)]
 pub enum Error {

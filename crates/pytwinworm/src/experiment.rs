@@ -299,9 +299,10 @@ pub fn run_table_py<'py>(
             "progress: expected a callable(done, total) or None",
         ));
     }
-    // The log is created before any move runs, so a path that cannot be written fails now.
+    // The log's path is checked before any move runs, so one that cannot be written fails
+    // now; an existing file there is replaced only by the complete log.
     if let Some(path) = &mcap {
-        std::fs::File::create(path).map_err(|e| Error::Write(path.clone(), e.into()))?;
+        twinworm_mcap::output::check(path).map_err(|e| Error::Write(path.clone(), e.into()))?;
     }
     let done = AtomicU64::new(0);
     let total = experiment::move_count(&protocol);
@@ -461,7 +462,9 @@ fn log_moves(
             mcap::TableLogError::Experiment(e) => e.into(),
             mcap::TableLogError::Telemetry(e) => at(e),
         })?;
-    sink.finish().map_err(at)?;
+    sink.finish()
+        .and_then(|out| out.persist().map_err(Into::into))
+        .map_err(at)?;
     Ok(plan.table(&results, protocol, plant.period))
 }
 

@@ -194,7 +194,10 @@ fn run(
     let mut trace_log = identify::log::McapTraceLog::new(log, config, Some(params)).map_err(at)?;
     let id = on_sim(Some(&mut trace_log)).map_err(Error::from)?;
     trace_log.write_model(0, &id.model).map_err(at)?;
-    trace_log.finish().map_err(at)?;
+    trace_log
+        .finish()
+        .and_then(|out| out.persist().map_err(Into::into))
+        .map_err(at)?;
     Ok(id)
 }
 
@@ -229,6 +232,14 @@ pub fn identify_mcap_py(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyD
 pub fn model_dict<'py>(py: Python<'py>, toml: &str) -> PyResult<Bound<'py, PyDict>> {
     let m = IdentifiedModel::from_toml_str(toml).map_err(Error::from)?;
     model_py(py, &m)
+}
+
+/// Writes the model file text `toml` (checked first, as `model_dict` checks it) to `path`,
+/// replacing an existing file only once the new one is complete.
+#[pyfunction]
+pub fn save_model_file(path: PathBuf, toml: &str) -> PyResult<()> {
+    IdentifiedModel::from_toml_str(toml).map_err(Error::from)?;
+    crate::error::write_output(&path, toml)
 }
 
 /// The "true model" of a plant (its inertia and profiles, preload folded in), as TOML.

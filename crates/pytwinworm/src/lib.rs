@@ -80,7 +80,7 @@ mod _pytwinworm {
 
     #[pymodule_export]
     use crate::identify::{
-        identify_mcap_py, identify_py, model_dict, model_of_plant, model_to_plant,
+        identify_mcap_py, identify_py, model_dict, model_of_plant, model_to_plant, save_model_file,
     };
 
     /// Test support: the Rust computations the tests compare the bindings with.

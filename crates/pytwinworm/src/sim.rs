@@ -442,7 +442,9 @@ pub fn simulate(
     }
     .map_err(at)?;
     if let Some(sink) = log {
-        sink.finish().map_err(at)?;
+        sink.finish()
+            .and_then(|out| out.persist().map_err(Into::into))
+            .map_err(at)?;
     }
     Ok(rec)
 }

@@ -6,7 +6,6 @@ use crate::error::Error;
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use std::{fs::File, io::BufWriter};
 use twinworm_control::telemetry::{Sample, Sink};
 use twinworm_mcap::{
     CONFIG_TOPIC, MOVE_TOPIC, McapSink, MoveMessage, SAMPLE_TOPIC, SampleMessage, Saturation,
@@ -14,8 +13,9 @@ use twinworm_mcap::{
     read::{self, ReadError},
 };
 
-/// A log file being written.
-pub type FileSink = McapSink<BufWriter<File>>;
+/// A log file being written (into a partial file beside its path, renamed over it when
+/// finished: `twinworm_mcap::output`).
+pub type FileSink = McapSink<twinworm_mcap::Output>;
 
 /// Records every sample into a `Vec` and, if given, into an MCAP log.
 pub struct Tee<'a> {

@@ -51,6 +51,12 @@ pub enum TableError {
     Mismatch(String),
     /// The log could not be written.
     Log(twinworm_mcap::TelemetryError),
+    /// `stop()` asked the run to end (a signal): the moves run before it, `logged` of them
+    /// written to the log, which the caller closes.
+    Stopped {
+        /// Moves written to the log.
+        logged: usize,
+    },
 }
 
 impl core::fmt::Display for TableError {
@@ -60,6 +66,9 @@ impl core::fmt::Display for TableError {
             Self::Board(why) => f.write_str(why),
             Self::Mismatch(why) => f.write_str(why),
             Self::Log(e) => write!(f, "log: {e}"),
+            Self::Stopped { logged } => {
+                write!(f, "stopped on request after {logged} logged moves")
+            }
         }
     }
 }
@@ -89,11 +98,12 @@ pub struct BoardTable {
 
 /// Runs Table 1 of `protocol` on the board with the design `design` (positions and tuning
 /// target from its model), every move logged to `log` when given; `check` compares each move
-/// with the host's; `progress(done, total)` after each move.
+/// with the host's; `progress(done, total)` after each move; once `stop()` is true no
+/// further move starts.
 ///
 /// # Errors
 /// A bad plan, a refusal or failure of the board, a move the host does not reproduce, a
-/// failed log write.
+/// failed log write; [`TableError::Stopped`] when `stop()` ended the run.
 pub fn run_table<W: Write + Seek>(
     board: &mut Board,
     design: &BoardDesign,
@@ -101,6 +111,7 @@ pub fn run_table<W: Write + Seek>(
     check: Check,
     mut log: Option<&mut McapSink<W>>,
     progress: &mut dyn FnMut(usize, usize),
+    stop: &dyn Fn() -> bool,
 ) -> Result<BoardTable, TableError> {
     let params = &design.designed.params;
     let specs = experiment::plan(params, protocol)?;
@@ -128,6 +139,9 @@ pub fn run_table<W: Write + Seek>(
         let settings = design.settings(ControllerKind::Pdf, Some(pole));
         let mut errors = Vec::new();
         for spec in &tuning {
+            if stop() {
+                return Err(TableError::Stopped { logged: 0 });
+            }
             let (result, _) = runner.run(&settings, spec, progress)?;
             errors.push(result.final_error);
         }
@@ -144,6 +158,10 @@ pub fn run_table<W: Write + Seek>(
         .collect();
     let mut results = Vec::with_capacity(jobs.len());
     for (kind, spec) in &jobs {
+        if stop() {
+            let logged = if log.is_some() { results.len() } else { 0 };
+            return Err(TableError::Stopped { logged });
+        }
         let settings = design.settings(*kind, Some(pole));
         let (result, samples) = runner.run(&settings, spec, progress)?;
         if let Some(sink) = log.as_deref_mut() {

@@ -55,9 +55,10 @@ class Model:
         return cls(_native.model_of_plant(plant))
 
     def save(self, path: PathLike) -> None:
-        """Writes the model file."""
-        with open(path, "w", encoding="utf-8") as f:
-            f.write(self._toml)
+        """Writes the model file. An existing file at ``path`` is replaced only once the new
+        one is complete (it is written beside it first), so a failed save leaves it as it
+        was; ``OSError`` if it cannot be written."""
+        _native.save_model_file(os.fspath(path), self._toml)
 
     def to_toml(self) -> str:
         """The model file's text."""

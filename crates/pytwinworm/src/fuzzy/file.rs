@@ -221,10 +221,11 @@ pub fn load_fuzzy(path: std::path::PathBuf) -> PyResult<PyFuzzySystem> {
     }
 }
 
-/// Writes `model` to `path` in the format of its extension.
+/// Writes `model` to `path` in the format of its extension, replacing an existing file only
+/// once the new one is complete.
 pub fn save_model(model: &Model, path: &std::path::Path) -> PyResult<()> {
     let text = twinworm_fuzzy_io::to_text(model, path).map_err(PyValueError::new_err)?;
-    std::fs::write(path, text).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))
+    crate::error::write_output(path, text)
 }
 
 fn terms_of(v: &VariableSpec) -> Result<Vec<TermDef>, String> {
