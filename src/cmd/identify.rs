@@ -4,7 +4,10 @@
 use super::interrupt::{Interrupt, Interrupted, StopOnSignal};
 use std::path::{Path, PathBuf};
 use twinworm::{
-    lab::identify::{self, Identification, IdentifyError, TraceLog, compliance},
+    lab::{
+        identify::{self, Identification, IdentifyError, TraceLog, compliance},
+        limits,
+    },
     mcap,
     plant::{Params, Worm, compliant},
 };
@@ -24,8 +27,8 @@ pub struct Args {
     /// Seed of the simulated plant (encoder noise).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Encoder read noise of the simulated plant, counts (1σ).
-    #[arg(long, default_value_t = 0.0)]
+    /// Encoder read noise of the simulated plant, counts (1σ), 0 to 200,000.
+    #[arg(long, default_value_t = 0.0, value_parser = super::value_in(&limits::ENCODER_NOISE))]
     noise: f64,
     /// The simulated plant: the rigid wheel, or the compliant drive (whose motor encoder
     /// lets the identification fit the drive too: the model file gets a `[drive]` section).

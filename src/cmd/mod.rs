@@ -45,6 +45,14 @@ pub fn count_in(
     move |text| limit.parse(text).map_err(|e| e.to_string())
 }
 
+/// A command-line parser of a number within `limit` (the range shared with Python,
+/// `twinworm::lab::limits`): the error names the range, as Python's does.
+pub fn value_in(
+    limit: &'static twinworm::lab::limits::Limit<f64>,
+) -> impl Fn(&str) -> std::result::Result<f64, String> + Clone + Send + Sync + 'static {
+    move |text| limit.parse(text).map_err(|e| e.to_string())
+}
+
 /// A progress bar of `len` moves with `label`, hidden when `quiet`.
 pub fn progress_bar(len: u64, label: &str, quiet: bool) -> indicatif::ProgressBar {
     let bar = if quiet {

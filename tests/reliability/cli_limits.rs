@@ -38,6 +38,19 @@ fn counts_past_their_limits_are_refused_by_the_parser() {
 }
 
 #[test]
+fn encoder_noise_outside_its_range_is_refused_by_the_parser() {
+    // The range of Python's `Plant(encoder_noise=…)`, with the same words.
+    let range = limits::ENCODER_NOISE.range();
+    for bad in ["1e300", "200001", "-1", "nan", "inf", "ten"] {
+        let arg = format!("--noise={bad}");
+        assert_usage_error(
+            &["identify", "--out", "/dev/null", &arg],
+            &["--noise", "`encoder_noise`", &range],
+        );
+    }
+}
+
+#[test]
 fn too_many_moves_per_class_are_refused_before_any_move() {
     let out = cli(&["reproduce", "--targets", "2000", "--repeats", "1000"]);
     assert_refused(&out, &["targets_per_class x repeats", "1 to 1000000 moves"]);

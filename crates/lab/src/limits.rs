@@ -142,6 +142,22 @@ impl Limit<f64> {
             Err(self.refuse(shown(value)))
         }
     }
+
+    /// Parses a number and checks it ([`Limit::check`]: `nan` and `inf` are outside every
+    /// range).
+    ///
+    /// # Errors
+    /// [`OutOfRange`] for text that is not a number or a value outside the range.
+    pub fn parse(&self, text: &str) -> Result<f64, OutOfRange> {
+        match text.trim().parse::<f64>() {
+            Ok(value) => self.check(value),
+            Err(_) => Err(OutOfRange {
+                name: self.name,
+                value: format!("`{text}` (not a number)"),
+                range: self.range(),
+            }),
+        }
+    }
 }
 
 /// `x` as text, in exponent form when it is very large or very small (`1e300`, not 301
@@ -360,5 +376,20 @@ mod tests {
         assert!(monitor(ENCODER_NOISE.max).is_ok());
         assert!(monitor(ENCODER_NOISE.max * (1.0 + 1e-9)).is_err());
         assert!(ENCODER_NOISE.check(1e300).is_err());
+    }
+
+    #[test]
+    fn real_limits_parse_text_and_refuse_what_is_not_a_number() {
+        assert_eq!(ENCODER_NOISE.parse(" 2.5 "), Ok(2.5));
+        for text in ["nan", "inf", "-1", "1e300", "ten", ""] {
+            let shown = ENCODER_NOISE.parse(text).unwrap_err().to_string();
+            assert!(shown.contains("`encoder_noise`"), "{text}: {shown}");
+            assert!(
+                shown.contains("valid: 0 to 200000 counts"),
+                "{text}: {shown}"
+            );
+        }
+        let e = ENCODER_NOISE.parse("ten").unwrap_err();
+        assert_eq!(e.value, "`ten` (not a number)");
     }
 }
