@@ -199,3 +199,31 @@ fn a_system_at_the_point_bound_evaluates_and_prints_a_surface_in_seconds() {
     let out = timed(&["fuzzy", "surface", &path, "--rows", "11"], 10.0);
     assert!(out.status.success(), "{}", crate::reliability::stderr(&out));
 }
+
+#[test]
+fn an_input_value_that_is_not_a_finite_number_is_refused() {
+    // Rust's float parsing reads these; the readers' one number rule does not, and an input
+    // of `inf` used to print a defuzzified value as if it were a number.
+    for bad in ["inf", "-inf", "nan", "NaN", "infinity", "1e999", "0x1", ""] {
+        let arg = format!("error={bad}");
+        let out = timed(
+            &["fuzzy", "eval", "paper", "-i", &arg, "-i", "velocity=0"],
+            5.0,
+        );
+        assert_refused(&out, &[&format!("`{arg}`"), "not a finite decimal number"]);
+    }
+    let out = timed(
+        &[
+            "fuzzy",
+            "eval",
+            "paper",
+            "-i",
+            "error=0.5",
+            "-i",
+            "velocity=-0",
+        ],
+        5.0,
+    );
+    assert!(out.status.success(), "{}", crate::reliability::stderr(&out));
+    assert_eq!(String::from_utf8_lossy(&out.stdout), "dkp = 0.5\n");
+}

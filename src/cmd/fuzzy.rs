@@ -72,7 +72,11 @@ fn inputs(m: &Model, given: &[String]) -> Result<Vec<f64>, String> {
             .iter()
             .position(|v| v.name == name)
             .ok_or_else(|| format!("`{name}` is not an input (inputs: {})", names(m)))?;
-        x[k] = Some(value.parse::<f64>().map_err(|e| format!("`{g}`: {e}"))?);
+        // The readers' one number rule: `inf`, `nan` and `1e999` are not input values.
+        x[k] = Some(
+            twinworm_fuzzy_io::number(value.trim())
+                .ok_or_else(|| format!("`{g}`: `{value}` is not a finite decimal number"))?,
+        );
     }
     x.iter()
         .zip(&m.inputs)

@@ -34,6 +34,8 @@
 //! (`1e999` is refused, `1e-400` reads as `0`). `nan`, `inf` and `infinity` are not numbers
 //! in any case or sign; FLL alone reads the two words fuzzylite writes where it writes them:
 //! `default: nan` (no default) and `inf`/`-inf` as a `Binary` term's direction.
+//! [`number`] is the rule for one word, for values given outside a file (the CLI's
+//! `fuzzy eval --input NAME=VALUE`).
 
 mod check;
 pub mod codegen;
@@ -49,7 +51,7 @@ pub use model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, System,
     SystemError, TermDef,
 };
-pub use text::ParseError;
+pub use text::{ParseError, number};
 pub use twinworm_fuzzy::fis::{Fis, Hedge, Method, SNorm, Shape, TNorm};
 
 /// The longest file [`load`] reads, bytes (1 MiB, the model file's limit): the largest

@@ -112,7 +112,7 @@ pub(crate) fn not_a_number(text: &str) -> String {
 /// words `nan`, `inf`, `infinity` are not numbers in any spelling; the one place a format
 /// gives them a meaning (fuzzylite's `default: nan` and a `Binary` term's direction) reads
 /// them itself.
-pub(crate) fn number(text: &str) -> Option<f64> {
+pub fn number(text: &str) -> Option<f64> {
     let bytes = text.as_bytes();
     if text.is_empty() || number_len(|k| bytes.get(k).copied()) != bytes.len() {
         return None;
