@@ -159,6 +159,74 @@ def test_a_move_shorter_than_one_period_is_refused():
         tw.simulate(tw.Plant(), tw.PD(), target=1.0, duration=1e-4)
 
 
+def partial_of(path: pathlib.Path):
+    """The partial file a run is writing ``path`` into (``NAME.XXXXXX.part`` beside it,
+    renamed over ``path`` once complete), or None."""
+    found = sorted(path.parent.glob(path.name + ".*.part"))
+    return found[0] if found else None
+
+
+def wait_for_partial(proc: subprocess.Popen, path: pathlib.Path, size: int) -> pathlib.Path:
+    """Waits until the partial file of ``path`` holds ``size`` bytes, the run still going."""
+    deadline = time.monotonic() + 300
+    while True:
+        assert proc.poll() is None, "the run ended before it was stopped"
+        partial = partial_of(path)
+        if partial is not None and partial.stat().st_size >= size:
+            return partial
+        assert time.monotonic() < deadline, "nothing was logged"
+        time.sleep(0.02)
+
+
+def old_file(path: pathlib.Path) -> bytes:
+    """Writes bytes no run writes to ``path``: what must survive."""
+    data = b"the user's file, not to be lost\n" * 128
+    path.write_bytes(data)
+    return data
+
+
+def test_a_failed_identification_leaves_an_existing_log_as_it_was(tmp_path):
+    # 1000 counts of encoder noise is within its range, but the fit then fails after most
+    # of the log is written: the log used to be left cut off, the old file lost.
+    path = tmp_path / "id.mcap"
+    old = old_file(path)
+    with pytest.raises(RuntimeError, match="identification"):
+        tw.identify(tw.Plant(encoder_noise=1000.0), mcap=path)
+    assert path.read_bytes() == old
+    assert partial_of(path) is None
+
+
+def test_a_failed_table_leaves_an_existing_log_as_it_was(tmp_path):
+    # The log's path is checked first, the design (an identification that fails) comes
+    # after: the file used to be truncated to 0 bytes there.
+    path = tmp_path / "table.mcap"
+    old = old_file(path)
+    with pytest.raises(RuntimeError):
+        tw.run_table(tw.Plant(encoder_noise=1000.0), targets_per_class=1, repeats=1,
+                     mcap=path)
+    assert path.read_bytes() == old
+    assert partial_of(path) is None
+
+
+def test_saves_replace_a_file_only_when_complete(tmp_path):
+    model = tw.Model.of_plant(tw.Plant())
+    path = tmp_path / "model.toml"
+    old_file(path)
+    path.chmod(0o640)
+    model.save(path)
+    assert tw.Model.load(path).to_toml() == model.to_toml()
+    assert (path.stat().st_mode & 0o777) == 0o640
+    fll = tmp_path / "paper.fll"
+    old = old_file(fll)
+    tw.fuzzy.paper_two_input().save(fll)
+    assert fll.read_bytes() != old and tw.fuzzy.load(fll).input_names == ["error", "velocity"]
+    with pytest.raises(OSError, match="no-such-dir"):
+        model.save(tmp_path / "no-such-dir" / "m.toml")
+    with pytest.raises(OSError, match="cannot write"):
+        model.save(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.toml", "paper.fll"]
+
+
 def twinworm_binary() -> str:
     binary = os.environ.get("TWINWORM_BIN")
     if binary:
@@ -176,11 +244,7 @@ def test_a_log_interrupted_by_a_signal_reads_with_the_default_mcap_reader(tmp_pa
          "--targets", "50", "--repeats", "10", "--mcap", str(path)],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 300
-        while not path.exists() or path.stat().st_size < 200_000:
-            assert proc.poll() is None, proc.stderr.read()
-            assert time.monotonic() < deadline, "no moves were logged"
-            time.sleep(0.02)
+        wait_for_partial(proc, path, 200_000)
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=300)
     finally:
@@ -207,19 +271,19 @@ def test_a_killed_log_reads_as_the_readme_shows(tmp_path):
     from mcap.exceptions import McapError
     from mcap.reader import NonSeekingReader
 
-    path = tmp_path / "killed.mcap"
+    target = tmp_path / "killed.mcap"
+    old = old_file(target)
     proc = subprocess.Popen(
         [twinworm_binary(), "reproduce", "--plant", "rigid", "--true-model", "--quiet",
-         "--targets", "50", "--repeats", "10", "--mcap", str(path)],
+         "--targets", "50", "--repeats", "10", "--mcap", str(target)],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 300
-        while not path.exists() or path.stat().st_size < 200_000:
-            assert proc.poll() is None and time.monotonic() < deadline
-            time.sleep(0.02)
+        path = wait_for_partial(proc, target, 200_000)
     finally:
         proc.kill()
         proc.wait()
+    # The file at the log's path is as it was; the killed run's log is its partial file.
+    assert target.read_bytes() == old
     with pytest.warns(RuntimeWarning, match="incomplete"):
         log = tw.read_mcap(path)
     assert log.truncated.startswith("at byte ") and len(log.moves) > 0
