@@ -4,15 +4,15 @@
 //! of `scripts/board-sim`, a serial-to-network bridge). The commands, in the order of a
 //! commissioning: `info`, `identify`, `configure`, `move`, `reproduce`, `watch`, `clear`.
 
+use super::interrupt::{Interrupt, close_interrupted};
 use std::{
-    io::BufWriter,
     path::PathBuf,
     time::{Duration, Instant},
 };
 use twinworm::{
     control::job::{End, Job, MoveJob, Outcome, Sample, Setup},
     lab::{
-        board::{self as lab_board, Board, BoardDesign, Check},
+        board::{self as lab_board, Board, BoardDesign, Check, TableError},
         experiment::{self, ComplianceFilter, ControllerKind, Controllers, Protocol},
         identify::{self, Identification},
         log::RunConfig,
@@ -343,27 +343,13 @@ fn identify_on(board: &mut Board, args: &IdentifyArgs, quiet: bool) -> super::Re
                 Check::Compliant(p) => Some(p.rigid),
                 Check::None => None,
             };
-            let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-            let log = twinworm::mcap::Log::create(path, &twinworm::mcap::Options::default())
-                .map_err(|e| at(&e))?;
-            let mut trace_log = identify::log::McapTraceLog::new(log, &config, plant.as_ref())
-                .map_err(|e| at(&e))?;
-            // A failure mid-run still closes the log with what arrived (footer written).
-            let id = identify::run_on(&mut rig, &config, Some(&mut trace_log));
-            if let Ok(id) = &id {
-                trace_log.write_model(0, &id.model).map_err(|e| at(&e))?;
-            }
-            trace_log.finish().map_err(|e| at(&e))?;
-            eprintln!(
-                "wrote {}{}",
-                path.display(),
-                if id.is_err() {
-                    " (the jobs before the error)"
-                } else {
-                    ""
-                }
-            );
-            id?
+            super::identify::log_identification(
+                path,
+                &config,
+                plant.as_ref(),
+                super::identify::OnError::Keep,
+                &mut |log| identify::run_on(&mut rig, &config, Some(log)),
+            )?
         }
     };
     bar.finish_and_clear();
@@ -571,11 +557,17 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
         (Filter::Auto, Some(_)) => vec![Some(ComplianceFilter::None), None],
         (f, _) => vec![f.choice()],
     };
+    // A signal stops the run before its next move; the log is closed with the moves run.
+    let interrupt = match &args.mcap {
+        Some(_) => Some(Interrupt::install()?),
+        None => None,
+    };
     let mut sink = None;
     let mut tables = Vec::new();
     // A failure mid-run still closes the log: the moves that arrived are kept, footer
-    // written, and the error is reported after.
-    let ran = (|| -> super::Result {
+    // written, and the error is reported after (a board's moves on a real table cannot be
+    // repeated for free, and the log shows where it failed).
+    let ran = (|| -> Result<(), RunEnd> {
         for filter in filters {
             let design: BoardDesign =
                 lab_board::design(&model, &Params::default(), &Controllers::default(), filter)?;
@@ -594,10 +586,8 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
                     .with_design(&design.designed.params)
                     .with_controllers(&design.designed.controllers)
                     .with_protocol(&protocol);
-                let file =
-                    std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
                 sink = Some(
-                    McapSink::new(BufWriter::new(file), &config)
+                    McapSink::create(path, &config)
                         .map_err(|e| format!("{}: {e}", path.display()))?,
                 );
             }
@@ -613,8 +603,13 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
                     bar.set_length(total as u64);
                     bar.set_position(done as u64);
                 },
-            )?;
+                &|| interrupt.as_ref().is_some_and(Interrupt::requested),
+            );
             bar.finish_and_clear();
+            let run = match run {
+                Err(TableError::Stopped { logged }) => return Err(RunEnd::Stopped(logged)),
+                run => run.map_err(|e| RunEnd::Failed(e.into()))?,
+            };
             if !tables.is_empty() {
                 println!();
             }
@@ -633,21 +628,27 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
         }
         Ok(())
     })();
+    let failed = match ran {
+        Err(RunEnd::Stopped(logged)) => {
+            return Err(close_interrupted(sink, args.mcap.as_deref(), logged));
+        }
+        Err(RunEnd::Failed(e)) => Some(e),
+        Ok(()) => None,
+    };
     if let (Some(sink), Some(path)) = (sink, &args.mcap) {
         sink.finish()
-            .and_then(|w| w.into_inner().map_err(|e| e.into_error().into()))
+            .and_then(|out| out.persist().map_err(Into::into))
             .map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!(
-            "wrote {}{}",
-            path.display(),
-            if ran.is_err() {
-                " (the moves before the error)"
-            } else {
-                ""
-            }
-        );
+        let note = if failed.is_some() {
+            " (the moves before the error)"
+        } else {
+            ""
+        };
+        eprintln!("wrote {}{note}", path.display());
     }
-    ran?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
     if tables.len() > 1 {
         println!();
         println!("the paper's law and the lag design, side by side:");
@@ -659,4 +660,16 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
         );
     }
     Ok(())
+}
+
+/// How a board's Table 1 run ended early: a signal (with the moves logged), or an error.
+enum RunEnd {
+    Stopped(usize),
+    Failed(Box<dyn std::error::Error>),
+}
+
+impl<E: Into<Box<dyn std::error::Error>>> From<E> for RunEnd {
+    fn from(e: E) -> Self {
+        Self::Failed(e.into())
+    }
 }
