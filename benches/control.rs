@@ -7,7 +7,10 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group};
 use rand::{Rng, SeedableRng, rngs::SmallRng};
 use std::hint::black_box;
 use twinworm::control::{
-    Controller, fuzzy2, pd, pdf, run::Runner, sim::Sim, supervisor::Supervisor, telemetry::Discard,
+    Controller, fuzzy2, pd, pdf,
+    sim::{self, Move, Options, Sim},
+    supervisor::Supervisor,
+    telemetry::Discard,
 };
 use twinworm::lab::experiment::PlantModel;
 use twinworm::plant::{Params, Plant};
@@ -79,23 +82,27 @@ fn move_loop(
         b.iter_batched(
             || {
                 seed += 1;
-                let mut plant = Plant::new(Params::default(), seed).unwrap();
-                let target = (seed as i64 * 7919) % 200_000;
-                plant.reset_to(target as f64 * plant.rad_per_count() - 1f64.to_radians());
-                plant.begin_move();
+                let one = Move {
+                    target: (seed as i64 * 7919) % 200_000,
+                    step: sim::PAPER_STEP,
+                    ticks: sim::PAPER_WINDOW_TICKS,
+                    seed,
+                };
                 (
-                    Sim::new(plant),
+                    one,
+                    Sim::new(one.fresh_plant(&Params::default()).unwrap()),
                     fuzzy2::Config::<f64>::default().build().unwrap(),
-                    target,
                 )
             },
-            |(mut sim, mut controller, target)| {
-                black_box(Runner::new(supervisor).run_move(
+            |(one, mut sim, mut controller): (Move, Sim<Plant>, _)| {
+                black_box(one.drive(
                     &mut sim,
                     &mut controller,
-                    target,
-                    1500,
                     &mut Discard,
+                    Options {
+                        supervisor,
+                        fault: None,
+                    },
                 ))
             },
             BatchSize::SmallInput,

@@ -10,7 +10,7 @@ use std::io::{Seek, SeekFrom, Write};
 use twinworm::control::{
     fuzzy2,
     run::Runner,
-    sim::Sim,
+    sim::{Move, Sim},
     telemetry::{Sample, Sink},
 };
 use twinworm::lab::log::RunConfig;
@@ -46,12 +46,12 @@ impl Seek for Counter {
     }
 }
 
-/// The 1500 samples of one move from 1° before the target.
+/// The 1500 samples of one move from 5° (2 778 counts) before the target.
 fn move_samples() -> Vec<Sample<f64>> {
     let mut plant = Plant::new(Params::default(), 0).unwrap();
     let target = 50_000;
-    plant.reset_to((target - 2778) as f64 * plant.rad_per_count());
-    plant.begin_move();
+    let start = (target - 2778) as f64 * plant.rad_per_count();
+    Move::place_at(&mut plant, start);
     let mut sim = Sim::new(plant);
     let mut controller = fuzzy2::Config::default().build().unwrap();
     let mut samples = Vec::new();

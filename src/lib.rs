@@ -17,16 +17,14 @@
 //! example):
 //!
 //! ```
-//! use twinworm::control::{Controller, fuzzy2, run::Runner, sim::Sim, telemetry::Discard};
-//! use twinworm::plant::{Params, Plant};
+//! use twinworm::control::{fuzzy2, sim::{self, Move, Options, Sim}, telemetry::Discard};
+//! use twinworm::plant::{Karnopp, Params};
 //!
-//! let mut plant = Plant::new(Params::default(), 7)?;          // seeded: bit-reproducible
-//! let target = 50_000;                                         // counts (90°)
-//! plant.reset_to(target as f64 * plant.rad_per_count() - 1f64.to_radians());
+//! // 90° (50 000 counts), from the paper's 1° before it, for its 1.5 s window.
+//! let one = Move { target: 50_000, step: sim::PAPER_STEP, ticks: sim::PAPER_WINDOW_TICKS, seed: 7 };
+//! let mut plant = one.fresh_plant::<Karnopp>(&Params::default())?; // seeded: bit-reproducible
 //! let mut controller = fuzzy2::Config::<f64>::default().build()?; // the paper's 8 rules
-//! let result = Runner::default()
-//!     .run_move(&mut Sim::new(plant), &mut controller, target, 1500, &mut Discard)
-//!     .unwrap_or_else(|f| f.result);
+//! let result = one.drive(&mut Sim::new(&mut plant), &mut controller, &mut Discard, Options::default());
 //! assert!(result.final_error.abs() <= 1);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

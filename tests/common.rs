@@ -1,25 +1,29 @@
-//! What the claim tests share: one move on a fresh simulated plant.
+//! What the claim tests share: one protocol move on a fresh simulated plant.
 
 use twinworm::control::{
     Controller,
-    run::{MoveResult, Runner},
-    sim::Sim,
+    run::MoveResult,
+    sim::{self, Move, Options, Sim},
     telemetry::Discard,
 };
-use twinworm::plant::{Params, Plant, SplitMix64};
+use twinworm::plant::{Karnopp, Params, Plant, SplitMix64};
 
-/// Index step before every target: 1°, rad.
-pub const STEP: f64 = core::f64::consts::PI / 180.0;
-/// Ticks in the 1.5 s move window at 1 ms.
-pub const WINDOW_TICKS: u32 = 1500;
+/// The paper's protocol move to `target` counts with plant seed `seed`: one index step, one
+/// window.
+pub fn protocol_move(target: i64, seed: u64) -> Move {
+    Move {
+        target,
+        step: sim::PAPER_STEP,
+        ticks: sim::PAPER_WINDOW_TICKS,
+        seed,
+    }
+}
 
 /// A plant at rest one index step before `target` counts, with this move's friction drawn.
 pub fn plant_before(target: i64, seed: u64) -> Plant {
-    let mut plant = Plant::new(Params::default(), seed).expect("default parameters are valid");
-    let q = plant.rad_per_count();
-    plant.reset_to(target as f64 * q - STEP);
-    plant.begin_move();
-    plant
+    protocol_move(target, seed)
+        .fresh_plant::<Karnopp>(&Params::default())
+        .expect("default parameters are valid")
 }
 
 /// Runs `controller` for one move window to `target` and returns the summary and the plant.
@@ -29,15 +33,12 @@ pub fn run_move<C: Controller<f64>>(
     seed: u64,
 ) -> (MoveResult<f64>, Plant) {
     let mut sim = Sim::new(plant_before(target, seed));
-    let result = Runner::default()
-        .run_move(
-            &mut sim,
-            &mut controller,
-            target,
-            WINDOW_TICKS,
-            &mut Discard,
-        )
-        .unwrap_or_else(|failure| match failure.error {});
+    let result = protocol_move(target, seed).drive(
+        &mut sim,
+        &mut controller,
+        &mut Discard,
+        Options::default(),
+    );
     (result, sim.into_inner())
 }
 

@@ -17,7 +17,7 @@ use twinworm::control::{
         fault::{Fault, FaultInjector},
     },
     monitor::{Breakaway, Implausibility, Model, Monitor, Profile},
-    sim::{Move, Sim},
+    sim::{Move, Options, PAPER_WINDOW_TICKS, Sim},
     supervisor::{FaultCause, Limits, Supervisor},
     telemetry::{Sample, Sink},
 };
@@ -77,6 +77,13 @@ impl<F: Real, H: Hardware<F>> Hardware<F> for Seen<H> {
     }
     fn read_motor_counts(&mut self) -> Option<Result<i64, Self::Error>> {
         self.inner.read_motor_counts()
+    }
+}
+
+/// Disturbances pass through to the plant.
+impl<H: Disturb> Disturb for Seen<H> {
+    fn disturb(&mut self, d: Disturbance) {
+        self.inner.disturb(d);
     }
 }
 
@@ -197,34 +204,36 @@ fn run_monitored(
     macro_rules! go {
         ($plant:expr) => {{
             let mut plant = $plant;
-            plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
-            plant.begin_move();
+            one.place(&mut plant);
             let mut hw = faulty(plant, fault, at);
-            let s = supervisor(model, cross);
+            let s = Options {
+                supervisor: supervisor(model, cross),
+                fault: None,
+            };
             let result = match controller {
-                ControllerKind::Pd => one.drive_supervised(
+                ControllerKind::Pd => one.drive(
                     &mut hw,
-                    s,
                     &mut controllers.pd.build().unwrap(),
                     &mut commands,
-                ),
-                ControllerKind::Fuzzy1 => one.drive_supervised(
-                    &mut hw,
                     s,
+                ),
+                ControllerKind::Fuzzy1 => one.drive(
+                    &mut hw,
                     &mut controllers.fuzzy1.build().unwrap(),
                     &mut commands,
-                ),
-                ControllerKind::Fuzzy2 => one.drive_supervised(
-                    &mut hw,
                     s,
+                ),
+                ControllerKind::Fuzzy2 => one.drive(
+                    &mut hw,
                     &mut controllers.fuzzy2.build().unwrap(),
                     &mut commands,
-                ),
-                ControllerKind::Pdf => one.drive_supervised(
-                    &mut hw,
                     s,
+                ),
+                ControllerKind::Pdf => one.drive(
+                    &mut hw,
                     &mut controllers.pdf.build().unwrap(),
                     &mut commands,
+                    s,
                 ),
             };
             (result, hw.inner.into_inner().counts, hw.counts)
@@ -252,7 +261,7 @@ fn random_move(rng: &mut SmallRng) -> Move {
     Move {
         target: rng.random_range(0..200_000),
         step: f64::to_radians(step_deg),
-        ticks: 1500,
+        ticks: PAPER_WINDOW_TICKS,
         seed: rng.random(),
     }
 }
@@ -678,19 +687,21 @@ fn envelope<C: twinworm::control::Controller<f64>>(
     controller: &mut C,
 ) -> f64 {
     let mut plant = compliant::Plant::new(compliant::Params::default(), one.seed).unwrap();
-    plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
-    plant.begin_move();
+    one.place(&mut plant);
     let mut sim = Sim::new(plant);
     let mut check = twinworm::control::crosscheck::CrossCheck::new(cross).unwrap();
     let mut probe = Probe {
         hw: &mut sim,
         check: &mut check,
     };
-    let run = one.drive_supervised(
+    let run = one.drive(
         &mut probe,
-        supervisor(&bounds(Kind::Compliant), None),
         controller,
         &mut Commands::default(),
+        Options {
+            supervisor: supervisor(&bounds(Kind::Compliant), None),
+            fault: None,
+        },
     );
     assert_eq!(run.fault, None, "{one:?}");
     check.width_counts()
@@ -717,6 +728,12 @@ impl<P: Simulator> Hardware<f64> for Probe<'_, P> {
     }
     fn write_torque(&mut self, torque_nm: f64) -> Result<(), Self::Error> {
         self.hw.write_torque(torque_nm)
+    }
+}
+
+impl<P: Simulator> Disturb for Probe<'_, P> {
+    fn disturb(&mut self, d: Disturbance) {
+        self.hw.disturb(d);
     }
 }
 

@@ -4,7 +4,8 @@
 //! seized mechanism are caught by the stall rule (saturated torque, no encoder motion) after
 //! `stall_ticks`. From the tick of detection on, every command written to the actuator is 0.
 
-use super::common::{WINDOW_TICKS, plant_before};
+use super::common::plant_before;
+use twinworm::control::sim::PAPER_WINDOW_TICKS as WINDOW_TICKS;
 use twinworm::control::{
     Controller, Real, fuzzy2,
     hw::{

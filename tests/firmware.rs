@@ -77,11 +77,12 @@ fn the_scenario_is_the_start_of_the_table_1_plan() {
         hil::MOVES.as_slice() == expected.as_slice(),
         "hil::MOVES no longer matches the Table 1 plan; paste into crates/hil/src/lib.rs:\n{listing}"
     );
+    // The scenario runs the paper's window in ticks; the protocol derives its ticks from the
+    // window in seconds and the period.
     assert_eq!(
-        f64::from(hil::WINDOW_TICKS) * params.period,
-        Protocol::default().window
+        Protocol::default().ticks(params.period),
+        Ok(twinworm::control::sim::PAPER_WINDOW_TICKS)
     );
-    assert_eq!(hil::STEP, Protocol::default().step);
 }
 
 #[test]

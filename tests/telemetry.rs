@@ -9,7 +9,7 @@ use twinworm::mcap::{McapSink, read::Recording};
 use twinworm::plant::Params;
 
 /// Ticks of the default 1.5 s window.
-const TICKS: usize = 1500;
+const TICKS: usize = twinworm::control::sim::PAPER_WINDOW_TICKS as usize;
 
 /// A fresh path in the temporary directory for this test process.
 fn temp(name: &str) -> PathBuf {
@@ -114,7 +114,7 @@ fn the_cli_writes_a_log_that_inspect_summarises() {
     ] {
         assert!(text.contains(needle), "`{needle}` missing from:\n{text}");
     }
-    assert!(text.contains(" 1500 "), "{text}");
+    assert!(text.contains(&format!(" {TICKS} ")), "{text}");
     assert!(!text.contains("TRUNCATED"), "{text}");
 
     // A copy cut short still inspects, and says so.

@@ -22,11 +22,11 @@ pub struct Args {
     /// Target angle, degrees.
     #[arg(long, default_value_t = 90.0)]
     target_deg: f64,
-    /// Index step before the target, degrees.
-    #[arg(long, default_value_t = 1.0)]
+    /// Index step before the target, degrees (default the paper's 1°).
+    #[arg(long, default_value_t = twinworm::control::sim::PAPER_STEP.to_degrees())]
     step_deg: f64,
-    /// Move window, s (at least one control period, at most 3,600 s).
-    #[arg(long, default_value_t = 1.5)]
+    /// Move window, s (at least one control period, at most 3,600 s; default the paper's).
+    #[arg(long, default_value_t = twinworm::control::sim::PAPER_WINDOW)]
     window: f64,
     /// Seed of the per-move friction variation.
     #[arg(long, default_value_t = 1)]

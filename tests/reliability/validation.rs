@@ -150,7 +150,7 @@ fn after_a_fault_zero_torque_lets_the_table_coast() {
             &mut hw,
             &mut controller,
             target,
-            1500,
+            twinworm::control::sim::PAPER_WINDOW_TICKS,
             &mut twinworm::control::telemetry::Discard,
         )
         .unwrap_or_else(|f| match f.error {});

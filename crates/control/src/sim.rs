@@ -9,33 +9,49 @@
 //!
 //! A [`Move`] is the unit of every experiment (Table 1, the Python `simulate`, the
 //! hardware-in-the-loop scenario, the integration tests): a **fresh** plant seeded for the
-//! move, at rest one index step before the target (`θ₀ = target·q − step`, `q` rad per
-//! count), the move's friction variation drawn ([`Plant::begin_move`]), then `ticks` control
-//! periods of the supervised loop ([`Runner::run_move`]) with a freshly built controller. The
-//! final error is read at the end of the window. A failing telemetry sink never changes the
-//! move: the result is kept and the sink keeps its error.
+//! move ([`Move::fresh_plant`] for the rigid one), placed at rest one index step before the
+//! target (`θ₀ = target·q − step`, `q` rad per count) with the move's friction variation drawn
+//! ([`Move::place`]), then `ticks` control periods of the supervised loop ([`Move::drive`],
+//! [`Runner::run_move`]) with a freshly built controller, under the [`Options`]' supervisor
+//! and with their fault injected if there is one. The final error is read at the end of the
+//! window. A failing telemetry sink never changes the move: the result is kept and the sink
+//! keeps its error. The paper's step and window are [`PAPER_STEP`] and [`PAPER_WINDOW`]
+//! ([`PAPER_WINDOW_TICKS`] periods at the default 1 ms).
 //!
 //! ```
-//! use twinworm_control::{fuzzy2, sim::Move, telemetry::Discard};
+//! use twinworm_control::{fuzzy2, sim::{self, Move, Options, Sim}, telemetry::Discard};
 //! use twinworm_plant::{Karnopp, Params};
 //!
 //! let params = Params::default();
-//! let step = 1f64.to_radians();
-//! let one = Move { target: 50_000, step, ticks: 1500, seed: 7 };
+//! let one = Move { target: 50_000, step: sim::PAPER_STEP, ticks: sim::PAPER_WINDOW_TICKS, seed: 7 };
+//! let mut plant = one.fresh_plant::<Karnopp>(&params)?;
 //! let mut controller = fuzzy2::Config::<f64>::default().build()?;
-//! let result = one.run::<Karnopp, _, _, _>(&params, &mut controller, &mut Discard)?;
+//! let result = one.drive(&mut Sim::new(&mut plant), &mut controller, &mut Discard, Options::default());
 //! assert!(result.final_error.abs() <= 1);
 //! # Ok::<(), Box<dyn core::error::Error>>(())
 //! ```
 
 use crate::{
     Controller, Real,
-    hw::{Disturb, Disturbance, ErrorKind, ErrorType, Hardware},
+    hw::{
+        Disturb, Disturbance, ErrorKind, ErrorType, Hardware,
+        fault::{Fault, FaultInjector},
+    },
     run::{MoveResult, Runner},
     supervisor::Supervisor,
     telemetry::Sink,
 };
 use twinworm_plant::{Friction, Karnopp, ParamError, Params, Plant, Simulator};
+
+/// The paper's index step before every target: 1°, rad.
+pub const PAPER_STEP: f64 = core::f64::consts::PI / 180.0;
+
+/// The paper's move window, s.
+pub const PAPER_WINDOW: f64 = 1.5;
+
+/// Control periods in [`PAPER_WINDOW`] at the default 1 ms period
+/// (`window_ticks(PAPER_WINDOW, 1e-3)`).
+pub const PAPER_WINDOW_TICKS: u32 = 1_500;
 
 /// One move of the protocol: where it goes, from how far, for how long, with which seed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,159 +67,93 @@ pub struct Move {
     pub seed: u64,
 }
 
+/// How a move is driven: under which supervisor, with which fault.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options<F> {
+    /// The loop's supervisor (with a monitor built for the plant's model, if any). Default:
+    /// the default limits, no monitor.
+    pub supervisor: Supervisor<F>,
+    /// A fault injected from the given period on ([`FaultInjector`] around the hardware), or
+    /// `None` (default): a healthy table.
+    pub fault: Option<(Fault, u32)>,
+}
+
+impl<F: Real> Default for Options<F> {
+    fn default() -> Self {
+        Self {
+            supervisor: Supervisor::default(),
+            fault: None,
+        }
+    }
+}
+
 impl Move {
-    /// The fresh plant of this move: seeded, at rest at `target·q − step`, the move's
-    /// friction variation drawn.
-    ///
-    /// # Errors
-    /// The plant's parameter error when `params` are invalid.
-    pub fn plant<M: Friction>(&self, params: &Params) -> Result<Plant<M>, ParamError> {
-        let start = self.target as f64 * params.encoder.rad_per_count() - self.step;
-        self.plant_from(params, start)
+    /// The start angle of this move on an encoder of `rad_per_count`: `target·q − step`, rad.
+    pub fn start(&self, rad_per_count: f64) -> f64 {
+        self.target as f64 * rad_per_count - self.step
     }
 
-    /// [`Move::plant`] at rest at another start angle `start` (rad) instead of one step
-    /// before the target (the Python `simulate(start=…)`).
-    ///
-    /// # Errors
-    /// The plant's parameter error when `params` are invalid.
-    pub fn plant_from<M: Friction>(
-        &self,
-        params: &Params,
-        start: f64,
-    ) -> Result<Plant<M>, ParamError> {
-        let mut plant = Plant::<M>::with_model_ref(params, self.seed)?;
+    /// Puts `plant` (any [`Simulator`]: the rigid or the compliant one, freshly built with
+    /// this move's seed) at the start of this move: at rest at `target·q − step`, the move's
+    /// friction variation drawn.
+    pub fn place<P: Simulator + ?Sized>(&self, plant: &mut P) {
+        Self::place_at(plant, self.start(plant.rad_per_count()));
+    }
+
+    /// Puts `plant` at rest at another start angle `start` (rad), the move's friction
+    /// variation drawn: how every move begins (the Python `simulate(start=…)`, a board's
+    /// simulated table).
+    pub fn place_at<P: Simulator + ?Sized>(plant: &mut P, start: f64) {
         plant.reset_to(start);
         plant.begin_move();
-        Ok(plant)
     }
 
-    /// Runs `controller` for this move on a fresh plant with friction law `M`, recording
-    /// every period into `sink`.
+    /// The fresh rigid plant of this move with friction law `M`: seeded, [placed](Move::place).
+    ///
+    /// The plant is placed inside the `Result` it is built in. On a microcontroller drive it
+    /// there (`Sim::new(built.as_mut().map_err(|e| *e)?)`): every move of a plant out of its `Result` costs
+    /// another plant-sized (1 KB) stack slot.
     ///
     /// # Errors
     /// The plant's parameter error when `params` are invalid.
-    pub fn run<M, F, C, S>(
-        &self,
-        params: &Params,
-        controller: &mut C,
-        sink: &mut S,
-    ) -> Result<MoveResult<F>, ParamError>
-    where
-        M: Friction,
-        F: Real,
-        C: Controller<F>,
-        S: Sink<F>,
-    {
-        // The plant runs where it was built, inside its `Result`: moving it into a `Sim`
-        // costs a second plant-sized (1 KB) stack slot on a microcontroller.
+    pub fn fresh_plant<M: Friction>(&self, params: &Params) -> Result<Plant<M>, ParamError> {
         let mut built = Plant::<M>::with_model_ref(params, self.seed);
-        match &mut built {
-            Ok(plant) => Ok(self.run_plant(plant, controller, sink)),
-            Err(e) => Err(*e),
+        if let Ok(plant) = &mut built {
+            self.place(plant);
         }
+        built
     }
 
-    /// [`Move::run`] on a plant of any kind ([`Simulator`]: the rigid or the compliant one),
-    /// freshly built for this move's seed: places it one step before the target, draws the
-    /// move's friction variation, and runs the window.
-    pub fn run_plant<P, F, C, S>(&self, plant: P, controller: &mut C, sink: &mut S) -> MoveResult<F>
-    where
-        P: Simulator,
-        F: Real,
-        C: Controller<F>,
-        S: Sink<F>,
-    {
-        self.run_plant_supervised(plant, Supervisor::default(), None, controller, sink)
-    }
-
-    /// [`Move::run_plant`] under `supervisor` (its monitor built for the plant's model), with
-    /// `fault` injected from its period on if given ([`FaultInjector`]): what the loop and
-    /// its supervisor make of a failing table.
-    ///
-    /// [`FaultInjector`]: crate::hw::fault::FaultInjector
-    pub fn run_plant_supervised<P, F, C, S>(
-        &self,
-        plant: P,
-        supervisor: Supervisor<F>,
-        fault: Option<(crate::hw::fault::Fault, u32)>,
-        controller: &mut C,
-        sink: &mut S,
-    ) -> MoveResult<F>
-    where
-        P: Simulator,
-        F: Real,
-        C: Controller<F>,
-        S: Sink<F>,
-    {
-        let mut sim = Sim::new(plant);
-        self.prepare(sim.plant_mut());
-        self.drive_faulty(&mut sim, supervisor, fault, controller, sink)
-    }
-
-    /// At rest at `target·q − step`, the move's friction variation drawn.
-    fn prepare<P: Simulator>(&self, plant: &mut P) {
-        plant.reset_to(self.target as f64 * plant.rad_per_count() - self.step);
-        plant.begin_move();
-    }
-
-    /// Runs `controller` for this move's window on `hw` (a [`Sim`] made by [`Move::plant`],
-    /// or one wrapped to observe it) under a fresh [`Runner`]. A failing sink never changes
-    /// the move: its error stays with the sink and the result is returned all the same.
-    pub fn drive<F, H, C, S>(&self, hw: &mut H, controller: &mut C, sink: &mut S) -> MoveResult<F>
-    where
-        F: Real,
-        H: Hardware<F> + ?Sized,
-        C: Controller<F>,
-        S: Sink<F>,
-    {
-        self.drive_supervised(hw, Supervisor::default(), controller, sink)
-    }
-
-    /// [`Move::drive_supervised`] with `fault` injected from its period on if given
-    /// ([`FaultInjector`] around `hw`).
-    ///
-    /// [`FaultInjector`]: crate::hw::fault::FaultInjector
-    pub fn drive_faulty<F, H, C, S>(
+    /// Runs `controller` for this move's window on `hw` (a [`Sim`] around a placed plant, or
+    /// hardware wrapped around one to observe it) under a fresh [`Runner`] with `options`'
+    /// supervisor, its fault injected ([`FaultInjector`] around `hw`) if it has one. A failing
+    /// sink never changes the move: its error stays with the sink and the result is returned
+    /// all the same.
+    pub fn drive<F, H, C, S>(
         &self,
         hw: &mut H,
-        supervisor: Supervisor<F>,
-        fault: Option<(crate::hw::fault::Fault, u32)>,
         controller: &mut C,
         sink: &mut S,
+        options: Options<F>,
     ) -> MoveResult<F>
     where
         F: Real,
-        H: Hardware<F> + crate::hw::Disturb,
+        H: Hardware<F> + Disturb + ?Sized,
         C: Controller<F>,
         S: Sink<F>,
     {
-        match fault {
-            None => self.drive_supervised(hw, supervisor, controller, sink),
-            Some((fault, at_period)) => self.drive_supervised(
-                &mut crate::hw::fault::FaultInjector::new(hw, fault, at_period),
-                supervisor,
+        let mut runner = Runner::new(options.supervisor);
+        let run = match options.fault {
+            None => runner.run_move(hw, controller, self.target, self.ticks, sink),
+            Some((fault, at_period)) => runner.run_move(
+                &mut FaultInjector::new(hw, fault, at_period),
                 controller,
+                self.target,
+                self.ticks,
                 sink,
             ),
-        }
-    }
-
-    /// [`Move::drive`] under `supervisor` instead of the default one.
-    pub fn drive_supervised<F, H, C, S>(
-        &self,
-        hw: &mut H,
-        supervisor: Supervisor<F>,
-        controller: &mut C,
-        sink: &mut S,
-    ) -> MoveResult<F>
-    where
-        F: Real,
-        H: Hardware<F> + ?Sized,
-        C: Controller<F>,
-        S: Sink<F>,
-    {
-        match Runner::new(supervisor).run_move(hw, controller, self.target, self.ticks, sink) {
+        };
+        match run {
             Ok(result) => result,
             Err(failure) => failure.result,
         }
@@ -325,5 +275,81 @@ impl<P: Simulator> Disturb for Sim<P> {
         match disturbance {
             Disturbance::FrictionScale(scale) => self.plant.scale_friction(scale),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::telemetry::Discard;
+
+    #[test]
+    fn the_paper_window_is_its_ticks_at_the_default_period() {
+        assert_eq!(
+            window_ticks(PAPER_WINDOW, Params::default().period),
+            PAPER_WINDOW_TICKS
+        );
+        assert_eq!(PAPER_STEP.to_bits(), 1f64.to_radians().to_bits());
+        // The command line shows and takes the step in degrees: exactly 1 and back.
+        assert_eq!(PAPER_STEP.to_degrees(), 1.0);
+    }
+
+    #[test]
+    fn a_fresh_plant_is_at_rest_one_step_before_the_target() {
+        let one = Move {
+            target: 50_000,
+            step: PAPER_STEP,
+            ticks: 3,
+            seed: 7,
+        };
+        let params = Params::default();
+        let plant = one.fresh_plant::<Karnopp>(&params).unwrap();
+        let q = params.encoder.rad_per_count();
+        assert_eq!(plant.wheel_angle(), 50_000.0 * q - PAPER_STEP);
+        assert_eq!(plant.wheel_angle(), one.start(q));
+        // The same draw as placing a plant built by hand.
+        let mut by_hand = Plant::<Karnopp>::new(params, 7).unwrap();
+        one.place(&mut by_hand);
+        assert_eq!(
+            by_hand.static_friction_at(0.3),
+            plant.static_friction_at(0.3)
+        );
+        assert!(
+            one.fresh_plant::<Karnopp>(&Params {
+                inertia: -1.0,
+                ..params
+            })
+            .is_err()
+        );
+    }
+
+    /// A fault in the options reaches the loop: a NaN command is latched, a healthy move
+    /// is not.
+    #[test]
+    fn the_options_fault_is_injected() {
+        let one = Move {
+            target: 50_000,
+            step: PAPER_STEP,
+            ticks: PAPER_WINDOW_TICKS,
+            seed: 7,
+        };
+        let params = Params::default();
+        let run = |fault| {
+            let mut plant = one.fresh_plant::<Karnopp>(&params).unwrap();
+            let mut controller = crate::pd::Config::<f64>::default().build().unwrap();
+            let options = Options {
+                fault,
+                ..Options::default()
+            };
+            one.drive(
+                &mut Sim::new(&mut plant),
+                &mut controller,
+                &mut Discard,
+                options,
+            )
+        };
+        assert_eq!(run(None).fault, None);
+        let nan = run(Some((Fault::NanCommand, 10)));
+        assert_eq!(nan.fault.map(|(tick, _)| tick), Some(10), "{nan:?}");
     }
 }

@@ -6,7 +6,8 @@
 //!
 //! The scenario is a fixed list of [`MOVES`] ([`ScenarioMove`]) of the Table 1 protocol, each
 //! run by the one move protocol ([`sim::Move`]): a fresh plant seeded for that move, at rest
-//! one index step (1°) before its target, then a 1.5 s window at a 1 ms period (1 500 ticks).
+//! one index step before its target ([`sim::PAPER_STEP`], 1°), then the paper's 1.5 s window
+//! at a 1 ms period ([`sim::PAPER_WINDOW_TICKS`], 1 500 ticks).
 //! The controller is the two-variable fuzzy adjustable PD ([`fuzzy2`], default configuration)
 //! **in `f32`**, as on the microcontroller; the simulated table ([`sim::Sim`], `f64` inside)
 //! is driven through the same [`Hardware`](twinworm_control::hw::Hardware) trait a board
@@ -58,12 +59,6 @@ pub struct ScenarioMove {
     /// Seed of the plant for this move (its per-move friction variation).
     pub seed: u64,
 }
-
-/// The index step before each target: 1°, rad.
-pub const STEP: f64 = core::f64::consts::PI / 180.0;
-
-/// Ticks in the move window: 1.5 s at the default 1 ms period.
-pub const WINDOW_TICKS: u32 = 1_500;
 
 /// The scenario: the first four targets of each position class of the Table 1 plan
 /// (the laboratory's `experiment::plan` with default plant parameters and protocol, first
@@ -317,8 +312,8 @@ fn run_move<R: Schedule2<f32>, P: Probe + ?Sized>(
 ) -> Result<MoveReport, Error> {
     let one = sim::Move {
         target: spec.target,
-        step: STEP,
-        ticks: WINDOW_TICKS,
+        step: sim::PAPER_STEP,
+        ticks: sim::PAPER_WINDOW_TICKS,
         seed: spec.seed,
     };
     let mut controller = Probed {
@@ -326,7 +321,16 @@ fn run_move<R: Schedule2<f32>, P: Probe + ?Sized>(
         probe,
     };
     let mut hash = TrajectoryHash(Fnv1a::new());
-    let result = one.run::<Karnopp, _, _, _>(params, &mut controller, &mut hash)?;
+    // The plant is driven inside the `Result` it was built in: moving it out would cost the
+    // board a second plant-sized stack slot.
+    let mut built = one.fresh_plant::<Karnopp>(params);
+    let plant = built.as_mut().map_err(|e| *e)?;
+    let result = one.drive(
+        &mut sim::Sim::new(plant),
+        &mut controller,
+        &mut hash,
+        sim::Options::default(),
+    );
     Ok(MoveReport {
         index,
         spec: *spec,

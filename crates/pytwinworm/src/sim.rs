@@ -21,8 +21,8 @@ use twinworm_control::{
     Controller, Saturation,
     hw::{Disturb, Disturbance, ErrorKind, ErrorType, Hardware, fault::Fault},
     run::MoveResult,
-    sim::{self, Move, Sim},
-    supervisor::{FaultCause, Supervisor},
+    sim::{self, Move, Options, Sim},
+    supervisor::FaultCause,
     telemetry::Sample,
 };
 use twinworm_lab::experiment::{self, FrictionModel, PlantModel};
@@ -179,15 +179,6 @@ impl<P: Observed> Disturb for Recorder<'_, P> {
     }
 }
 
-/// How the move is supervised: the laboratory's supervisor for the plant
-/// (`experiment::supervisor`: limits, fault monitor, encoder cross-check), and the fault to
-/// inject, if any, with its period.
-#[derive(Debug, Clone, Copy)]
-struct Supervised {
-    supervisor: Supervisor<f64>,
-    fault: Option<(Fault, u32)>,
-}
-
 /// The protocol move of `setup` on a plant of control period `period` and resolution `q`.
 fn move_of(setup: &MoveSetup, period: f64, q: f64) -> (Move, i64, f64) {
     let target_counts = (setup.target / q).round() as i64;
@@ -197,7 +188,7 @@ fn move_of(setup: &MoveSetup, period: f64, q: f64) -> (Move, i64, f64) {
         ticks: sim::window_ticks(setup.duration, period),
         seed: setup.seed,
     };
-    let start = setup.start.unwrap_or(target_counts as f64 * q - setup.step);
+    let start = setup.start.unwrap_or(one.start(q));
     (one, target_counts, start)
 }
 
@@ -207,13 +198,11 @@ fn run_on<P: Observed, C: Controller<f64>>(
     mut plant: P,
     params: &Params,
     (one, target_counts, start): (Move, i64, f64),
-    (mut controller, how): (C, Supervised),
+    (mut controller, how): (C, Options<f64>),
     log: Option<&mut FileSink>,
     variation: impl Fn(&P) -> f64,
 ) -> Result<Recording, TelemetryError> {
-    // As `Move::run_plant` prepares its plant (and `Move::plant_from` the rigid one).
-    plant.reset_to(start);
-    plant.begin_move();
+    Move::place_at(&mut plant, start);
     let ticks = one.ticks;
     let mut out = Recording {
         target_counts,
@@ -234,13 +223,7 @@ fn run_on<P: Observed, C: Controller<f64>>(
             out: &mut out,
         };
         // A failed log write does not stop the move; the sink keeps the error for end_move.
-        one.drive_faulty(
-            &mut hw,
-            how.supervisor,
-            how.fault,
-            &mut controller,
-            &mut tee,
-        )
+        one.drive(&mut hw, &mut controller, &mut tee, how)
     };
     if let Some(log) = tee.log {
         log.end_move(&result)?;
@@ -254,7 +237,7 @@ fn run_on<P: Observed, C: Controller<f64>>(
 fn run_with<M: Friction, C: Controller<f64>>(
     params: &Params,
     setup: &MoveSetup,
-    controller: (C, Supervised),
+    controller: (C, Options<f64>),
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
     let one = move_of(setup, params.period, params.encoder.rad_per_count());
@@ -266,12 +249,12 @@ fn run_with<M: Friction, C: Controller<f64>>(
 }
 
 /// Runs the move on the compliant drive `drive` (the rigid part `params`), as the
-/// laboratory's `run_move` with `PlantModel::Compliant` does (`Move::run_plant`).
+/// laboratory's `run_move` with `PlantModel::Compliant` does.
 fn run_compliant<C: Controller<f64>>(
     params: &Params,
     drive: &Drive,
     setup: &MoveSetup,
-    controller: (C, Supervised),
+    controller: (C, Options<f64>),
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
     let one = move_of(setup, params.period, params.encoder.rad_per_count());
@@ -298,7 +281,7 @@ fn run_model<C: Controller<f64>>(
     model: Model,
     drive: Option<&Drive>,
     setup: &MoveSetup,
-    controller: (C, Supervised),
+    controller: (C, Options<f64>),
     log: Option<&mut FileSink>,
 ) -> Result<Recording, TelemetryError> {
     if let Some(drive) = drive {
@@ -374,7 +357,7 @@ pub fn simulate(
     params.validate().map_err(|e| e.to_string())?;
     let plant_model = drive.map_or(PlantModel::Rigid, |d| PlantModel::Compliant(*d));
     let ticks = sim::window_ticks(setup.duration, params.period);
-    let how = Supervised {
+    let how = Options {
         supervisor: experiment::supervisor(params, None, plant_model).map_err(s)?,
         fault: match fault {
             Some((f, at)) => Some((
@@ -587,8 +570,8 @@ pub fn simulate_columns<'py>(
     let setup = MoveSetup {
         target: number("target", target)?,
         start: opt("start", start)?,
-        step: opt("step", step)?.unwrap_or(core::f64::consts::PI / 180.0),
-        duration: opt("duration", duration)?.unwrap_or(1.5),
+        step: opt("step", step)?.unwrap_or(sim::PAPER_STEP),
+        duration: opt("duration", duration)?.unwrap_or(sim::PAPER_WINDOW),
         seed: match seed {
             Some(s) if !s.is_none() => integer("seed", s, 0, i128::from(u64::MAX))? as u64,
             _ => 1,

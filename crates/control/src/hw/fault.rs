@@ -132,6 +132,14 @@ impl<H: ErrorType> ErrorType for FaultInjector<H> {
     type Error = FaultError<H::Error>;
 }
 
+/// A disturbance from above passes through to the hardware below, so that injectors (and
+/// the move's own, `sim::Options::fault`) stack.
+impl<H: Disturb> Disturb for FaultInjector<H> {
+    fn disturb(&mut self, disturbance: Disturbance) {
+        self.inner.disturb(disturbance);
+    }
+}
+
 impl<F: Real, H: Hardware<F> + Disturb> Hardware<F> for FaultInjector<H> {
     fn read_counts(&mut self) -> Result<i64, Self::Error> {
         // The first read is period 0; each further read starts the next period.

@@ -10,8 +10,7 @@ use twinworm_control::{
     Controller,
     hw::fault::Fault,
     run::MoveResult,
-    sim::{self, Move},
-    supervisor::Supervisor,
+    sim::{self, Move, Options, Sim},
     telemetry::{Discard, Sink},
 };
 use twinworm_plant::{Karnopp, LuGre, ParamError, Params, Plant, Simulator, Stribeck};
@@ -19,9 +18,9 @@ use twinworm_plant::{Karnopp, LuGre, ParamError, Params, Plant, Simulator, Strib
 /// Move geometry and repetition counts of the protocol.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Protocol {
-    /// Index step before each target, rad. Default 1° (π/180).
+    /// Index step before each target, rad. Default the paper's 1° ([`sim::PAPER_STEP`]).
     pub step: f64,
-    /// Move window, s. Default 1.5.
+    /// Move window, s. Default the paper's 1.5 ([`sim::PAPER_WINDOW`]).
     pub window: f64,
     /// Targets per class (`K`). Default 10.
     pub targets_per_class: usize,
@@ -41,8 +40,8 @@ pub struct Protocol {
 impl Default for Protocol {
     fn default() -> Self {
         Self {
-            step: core::f64::consts::PI / 180.0,
-            window: 1.5,
+            step: sim::PAPER_STEP,
+            window: sim::PAPER_WINDOW,
             targets_per_class: 10,
             repeats: 10,
             seed: 1,
@@ -188,8 +187,10 @@ pub fn run_faulty_move<S: Sink<f64>>(
         one: protocol.move_of(spec, params.period, params.encoder.rad_per_count()),
         controllers,
         kind,
-        supervisor: supervisor(params, controllers.monitor, protocol.plant)?,
-        fault,
+        options: Options {
+            supervisor: supervisor(params, controllers.monitor, protocol.plant)?,
+            fault,
+        },
     };
     match (protocol.plant, protocol.friction) {
         (PlantModel::Compliant(drive), _) => {
@@ -219,40 +220,40 @@ struct MoveOn<'a> {
     one: Move,
     controllers: &'a Controllers,
     kind: ControllerKind,
-    /// The loop's supervisor for this move's plant ([`supervisor`]).
-    supervisor: Supervisor<f64>,
-    /// A fault to inject, and its period.
-    fault: Option<(Fault, u32)>,
+    /// The loop's supervisor for this move's plant ([`supervisor`]) and the fault to inject.
+    options: Options<f64>,
 }
 
 impl MoveOn<'_> {
-    /// Builds the plant with `fresh` and the controller of `kind`, and runs the move.
+    /// Builds the plant with `fresh`, places it, builds the controller of `kind`, and runs
+    /// the move.
     fn run<P: Simulator, S: Sink<f64>>(
         &self,
         fresh: impl FnOnce() -> Result<P, ParamError>,
         sink: &mut S,
     ) -> Result<MoveResult<f64>, ExperimentError> {
-        let plant = fresh()?;
+        let mut sim = Sim::new(fresh()?);
+        self.one.place(sim.plant_mut());
         let c = self.controllers;
+        let hw = &mut sim;
         // The arms differ only in which configuration is built; the controller types differ,
-        // so each arm monomorphises `Move::run_plant` for its own controller.
+        // so each arm monomorphises `Move::drive` for its own controller.
         Ok(match self.kind {
-            ControllerKind::Pd => self.drive(plant, &mut c.pd.build()?, sink),
-            ControllerKind::Fuzzy1 => self.drive(plant, &mut c.fuzzy1.build()?, sink),
-            ControllerKind::Fuzzy2 => self.drive(plant, &mut c.fuzzy2.build()?, sink),
-            ControllerKind::Pdf => self.drive(plant, &mut c.pdf.build()?, sink),
+            ControllerKind::Pd => self.drive(hw, &mut c.pd.build()?, sink),
+            ControllerKind::Fuzzy1 => self.drive(hw, &mut c.fuzzy1.build()?, sink),
+            ControllerKind::Fuzzy2 => self.drive(hw, &mut c.fuzzy2.build()?, sink),
+            ControllerKind::Pdf => self.drive(hw, &mut c.pdf.build()?, sink),
         })
     }
 
-    /// The move on `plant` with `controller`, the fault injected if there is one.
+    /// The move on the placed plant `hw` with `controller`, the fault injected if there is one.
     fn drive<P: Simulator, C: Controller<f64>, S: Sink<f64>>(
         &self,
-        plant: P,
+        hw: &mut Sim<P>,
         controller: &mut C,
         sink: &mut S,
     ) -> MoveResult<f64> {
-        self.one
-            .run_plant_supervised(plant, self.supervisor, self.fault, controller, sink)
+        self.one.drive(hw, controller, sink, self.options)
     }
 }
 

@@ -11,7 +11,7 @@ use super::Simulate;
 use crate::wire::{Refusal, SimCommand};
 use twinworm_control::{
     hw::{ErrorKind, ErrorType, Hardware},
-    sim::Sim,
+    sim::{Move, Sim},
 };
 use twinworm_plant::{Karnopp, Params, Plant, Simulator, compliant};
 
@@ -69,14 +69,12 @@ impl SimTable {
         match self {
             Self::Rigid { params, sim } => {
                 let mut plant = Plant::with_model_ref(params, seed).map_err(refused)?;
-                plant.reset_to(angle);
-                plant.begin_move();
+                Move::place_at(&mut plant, angle);
                 *sim = Sim::new(plant);
             }
             Self::Compliant { params, sim } => {
                 let mut plant = compliant::Plant::new(*params, seed).map_err(refused)?;
-                plant.reset_to(angle);
-                plant.begin_move();
+                Move::place_at(&mut plant, angle);
                 *sim = Sim::new(plant);
             }
         }
