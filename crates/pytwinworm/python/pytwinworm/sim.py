@@ -296,7 +296,7 @@ def simulate(
     (default 1°) before ``target`` (rad, rounded to a count), or at ``start`` if given, a new
     per-move friction variation, then ``duration`` s of control. The trajectory equals the
     Rust ``twinworm_lab::experiment::run_move`` bit for bit (on ``Plant(compliant=True)``,
-    its move with ``Protocol.plant = PlantModel::Compliant(drive)``, ``Move::run_plant``;
+    its move with ``Protocol.plant = PlantModel::Compliant(drive)``, ``Move::drive``;
     the trace then also has the :data:`COMPLIANT_COLUMNS`). The GIL is released.
     With ``mcap``, the move is also logged to that MCAP file (see :func:`read_mcap`).
 
