@@ -16,7 +16,7 @@ use twinworm::control::{
         Disturb, Disturbance, ErrorType, Hardware,
         fault::{Fault, FaultInjector},
     },
-    monitor::{Breakaway, Implausibility, Model, Monitor, Profile},
+    monitor::{Breakaway, Implausibility, Model, Monitor},
     sim::{Move, Options, PAPER_WINDOW_TICKS, Sim},
     supervisor::{FaultCause, Limits, Supervisor},
     telemetry::{Sample, Sink},
@@ -24,7 +24,7 @@ use twinworm::control::{
 use twinworm::lab::experiment::{
     self, ControllerKind, Controllers, PlantModel, Protocol, TablePlan, monitor_model,
 };
-use twinworm::plant::{Karnopp, Params, Plant, Simulator, compliant};
+use twinworm::plant::{Karnopp, Params, Plant, Profile, Simulator, compliant};
 
 /// The wheel reading of every period as the plant has it, below the fault injector.
 struct Truth<P> {
@@ -388,14 +388,7 @@ fn no_false_alarm_in_ten_thousand_random_moves() {
 #[test]
 fn an_understated_friction_profile_gives_false_alarms() {
     let mut rng = SmallRng::seed_from_u64(0x5AFE);
-    let understate = |p: Profile<f64>| {
-        let mut out = p;
-        out.mean *= 0.85;
-        for h in &mut out.harmonics {
-            h.amplitude *= 0.85;
-        }
-        out
-    };
+    let understate = |p: Profile| p.scaled(0.85);
     let model = bounds(Kind::Rigid);
     let profile = model.breakaway_profile.unwrap();
     let wrong = Model {
@@ -898,14 +891,6 @@ fn the_profile_allowance_covers_the_identification_error() {
             "{worst:?} vs {allowance}"
         );
     }
-}
-
-#[test]
-fn the_monitor_holds_every_harmonic_of_a_plant_profile() {
-    assert_eq!(
-        twinworm::control::monitor::PROFILE_HARMONICS,
-        twinworm::plant::MAX_HARMONICS
-    );
 }
 
 /// Every valid design gives a valid monitor: the variation at its largest (0.5, so

@@ -5,9 +5,8 @@ use std::{path::PathBuf, process::Command, sync::OnceLock};
 use twinworm::lab::{
     experiment::{self, Controllers, Protocol},
     identify::{self, Identification},
-    model::ProfileModel,
 };
-use twinworm::plant::{Params, Worm};
+use twinworm::plant::{Params, Profile, Worm};
 
 /// The simulated table: default parameters with 0.5 count (1σ) of encoder read noise.
 fn plant() -> Params {
@@ -29,7 +28,7 @@ fn identified() -> &'static Identification {
 type Truth<'a> = Box<dyn Fn(f64) -> f64 + 'a>;
 
 /// RMS over a revolution of `model − truth`, N·m.
-fn rms(model: &ProfileModel, truth: impl Fn(f64) -> f64) -> f64 {
+fn rms(model: &Profile, truth: impl Fn(f64) -> f64) -> f64 {
     let n = 10_000;
     let sq: f64 = (0..n)
         .map(|i| {
@@ -60,7 +59,7 @@ fn friction_profiles_are_within_five_percent_rms_of_ts0() {
     let f = &p.friction;
     let ts0 = f.worm_a.static_friction.mean();
     let m = &id.model;
-    let cases: [(&str, &ProfileModel, Truth<'_>); 4] = [
+    let cases: [(&str, &Profile, Truth<'_>); 4] = [
         (
             "A static",
             &m.worm_a.static_friction,
@@ -86,7 +85,7 @@ fn friction_profiles_are_within_five_percent_rms_of_ts0() {
         let e = rms(model, truth) / ts0;
         assert!(e < 0.05, "{name}: {:.2} % of T_s0", 100.0 * e);
         // The harmonics the data shows: eccentricity, meshing, its second harmonic.
-        let orders: Vec<u16> = model.harmonics.iter().map(|h| h.order).collect();
+        let orders: Vec<u16> = model.harmonics().iter().map(|h| h.order).collect();
         for k in [1, p.teeth, 2 * p.teeth] {
             assert!(orders.contains(&k), "{name}: orders {orders:?} lack {k}");
         }

@@ -300,8 +300,11 @@ proptest! {
         let mut model = IdentifiedModel::of_params(&twinworm::plant::Params::default());
         model.inertia = inertia;
         model.teeth = teeth;
-        model.worm_a.static_friction.mean = mean;
-        model.worm_b.dynamic_friction.harmonics = vec![twinworm::plant::Harmonic::new(order, amplitude, 0.5)];
+        model.worm_a.static_friction = model.worm_a.static_friction.with_mean(mean);
+        model.worm_b.dynamic_friction = twinworm::plant::Profile::new(
+            model.worm_b.dynamic_friction.mean(),
+            [twinworm::plant::Harmonic::new(order, amplitude, 0.5)],
+        );
         // Through the text, as a file would come.
         let text = match model.to_toml_string() {
             Ok(text) => text,

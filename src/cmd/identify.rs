@@ -240,7 +240,7 @@ fn render_identification(id: &Identification, truth: &Params) -> String {
             .sum();
         let err = 100.0 * (sq / f64::from(n)).sqrt() / ts0;
         let orders = profile
-            .harmonics
+            .harmonics()
             .iter()
             .map(|h| h.order.to_string())
             .collect::<Vec<_>>()
@@ -255,7 +255,7 @@ fn render_identification(id: &Identification, truth: &Params) -> String {
         let _ = writeln!(
             out,
             "{name:<18} {:>8.4} {orders:<16} {r2:>8} {rms:>10} {samples:>8} | {err:>14.3}",
-            profile.mean
+            profile.mean()
         );
     }
     out

@@ -78,6 +78,8 @@ pub mod telemetry;
 pub use axis::{Axis, ConfigError, Problem, Saturation};
 pub use controller::{Controller, Output};
 pub use real::Real;
+/// The friction profiles of the monitor's bounds and of the breakaway primitive.
+pub use twinworm_profile as profile;
 
 #[cfg(test)]
 mod tests {

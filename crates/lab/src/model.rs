@@ -35,66 +35,60 @@ use twinworm_plant::{Harmonic, MAX_HARMONICS, ParamError, Params, Profile, WormF
 /// Version of the model file format this crate writes and reads.
 pub const FORMAT: u32 = 1;
 
-/// A friction profile `mean + Σ amplitude·cos(order·θ − phase)`, N·m.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ProfileModel {
-    /// Mean level, N·m (preload drag included).
-    pub mean: f64,
-    /// At most [`MAX_HARMONICS`] harmonics (the plant's own [`Harmonic`] terms).
-    #[serde(default)]
-    pub harmonics: Vec<Harmonic>,
+/// Checks a profile of the file, naming `field`: finite values within
+/// [`limits::FRICTION_TORQUE`], orders ≥ 1, never negative.
+fn validate_profile(p: &Profile, field: &str) -> Result<(), ModelError> {
+    finite(p.mean(), &format!("{field}.mean"))?;
+    within_friction(p.mean(), &format!("{field}.mean"))?;
+    for (i, h) in p.harmonics().iter().enumerate() {
+        let at = format!("{field}.harmonics[{i}]");
+        if h.order == 0 {
+            return Err(ModelError::Invalid {
+                field: format!("{at}.order"),
+                problem: "must be at least 1",
+            });
+        }
+        finite(h.amplitude, &format!("{at}.amplitude"))?;
+        within_friction(h.amplitude, &format!("{at}.amplitude"))?;
+        finite(h.phase, &format!("{at}.phase"))?;
+    }
+    if p.lower_bound() < 0.0 {
+        return Err(ModelError::Invalid {
+            field: field.to_string(),
+            problem: "can become negative (mean below the sum of amplitudes)",
+        });
+    }
+    Ok(())
 }
 
-impl ProfileModel {
-    /// The model of `profile` plus a constant `offset` (N·m) added to its mean.
-    pub fn of_profile(profile: &Profile, offset: f64) -> Self {
-        Self {
-            mean: profile.mean() + offset,
-            harmonics: profile.harmonics().to_vec(),
-        }
+/// A profile in the file: `mean` and a list `harmonics` of at most [`MAX_HARMONICS`]
+/// `{ order, amplitude, phase }` (the plant's [`Harmonic`] terms), which may be left out for a
+/// flat profile; other keys are ignored. Written as the profile's own serde form.
+mod file_profile {
+    use super::{
+        Deserialize, Deserializer, Harmonic, MAX_HARMONICS, Profile, Serialize, Serializer,
+    };
+    use serde::de::Error as _;
+
+    #[derive(Deserialize)]
+    struct InFile {
+        mean: f64,
+        #[serde(default)]
+        harmonics: Vec<Harmonic>,
     }
 
-    /// As a plant [`Profile`] (call [`IdentifiedModel::validate`] first for a clear error).
-    pub fn to_profile(&self) -> Result<Profile, ParamError> {
-        Profile::from_slice(self.mean, &self.harmonics)
+    pub fn serialize<S: Serializer>(p: &Profile, s: S) -> Result<S::Ok, S::Error> {
+        p.serialize(s)
     }
 
-    /// `T(θ)`, N·m.
-    pub fn value(&self, theta: f64) -> f64 {
-        self.harmonics.iter().fold(self.mean, |acc, h| {
-            acc + h.amplitude * (f64::from(h.order) * theta - h.phase).cos()
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Profile, D::Error> {
+        let p = InFile::deserialize(d)?;
+        Profile::from_slice(p.mean, &p.harmonics).map_err(|_| {
+            D::Error::custom(format!(
+                "{} harmonics: a profile holds at most {MAX_HARMONICS}",
+                p.harmonics.len()
+            ))
         })
-    }
-
-    fn validate(&self, field: &str) -> Result<(), ModelError> {
-        finite(self.mean, &format!("{field}.mean"))?;
-        within_friction(self.mean, &format!("{field}.mean"))?;
-        if self.harmonics.len() > MAX_HARMONICS {
-            return Err(ModelError::Invalid {
-                field: format!("{field}.harmonics"),
-                problem: "has more harmonics than a profile holds (4)",
-            });
-        }
-        for (i, h) in self.harmonics.iter().enumerate() {
-            let at = format!("{field}.harmonics[{i}]");
-            if h.order == 0 {
-                return Err(ModelError::Invalid {
-                    field: format!("{at}.order"),
-                    problem: "must be at least 1",
-                });
-            }
-            finite(h.amplitude, &format!("{at}.amplitude"))?;
-            within_friction(h.amplitude, &format!("{at}.amplitude"))?;
-            finite(h.phase, &format!("{at}.phase"))?;
-        }
-        let sum: f64 = self.harmonics.iter().map(|h| h.amplitude.abs()).sum();
-        if self.mean - sum < 0.0 {
-            return Err(ModelError::Invalid {
-                field: field.to_string(),
-                problem: "can become negative (mean below the sum of amplitudes)",
-            });
-        }
-        Ok(())
     }
 }
 
@@ -102,9 +96,11 @@ impl ProfileModel {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WormModel {
     /// Breakaway friction `T_s(θ)`.
-    pub static_friction: ProfileModel,
+    #[serde(with = "file_profile")]
+    pub static_friction: Profile,
     /// Sliding (Coulomb) friction `T_d(θ)`.
-    pub dynamic_friction: ProfileModel,
+    #[serde(with = "file_profile")]
+    pub dynamic_friction: Profile,
 }
 
 /// Goodness of fit of one profile.
@@ -403,9 +399,10 @@ impl IdentifiedModel {
     /// the preload drag folded into their means.
     pub fn of_params(params: &Params) -> Self {
         let pre = params.friction.preload_drag;
+        let with_preload = |p: &Profile| p.with_mean(p.mean() + pre);
         let worm = |w: &WormFriction| WormModel {
-            static_friction: ProfileModel::of_profile(&w.static_friction, pre),
-            dynamic_friction: ProfileModel::of_profile(&w.dynamic_friction, pre),
+            static_friction: with_preload(&w.static_friction),
+            dynamic_friction: with_preload(&w.dynamic_friction),
         };
         Self {
             format: FORMAT,
@@ -441,10 +438,8 @@ impl IdentifiedModel {
             });
         }
         for (name, w) in [("worm_a", &self.worm_a), ("worm_b", &self.worm_b)] {
-            w.static_friction
-                .validate(&format!("{name}.static_friction"))?;
-            w.dynamic_friction
-                .validate(&format!("{name}.dynamic_friction"))?;
+            validate_profile(&w.static_friction, &format!("{name}.static_friction"))?;
+            validate_profile(&w.dynamic_friction, &format!("{name}.dynamic_friction"))?;
         }
         if let Some(d) = &self.drive {
             for (key, v) in identified_fields(d)? {
@@ -475,23 +470,15 @@ impl IdentifiedModel {
     /// dynamic friction above static friction somewhere), named as in the model file.
     pub fn to_params(&self, base: &Params) -> Result<Params, ModelError> {
         self.validate()?;
-        let worm = |w: &WormModel, name: &str| -> Result<WormFriction, ModelError> {
-            let conv = |p: &ProfileModel, kind: &str| {
-                p.to_profile().map_err(|_| ModelError::Invalid {
-                    field: format!("{name}.{kind}"),
-                    problem: "is not a valid profile",
-                })
-            };
-            Ok(WormFriction {
-                static_friction: conv(&w.static_friction, "static_friction")?,
-                dynamic_friction: conv(&w.dynamic_friction, "dynamic_friction")?,
-            })
+        let worm = |w: &WormModel| WormFriction {
+            static_friction: w.static_friction,
+            dynamic_friction: w.dynamic_friction,
         };
         let mut p = *base;
         p.inertia = self.inertia;
         p.teeth = self.teeth;
-        p.friction.worm_a = worm(&self.worm_a, "worm_a")?;
-        p.friction.worm_b = worm(&self.worm_b, "worm_b")?;
+        p.friction.worm_a = worm(&self.worm_a);
+        p.friction.worm_b = worm(&self.worm_b);
         p.friction.preload_drag = 0.0;
         p.validate().map_err(|e| ModelError::Invalid {
             field: e.field().trim_start_matches("friction.").to_string(),
@@ -780,7 +767,7 @@ mod tests {
             "{err}"
         );
         let mut m = IdentifiedModel::of_params(&Params::default());
-        m.worm_b.static_friction.harmonics[1].amplitude = f64::NAN;
+        m.worm_b.static_friction.harmonics_mut()[1].amplitude = f64::NAN;
         let text = m.to_toml_string().unwrap();
         let err = IdentifiedModel::from_toml_str(&text).unwrap_err();
         assert_eq!(
@@ -792,7 +779,10 @@ mod tests {
     #[test]
     fn dynamic_above_static_is_refused_by_worm() {
         let mut m = IdentifiedModel::of_params(&Params::default());
-        m.worm_a.dynamic_friction.mean = m.worm_a.static_friction.mean * 1.5;
+        m.worm_a.dynamic_friction = m
+            .worm_a
+            .dynamic_friction
+            .with_mean(m.worm_a.static_friction.mean() * 1.5);
         let err = m.to_params(&Params::default()).unwrap_err();
         assert!(err.to_string().contains("`worm_a`"), "{err}");
     }

@@ -280,8 +280,8 @@ fn full_settings() -> Settings {
     Settings {
         monitor: Some(monitor::Model {
             breakaway_profile: Some(monitor::Breakaway {
-                worm_a: monitor::Profile::constant(9.0),
-                worm_b: monitor::Profile::constant(9.0),
+                worm_a: twinworm_control::profile::Profile::constant(9.0),
+                worm_b: twinworm_control::profile::Profile::constant(9.0),
                 preload: 0.5,
                 variation: 0.1,
                 profile_error: 0.45,
@@ -331,7 +331,7 @@ fn jobs() -> Vec<Job> {
         Job::Breakaway(Breakaway {
             direction: 1,
             rest_ticks: 30,
-            dynamic: monitor::Profile::constant(7.0),
+            dynamic: twinworm_control::profile::Profile::constant(7.0),
             start_fraction: 0.9,
             quick_ticks: 20,
             ramp_step: 0.01,

@@ -57,6 +57,13 @@ impl fmt::Display for ParamError {
 
 impl core::error::Error for ParamError {}
 
+/// A profile with more harmonics than it holds is out of range.
+impl From<twinworm_profile::TooManyHarmonics> for ParamError {
+    fn from(_: twinworm_profile::TooManyHarmonics) -> Self {
+        Self::OutOfRange("profile.harmonics")
+    }
+}
+
 /// `Ok` if `x` is finite, else the error naming `field`.
 pub(crate) fn finite(x: f64, field: &'static str) -> Result<(), ParamError> {
     if x.is_finite() {

@@ -203,7 +203,7 @@ impl Hybrid {
         let local = match slot {
             Some(l) if fits(l) => *l,
             _ => {
-                let hw = self.worms.profile(self.worm, kind).half_width();
+                let hw = crate::profile::half_width(self.worms.profile(self.worm, kind));
                 let lead = if hw.is_finite() {
                     0.9 * (hw - behind).max(0.0)
                 } else {

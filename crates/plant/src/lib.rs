@@ -142,7 +142,6 @@ mod profile;
 mod rng;
 mod simulator;
 mod stribeck;
-mod trig;
 mod twin;
 mod worm;
 
@@ -157,10 +156,10 @@ pub use params::{
     StribeckParams, WormFriction,
 };
 pub use plant::{Measurement, Plant, State};
-pub use profile::{Harmonic, MAX_HARMONICS, Profile};
 pub use rng::{Rng, SplitMix64, mix64};
 pub use simulator::Simulator;
 pub use stribeck::Stribeck;
+pub use twinworm_profile::{Harmonic, MAX_HARMONICS, Profile, TooManyHarmonics};
 pub use worm::Worm;
 
 #[cfg(test)]

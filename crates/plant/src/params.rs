@@ -7,8 +7,9 @@
 //! [`Params::validate`]; [`Plant`](crate::Plant) constructors validate again.
 
 use crate::error::{ParamError, finite, non_negative, positive};
-use crate::profile::{Harmonic, Profile, difference_lower_bound};
+use crate::profile::{check, difference_lower_bound};
 use crate::worm::Worm;
+use twinworm_profile::{Harmonic, Profile};
 
 /// Resolution of the DAC.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -261,7 +262,7 @@ impl FrictionParams {
             ),
         ];
         for (p, field) in profiles {
-            p.check(field)?;
+            check(p, field)?;
         }
         non_negative(self.preload_drag, "friction.preload_drag")?;
         non_negative(self.viscous, "friction.viscous")?;

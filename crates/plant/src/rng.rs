@@ -114,7 +114,7 @@ impl Rng {
         let u1 = 1.0 - self.uniform();
         let u2 = self.uniform();
         let r = libm::sqrt(-2.0 * libm::log(u1));
-        let (s, c) = crate::trig::sincos(core::f64::consts::TAU * u2);
+        let (s, c) = twinworm_profile::trig::sincos(core::f64::consts::TAU * u2);
         self.spare = Some(r * s);
         r * c
     }

@@ -2,8 +2,9 @@
 //! factor ([`TwinWorm`]).
 
 use crate::params::FrictionParams;
-use crate::profile::{Local, Profile};
+use crate::profile::Local;
 use crate::worm::Worm;
+use twinworm_profile::Profile;
 
 /// Profiles of both worms, the preload drag and the move factor: the part every model shares.
 #[derive(Debug, Clone, Copy, PartialEq)]

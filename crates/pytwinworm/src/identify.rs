@@ -13,10 +13,10 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use twinworm_lab::identify::{self, Identification};
 use twinworm_lab::model::{
-    FitReport, IdentifiedModel, ProfileModel, WormModel, identified_fields, with_identified,
+    FitReport, IdentifiedModel, WormModel, identified_fields, with_identified,
 };
 use twinworm_mcap as mcap;
-use twinworm_plant::Params;
+use twinworm_plant::{Params, Profile};
 
 /// Overlays `overrides` on `base`, naming any key that `base` does not have.
 fn merge(base: &mut Value, overrides: &Value, path: &str) -> Result<(), String> {
@@ -79,11 +79,11 @@ fn identification_py<'py>(py: Python<'py>, id: &Identification) -> PyResult<Boun
 }
 
 /// A profile: `mean` and `harmonics` (`order`, `amplitude`, `phase`).
-fn profile_py<'py>(py: Python<'py>, p: &ProfileModel) -> PyResult<Bound<'py, PyDict>> {
+fn profile_py<'py>(py: Python<'py>, p: &Profile) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("mean", json_float(p.mean))?;
+    d.set_item("mean", json_float(p.mean()))?;
     let harmonics = PyList::empty(py);
-    for h in &p.harmonics {
+    for h in p.harmonics() {
         let t = PyDict::new(py);
         t.set_item("order", h.order)?;
         t.set_item("amplitude", json_float(h.amplitude))?;

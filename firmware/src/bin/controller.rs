@@ -55,7 +55,8 @@ use twinworm_control::{
 };
 #[cfg(feature = "monitor")]
 use twinworm_control::{
-    monitor::{Breakaway, Harmonic, Model, Monitor, Profile},
+    monitor::{Breakaway, Model, Monitor},
+    profile::{Harmonic, Profile},
     supervisor::{Limits, Supervisor},
 };
 use twinworm_firmware::{
@@ -518,20 +519,14 @@ fn SysTick() {
 #[cfg(feature = "monitor")]
 fn monitor_model() -> Model<f32> {
     let worm = |phases: [f32; 3]| {
-        let term = |order, amplitude, phase| Harmonic {
-            order,
-            amplitude,
-            phase,
-        };
-        Profile {
-            mean: 9.0,
-            harmonics: [
-                term(1, 1.35, phases[0]),
-                term(90, 0.9, phases[1]),
-                term(180, 0.27, phases[2]),
-                Harmonic::unused(),
+        Profile::new(
+            9.0,
+            [
+                Harmonic::new(1, 1.35, phases[0]),
+                Harmonic::new(90, 0.9, phases[1]),
+                Harmonic::new(180, 0.27, phases[2]),
             ],
-        }
+        )
     };
     Model {
         breakaway_profile: Some(Breakaway {

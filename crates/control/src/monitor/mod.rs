@@ -53,7 +53,7 @@ mod tests;
 mod thresholds;
 mod window;
 
-pub use model::{Breakaway, Harmonic, Model, PROFILE_HARMONICS, Profile};
+pub use model::{Breakaway, Model};
 pub use window::Monitor;
 
 /// What the monitor found implausible.

@@ -1,146 +1,31 @@
 //! The table's bounds the monitor checks against ([`Model`]), the static-friction profile of
-//! each worm ([`Breakaway`], [`Profile`]), their validation and the figures the model states.
+//! each worm ([`Breakaway`], a [`Profile`] each), their validation and the figures the model
+//! states.
 
 use super::thresholds::Thresholds;
 use crate::{ConfigError, Problem, Real};
-use core::f64::consts::{PI, TAU};
+use core::f64::consts::TAU;
+use twinworm_profile::Profile;
 
-/// Most harmonics a [`Profile`] holds: as many as a friction profile of the simulator.
-pub const PROFILE_HARMONICS: usize = 4;
-
-/// One term `a·cos(k·θ − φ)` of a [`Profile`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
-pub struct Harmonic<F> {
-    /// Order `k`: cycles per revolution of the wheel (≥ 1).
-    pub order: u16,
-    /// Amplitude `a`, N·m (0: the slot is unused).
-    pub amplitude: F,
-    /// Phase `φ`, rad, `|φ| ≤ 10⁴` (the term peaks at `θ = φ/k`).
-    pub phase: F,
-}
-
-impl<F: Real> Harmonic<F> {
-    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
-    /// `f64`; a board runs the host's `f64` design in `f32`).
-    pub fn cast<G: Real>(&self) -> Harmonic<G> {
-        Harmonic {
-            order: self.order,
-            amplitude: G::of(self.amplitude.to_f64()),
-            phase: G::of(self.phase.to_f64()),
-        }
+/// Checks a worm's profile by the monitor's rule: finite terms, orders ≥ 1, `|φ| ≤ 10⁴`,
+/// `m − Σ|aᵢ| ≥ 0` and `m + Σ|aᵢ| ≤ 10⁹`, naming `field`.
+fn check_profile<F: Real>(profile: &Profile<F>, field: &'static str) -> Result<(), ConfigError> {
+    if !profile.mean().is_finite() {
+        return Err(field_error(field, Problem::NotFinite));
     }
-
-    /// An unused slot.
-    pub fn unused() -> Self {
-        Self {
-            order: 1,
-            amplitude: F::zero(),
-            phase: F::zero(),
-        }
-    }
-}
-
-/// A static-friction profile of one worm, `T(θ) = m + Σᵢ aᵢ·cos(kᵢθ − φᵢ)` (N·m; `θ` the
-/// wheel angle in the encoder's frame, `θ = n·2π/N` for the reading `n` and `N` counts per
-/// revolution), preload excluded.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
-pub struct Profile<F> {
-    /// The mean `m`, N·m.
-    pub mean: F,
-    /// Up to [`PROFILE_HARMONICS`] terms; unused slots have amplitude 0.
-    pub harmonics: [Harmonic<F>; PROFILE_HARMONICS],
-}
-
-impl<F: Real> Profile<F> {
-    /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
-    /// `f64`; a board runs the host's `f64` design in `f32`).
-    pub fn cast<G: Real>(&self) -> Profile<G> {
-        Profile {
-            mean: G::of(self.mean.to_f64()),
-            harmonics: self.harmonics.map(|h| h.cast()),
-        }
-    }
-
-    /// The flat profile `T(θ) = mean`.
-    pub fn constant(mean: F) -> Self {
-        Self {
-            mean,
-            harmonics: [Harmonic::unused(); PROFILE_HARMONICS],
-        }
-    }
-
-    /// `T(θ)`, N·m (in `f64`).
-    pub fn value(&self, theta: f64) -> f64 {
-        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
-            acc + h.amplitude.to_f64() * libm::cos(f64::from(h.order) * theta - h.phase.to_f64())
-        })
-    }
-
-    /// `m + Σ|aᵢ|`, N·m: the bound over all positions.
-    pub fn upper_bound(&self) -> f64 {
-        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
-            acc + libm::fabs(h.amplitude.to_f64())
-        })
-    }
-
-    /// `m − Σ|aᵢ|`, N·m: a bound from below over all positions.
-    pub fn lower_bound(&self) -> f64 {
-        self.harmonics.iter().fold(self.mean.to_f64(), |acc, h| {
-            acc - libm::fabs(h.amplitude.to_f64())
-        })
-    }
-
-    /// An upper bound of `T(θ)` over `|θ − centre| ≤ half` (rad), the maximum of each term
-    /// over the interval, exactly (docs/design.md §14, the local breakaway bound): one `cos` per
-    /// harmonic in use.
-    pub fn upper_bound_near(&self, centre: f64, half: f64) -> f64 {
-        let mut sum = self.mean.to_f64();
-        for h in &self.harmonics {
-            let a = h.amplitude.to_f64();
-            if a == 0.0 {
-                continue;
-            }
-            let k = f64::from(h.order);
-            // A negative amplitude peaks where the cosine is −1: shift by π.
-            let x = k * centre - h.phase.to_f64() + if a < 0.0 { PI } else { 0.0 };
-            let distance = libm::fabs(x - TAU * libm::round(x / TAU));
-            let reach = k * half + ARGUMENT_GUARD;
-            sum += libm::fabs(a)
-                * if distance <= reach {
-                    1.0
-                } else {
-                    libm::cos(distance - reach)
-                };
-        }
-        sum
-    }
-
-    fn check(&self, field: &'static str) -> Result<(), ConfigError> {
-        if !self.mean.is_finite() {
+    for h in profile.harmonics() {
+        if !(h.amplitude.is_finite() && h.phase.is_finite()) {
             return Err(field_error(field, Problem::NotFinite));
         }
-        for h in &self.harmonics {
-            if !(h.amplitude.is_finite() && h.phase.is_finite()) {
-                return Err(field_error(field, Problem::NotFinite));
-            }
-            if h.order == 0 || h.phase.abs() > F::of(1e4) {
-                return Err(field_error(field, Problem::OutOfRange));
-            }
-        }
-        if self.lower_bound() < 0.0 || self.upper_bound() > 1e9 {
+        if h.order == 0 || h.phase.abs() > F::of(1e4) {
             return Err(field_error(field, Problem::OutOfRange));
         }
-        Ok(())
     }
+    if profile.lower_bound() < 0.0 || profile.upper_bound() > 1e9 {
+        return Err(field_error(field, Problem::OutOfRange));
+    }
+    Ok(())
 }
-
-/// Widening of each harmonic's phase reach, rad: covers the rounding of `k·θ − φ` and of
-/// its reduction (`|k·θ − φ| < 10⁶`, so each is below 10⁻¹⁰ rad).
-pub(super) const ARGUMENT_GUARD: f64 = 1e-8;
 
 /// The identified static friction by position: the curvature checks bound the friction over
 /// the positions a window can have visited instead of over the whole wheel (docs/design.md §14).
@@ -148,9 +33,13 @@ pub(super) const ARGUMENT_GUARD: f64 = 1e-8;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Breakaway<F> {
-    /// `T_s,A(θ)`: worm A, the control worm while the torque into the worms is positive.
+    /// `T_s,A(θ)`: worm A, the control worm while the torque into the worms is positive
+    /// (`θ` the wheel angle in the encoder's frame, `θ = n·2π/N` for the reading `n` and `N`
+    /// counts per revolution; preload excluded; every phase `|φ| ≤ 10⁴`).
+    #[cfg_attr(feature = "serde", serde(with = "twinworm_profile::slots"))]
     pub worm_a: Profile<F>,
     /// `T_s,B(θ)`: worm B, the control worm while it is negative.
+    #[cfg_attr(feature = "serde", serde(with = "twinworm_profile::slots"))]
     pub worm_b: Profile<F>,
     /// `T_pre`: preload drag added to either worm, N·m (≥ 0).
     pub preload: F,
@@ -176,8 +65,8 @@ impl<F: Real> Breakaway<F> {
     }
 
     fn check(&self) -> Result<(), ConfigError> {
-        self.worm_a.check("breakaway_profile.worm_a")?;
-        self.worm_b.check("breakaway_profile.worm_b")?;
+        check_profile(&self.worm_a, "breakaway_profile.worm_a")?;
+        check_profile(&self.worm_b, "breakaway_profile.worm_b")?;
         for (field, x) in [
             ("breakaway_profile.preload", self.preload),
             ("breakaway_profile.variation", self.variation),

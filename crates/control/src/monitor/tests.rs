@@ -1,10 +1,11 @@
 //! The monitor's tests: its figures against the closed forms of docs/design.md §14, healthy
 //! tables that must pass and faults that must be caught.
 
+use super::thresholds::Thresholds;
 use super::*;
-use super::{model::ARGUMENT_GUARD, thresholds::Thresholds};
 use core::f64::consts::{PI, TAU};
 use proptest::prelude::*;
+use twinworm_profile::{ARGUMENT_GUARD, Harmonic, Profile};
 
 /// The default model's figures, from the equations of docs/design.md §14 evaluated by hand.
 #[test]
@@ -61,26 +62,15 @@ fn thresholds_match_the_closed_form() {
 /// 0.03 cos(180θ − φ₁₈₀)]` N·m with worm A's and worm B's phases, preload 0.5 N·m, 10 %
 /// variation allowance.
 fn nominal() -> Breakaway<f64> {
-    let worm = |p1: f64, p90: f64, p180: f64| Profile {
-        mean: 9.0,
-        harmonics: [
-            Harmonic {
-                order: 1,
-                amplitude: 1.35,
-                phase: p1,
-            },
-            Harmonic {
-                order: 90,
-                amplitude: 0.9,
-                phase: p90,
-            },
-            Harmonic {
-                order: 180,
-                amplitude: 0.27,
-                phase: p180,
-            },
-            Harmonic::unused(),
-        ],
+    let worm = |p1: f64, p90: f64, p180: f64| {
+        Profile::new(
+            9.0,
+            [
+                Harmonic::new(1, 1.35, p1),
+                Harmonic::new(90, 0.9, p90),
+                Harmonic::new(180, 0.27, p180),
+            ],
+        )
     };
     Breakaway {
         worm_a: worm(0.5, 1.2, 2.6),
@@ -169,14 +159,7 @@ fn a_freeze_at_rest_above_the_local_bound_is_caught_within_sixteen_ticks() {
     // In f32 too.
     let model32 = Model::<f32> {
         breakaway_profile: Some(Breakaway {
-            worm_a: Profile {
-                mean: 9.0,
-                harmonics: nominal().worm_a.harmonics.map(|h| Harmonic {
-                    order: h.order,
-                    amplitude: h.amplitude as f32,
-                    phase: h.phase as f32,
-                }),
-            },
+            worm_a: nominal().worm_a.cast(),
             worm_b: Profile::constant(9.0),
             preload: 0.5,
             variation: 0.1,
@@ -233,14 +216,12 @@ proptest! {
         centre in -10.0f64..10.0,
         half in 0.0f64..0.05,
     ) {
-        let mut profile = Profile::constant(20.0);
-        for (slot, &(order, amplitude, phase)) in profile.harmonics.iter_mut().zip(&terms) {
-            *slot = Harmonic { order, amplitude, phase };
-        }
+        let terms: Vec<_> = terms.iter().map(|&(order, amplitude, phase)| Harmonic::new(order, amplitude, phase)).collect();
+        let profile = Profile::from_slice(20.0, &terms).unwrap();
         let n = 20_000;
         let spacing = 2.0 * half / f64::from(n);
-        for h in &profile.harmonics {
-            let single = Profile { mean: 0.0, harmonics: [*h, Harmonic::unused(), Harmonic::unused(), Harmonic::unused()] };
+        for h in profile.harmonics() {
+            let single = Profile::new(0.0, [*h]);
             let exact = brute_max(&single, centre - half, centre + half, n);
             let bound = single.upper_bound_near(centre, half);
             // The grid misses the peak by at most half a spacing; the bound widens each
@@ -252,7 +233,7 @@ proptest! {
         }
         let bound = profile.upper_bound_near(centre, half);
         prop_assert!(bound >= brute_max(&profile, centre - half, centre + half, n) - 1e-12);
-        let lipschitz: f64 = profile.harmonics.iter().map(|h| h.amplitude.abs() * f64::from(h.order)).sum();
+        let lipschitz: f64 = profile.harmonics().iter().map(|h| h.amplitude.abs() * f64::from(h.order)).sum();
         prop_assert!(bound <= profile.value(centre) + half * lipschitz + 1e-9);
         prop_assert!(bound <= profile.upper_bound() + 1e-12);
     }
@@ -398,7 +379,7 @@ fn validation_names_the_field() {
     assert!(Model::<f32>::default().validate().is_ok());
     assert!(with_profile().validate().is_ok());
     let mut p = nominal();
-    p.worm_b.harmonics[0].order = 0;
+    p.worm_b.harmonics_mut()[0].order = 0;
     let bad = Model {
         breakaway_profile: Some(p),
         ..Model::default()
@@ -408,7 +389,7 @@ fn validation_names_the_field() {
         "breakaway_profile.worm_b"
     );
     let mut p = nominal();
-    p.worm_a.mean = 1.0; // below its amplitudes: negative friction somewhere
+    p.worm_a = p.worm_a.with_mean(1.0); // below its amplitudes: negative friction somewhere
     let bad = Model {
         breakaway_profile: Some(p),
         ..Model::default()

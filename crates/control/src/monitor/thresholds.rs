@@ -1,9 +1,10 @@
 //! The thresholds derived once from a [`Model`]: the jump check's bounds, the curvature checks'
 //! alarm bounds and levels, and the local breakaway bound of a window (docs/design.md §14).
 
-use super::model::{Breakaway, Model, Profile, counts_per_rev};
+use super::model::{Breakaway, Model, counts_per_rev};
 use crate::Real;
-use core::f64::consts::TAU;
+use core::f64::consts::{PI, TAU};
+use twinworm_profile::Profile;
 
 /// Relative guard on the curvature term against rounding (the healthy bound is strict); the
 /// stated levels carry twice it, so a command at a level fails a frozen reading exactly.
@@ -67,11 +68,8 @@ impl<F: Real> Thresholds<F> {
         let global = m.breakaway.to_f64();
         let floor = match &local {
             Some(l) => {
-                let least = l
-                    .profile
-                    .worm_a
-                    .lower_bound()
-                    .min(l.profile.worm_b.lower_bound());
+                let least =
+                    lowest_by_term(&l.profile.worm_a).min(lowest_by_term(&l.profile.worm_b));
                 global.min(l.profile.total(least))
             }
             None => global,
@@ -248,10 +246,12 @@ impl<F: Real> Thresholds<F> {
                 let centre = (start as f64 + span as f64 / 2.0) * radians;
                 profile.upper_bound_near(centre, span as f64 / 2.0 * radians)
             }
-            _ => profile.upper_bound(),
+            // The whole wheel: every term at its peak, summed as the local bound sums them,
+            // so that no window's bound is above it.
+            _ => profile.upper_bound_near(0.0, PI),
         };
         let profile_bound = if local.either_worm || sign == 0 {
-            let means = p.worm_a.mean.to_f64().max(p.worm_b.mean.to_f64());
+            let means = p.worm_a.mean().to_f64().max(p.worm_b.mean().to_f64());
             bound_of(&p.worm_a).max(bound_of(&p.worm_b)).max(means)
         } else if sign > 0 {
             bound_of(&p.worm_a)
@@ -260,6 +260,18 @@ impl<F: Real> Thresholds<F> {
         };
         global.min(p.total(profile_bound))
     }
+}
+
+/// `m − |a₁| − |a₂| − …`, N·m: the profile's lower bound with each amplitude subtracted in
+/// turn (the rounding the floor has always had; [`Profile::lower_bound`] sums the amplitudes
+/// first).
+fn lowest_by_term<F: Real>(profile: &Profile<F>) -> f64 {
+    profile
+        .harmonics()
+        .iter()
+        .fold(profile.mean().to_f64(), |acc, h| {
+            acc - libm::fabs(h.amplitude.to_f64())
+        })
 }
 
 /// `x` in `F`, rounded up (exactly `x` when `F` holds it).

@@ -1,7 +1,7 @@
 //! [`Breakaway`]: a torque ramp from rest until the wheel breaks away, then a push on.
 
 use super::{Failure, InvalidPrimitive, Reading, Step, ticks, within};
-use crate::monitor::Profile;
+use twinworm_profile::Profile;
 
 /// One static-friction test at the position where the wheel rests, in `direction`:
 ///
@@ -25,6 +25,7 @@ pub struct Breakaway {
     /// Periods at rest before the ramp (≥ 1).
     pub rest_ticks: u32,
     /// The dynamic friction of the loaded worm, N·m, for the quick ramp's end.
+    #[cfg_attr(feature = "serde", serde(with = "twinworm_profile::slots"))]
     pub dynamic: Profile<f64>,
     /// The quick ramp's end as a fraction of `T_d`, in `[0, 1)`.
     pub start_fraction: f64,
@@ -54,12 +55,12 @@ impl Breakaway {
             return Err(InvalidPrimitive { field: "direction" });
         }
         ticks(self.rest_ticks, "rest_ticks")?;
-        if !(self.dynamic.mean.is_finite()
+        if !(self.dynamic.mean().is_finite()
             && self.dynamic.lower_bound().is_finite()
             && self.dynamic.upper_bound() < 1e9)
             || self
                 .dynamic
-                .harmonics
+                .harmonics()
                 .iter()
                 .any(|h| !(h.amplitude.is_finite() && h.phase.is_finite() && h.phase.abs() <= 1e4))
         {
@@ -142,7 +143,9 @@ impl Breaking {
                         return command(0.0, 0);
                     }
                     let rest = sum as f64 / f64::from(s.rest_ticks);
-                    let level = s.start_fraction * s.dynamic.value(rest * self.q).max(0.0);
+                    // `libm`'s cosine, exact at any argument (the rest may be many turns out).
+                    let level =
+                        s.start_fraction * s.dynamic.value_with(libm::cos, rest * self.q).max(0.0);
                     self.stage = Stage::Ramp {
                         rest,
                         level,

@@ -168,17 +168,13 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
         }
         twinworm_plant::DacResolution::Continuous => 0.0,
     };
-    // The profiles in the monitor's form (the same series; phases reduced to one turn).
+    // The same series with the phases reduced to one turn (the monitor bounds `|φ|`).
     let profile = |p: &twinworm_plant::Profile| {
-        let mut out = monitor::Profile::constant(p.mean());
-        for (slot, h) in out.harmonics.iter_mut().zip(p.harmonics()) {
-            *slot = monitor::Harmonic {
-                order: h.order,
-                amplitude: h.amplitude,
-                phase: h.phase.rem_euclid(core::f64::consts::TAU),
-            };
+        let mut reduced = *p;
+        for h in reduced.harmonics_mut() {
+            h.phase = h.phase.rem_euclid(core::f64::consts::TAU);
         }
-        out
+        reduced
     };
     let means = f
         .worm_a

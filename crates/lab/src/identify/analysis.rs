@@ -5,7 +5,7 @@ use super::{
     fourier::{Fit, fit_profile},
     trace::{SegmentKind, Trace},
 };
-use crate::model::{FORMAT, IdentifiedModel, ProfileModel, Report, WormModel};
+use crate::model::{FORMAT, IdentifiedModel, Report, WormModel};
 
 /// The inertia from the pulse pairs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -217,8 +217,8 @@ pub(super) fn breakaway_points(trace: &Trace) -> [(Vec<f64>, Vec<f64>); 2] {
 
 fn worm(static_fit: &Fit, dynamic_fit: &Fit) -> WormModel {
     WormModel {
-        static_friction: ProfileModel::of_profile(&static_fit.profile, 0.0),
-        dynamic_friction: ProfileModel::of_profile(&dynamic_fit.profile, 0.0),
+        static_friction: static_fit.profile,
+        dynamic_friction: dynamic_fit.profile,
     }
 }
 

@@ -15,7 +15,7 @@ use crate::rig::{Rig, RigError};
 use core::f64::consts::{PI, TAU};
 use twinworm_control::{
     job::{End, Job, Outcome},
-    monitor, pdf,
+    pdf,
     primitive::{
         Breakaway, Failure, Hold, Line, Multisine, Position, Pulse, Reading, Track, TrackPhase,
     },
@@ -446,19 +446,6 @@ pub(crate) fn multisine_sweep(
     r.checkpoint()
 }
 
-/// The profile in the form a primitive carries (the same series, phases unchanged).
-fn carried(p: &Profile) -> monitor::Profile<f64> {
-    let mut out = monitor::Profile::constant(p.mean());
-    for (slot, h) in out.harmonics.iter_mut().zip(p.harmonics()) {
-        *slot = monitor::Harmonic {
-            order: h.order,
-            amplitude: h.amplitude,
-            phase: h.phase,
-        };
-    }
-    out
-}
-
 /// Experiment 3: ramps to breakaway along one revolution per direction. `dynamic` are the
 /// identified dynamic profiles of worm A and worm B (the quick ramp's target).
 pub(crate) fn breakaways(
@@ -478,7 +465,7 @@ pub(crate) fn breakaways(
         let test = Breakaway {
             direction: direction as i8,
             rest_ticks: c.rest_ticks,
-            dynamic: carried(dynamic[w]),
+            dynamic: *dynamic[w],
             start_fraction: c.start_fraction,
             quick_ticks: 20,
             ramp_step: c.ramp_rate * t,

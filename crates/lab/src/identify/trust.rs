@@ -66,25 +66,25 @@ pub(super) fn untrusted(model: &IdentifiedModel, window: usize) -> Vec<String> {
         (
             "worm_a.static_friction",
             &r.worm_a_static,
-            model.worm_a.static_friction.mean,
+            model.worm_a.static_friction.mean(),
             ProfileKind::Static,
         ),
         (
             "worm_a.dynamic_friction",
             &r.worm_a_dynamic,
-            model.worm_a.dynamic_friction.mean,
+            model.worm_a.dynamic_friction.mean(),
             ProfileKind::Dynamic { window },
         ),
         (
             "worm_b.static_friction",
             &r.worm_b_static,
-            model.worm_b.static_friction.mean,
+            model.worm_b.static_friction.mean(),
             ProfileKind::Static,
         ),
         (
             "worm_b.dynamic_friction",
             &r.worm_b_dynamic,
-            model.worm_b.dynamic_friction.mean,
+            model.worm_b.dynamic_friction.mean(),
             ProfileKind::Dynamic { window },
         ),
     ];
@@ -138,8 +138,8 @@ mod tests {
         let mut model = IdentifiedModel::of_params(&Params::default());
         let (j, ts, td) = (
             model.inertia,
-            model.worm_a.static_friction.mean,
-            model.worm_a.dynamic_friction.mean,
+            model.worm_a.static_friction.mean(),
+            model.worm_a.dynamic_friction.mean(),
         );
         // 21 periods per independent sample: 2100 samples are 100 of them.
         let at = |over: f64| Report {

@@ -1,5 +1,6 @@
-//! `sin`, `cos` and `sincos` in `f64` for the plant's argument range, without the large-argument
-//! reduction.
+//! `sin`, `cos` and `sincos` in `f64` for a profile's argument range, without the
+//! large-argument reduction: what [`Profile::value`](crate::Profile::value) and
+//! [`Profile::slope`](crate::Profile::slope) evaluate with, and the simulator's other angles.
 //!
 //! # Method
 //!
@@ -10,7 +11,7 @@
 //! exact cancellation handled), then the minimax kernels of degree 13 (sin) and 14 (cos) on
 //! `[−π/4, π/4]` are evaluated on the double-double remainder. What is left out is the
 //! Payne–Hanek reduction (`__rem_pio2_large`, 3 KB of code and tables on a Cortex-M4F) that
-//! `libm` runs for `|x| ≥ 2²⁰·π/2 ≈ 1.6·10⁶` rad: the plant's harmonic arguments `k·θ − φ`
+//! `libm` runs for `|x| ≥ 2²⁰·π/2 ≈ 1.6·10⁶` rad: the simulator's harmonic arguments `k·θ − φ`
 //! stay far below that (`k = 180` reaches it only after ≈ 1 500 revolutions of the wheel).
 //!
 //! # Error bound
@@ -187,7 +188,7 @@ fn tiny(ix: u32) -> bool {
 }
 
 /// Sine of `x` (rad). Bit for bit `libm::sin` for `|x| < 2²⁰·π/2`; see the module docs.
-pub(crate) fn sin(x: f64) -> f64 {
+pub fn sin(x: f64) -> f64 {
     let ix = high_word(x);
     if small(ix) {
         // msun's sin switches at 2⁻²⁶ (sincos and cos at 2⁻²⁷·√2); both round to x there.
@@ -210,7 +211,7 @@ pub(crate) fn sin(x: f64) -> f64 {
 }
 
 /// Cosine of `x` (rad). Bit for bit `libm::cos` for `|x| < 2²⁰·π/2`; see the module docs.
-pub(crate) fn cos(x: f64) -> f64 {
+pub fn cos(x: f64) -> f64 {
     let ix = high_word(x);
     if small(ix) {
         return if tiny(ix) { 1.0 } else { k_cos(x, 0.0) };
@@ -228,7 +229,7 @@ pub(crate) fn cos(x: f64) -> f64 {
 }
 
 /// `(sin x, cos x)`. Bit for bit `libm::sincos` for `|x| < 2²⁰·π/2`; see the module docs.
-pub(crate) fn sincos(x: f64) -> (f64, f64) {
+pub fn sincos(x: f64) -> (f64, f64) {
     let ix = high_word(x);
     if small(ix) {
         return if tiny(ix) {
@@ -253,7 +254,7 @@ pub(crate) fn sincos(x: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Rng;
+    use rand::{Rng, SeedableRng, rngs::SmallRng};
 
     /// `2²⁰·π/2`: below it the functions are `libm`'s bit for bit.
     const MEDIUM: f64 = 1_647_099.0;
@@ -297,11 +298,11 @@ mod tests {
 
     #[test]
     fn bit_identical_to_libm_at_random_arguments_below_the_large_range() {
-        let mut rng = Rng::new(3);
+        let mut rng = SmallRng::seed_from_u64(3);
         for _ in 0..1_000_000 {
             // Log-uniform magnitude from 1e-10 to 2²⁰·π/2, random sign.
-            let mag = libm::exp(rng.uniform() * libm::log(MEDIUM / 1e-10)) * 1e-10;
-            let x = if rng.uniform() < 0.5 { -mag } else { mag };
+            let mag = libm::exp(rng.random::<f64>() * libm::log(MEDIUM / 1e-10)) * 1e-10;
+            let x = if rng.random::<f64>() < 0.5 { -mag } else { mag };
             same_as_libm(x.min(MEDIUM));
         }
     }
@@ -338,11 +339,11 @@ mod tests {
 
     #[test]
     fn large_arguments_are_within_one_ulp_of_the_argument() {
-        let mut rng = Rng::new(4);
+        let mut rng = SmallRng::seed_from_u64(4);
         for _ in 0..200_000 {
             // Log-uniform from 2²⁰·π/2 to 2⁵⁰.
-            let x = libm::exp(libm::log(MEDIUM) + rng.uniform() * libm::log(1.1e15 / MEDIUM));
-            let x = if rng.uniform() < 0.5 { -x } else { x };
+            let x = libm::exp(libm::log(MEDIUM) + rng.random::<f64>() * libm::log(1.1e15 / MEDIUM));
+            let x = if rng.random::<f64>() < 0.5 { -x } else { x };
             let ulp_x = f64::from_bits(x.abs().to_bits() + 1) - x.abs();
             let bound = ulp_x + f64::EPSILON;
             let (s, c) = sincos(x);
