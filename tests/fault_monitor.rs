@@ -16,7 +16,7 @@ use twinworm::control::{
         Disturb, Disturbance, ErrorType, Hardware,
         fault::{Fault, FaultInjector},
     },
-    monitor::{Breakaway, Implausibility, Model, Monitor},
+    monitor::{Bounds, BreakawayProfile, Implausibility, Monitor},
     sim::{Move, Options, PAPER_WINDOW_TICKS, Sim},
     supervisor::{FaultCause, Limits, Supervisor},
     telemetry::{Sample, Sink},
@@ -136,9 +136,9 @@ impl Kind {
 }
 
 /// The monitor bounds the laboratory uses for a move on `kind` (nominal parameters).
-fn bounds(kind: Kind) -> Model<f64> {
+fn bounds(kind: Kind) -> Bounds<f64> {
     let params = Params::default();
-    Model {
+    Bounds {
         compliance_counts: kind.plant_model().compliance_counts(&params),
         ..monitor_model(&params)
     }
@@ -151,7 +151,7 @@ fn crosscheck(kind: Kind) -> Option<twinworm::control::crosscheck::Encoders<f64>
 }
 
 fn supervisor(
-    model: &Model<f64>,
+    model: &Bounds<f64>,
     cross: Option<&twinworm::control::crosscheck::Encoders<f64>>,
 ) -> Supervisor<f64> {
     let s = Supervisor::with_monitor(Limits::default(), Monitor::new(model).unwrap());
@@ -190,7 +190,7 @@ fn run_faulty(
 
 /// [`run_faulty`] with the monitor's bounds `model` and the encoder cross-check `cross`.
 fn run_monitored(
-    model: &Model<f64>,
+    model: &Bounds<f64>,
     cross: Option<&twinworm::control::crosscheck::Encoders<f64>>,
     kind: Kind,
     controller: ControllerKind,
@@ -391,8 +391,8 @@ fn an_understated_friction_profile_gives_false_alarms() {
     let understate = |p: Profile| p.scaled(0.85);
     let model = bounds(Kind::Rigid);
     let profile = model.breakaway_profile.unwrap();
-    let wrong = Model {
-        breakaway_profile: Some(Breakaway {
+    let wrong = Bounds {
+        breakaway_profile: Some(BreakawayProfile {
             worm_a: understate(profile.worm_a),
             worm_b: understate(profile.worm_b),
             variation: 0.0,
@@ -417,9 +417,9 @@ fn an_understated_friction_profile_gives_false_alarms() {
 /// The first window the monitor must catch, as `(start, end)` ticks: `W` commands from
 /// `start ≥ from` on, all of one sign `σ` and of magnitude at least the level the monitor
 /// guarantees for `W` (`L₂` for 8 periods, `L₁` for 16) with the breakaway bound over the
-/// readings it saw from `start` to `end = start + W` (`Model::levels_between`).
+/// readings it saw from `start` to `end = start + W` (`Bounds::levels_between`).
 fn guaranteed(
-    model: &Model<f64>,
+    model: &Bounds<f64>,
     run: &Run,
     from: usize,
     windows: &[usize],
@@ -912,7 +912,7 @@ fn the_laboratory_bounds_of_any_valid_design_are_valid() {
         design.validate().unwrap();
         let model = monitor_model(&design);
         assert!(Monitor::new(&model).is_ok(), "{model:?}");
-        let compliant = Model {
+        let compliant = Bounds {
             compliance_counts: PlantModel::COMPLIANT.compliance_counts(&design),
             ..model
         };

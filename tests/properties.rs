@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use twinworm::control::{
     Controller, fuzzy1, fuzzy2,
     hw::{ErrorKind, ErrorType, Hardware},
-    monitor::{Model, Monitor},
+    monitor::{Bounds, Monitor},
     pd, pdf,
     run::Runner,
     supervisor::{Limits, Supervisor},
@@ -126,7 +126,7 @@ fn check_loop<C: Controller<f64>>(
     readings: Vec<Result<i64, ErrorKind>>,
 ) -> Result<(), TestCaseError> {
     let supervisor = if monitored {
-        Supervisor::with_monitor(Limits::default(), Monitor::new(&Model::default()).unwrap())
+        Supervisor::with_monitor(Limits::default(), Monitor::new(&Bounds::default()).unwrap())
     } else {
         Supervisor::default()
     };

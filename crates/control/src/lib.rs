@@ -90,7 +90,7 @@ mod tests {
         let board = design.cast::<f32>();
         assert_eq!(board.pd.inertia, 1.62f32);
         assert_eq!(board.cast::<f64>().cast::<f32>(), board);
-        let monitor = crate::monitor::Model::<f64>::default();
+        let monitor = crate::monitor::Bounds::<f64>::default();
         assert_eq!(
             monitor.cast::<f32>().cast::<f64>().cast::<f32>(),
             monitor.cast::<f32>()

@@ -130,7 +130,7 @@ pub struct Settings {
     /// The supervisor's limits.
     pub limits: Limits<f32>,
     /// The fault monitor's model of the table (`None`: the monitor is off).
-    pub monitor: Option<monitor::Model<f32>>,
+    pub monitor: Option<monitor::Bounds<f32>>,
     /// The wheel-against-motor encoder check, on a drive with a motor encoder.
     pub crosscheck: Option<crosscheck::Encoders<f32>>,
     /// The link watchdog: during a job, a frame from the host at least this often, ms

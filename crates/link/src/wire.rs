@@ -27,7 +27,7 @@ use twinworm_control::{
 pub const PROTOCOL_VERSION: u16 = 1;
 
 /// FNV-1a 64 of the traced layout of every message type (the test `interface` recomputes it).
-pub const INTERFACE_HASH: u64 = 0x0329_af4f_e490_b1cb;
+pub const INTERFACE_HASH: u64 = 0x8017_2425_873b_c445;
 
 /// A request from the host.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -278,15 +278,15 @@ fn caps() -> Capabilities {
 /// A settings record with every optional part present.
 fn full_settings() -> Settings {
     Settings {
-        monitor: Some(monitor::Model {
-            breakaway_profile: Some(monitor::Breakaway {
+        monitor: Some(monitor::Bounds {
+            breakaway_profile: Some(monitor::BreakawayProfile {
                 worm_a: twinworm_control::profile::Profile::constant(9.0),
                 worm_b: twinworm_control::profile::Profile::constant(9.0),
                 preload: 0.5,
                 variation: 0.1,
                 profile_error: 0.45,
             }),
-            ..monitor::Model::default()
+            ..monitor::Bounds::default()
         }),
         crosscheck: Some(twinworm_control::crosscheck::Encoders {
             wheel_counts_per_rev: 200_000,

@@ -313,7 +313,7 @@ impl PyPlant {
     }
 
     /// The fault monitor the laboratory runs on this plant (``twinworm_control::monitor``), with
-    /// what it guarantees: a dict of ``model`` (the bounds, as the Rust ``monitor::Model``
+    /// what it guarantees: a dict of ``model`` (the bounds, as the Rust ``monitor::Bounds``
     /// fields: what a board's supervisor is built with), ``jump_counts`` (every encoder jump
     /// at least this large is caught in its tick), ``reach_counts`` (the most any torque
     /// changes the per-period motion in one period), ``levels`` (``L0``..``L3``, N·m: a
@@ -323,7 +323,7 @@ impl PyPlant {
     /// ``wheel_counts_per_rev``, ``motor_counts_per_rev``, ``span_counts``; else ``None``).
     fn fault_monitor<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let plant = self.plant_model();
-        let model = twinworm_control::monitor::Model {
+        let model = twinworm_control::monitor::Bounds {
             compliance_counts: plant.compliance_counts(&self.params),
             ..twinworm_lab::experiment::monitor_model(&self.params)
         };

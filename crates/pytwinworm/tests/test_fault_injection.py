@@ -33,7 +33,7 @@ def test_a_healthy_move_under_the_supervisor_has_no_fault(plant):
         ("read-error", "hardware: encoder read failed"),
         ("write-error", "hardware: actuator write failed"),
         ("nan-command", "hardware: torque command is not finite"),
-        # At least `Model::least_caught_jump` (5 counts on the nominal rigid table): in its
+        # At least `Bounds::least_caught_jump` (5 counts on the nominal rigid table): in its
         # tick, whatever the state.
         ("encoder-jump=5", "implausible: encoder jump"),
         ("encoder-jump=-5", "implausible: encoder jump"),

@@ -55,7 +55,7 @@ use twinworm_control::{
 };
 #[cfg(feature = "monitor")]
 use twinworm_control::{
-    monitor::{Breakaway, Model, Monitor},
+    monitor::{BreakawayProfile, Bounds, Monitor},
     profile::{Harmonic, Profile},
     supervisor::{Limits, Supervisor},
 };
@@ -513,11 +513,11 @@ fn SysTick() {
     });
 }
 
-/// The nominal table's bounds (`Model::default`) with its static-friction profile: both worms
+/// The nominal table's bounds (`Bounds::default`) with its static-friction profile: both worms
 /// `9·[1 + 0.15 cos(θ − φ₁) + 0.10 cos(90θ − φ₉₀) + 0.03 cos(180θ − φ₁₈₀)]` N·m, preload
 /// 0.5 N·m, 10 % variation, 0.45 N·m profile error.
 #[cfg(feature = "monitor")]
-fn monitor_model() -> Model<f32> {
+fn monitor_model() -> Bounds<f32> {
     let worm = |phases: [f32; 3]| {
         Profile::new(
             9.0,
@@ -528,15 +528,15 @@ fn monitor_model() -> Model<f32> {
             ],
         )
     };
-    Model {
-        breakaway_profile: Some(Breakaway {
+    Bounds {
+        breakaway_profile: Some(BreakawayProfile {
             worm_a: worm([0.5, 1.2, 2.6]),
             worm_b: worm([3.64, 2.9, 0.4]),
             preload: 0.5,
             variation: 0.1,
             profile_error: 0.45,
         }),
-        ..Model::default()
+        ..Bounds::default()
     }
 }
 

@@ -9,9 +9,9 @@
 //!
 //! # What it checks
 //!
-//! Against a [`Model`] of the table (inertia, breakaway bound, the torque constant's range,
+//! Against the [`Bounds`] of the table (inertia, breakaway bound, the torque constant's range,
 //! command resolution, saturation, period, encoder resolution, compliance and noise
-//! allowances, optionally each worm's static-friction profile, [`Breakaway`]):
+//! allowances, optionally each worm's static-friction profile, [`BreakawayProfile`]):
 //! - **jump** ([`Implausibility::Jump`]): a second difference of the readings that the two
 //!   commands applied before the reading, each known to within its torque range, and friction
 //!   up to the breakaway bound cannot produce;
@@ -20,17 +20,17 @@
 //!   128 periods (every 16 ticks) under commands of one sign, the readings curve less than,
 //!   or against, the least curvature the net torque forces; the friction is bounded by the
 //!   profile over the positions the window can have visited when the model has one
-//!   ([`Model::breakaway_between`]), by the global bound otherwise.
+//!   ([`Bounds::breakaway_between`]), by the global bound otherwise.
 //!
 //! # What it guarantees
 //!
 //! - No alarm while the table stays within its model: every bound is strict and widened
 //!   against the rounding of its arithmetic, in `f32` as in `f64`.
-//! - Every jump of at least [`Model::least_caught_jump`] counts is caught in its tick, and so
+//! - Every jump of at least [`Bounds::least_caught_jump`] counts is caught in its tick, and so
 //!   is a reading that stops dead while the table moves that many counts per period.
 //! - A frozen encoder or a reversed motor is caught by the end of a window once the command
-//!   has held one sign above the window's level through it ([`Model::levels`],
-//!   [`Model::levels_between`]).
+//!   has held one sign above the window's level through it ([`Bounds::levels`],
+//!   [`Bounds::levels_between`]).
 //! - Below the local breakaway bound a healthy table may stand still, so a frozen encoder at
 //!   rest under a smaller command is not seen: the encoder reports what a table held by its
 //!   friction would.
@@ -53,7 +53,7 @@ mod tests;
 mod thresholds;
 mod window;
 
-pub use model::{Breakaway, Model};
+pub use model::{Bounds, BreakawayProfile};
 pub use window::Monitor;
 
 /// What the monitor found implausible.

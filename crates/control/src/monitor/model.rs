@@ -1,5 +1,5 @@
-//! The table's bounds the monitor checks against ([`Model`]), the static-friction profile of
-//! each worm ([`Breakaway`], a [`Profile`] each), their validation and the figures the model
+//! The table's bounds the monitor checks against ([`Bounds`]), the static-friction profile of
+//! each worm ([`BreakawayProfile`], a [`Profile`] each), their validation and the figures the model
 //! states.
 
 use super::thresholds::Thresholds;
@@ -32,7 +32,7 @@ fn check_profile<F: Real>(profile: &Profile<F>, field: &'static str) -> Result<(
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
-pub struct Breakaway<F> {
+pub struct BreakawayProfile<F> {
     /// `T_s,A(θ)`: worm A, the control worm while the torque into the worms is positive
     /// (`θ` the wheel angle in the encoder's frame, `θ = n·2π/N` for the reading `n` and `N`
     /// counts per revolution; preload excluded; every phase `|φ| ≤ 10⁴`).
@@ -51,11 +51,11 @@ pub struct Breakaway<F> {
     pub profile_error: F,
 }
 
-impl<F: Real> Breakaway<F> {
+impl<F: Real> BreakawayProfile<F> {
     /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
     /// `f64`; a board runs the host's `f64` design in `f32`).
-    pub fn cast<G: Real>(&self) -> Breakaway<G> {
-        Breakaway {
+    pub fn cast<G: Real>(&self) -> BreakawayProfile<G> {
+        BreakawayProfile {
             worm_a: self.worm_a.cast(),
             worm_b: self.worm_b.cast(),
             preload: G::of(self.preload.to_f64()),
@@ -91,7 +91,7 @@ impl<F: Real> Breakaway<F> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-pub struct Model<F> {
+pub struct Bounds<F> {
     /// `J`, kg·m². Default 1.62 (the nominal table).
     pub inertia: F,
     /// `T_s⁺`: upper bound of the breakaway friction over all positions, preload and per-move
@@ -120,10 +120,10 @@ pub struct Model<F> {
     /// The static friction by position, if known: the curvature checks then use the local
     /// bound `T_s⁺(window)` (never above `T_s⁺`). Default `None` (the global bound only).
     /// Needs a whole number of counts per revolution, `2π/q`.
-    pub breakaway_profile: Option<Breakaway<F>>,
+    pub breakaway_profile: Option<BreakawayProfile<F>>,
 }
 
-impl<F: Real> Default for Model<F> {
+impl<F: Real> Default for Bounds<F> {
     fn default() -> Self {
         Self {
             inertia: F::of(1.62),
@@ -148,11 +148,11 @@ fn field_error(field: &'static str, problem: Problem) -> ConfigError {
 /// Most counts per revolution a profile is used with (`2⁴⁰`).
 const MAX_COUNTS_PER_REV: f64 = 1_099_511_627_776.0;
 
-impl<F: Real> Model<F> {
+impl<F: Real> Bounds<F> {
     /// The same values in another float `G` (each rounded to nearest: exact from `f32` to
     /// `f64`; a board runs the host's `f64` design in `f32`).
-    pub fn cast<G: Real>(&self) -> Model<G> {
-        Model {
+    pub fn cast<G: Real>(&self) -> Bounds<G> {
+        Bounds {
             inertia: G::of(self.inertia.to_f64()),
             breakaway: G::of(self.breakaway.to_f64()),
             torque_gain_min: G::of(self.torque_gain_min.to_f64()),
@@ -256,7 +256,7 @@ impl<F: Real> Model<F> {
     }
 
     /// The levels `[L₀, L₁, L₂, L₃]` with the local bound
-    /// [`breakaway_between`](Model::breakaway_between) in place of `T_s⁺`, N·m.
+    /// [`breakaway_between`](Bounds::breakaway_between) in place of `T_s⁺`, N·m.
     pub fn levels_between(&self, lowest: i64, highest: i64, sign: i8) -> [F; 4] {
         let t = Thresholds::of(self);
         t.levels_with(t.window_breakaway(lowest, highest, sign))

@@ -13,7 +13,7 @@ fn thresholds_match_the_closed_form() {
     let q = TAU / 200_000.0;
     let (t, j, ts, delta, kappa) = (1e-3, 1.62, (9.0 * 1.28 + 0.5) * 1.1, 0.1, 0.95);
     let reach = (180.0 + ts) / j * t * t / q;
-    let m = Model::<f64>::default();
+    let m = Bounds::<f64>::default();
     assert!((m.reach_counts() - reach).abs() < 1e-12);
     assert!((reach - 3.7966).abs() < 1e-4);
     let th = Thresholds::of(&m);
@@ -61,7 +61,7 @@ fn thresholds_match_the_closed_form() {
 /// The nominal table's static friction: `9·[1 + 0.15 cos(θ − φ₁) + 0.10 cos(90θ − φ₉₀) +
 /// 0.03 cos(180θ − φ₁₈₀)]` N·m with worm A's and worm B's phases, preload 0.5 N·m, 10 %
 /// variation allowance.
-fn nominal() -> Breakaway<f64> {
+fn nominal() -> BreakawayProfile<f64> {
     let worm = |p1: f64, p90: f64, p180: f64| {
         Profile::new(
             9.0,
@@ -72,7 +72,7 @@ fn nominal() -> Breakaway<f64> {
             ],
         )
     };
-    Breakaway {
+    BreakawayProfile {
         worm_a: worm(0.5, 1.2, 2.6),
         worm_b: worm(0.5 + PI, 2.9, 0.4),
         preload: 0.5,
@@ -81,10 +81,10 @@ fn nominal() -> Breakaway<f64> {
     }
 }
 
-fn with_profile() -> Model<f64> {
-    Model {
+fn with_profile() -> Bounds<f64> {
+    Bounds {
         breakaway_profile: Some(nominal()),
-        ..Model::default()
+        ..Bounds::default()
     }
 }
 
@@ -127,10 +127,10 @@ fn the_local_bound_is_below_the_global_one_where_the_friction_is_low() {
     assert_eq!(m.breakaway_between(0, 200_000, 1), m.breakaway);
     // Without a profile, or on a compliant drive (both worms, each at least its mean).
     assert_eq!(
-        Model::<f64>::default().breakaway_between(n, n, 1),
+        Bounds::<f64>::default().breakaway_between(n, n, 1),
         m.breakaway
     );
-    let compliant = Model {
+    let compliant = Bounds {
         compliance_counts: 5.9,
         ..with_profile()
     };
@@ -157,15 +157,15 @@ fn a_freeze_at_rest_above_the_local_bound_is_caught_within_sixteen_ticks() {
         assert_eq!(feed(&mut m, 0..17, u, |_| n), None, "{u}");
     }
     // In f32 too.
-    let model32 = Model::<f32> {
-        breakaway_profile: Some(Breakaway {
+    let model32 = Bounds::<f32> {
+        breakaway_profile: Some(BreakawayProfile {
             worm_a: nominal().worm_a.cast(),
             worm_b: Profile::constant(9.0),
             preload: 0.5,
             variation: 0.1,
             profile_error: 0.0,
         }),
-        ..Model::default()
+        ..Bounds::default()
     };
     let mut m = Monitor::new(&model32).unwrap();
     let u = 0.5 * (local + global) as f32;
@@ -289,7 +289,7 @@ fn a_healthy_acceleration_is_plausible() {
 
 #[test]
 fn a_frozen_reading_under_torque_is_caught_by_the_end_of_its_window() {
-    let l = Model::<f64>::default().levels();
+    let l = Bounds::<f64>::default().levels();
     for (u, within) in [(l[1], 16), (l[2], 8), (l[0] + 1e-6, 144), (180.0, 8)] {
         let mut m = Monitor::default();
         // Commands from tick 0; the first interval ends at tick 1.
@@ -361,28 +361,28 @@ fn an_off_monitor_checks_nothing() {
 
 #[test]
 fn validation_names_the_field() {
-    let bad = Model {
+    let bad = Bounds {
         inertia: 0.0,
-        ..Model::<f32>::default()
+        ..Bounds::<f32>::default()
     };
     assert_eq!(Monitor::new(&bad).unwrap_err().field, "inertia");
-    let bad = Model {
+    let bad = Bounds {
         torque_gain_max: 0.5,
-        ..Model::<f64>::default()
+        ..Bounds::<f64>::default()
     };
     assert_eq!(bad.validate().unwrap_err().field, "torque_gain_max");
-    let bad = Model {
+    let bad = Bounds {
         compliance_counts: f64::NAN,
-        ..Model::<f64>::default()
+        ..Bounds::<f64>::default()
     };
     assert_eq!(bad.validate().unwrap_err().field, "compliance_counts");
-    assert!(Model::<f32>::default().validate().is_ok());
+    assert!(Bounds::<f32>::default().validate().is_ok());
     assert!(with_profile().validate().is_ok());
     let mut p = nominal();
     p.worm_b.harmonics_mut()[0].order = 0;
-    let bad = Model {
+    let bad = Bounds {
         breakaway_profile: Some(p),
-        ..Model::default()
+        ..Bounds::default()
     };
     assert_eq!(
         bad.validate().unwrap_err().field,
@@ -390,9 +390,9 @@ fn validation_names_the_field() {
     );
     let mut p = nominal();
     p.worm_a = p.worm_a.with_mean(1.0); // below its amplitudes: negative friction somewhere
-    let bad = Model {
+    let bad = Bounds {
         breakaway_profile: Some(p),
-        ..Model::default()
+        ..Bounds::default()
     };
     assert_eq!(
         bad.validate().unwrap_err().field,
@@ -400,16 +400,16 @@ fn validation_names_the_field() {
     );
     let mut p = nominal();
     p.variation = -0.5;
-    let bad = Model {
+    let bad = Bounds {
         breakaway_profile: Some(p),
-        ..Model::default()
+        ..Bounds::default()
     };
     assert_eq!(
         bad.validate().unwrap_err().field,
         "breakaway_profile.variation"
     );
     // A revolution that is not a whole number of counts.
-    let bad = Model {
+    let bad = Bounds {
         rad_per_count: 1e-5,
         ..with_profile()
     };
@@ -446,15 +446,15 @@ proptest! {
         let _ = model.breakaway_between(lowest, highest, 0);
         let bound = model.breakaway_between(lowest, highest, 1);
         prop_assert!(bound.is_finite() && bound <= model.breakaway);
-        let mut m32 = Monitor::<f32>::new(&Model {
-            breakaway_profile: Some(Breakaway {
+        let mut m32 = Monitor::<f32>::new(&Bounds {
+            breakaway_profile: Some(BreakawayProfile {
                 worm_a: Profile::constant(7.0),
                 worm_b: Profile::constant(8.0),
                 preload: 0.5,
                 variation: 0.1,
                 profile_error: 0.2,
             }),
-            ..Model::default()
+            ..Bounds::default()
         })
         .unwrap();
         for (k, &n) in readings.iter().enumerate() {
@@ -475,7 +475,7 @@ proptest! {
         extra in 0i64..40,
         negative in any::<bool>(),
     ) {
-        let m = Model::<f64>::default();
+        let m = Bounds::<f64>::default();
         let mut monitor = Monitor::new(&m).unwrap();
         // The board's monitor in `f32` sees the same readings and commands.
         let mut board = Monitor::<f32>::default();

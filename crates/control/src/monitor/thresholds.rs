@@ -1,7 +1,7 @@
-//! The thresholds derived once from a [`Model`]: the jump check's bounds, the curvature checks'
+//! The thresholds derived once from the [`Bounds`]: the jump check's bounds, the curvature checks'
 //! alarm bounds and levels, and the local breakaway bound of a window (docs/design.md §14).
 
-use super::model::{Breakaway, Model, counts_per_rev};
+use super::model::{Bounds, BreakawayProfile, counts_per_rev};
 use crate::Real;
 use core::f64::consts::{PI, TAU};
 use twinworm_profile::Profile;
@@ -13,7 +13,7 @@ const ROUNDING_GUARD: f64 = 1e-11;
 /// The profile as the checks use it, with the encoder's revolution and the widening.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Local<F> {
-    profile: Breakaway<F>,
+    profile: BreakawayProfile<F>,
     /// `N`: counts per revolution.
     counts_per_rev: i64,
     /// Counts added below and above a window's readings (docs/design.md §14), whole.
@@ -22,7 +22,7 @@ struct Local<F> {
     either_worm: bool,
 }
 
-/// Thresholds derived once from a [`Model`], in counts and N·m.
+/// Thresholds derived once from the [`Bounds`], in counts and N·m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Thresholds<F> {
     /// `[L₀, L₁, L₂, L₃]` with the global bound, N·m of command.
@@ -45,7 +45,7 @@ pub(super) struct Thresholds<F> {
 }
 
 impl<F: Real> Thresholds<F> {
-    pub(super) fn of(m: &Model<F>) -> Self {
+    pub(super) fn of(m: &Bounds<F>) -> Self {
         // The curvature checks and the widening in f64, from the model's exact values.
         let excursion = m.compliance_counts.to_f64() + m.noise_counts.to_f64();
         let slack = round_up(2.0 + 4.0 * excursion);

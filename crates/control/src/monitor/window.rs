@@ -1,7 +1,7 @@
 //! The window state machine: the last readings and commands, the run of one command sign, the
 //! 16-tick blocks of the slow window, and the checks of one tick ([`Monitor::check`]).
 
-use super::{Implausibility, model::Model, thresholds::Thresholds};
+use super::{Implausibility, model::Bounds, thresholds::Thresholds};
 use crate::{ConfigError, Real};
 
 /// Fast windows, periods (even; the middle reading is `W/2` back).
@@ -57,9 +57,9 @@ pub struct Monitor<F> {
 }
 
 impl<F: Real> Default for Monitor<F> {
-    /// The monitor of the nominal rigid table ([`Model::default`]).
+    /// The monitor of the nominal rigid table ([`Bounds::default`]).
     fn default() -> Self {
-        Self::build(&Model::default())
+        Self::build(&Bounds::default())
     }
 }
 
@@ -69,13 +69,13 @@ fn offset(x: i32, from: i32) -> i64 {
 }
 
 impl<F: Real> Monitor<F> {
-    /// A monitor for `model`, after [`Model::validate`].
-    pub fn new(model: &Model<F>) -> Result<Self, ConfigError> {
+    /// A monitor for `model`, after [`Bounds::validate`].
+    pub fn new(model: &Bounds<F>) -> Result<Self, ConfigError> {
         model.validate()?;
         Ok(Self::build(model))
     }
 
-    fn build(model: &Model<F>) -> Self {
+    fn build(model: &Bounds<F>) -> Self {
         Self::fresh(Thresholds::of(model))
     }
 

@@ -29,7 +29,7 @@ pub struct Controllers {
     /// of the simulated plant itself ([`monitor_model`]). Not part of the logged
     /// configuration.
     #[serde(skip)]
-    pub monitor: Option<monitor::Model<f64>>,
+    pub monitor: Option<monitor::Bounds<f64>>,
 }
 
 impl Controllers {
@@ -154,7 +154,7 @@ impl Controllers {
 /// tests measure the identified profiles against the truth on the default table: they read
 /// high everywhere (the breakaway ramp's creep), by at least 0.04 N·m, so their largest
 /// shortfall is below zero, well within the 0.48 N·m allowance.
-pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
+pub fn monitor_model(design: &Params) -> monitor::Bounds<f64> {
     let f = &design.friction;
     let peak = f
         .worm_a
@@ -181,7 +181,7 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
         .static_friction
         .mean()
         .max(f.worm_b.static_friction.mean());
-    monitor::Model {
+    monitor::Bounds {
         inertia: design.inertia,
         breakaway: (peak + f.preload_drag) * (1.0 + 5.0 * f.variation),
         torque_resolution: dac_step + 0.01,
@@ -189,14 +189,14 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
         period: design.period,
         rad_per_count: design.encoder.rad_per_count(),
         noise_counts: 5.0 * design.encoder.noise,
-        breakaway_profile: Some(monitor::Breakaway {
+        breakaway_profile: Some(monitor::BreakawayProfile {
             worm_a: profile(&f.worm_a.static_friction),
             worm_b: profile(&f.worm_b.static_friction),
             preload: f.preload_drag,
             variation: 5.0 * f.variation,
             profile_error: 0.05 * means,
         }),
-        ..monitor::Model::default()
+        ..monitor::Bounds::default()
     }
 }
 
@@ -209,10 +209,10 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
 /// Bounds the monitor or the cross-check refuses.
 pub fn supervisor(
     params: &Params,
-    design: Option<monitor::Model<f64>>,
+    design: Option<monitor::Bounds<f64>>,
     plant: PlantModel,
 ) -> Result<Supervisor<f64>, ExperimentError> {
-    let bounds = monitor::Model {
+    let bounds = monitor::Bounds {
         compliance_counts: plant.compliance_counts(params),
         ..design.unwrap_or_else(|| monitor_model(params))
     };
