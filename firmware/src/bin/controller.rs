@@ -55,7 +55,7 @@ use twinworm_control::{
 };
 #[cfg(feature = "monitor")]
 use twinworm_control::{
-    monitor::{BreakawayProfile, Bounds, Monitor},
+    monitor::{Bounds, BreakawayProfile, Monitor},
     profile::{Harmonic, Profile},
     supervisor::{Limits, Supervisor},
 };
