@@ -12,9 +12,10 @@
 //! file (`twinworm-lab`). `no_std`, no allocation, no panic.
 //!
 //! A profile holds its mean and [`MAX_HARMONICS`] slots (a fixed capacity keeps it small and
-//! `Copy`). The harmonics in use ([`Profile::harmonics`]) are the slots up to the last one that
-//! is not the filler [`Harmonic::UNUSED`] (`0·cos(θ)`: order 1, amplitude and phase `+0`);
-//! the constructors fill the slots they are not given with it.
+//! `Copy`) and how many are in use ([`Profile::harmonics`]: the ones it was given); the others
+//! hold the filler [`Harmonic::UNUSED`] (`0·cos(θ)`: order 1, amplitude and phase `+0`). The
+//! fixed serde form [`slots`] carries no count: read back, a profile uses the slots up to the
+//! last one that is not the filler.
 //!
 //! # Evaluation
 //!
@@ -139,6 +140,8 @@ impl core::error::Error for TooManyHarmonics {}
 pub struct Profile<F = f64> {
     mean: F,
     slots: [Harmonic<F>; MAX_HARMONICS],
+    /// Slots in use, `≤ MAX_HARMONICS` (every constructor keeps it).
+    len: u8,
 }
 
 impl<F: Copy + ConstZero> Profile<F> {
@@ -150,6 +153,7 @@ impl<F: Copy + ConstZero> Profile<F> {
         Self {
             mean,
             slots: [Harmonic::UNUSED; MAX_HARMONICS],
+            len: 0,
         }
     }
 
@@ -167,7 +171,12 @@ impl<F: Copy + ConstZero> Profile<F> {
             slots[i] = harmonics[i];
             i += 1;
         }
-        Self { mean, slots }
+        Self {
+            mean,
+            slots,
+            // `N ≤ MAX_HARMONICS = 4`, checked above.
+            len: N as u8,
+        }
     }
 
     /// Like [`Profile::new`] from a slice, for harmonics known at run time (identification,
@@ -189,7 +198,12 @@ impl<F: Copy + ConstZero> Profile<F> {
             .get_mut(..harmonics.len())
             .ok_or(TooManyHarmonics)?
             .copy_from_slice(harmonics);
-        Ok(Self { mean, slots })
+        Ok(Self {
+            mean,
+            slots,
+            // At most `MAX_HARMONICS = 4`: a longer slice was refused above.
+            len: harmonics.len() as u8,
+        })
     }
 }
 
@@ -218,30 +232,35 @@ impl<F: Real> Profile<F> {
         Self { mean, ..self }
     }
 
-    /// The harmonics in use: the slots up to the last that is not [`Harmonic::UNUSED`].
+    /// The harmonics in use.
     pub fn harmonics(&self) -> &[Harmonic<F>] {
-        let used = self.used();
-        // `used ≤ MAX_HARMONICS`; `split_at_checked` keeps the accessor free of a panic path
-        // (and of its source-location string on a board).
+        // `len ≤ MAX_HARMONICS` is an invariant of every constructor; `split_at_checked` keeps
+        // the accessor free of a panic path (and of its source-location string on a board).
         self.slots
-            .split_at_checked(used)
+            .split_at_checked(usize::from(self.len))
             .map_or(&self.slots[..], |(terms, _)| terms)
     }
 
-    /// The harmonics in use, to change them in place (a term changed into the filler at the
-    /// end is no longer in use).
+    /// The harmonics in use, to change them in place.
     pub fn harmonics_mut(&mut self) -> &mut [Harmonic<F>] {
-        let used = self.used();
-        let (terms, _) = self.slots.split_at_mut(used.min(MAX_HARMONICS));
+        let used = usize::from(self.len).min(MAX_HARMONICS);
+        let (terms, _) = self.slots.split_at_mut(used);
         terms
     }
 
-    /// How many slots are in use.
-    fn used(&self) -> usize {
-        self.slots
+    /// The slots up to the last that is not [`Harmonic::UNUSED`], in use (the count of a
+    /// profile read in the fixed form).
+    fn with_used_slots(mean: F, slots: [Harmonic<F>; MAX_HARMONICS]) -> Self {
+        let used = slots
             .iter()
             .rposition(|h| !h.is_unused())
-            .map_or(0, |last| last + 1)
+            .map_or(0, |last| last + 1);
+        Self {
+            mean,
+            slots,
+            // `used ≤ MAX_HARMONICS = 4`.
+            len: used as u8,
+        }
     }
 
     /// The highest order `k` in use (0 for a flat profile).
@@ -255,6 +274,7 @@ impl<F: Real> Profile<F> {
         Profile {
             mean: G::of(self.mean.to_f64()),
             slots: self.slots.map(|h| h.cast()),
+            len: self.len,
         }
     }
 

@@ -27,9 +27,10 @@ struct ListedOwned<F: ConstZero + Copy> {
     harmonics: Harmonics<F>,
 }
 
-/// Up to [`MAX_HARMONICS`] harmonics, a sequence of any shorter length in the file; the slots
-/// after it hold the filler, so a profile read back compares equal to the one written.
-struct Harmonics<F>([Harmonic<F>; MAX_HARMONICS]);
+/// Up to [`MAX_HARMONICS`] harmonics and their count, a sequence of any shorter length in the
+/// file; the slots after it hold the filler, so a profile read back compares equal to the one
+/// written.
+struct Harmonics<F>([Harmonic<F>; MAX_HARMONICS], u8);
 
 impl<F: Real + Serialize> Serialize for Profile<F> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
@@ -47,6 +48,7 @@ impl<'de, F: Real + ConstZero + Deserialize<'de>> Deserialize<'de> for Profile<F
         Ok(Self {
             mean: p.mean,
             slots: p.harmonics.0,
+            len: p.harmonics.1,
         })
     }
 }
@@ -69,7 +71,8 @@ impl<'de, F: ConstZero + Copy + Deserialize<'de>> Deserialize<'de> for Harmonics
                     *slot = h;
                     len += 1;
                 }
-                Ok(Harmonics(all))
+                // `len ≤ MAX_HARMONICS = 4`: a longer list was refused above.
+                Ok(Harmonics(all, len as u8))
             }
         }
         deserializer.deserialize_seq(List(core::marker::PhantomData))
@@ -82,6 +85,7 @@ impl<'de, F: ConstZero + Copy + Deserialize<'de>> Deserialize<'de> for Harmonics
 pub mod slots {
     use super::{Harmonic, MAX_HARMONICS, Profile};
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
+    use twinworm_fuzzy::Real;
 
     #[derive(Serialize)]
     #[serde(rename = "Profile")]
@@ -116,13 +120,10 @@ pub mod slots {
     ///
     /// # Errors
     /// The deserializer's: a missing or unknown key, a list of another length.
-    pub fn deserialize<'de, F: Deserialize<'de>, D: Deserializer<'de>>(
+    pub fn deserialize<'de, F: Real + Deserialize<'de>, D: Deserializer<'de>>(
         deserializer: D,
     ) -> Result<Profile<F>, D::Error> {
         let p = SlotsOwned::<F>::deserialize(deserializer)?;
-        Ok(Profile {
-            mean: p.mean,
-            slots: p.harmonics,
-        })
+        Ok(Profile::with_used_slots(p.mean, p.harmonics))
     }
 }

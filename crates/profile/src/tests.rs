@@ -70,7 +70,7 @@ fn bounds_enclose_the_profile() {
 }
 
 #[test]
-fn the_harmonics_in_use_end_at_the_last_term() {
+fn the_harmonics_in_use_are_the_ones_given() {
     let p = default_like();
     assert_eq!(p.harmonics().len(), 3);
     assert_eq!(p.max_order(), 180);
@@ -85,16 +85,15 @@ fn the_harmonics_in_use_end_at_the_last_term() {
     ] {
         assert_eq!(Profile::new(1.0, [term]).harmonics(), &[term]);
     }
-    // Only the filler at the end is not; one before a term is.
+    // So is the filler itself when it is given, as a term of no weight.
     let gap = Profile::new(1.0, [Harmonic::UNUSED, Harmonic::new(3, 0.1, 0.0)]);
     assert_eq!(gap.harmonics().len(), 2);
-    assert_eq!(
-        Profile::new(1.0, [Harmonic::UNUSED]),
-        Profile::constant(1.0)
-    );
+    let given = Profile::new(1.0, [Harmonic::UNUSED]);
+    assert_eq!(given.harmonics(), &[Harmonic::UNUSED]);
+    assert_eq!(given.value(0.3), Profile::constant(1.0).value(0.3));
     let mut p = default_like();
     p.harmonics_mut()[2] = Harmonic::UNUSED;
-    assert_eq!(p.harmonics().len(), 2);
+    assert_eq!(p.harmonics().len(), 3);
     assert_eq!(p.with_mean(3.0).mean(), 3.0);
 }
 
@@ -210,6 +209,12 @@ mod serde_forms {
             )
         );
         assert_eq!(serde_json::from_str::<Fixed>(&json).unwrap(), one);
+        // The fixed form has no count: a given filler at the end is not in use once read.
+        let filled = Fixed {
+            p: Profile::new(9.0, [Harmonic::new(90, 0.5, 1.0), Harmonic::UNUSED]),
+        };
+        let back = serde_json::from_str::<Fixed>(&serde_json::to_string(&filled).unwrap());
+        assert_eq!(back.unwrap(), one);
         let three = json.replace(&format!(",{unused}]"), "]");
         assert!(serde_json::from_str::<Fixed>(&three).is_err(), "{three}");
     }

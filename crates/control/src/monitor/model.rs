@@ -31,7 +31,14 @@ fn check_profile<F: Real>(profile: &Profile<F>, field: &'static str) -> Result<(
 /// the positions a window can have visited instead of over the whole wheel (docs/design.md §14).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+// Reading a profile's fixed form counts its slots in use, which needs `Real`.
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        deny_unknown_fields,
+        bound(deserialize = "F: Real + serde::Deserialize<'de>")
+    )
+)]
 pub struct BreakawayProfile<F> {
     /// `T_s,A(θ)`: worm A, the control worm while the torque into the worms is positive
     /// (`θ` the wheel angle in the encoder's frame, `θ = n·2π/N` for the reading `n` and `N`
@@ -90,7 +97,14 @@ impl<F: Real> BreakawayProfile<F> {
 /// Bounds of the table the monitor checks against (SI at the wheel; docs/design.md §14).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        default,
+        deny_unknown_fields,
+        bound(deserialize = "F: Real + serde::Deserialize<'de>")
+    )
+)]
 pub struct Bounds<F> {
     /// `J`, kg·m². Default 1.62 (the nominal table).
     pub inertia: F,
