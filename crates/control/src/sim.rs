@@ -110,9 +110,10 @@ impl Move {
 
     /// The fresh rigid plant of this move with friction law `M`: seeded, [placed](Move::place).
     ///
-    /// The plant is placed inside the `Result` it is built in. On a microcontroller drive it
-    /// there (`Sim::new(built.as_mut().map_err(|e| *e)?)`): every move of a plant out of its `Result` costs
-    /// another plant-sized (1 KB) stack slot.
+    /// Returning the plant costs a board one plant-sized (1 KB) stack slot more than building
+    /// it in place: there, build it with `Plant::with_model_ref` into a local `Result`, call
+    /// [`Move::place`] and drive it inside that `Result`
+    /// (`Sim::new(built.as_mut().map_err(|e| *e)?)`).
     ///
     /// # Errors
     /// The plant's parameter error when `params` are invalid.

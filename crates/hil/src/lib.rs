@@ -321,10 +321,11 @@ fn run_move<R: Schedule2<f32>, P: Probe + ?Sized>(
         probe,
     };
     let mut hash = TrajectoryHash(Fnv1a::new());
-    // The plant is driven inside the `Result` it was built in: moving it out would cost the
-    // board a second plant-sized stack slot.
-    let mut built = one.fresh_plant::<Karnopp>(params);
+    // The plant is built, placed and driven inside one local `Result`: returning it from
+    // `Move::fresh_plant` or moving it out would cost the board a second plant-sized stack slot.
+    let mut built = twinworm_plant::Plant::<Karnopp>::with_model_ref(params, spec.seed);
     let plant = built.as_mut().map_err(|e| *e)?;
+    one.place(plant);
     let result = one.drive(
         &mut sim::Sim::new(plant),
         &mut controller,

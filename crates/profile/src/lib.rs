@@ -250,6 +250,7 @@ impl<F: Real> Profile<F> {
 
     /// The slots up to the last that is not [`Harmonic::UNUSED`], in use (the count of a
     /// profile read in the fixed form).
+    #[cfg(feature = "serde")]
     fn with_used_slots(mean: F, slots: [Harmonic<F>; MAX_HARMONICS]) -> Self {
         let used = slots
             .iter()
