@@ -16,15 +16,15 @@ use twinworm::control::{
         Disturb, Disturbance, ErrorType, Hardware,
         fault::{Fault, FaultInjector},
     },
-    monitor::{Breakaway, Implausibility, Model, Monitor, Profile},
-    sim::{Move, Sim},
+    monitor::{Bounds, BreakawayProfile, Implausibility, Monitor},
+    sim::{Move, Options, PAPER_WINDOW_TICKS, Sim},
     supervisor::{FaultCause, Limits, Supervisor},
     telemetry::{Sample, Sink},
 };
 use twinworm::lab::experiment::{
     self, ControllerKind, Controllers, PlantModel, Protocol, TablePlan, monitor_model,
 };
-use twinworm::plant::{Karnopp, Params, Plant, Simulator, compliant};
+use twinworm::plant::{Karnopp, Params, Plant, Profile, Simulator, compliant};
 
 /// The wheel reading of every period as the plant has it, below the fault injector.
 struct Truth<P> {
@@ -80,6 +80,13 @@ impl<F: Real, H: Hardware<F>> Hardware<F> for Seen<H> {
     }
 }
 
+/// Disturbances pass through to the plant.
+impl<H: Disturb> Disturb for Seen<H> {
+    fn disturb(&mut self, d: Disturbance) {
+        self.inner.disturb(d);
+    }
+}
+
 /// The public fault injector ([`FaultInjector`]) between the plant's readings and the loop's:
 /// `fault` from period `at` on, or none (a healthy table).
 type Faulty<P> = Seen<FaultInjector<Truth<P>>>;
@@ -129,9 +136,9 @@ impl Kind {
 }
 
 /// The monitor bounds the laboratory uses for a move on `kind` (nominal parameters).
-fn bounds(kind: Kind) -> Model<f64> {
+fn bounds(kind: Kind) -> Bounds<f64> {
     let params = Params::default();
-    Model {
+    Bounds {
         compliance_counts: kind.plant_model().compliance_counts(&params),
         ..monitor_model(&params)
     }
@@ -144,7 +151,7 @@ fn crosscheck(kind: Kind) -> Option<twinworm::control::crosscheck::Encoders<f64>
 }
 
 fn supervisor(
-    model: &Model<f64>,
+    model: &Bounds<f64>,
     cross: Option<&twinworm::control::crosscheck::Encoders<f64>>,
 ) -> Supervisor<f64> {
     let s = Supervisor::with_monitor(Limits::default(), Monitor::new(model).unwrap());
@@ -183,7 +190,7 @@ fn run_faulty(
 
 /// [`run_faulty`] with the monitor's bounds `model` and the encoder cross-check `cross`.
 fn run_monitored(
-    model: &Model<f64>,
+    model: &Bounds<f64>,
     cross: Option<&twinworm::control::crosscheck::Encoders<f64>>,
     kind: Kind,
     controller: ControllerKind,
@@ -197,34 +204,36 @@ fn run_monitored(
     macro_rules! go {
         ($plant:expr) => {{
             let mut plant = $plant;
-            plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
-            plant.begin_move();
+            one.place(&mut plant);
             let mut hw = faulty(plant, fault, at);
-            let s = supervisor(model, cross);
+            let s = Options {
+                supervisor: supervisor(model, cross),
+                fault: None,
+            };
             let result = match controller {
-                ControllerKind::Pd => one.drive_supervised(
+                ControllerKind::Pd => one.drive(
                     &mut hw,
-                    s,
                     &mut controllers.pd.build().unwrap(),
                     &mut commands,
-                ),
-                ControllerKind::Fuzzy1 => one.drive_supervised(
-                    &mut hw,
                     s,
+                ),
+                ControllerKind::Fuzzy1 => one.drive(
+                    &mut hw,
                     &mut controllers.fuzzy1.build().unwrap(),
                     &mut commands,
-                ),
-                ControllerKind::Fuzzy2 => one.drive_supervised(
-                    &mut hw,
                     s,
+                ),
+                ControllerKind::Fuzzy2 => one.drive(
+                    &mut hw,
                     &mut controllers.fuzzy2.build().unwrap(),
                     &mut commands,
-                ),
-                ControllerKind::Pdf => one.drive_supervised(
-                    &mut hw,
                     s,
+                ),
+                ControllerKind::Pdf => one.drive(
+                    &mut hw,
                     &mut controllers.pdf.build().unwrap(),
                     &mut commands,
+                    s,
                 ),
             };
             (result, hw.inner.into_inner().counts, hw.counts)
@@ -252,7 +261,7 @@ fn random_move(rng: &mut SmallRng) -> Move {
     Move {
         target: rng.random_range(0..200_000),
         step: f64::to_radians(step_deg),
-        ticks: 1500,
+        ticks: PAPER_WINDOW_TICKS,
         seed: rng.random(),
     }
 }
@@ -379,18 +388,11 @@ fn no_false_alarm_in_ten_thousand_random_moves() {
 #[test]
 fn an_understated_friction_profile_gives_false_alarms() {
     let mut rng = SmallRng::seed_from_u64(0x5AFE);
-    let understate = |p: Profile<f64>| {
-        let mut out = p;
-        out.mean *= 0.85;
-        for h in &mut out.harmonics {
-            h.amplitude *= 0.85;
-        }
-        out
-    };
+    let understate = |p: Profile| p.scaled(0.85);
     let model = bounds(Kind::Rigid);
     let profile = model.breakaway_profile.unwrap();
-    let wrong = Model {
-        breakaway_profile: Some(Breakaway {
+    let wrong = Bounds {
+        breakaway_profile: Some(BreakawayProfile {
             worm_a: understate(profile.worm_a),
             worm_b: understate(profile.worm_b),
             variation: 0.0,
@@ -415,9 +417,9 @@ fn an_understated_friction_profile_gives_false_alarms() {
 /// The first window the monitor must catch, as `(start, end)` ticks: `W` commands from
 /// `start ≥ from` on, all of one sign `σ` and of magnitude at least the level the monitor
 /// guarantees for `W` (`L₂` for 8 periods, `L₁` for 16) with the breakaway bound over the
-/// readings it saw from `start` to `end = start + W` (`Model::levels_between`).
+/// readings it saw from `start` to `end = start + W` (`Bounds::levels_between`).
 fn guaranteed(
-    model: &Model<f64>,
+    model: &Bounds<f64>,
     run: &Run,
     from: usize,
     windows: &[usize],
@@ -678,19 +680,21 @@ fn envelope<C: twinworm::control::Controller<f64>>(
     controller: &mut C,
 ) -> f64 {
     let mut plant = compliant::Plant::new(compliant::Params::default(), one.seed).unwrap();
-    plant.reset_to(one.target as f64 * plant.rad_per_count() - one.step);
-    plant.begin_move();
+    one.place(&mut plant);
     let mut sim = Sim::new(plant);
     let mut check = twinworm::control::crosscheck::CrossCheck::new(cross).unwrap();
     let mut probe = Probe {
         hw: &mut sim,
         check: &mut check,
     };
-    let run = one.drive_supervised(
+    let run = one.drive(
         &mut probe,
-        supervisor(&bounds(Kind::Compliant), None),
         controller,
         &mut Commands::default(),
+        Options {
+            supervisor: supervisor(&bounds(Kind::Compliant), None),
+            fault: None,
+        },
     );
     assert_eq!(run.fault, None, "{one:?}");
     check.width_counts()
@@ -717,6 +721,12 @@ impl<P: Simulator> Hardware<f64> for Probe<'_, P> {
     }
     fn write_torque(&mut self, torque_nm: f64) -> Result<(), Self::Error> {
         self.hw.write_torque(torque_nm)
+    }
+}
+
+impl<P: Simulator> Disturb for Probe<'_, P> {
+    fn disturb(&mut self, d: Disturbance) {
+        self.hw.disturb(d);
     }
 }
 
@@ -883,14 +893,6 @@ fn the_profile_allowance_covers_the_identification_error() {
     }
 }
 
-#[test]
-fn the_monitor_holds_every_harmonic_of_a_plant_profile() {
-    assert_eq!(
-        twinworm::control::monitor::PROFILE_HARMONICS,
-        twinworm::plant::MAX_HARMONICS
-    );
-}
-
 /// Every valid design gives a valid monitor: the variation at its largest (0.5, so
 /// `v⁺ = 2.5`), a noisy encoder, another wheel resolution, harmonics with large phases.
 #[test]
@@ -910,7 +912,7 @@ fn the_laboratory_bounds_of_any_valid_design_are_valid() {
         design.validate().unwrap();
         let model = monitor_model(&design);
         assert!(Monitor::new(&model).is_ok(), "{model:?}");
-        let compliant = Model {
+        let compliant = Bounds {
             compliance_counts: PlantModel::COMPLIANT.compliance_counts(&design),
             ..model
         };

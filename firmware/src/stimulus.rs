@@ -11,7 +11,10 @@
 //! rightly refuse it: the monitored images run on the [`Table`].
 
 #[cfg(feature = "monitor")]
-use twinworm_control::monitor::{Breakaway, Harmonic, Model, Profile};
+use twinworm_control::{
+    monitor::{Bounds, BreakawayProfile},
+    profile::{Harmonic, Profile},
+};
 
 /// The trajectory's state.
 pub struct Script {
@@ -113,35 +116,29 @@ impl Default for Table {
     }
 }
 
-/// The nominal table's bounds (`Model::default`) with its static-friction profile: both worms
+/// The nominal table's bounds (`Bounds::default`) with its static-friction profile: both worms
 /// `9·[1 + 0.15 cos(θ − φ₁) + 0.10 cos(90θ − φ₉₀) + 0.03 cos(180θ − φ₁₈₀)]` N·m, preload
 /// 0.5 N·m, 10 % variation, 0.45 N·m profile error.
 #[cfg(feature = "monitor")]
-pub fn monitor_model() -> Model<f32> {
+pub fn monitor_model() -> Bounds<f32> {
     let worm = |phases: [f32; 3]| {
-        let term = |order, amplitude, phase| Harmonic {
-            order,
-            amplitude,
-            phase,
-        };
-        Profile {
-            mean: 9.0,
-            harmonics: [
-                term(1, 1.35, phases[0]),
-                term(90, 0.9, phases[1]),
-                term(180, 0.27, phases[2]),
-                Harmonic::unused(),
+        Profile::new(
+            9.0,
+            [
+                Harmonic::new(1, 1.35, phases[0]),
+                Harmonic::new(90, 0.9, phases[1]),
+                Harmonic::new(180, 0.27, phases[2]),
             ],
-        }
+        )
     };
-    Model {
-        breakaway_profile: Some(Breakaway {
+    Bounds {
+        breakaway_profile: Some(BreakawayProfile {
             worm_a: worm([0.5, 1.2, 2.6]),
             worm_b: worm([3.64, 2.9, 0.4]),
             preload: 0.5,
             variation: 0.1,
             profile_error: 0.45,
         }),
-        ..Model::default()
+        ..Bounds::default()
     }
 }

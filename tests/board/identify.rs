@@ -8,10 +8,10 @@ use twinworm::{
     control::{job::Setup, sim::Sim},
     lab::{
         identify::{self, Config},
-        model::{IdentifiedModel, ProfileModel},
+        model::IdentifiedModel,
         rig::HardwareRig,
     },
-    plant::{Params, Plant},
+    plant::{Params, Plant, Profile},
 };
 
 /// The QEMU board's setup: the default table's period, encoder and torque limit (its
@@ -28,7 +28,7 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-fn means(m: &IdentifiedModel) -> [(&'static str, &ProfileModel); 4] {
+fn means(m: &IdentifiedModel) -> [(&'static str, &Profile); 4] {
     [
         ("worm A static", &m.worm_a.static_friction),
         ("worm A dynamic", &m.worm_a.dynamic_friction),
@@ -92,10 +92,12 @@ fn board_identify_gives_the_model_of_this_process() {
     {
         eprintln!(
             "{name}: board {:.4}, host f64 {:.4}, true {:.4} N·m",
-            b.mean, h.mean, t.mean
+            b.mean(),
+            h.mean(),
+            t.mean()
         );
-        assert!(rel(b.mean, h.mean) < 0.05, "{name}");
-        assert!(rel(b.mean, t.mean) < 0.05, "{name}");
+        assert!(rel(b.mean(), h.mean()) < 0.05, "{name}");
+        assert!(rel(b.mean(), t.mean()) < 0.05, "{name}");
     }
 
     // (c) The log: `inspect` reads it, `identify --from-mcap` replays it to the same model.

@@ -27,7 +27,7 @@ use twinworm_control::{
 pub const PROTOCOL_VERSION: u16 = 1;
 
 /// FNV-1a 64 of the traced layout of every message type (the test `interface` recomputes it).
-pub const INTERFACE_HASH: u64 = 0x769c_f9da_743f_282f;
+pub const INTERFACE_HASH: u64 = 0x9ec1_b560_ad2b_f711;
 
 /// A request from the host.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

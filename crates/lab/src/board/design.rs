@@ -154,7 +154,7 @@ impl BoardDesign {
                 ControllerSettings::Pdf(pdf.cast())
             }
         };
-        let bounds = monitor::Model {
+        let bounds = monitor::Bounds {
             compliance_counts: self.plant.compliance_counts(params),
             ..c.monitor.unwrap_or_else(|| monitor_model(params))
         };

@@ -29,7 +29,7 @@ pub struct Controllers {
     /// of the simulated plant itself ([`monitor_model`]). Not part of the logged
     /// configuration.
     #[serde(skip)]
-    pub monitor: Option<monitor::Model<f64>>,
+    pub monitor: Option<monitor::Bounds<f64>>,
 }
 
 impl Controllers {
@@ -154,7 +154,7 @@ impl Controllers {
 /// tests measure the identified profiles against the truth on the default table: they read
 /// high everywhere (the breakaway ramp's creep), by at least 0.04 N·m, so their largest
 /// shortfall is below zero, well within the 0.48 N·m allowance.
-pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
+pub fn monitor_model(design: &Params) -> monitor::Bounds<f64> {
     let f = &design.friction;
     let peak = f
         .worm_a
@@ -168,24 +168,20 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
         }
         twinworm_plant::DacResolution::Continuous => 0.0,
     };
-    // The profiles in the monitor's form (the same series; phases reduced to one turn).
+    // The same series with the phases reduced to one turn (the monitor bounds `|φ|`).
     let profile = |p: &twinworm_plant::Profile| {
-        let mut out = monitor::Profile::constant(p.mean());
-        for (slot, h) in out.harmonics.iter_mut().zip(p.harmonics()) {
-            *slot = monitor::Harmonic {
-                order: h.order,
-                amplitude: h.amplitude,
-                phase: h.phase.rem_euclid(core::f64::consts::TAU),
-            };
+        let mut reduced = *p;
+        for h in reduced.harmonics_mut() {
+            h.phase = h.phase.rem_euclid(core::f64::consts::TAU);
         }
-        out
+        reduced
     };
     let means = f
         .worm_a
         .static_friction
         .mean()
         .max(f.worm_b.static_friction.mean());
-    monitor::Model {
+    monitor::Bounds {
         inertia: design.inertia,
         breakaway: (peak + f.preload_drag) * (1.0 + 5.0 * f.variation),
         torque_resolution: dac_step + 0.01,
@@ -193,14 +189,14 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
         period: design.period,
         rad_per_count: design.encoder.rad_per_count(),
         noise_counts: 5.0 * design.encoder.noise,
-        breakaway_profile: Some(monitor::Breakaway {
+        breakaway_profile: Some(monitor::BreakawayProfile {
             worm_a: profile(&f.worm_a.static_friction),
             worm_b: profile(&f.worm_b.static_friction),
             preload: f.preload_drag,
             variation: 5.0 * f.variation,
             profile_error: 0.05 * means,
         }),
-        ..monitor::Model::default()
+        ..monitor::Bounds::default()
     }
 }
 
@@ -213,10 +209,10 @@ pub fn monitor_model(design: &Params) -> monitor::Model<f64> {
 /// Bounds the monitor or the cross-check refuses.
 pub fn supervisor(
     params: &Params,
-    design: Option<monitor::Model<f64>>,
+    design: Option<monitor::Bounds<f64>>,
     plant: PlantModel,
 ) -> Result<Supervisor<f64>, ExperimentError> {
-    let bounds = monitor::Model {
+    let bounds = monitor::Bounds {
         compliance_counts: plant.compliance_counts(params),
         ..design.unwrap_or_else(|| monitor_model(params))
     };
