@@ -19,7 +19,7 @@ use twinworm::{
         model::IdentifiedModel,
         rig::{Rig, RigError},
     },
-    link::wire::{Command, Float, SimCommand, State},
+    link::wire::{Command, Float, State},
     mcap::McapSink,
     plant::{Params, compliant},
 };
@@ -262,43 +262,12 @@ fn select(
     plant: SimPlant,
     seed: u64,
 ) -> Result<Check, Box<dyn std::error::Error>> {
-    if !board.capabilities().simulated {
-        return Err("--plant is for a simulated board; this one drives real hardware".into());
-    }
-    let (command, check) = match plant {
-        SimPlant::Rigid => {
-            let params = Params::default();
-            (SimCommand::Rigid { params, seed }, Check::Rigid(params))
-        }
-        SimPlant::Compliant => {
-            let params = compliant::Params::DEFAULT;
-            (
-                SimCommand::Compliant { params, seed },
-                Check::Compliant(params),
-            )
-        }
+    let check = match plant {
+        SimPlant::Rigid => Check::Rigid(Params::default()),
+        SimPlant::Compliant => Check::Compliant(compliant::Params::DEFAULT),
     };
-    board.command(Command::Simulator(command), "selecting the simulated table")?;
+    board.select_table(check, seed)?;
     Ok(check)
-}
-
-/// The identification's configuration for the board's hardware.
-pub fn board_config(
-    setup: &Setup,
-    motor_rad_per_count: Option<f64>,
-    quick: bool,
-) -> identify::Config {
-    let mut config = identify::Config {
-        period: setup.period,
-        rad_per_count: setup.rad_per_count,
-        torque_limit: setup.torque_limit,
-        motor_rad_per_count,
-        ..identify::Config::default()
-    };
-    if quick {
-        config = config.quick();
-    }
-    config
 }
 
 fn identify_on(board: &mut Board, args: &IdentifyArgs, quiet: bool) -> super::Result {
@@ -313,14 +282,7 @@ fn identify_on(board: &mut Board, args: &IdentifyArgs, quiet: bool) -> super::Re
     // The motor encoder is read where the table has one (the simulated rigid wheel has none).
     let motor =
         !matches!(check, Check::Rigid(_)) && board.capabilities().motor_rad_per_count().is_some();
-    let setup = board.setup();
-    let config = board_config(
-        &setup,
-        motor
-            .then(|| board.capabilities().motor_rad_per_count())
-            .flatten(),
-        args.quick,
-    );
+    let config = board.identify_config(motor, args.quick);
     let bar = super::progress_bar(0, "identifying: jobs", quiet);
     let started = Instant::now();
     let mut rig = Progress {

@@ -12,18 +12,22 @@
 //! same simulated table in this process with the board's float.
 
 pub mod design;
+pub mod moves;
 mod replay;
 mod rig;
 pub mod table;
 
 pub use design::{BoardDesign, design};
+pub use moves::{BoardMove, run_move};
+pub use replay::replay;
 pub use rig::BoardRig;
 pub use table::{BoardTable, Check, TableError, run_table};
 
+use crate::identify;
 use twinworm_control::job::Setup;
 use twinworm_link::{
     host::{Client, HostError},
-    wire::{Capabilities, Command},
+    wire::{Capabilities, Command, SimCommand},
 };
 
 /// A board on the other end of the link.
@@ -81,6 +85,49 @@ impl Board {
             None
         };
         BoardRig::new(&mut self.client, motor_rad_per_count)
+    }
+
+    /// Puts a simulated board on the table `table` (a fresh one seeded with `seed`, at rest at
+    /// 0): the table every move of [`run_table`] and [`run_move`] can then be checked against
+    /// with the same `table`. [`Check::None`] selects nothing.
+    ///
+    /// # Errors
+    /// A board that drives real hardware (refused here, without asking it), or the board's
+    /// refusal of the parameters.
+    pub fn select_table(&mut self, table: Check, seed: u64) -> Result<(), HostError> {
+        let command = match table {
+            Check::None => return Ok(()),
+            Check::Rigid(params) => SimCommand::Rigid { params, seed },
+            Check::Compliant(params) => SimCommand::Compliant { params, seed },
+        };
+        if !self.capabilities().simulated {
+            return Err(HostError::Refused(
+                "stand on a simulated table".into(),
+                "it drives real hardware; only a board whose hardware is the simulator (the \
+                 QEMU board of scripts/board-sim) has a table to select"
+                    .into(),
+            ));
+        }
+        self.command(Command::Simulator(command), "selecting the simulated table")
+    }
+
+    /// The identification's configuration for this board's hardware: its period, encoder
+    /// resolution and torque limit, the motor encoder read when `motor` (and the board has
+    /// one), shortened by [`identify::Config::quick`] when `quick`.
+    pub fn identify_config(&self, motor: bool, quick: bool) -> identify::Config {
+        let setup = self.setup();
+        let config = identify::Config {
+            period: setup.period,
+            rad_per_count: setup.rad_per_count,
+            torque_limit: setup.torque_limit,
+            motor_rad_per_count: if motor {
+                self.capabilities().motor_rad_per_count()
+            } else {
+                None
+            },
+            ..identify::Config::default()
+        };
+        if quick { config.quick() } else { config }
     }
 
     /// Sends a command and expects `Done`.

@@ -1,32 +1,22 @@
 //! The paper's Table 1 on a board: the laboratory's plan and statistics, every move run by
 //! the board.
 //!
-//! Each move starts at rest one index step before its target. On a board whose hardware is
-//! the simulator a fresh table is placed there with the move's seed (the start of a protocol
-//! move, exactly as the laboratory places one); on a real table the board positions it there
-//! first (a [`Position`] job, then the move). PDF's pole is tuned on the board too, at the
-//! first friction-increase target, as the paper did. Each move can be checked against the
-//! same move run in this process with the board's float on the same simulated table
-//! ([`Check`]): the board's trajectory hash and the host's must be equal.
+//! Each move starts at rest one index step before its target, placed there (a simulated
+//! table) or positioned (a real one) as [`moves::run_move`] does. PDF's pole is tuned on the
+//! board too, at the first friction-increase target, as the paper did. Each move can be
+//! checked against the same move run in this process with the board's float on the same
+//! simulated table ([`Check`]): the board's trajectory hash and the host's must be equal.
 
-use super::{Board, design::BoardDesign, replay};
-use crate::{
-    experiment::{self, ControllerKind, MoveSpec, PDF_POLES, Protocol, Stats, Table},
-    rig::{HardwareRig, Rig},
-};
+use super::{Board, design::BoardDesign, moves, replay};
+use crate::experiment::{self, ControllerKind, MoveSpec, PDF_POLES, Protocol, Stats, Table};
 use std::io::{Seek, Write};
 use twinworm_control::{
-    job::{End, Job, MoveJob, Sample},
-    primitive::Position,
-    run::{MoveResult, Runner},
-    sim::Sim,
+    job::{End, Sample},
+    run::MoveResult,
 };
-use twinworm_link::{
-    settings::Settings,
-    wire::{Command, SimCommand},
-};
+use twinworm_link::{settings::Settings, wire::Command};
 use twinworm_mcap::McapSink;
-use twinworm_plant::{Karnopp, Plant, compliant};
+use twinworm_plant::compliant;
 
 /// The simulated table a board stands on (the one its simulator commands built), for the
 /// host's check of every move.
@@ -184,9 +174,10 @@ impl MoveRunner<'_> {
         (spec.target / q).round() as i64
     }
 
-    /// One protocol move with `settings` on the board: configured if they changed, the table
-    /// placed (simulated) or positioned (real), the move run; checked against the host's when
-    /// a check is set. Returns the move's summary and its samples.
+    /// One protocol move with `settings` on the board: configured if they changed, then run
+    /// ([`moves::run_move`]: placed or positioned, checked against the host's when a check is
+    /// set); a supervisor fault is cleared for the next move. Returns the move's summary and
+    /// its samples.
     fn run(
         &mut self,
         settings: &Settings,
@@ -204,101 +195,31 @@ impl MoveRunner<'_> {
             self.configured = Some(*settings);
         }
         let start = one.target as f64 * setup.rad_per_count - one.step;
-        let simulated = self.board.capabilities().simulated;
-        if simulated {
-            self.board
-                .command(
-                    Command::Simulator(SimCommand::Place {
-                        seed: one.seed,
-                        angle: start,
-                    }),
-                    "placing the simulated table",
-                )
-                .map_err(board)?;
-        } else {
-            let inertia = self.design.designed.params.inertia;
-            let from = (start / setup.rad_per_count).round() as i64;
-            let mut rig = self.board.rig(false);
-            let to = rig
-                .run(
-                    &Job::Position(Position::to(from, inertia, setup.period)),
-                    &mut |_| {},
-                )
-                .map_err(board)?;
-            if to.end != End::Completed {
-                return Err(TableError::Board(format!(
-                    "positioning before the move ended {:?}",
-                    to.end
-                )));
-            }
-        }
-        let job = Job::Move(MoveJob {
-            target: one.target,
-            ticks: one.ticks,
-        });
-        let mut samples = Vec::with_capacity(one.ticks as usize);
-        let outcome = self
-            .board
-            .rig(false)
-            .run(&job, &mut |s| samples.push(*s))
-            .map_err(board)?;
-        let result = outcome
+        let done = moves::run_move(
+            self.board,
+            settings,
+            &one,
+            start,
+            self.design.designed.params.inertia,
+            self.check,
+            &mut |_| {},
+        )?;
+        let result = done
+            .outcome
             .summary
             .ok_or_else(|| TableError::Board("the board's move ended without a summary".into()))?;
-        if let End::Fault(_) = outcome.end {
+        if let End::Fault(_) = done.outcome.end {
             // A supervisor fault ends one move of the protocol, not the run: clear it.
             self.board
                 .command(Command::ClearFault, "clearing a move's fault")
                 .map_err(board)?;
         }
-        if let Some(hash) = self.host_hash(settings, &job, one.seed, start)? {
+        if done.checked {
             self.checked.0 += 1;
-            if hash == outcome.hash {
-                self.checked.1 += 1;
-            } else {
-                return Err(TableError::Mismatch(format!(
-                    "the board's move to {} (seed {:#x}) differs from the same move in this \
-                     process: trajectory hash {:#018x} against {:#018x}",
-                    one.target, one.seed, outcome.hash, hash
-                )));
-            }
+            self.checked.1 += 1;
         }
         self.done += 1;
         progress(self.done, self.total);
-        Ok((result, samples))
-    }
-
-    /// The trajectory hash of the same move on the same simulated table in this process, with
-    /// the board's float and settings.
-    fn host_hash(
-        &self,
-        settings: &Settings,
-        job: &Job,
-        seed: u64,
-        start: f64,
-    ) -> Result<Option<u64>, TableError> {
-        let setup = self.board.setup();
-        let controller = settings.controller.build().map_err(board)?;
-        let runner = Runner::new(settings.supervisor().map_err(board)?);
-        let outcome = match self.check {
-            Check::None => return Ok(None),
-            Check::Rigid(params) => {
-                let mut plant = Plant::<Karnopp>::with_model_ref(&params, seed).map_err(board)?;
-                plant.reset_to(start);
-                plant.begin_move();
-                let mut sim = Sim::new(plant);
-                HardwareRig::with_controller(&mut sim, setup, None, runner, controller)
-                    .run(job, &mut |_| {})
-            }
-            Check::Compliant(params) => {
-                let mut plant = compliant::Plant::new(params, seed).map_err(board)?;
-                plant.reset_to(start);
-                plant.begin_move();
-                let mut sim = Sim::new(plant);
-                HardwareRig::with_controller(&mut sim, setup, None, runner, controller)
-                    .run(job, &mut |_| {})
-            }
-        };
-        Ok(Some(outcome.map_err(board)?.hash))
+        Ok((result, done.samples))
     }
 }
