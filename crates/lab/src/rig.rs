@@ -30,6 +30,8 @@ pub enum RigError {
     Hardware(ErrorKind),
     /// The link to a board failed (what was happening, and why).
     Link(String),
+    /// Asked to stop before this job started (the job named): the table is idle.
+    Interrupted(&'static str),
 }
 
 impl core::fmt::Display for RigError {
@@ -39,6 +41,12 @@ impl core::fmt::Display for RigError {
             Self::Unsupported(why) => f.write_str(why),
             Self::Hardware(kind) => write!(f, "the hardware failed to stop: {kind}"),
             Self::Link(why) => f.write_str(why),
+            Self::Interrupted(job) => {
+                write!(
+                    f,
+                    "interrupted before a {job} job started: the table is idle"
+                )
+            }
         }
     }
 }

@@ -29,12 +29,12 @@ pub enum ControllerConfig {
 
 /// The paper's one-input rule base as a [`System`] (its default options are valid; a
 /// failure would be a bug of the fuzzy crate, reported as `RuntimeError`).
-fn paper_one() -> PyResult<System> {
+pub fn paper_one() -> PyResult<System> {
     System::paper_one_input(FuzzyConfig::default()).map_err(PyRuntimeError::new_err)
 }
 
 /// The paper's two-input rule base as a [`System`].
-fn paper_two() -> PyResult<System> {
+pub fn paper_two() -> PyResult<System> {
     System::paper_two_input(FuzzyConfig::default()).map_err(PyRuntimeError::new_err)
 }
 

@@ -3,19 +3,33 @@
 //! Every core error converts into [`Error`] with `?` (a `From` impl each), and [`Error`] into
 //! `PyErr` (the orphan rule forbids `From<ParamError> for PyErr` here, so the enum is the
 //! newtype): bad arguments and bad files are `ValueError`, I/O is `OSError`, a failed
-//! experiment or fit `RuntimeError`. Messages name what is at fault: the Python keyword of a
-//! plant parameter, the path of a log, the field of a configuration.
+//! experiment or fit `RuntimeError`, and whatever a board or its link does wrong
+//! [`BoardError`] (an `OSError`). Messages name what is at fault: the Python keyword of a
+//! plant parameter, the path of a log, the field of a configuration, what was happening on
+//! the link.
 
 use pyo3::PyErr;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use std::path::PathBuf;
 use twinworm_control::ConfigError;
+use twinworm_lab::board::TableError;
 use twinworm_lab::experiment::{ExperimentError, UnknownName};
 use twinworm_lab::identify::IdentifyError;
 use twinworm_lab::model::ModelError;
+use twinworm_link::host::HostError;
 use twinworm_mcap::TelemetryError;
 use twinworm_mcap::read::ReadError;
 use twinworm_plant::{LuGreParams, ParamError};
+
+pyo3::create_exception!(
+    pytwinworm,
+    BoardError,
+    PyOSError,
+    "A board or its link failed: no answer in time, a lost connection or a reset, a refusal \
+     (a configuration out of its domain, with the field named; a job while a fault is \
+     latched; a simulator command to real hardware), or a move that differs from the same \
+     move in this process. The message is the Rust error's, naming what was happening."
+);
 
 /// Anything that goes wrong in a call of the bindings.
 #[derive(Debug)]
@@ -40,6 +54,8 @@ pub enum Error {
     /// The MCAP log at this path could not be read (`OSError`) or is not a twinworm log
     /// (`ValueError`).
     Read(PathBuf, ReadError),
+    /// A board or its link failed (what was happening, and why): [`BoardError`].
+    Board(String),
     /// A bug of the bindings or the crates below, not of the caller (`RuntimeError`).
     Internal(String),
 }
@@ -93,6 +109,24 @@ impl From<twinworm_lab::defaults::SetupError> for Error {
         match e {
             twinworm_lab::defaults::SetupError::Experiment(e) => e.into(),
             twinworm_lab::defaults::SetupError::Identify(e) => e.into(),
+        }
+    }
+}
+
+impl From<HostError> for Error {
+    fn from(e: HostError) -> Self {
+        Self::Board(e.to_string())
+    }
+}
+
+/// Table 1 on a board: its plan's errors read as the simulator's; the board's, the link's and
+/// a move that differs from the host's are [`Error::Board`]. (A log error is mapped where the
+/// log's path is known.)
+impl From<TableError> for Error {
+    fn from(e: TableError) -> Self {
+        match e {
+            TableError::Experiment(e) => e.into(),
+            other => Self::Board(other.to_string()),
         }
     }
 }
@@ -178,6 +212,7 @@ impl From<Error> for PyErr {
                     _ => PyValueError::new_err(msg),
                 }
             }
+            Error::Board(msg) => BoardError::new_err(msg),
             Error::Internal(msg) => PyRuntimeError::new_err(msg),
         }
     }

@@ -28,7 +28,7 @@ use twinworm_mcap::{McapSink, TelemetryError};
 use twinworm_plant::Params;
 
 /// The experiment's four configurations from `{"pd": PD(...), ...}` (missing: defaults).
-fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
+pub fn controllers_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Controllers> {
     let mut out = Controllers::default();
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(out);
@@ -251,54 +251,49 @@ pub fn run_table_py<'py>(
     compliance_filter: Option<&Bound<'py, PyAny>>,
     keep: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<PyTableData> {
-    let (params, friction, plant_model) = plant_arg(plant)?;
+    let on_board = plant.and_then(|p| p.cast::<crate::board::PyBoard>().ok());
+    let (params, friction, plant_model) = match on_board {
+        Some(_) => (Params::DEFAULT, FrictionModel::default(), PlantModel::Rigid),
+        None => plant_arg(plant)?,
+    };
+    let controllers = controllers_arg(controllers)?;
+    let protocol = protocol_arg(
+        ProtocolArgs {
+            targets_per_class,
+            repeats,
+            seed,
+            step,
+            window,
+        },
+        friction,
+        plant_model,
+    )?;
+    if let Some(board) = on_board {
+        controllers.validate().map_err(Error::from)?;
+        if keep.is_some_and(|k| k.len().is_ok_and(|n| n > 0)) {
+            return Err(value_error(
+                "keep: a board's Table 1 runs the laboratory's board design, which holds no \
+                 parameter",
+            ));
+        }
+        let table = crate::board::run::run_table(
+            py,
+            board.get(),
+            crate::board::run::TableArgs {
+                controllers,
+                protocol,
+                design,
+                filter: crate::board::filter_arg(compliance_filter)?,
+                progress: progress_arg(progress)?,
+                mcap,
+            },
+        )?;
+        return Ok(PyTableData { table });
+    }
     let design = design_arg(design)?;
     let compliance_filter = compliance_filter_arg(compliance_filter)?;
-    let controllers = controllers_arg(controllers)?;
-    let given = |v: Option<&Bound<'py, PyAny>>| -> Option<Bound<'py, PyAny>> {
-        v.filter(|v| !v.is_none()).cloned()
-    };
-    let d = Protocol::default();
-    let count = |limit: &Limit<u64>, v: Option<&Bound<'py, PyAny>>, default: usize| {
-        given(v).map_or(Ok(default), |v| {
-            integer(limit.name, &v, limit.min.into(), limit.max.into()).map(|n| n as usize)
-        })
-    };
-    let protocol = Protocol {
-        step: given(step).map_or(Ok(d.step), |s| number("step", &s))?,
-        window: given(window).map_or(Ok(d.window), |w| number("window", &w))?,
-        targets_per_class: count(
-            &limits::TARGETS_PER_CLASS,
-            targets_per_class,
-            d.targets_per_class,
-        )?,
-        repeats: count(&limits::REPEATS, repeats, d.repeats)?,
-        seed: given(seed).map_or(Ok(d.seed), |s| {
-            integer("seed", &s, 0, i128::from(u64::MAX)).map(|n| n as u64)
-        })?,
-        friction,
-        plant: plant_model,
-    };
-    protocol.validate().map_err(Error::from)?;
-    if limits::MOVES_PER_CLASS
-        .check_usize(protocol.targets_per_class.saturating_mul(protocol.repeats))
-        .is_err()
-    {
-        return Err(value_error(format!(
-            "targets_per_class x repeats: at most 1,000,000 moves per class and controller, \
-             got {} x {}",
-            protocol.targets_per_class, protocol.repeats
-        )));
-    }
     controllers.validate().map_err(Error::from)?;
-    let progress = progress.filter(|p| !p.is_none());
-    if let Some(p) = progress
-        && !p.is_callable()
-    {
-        return Err(value_error(
-            "progress: expected a callable(done, total) or None",
-        ));
-    }
+    let progress = progress_arg(progress)?;
     // The log is created before any move runs, so a path that cannot be written fails now.
     if let Some(path) = &mcap {
         std::fs::File::create(path).map_err(|e| Error::Write(path.clone(), e.into()))?;
@@ -375,6 +370,73 @@ pub fn run_table_py<'py>(
         })?,
     }?;
     Ok(PyTableData { table })
+}
+
+/// `progress`: `None` or a callable `(done, total)`.
+fn progress_arg<'a, 'py>(
+    progress: Option<&'a Bound<'py, PyAny>>,
+) -> PyResult<Option<&'a Bound<'py, PyAny>>> {
+    let progress = progress.filter(|p| !p.is_none());
+    if let Some(p) = progress
+        && !p.is_callable()
+    {
+        return Err(value_error(
+            "progress: expected a callable(done, total) or None",
+        ));
+    }
+    Ok(progress)
+}
+
+/// The protocol arguments of `run_table`, as given.
+struct ProtocolArgs<'a, 'py> {
+    targets_per_class: Option<&'a Bound<'py, PyAny>>,
+    repeats: Option<&'a Bound<'py, PyAny>>,
+    seed: Option<&'a Bound<'py, PyAny>>,
+    step: Option<&'a Bound<'py, PyAny>>,
+    window: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// The protocol of `run_table` (defaults where not given), validated, with at most
+/// 1,000,000 moves per class and controller.
+fn protocol_arg<'py>(
+    a: ProtocolArgs<'_, 'py>,
+    friction: FrictionModel,
+    plant: PlantModel,
+) -> PyResult<Protocol> {
+    let given = |v: Option<&Bound<'py, PyAny>>| v.filter(|v| !v.is_none()).cloned();
+    let d = Protocol::default();
+    let count = |limit: &Limit<u64>, v: Option<&Bound<'py, PyAny>>, default: usize| {
+        given(v).map_or(Ok(default), |v| {
+            integer(limit.name, &v, limit.min.into(), limit.max.into()).map(|n| n as usize)
+        })
+    };
+    let protocol = Protocol {
+        step: given(a.step).map_or(Ok(d.step), |s| number("step", &s))?,
+        window: given(a.window).map_or(Ok(d.window), |w| number("window", &w))?,
+        targets_per_class: count(
+            &limits::TARGETS_PER_CLASS,
+            a.targets_per_class,
+            d.targets_per_class,
+        )?,
+        repeats: count(&limits::REPEATS, a.repeats, d.repeats)?,
+        seed: given(a.seed).map_or(Ok(d.seed), |s| {
+            integer("seed", &s, 0, i128::from(u64::MAX)).map(|n| n as u64)
+        })?,
+        friction,
+        plant,
+    };
+    protocol.validate().map_err(Error::from)?;
+    if limits::MOVES_PER_CLASS
+        .check_usize(protocol.targets_per_class.saturating_mul(protocol.repeats))
+        .is_err()
+    {
+        return Err(value_error(format!(
+            "targets_per_class x repeats: at most 1,000,000 moves per class and controller, \
+             got {} x {}",
+            protocol.targets_per_class, protocol.repeats
+        )));
+    }
+    Ok(protocol)
 }
 
 /// `design`: `None` (the controllers as given), `"identified"` (a model identified on the

@@ -43,16 +43,23 @@ fn merge(base: &mut Value, overrides: &Value, path: &str) -> Result<(), String> 
     }
 }
 
-/// The identification configuration for `params` with `overrides` (a JSON object) applied.
+/// The identification configuration for `params`, or for the compliant drive `compliant`.
 pub fn config_for(
     params: &Params,
     compliant: Option<&twinworm_plant::compliant::Params>,
-    overrides: Option<&str>,
-) -> Result<identify::Config, String> {
-    let base = compliant.map_or_else(
+) -> identify::Config {
+    compliant.map_or_else(
         || identify::Config::for_plant(params),
         identify::Config::for_compliant,
-    );
+    )
+}
+
+/// `base` with `overrides` (a JSON object of its fields, nested) applied; an unknown key is
+/// named.
+pub fn with_overrides(
+    base: identify::Config,
+    overrides: Option<&str>,
+) -> Result<identify::Config, String> {
     let Some(text) = overrides else {
         return Ok(base);
     };
@@ -64,7 +71,10 @@ pub fn config_for(
 
 /// An identification as Python objects: `model_toml` (the model file's text, which
 /// `pytwinworm.Model` keeps) and `inertia` (`{"pairs", "std_error", "value"}`).
-fn identification_py<'py>(py: Python<'py>, id: &Identification) -> PyResult<Bound<'py, PyDict>> {
+pub fn identification_py<'py>(
+    py: Python<'py>,
+    id: &Identification,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item(
         "model_toml",
@@ -146,19 +156,31 @@ fn model_py<'py>(py: Python<'py>, m: &IdentifiedModel) -> PyResult<Bound<'py, Py
 /// Runs the identification experiments on the simulated plant; returns the parts of
 /// `pytwinworm.Identification` (see `identification_py`).
 #[pyfunction(name = "identify")]
-#[pyo3(signature = (plant, seed, config_json=None, mcap=None))]
+#[pyo3(signature = (plant, seed=None, config_json=None, mcap=None, quick=false))]
 pub fn identify_py<'py>(
     py: Python<'py>,
     plant: &Bound<'_, PyAny>,
-    seed: u64,
+    seed: Option<u64>,
     config_json: Option<&str>,
     mcap: Option<PathBuf>,
+    quick: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if let Ok(board) = plant.cast::<crate::board::PyBoard>() {
+        if seed.is_some() {
+            return Err(value_error(
+                "seed: a board's table is its own (a simulated board's is seeded by \
+                 Board.select_plant(seed=...))",
+            ));
+        }
+        let id = crate::board::run::identify(py, board.get(), config_json, quick, mcap.as_deref())?;
+        return identification_py(py, &id);
+    }
+    let seed = seed.unwrap_or(1);
     let plant = plant
         .cast::<PyPlant>()
         .map_err(|_| {
             value_error(format!(
-                "plant: expected a pytwinworm.Plant, got {}",
+                "plant: expected a pytwinworm.Plant or Board, got {}",
                 crate::convert::type_name(plant)
             ))
         })?
@@ -166,7 +188,11 @@ pub fn identify_py<'py>(
         .clone();
     let params = plant.params;
     let compliant = plant.compliant_params();
-    let config = config_for(&params, compliant.as_ref(), config_json).map_err(value_error)?;
+    let mut config = config_for(&params, compliant.as_ref());
+    if quick {
+        config = config.quick();
+    }
+    let config = with_overrides(config, config_json).map_err(value_error)?;
     config.validate().map_err(Error::from)?;
     let id = py.detach(|| run(&params, compliant.as_ref(), seed, &config, mcap.as_deref()))?;
     identification_py(py, &id)

@@ -16,17 +16,21 @@
 //!   (`paper_sweep`);
 //! - [`telemetry`]: MCAP logs (`read_mcap`, the `mcap=` option of `simulate`/`run_table`);
 //! - [`identify`]: system identification on the simulator and the model file;
+//! - [`board`]: `Board`, a board through its link, which `simulate`, `identify` and
+//!   `run_table` take wherever they take a `Plant`;
 //! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it, every
 //!   string option read by one rule ([`convert::choice`]);
 //! - [`error`]: the one error type, [`error::Error`], and its mapping to Python exceptions.
 //!
-//! Long calls (`evaluate_many`, `simulate`, `run_table`, `paper_sweep`) release the GIL. No
+//! Long calls (`evaluate_many`, `simulate`, `run_table`, `paper_sweep`, everything a board
+//! does) release the GIL. No
 //! code path panics on bad input: everything is checked and reported as `ValueError` first.
 //! The references the tests compare the bindings with are in the submodule `_testing`, not
 //! among the module's names (`pytwinworm._testing` reads them).
 //!
 //! Build it with `pip install ./crates/pytwinworm`; `scripts/python-test` runs its tests.
 
+pub mod board;
 pub mod control;
 pub mod convert;
 pub mod error;
@@ -54,6 +58,9 @@ mod _pytwinworm {
 
     #[pymodule_export]
     use crate::plant::PyPlant;
+
+    #[pymodule_export]
+    use crate::board::PyBoard;
 
     #[pymodule_export]
     use crate::convert::choose;
@@ -97,6 +104,9 @@ mod _pytwinworm {
 
         #[pymodule_export]
         use crate::plant::plant_serde_fields;
+
+        #[pymodule_export]
+        use crate::board::serve::serve_board;
     }
 
     #[pymodule_init]
@@ -104,6 +114,7 @@ mod _pytwinworm {
         use twinworm_control::sim::PositionClass;
         use twinworm_lab::experiment::ControllerKind;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        m.add("BoardError", m.py().get_type::<crate::error::BoardError>())?;
         // The names the Python package shares (`pytwinworm.vocabulary`), in table order, from
         // the crates that define them.
         m.add(

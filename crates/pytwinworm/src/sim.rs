@@ -532,7 +532,9 @@ pub fn recording_to_py<'py>(
     Ok(d)
 }
 
-/// Simulates one move; returns the columns for `pytwinworm.Trace` (see `python/sim.py`).
+/// Simulates one move; returns the columns for `pytwinworm.Trace` (see `python/sim.py`). On
+/// a `Board` the board runs the move ([`crate::board::run::simulate`]), with the configured
+/// controller when `controller` is `None`.
 #[pyfunction]
 #[pyo3(signature = (plant, controller, target, duration=None, seed=None, *, step=None, start=None, mcap=None, fault=None, fault_at=None))]
 #[allow(clippy::too_many_arguments)]
@@ -549,6 +551,36 @@ pub fn simulate_columns<'py>(
     fault: Option<&Bound<'py, PyAny>>,
     fault_at: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let opt = |what: &str, v: Option<&Bound<'py, PyAny>>| -> PyResult<Option<f64>> {
+        match v {
+            Some(v) if !v.is_none() => number(what, v).map(Some),
+            _ => Ok(None),
+        }
+    };
+    let setup = MoveSetup {
+        target: number("target", target)?,
+        start: opt("start", start)?,
+        step: opt("step", step)?.unwrap_or(core::f64::consts::PI / 180.0),
+        duration: opt("duration", duration)?.unwrap_or(1.5),
+        seed: match seed {
+            Some(s) if !s.is_none() => integer("seed", s, 0, i128::from(u64::MAX))? as u64,
+            _ => 1,
+        },
+    };
+    if let Ok(board) = plant.cast::<crate::board::PyBoard>() {
+        if fault.is_some_and(|f| !f.is_none()) {
+            return Err(value_error(
+                "fault: faults are injected into the simulator; a board runs its own hardware",
+            ));
+        }
+        return crate::board::run::simulate(
+            py,
+            board.get(),
+            Some(controller),
+            &setup,
+            mcap.as_deref(),
+        );
+    }
     let fault = match fault {
         Some(f) if !f.is_none() => {
             let text: String = f.extract().map_err(|_| {
@@ -571,29 +603,13 @@ pub fn simulate_columns<'py>(
         .cast::<PyPlant>()
         .map_err(|_| {
             value_error(format!(
-                "plant: expected a pytwinworm.Plant, got {}",
+                "plant: expected a pytwinworm.Plant or Board, got {}",
                 type_name(plant)
             ))
         })?
         .get()
         .clone();
     let controller = controller_config(controller)?;
-    let opt = |what: &str, v: Option<&Bound<'py, PyAny>>| -> PyResult<Option<f64>> {
-        match v {
-            Some(v) if !v.is_none() => number(what, v).map(Some),
-            _ => Ok(None),
-        }
-    };
-    let setup = MoveSetup {
-        target: number("target", target)?,
-        start: opt("start", start)?,
-        step: opt("step", step)?.unwrap_or(core::f64::consts::PI / 180.0),
-        duration: opt("duration", duration)?.unwrap_or(1.5),
-        seed: match seed {
-            Some(s) if !s.is_none() => integer("seed", s, 0, i128::from(u64::MAX))? as u64,
-            _ => 1,
-        },
-    };
     let (params, model, drive) = (plant.params, plant.model, plant.drive);
     let rec = py.detach(|| {
         simulate(

@@ -21,7 +21,7 @@ NATIVE = "_pytwinworm"
 #: The layers, bottom first: a module imports only modules of its own layer or below.
 LAYERS = [
     {"_optional", "_figures", "vocabulary"},
-    {"fuzzy", "sim", "experiment", "sensitivity", "identify", "telemetry", "_testing"},
+    {"fuzzy", "sim", "experiment", "sensitivity", "identify", "telemetry", "board", "_testing"},
     {"design_sweep"},
     {"plot"},
     {"report"},

@@ -24,6 +24,7 @@ pub use rig::BoardRig;
 pub use table::{BoardTable, Check, TableError, run_table};
 
 use crate::identify;
+use std::sync::{Arc, atomic::AtomicBool};
 use twinworm_control::job::Setup;
 use twinworm_link::{
     host::{Client, HostError},
@@ -33,6 +34,7 @@ use twinworm_link::{
 /// A board on the other end of the link.
 pub struct Board {
     client: Client,
+    interrupt: Option<Arc<AtomicBool>>,
 }
 
 impl Board {
@@ -46,14 +48,22 @@ impl Board {
     /// The port cannot be opened, the board does not answer, or it speaks another protocol
     /// (the error names both versions).
     pub fn connect(port: &str, baud: u32) -> Result<Self, HostError> {
-        Ok(Self {
-            client: Client::open(port, baud)?,
-        })
+        Ok(Self::with_client(Client::open(port, baud)?))
     }
 
     /// A board behind an already connected client.
     pub fn with_client(client: Client) -> Self {
-        Self { client }
+        Self {
+            client,
+            interrupt: None,
+        }
+    }
+
+    /// From now on, every job through [`Board::rig`] (an identification's, a table's moves)
+    /// is refused once `interrupt` is set ([`crate::rig::RigError::Interrupted`]), so a long
+    /// sequence stops between two jobs with the board idle; `None` never refuses.
+    pub fn set_interrupt(&mut self, interrupt: Option<Arc<AtomicBool>>) {
+        self.interrupt = interrupt;
     }
 
     /// What the board has.
@@ -85,6 +95,7 @@ impl Board {
             None
         };
         BoardRig::new(&mut self.client, motor_rad_per_count)
+            .interruptible(self.interrupt.as_deref())
     }
 
     /// Puts a simulated board on the table `table` (a fresh one seeded with `seed`, at rest at

@@ -1,7 +1,10 @@
 //! [`BoardRig`]: the laboratory's jobs on a board.
 
 use crate::rig::{Rig, RigError};
-use std::time::Duration;
+use std::{
+    sync::atomic::{AtomicBool, Ordering},
+    time::Duration,
+};
 use twinworm_control::{
     job::{Job, Outcome, Sample, Setup},
     run::MoveResult,
@@ -20,6 +23,7 @@ const SILENCE: Duration = Duration::from_secs(5);
 pub struct BoardRig<'c> {
     client: &'c mut Client,
     motor_rad_per_count: Option<f64>,
+    interrupt: Option<&'c AtomicBool>,
 }
 
 impl<'c> BoardRig<'c> {
@@ -29,7 +33,17 @@ impl<'c> BoardRig<'c> {
         Self {
             client,
             motor_rad_per_count,
+            interrupt: None,
         }
+    }
+
+    /// The same rig refusing to start a job once `interrupt` is set
+    /// ([`RigError::Interrupted`]): a sequence of jobs (an identification, a table) then
+    /// stops between two of them, the board idle.
+    #[must_use]
+    pub fn interruptible(mut self, interrupt: Option<&'c AtomicBool>) -> Self {
+        self.interrupt = interrupt;
+        self
     }
 }
 
@@ -90,6 +104,9 @@ impl Rig for BoardRig<'_> {
         job: &Job,
         sample: &mut dyn FnMut(&Sample),
     ) -> Result<Outcome<f64>, RigError> {
+        if self.interrupt.is_some_and(|i| i.load(Ordering::Relaxed)) {
+            return Err(RigError::Interrupted(job.name()));
+        }
         let what = format!("starting a {} job", job.name());
         let run = match self
             .client

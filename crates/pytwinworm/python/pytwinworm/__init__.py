@@ -15,19 +15,22 @@ this package gives them numpy arrays in and out:
   DataFrame with pandas; :mod:`pytwinworm.sensitivity`);
 - :func:`identify`: system identification on the simulator, the identified :class:`Model`;
 - :func:`read_mcap`: the MCAP logs (``mcap=`` of ``simulate``, ``run_table``, ``identify``);
+- :class:`Board` (:mod:`pytwinworm.board`): a board through its link, which ``simulate``,
+  ``identify`` and ``run_table`` take wherever they take a ``Plant``; its failures are
+  :class:`BoardError`;
 - :mod:`pytwinworm.plot` (extra ``plot``): the figures; ``python -m pytwinworm report OUTDIR``.
 
 Units are SI at the worm wheel (rad, rad/s, N·m, s). Bad arguments raise ``ValueError``
 naming the argument (an unknown keyword, as in any Python call, ``TypeError``); a string
 option names one of its allowed values, ASCII case ignored and ``_`` read as ``-``
 (:func:`pytwinworm.vocabulary.choose`), or is a ``ValueError`` listing them. No Rust panic
-reaches Python. Every object pickles; long calls release the GIL.
+reaches Python. Every object pickles (but a live ``Board``); long calls release the GIL.
 
 The modules are layered, each importing only those below it: :mod:`pytwinworm.vocabulary`
-(the shared names); the data classes (:mod:`~pytwinworm.sim`,
+(the shared names); the data classes and the board (:mod:`~pytwinworm.sim`,
 :mod:`~pytwinworm.experiment`, :mod:`~pytwinworm.sensitivity`, :mod:`~pytwinworm.identify`,
-:mod:`~pytwinworm.telemetry`); :mod:`pytwinworm.design_sweep`; :mod:`pytwinworm.plot`;
-:mod:`pytwinworm.report`.
+:mod:`~pytwinworm.telemetry`, :mod:`~pytwinworm.board`); :mod:`pytwinworm.design_sweep`;
+:mod:`pytwinworm.plot`; :mod:`pytwinworm.report`.
 
 >>> import pytwinworm as tw
 >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=1.5, seed=1)
@@ -43,6 +46,7 @@ from . import _pytwinworm
 from . import fuzzy, vocabulary
 from ._pytwinworm import PD, PDF, Fuzzy1, Fuzzy2, Plant
 from ._pytwinworm import parameter_limits
+from .board import Board, BoardError
 from .experiment import Table, Tables, run_table
 from .identify import Identification, Model, identify, identify_mcap
 from .sim import Trace, simulate, step_info
@@ -65,6 +69,8 @@ for _cls in (PD, Fuzzy1, Fuzzy2, PDF):
 del _cls
 
 __all__ = [
+    "Board",
+    "BoardError",
     "PD",
     "PDF",
     "Controller",

@@ -234,9 +234,56 @@ class PDF:
     def __new__(cls, **params: Any) -> "PDF": ...
     def replace(self, **params: Any) -> "PDF": ...
 
+class BoardError(OSError):
+    """A board or its link failed: no answer in time, a lost connection or a reset, a
+    refusal (a configuration out of its domain, with the field named; a job while a fault is
+    latched; a simulator command to real hardware), or a move that differs from the same
+    move in this process. The message is the Rust error's, naming what was happening."""
+
+@final
+class Board:
+    """A board through its link (``"tcp:HOST:PORT"`` or a serial device); see
+    ``pytwinworm.board``. Works wherever a ``Plant`` works for ``simulate``, ``identify``
+    and ``run_table``; a context manager that closes the link on leaving."""
+
+    def __new__(
+        cls, port: str, baud: Optional[int] = None, timeout: Optional[float] = None
+    ) -> "Board": ...
+    def __enter__(self) -> "Board": ...
+    def __exit__(self, *args: object) -> bool: ...
+    def close(self) -> None: ...
+    @property
+    def closed(self) -> bool: ...
+    @property
+    def port(self) -> str: ...
+    @property
+    def info(self) -> Dict[str, Any]: ...
+    @property
+    def timeout(self) -> float: ...
+    @timeout.setter
+    def timeout(self, timeout: float) -> None: ...
+    def status(self) -> Dict[str, Any]: ...
+    @property
+    def settings(self) -> Dict[str, Any]: ...
+    @settings.setter
+    def settings(self, settings: Mapping[str, Any]) -> None: ...
+    def configure(
+        self,
+        model: Any,
+        controller: Optional[str] = None,
+        compliance_filter: Optional[str] = None,
+    ) -> Dict[str, Any]: ...
+    def save(self) -> None: ...
+    def clear_fault(self) -> None: ...
+    def reconnect(self) -> None: ...
+    def move(self, target_deg: float, window: Optional[float] = None) -> Dict[str, Any]: ...
+    def select_plant(self, plant: Union[str, Plant], seed: Optional[int] = None) -> None: ...
+    @property
+    def plant(self) -> Optional[Plant]: ...
+
 def simulate_columns(
-    plant: Plant,
-    controller: Union[PD, Fuzzy1, Fuzzy2, PDF],
+    plant: Union[Plant, Board],
+    controller: Union[None, PD, Fuzzy1, Fuzzy2, PDF],
     target: float,
     duration: Optional[float] = None,
     seed: Optional[int] = None,
@@ -267,7 +314,7 @@ class TableData:
     def __reduce__(self) -> Tuple[Any, Tuple[str]]: ...
 
 def run_table(
-    plant: Optional[Plant] = None,
+    plant: Union[None, Plant, Board] = None,
     controllers: Optional[Mapping[str, Any]] = None,
     *,
     targets_per_class: Optional[int] = None,
@@ -276,7 +323,7 @@ def run_table(
     step: Optional[float] = None,
     window: Optional[float] = None,
     progress: Optional[Callable[[int, int], Any]] = None,
-    design: Union[None, str, Plant] = None,
+    design: Any = None,
     mcap: Optional[str] = None,
     compliance_filter: Optional[str] = None,
     keep: Optional[Sequence[str]] = None,
@@ -315,7 +362,11 @@ def parameter_limits() -> Dict[str, Tuple[float, float, str]]:
     """The valid range of every count and length, shared with the command line:
     ``{name: (min, max, unit)}``."""
 def identify(
-    plant: Plant, seed: int, config_json: Optional[str] = None, mcap: Optional[str] = None
+    plant: Union[Plant, Board],
+    seed: Optional[int] = None,
+    config_json: Optional[str] = None,
+    mcap: Optional[str] = None,
+    quick: bool = False,
 ) -> Dict[str, Any]: ...
 def identify_mcap(path: str) -> Dict[str, Any]: ...
 def model_dict(toml: str) -> Dict[str, Any]: ...
@@ -376,3 +427,7 @@ class _testing:
     ) -> Dict[str, Any]: ...
     @staticmethod
     def plant_serde_fields() -> List[str]: ...
+    @staticmethod
+    def serve_board() -> int:
+        """Test support: a board in this process that reports real hardware (it refuses
+        simulator commands), serving one connection on 127.0.0.1; its port."""

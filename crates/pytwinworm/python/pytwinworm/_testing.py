@@ -22,6 +22,7 @@ reference_paper_two_input = _native_testing.reference_paper_two_input
 reference_run_move = _native_testing.reference_run_move
 reference_sweep = _native_testing.reference_sweep
 plant_serde_fields = _native_testing.plant_serde_fields
+serve_board = _native_testing.serve_board
 
 __all__ = ["plant_serde_fields", "reference_paper_one_input", "reference_paper_two_input",
-           "reference_run_move", "reference_sweep"]
+           "reference_run_move", "reference_sweep", "serve_board"]

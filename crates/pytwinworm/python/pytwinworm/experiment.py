@@ -263,7 +263,7 @@ def _text_progress(done: int, total: int) -> None:
 
 
 def run_table(
-    plant: Union[None, str, "_native.Plant"] = None,
+    plant: Union[None, str, "_native.Plant", "_native.Board"] = None,
     controllers: Optional[Mapping[str, Any]] = None,
     *,
     targets_per_class: int = 10,
@@ -273,7 +273,7 @@ def run_table(
     window: float = 1.5,
     progress: Union[None, bool, Callable[[int, int], Any]] = None,
     design: Any = "identified",
-    compliance_filter: str = "none",
+    compliance_filter: Optional[str] = None,
     keep: Sequence[str] = (),
     mcap: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Union[Table, Tables]:
@@ -317,9 +317,10 @@ def run_table(
             design's inertia (``Controllers::bounded_for``): on the compliant drive a small
             fraction of the configured bound; on the rigid wheel above the gains its moves
             reach.
-        compliance_filter: ``"none"`` (default), ``"notch"`` or ``"lag"``: a torque filter of
-            the PD family against the drive's compliance (``reproduce
-            --compliance-filter``); needs a design.
+        compliance_filter: ``"none"`` (the default on a ``Plant``), ``"notch"`` or
+            ``"lag"``: a torque filter of the PD family against the drive's compliance
+            (``reproduce --compliance-filter``); needs a design. On a ``Board`` the default
+            is the laboratory's choice (the lag where the identified drive limits the gain).
         keep: ``"controller.parameter"`` names whose configured values the design must not
             change (a design sweep sets them): ``"pdf.pole"`` (then fixed, not tuned), the
             inertias (``"pd.inertia"``, ...), ``"fuzzy2.error_scale_counts"``,
@@ -327,12 +328,22 @@ def run_table(
             parameter.
         mcap: also log every move (all ticks) to this MCAP file (one plant only).
 
+    On a :class:`pytwinworm.Board` every move runs on the board (``twinworm board
+    reproduce``): the laboratory's board design for ``design`` (``"identified"``: the model of
+    the last :meth:`Board.configure`; a :class:`pytwinworm.identify.Model`, a ``Plant``, or
+    ``"true"`` for the table of :meth:`Board.select_plant`), uploaded in the board's ``f32``,
+    each move checked bit for bit against the same move in this process when the host knows
+    the simulated table. ``keep`` is refused there. A Ctrl-C stops it between two moves.
+
     Returns:
         a :class:`Table`, or :class:`Tables` for ``plant="both"``.
 
     Raises:
         ValueError: naming the argument.
+        BoardError: on a board, the board or its link failed, or a move differed from the
+            same move in this process.
     """
+    on_board = isinstance(plant, _native.Board)
     if isinstance(plant, str):
         plant = choose("plant", plant, PLANTS + ("both",))
         if plant == "both":
@@ -349,7 +360,7 @@ def run_table(
         progress = None
     if isinstance(design, str):
         design = choose("design", design, DESIGNS)
-    elif design is not None and not isinstance(design, _native.Plant):
+    elif design is not None and not isinstance(design, _native.Plant) and not on_board:
         to_plant = getattr(design, "to_plant", None)
         if to_plant is None:
             raise ValueError(f"design: expected \"identified\", \"true\", a Model or a Plant, "
@@ -366,6 +377,7 @@ def run_table(
         progress=progress,
         design=design,
         mcap=None if mcap is None else os.fspath(mcap),
+        # None: "none" on a plant, the laboratory's choice on a board.
         compliance_filter=None if compliance_filter is None
         else choose("compliance_filter", compliance_filter, COMPLIANCE_FILTERS),
         keep=list(keep),

@@ -140,9 +140,10 @@ def _result(data: Dict[str, Any]) -> Identification:
     return Identification(model=Model(data["model_toml"]), inertia=data["inertia"])
 
 
-def identify(plant: Optional["_native.Plant"] = None, seed: int = 1, *,
+def identify(plant: Union[None, "_native.Plant", "_native.Board"] = None,
+             seed: Optional[int] = None, *,
              config: Optional[Mapping[str, Any]] = None,
-             mcap: Optional[PathLike] = None) -> Identification:
+             mcap: Optional[PathLike] = None, quick: bool = False) -> Identification:
     """Identifies the simulated ``plant`` (default ``Plant()``) with the three experiments.
 
     ``config`` overrides fields of ``twinworm_lab::identify::Config`` for the plant,
@@ -155,14 +156,26 @@ def identify(plant: Optional["_native.Plant"] = None, seed: int = 1, *,
     one the model is the rigid one, and ``to_plant(plant)`` keeps the plant's drive. The log
     holds the drive's run as well, so ``identify_mcap`` replays all of it.
 
+    ``seed`` (default 1) seeds the simulated plant. ``quick=True`` takes the short
+    configuration (``identify::Config::quick``: fewer pulses, sweeps and ramps, as ``twinworm
+    board identify --quick``) before ``config`` is applied.
+
+    On a :class:`pytwinworm.Board` the board runs every experiment as a job (the lab's
+    ``identify::run_on`` on the board's rig, as ``twinworm board identify``), with the
+    board's configuration for its resolution and period; its motor encoder, where it has one,
+    identifies the drive (not when the host put a simulated board on the rigid wheel). A
+    board's table is its own: ``seed`` is refused (:meth:`Board.select_plant` seeds a
+    simulated one). A Ctrl-C stops it between two experiments, the board idle.
+
     Raises:
         ValueError: an unknown or invalid ``config`` field (named).
         RuntimeError: an experiment could not be done, or a fit failed.
         OSError: the log cannot be written.
+        BoardError: on a board, the board or its link failed (what was happening named).
     """
     plant = plant if plant is not None else _native.Plant()
     data = _native.identify(plant, seed, None if config is None else json.dumps(dict(config)),
-                            None if mcap is None else os.fspath(mcap))
+                            None if mcap is None else os.fspath(mcap), quick=bool(quick))
     return _result(data)
 
 

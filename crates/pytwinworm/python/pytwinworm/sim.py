@@ -88,7 +88,7 @@ class Trace:
     faulted: np.ndarray
     static_friction: np.ndarray
     summary: Dict[str, Any]
-    plant: "_native.Plant"
+    plant: Union["_native.Plant", "_native.Board"]
     controller: Any
     target: float
     seed: int
@@ -278,8 +278,8 @@ def step_info(time: Any, y: Any, final_output: Optional[float] = None,
 
 
 def simulate(
-    plant: "_native.Plant",
-    controller: Controller,
+    plant: Union["_native.Plant", "_native.Board"],
+    controller: Optional[Controller],
     target: float,
     duration: float = 1.5,
     seed: int = 1,
@@ -318,16 +318,36 @@ def simulate(
     >>> len(t), t.time[1]
     (500, 0.001)
 
+    On a :class:`pytwinworm.Board` the board runs the move: ``controller`` (in the board's
+    ``f32``, for this move only; ``None``: the one configured) under the board's supervisor,
+    the table placed at the start (a simulated board's, seeded with ``seed``) or positioned
+    there (a real one's). When the host put a simulated board on its table
+    (:meth:`Board.select_plant`) the move is checked bit for bit against the same move in
+    this process (``summary["checked"]``; a difference raises ``BoardError``). The trace's
+    controller terms are replayed from the board's readings; what a board cannot measure
+    (``omega``, ``torque_applied``, ``static_friction``) is NaN; ``summary["hash"]`` is the
+    trajectory hash and ``summary["end"]`` how the job ended; ``fault`` is refused.
+
     Raises:
         ValueError: naming the argument (non-finite target, duration <= 0, an unknown fault,
             ``fault_at`` outside the move, ...).
         OSError: the MCAP log cannot be written.
+        BoardError: on a board, the board or its link failed (what was happening named).
     """
+    on_board = isinstance(plant, _native.Board)
+    if controller is None and not on_board:
+        raise ValueError("controller: expected PD, Fuzzy1, Fuzzy2 or PDF, got None "
+                         "(None runs a board's configured controller)")
     cols = _native.simulate_columns(plant, controller, target, duration, seed, step=step,
                                     start=start,
                                     mcap=None if mcap is None else os.fspath(mcap),
-                                    fault=fault, fault_at=fault_at)
+                                    fault=fault,
+                                    fault_at=fault_at)
     summary = cols.pop("summary")
     summary["target"] = float(target)
+    if on_board:
+        # The board says which controller ran and on which table (None: unknown).
+        cols.pop("plant", None)
+        controller = cols.pop("controller")
     return Trace(**cols, summary=summary, plant=plant, controller=controller,
                  target=float(target), seed=int(seed))
