@@ -79,7 +79,9 @@ impl core::fmt::Display for HostError {
                  protocol {} (interface {:016x}): update the firmware or the host",
                 board.0, board.1, host.0, host.1
             ),
-            Self::Refused(what, why) => write!(f, "the board refused to {what}: {why}"),
+            Self::Refused(what, why) => {
+                write!(f, "the board refused the request while {what}: {why}")
+            }
             Self::Protocol(why) => write!(f, "link protocol error: {why}"),
         }
     }

@@ -113,7 +113,7 @@ impl Board {
         };
         if !self.capabilities().simulated {
             return Err(HostError::Refused(
-                "stand on a simulated table".into(),
+                "selecting the simulated table".into(),
                 "it drives real hardware; only a board whose hardware is the simulator (the \
                  QEMU board of scripts/board-sim) has a table to select"
                     .into(),

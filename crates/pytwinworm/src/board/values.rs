@@ -131,8 +131,36 @@ pub fn settings_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Settings> {
         )));
     }
     let v = py_to_toml("settings", obj)?;
-    v.try_into()
-        .map_err(|e: toml::de::Error| value_error(format!("settings: {}", e.message())))
+    let settings: Settings = v
+        .clone()
+        .try_into()
+        .map_err(|e: toml::de::Error| value_error(format!("settings: {}", e.message())))?;
+    // The settings' serde form ignores a key it does not know; a misspelt field would then
+    // upload the old value unseen, so every key given must be one the settings have.
+    let known = toml::Value::try_from(settings).map_err(|e| {
+        crate::error::Error::Internal(format!("the settings do not serialize: {e}"))
+    })?;
+    if let Some(key) = unknown_key(&v, &known, "settings") {
+        return Err(value_error(format!(
+            "{key}: the settings have no such field"
+        )));
+    }
+    Ok(settings)
+}
+
+/// The first key of `given` (its path from `path`) that `known`, the same settings as
+/// serialized, does not have.
+fn unknown_key(given: &toml::Value, known: &toml::Value, path: &str) -> Option<String> {
+    let (toml::Value::Table(g), toml::Value::Table(k)) = (given, known) else {
+        return None;
+    };
+    g.iter().find_map(|(key, value)| {
+        let here = format!("{path}.{key}");
+        match k.get(key) {
+            None => Some(here),
+            Some(inner) => unknown_key(value, inner, &here),
+        }
+    })
 }
 
 /// The handshake's answer: ``firmware``, ``protocol``, ``interface`` and ``capabilities``.
