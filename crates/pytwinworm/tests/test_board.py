@@ -151,12 +151,15 @@ def test_run_table_on_the_board_logs_the_schema(board: tw.Board, tmp_path: pathl
     assert calls and calls[-1][0] <= calls[-1][1]
 
 
-def test_identify_on_the_board_gives_a_model(board: tw.Board) -> None:
+def test_identify_on_the_board_gives_a_model(board: tw.Board, tmp_path: pathlib.Path) -> None:
     # The quick configuration, shortened to the fewest experiments that still fit a model.
-    found = tw.identify(board, quick=True, config=IDENTIFY_SMALL)
+    path = tmp_path / "identify.mcap"
+    found = tw.identify(board, quick=True, config=IDENTIFY_SMALL, mcap=path)
     assert isinstance(found, tw.Identification)
     inertia = found.model.to_dict()["inertia"]
     assert math.isclose(inertia, tw.Plant().inertia, rel_tol=0.2)
+    # The log holds the whole run: its analysis alone gives the same model.
+    assert tw.identify_mcap(path).model.to_toml() == found.model.to_toml()
     with pytest.raises(ValueError, match="seed"):
         tw.identify(board, seed=3)
     with pytest.raises(ValueError, match="no_such_field"):
@@ -199,6 +202,44 @@ def test_configure_keeps_the_watchdog_and_refuses_a_nan_gain(board: tw.Board) ->
     assert board.status()["state"] == "idle"
     settings["watchdog_ms"] = 100
     board.settings = settings
+
+
+def test_move_and_save(board: tw.Board) -> None:
+    # From rest at 0 (the fixture's fresh table), with the board's settings in force.
+    done = board.move(target_deg=0.5, window=0.5)
+    assert done["end"] == "completed" and done["fault"] is None
+    target = round(math.radians(0.5) / (2 * math.pi) * 200_000)
+    assert done["target_counts"] == target
+    # A 1745-count step ends within a few counts of its target (friction holds the rest).
+    assert abs(done["final_error"]) <= 10
+    assert done["ticks"] == 500 and isinstance(done["hash"], int)
+    with pytest.raises(ValueError, match="target_deg"):
+        board.move(target_deg=float("nan"))
+    board.save()
+    assert board.status()["state"] == "idle"
+
+
+def test_simulate_logs_the_move(board: tw.Board, tmp_path: pathlib.Path) -> None:
+    path = tmp_path / "move.mcap"
+    t = tw.simulate(board, None, target=0.2, duration=0.3, seed=2, mcap=path)
+    log = tw.read_mcap(path)
+    assert len(log.moves) == 1 and len(log.samples["counts"]) == len(t) == 300
+    assert list(log.samples["counts"]) == list(t.counts)
+
+
+def test_an_error_in_progress_stops_the_table_between_moves(board: tw.Board) -> None:
+    def stop(done: int, total: int) -> None:
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        tw.run_table(board, targets_per_class=1, repeats=1, window=0.3, design="true",
+                     progress=stop)
+    # The board is idle, unfaulted, and takes the next job (a move placed at its start: the
+    # table was left wherever the table's moves had taken it).
+    status = board.status()
+    assert status["state"] == "idle" and status["fault"] is None
+    t = tw.simulate(board, None, target=0.2, duration=0.2)
+    assert t.summary["end"] == "completed" and t.summary["checked"] is True
 
 
 def test_a_real_board_refuses_simulator_commands() -> None:
