@@ -227,13 +227,17 @@ def test_simulate_logs_the_move(board: tw.Board, tmp_path: pathlib.Path) -> None
     assert list(log.samples["counts"]) == list(t.counts)
 
 
-def test_an_error_in_progress_stops_the_table_between_moves(board: tw.Board) -> None:
+def test_an_error_in_progress_stops_the_table_between_moves(
+        board: tw.Board, tmp_path: pathlib.Path) -> None:
     def stop(done: int, total: int) -> None:
         raise RuntimeError("stop here")
 
+    path = tmp_path / "stopped.mcap"
     with pytest.raises(RuntimeError, match="stop here"):
         tw.run_table(board, targets_per_class=1, repeats=1, window=0.3, design="true",
-                     progress=stop)
+                     progress=stop, mcap=path)
+    # It stopped before the table's last move, and what ran is in a log with its footer.
+    assert len(tw.read_mcap(path).moves) < 12
     # The board is idle, unfaulted, and takes the next job (a move placed at its start: the
     # table was left wherever the table's moves had taken it).
     status = board.status()
