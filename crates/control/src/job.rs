@@ -1,4 +1,4 @@
-//! One job at a time on the hardware: a [primitive](crate::primitive) or a supervised move,
+//! One job at a time on the hardware: a [primitive experiment](crate::primitive) or a supervised move,
 //! run one period per call, each period reported as a [`Sample`].
 //!
 //! This is the real-time half of every experiment: a board runs it from its control

@@ -3,7 +3,7 @@
 //!
 //! [`Client::open`] takes `tcp:HOST:PORT` (QEMU's `-serial tcp:…`, a serial-to-network
 //! bridge) or a serial device path (`/dev/ttyACM0`; the baud rate matters only to a real
-//! UART). It asks for [`Info`](crate::wire::Info) first and refuses a board on another
+//! UART). It asks for [`Info`] first and refuses a board on another
 //! protocol version or interface hash, naming both. [`Client::request`] sends a command and
 //! waits for its reply (events that arrive meanwhile are kept); during a job,
 //! [`Client::next_event`] hands out its samples and its end. A thread of the client writes a

@@ -119,7 +119,7 @@ fn known_params(table: Check) -> Option<Params> {
 /// the board's float for this move only (the settings in force are put back after it);
 /// placed (a simulated table, seeded) or positioned (a real one) at the start; checked bit for
 /// bit against the same move in this process when the host knows the simulated table
-/// ([`PyBoard::select_plant`]); every term of the controller replayed from the board's
+/// (`Board.select_plant`); every term of the controller replayed from the board's
 /// readings. The columns of `pytwinworm.Trace`, with what a board cannot measure (the true
 /// velocity, the applied torque, the friction) as NaN.
 pub fn simulate<'py>(

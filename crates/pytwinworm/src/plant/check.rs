@@ -14,8 +14,8 @@ use twinworm_plant::Params;
 use twinworm_plant::compliant::{self, Drive};
 
 /// Checks a plant: `params` by [`Params::validate`]; the inertia and the friction profiles by
-/// the rules a model file of them meets ([`model_file::Model::of_params`], then
-/// [`model_file::Model::validate`]: [`limits::INERTIA`], [`limits::FRICTION_TORQUE`]); the
+/// the rules a model file of them meets ([`model_file::IdentifiedModel::of_params`], then
+/// [`model_file::IdentifiedModel::validate`]: [`limits::INERTIA`], [`limits::FRICTION_TORQUE`]); the
 /// encoder noise within [`limits::ENCODER_NOISE`]; and with a `drive`, the compliant plant
 /// (Karnopp only, and buildable: its sub-step count within the plant's limit).
 ///
