@@ -1,5 +1,5 @@
-//! One job at a time on the hardware: a [primitive experiment](crate::primitive) or a supervised move,
-//! run one period per call, each period reported as a [`Sample`].
+//! One job at a time on the hardware: a [primitive experiment](crate::primitive) or a
+//! supervised move, run one period per call, each period reported as a [`Sample`].
 //!
 //! This is the real-time half of every experiment: a board runs it from its control
 //! interrupt (`twinworm-link`'s service), the laboratory runs it in a loop over the simulator.

@@ -69,7 +69,8 @@ pub struct Trace {
     /// Encoder reading of each period, counts.
     pub counts: Vec<i64>,
     /// The motor encoder's reading of each period, in its counts, when the hardware has one
-    /// ([`Hardware::read_motor_counts`](twinworm_control::hw::Hardware::read_motor_counts)); empty otherwise.
+    /// ([`Hardware::read_motor_counts`](twinworm_control::hw::Hardware::read_motor_counts));
+    /// empty otherwise.
     pub motor_counts: Vec<i64>,
     /// Torque commanded in each period, N·m.
     pub torque: Vec<f64>,
