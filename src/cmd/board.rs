@@ -21,7 +21,7 @@ use twinworm::{
     },
     link::{
         settings::Settings,
-        wire::{Command, Float, SimCommand, State},
+        wire::{Command, Float, State},
     },
     mcap::McapSink,
     plant::{Params, compliant},
@@ -288,23 +288,11 @@ fn select(
     plant: SimPlant,
     seed: u64,
 ) -> Result<Check, Box<dyn std::error::Error>> {
-    if !board.capabilities().simulated {
-        return Err("--plant is for a simulated board; this one drives real hardware".into());
-    }
-    let (command, check) = match plant {
-        SimPlant::Rigid => {
-            let params = Params::default();
-            (SimCommand::Rigid { params, seed }, Check::Rigid(params))
-        }
-        SimPlant::Compliant => {
-            let params = compliant::Params::DEFAULT;
-            (
-                SimCommand::Compliant { params, seed },
-                Check::Compliant(params),
-            )
-        }
+    let check = match plant {
+        SimPlant::Rigid => Check::Rigid(Params::default()),
+        SimPlant::Compliant => Check::Compliant(compliant::Params::DEFAULT),
     };
-    board.command(Command::Simulator(command), "selecting the simulated table")?;
+    board.select_table(check, seed)?;
     Ok(check)
 }
 
@@ -320,14 +308,7 @@ fn identify_on(board: &mut Board, args: &IdentifyArgs, quiet: bool) -> super::Re
     // The motor encoder is read where the table has one (the simulated rigid wheel has none).
     let motor =
         !matches!(check, Check::Rigid(_)) && board.capabilities().motor_rad_per_count().is_some();
-    let setup = board.setup();
-    let motor_rad_per_count = motor
-        .then(|| board.capabilities().motor_rad_per_count())
-        .flatten();
-    let mut config = identify::Config::for_setup(&setup, motor_rad_per_count);
-    if args.quick {
-        config = config.quick();
-    }
+    let config = board.identify_config(motor, args.quick);
     let bar = super::progress_bar(0, "identifying: jobs", quiet);
     let started = Instant::now();
     let mut rig = Progress {

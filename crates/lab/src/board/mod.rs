@@ -12,23 +12,29 @@
 //! same simulated table in this process with the board's float.
 
 pub mod design;
+pub mod moves;
 mod replay;
 mod rig;
 pub mod table;
 
 pub use design::{BoardDesign, design};
+pub use moves::{BoardMove, run_move};
+pub use replay::replay;
 pub use rig::BoardRig;
 pub use table::{BoardTable, Check, TableError, run_table};
 
+use crate::identify;
+use std::sync::{Arc, atomic::AtomicBool};
 use twinworm_control::job::Setup;
 use twinworm_link::{
     host::{Client, HostError},
-    wire::{Capabilities, Command},
+    wire::{Capabilities, Command, SimCommand},
 };
 
 /// A board on the other end of the link.
 pub struct Board {
     client: Client,
+    interrupt: Option<Arc<AtomicBool>>,
 }
 
 impl Board {
@@ -42,14 +48,22 @@ impl Board {
     /// The port cannot be opened, the board does not answer, or it speaks another protocol
     /// (the error names both versions).
     pub fn connect(port: &str, baud: u32) -> Result<Self, HostError> {
-        Ok(Self {
-            client: Client::open(port, baud)?,
-        })
+        Ok(Self::with_client(Client::open(port, baud)?))
     }
 
     /// A board behind an already connected client.
     pub fn with_client(client: Client) -> Self {
-        Self { client }
+        Self {
+            client,
+            interrupt: None,
+        }
+    }
+
+    /// From now on, every job through [`Board::rig`] (an identification's, a table's moves)
+    /// is refused once `interrupt` is set ([`crate::rig::RigError::Interrupted`]), so a long
+    /// sequence stops between two jobs with the board idle; `None` never refuses.
+    pub fn set_interrupt(&mut self, interrupt: Option<Arc<AtomicBool>>) {
+        self.interrupt = interrupt;
     }
 
     /// What the board has.
@@ -81,6 +95,42 @@ impl Board {
             None
         };
         BoardRig::new(&mut self.client, motor_rad_per_count)
+            .interruptible(self.interrupt.as_deref())
+    }
+
+    /// Puts a simulated board on the table `table` (a fresh one seeded with `seed`, at rest at
+    /// 0): the table every move of [`run_table`] and [`run_move`] can then be checked against
+    /// with the same `table`. [`Check::None`] selects nothing.
+    ///
+    /// # Errors
+    /// A board that drives real hardware (refused here, without asking it), or the board's
+    /// refusal of the parameters.
+    pub fn select_table(&mut self, table: Check, seed: u64) -> Result<(), HostError> {
+        let command = match table {
+            Check::None => return Ok(()),
+            Check::Rigid(params) => SimCommand::Rigid { params, seed },
+            Check::Compliant(params) => SimCommand::Compliant { params, seed },
+        };
+        if !self.capabilities().simulated {
+            return Err(HostError::Refused(
+                "selecting the simulated table".into(),
+                "it drives real hardware; only a board whose hardware is the simulator (the \
+                 QEMU board of scripts/board-sim) has a table to select"
+                    .into(),
+            ));
+        }
+        self.command(Command::Simulator(command), "selecting the simulated table")
+    }
+
+    /// The identification's configuration for this board's hardware: its period, encoder
+    /// resolution and torque limit, the motor encoder read when `motor` (and the board has
+    /// one), shortened by [`identify::Config::quick`] when `quick`.
+    pub fn identify_config(&self, motor: bool, quick: bool) -> identify::Config {
+        let motor = motor
+            .then(|| self.capabilities().motor_rad_per_count())
+            .flatten();
+        let config = identify::Config::for_setup(&self.setup(), motor);
+        if quick { config.quick() } else { config }
     }
 
     /// Sends a command and expects `Done`.
