@@ -12,7 +12,8 @@
 //! - [`lab`]: the host laboratory: Table 1 and the other experiments, identification, the
 //!   model file;
 //! - [`mcap`]: MCAP telemetry, written and read;
-//! - [`link`]: the board link: the protocol, the board's service and the host's client.
+//! - [`link`]: the board link: the protocol, the board's service and the host's client;
+//! - [`surface`]: the paper's fuzzy rule surfaces as text tables (`twinworm surface`).
 //!
 //! One move of the two-variable fuzzy adjustable PD on the simulated table (the README's
 //! example):

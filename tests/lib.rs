@@ -7,6 +7,7 @@
 mod board;
 mod common;
 mod determinism;
+mod docs;
 mod fault_monitor;
 mod faults;
 mod firmware;

@@ -11,6 +11,8 @@
 //! - [`identify`]: system identification through the `Hardware` trait (inertia, friction
 //!   profiles), on the simulator or on a board;
 //! - [`model`]: the identified model as a TOML file;
+//! - [`rig`]: where a job runs: in this process, or on a board through the link;
+//! - [`board`]: the laboratory on a real table, through its board;
 //! - [`limits`]: the valid range of every numeric parameter, shared by the CLI and Python;
 //! - [`log`]: MCAP records of a run (its configuration, a whole Table 1) on top of the
 //!   experiment-agnostic `twinworm-mcap`;

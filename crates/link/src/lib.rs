@@ -11,7 +11,8 @@
 //! - [`samples`]: every period of a job, packed in batches of a few bytes a sample;
 //! - [`settings`]: what a board is configured with, and the one `validate` both ends use;
 //! - [`board`]: the service in two halves that share only lock-free queues, the link
-//!   watchdog, the settings record in flash.
+//!   watchdog, the settings record in flash;
+//! - `host` (feature `std`): the host's client, one request at a time, every wait bounded.
 //!
 //! The jobs themselves (identification primitives and supervised moves) are
 //! `twinworm_control::job`: the board runs them in its control interrupt, the host's

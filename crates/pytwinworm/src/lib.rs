@@ -16,6 +16,7 @@
 //!   (`paper_sweep`);
 //! - [`telemetry`]: MCAP logs (`read_mcap`, the `mcap=` option of `simulate`/`run_table`);
 //! - [`identify`]: system identification on the simulator and the model file;
+//! - [`limits`]: the laboratory's parameter ranges (`parameter_limits`), as the CLI checks them;
 //! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it, every
 //!   string option read by one rule ([`convert::choice`]);
 //! - [`error`]: the one error type, [`error::Error`], and its mapping to Python exceptions.
