@@ -99,7 +99,10 @@ fn section_references(line: &str) -> Vec<String> {
 #[test]
 fn every_section_reference_names_a_section_of_the_design_notes() {
     let sections = design_sections();
-    assert!(sections.contains("1") && sections.contains("3.8"), "{sections:?}");
+    assert!(
+        sections.contains("1") && sections.contains("3.8"),
+        "{sections:?}"
+    );
     let mut scanned = Vec::new();
     files(
         Path::new(""),
@@ -121,7 +124,10 @@ fn every_section_reference_names_a_section_of_the_design_notes() {
             }
         }
     }
-    assert!(checked > 50, "only {checked} references found: is the scan right?");
+    assert!(
+        checked > 50,
+        "only {checked} references found: is the scan right?"
+    );
     assert!(
         wrong.is_empty(),
         "references to sections docs/design.md does not have (it has {sections:?}):\n{}",
@@ -132,8 +138,14 @@ fn every_section_reference_names_a_section_of_the_design_notes() {
 #[test]
 fn a_section_reference_is_read_up_to_its_number() {
     assert_eq!(section_references("see §3.8."), ["3.8"]);
-    assert_eq!(section_references("(§5), and §15.2, §1"), ["5", "15.2", "1"]);
-    assert_eq!(section_references("(RM0090, §18, §14)"), Vec::<String>::new());
+    assert_eq!(
+        section_references("(§5), and §15.2, §1"),
+        ["5", "15.2", "1"]
+    );
+    assert_eq!(
+        section_references("(RM0090, §18, §14)"),
+        Vec::<String>::new()
+    );
     assert_eq!(section_references("§N or §"), Vec::<String>::new());
 }
 
@@ -252,7 +264,8 @@ fn every_relative_link_of_the_pages_points_at_what_exists() {
                 }
                 if let Some(anchor) = anchor {
                     let text = fs::read_to_string(&path).unwrap_or_default();
-                    if path.extension().is_some_and(|e| e == "md") && !anchors(&text).contains(anchor)
+                    if path.extension().is_some_and(|e| e == "md")
+                        && !anchors(&text).contains(anchor)
                     {
                         wrong.push(format!("{here}: no heading with the anchor #{anchor}"));
                     }
@@ -334,7 +347,8 @@ fn public_modules(lib: &str) -> BTreeSet<String> {
 #[test]
 fn the_module_lists_of_the_crate_docs_name_exactly_their_public_modules() {
     // The crates whose docs list their modules; the others (fuzzy, fuzzy-io, plant, hil, mcap)
-    // describe theirs in prose, and `list_nothing` pins that this test sees no list there.
+    // describe theirs in prose (their bullets list types or features), and `list_nothing` pins
+    // that no bullet there names one of their modules.
     let listing = [
         "src/lib.rs",
         "crates/control/src/lib.rs",
@@ -366,7 +380,11 @@ fn the_module_lists_of_the_crate_docs_name_exactly_their_public_modules() {
     ];
     for path in list_nothing {
         let lib = read(path);
-        let listed = listed_modules(&lib, &public_modules(&lib));
+        let public = public_modules(&lib);
+        let listed: Vec<_> = listed_modules(&lib, &public)
+            .intersection(&public)
+            .cloned()
+            .collect();
         assert!(
             listed.is_empty(),
             "{path} now lists modules {listed:?}: add it to the checked crates"
