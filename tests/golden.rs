@@ -1,5 +1,5 @@
 //! Golden outputs of the CLI: snapshots of `reproduce`, `simulate` and `surface`, and the
-//! README's Table 1 checked against the command the README names.
+//! Table 1 of `docs/table1.md` checked against the command that page names.
 //!
 //! The snapshots live in `tests/snapshots/`. After an intended change of output, review and
 //! rewrite them with `INSTA_UPDATE=always cargo test --test integration golden` (insta is
@@ -71,30 +71,34 @@ fn surface_prints_the_golden_rule_surfaces() {
     insta::assert_snapshot!("surface_stdout", stdout_of(&["surface"]));
 }
 
-/// The README line that names the Table 1 command, and the start of that command.
+/// The line of the page that names the Table 1 command, and the start of that command.
 const COMMAND_LINE: &str = "`cargo run --release --";
 
-/// The arguments of the Table 1 command a README names (the text between the backticks
+/// The arguments of the Table 1 command a page names (the text between the backticks
 /// after `cargo run --release --`) and the ```text block that follows that line.
-fn readme_table(readme: &str) -> Result<(Vec<String>, String), String> {
+fn page_table(readme: &str) -> Result<(Vec<String>, String), String> {
     let mut lines = readme.lines();
     let command = lines
         .by_ref()
         .find(|l| l.starts_with(COMMAND_LINE))
-        .ok_or(format!("README has no line starting with {COMMAND_LINE:?}"))?;
+        .ok_or(format!(
+            "the page has no line starting with {COMMAND_LINE:?}"
+        ))?;
     let rest = &command[COMMAND_LINE.len()..];
     let end = rest.find('`').ok_or(format!(
-        "README command has no closing backtick: {command:?}"
+        "the page's command has no closing backtick: {command:?}"
     ))?;
     let args: Vec<String> = rest[..end].split_whitespace().map(String::from).collect();
     if args.is_empty() {
-        return Err(format!("README command names no subcommand: {command:?}"));
+        return Err(format!(
+            "the page's command names no subcommand: {command:?}"
+        ));
     }
     // The first fence after the command line must open the ```text block of the table.
     let fence = lines
         .by_ref()
         .find(|l| l.trim_start().starts_with("```"))
-        .ok_or(format!("README has no code block after {command:?}"))?;
+        .ok_or(format!("the page has no code block after {command:?}"))?;
     if fence.trim() != "```text" {
         return Err(format!(
             "the code block after {command:?} opens with {fence:?}, not ```text"
@@ -108,12 +112,12 @@ fn readme_table(readme: &str) -> Result<(Vec<String>, String), String> {
         block.push_str(line);
         block.push('\n');
     }
-    Err("README's Table 1 ```text block is not closed".into())
+    Err("the page's Table 1 ```text block is not closed".into())
 }
 
-/// Compares the README's block with what `command` printed, line by line (trailing
+/// Compares the page's block with what `command` printed, line by line (trailing
 /// whitespace aside: editors strip it from Markdown); the error names the first differing
-/// line and gives the text the README should hold.
+/// line and gives the text the page should hold.
 fn compare_block(readme: &str, actual: &str, command: &str) -> Result<(), String> {
     let readme_lines: Vec<&str> = readme.lines().map(str::trim_end).collect();
     let actual_lines: Vec<&str> = actual.lines().map(str::trim_end).collect();
@@ -123,7 +127,7 @@ fn compare_block(readme: &str, actual: &str, command: &str) -> Result<(), String
         .position(|(r, a)| r != a);
     let what = match first_difference {
         Some(k) => format!(
-            "line {} of the block differs:\n  README:  {}\n  program: {}",
+            "line {} of the block differs:\n  page:    {}\n  program: {}",
             k + 1,
             readme_lines[k],
             actual_lines[k]
@@ -136,19 +140,19 @@ fn compare_block(readme: &str, actual: &str, command: &str) -> Result<(), String
         None => return Ok(()),
     };
     Err(format!(
-        "README.md's Table 1 is not the output of `{command}`: {what}\n\
-         The README block should read:\n```text\n{actual}```"
+        "docs/table1.md's Table 1 is not the output of `{command}`: {what}\n\
+         The block in docs/table1.md should read:\n```text\n{actual}```"
     ))
 }
 
 #[test]
-fn readme_table_1_is_the_output_of_the_command_it_names() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
-        .expect("README.md is readable");
-    let (mut args, block) = readme_table(&text).unwrap_or_else(|e| panic!("{e}"));
+fn the_table_1_page_is_the_output_of_the_command_it_names() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/table1.md"))
+        .expect("docs/table1.md is readable");
+    let (mut args, block) = page_table(&text).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         block.starts_with("Table 1, simulated"),
-        "the README block after the command is not Table 1:\n{block}"
+        "the page's block after the command is not Table 1:\n{block}"
     );
     if !args.iter().any(|a| a == "--quiet") {
         args.push("--quiet".into());
@@ -162,7 +166,7 @@ fn readme_table_1_is_the_output_of_the_command_it_names() {
 }
 
 #[test]
-fn the_readme_check_reads_the_named_arguments_and_catches_a_changed_line() {
+fn the_page_check_reads_the_named_arguments_and_catches_a_changed_line() {
     let readme = "intro\n\
         `cargo run --release -- reproduce --seed 7 --targets 3` (seed 7)\n\
         \n\
@@ -173,7 +177,7 @@ fn the_readme_check_reads_the_named_arguments_and_catches_a_changed_line() {
         b  2\n\
         ```\n\
         after\n";
-    let (args, block) = readme_table(readme).unwrap();
+    let (args, block) = page_table(readme).unwrap();
     assert_eq!(args, ["reproduce", "--seed", "7", "--targets", "3"]);
     assert_eq!(block, "Table 1, simulated\na  1\n\nb  2\n");
     assert_eq!(
@@ -187,7 +191,7 @@ fn the_readme_check_reads_the_named_arguments_and_catches_a_changed_line() {
         "{changed}"
     );
     assert!(
-        changed.contains("README:  b  2\n  program: b  3"),
+        changed.contains("page:    b  2\n  program: b  3"),
         "{changed}"
     );
     assert!(
@@ -200,7 +204,7 @@ fn the_readme_check_reads_the_named_arguments_and_catches_a_changed_line() {
             .unwrap_err()
             .contains("the block has 4 lines, the program prints 5")
     );
-    // A README whose command is not followed by a text block is an error, not a pass.
+    // A page whose command is not followed by a text block is an error, not a pass.
     let no_block = "`cargo run --release -- reproduce`\n```sh\nls\n```\n";
-    assert!(readme_table(no_block).unwrap_err().contains("not ```text"));
+    assert!(page_table(no_block).unwrap_err().contains("not ```text"));
 }
