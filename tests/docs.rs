@@ -391,3 +391,109 @@ fn the_module_lists_of_the_crate_docs_name_exactly_their_public_modules() {
         );
     }
 }
+
+/// The first fenced block of a Markdown text that opens with ```` ```rust ````, as its lines.
+fn first_rust_block(markdown: &str) -> Option<Vec<String>> {
+    let mut lines = markdown.lines();
+    lines.by_ref().find(|l| l.trim() == "```rust")?;
+    let block: Vec<String> = lines
+        .take_while(|l| !l.trim_start().starts_with("```"))
+        .map(String::from)
+        .collect();
+    Some(block)
+}
+
+/// The first doctest of a crate root's `//!` docs, without its hidden (`# `) lines.
+fn first_doctest(lib: &str) -> Option<Vec<String>> {
+    let docs: Vec<&str> = lib
+        .lines()
+        .filter_map(|l| l.strip_prefix("//!"))
+        .map(|l| l.strip_prefix(' ').unwrap_or(l))
+        .collect();
+    let start = docs.iter().position(|l| l.trim() == "```")?;
+    let block = docs[start + 1..]
+        .iter()
+        .take_while(|l| !l.trim_start().starts_with("```"))
+        .filter(|l| !(l.starts_with("# ") || **l == "#"))
+        .map(|l| l.to_string())
+        .collect();
+    Some(block)
+}
+
+#[test]
+fn the_rust_examples_of_the_readmes_are_the_crates_doctests() {
+    // Each README's Rust example is compiled and run as the first doctest of its crate; the
+    // fuzzy-io and link READMEs show commands and output as text instead.
+    let pairs = [
+        ("README.md", "src/lib.rs"),
+        ("crates/fuzzy/README.md", "crates/fuzzy/src/lib.rs"),
+        ("crates/plant/README.md", "crates/plant/src/lib.rs"),
+        ("crates/control/README.md", "crates/control/src/lib.rs"),
+        ("crates/hil/README.md", "crates/hil/src/lib.rs"),
+        ("crates/mcap/README.md", "crates/mcap/src/lib.rs"),
+        ("crates/lab/README.md", "crates/lab/src/lib.rs"),
+    ];
+    for (readme, lib) in pairs {
+        let example = first_rust_block(&read(readme))
+            .unwrap_or_else(|| panic!("{readme} has no ```rust example"));
+        let doctest = first_doctest(&read(lib)).unwrap_or_else(|| panic!("{lib} has no doctest"));
+        assert!(example.len() >= 5, "{readme}: {example:?}");
+        assert_eq!(
+            example, doctest,
+            "{readme}'s example is not the first doctest of {lib} (its hidden lines aside)"
+        );
+    }
+}
+
+/// Figures quoted in more than one place, each with every file that quotes it. The first file
+/// is where the figure is measured or derived; when it changes there, this test names every
+/// other place to change with it.
+const QUOTED_FIGURES: &[(&str, &[&str])] = &[
+    // The firmware images (`scripts/firmware`, gated in firmware/budgets.toml).
+    ("7,996", &["firmware/README.md", "docs/design.md"]),
+    ("28,052", &["firmware/README.md", "docs/design.md"]),
+    ("29,452", &["firmware/README.md", "docs/design.md"]),
+    ("3,912", &["firmware/README.md", "docs/design.md"]),
+    ("1,645", &["firmware/README.md", "docs/design.md"]),
+    ("746", &["firmware/README.md", "docs/design.md"]),
+    (
+        "950",
+        &[
+            "firmware/README.md",
+            "docs/design.md",
+            "docs/reliability.md",
+        ],
+    ),
+    ("5.7 µs", &["firmware/README.md", "docs/design.md"]),
+    // The gain bounds of the sampled loop (`twinworm_lab::stability`).
+    (
+        "49.2·Kp0",
+        &["docs/design.md", "README.md", "docs/table1.md"],
+    ),
+    (
+        "9.2·Kp0",
+        &["docs/design.md", "README.md", "docs/table1.md"],
+    ),
+    ("24.6·Kp0", &["docs/design.md", "docs/table1.md"]),
+    ("4.6·Kp0", &["docs/design.md", "docs/table1.md"]),
+    // Identification of the inertia on the simulator.
+    ("0.13 %", &["docs/design.md", "docs/table1.md"]),
+    // The fault monitor's cross-check span, counts.
+    ("34.5", &["docs/design.md", "docs/reliability.md"]),
+];
+
+#[test]
+fn each_figure_quoted_in_several_places_reads_the_same_in_all() {
+    let mut wrong = Vec::new();
+    for (figure, places) in QUOTED_FIGURES {
+        for place in *places {
+            if !read(place).contains(figure) {
+                wrong.push(format!(
+                    "{place} does not quote {figure} (as {} does)",
+                    places[0]
+                ));
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
