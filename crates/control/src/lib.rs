@@ -18,6 +18,8 @@
 //! - [`supervisor`]: the fault latch (hardware errors, non-finite commands, runaway, stall);
 //! - [`monitor`]: the model-based fault monitor the supervisor runs with the feature
 //!   `monitor`, and [`crosscheck`]: the wheel encoder against the motor's;
+//! - [`profile`]: the friction profile (`twinworm-profile`) of the monitor's bounds and the
+//!   breakaway primitive, the same type the plant and the model file use;
 //! - [`telemetry`]: the sink a loop records its ticks into;
 //! - [`hash`]: a trajectory's fingerprint, to compare runs bit for bit;
 //! - `sim` (feature `sim`): the twin-worm simulator as hardware, and the one move protocol.

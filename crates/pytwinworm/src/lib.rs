@@ -18,6 +18,7 @@
 //! - [`identify`]: system identification on the simulator and the model file;
 //! - [`board`]: `Board`, a board through its link, which `simulate`, `identify` and
 //!   `run_table` take wherever they take a `Plant`;
+//! - [`limits`]: the laboratory's parameter ranges (`parameter_limits`), as the CLI checks them;
 //! - [`convert`]: argument conversion; every bad argument is a `ValueError` naming it, every
 //!   string option read by one rule ([`convert::choice`]);
 //! - [`error`]: the one error type, [`error::Error`], and its mapping to Python exceptions.
