@@ -8,7 +8,10 @@
 use criterion::{Criterion, criterion_group};
 use rand::{Rng, SeedableRng, rngs::SmallRng};
 use std::hint::black_box;
-use twinworm::fuzzy::{Config, Defuzzifier, paper};
+use twinworm::fuzzy::{
+    Config, Defuzzifier,
+    paper::{self, Fixed2},
+};
 
 const INPUTS: usize = 1024;
 
@@ -20,7 +23,8 @@ fn inputs() -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The paper's two-input system with the exact centroid, in `f64` and `f32`, and with the
+/// The paper's two-input system with the exact centroid, in `f64` and `f32`, built at run time
+/// (`exact_*`) and as the compile-time constant [`Fixed2`] (`fixed_*`), and with the
 /// sampled centroid (1001 points, the MATLAB/scikit-fuzzy convention) for comparison.
 pub fn paper2(c: &mut Criterion) {
     let xs = inputs();
@@ -41,6 +45,21 @@ pub fn paper2(c: &mut Criterion) {
             i = (i + 1) % INPUTS;
             let (e, v) = xs32[i];
             black_box(sys32.evaluate(black_box(e), black_box(v)))
+        })
+    });
+
+    c.bench_function("fuzzy/paper2/fixed_f64", |b| {
+        b.iter(|| {
+            i = (i + 1) % INPUTS;
+            let (e, v) = xs[i];
+            black_box(Fixed2.evaluate(black_box(e), black_box(v)))
+        })
+    });
+    c.bench_function("fuzzy/paper2/fixed_f32", |b| {
+        b.iter(|| {
+            i = (i + 1) % INPUTS;
+            let (e, v) = xs32[i];
+            black_box(Fixed2.evaluate(black_box(e), black_box(v)))
         })
     });
 
