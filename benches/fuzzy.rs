@@ -2,8 +2,9 @@
 //!
 //! Inputs come from a seeded table of 1024 points spread over the whole input space (including a
 //! share where no rule fires) and are cycled through, so the compiler can fold nothing and the
-//! branch predictor cannot learn one path. Goal (docs/design.md §7): `fuzzy/paper2/exact_f64`
-//! ≤ 25 ns.
+//! branch predictor cannot learn one path. Goals (docs/design.md §7): `fuzzy/paper2/exact_f64`
+//! ≤ 25 ns (≤ 0.35× a plain implementation in the same run, `scripts/bench`), and
+//! `fuzzy/paper2/batch_f32` ≤ 4 ns per point.
 
 use criterion::{Criterion, criterion_group};
 use rand::{Rng, SeedableRng, rngs::SmallRng};
@@ -23,9 +24,10 @@ fn inputs() -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The paper's two-input system with the exact centroid, in `f64` and `f32`, built at run time
-/// (`exact_*`) and as the compile-time constant [`Fixed2`] (`fixed_*`), and with the
-/// sampled centroid (1001 points, the MATLAB/scikit-fuzzy convention) for comparison.
+/// The paper's two-input system with the exact centroid, in `f64` and `f32`: built at run time
+/// (`exact_*`), as the compile-time constant [`Fixed2`] (`fixed_*`) and its batch path over
+/// 1,024 points per call (`batch_*`); and with the sampled centroid (1001 points, the
+/// MATLAB/scikit-fuzzy convention) for comparison.
 pub fn paper2(c: &mut Criterion) {
     let xs = inputs();
     let sys = paper::two_input::<f64>();
@@ -61,6 +63,18 @@ pub fn paper2(c: &mut Criterion) {
             let (e, v) = xs32[i];
             black_box(Fixed2.evaluate(black_box(e), black_box(v)))
         })
+    });
+
+    // The batch path, 1,024 points per call (criterion reports the time of the call).
+    let (es, vs): (Vec<f64>, Vec<f64>) = xs.iter().copied().unzip();
+    let mut out = vec![0.0f64; INPUTS];
+    c.bench_function("fuzzy/paper2/batch_f64", |b| {
+        b.iter(|| black_box(Fixed2.evaluate_batch(black_box(&es), black_box(&vs), &mut out)))
+    });
+    let (es32, vs32): (Vec<f32>, Vec<f32>) = xs32.iter().copied().unzip();
+    let mut out32 = vec![0.0f32; INPUTS];
+    c.bench_function("fuzzy/paper2/batch_f32", |b| {
+        b.iter(|| black_box(Fixed2.evaluate_batch(black_box(&es32), black_box(&vs32), &mut out32)))
     });
 
     let sampled = paper::TwoInput::with_config(Config {

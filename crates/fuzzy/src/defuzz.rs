@@ -196,13 +196,33 @@ impl<F: Real> Output<F, 3> {
         if area2 > F::zero() {
             Some(self.within(moment6 / (F::of(3.0) * area2)))
         } else {
-            // `weighted`, unrolled.
-            let [c0, c1, c2] = self.centroids;
-            let [h0, h1, h2] = *levels;
-            let sum = ((F::zero() + h0) + h1) + h2;
-            let moment = ((F::zero() + h0 * c0) + h1 * c1) + h2 * c2;
+            let (sum, moment) = self.paper_weighted(levels);
             (sum > F::zero()).then(|| self.within(moment / sum))
         }
+    }
+
+    /// [`Output::paper_centroid`] without branches, NaN for `None`: both results are computed
+    /// and one is selected, so that a loop over many inputs vectorises. The same operations
+    /// on the same values, so the same bits.
+    #[inline(always)]
+    pub(crate) fn paper_centroid_or_nan(&self, levels: &[F; 3]) -> F {
+        let (area2, moment6) = self.segments.integrate_two(self.variable.terms(), levels);
+        let exact = self.within(moment6 / (F::of(3.0) * area2));
+        let (sum, moment) = self.paper_weighted(levels);
+        let weighted = self.within(moment / sum);
+        let weighted = if sum > F::zero() { weighted } else { F::nan() };
+        if area2 > F::zero() { exact } else { weighted }
+    }
+
+    /// `weighted`'s sum of levels and moment, unrolled (every level is finite and not
+    /// negative here, and every centroid finite).
+    #[inline(always)]
+    fn paper_weighted(&self, levels: &[F; 3]) -> (F, F) {
+        let [c0, c1, c2] = self.centroids;
+        let [h0, h1, h2] = *levels;
+        let sum = ((F::zero() + h0) + h1) + h2;
+        let moment = ((F::zero() + h0 * c0) + h1 * c1) + h2 * c2;
+        (sum, moment)
     }
 }
 

@@ -170,18 +170,25 @@ impl<F: Real> OneInput<F> {
 }
 
 /// The paper's two-input system (see the module docs); [`Default`] uses [`Config::default`].
+///
+/// The second field is `true` when the system is, by construction, the one [`Default`] builds
+/// ([`Fixed2`]'s): [`TwoInput::evaluate`] then runs [`Fixed2`], whose constants are folded
+/// into the code (the same bits, a test checks it).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TwoInput<F>(Mamdani2<F, 3, 5, 3>);
+pub struct TwoInput<F>(Mamdani2<F, 3, 5, 3>, bool);
 
 impl<F: Real> Default for TwoInput<F> {
     fn default() -> Self {
-        Self(Mamdani2::from_valid(
-            error(),
-            velocity(),
-            delta_kp(),
-            RuleTable2::new(TWO_INPUT_RULES),
-            Config::default(),
-        ))
+        Self(
+            Mamdani2::from_valid(
+                error(),
+                velocity(),
+                delta_kp(),
+                RuleTable2::new(TWO_INPUT_RULES),
+                Config::default(),
+            ),
+            true,
+        )
     }
 }
 
@@ -197,7 +204,9 @@ impl<F: Real> TwoInput<F> {
     /// assert_eq!(same.evaluate(0.3, -0.2), paper.evaluate(0.3, -0.2));
     /// ```
     pub fn from_system(system: Mamdani2<F, 3, 5, 3>) -> Self {
-        Self(system)
+        // Equal values may still differ in bits (`-0.0 == 0.0`), so a given system always runs
+        // the general path.
+        Self(system, false)
     }
 
     /// The paper's rules with other inference options (for example a fallback of `0`).
@@ -209,7 +218,7 @@ impl<F: Real> TwoInput<F> {
             RuleTable2::new(TWO_INPUT_RULES),
             config,
         )
-        .map(Self)
+        .map(|system| Self(system, config == Config::default()))
     }
 
     /// Normalised δKp for the normalised error `error = |e|/E_max ∈ [0, 1]` and approach
@@ -217,6 +226,21 @@ impl<F: Real> TwoInput<F> {
     /// ("no adjustment"), also for a NaN input.
     #[inline]
     pub fn evaluate(&self, error: F, velocity: F) -> Option<F> {
+        use core::any::TypeId;
+        // `Real` is only `f32` and `f64`; the type tests fold at compile time, and the
+        // conversions are exact both ways.
+        if self.1 {
+            if TypeId::of::<F>() == TypeId::of::<f64>() {
+                return Fixed2
+                    .evaluate(error.to_f64(), velocity.to_f64())
+                    .map(F::of);
+            }
+            if TypeId::of::<F>() == TypeId::of::<f32>() {
+                return Fixed2
+                    .evaluate(error.to_f64() as f32, velocity.to_f64() as f32)
+                    .map(|y| F::of(f64::from(y)));
+            }
+        }
         self.0.evaluate(error, velocity)
     }
 
@@ -270,10 +294,57 @@ impl Fixed2 {
             .paper_centroid(&fixed_levels(sys, error, velocity))
     }
 
+    /// [`Fixed2::evaluate`] of every pair `(error[i], velocity[i])` into `out[i]`, NaN where
+    /// it is `None` (no rule fires, or a NaN input), over the first
+    /// `n = min(error.len(), velocity.len(), out.len())` points; returns `n`.
+    ///
+    /// The same bits as one call per point (a test checks it), laid out for the compiler's
+    /// vectoriser: lanes of 8 points, and no branch that depends on the data (every
+    /// comparison is a select, and both results of the centroid are computed).
+    ///
+    /// ```
+    /// use twinworm_fuzzy::paper::Fixed2;
+    /// let (e, v) = ([0.3f32, 0.0], [0.6f32, 0.0]);
+    /// let mut out = [0.0f32; 2];
+    /// assert_eq!(Fixed2.evaluate_batch(&e, &v, &mut out), 2);
+    /// assert_eq!(Some(out[0]), Fixed2.evaluate(0.3f32, 0.6));
+    /// assert!(out[1].is_nan()); // at the target and still: no rule fires
+    /// ```
+    pub fn evaluate_batch<F: Fixed>(self, error: &[F], velocity: &[F], out: &mut [F]) -> usize {
+        const LANES: usize = 8;
+        let n = out.len().min(error.len()).min(velocity.len());
+        let (error, velocity, out) = (&error[..n], &velocity[..n], &mut out[..n]);
+        let mut outs = out.chunks_exact_mut(LANES);
+        let mut errors = error.chunks_exact(LANES);
+        let mut velocities = velocity.chunks_exact(LANES);
+        for ((o, e), v) in (&mut outs).zip(&mut errors).zip(&mut velocities) {
+            for ((o, &e), &v) in o.iter_mut().zip(e).zip(v) {
+                *o = fixed_point(e, v);
+            }
+        }
+        let rest = outs.into_remainder();
+        for ((o, &e), &v) in rest
+            .iter_mut()
+            .zip(errors.remainder())
+            .zip(velocities.remainder())
+        {
+            *o = fixed_point(e, v);
+        }
+        n
+    }
+
     /// The system it evaluates.
     pub fn system<F: Fixed>(self) -> &'static TwoInput<F> {
         F::paper_two_input()
     }
+}
+
+/// [`Fixed2::evaluate`] of one point without branches, NaN for `None`.
+#[inline(always)]
+fn fixed_point<F: Fixed>(error: F, velocity: F) -> F {
+    let sys = &F::paper_two_input().0;
+    sys.output
+        .paper_centroid_or_nan(&fixed_levels(sys, error, velocity))
 }
 
 /// `Mamdani2::levels` of the paper's system, written out: the same operations on the same
@@ -426,64 +497,71 @@ macro_rules! fixed_two_input {
             Cell { rule, weight }
         }
         const B: Cell<$f> = cell(0, 0.0);
-        TwoInput(Mamdani2 {
-            a: Variable {
-                lo: 0.0,
-                hi: 1.0,
-                terms: THREE,
-            },
-            b: Variable {
-                lo: -1.0,
-                hi: 1.0,
-                terms: [
-                    tri(-1.0, -1.0, -0.5),
-                    tri(-1.0, -0.5, 0.0),
-                    tri(-0.5, 0.0, 0.5),
-                    tri(0.0, 0.5, 1.0),
-                    tri(0.5, 1.0, 1.0),
-                ],
-            },
-            output: Output {
-                variable: Variable {
+        TwoInput(
+            Mamdani2 {
+                a: Variable {
                     lo: 0.0,
                     hi: 1.0,
                     terms: THREE,
                 },
-                centroids: [
-                    centroid(&THREE[0]),
-                    centroid(&THREE[1]),
-                    centroid(&THREE[2]),
-                ],
-                segments: Segments {
-                    segs: [[CROSS, ONE, E, E], [E; 4], [E; 4]],
-                    len: 2,
+                b: Variable {
+                    lo: -1.0,
+                    hi: 1.0,
+                    terms: [
+                        tri(-1.0, -1.0, -0.5),
+                        tri(-1.0, -0.5, 0.0),
+                        tri(-0.5, 0.0, 0.5),
+                        tri(0.0, 0.5, 1.0),
+                        tri(0.5, 1.0, 1.0),
+                    ],
                 },
-            },
-            rules: RuleTable2::new(TWO_INPUT_RULES),
-            config: Config {
-                and: crate::system::And::Min,
-                defuzzifier: crate::defuzz::Defuzzifier::Centroid,
-                fallback: None,
-            },
-            // Grouped by consequent: small <- cells 0, 4, 12, 14; medium <- 1, 7, 8, 9.
-            cells: [
-                [
-                    cell(0, 1.0),
-                    cell(4, 1.0),
-                    cell(12, 1.0),
-                    cell(14, 1.0),
-                    cell(1, 1.0),
+                output: Output {
+                    variable: Variable {
+                        lo: 0.0,
+                        hi: 1.0,
+                        terms: THREE,
+                    },
+                    centroids: [
+                        centroid(&THREE[0]),
+                        centroid(&THREE[1]),
+                        centroid(&THREE[2]),
+                    ],
+                    segments: Segments {
+                        segs: [[CROSS, ONE, E, E], [E; 4], [E; 4]],
+                        len: 2,
+                    },
+                },
+                rules: RuleTable2::new(TWO_INPUT_RULES),
+                config: Config {
+                    and: crate::system::And::Min,
+                    defuzzifier: crate::defuzz::Defuzzifier::Centroid,
+                    fallback: None,
+                },
+                // Grouped by consequent: small <- cells 0, 4, 12, 14; medium <- 1, 7, 8, 9.
+                cells: [
+                    [
+                        cell(0, 1.0),
+                        cell(4, 1.0),
+                        cell(12, 1.0),
+                        cell(14, 1.0),
+                        cell(1, 1.0),
+                    ],
+                    [cell(7, 1.0), cell(8, 1.0), cell(9, 1.0), B, B],
+                    [B; 5],
                 ],
-                [cell(7, 1.0), cell(8, 1.0), cell(9, 1.0), B, B],
-                [B; 5],
-            ],
-            ends: [4, 8, 8],
-        })
+                ends: [4, 8, 8],
+            },
+            true,
+        )
     }};
 }
 
-static TWO_INPUT_F32: TwoInput<f32> = fixed_two_input!(f32);
-static TWO_INPUT_F64: TwoInput<f64> = fixed_two_input!(f64);
+// Constants, not statics: `&TWO_INPUT_F64` is then promoted to an anonymous constant in every
+// crate that instantiates `Fixed2::evaluate`, so the compiler sees its values there and folds
+// them (a `static` defined in this crate is an opaque symbol to a caller in another one,
+// unless the build uses LTO, and every segment kind and slope would be loaded and dispatched).
+const TWO_INPUT_F32: TwoInput<f32> = fixed_two_input!(f32);
+const TWO_INPUT_F64: TwoInput<f64> = fixed_two_input!(f64);
 
 impl Fixed for f32 {
     #[inline(always)]
@@ -618,12 +696,86 @@ mod tests {
         ];
         let special = grid.iter().flat_map(|&e| grid.iter().map(move |&v| (e, v)));
         let random = (0..100_000).map(|_| (rng.range(-0.1, 1.1), rng.range(-1.1, 1.1)));
+        // `TwoInput::evaluate` of the default system runs `Fixed2` itself, so the reference is
+        // the general engine, `Mamdani2::evaluate`.
+        let (built64, built32) = (two_input::<f64>(), two_input::<f32>());
+        let (general64, general32) = (built64.system(), built32.system());
         for (e, v) in special.chain(random) {
-            let (a, b) = (Fixed2.evaluate(e, v), two_input::<f64>().evaluate(e, v));
-            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+            let want = general64.evaluate(e, v).map(f64::to_bits);
+            assert_eq!(Fixed2.evaluate(e, v).map(f64::to_bits), want, "({e}, {v})");
+            assert_eq!(built64.evaluate(e, v).map(f64::to_bits), want, "({e}, {v})");
             let (e, v) = (e as f32, v as f32);
-            let (a, b) = (Fixed2.evaluate(e, v), two_input::<f32>().evaluate(e, v));
-            assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits));
+            let want = general32.evaluate(e, v).map(f32::to_bits);
+            assert_eq!(Fixed2.evaluate(e, v).map(f32::to_bits), want, "({e}, {v})");
+            assert_eq!(built32.evaluate(e, v).map(f32::to_bits), want, "({e}, {v})");
+        }
+    }
+
+    /// The batch path gives the bits of one call per point (NaN for `None`), in `f32` and
+    /// `f64`, at every length around the lane width, on the edge grid and seeded inputs.
+    #[test]
+    fn batch_equals_single_calls() {
+        let grid = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            0.0,
+            -1.0,
+            -0.5,
+            0.25,
+            0.5,
+            1.0,
+            2.0,
+        ];
+        let mut rng = Rng::new(11);
+        let special = grid.iter().flat_map(|&e| grid.iter().map(move |&v| (e, v)));
+        let random = (0..4_000).map(|_| (rng.range(-0.1, 1.1), rng.range(-1.1, 1.1)));
+        let (e, v): (Vec<f64>, Vec<f64>) = special.chain(random).unzip();
+        let (e32, v32): (Vec<f32>, Vec<f32>) = e
+            .iter()
+            .zip(&v)
+            .map(|(&e, &v)| (e as f32, v as f32))
+            .unzip();
+        let one64 = |e, v| Fixed2.evaluate(e, v).unwrap_or(f64::NAN).to_bits();
+        let one32 = |e, v| Fixed2.evaluate(e, v).unwrap_or(f32::NAN).to_bits();
+        for n in (0..=17).chain([e.len()]) {
+            let mut out = vec![0.0f64; n + 3];
+            assert_eq!(Fixed2.evaluate_batch(&e[..n], &v, &mut out), n);
+            for ((y, &e), &v) in out.iter().zip(&e[..n]).zip(&v) {
+                assert_eq!(y.to_bits(), one64(e, v), "f64 ({e}, {v})");
+            }
+            assert!(out[n..].iter().all(|&y| y == 0.0), "writes past n");
+            let mut out = vec![0.0f32; n];
+            assert_eq!(Fixed2.evaluate_batch(&e32, &v32, &mut out), n);
+            for ((y, &e), &v) in out.iter().zip(&e32).zip(&v32) {
+                assert_eq!(y.to_bits(), one32(e, v), "f32 ({e}, {v})");
+            }
+        }
+    }
+
+    /// Only the default system takes the fixed path; another configuration or a given system
+    /// runs the general engine, and the paper's system given back runs it with the same bits.
+    #[test]
+    fn fixed_path_only_for_the_default_system() {
+        assert!(two_input::<f64>().1);
+        assert!(TwoInput::<f32>::with_config(Config::default()).unwrap().1);
+        let zero = Config {
+            fallback: Some(0.0),
+            ..Config::default()
+        };
+        let z = TwoInput::with_config(zero).unwrap();
+        assert!(!z.1);
+        assert_eq!(z.evaluate(0.0, 0.0), Some(0.0));
+        let given = TwoInput::from_system(*two_input::<f64>().system());
+        assert!(!given.1);
+        let mut rng = Rng::new(7);
+        for _ in 0..10_000 {
+            let (e, v) = (rng.range(-0.1, 1.1), rng.range(-1.1, 1.1));
+            assert_eq!(
+                given.evaluate(e, v).map(f64::to_bits),
+                two_input::<f64>().evaluate(e, v).map(f64::to_bits)
+            );
         }
     }
 
