@@ -201,17 +201,22 @@ impl<F: Real> Output<F, 3> {
         }
     }
 
-    /// [`Output::paper_centroid`] without branches, NaN for `None`: both results are computed
-    /// and one is selected, so that a loop over many inputs vectorises. The same operations
-    /// on the same values, so the same bits.
+    /// [`Output::paper_centroid`] without branches, NaN for `None`: both quotients' operands
+    /// are computed and selected, and one division is made, so that a loop over many inputs
+    /// vectorises. The same operations on the same values, so the same bits.
     #[inline(always)]
     pub(crate) fn paper_centroid_or_nan(&self, levels: &[F; 3]) -> F {
         let (area2, moment6) = self.segments.integrate_two(self.variable.terms(), levels);
-        let exact = self.within(moment6 / (F::of(3.0) * area2));
         let (sum, moment) = self.paper_weighted(levels);
-        let weighted = self.within(moment / sum);
-        let weighted = if sum > F::zero() { weighted } else { F::nan() };
-        if area2 > F::zero() { exact } else { weighted }
+        let exact = area2 > F::zero();
+        let numerator = if exact { moment6 } else { moment };
+        let denominator = if exact { F::of(3.0) * area2 } else { sum };
+        let y = self.within(numerator / denominator);
+        if exact || sum > F::zero() {
+            y
+        } else {
+            F::nan()
+        }
     }
 
     /// `weighted`'s sum of levels and moment, unrolled (every level is finite and not
