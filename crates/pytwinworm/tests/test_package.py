@@ -27,6 +27,39 @@ def test_version_is_the_crate_version():
     assert tw._pytwinworm.__version__ == tw.__version__
 
 
+def package_version(manifest: pathlib.Path) -> str:
+    """The `version` of a manifest's [package] table; `workspace` when it is inherited."""
+    text = manifest.read_text(encoding="utf-8")
+    m = re.search(r"^\[package\]\n(.*?)(?=^\[)", text + "\n[", re.M | re.S)
+    assert m, f"{manifest}: no [package] table"
+    if re.search(r"^version\.workspace\s*=\s*true\s*$", m.group(1), re.M):
+        return "workspace"
+    v = re.search(r'^version\s*=\s*"([^"]+)"', m.group(1), re.M)
+    assert v, f"{manifest}: [package] has no version"
+    return v.group(1)
+
+
+def test_every_crate_has_the_workspace_version():
+    # One version for the whole release: the wheel's (above), every crate of the workspace, the
+    # requirements on our own crates, and the firmware workspace's crates, which cannot inherit
+    # it. The fuzz crate is left out: cargo-fuzz crates are never published and keep 0.0.0.
+    version = workspace_version()
+    members = [REPO / "Cargo.toml", *sorted(REPO.glob("crates/*/Cargo.toml"))]
+    firmware = [REPO / "firmware" / "Cargo.toml", *sorted(REPO.glob("firmware/*/Cargo.toml"))]
+    assert len(members) >= 10 and len(firmware) >= 2
+    for manifest in members:
+        assert package_version(manifest) == "workspace", manifest
+    for manifest in firmware:
+        assert package_version(manifest) == version, manifest
+    root = (REPO / "Cargo.toml").read_text(encoding="utf-8")
+    ours = re.findall(r'^(twinworm-[\w-]+) = \{ path = "[^"]*"(.*)\}$', root, re.M)
+    assert len(ours) >= 8
+    for name, rest in ours:
+        required = re.search(r'version = "([^"]+)"', rest)
+        # An unpublished crate (twinworm-hil) carries no version requirement at all.
+        assert required is None or required.group(1) == version, name
+
+
 def test_typing_files_are_installed():
     pkg = pathlib.Path(tw.__file__).parent
     assert (pkg / "py.typed").is_file()
