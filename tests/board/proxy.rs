@@ -145,11 +145,11 @@ fn pump(
             );
             let mut out = Vec::with_capacity(n);
             for &byte in &buf[..n] {
-                if drop > 0 && rng.next_u64() % drop == 0 {
+                if drop > 0 && rng.next_u64().is_multiple_of(drop) {
                     rates.dropped.fetch_add(1, Ordering::Relaxed);
                     continue;
                 }
-                if flip > 0 && rng.next_u64() % flip == 0 {
+                if flip > 0 && rng.next_u64().is_multiple_of(flip) {
                     rates.flipped.fetch_add(1, Ordering::Relaxed);
                     out.push(byte ^ (1 << (rng.next_u64() % 8)));
                 } else {
