@@ -410,7 +410,24 @@ fn first_doctest(lib: &str) -> Option<Vec<String>> {
         .filter_map(|l| l.strip_prefix("//!"))
         .map(|l| l.strip_prefix(' ').unwrap_or(l))
         .collect();
-    let start = docs.iter().position(|l| l.trim() == "```")?;
+    // The first fenced block that rustdoc runs: opened by a bare fence or ```rust (a closing
+    // fence of a ```text block is not an opening one).
+    let mut open: Option<&str> = None;
+    let mut start = None;
+    for (i, l) in docs.iter().enumerate() {
+        let t = l.trim();
+        if let Some(fence) = t.strip_prefix("```") {
+            match open {
+                None if fence.is_empty() || fence == "rust" => {
+                    start = Some(i);
+                    break;
+                }
+                None => open = Some(fence),
+                Some(_) => open = None,
+            }
+        }
+    }
+    let start = start?;
     let block = docs[start + 1..]
         .iter()
         .take_while(|l| !l.trim_start().starts_with("```"))
@@ -428,6 +445,7 @@ fn the_rust_examples_of_the_readmes_are_the_crates_doctests() {
         ("README.md", "src/lib.rs"),
         ("crates/fuzzy/README.md", "crates/fuzzy/src/lib.rs"),
         ("crates/plant/README.md", "crates/plant/src/lib.rs"),
+        ("crates/profile/README.md", "crates/profile/src/lib.rs"),
         ("crates/control/README.md", "crates/control/src/lib.rs"),
         ("crates/hil/README.md", "crates/hil/src/lib.rs"),
         ("crates/mcap/README.md", "crates/mcap/src/lib.rs"),
