@@ -39,7 +39,8 @@ impl Port for Line {
 }
 
 fn host_reads(payload: &[u8]) {
-    if let Ok(Message::Event(Event::Samples(batch))) = postcard::from_bytes::<Message<'_>>(payload) {
+    if let Ok(Message::Event(Event::Samples(batch))) = postcard::from_bytes::<Message<'_>>(payload)
+    {
         for s in BatchReader::new(&batch) {
             if s.is_err() {
                 break;
@@ -66,7 +67,14 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let mut control = Control::new(hw, &caps, Settings::default(), c, &shared);
-    let mut link = Link::new("fuzz", caps, (Settings::default(), Source::Defaults), l, &shared, &mut table);
+    let mut link = Link::new(
+        "fuzz",
+        caps,
+        (Settings::default(), Source::Defaults),
+        l,
+        &shared,
+        &mut table,
+    );
     let mut line = Line {
         input: Vec::new(),
         at: 0,
@@ -101,7 +109,10 @@ fuzz_target!(|data: &[u8]| {
     for &b in &line.output {
         match decoder.feed(b) {
             Fed::Frame(payload) => {
-                assert!(postcard::from_bytes::<Message<'_>>(payload).is_ok(), "an undecodable message");
+                assert!(
+                    postcard::from_bytes::<Message<'_>>(payload).is_ok(),
+                    "an undecodable message"
+                );
                 host_reads(payload);
             }
             Fed::Rejected(why) => panic!("the board sent a bad frame: {why:?}"),

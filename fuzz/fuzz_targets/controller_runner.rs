@@ -8,7 +8,7 @@ use libfuzzer_sys::fuzz_target;
 use twinworm_control::{
     Axis, Controller, fuzzy1, fuzzy2,
     hw::{ErrorKind, ErrorType, Hardware},
-    monitor::{Model, Monitor},
+    monitor::{Bounds, Monitor},
     pd, pdf,
     run::Runner,
     supervisor::{Limits, Supervisor},
@@ -59,11 +59,11 @@ impl Hardware<f64> for Stream {
 fn drive<C: Controller<f64>>(controller: &mut C, limit: f64, case: &Case) {
     let supervisor = match case.model {
         Some((inertia, breakaway, compliance_counts)) => {
-            let model = Model {
+            let model = Bounds {
                 inertia,
                 breakaway,
                 compliance_counts,
-                ..Model::default()
+                ..Bounds::default()
             };
             let Ok(monitor) = Monitor::new(&model) else {
                 return;

@@ -3,14 +3,14 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use twinworm_lab::model::Model;
+use twinworm_lab::model::IdentifiedModel;
 use twinworm_plant::Params;
 
 fuzz_target!(|bytes: &[u8]| {
     let Ok(text) = core::str::from_utf8(bytes) else {
         return;
     };
-    let Ok(model) = Model::from_toml_str(text) else {
+    let Ok(model) = IdentifiedModel::from_toml_str(text) else {
         return;
     };
     let _ = model.validate();
