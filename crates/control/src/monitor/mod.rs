@@ -44,7 +44,7 @@
 //! window's span (9 or 17 compares); every 16 ticks the slow window's eight blocks in `f64`.
 //! The friction profile is evaluated (one `cos` per harmonic in use) only for a window whose
 //! readings could fail against the least bound any window can have, and not again while a
-//! fast window's span and sign stay the same. The state is 592 bytes in `f32`: readings,
+//! fast window's span and sign stay the same. The state is 600 bytes in `f32`: readings,
 //! commands, blocks, thresholds and both worms' profiles.
 
 mod model;
