@@ -384,46 +384,8 @@ impl Sink<f32> for TrajectoryHash {
     }
 }
 
-/// 64-bit FNV-1a (Fowler–Noll–Vo), byte by byte: tiny, allocation-free and the same on every
-/// target.
-///
-/// ```
-/// use twinworm_hil::Fnv1a;
-/// let mut h = Fnv1a::new();
-/// h.write(b"a");
-/// assert_eq!(h.finish(), 0xaf63_dc4c_8601_ec8c); // the published test vector
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Fnv1a(u64);
-
-impl Fnv1a {
-    const OFFSET_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-
-    /// The hash of nothing (the offset basis).
-    pub const fn new() -> Self {
-        Self(Self::OFFSET_BASIS)
-    }
-
-    /// Hashes `bytes` in.
-    #[inline]
-    pub fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(Self::PRIME);
-        }
-    }
-
-    /// The hash so far.
-    pub const fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-impl Default for Fnv1a {
-    fn default() -> Self {
-        Self::new()
-    }
-}
+/// 64-bit FNV-1a, the control crate's: the scenario's and the trajectory's fingerprint.
+pub use twinworm_control::hash::Fnv1a;
 
 #[cfg(test)]
 mod tests {

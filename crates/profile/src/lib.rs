@@ -115,7 +115,8 @@ impl<F: Real> Harmonic<F> {
     }
 
     /// Whether this is the filler [`Harmonic::UNUSED`], bit for bit (a `−0` amplitude is a
-    /// term).
+    /// term). Only the fixed serde form needs it.
+    #[cfg(feature = "serde")]
     fn is_unused(&self) -> bool {
         self.order == 1
             && self.amplitude.to_f64().to_bits() == 0
