@@ -1,4 +1,5 @@
-"""Shared fixtures of the pytwinworm tests (run by scripts/python-test)."""
+"""Shared fixtures of the pytwinworm tests (run against the installed wheel by
+scripts/wheel-test, or against a build of the working tree by scripts/python-test)."""
 
 from __future__ import annotations
 
