@@ -260,6 +260,33 @@ impl<F: Real> TwoInput<F> {
     }
 }
 
+impl<F: Fixed> TwoInput<F> {
+    /// [`TwoInput::evaluate`] of every pair `(error[i], velocity[i])` into `out[i]`, NaN where
+    /// no rule fires; returns how many it wrote (the shortest of the three lengths). The
+    /// default system runs [`Fixed2::evaluate_batch`] (lanes the compiler vectorises), any
+    /// other the single-point path: the same bits as [`TwoInput::evaluate`] either way.
+    ///
+    /// ```
+    /// use twinworm_fuzzy::paper::TwoInput;
+    /// let paper = TwoInput::<f64>::default();
+    /// let mut out = [0.0; 2];
+    /// assert_eq!(paper.evaluate_batch(&[0.3, 0.0], &[0.6, 0.0], &mut out), 2);
+    /// assert_eq!(Some(out[0]), paper.evaluate(0.3, 0.6));
+    /// assert!(out[1].is_nan()); // at the target and still: no rule fires
+    /// ```
+    pub fn evaluate_batch(&self, error: &[F], velocity: &[F], out: &mut [F]) -> usize {
+        if self.1 {
+            return Fixed2.evaluate_batch(error, velocity, out);
+        }
+        let mut n = 0;
+        for ((o, &e), &v) in out.iter_mut().zip(error).zip(velocity) {
+            *o = self.0.evaluate(e, v).unwrap_or(F::of(f64::NAN));
+            n += 1;
+        }
+        n
+    }
+}
+
 /// A float for which the paper's two-input system exists as a `static` (`f32` and `f64`).
 ///
 /// [`Fixed2`] evaluates that static. Because the system is then known at compile time, the
@@ -750,6 +777,20 @@ mod tests {
             assert_eq!(Fixed2.evaluate_batch(&e32, &v32, &mut out), n);
             for ((y, &e), &v) in out.iter().zip(&e32).zip(&v32) {
                 assert_eq!(y.to_bits(), one32(e, v), "f32 ({e}, {v})");
+            }
+        }
+        // `TwoInput::evaluate_batch`: the default system's lanes and any other system's
+        // single-point path give `TwoInput::evaluate`'s bits (NaN for "no rule fired").
+        let zero = Config {
+            fallback: Some(0.0),
+            ..Config::default()
+        };
+        for system in [two_input::<f64>(), TwoInput::with_config(zero).unwrap()] {
+            let mut out = vec![0.0f64; e.len() + 1];
+            assert_eq!(system.evaluate_batch(&e, &v, &mut out), e.len());
+            for ((y, &e), &v) in out.iter().zip(&e).zip(&v) {
+                let want = system.evaluate(e, v).unwrap_or(f64::NAN);
+                assert_eq!(y.to_bits(), want.to_bits(), "TwoInput ({e}, {v})");
             }
         }
     }

@@ -77,10 +77,9 @@ impl System {
     /// Evaluates every row of `columns` into `out` (NaN where no rule fired, no fallback).
     pub fn evaluate_columns(&self, columns: &[&[f64]], out: &mut [f64]) {
         match (&self.engine, columns) {
+            // The default system through `Fixed2`'s lanes; the same bits as `evaluate`.
             (Engine::PaperTwoInput(p), &[e, v]) => {
-                for ((o, &e), &v) in out.iter_mut().zip(e).zip(v) {
-                    *o = p.evaluate(e, v).unwrap_or(f64::NAN);
-                }
+                p.evaluate_batch(e, v, out);
             }
             (Engine::PaperOneInput(p), &[e]) => {
                 for (o, &e) in out.iter_mut().zip(e) {
