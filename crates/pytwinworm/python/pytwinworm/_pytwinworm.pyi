@@ -1,6 +1,9 @@
 """Type stubs of the native module ``pytwinworm._pytwinworm`` (Rust, pyo3 + numpy).
 
-Use it through the package: ``pytwinworm``, ``pytwinworm.fuzzy``.
+Use it through the package: ``pytwinworm``, ``pytwinworm.fuzzy``. This file types the module
+and nothing more: the docstrings are the Rust doc comments, the runtime ``__doc__`` that
+``help()``, doctest and the rendered reference (``scripts/pydoc``) read, so none is repeated
+here (``tests/test_docstring_examples.py`` checks that).
 """
 
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union, final
@@ -17,8 +20,7 @@ PLANTS: List[str]
 DESIGNS: List[str]
 
 def choose(argument: str, value: object, allowed: Sequence[str]) -> str:
-    """The name among ``allowed`` that the string option ``value`` names, ASCII case ignored
-    and ``_`` read as ``-``; ``ValueError`` naming ``argument`` and ``allowed`` otherwise."""
+    ...
 
 _ArrayLike = npt.ArrayLike
 _Float = Union[float, int, np.floating, np.integer]
@@ -42,8 +44,6 @@ class _RuleTrace(TypedDict):
 
 @final
 class Mamdani:
-    """A Mamdani fuzzy system; see ``pytwinworm.fuzzy``."""
-
     def __new__(
         cls,
         inputs: Sequence[_Variable],
@@ -94,11 +94,6 @@ _Profile = Union[float, Tuple[float, Sequence[Tuple[int, float, float]]]]
 
 @final
 class Plant:
-    """The simulated twin-worm index table: parameters by keyword and the friction model;
-    ``Plant(compliant=True, **params)`` the compliant three-body drive, which also takes the
-    ``DRIVE_PARAMETERS`` (a rigid plant refuses them: ``ValueError`` as keywords,
-    ``AttributeError`` as attributes)."""
-
     PARAMETERS: List[Tuple[str, str]]
     PATHS: Dict[str, str]
     DRIVE_PARAMETERS: List[Tuple[str, str]]
@@ -235,17 +230,10 @@ class PDF:
     def replace(self, **params: Any) -> "PDF": ...
 
 class BoardError(OSError):
-    """A board or its link failed: no answer in time, a lost connection or a reset, a
-    refusal (a configuration out of its domain, with the field named; a job while a fault is
-    latched; a simulator command to real hardware), or a move that differs from the same
-    move in this process. The message is the Rust error's, naming what was happening."""
+    ...
 
 @final
 class Board:
-    """A board through its link (``"tcp:HOST:PORT"`` or a serial device); see
-    ``pytwinworm.board``. Works wherever a ``Plant`` works for ``simulate``, ``identify``
-    and ``run_table``; a context manager that closes the link on leaving."""
-
     def __new__(
         cls, port: str, baud: Optional[int] = None, timeout: Optional[float] = None
     ) -> "Board": ...
@@ -296,8 +284,6 @@ def simulate_columns(
 ) -> Dict[str, Any]: ...
 @final
 class TableData:
-    """The Rust Table 1 (``pytwinworm.Table`` wraps it); its parts as Python objects."""
-
     @staticmethod
     def from_json(document: str) -> "TableData": ...
     def to_json(self) -> str: ...
@@ -353,14 +339,12 @@ def paper_sweep(
     span: Optional[float] = None,
     steps: Optional[int] = None,
 ) -> List[Dict[str, Any]]:
-    """The lab's sweep of Table 1, one flat dict per (axis, value); see
-    ``pytwinworm.sweep_paper``."""
+    ...
 def sweep_axes(span: Optional[float] = None, steps: Optional[int] = None) -> List[_SweepAxis]: ...
 def sweep_paper_ranges() -> Tuple[Tuple[float, float], Tuple[float, float]]: ...
 def read_mcap_columns(path: str) -> Dict[str, Any]: ...
 def parameter_limits() -> Dict[str, Tuple[float, float, str]]:
-    """The valid range of every count and length, shared with the command line:
-    ``{name: (min, max, unit)}``."""
+    ...
 def identify(
     plant: Union[Plant, Board],
     seed: Optional[int] = None,
@@ -376,8 +360,6 @@ def model_to_plant(toml: str, base: Plant) -> Plant: ...
 def _write_torque_probe(torque: float) -> Tuple[Optional[str], int]: ...
 
 class FuzzySystem:
-    """A fuzzy system read from a file; see ``pytwinworm.fuzzy.load``."""
-
     def evaluate(self, *inputs: float) -> Tuple[Optional[float], ...]: ...
     def evaluate_many(self, *arrays: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
     @property
@@ -395,9 +377,6 @@ class FuzzySystem:
 def load_fuzzy(path: str) -> FuzzySystem: ...
 
 class _testing:
-    """The native submodule ``_pytwinworm._testing``: the Rust computations the tests compare
-    the bindings with (``pytwinworm._testing``), not part of the API."""
-
     @staticmethod
     def reference_paper_one_input(error: float) -> Optional[float]: ...
     @staticmethod
@@ -414,7 +393,7 @@ class _testing:
         span: Optional[float] = None,
         steps: Optional[int] = None,
     ) -> Tuple[str, str]:
-        """Test support: the same sweep as the lab's ``(to_csv of the points, render)``."""
+        ...
     @staticmethod
     def reference_run_move(
         controller: str,
@@ -430,5 +409,4 @@ class _testing:
     def plant_serde_fields() -> List[str]: ...
     @staticmethod
     def serve_board() -> int:
-        """Test support: a board in this process that reports real hardware (it refuses
-        simulator commands), serving one connection on 127.0.0.1; its port."""
+        ...

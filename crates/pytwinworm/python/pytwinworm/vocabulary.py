@@ -12,6 +12,8 @@ from typing import Any, Sequence
 
 from . import _pytwinworm as _native
 
+__all__ = ["AXES", "CLASSES", "CONTROLLERS", "PLANTS", "STATS", "choose"]
+
 #: Position classes of Table 1, in table order.
 CLASSES = tuple(_native.POSITION_CLASSES)
 #: Controllers, in table order.
@@ -34,5 +36,12 @@ def choose(argument: str, value: Any, allowed: Sequence[str]) -> str:
     Raises:
         ValueError: naming ``argument`` and the allowed values, for a value that is not a
             string or names none of them.
+
+    >>> choose("position_class", "Friction_Increase", CLASSES)
+    'friction-increase'
+    >>> choose("plant", "stiff", PLANTS)
+    Traceback (most recent call last):
+    ...
+    ValueError: plant: expected one of "rigid", "compliant", got "stiff"
     """
     return _native.choose(argument, value, list(allowed))
