@@ -425,7 +425,9 @@ controller_class!(
      ``Kd = 2ζ·sqrt(J·Kp)``.\n\nKeywords: ``inertia`` (kg·m², 1.62), ``omega_n`` (rad/s, 100), \
      ``zeta`` (≥ 1, 1) and the axis ``period`` (s, 1e-3), ``rad_per_count``, ``torque_limit`` \
      (N·m, 180), ``velocity_filter_tau`` (s, 0).\n\nRaises ValueError naming the keyword.\n\n\
-     >>> import pytwinworm as tw\n>>> tw.PD(omega_n=80.0).kp0\n10368.0"
+     >>> import pytwinworm as tw\n>>> pd = tw.PD(omega_n=80.0)\n>>> round(pd.kp0, 6)\n10368.0\n\
+     >>> pd.replace(zeta=1.5).params()[\"zeta\"]\n1.5\n>>> tw.PD(zeta=0.5)\n\
+     Traceback (most recent call last):\n...\nValueError: ...zeta...\n"
 );
 controller_class!(
     PyFuzzy1,
@@ -434,7 +436,10 @@ controller_class!(
      ``Kp += gain_step·Kp0·f(|E|/E_max)``.\n\nKeywords: the PD ones, ``error_scale_counts`` \
      (E_max, 20), ``gain_step`` (0.5), ``still_ticks`` (30), ``max_adjustments`` (200), \
      ``kp_max_ratio`` (40), ``rules`` (a 1-input Mamdani, or a loaded FuzzySystem of that \
-     form; default the paper's)."
+     form; default the paper's).\n\n\
+     >>> import pytwinworm as tw\n>>> f1 = tw.Fuzzy1(gain_step=0.25)\n>>> f1\n\
+     Fuzzy1(gain_step=0.25)\n>>> f1.replace(still_ticks=20).params()[\"still_ticks\"]\n20\n\
+     >>> f1.rules.input_names\n['error']\n"
 );
 controller_class!(
     PyFuzzy2,
@@ -443,14 +448,18 @@ controller_class!(
      ``Kp += gain_step·Kp0·f(|e|/E_max, ω̂·sgn(e)/V_max)``, reset at each target.\n\n\
      Keywords: the PD ones, ``error_scale_counts`` (E_max, 20), ``velocity_scale`` (V_max, \
      0.02 rad/s), ``gain_step`` (0.05), ``kp_max_ratio`` (40), ``rules`` (a 2-input Mamdani, \
-     or a loaded FuzzySystem of that form; default the paper's)."
+     or a loaded FuzzySystem of that form; default the paper's).\n\n\
+     >>> import pytwinworm as tw\n>>> f2 = tw.Fuzzy2().replace(gain_step=0.1)\n>>> f2\n\
+     Fuzzy2(gain_step=0.1)\n>>> f2.params()[\"velocity_scale\"], f2.kind\n(0.02, 'fuzzy2')\n"
 );
 controller_class!(
     PyPdf,
     "PDF",
     "Phelan's PDF: ``u = Ki∫(r−y)dt − Kp·y − Kd·ω̂`` with a triple pole at ``−pole``: \
      ``Kd = 3Jp``, ``Kp = 3Jp²``, ``Ki = Jp³``, clamping anti-windup.\n\nKeywords: ``inertia`` \
-     (1.62), ``pole`` (rad/s, 60) and the axis ones."
+     (1.62), ``pole`` (rad/s, 60) and the axis ones.\n\n\
+     >>> import pytwinworm as tw\n>>> pdf = tw.PDF(pole=50.0)\n>>> pdf.replace(pole=40.0).params()[\"pole\"]\n\
+     40.0\n>>> pdf.kp0 is None\nTrue\n"
 );
 
 /// The configuration of any of the four controller classes.

@@ -35,7 +35,10 @@ pyo3::create_exception!(
     "A board or its link failed: no answer in time, a lost connection or a reset, a refusal \
      (a configuration out of its domain, with the field named; a job while a fault is \
      latched; a simulator command to real hardware), or a move that differs from the same \
-     move in this process. The message is the Rust error's, naming what was happening."
+     move in this process. The message is the Rust error's, naming what was happening.\n\n\
+     >>> import pytwinworm as tw\n>>> issubclass(tw.BoardError, OSError)\nTrue\n\
+     >>> try:\n...     tw.Board(\"tcp:127.0.0.1:1\")\n... except tw.BoardError as e:\n\
+     ...     print(e)\nconnecting to 127.0.0.1:1: Connection refused (os error 111)\n"
 );
 
 /// Anything that goes wrong in a call of the bindings.

@@ -7,6 +7,12 @@ use twinworm_lab::limits;
 
 /// `{name: (min, max, unit)}` for every count and real-valued limit, plus the file-size caps
 /// `model_file_bytes` and `log_file_bytes` as `(0, max, "bytes")`.
+///
+/// >>> import pytwinworm as tw
+/// >>> tw.parameter_limits()["targets_per_class"]
+/// (1, 100000, '')
+/// >>> tw.parameter_limits()["model_file_bytes"]
+/// (0, 1048576, 'bytes')
 #[pyfunction]
 pub fn parameter_limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);

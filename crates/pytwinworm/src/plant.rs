@@ -208,6 +208,10 @@ impl PyPlant {
     }
 
     /// A copy with some parameters (or the model) changed, validated.
+    ///
+    /// >>> import pytwinworm as tw
+    /// >>> tw.Plant().replace(inertia=2.0, model="lugre").model
+    /// 'lugre'
     #[pyo3(signature = (**params))]
     fn replace(&self, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         self.with_kwargs(params)
@@ -215,6 +219,13 @@ impl PyPlant {
 
     /// Every parameter by keyword, plus ``model``; for the compliant drive also
     /// ``compliant=True`` and every drive parameter.
+    ///
+    /// >>> import pytwinworm as tw
+    /// >>> p = tw.Plant().params()
+    /// >>> p["inertia"], p["model"]
+    /// (1.62, 'karnopp')
+    /// >>> tw.Plant(**p) == tw.Plant()
+    /// True
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("model", self.model.name())?;
@@ -274,6 +285,10 @@ impl PyPlant {
 
     /// Nominal static friction ``T_s,w(θ) + T_pre`` of ``worm`` at ``theta`` (rad,
     /// array-like), N·m, without per-move variation.
+    ///
+    /// >>> import pytwinworm as tw
+    /// >>> tw.Plant().static_friction([0.0, 0.1]).round(3)
+    /// array([10.779, 10.535])
     #[pyo3(signature = (theta, worm=None))]
     fn static_friction<'py>(
         &self,
@@ -287,6 +302,10 @@ impl PyPlant {
     }
 
     /// Nominal dynamic friction ``T_d,w(θ) + T_pre``, N·m.
+    ///
+    /// >>> import pytwinworm as tw
+    /// >>> float(tw.Plant().dynamic_friction(0.0).round(3))
+    /// 8.724
     #[pyo3(signature = (theta, worm=None))]
     fn dynamic_friction<'py>(
         &self,
@@ -300,6 +319,10 @@ impl PyPlant {
     }
 
     /// The slope ``dT_s,w/dθ`` of the static friction, N·m/rad.
+    ///
+    /// >>> import pytwinworm as tw
+    /// >>> tw.Plant().static_slope([0.0], worm="B").shape
+    /// (1,)
     #[pyo3(signature = (theta, worm=None))]
     fn static_slope<'py>(
         &self,
@@ -321,6 +344,13 @@ impl PyPlant {
     /// 8; with the global breakaway bound, ``inf`` where the drive cannot reach it) and
     /// ``crosscheck`` (the wheel-against-motor check on a drive with a motor encoder:
     /// ``wheel_counts_per_rev``, ``motor_counts_per_rev``, ``span_counts``; else ``None``).
+    ///
+    /// >>> import pytwinworm as tw
+    /// >>> m = tw.Plant().fault_monitor()
+    /// >>> round(m["jump_counts"], 3), m["crosscheck"]
+    /// (4.86, None)
+    /// >>> sorted(m["levels"])
+    /// ['L0', 'L1', 'L2', 'L3']
     fn fault_monitor<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let plant = self.plant_model();
         let model = twinworm_control::monitor::Bounds {
@@ -352,6 +382,10 @@ impl PyPlant {
 
     /// ``k`` (default 10) target angles (rad) of a Table 1 position class (``"friction-increase"``,
     /// ``"friction-decrease"`` or ``"random"``), drawn with ``seed`` (default 1) as the experiment does.
+    ///
+    /// >>> import pytwinworm as tw
+    /// >>> [round(t, 3) for t in tw.Plant().class_targets("random", k=3, seed=1)]
+    /// [3.56, 4.686, 6.101]
     #[pyo3(signature = (position_class, k=None, seed=None))]
     fn class_targets(
         &self,

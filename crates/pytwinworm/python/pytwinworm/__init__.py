@@ -61,7 +61,11 @@ __version__: str = _pytwinworm.__version__
 
 class Controller(abc.ABC):
     """Any of the controller configurations (:class:`PD`, :class:`Fuzzy1`,
-    :class:`Fuzzy2`, :class:`PDF`), for ``isinstance`` checks."""
+    :class:`Fuzzy2`, :class:`PDF`), for ``isinstance`` checks.
+
+    >>> isinstance(tw.Fuzzy2(), tw.Controller), isinstance(tw.Plant(), tw.Controller)
+    (True, False)
+    """
 
 
 for _cls in (PD, Fuzzy1, Fuzzy2, PDF):

@@ -53,7 +53,11 @@ def grid(axes: Mapping[str, Sequence[Any]]) -> List[Dict[str, Any]]:
     """The cartesian product of ``{"key": [values...], ...}`` as designs, the first key
     varying slowest (``itertools.product`` order). A dict holds each key once (the
     command line refuses a repeated ``--design`` key); at most
-    ``parameter_limits()["designs"]`` designs, checked before any is built (ValueError)."""
+    ``parameter_limits()["designs"]`` designs, checked before any is built (ValueError).
+
+    >>> grid({"fuzzy2.gain_step": [0.01, 0.02], "plant.inertia": [1.5]})
+    [{'fuzzy2.gain_step': 0.01, 'plant.inertia': 1.5}, {'fuzzy2.gain_step': 0.02, 'plant.inertia': 1.5}]
+    """
     keys = list(axes)
     values = [list(axes[k]) for k in keys]
     _check_design_count(math.prod(len(v) for v in values),
@@ -195,6 +199,13 @@ def sweep(
         ValueError: a bad design key or value (naming the design), or table option; more
             designs than ``parameter_limits()["designs"]``.
         TypeError: an unknown table option.
+
+    >>> frame = tw.sweep(grid({"fuzzy2.gain_step": [0.02, 0.05]}), progress=False,
+    ...                  targets_per_class=1, repeats=1, design="true")
+    >>> frame.shape
+    (24, 14)
+    >>> sorted(set(frame["fuzzy2.gain_step"]))
+    [0.02, 0.05]
     """
     pd = _optional.pandas()
     unknown = sorted(set(table_options) - set(TABLE_OPTIONS))

@@ -27,6 +27,24 @@ class Table:
     ``str(table)`` is the Rust rendering (the paper's numbers beside the simulated ones).
     ``rows`` is a list of dicts with ``class``, ``controller`` and the :data:`STATS`.
     A table pickles, and round-trips through :meth:`to_json` / :meth:`from_json`.
+
+    >>> table = tw.run_table(targets_per_class=1, repeats=1, seed=1, design=None)
+    >>> table
+    Table(1 targets x 1 moves per class, seed 1, friction karnopp, PDF pole 60 rad/s)
+    >>> table.get("random", "fuzzy2")["moves"]
+    1
+    >>> Table.from_json(table.to_json()) == table
+    True
+    >>> print(table.render().splitlines()[0][:36])
+    Table 1, simulated: final position e
+    >>> table.to_pandas().shape
+    (12, 11)
+    >>> table.paper()[0]
+    {'class': 'friction-increase', 'controller': 'fuzzy2', 'average_deviation': 1.88, 'mean': 2.4}
+    >>> table.to_markdown().splitlines()[0]
+    '| position | controller | avg dev | average | max abs | within ±1 | limit cycles | settling (s) | paper avg dev | paper average |'
+    >>> len(table.plot())
+    2
     """
 
     def __init__(self, document: Union[str, "_native.TableData"]) -> None:
@@ -192,6 +210,16 @@ class Tables(Mapping[str, Table]):
     them side by side with the paper's figures. :meth:`to_json` is the document of
     ``reproduce --json`` (``{"rigid": ..., "compliant": ...}``, each table with its
     ``verdicts``).
+
+    >>> tables = tw.run_table("both", targets_per_class=1, repeats=1, seed=1, design=None)
+    >>> list(tables)
+    ['rigid', 'compliant']
+    >>> list(Tables.from_json(tables.to_json())) == list(tables)
+    True
+    >>> print(tables.render().splitlines()[0][:36])
+    Table 1, simulated: final position e
+    >>> tables.to_pandas().shape
+    (24, 11)
     """
 
     def __init__(self, tables: Mapping[str, Table]) -> None:
@@ -342,6 +370,11 @@ def run_table(
         ValueError: naming the argument.
         BoardError: on a board, the board or its link failed, or a move differed from the
             same move in this process.
+
+    >>> table = tw.run_table(targets_per_class=1, repeats=1, seed=1, design=None)
+    >>> row = table.get("friction-increase", "pdf")
+    >>> row["moves"], row["faults"]
+    (1, 0)
     """
     on_board = isinstance(plant, _native.Board)
     if isinstance(plant, str):

@@ -26,6 +26,24 @@ class Model:
 
     ``inertia``, ``teeth``, ``worm_a``, ``worm_b`` and ``report`` (goodness of fit, or None)
     read the file's fields; :meth:`to_plant` puts them into a :class:`pytwinworm.Plant`.
+
+    >>> import pathlib, tempfile
+    >>> m = Model.of_plant(tw.Plant())
+    >>> m
+    Model(inertia=1.62000, teeth=90)
+    >>> Model.from_toml(m.to_toml()) == m
+    True
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "model.toml"
+    >>> m.save(path)
+    >>> Model.load(path) == m
+    True
+    >>> sorted(m.to_dict())
+    ['format', 'inertia', 'teeth', 'worm_a', 'worm_b']
+    >>> m.to_plant().inertia
+    1.62
+    >>> tf = m.to_control()
+    >>> tf.input_labels, tf.output_labels
+    (['torque'], ['position'])
     """
 
     def __init__(self, toml: str) -> None:
@@ -131,7 +149,12 @@ class Model:
 @dataclasses.dataclass(frozen=True)
 class Identification:
     """What an identification found: the ``model`` and the inertia estimate in detail
-    (``inertia`` = ``{"value", "std_error", "pairs"}``)."""
+    (``inertia`` = ``{"value", "std_error", "pairs"}``).
+
+    >>> ident = tw.identify(seed=1, quick=True)
+    >>> round(ident.model.inertia, 3), ident.inertia["pairs"]
+    (1.621, 2)
+    """
 
     model: Model
     inertia: Dict[str, Any]
@@ -173,6 +196,10 @@ def identify(plant: Union[None, "_native.Plant", "_native.Board"] = None,
         RuntimeError: an experiment could not be done, or a fit failed.
         OSError: the log cannot be written.
         BoardError: on a board, the board or its link failed (what was happening named).
+
+    >>> ident = tw.identify(tw.Plant(), seed=1, quick=True)
+    >>> abs(ident.model.inertia / tw.Plant().inertia - 1) < 0.01
+    True
     """
     plant = plant if plant is not None else _native.Plant()
     data = _native.identify(plant, seed, None if config is None else json.dumps(dict(config)),
@@ -183,5 +210,12 @@ def identify(plant: Union[None, "_native.Plant", "_native.Board"] = None,
 def identify_mcap(path: PathLike) -> Identification:
     """Replays the analysis of an identification logged with ``identify(..., mcap=path)``
     (or the CLI's ``identify --mcap``): the same model from the log alone, the compliant
-    drive's ``[drive]`` included when the run identified it."""
+    drive's ``[drive]`` included when the run identified it.
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "identify.mcap"
+    >>> ident = tw.identify(seed=1, quick=True, mcap=path)
+    >>> identify_mcap(path).model == ident.model
+    True
+    """
     return _result(_native.identify_mcap(os.fspath(path)))

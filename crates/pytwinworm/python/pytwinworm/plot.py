@@ -47,7 +47,12 @@ def _axes(ax: Any, nrows: int = 1, **kw: Any) -> Any:
 
 def fuzzy_surface(system: Optional[Mamdani] = None, n: int = 201, ax: Any = None) -> Any:
     """The output of a two-input system over its input universes (default: the paper's
-    rules), as a colour map; white where no rule fires (``no_rule=None``)."""
+    rules), as a colour map; white where no rule fires (``no_rule=None``).
+
+    >>> fig = fuzzy_surface(n=21)
+    >>> fig.axes[0].get_xlabel()
+    'velocity'
+    """
     system = system or paper_two_input()
     if len(system.input_names) != 2:
         raise ValueError(f"system: expected two inputs, got {len(system.input_names)}")
@@ -68,7 +73,12 @@ def fuzzy_surface(system: Optional[Mamdani] = None, n: int = 201, ax: Any = None
 
 
 def memberships(system: Optional[Mamdani] = None, n: int = 401) -> Any:
-    """The membership functions of every input and the output, one panel each."""
+    """The membership functions of every input and the output, one panel each.
+
+    >>> fig = memberships(tw.fuzzy.paper_two_input(), n=51)
+    >>> len(fig.axes)
+    3
+    """
     plt = _optional.pyplot()
     system = system or paper_two_input()
     variables = list(system.inputs) + [system.output]
@@ -88,7 +98,14 @@ def memberships(system: Optional[Mamdani] = None, n: int = 401) -> Any:
 def response(traces: Union[Trace, Sequence[Trace]], labels: Optional[Sequence[str]] = None,
              ax: Any = None) -> Any:
     """A move's response: the error in counts over time, and ``Kp`` over time in units of
-    ``Kp0`` (the paper's Fig. 2 and Fig. 4), one line per trace."""
+    ``Kp0`` (the paper's Fig. 2 and Fig. 4), one line per trace.
+
+    >>> traces = [tw.simulate(tw.Plant(), c, target=1.0, duration=0.3, seed=1)
+    ...           for c in (tw.PD(), tw.Fuzzy2())]
+    >>> fig = response(traces, labels=["PD", "fuzzy2"])
+    >>> len(fig.axes)
+    2
+    """
     plt = _optional.pyplot()
     if isinstance(traces, Trace):
         traces = [traces]
@@ -128,6 +145,11 @@ def compliant_response(trace: Trace, ax: Any = None) -> Any:
 
     Raises:
         ValueError: the trace is of the rigid wheel (it has no rotor or springs).
+
+    >>> t = tw.simulate(tw.Plant(compliant=True), tw.Fuzzy2(), target=1.0, duration=0.3, seed=1)
+    >>> fig = compliant_response(t)
+    >>> len(fig.axes)
+    2
     """
     if not isinstance(trace, Trace) or not trace.compliant:
         raise ValueError("trace: expected a Trace of the compliant drive "
@@ -170,7 +192,12 @@ def friction_profile(plant: Optional["_native.Plant"] = None, span: Optional[Seq
                      n: int = 4000, targets: int = 0, ax: Any = None) -> Any:
     """Static and dynamic friction over the wheel angle ``span`` (rad; default three tooth
     pitches from 1 rad, ``(0, 2π)`` for the whole revolution). With ``targets > 0`` the
-    friction-increase and -decrease targets of Table 1 inside the span are marked."""
+    friction-increase and -decrease targets of Table 1 inside the span are marked.
+
+    >>> fig = friction_profile(tw.Plant(), span=(0.0, 0.2))
+    >>> fig.axes[0].get_xlabel()
+    'wheel angle, °'
+    """
     plant = plant or _native.Plant()
     if span is None:
         pitch = 2 * math.pi / plant.teeth
@@ -197,7 +224,13 @@ def friction_profile(plant: Optional["_native.Plant"] = None, span: Optional[Seq
 
 def table_bars(table: Table, ax: Any = None) -> Any:
     """Table 1 as bars: |average| and average deviation (counts) per class and controller,
-    the paper's fuzzy and PDF figures as hatched bars beside them."""
+    the paper's fuzzy and PDF figures as hatched bars beside them.
+
+    >>> table = tw.run_table(targets_per_class=1, repeats=1, seed=1, design=None)
+    >>> fig = table_bars(table)
+    >>> len(fig.axes)
+    2
+    """
     plt = _optional.pyplot()
     if ax is None:
         fig, (ax_a, ax_d) = plt.subplots(1, 2, figsize=(11.0, 4.2))
@@ -237,6 +270,11 @@ def sweep_figure(rows: Any, ncols: int = 3) -> Any:
 
     Raises:
         ValueError: no rows.
+
+    >>> rows = tw.sweep_paper("dead-band", targets_per_class=1, repeats=1, seeds=1, steps=2)
+    >>> fig = sweep_figure(rows)
+    >>> len(fig.axes)
+    1
     """
     plt = _optional.pyplot()
     rows = rows_of(rows)
@@ -299,6 +337,13 @@ def sweep_heatmap(frame: Any, x: str, y: str, metric: str = "mean_abs", *,
 
     Raises:
         ValueError: a column or a (controller, class) the frame does not have.
+
+    >>> frame = tw.sweep(tw.grid({"fuzzy2.gain_step": [0.02, 0.05], "fuzzy2.error_scale_counts": [10.0, 20.0]}),
+    ...                  progress=False, targets_per_class=1, repeats=1, design="true")
+    >>> ax = sweep_heatmap(frame, "fuzzy2.gain_step", "fuzzy2.error_scale_counts", "mean_settling",
+    ...                    controller="fuzzy2", position_class="random")
+    >>> ax.get_xlabel(), ax.get_ylabel()
+    ('fuzzy2.gain_step', 'fuzzy2.error_scale_counts')
     """
     plt = _optional.pyplot()
     controller = choose("controller", controller, CONTROLLERS)

@@ -94,6 +94,10 @@ def sweep_paper(
 
     Raises:
         ValueError: naming the argument.
+
+    >>> rows = tw.sweep_paper("dead-band", targets_per_class=1, repeats=1, seeds=1, steps=2)
+    >>> rows.shape, list(rows.columns[:2])
+    ((2, 72), ['axis', 'value'])
     """
     if isinstance(axes, str):
         # One name is a list of one, as the native sweep reads it.

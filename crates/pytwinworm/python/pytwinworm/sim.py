@@ -67,6 +67,20 @@ class Trace:
     the window), ``settling_time`` (s, ``None`` if never within ±1 count to the end),
     ``overshoot`` (counts), ``limit_cycle``, ``final_kp``, ``fault`` (``None`` or its cause)
     and ``variation`` (the per-move friction factor drawn).
+
+    >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=0.5, seed=1)
+    >>> time, y = t
+    >>> t.summary["final_error"], len(time), time[1]
+    (1, 500, 0.001)
+    >>> info = t.step_info()
+    >>> info["SteadyStateValue"] == y[-1], round(info["SettlingTime"], 3)
+    (True, 0.077)
+    >>> list(t.columns())[:4]
+    ['time', 'position', 'omega', 'counts']
+    >>> t.to_pandas().index.name
+    'time'
+    >>> [ax.get_ylabel() for ax in t.plot()]
+    ['error, counts', 'Kp / Kp0']
     """
 
     time: np.ndarray
@@ -238,6 +252,10 @@ def step_info(time: Any, y: Any, final_output: Optional[float] = None,
 
     Raises:
         ValueError: ``time`` and ``y`` are not 1-D of one length >= 1.
+
+    >>> info = step_info([0.0, 1.0, 2.0, 3.0, 4.0], [0.0, 0.5, 1.2, 1.0, 1.0])
+    >>> round(info["Overshoot"], 9), info["Peak"], info["PeakTime"], info["SteadyStateValue"]
+    (20.0, 1.2, 2.0, 1.0)
     """
     t = np.asarray(time, dtype=float)
     y = np.asarray(y, dtype=float)

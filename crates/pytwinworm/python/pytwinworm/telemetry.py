@@ -40,6 +40,20 @@ class Log:
     - ``other``: the messages of other topics (identification), ``{topic: [(log_time_ns,
       message), ...]}``;
     - ``truncated``: why reading stopped early (a log cut short still reads), else None.
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "move.mcap"
+    >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=0.3, seed=1, mcap=path)
+    >>> log = read_mcap(path)
+    >>> len(log.moves)
+    1
+    >>> move = log.move(0)
+    >>> list(move)[:5], move["counts"].shape
+    (['move', 'tick', 'time', 'target', 'counts'], (300,))
+    >>> log.to_pandas().shape
+    (300, 19)
+    >>> log.moves_to_pandas().shape
+    (1, 18)
     """
 
     samples: Dict[str, np.ndarray]
@@ -79,6 +93,13 @@ def read_mcap(path: Union[str, "os.PathLike[str]"]) -> Log:
     Warns:
         RuntimeWarning: the log is cut short or damaged; the messages before the damage
         are returned and ``truncated`` says where it is.
+
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "move.mcap"
+    >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=0.3, seed=1, mcap=path)
+    >>> log = read_mcap(path)
+    >>> log
+    Log('...move.mcap': 300 samples, 1 moves, 4 channels)
     """
     raw = _native.read_mcap_columns(os.fspath(path))
     if raw["truncated"]:

@@ -61,6 +61,30 @@ pub struct Session {
 ///     BoardError: the port cannot be opened, the board does not answer, or it speaks another
 ///         protocol.
 ///     ValueError: a bad argument, named.
+///
+/// Nothing answers on a closed port:
+///
+/// >>> import pytwinworm as tw
+/// >>> tw.Board("tcp:127.0.0.1:1", timeout=0.5)
+/// Traceback (most recent call last):
+/// ...
+/// pytwinworm.BoardError: connecting to 127.0.0.1:1: Connection refused (os error 111)
+/// >>> tw.Board("tcp:127.0.0.1:1", timeout=0.0)
+/// Traceback (most recent call last):
+/// ...
+/// ValueError: timeout: must be in (0, 3600] s, got 0
+///
+/// With a board (the QEMU one of ``scripts/board-sim``; not run here, it needs the board):
+///
+/// >>> with tw.Board("tcp:127.0.0.1:4444") as b:              # doctest: +SKIP
+/// ...     b.select_plant("rigid", seed=1)
+/// ...     state = b.status()["state"]
+/// ...     chosen = b.configure(tw.Model.of_plant(tw.Plant()))
+/// ...     b.save()
+/// ...     summary = b.move(10.0)
+/// ...     b.clear_fault()
+/// ...     b.reconnect()
+/// ...     b.close()
 #[pyclass(frozen, name = "Board", module = "pytwinworm")]
 pub struct PyBoard {
     port: String,

@@ -37,6 +37,27 @@ use super::system::{Engine, System};
 /// ...     rules=[(("lo",), "hi"), (("hi",), "lo")])
 /// >>> round(m.evaluate(0.0), 12)
 /// 0.666666666667
+///
+/// The paper's system, point by point and on arrays, with every step of one evaluation:
+///
+/// >>> import numpy as np
+/// >>> p = tw.fuzzy.paper_two_input()
+/// >>> p.evaluate_many(np.array([0.5, 1.0]), np.array([0.0, 0.0])).round(6)
+/// array([0.5     , 0.166667])
+/// >>> t = p.trace(0.5, 0.0)
+/// >>> t["fired"], t["output"], t["levels"]
+/// (True, 0.5, {'small': 0.0, 'medium': 1.0, 'large': 0.0})
+/// >>> p.membership("error", "medium", [0.25, 0.5])
+/// array([0.5, 1. ])
+/// >>> p.output_membership({"medium": 1.0}, [0.25, 0.5])
+/// array([0.5, 1. ])
+/// >>> p.with_options(and_="product").and_
+/// 'product'
+/// >>> import pathlib, tempfile
+/// >>> path = pathlib.Path(tempfile.mkdtemp()) / "paper.fcl"
+/// >>> p.save(path)
+/// >>> tw.fuzzy.load(path).evaluate(0.5, 0.0)
+/// (0.5,)
 #[pyclass(frozen, name = "Mamdani", module = "pytwinworm.fuzzy")]
 pub struct PyMamdani {
     system: System,

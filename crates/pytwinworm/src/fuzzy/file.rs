@@ -19,6 +19,27 @@ use crate::convert::{array, number, shape_of, to_array, value_error};
 /// Mamdani outputs (exact centroid on piecewise-linear sets, adaptive quadrature on smooth
 /// ones; bisector; mean/smallest/largest of maximum) or Takagi–Sugeno outputs (weighted
 /// average/sum of constant or linear terms).
+///
+/// >>> import pathlib, tempfile
+/// >>> import numpy as np
+/// >>> import pytwinworm as tw
+/// >>> folder = pathlib.Path(tempfile.mkdtemp())
+/// >>> tw.fuzzy.paper_two_input().save(folder / "paper.fll")
+/// >>> s = tw.fuzzy.load(folder / "paper.fll")
+/// >>> s.input_names, s.output_names, s.input_ranges
+/// (['error', 'velocity'], ['dkp'], [(0.0, 1.0), (-1.0, 1.0)])
+/// >>> s.evaluate(0.5, 0.0)
+/// (0.5,)
+/// >>> s.evaluate_many(np.array([0.5, 1.0]), np.array([0.0, 0.0])).round(6)
+/// array([[0.5     ],
+///        [0.166667]])
+/// >>> s.trace(0.5, 0.0)["outputs"]
+/// (0.5,)
+/// >>> s.to_fll().splitlines()[:2]
+/// ['Engine: paper', 'InputVariable: error']
+/// >>> s.save(folder / "paper.fis")
+/// >>> [round(y, 12) for y in tw.fuzzy.load(folder / "paper.fis").evaluate(1.0, 0.0)]
+/// [0.166666666667]
 #[pyclass(name = "FuzzySystem", module = "pytwinworm.fuzzy", frozen)]
 pub struct PyFuzzySystem {
     system: System,
