@@ -8,10 +8,11 @@ by an example in its own docstring or by one in its class's docstring that calls
 The examples are read from the installed package the way ``help()`` and the rendered
 reference (``scripts/pydoc``) read them: the runtime ``__doc__``, which for the native
 classes and functions is the Rust doc comment (pyo3 exposes it). They run through
-:mod:`doctest` rather than ``pytest --doctest-modules``, because the native objects have no
-Python source file for pytest to collect: the finder is given every module of the package,
-the native one included, and the public objects themselves, so nothing escapes it. Each
-docstring is one test named after its object. The stub ``_pytwinworm.pyi`` repeats no
+:mod:`doctest` rather than ``pytest --doctest-modules``, which collects only Python source
+files: the native module has none, so the examples of its functions (``parameter_limits``)
+would never run. Here the finder is given every module of the package, the native one
+included, and the public objects themselves, so nothing escapes it; each docstring is one
+test named after its object. The stub ``_pytwinworm.pyi`` repeats no
 docstring of the native module (a second copy would drift, and pdoc would show it instead).
 """
 
