@@ -426,7 +426,7 @@ controller_class!(
      ``zeta`` (≥ 1, 1) and the axis ``period`` (s, 1e-3), ``rad_per_count``, ``torque_limit`` \
      (N·m, 180), ``velocity_filter_tau`` (s, 0).\n\nRaises ValueError naming the keyword.\n\n\
      >>> import pytwinworm as tw\n>>> pd = tw.PD(omega_n=80.0)\n>>> round(pd.kp0, 6)\n10368.0\n\
-     >>> pd.replace(zeta=1.5).params()[\"zeta\"]\n1.5\n>>> tw.PD(zeta=0.5)\n\
+     >>> pd.replace(zeta=1.5).params()[\"zeta\"]\n1.5\n>>> tw.PD(zeta=0.5)  # doctest: +ELLIPSIS\n\
      Traceback (most recent call last):\n...\nValueError: ...zeta...\n"
 );
 controller_class!(

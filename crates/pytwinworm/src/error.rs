@@ -37,8 +37,8 @@ pyo3::create_exception!(
      latched; a simulator command to real hardware), or a move that differs from the same \
      move in this process. The message is the Rust error's, naming what was happening.\n\n\
      >>> import pytwinworm as tw\n>>> issubclass(tw.BoardError, OSError)\nTrue\n\
-     >>> try:\n...     tw.Board(\"tcp:127.0.0.1:1\")\n... except tw.BoardError as e:\n\
-     ...     print(e)\nconnecting to 127.0.0.1:1: Connection refused (os error 111)\n"
+     >>> try:  # doctest: +ELLIPSIS\n...     tw.Board(\"tcp:127.0.0.1:1\")\n... except tw.BoardError as e:\n\
+     ...     print(e)\nconnecting to 127.0.0.1:1: ...\n"
 );
 
 /// Anything that goes wrong in a call of the bindings.

@@ -148,7 +148,9 @@ def test_example(name: str, tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPa
     monkeypatch.chdir(tmp_path)
     test = TESTS[name]
     test.globs.update(CONVENTION)
-    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    # No option flags: an example that needs one says so itself (``# doctest: +ELLIPSIS``),
+    # so it also passes as plain doctest or pytest run it.
+    runner = doctest.DocTestRunner()
     report: List[str] = []
     runner.run(test, out=report.append, clear_globs=True)
     result = runner.summarize(verbose=False)

@@ -98,7 +98,7 @@ def read_mcap(path: Union[str, "os.PathLike[str]"]) -> Log:
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "move.mcap"
     >>> t = tw.simulate(tw.Plant(), tw.Fuzzy2(), target=1.0, duration=0.3, seed=1, mcap=path)
     >>> log = read_mcap(path)
-    >>> log
+    >>> log  # doctest: +ELLIPSIS
     Log('...move.mcap': 300 samples, 1 moves, 4 channels)
     """
     raw = _native.read_mcap_columns(os.fspath(path))

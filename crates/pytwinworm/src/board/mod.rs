@@ -65,10 +65,10 @@ pub struct Session {
 /// Nothing answers on a closed port:
 ///
 /// >>> import pytwinworm as tw
-/// >>> tw.Board("tcp:127.0.0.1:1", timeout=0.5)
+/// >>> tw.Board("tcp:127.0.0.1:1", timeout=0.5)  # doctest: +ELLIPSIS
 /// Traceback (most recent call last):
 /// ...
-/// pytwinworm.BoardError: connecting to 127.0.0.1:1: Connection refused (os error 111)
+/// pytwinworm.BoardError: connecting to 127.0.0.1:1: ...
 /// >>> tw.Board("tcp:127.0.0.1:1", timeout=0.0)
 /// Traceback (most recent call last):
 /// ...

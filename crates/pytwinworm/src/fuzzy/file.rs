@@ -35,8 +35,16 @@ use crate::convert::{array, number, shape_of, to_array, value_error};
 ///        [0.166667]])
 /// >>> s.trace(0.5, 0.0)["outputs"]
 /// (0.5,)
-/// >>> s.to_fll().splitlines()[:2]
-/// ['Engine: paper', 'InputVariable: error']
+/// >>> head, _, _ = s.to_fll().partition("InputVariable: velocity")
+/// >>> print(head.strip())
+/// Engine: paper
+/// InputVariable: error
+///   enabled: true
+///   range: 0.0 1.0
+///   lock-range: true
+///   term: small Triangle 0.0 0.0 0.5
+///   term: medium Triangle 0.0 0.5 1.0
+///   term: large Triangle 0.5 1.0 1.0
 /// >>> s.save(folder / "paper.fis")
 /// >>> [round(y, 12) for y in tw.fuzzy.load(folder / "paper.fis").evaluate(1.0, 0.0)]
 /// [0.166666666667]
