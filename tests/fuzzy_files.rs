@@ -7,7 +7,8 @@
 
 use std::path::{Path, PathBuf};
 
-use twinworm_fuzzy_io::{System, codegen};
+use twinworm_fuzzy_io::System;
+use twinworm_fuzzy_io::codegen::{self, Precision};
 
 #[rustfmt::skip]
 #[path = "fuzzy_files/paper.rs"]
@@ -18,6 +19,15 @@ mod tipper_fis;
 #[rustfmt::skip]
 #[path = "fuzzy_files/gauss_fll.rs"]
 mod gauss_fll;
+#[rustfmt::skip]
+#[path = "fuzzy_files/paper_f32.rs"]
+mod paper_f32;
+#[rustfmt::skip]
+#[path = "fuzzy_files/tipper_fis_f32.rs"]
+mod tipper_fis_f32;
+#[rustfmt::skip]
+#[path = "fuzzy_files/gauss_fll_f32.rs"]
+mod gauss_fll_f32;
 #[path = "fuzzy_files_reliability.rs"]
 mod reliability;
 
@@ -47,15 +57,35 @@ fn systems() -> Vec<(&'static str, System, String)> {
     ]
 }
 
+/// Every generated module: the three systems in `f64` (`NAME.rs`) and in `f32`
+/// (`NAME_f32.rs`, `twinworm fuzzy codegen --float f32`).
+fn modules() -> Vec<(String, System, String, Precision)> {
+    systems()
+        .into_iter()
+        .flat_map(|(file, system, title)| {
+            let f32_file = file.replace(".rs", "_f32.rs");
+            [
+                (
+                    file.to_string(),
+                    system.clone(),
+                    title.clone(),
+                    Precision::F64,
+                ),
+                (f32_file, system, title, Precision::F32),
+            ]
+        })
+        .collect()
+}
+
 fn squeeze(s: &str) -> String {
     s.chars().filter(|c| !c.is_whitespace()).collect()
 }
 
 #[test]
 fn generated_modules_are_current() {
-    for (file, system, title) in systems() {
-        let want = codegen::rust(&system, &title);
-        let have = std::fs::read_to_string(dir().join(file)).unwrap();
+    for (file, system, title, precision) in modules() {
+        let want = codegen::rust_in(&system, &title, precision);
+        let have = std::fs::read_to_string(dir().join(&file)).unwrap();
         // Layout aside (rustfmt may touch the files), the text is what codegen writes.
         assert_eq!(
             squeeze(&have),
@@ -120,6 +150,49 @@ fn generated_modules_evaluate_to_the_host_bits() {
     assert_eq!(checked, 2 * 41 * 41 + 21 * 21);
 }
 
+fn bits32(v: &[Option<f32>]) -> Vec<Option<u32>> {
+    v.iter().map(|y| y.map(f32::to_bits)).collect()
+}
+
+/// The `f32` modules evaluate to the bits of the systems' tables rounded to `f32` and run by
+/// the engine in `f32` on the host, and stay within `1e-5` of the output range of the `f64`
+/// system (`f32` carries 24 bits; the grid includes points outside the ranges).
+#[test]
+fn f32_modules_evaluate_to_the_host_f32_bits_near_the_f64_system() {
+    type Module = fn(&[f32; 2]) -> [Option<f32>; 1];
+    let s = systems();
+    let modules: [(Module, usize); 3] = [
+        (paper_f32::evaluate, 40),
+        (tipper_fis_f32::evaluate, 40),
+        (gauss_fll_f32::evaluate, 20),
+    ];
+    let mut checked = 0;
+    for ((_, system, _), (module, n)) in s.iter().zip(modules) {
+        let tables = codegen::TablesF32::of(system);
+        let fis = tables.fis();
+        let mut scratch = vec![0.0f32; fis.scratch_len()];
+        let range = system.model().outputs[0].range;
+        let ranges: Vec<_> = system.model().inputs.iter().map(|v| v.range).collect();
+        for x in grid(&ranges, n) {
+            let x32 = [x[0] as f32, x[1] as f32];
+            let mut host = [None];
+            let _ = fis.evaluate(&x32, &mut scratch, &mut host);
+            let got = module(&x32);
+            assert_eq!(bits32(&got), bits32(&host), "{x:?}");
+            let wide = system.evaluate(&[f64::from(x32[0]), f64::from(x32[1])]);
+            match (got[0], wide[0]) {
+                (Some(a), Some(b)) => assert!(
+                    (f64::from(a) - b).abs() <= 1e-5 * (range.1 - range.0),
+                    "{x:?}: f32 {a}, f64 {b}"
+                ),
+                (a, b) => assert_eq!(a.is_some(), b.is_some(), "{x:?}"),
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2 * 41 * 41 + 21 * 21);
+}
+
 #[test]
 fn imported_paper_system_agrees_with_the_built_in_one() {
     let imported = System::new(twinworm_fuzzy_io::fixed::paper_two_input()).unwrap();
@@ -137,7 +210,7 @@ fn imported_paper_system_agrees_with_the_built_in_one() {
     assert!(worst < 1e-14, "{worst}");
 }
 
-/// Builds the three generated modules in a `no_std` crate for the board target.
+/// Builds the generated modules (`f64` and `f32`) in a `no_std` crate for the board target.
 #[test]
 fn generated_modules_build_for_the_board() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -158,9 +231,9 @@ fn generated_modules_build_for_the_board() {
     // The workspace's lock file pins the same versions; no network is needed.
     std::fs::copy(root.join("Cargo.lock"), work.join("Cargo.lock")).unwrap();
     let mut lib = String::from("#![no_std]\n");
-    for (file, _, _) in systems() {
+    for (file, _, _, _) in modules() {
         let name = file.trim_end_matches(".rs");
-        std::fs::copy(dir().join(file), src.join(file)).unwrap();
+        std::fs::copy(dir().join(&file), src.join(&file)).unwrap();
         lib.push_str(&format!("pub mod {name};\n"));
     }
     std::fs::write(src.join("lib.rs"), lib).unwrap();

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args as ClapArgs, Subcommand};
 use twinworm::lab::limits;
+use twinworm_fuzzy_io::codegen::Precision;
 use twinworm_fuzzy_io::{Model, System};
 
 /// Arguments of `twinworm fuzzy`.
@@ -47,7 +48,21 @@ enum Command {
     Codegen {
         /// The system, or `paper`.
         file: String,
+        /// The number type of the tables and of `evaluate`: `f64` (the same bits as the
+        /// file's system) or `f32` (each number rounded to the nearest `f32`, for a board
+        /// with a single-precision FPU).
+        #[arg(long = "float", value_enum, default_value_t = Float::F64)]
+        float: Float,
     },
+}
+
+/// The `--float` of `fuzzy codegen`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Float {
+    /// `f64`.
+    F64,
+    /// `f32`.
+    F32,
 }
 
 fn open(file: &str) -> Result<System, Box<dyn std::error::Error>> {
@@ -172,7 +187,7 @@ pub fn run(args: Args) -> super::Result {
             let text = twinworm_fuzzy_io::to_text(s.model(), &output)?;
             super::write_output("convert", &output, text)?;
         }
-        Command::Codegen { file } => {
+        Command::Codegen { file, float } => {
             let s = open(&file)?;
             let name = if s.model().name.is_empty() {
                 file.clone()
@@ -181,7 +196,14 @@ pub fn run(args: Args) -> super::Result {
             };
             print!(
                 "{}",
-                twinworm_fuzzy_io::codegen::rust(&s, &format!("The fuzzy system `{name}`."))
+                twinworm_fuzzy_io::codegen::rust_in(
+                    &s,
+                    &format!("The fuzzy system `{name}`."),
+                    match float {
+                        Float::F64 => Precision::F64,
+                        Float::F32 => Precision::F32,
+                    }
+                )
             );
         }
     }

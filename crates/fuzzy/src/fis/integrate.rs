@@ -20,7 +20,9 @@
 //!   universe (`h = y₂ − y₁`).
 //! * Otherwise the piece is integrated by adaptive Gauss–Kronrod quadrature (7/15 points,
 //!   bisected until the Kronrod–Gauss difference is below `10⁻¹³` of the universe's width
-//!   times the largest degree, the tolerance halving with each bisection): exact for the
+//!   times the largest degree, the tolerance halving with each bisection, or below the
+//!   rounding floor `50ε` of the piece's result, which bisection cannot lower: in `f32` that
+//!   floor is what ends it): exact for the
 //!   polynomial pieces of the probabilistic sum, and for smooth shapes far better than the
 //!   `10⁻⁹` of the universe the centroid is promised to.
 //!
@@ -283,7 +285,14 @@ impl<F: Float> Walker<'_, '_, F> {
         let (ka, km, ea, em) = gk15(|y| self.mu(y), a, b, c);
         let scale = max(self.hi - self.lo, F::one());
         let m = a + (b - a) * F::of(0.5);
-        if depth == 0 || (ea <= tol && em <= tol * scale) || !(m > a && m < b) {
+        // An estimate at the rounding floor of the two rules (QUADPACK's `50ε` of the result)
+        // cannot shrink by bisecting: without this floor an `f32` system, whose floor is far
+        // above `10⁻¹³` of the universe, would bisect every piece to the full depth (2^48
+        // pieces).
+        let floor = F::of(50.0) * F::epsilon();
+        let area_ok = ea <= max(tol, floor * ka.abs());
+        let moment_ok = em <= max(tol * scale, floor * km.abs());
+        if depth == 0 || (area_ok && moment_ok) || !(m > a && m < b) {
             return (ka, km);
         }
         let half = tol * F::of(0.5);

@@ -196,6 +196,72 @@ pub struct Rule<F> {
     pub weight: F,
 }
 
+impl<F: Copy> Input<F> {
+    /// The same input with its range converted by `f` (see [`Shape::map`]).
+    pub fn map<G>(self, f: impl Fn(F) -> G) -> Input<G> {
+        let Self {
+            lo,
+            hi,
+            first_term,
+            terms,
+            clamp,
+        } = self;
+        Input {
+            lo: f(lo),
+            hi: f(hi),
+            first_term,
+            terms,
+            clamp,
+        }
+    }
+}
+
+impl<F: Copy> Output<F> {
+    /// The same output with its range and default converted by `f` (see [`Shape::map`]).
+    pub fn map<G>(self, f: impl Fn(F) -> G) -> Output<G> {
+        let Self {
+            lo,
+            hi,
+            first_term,
+            terms,
+            aggregation,
+            method,
+            default,
+            clamp,
+        } = self;
+        Output {
+            lo: f(lo),
+            hi: f(hi),
+            default: default.map(&f),
+            first_term,
+            terms,
+            aggregation,
+            method,
+            clamp,
+        }
+    }
+}
+
+impl<F: Copy> Rule<F> {
+    /// The same rule with its weight converted by `f` (see [`Shape::map`]).
+    pub fn map<G>(self, f: impl Fn(F) -> G) -> Rule<G> {
+        let Self {
+            first_op,
+            ops,
+            first_conclusion,
+            conclusions,
+            weight,
+        } = self;
+        Rule {
+            first_op,
+            ops,
+            first_conclusion,
+            conclusions,
+            weight: f(weight),
+        }
+    }
+}
+
 /// A general fuzzy system over borrowed tables; see the [module documentation](self).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fis<'a, F> {

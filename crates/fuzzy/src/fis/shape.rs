@@ -101,6 +101,42 @@ pub enum Shape<F> {
     },
 }
 
+impl<F: Copy> Shape<F> {
+    /// The same shape with every parameter converted by `f` (for example `|x| x as f32`, to
+    /// put a system read in `f64` on a board in `f32`); the indices are kept.
+    pub fn map<G>(self, f: impl Fn(F) -> G) -> Shape<G> {
+        use Shape::*;
+        match self {
+            Triangle(a, b, c) => Triangle(f(a), f(b), f(c)),
+            Trapezoid(a, b, c, d) => Trapezoid(f(a), f(b), f(c), f(d)),
+            Rectangle(a, b) => Rectangle(f(a), f(b)),
+            Ramp(a, b) => Ramp(f(a), f(b)),
+            Points { first, len } => Points { first, len },
+            Singleton(a) => Singleton(f(a)),
+            Gaussian(a, b) => Gaussian(f(a), f(b)),
+            Gaussian2(a, b, c, d) => Gaussian2(f(a), f(b), f(c), f(d)),
+            Bell(a, b, c) => Bell(f(a), f(b), f(c)),
+            Sigmoid(a, b) => Sigmoid(f(a), f(b)),
+            SigmoidDifference(a, b, c, d) => SigmoidDifference(f(a), f(b), f(c), f(d)),
+            SigmoidProduct(a, b, c, d) => SigmoidProduct(f(a), f(b), f(c), f(d)),
+            SShape(a, b) => SShape(f(a), f(b)),
+            ZShape(a, b) => ZShape(f(a), f(b)),
+            PiShape(a, b, c, d) => PiShape(f(a), f(b), f(c), f(d)),
+            Cosine(a, b) => Cosine(f(a), f(b)),
+            Spike(a, b) => Spike(f(a), f(b)),
+            Concave(a, b) => Concave(f(a), f(b)),
+            Binary { start, rising } => Binary {
+                start: f(start),
+                rising,
+            },
+            SemiEllipse(a, b) => SemiEllipse(f(a), f(b)),
+            Arc(a, b) => Arc(f(a), f(b)),
+            Constant(a) => Constant(f(a)),
+            Linear { first, len } => Linear { first, len },
+        }
+    }
+}
+
 /// A term of a general system: a shape scaled by a height (`1` unless the file says
 /// otherwise).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,6 +145,16 @@ pub struct FisTerm<F> {
     pub shape: Shape<F>,
     /// Its height, in `[0, 1]`.
     pub height: F,
+}
+
+impl<F: Copy> FisTerm<F> {
+    /// The same term with its numbers converted by `f` ([`Shape::map`]).
+    pub fn map<G>(self, f: impl Fn(F) -> G) -> FisTerm<G> {
+        FisTerm {
+            height: f(self.height),
+            shape: self.shape.map(f),
+        }
+    }
 }
 
 /// `1/(1 + exp(−s(x − i)))`.
