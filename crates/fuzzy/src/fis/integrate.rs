@@ -35,7 +35,8 @@
 //! inside the universe as its value; an output set with no area and no singleton inside the
 //! universe (every concluded term lies outside it) reports "no rule fired".
 
-use super::shape::FisTerm;
+use super::closed::{self, Bump};
+use super::shape::{FisTerm, Shape};
 use super::{Fis, Float, Method, SNorm, TNorm, positive};
 use crate::real::{max, min};
 
@@ -159,6 +160,12 @@ impl<F: Float> Walker<'_, '_, F> {
             }
             let root = if c.term.is_linear() {
                 a + (b - a) * ((d - v0) / (v1 - v0))
+            } else if let Shape::Gaussian(m, sd) = c.term.shape {
+                // `h·exp(−(y − m)²/(2σ²)) = α` on the side of the mean (a kink) the
+                // interval lies on.
+                let dy = sd * (F::of(2.0) * (c.term.height / d).ln()).sqrt();
+                let y = if at < m { m - dy } else { m + dy };
+                max(a, min(b, y))
             } else {
                 let (mut l, mut r) = (a, b);
                 for _ in 0..200 {
@@ -302,8 +309,53 @@ impl<F: Float> Walker<'_, '_, F> {
     fn integrate(&self, p: Piece<F>, c: F, tol: F) -> (F, F) {
         match p {
             Piece::Line { ya, fa, yb, fb } => line_integrals(ya, fa, yb, fb, c),
-            Piece::Smooth { ya, yb } => self.quad(ya, yb, c, tol, MAX_DEPTH),
+            Piece::Smooth { ya, yb } => self
+                .closed(ya, yb, c, false)
+                .unwrap_or_else(|| self.quad(ya, yb, c, tol, MAX_DEPTH)),
         }
+    }
+
+    /// Area and moment about `c` of the set on `[ya, yb]` in closed form, if every implied
+    /// set is one bump there ([`closed::bump`]; with `whole`, on the whole universe) and the
+    /// aggregation is the unbounded sum, the probabilistic sum of at most [`closed::CAP`]
+    /// bumps that are not constant, or the maximum of at most [`closed::CAP`] bumps.
+    fn closed(&self, ya: F, yb: F, c: F, whole: bool) -> Option<(F, F)> {
+        let agg = self.aggregation;
+        if !matches!(
+            agg,
+            SNorm::UnboundedSum | SNorm::ProbabilisticSum | SNorm::Maximum
+        ) {
+            return None;
+        }
+        let mut bumps = [Bump::constant(F::zero()); closed::CAP];
+        let (mut n, mut ok) = (0usize, true);
+        let (mut rest, mut area, mut moment) = (F::one(), F::zero(), F::zero());
+        self.each(|k| {
+            let Some(b) = closed::bump(&k, ya, yb, whole).filter(|_| ok) else {
+                ok = false;
+                return;
+            };
+            if agg == SNorm::UnboundedSum {
+                let (a, m) = b.integrals(ya, yb, c);
+                area = area + a;
+                moment = moment + m;
+            } else if agg == SNorm::ProbabilisticSum && b.is_constant() {
+                rest = rest * (F::one() - b.k);
+            } else if let Some(slot) = bumps.get_mut(n) {
+                *slot = b;
+                n += 1;
+            } else {
+                ok = false;
+            }
+        });
+        let bumps = bumps.get(..n)?;
+        let (area, moment) = match agg {
+            _ if !ok => return None,
+            SNorm::ProbabilisticSum => closed::probabilistic_sum(bumps, rest, ya, yb, c),
+            SNorm::Maximum => closed::maximum(bumps, ya, yb, c),
+            _ => (area, moment),
+        };
+        (area.is_finite() && moment.is_finite()).then_some((area, moment))
     }
 }
 
@@ -436,11 +488,15 @@ pub(crate) fn defuzzify<F: Float>(
     let within = |y: F| max(out.lo, min(out.hi, y));
     let y = match out.method {
         Method::Centroid | Method::WeightedAverage | Method::WeightedSum => {
-            let (mut area, mut moment) = (F::zero(), F::zero());
-            w.walk(|p| {
-                let (a, m) = w.integrate(p, c, tol);
-                area = area + a;
-                moment = moment + m;
+            // A set of Gaussians that needs no cut is integrated in one piece.
+            let (area, moment) = w.closed(out.lo, out.hi, c, true).unwrap_or_else(|| {
+                let (mut area, mut moment) = (F::zero(), F::zero());
+                w.walk(|p| {
+                    let (a, m) = w.integrate(p, c, tol);
+                    area = area + a;
+                    moment = moment + m;
+                });
+                (area, moment)
             });
             (area > F::zero()).then(|| within(c + moment / area))
         }

@@ -25,6 +25,7 @@
 //! 5. If no rule fired (all degrees `0`, or an empty output set) the output is its
 //!    [`Output::default`], `None` unless the file declares a value; never NaN.
 
+mod closed;
 pub mod cost;
 mod eval;
 pub mod integrate;
@@ -45,6 +46,12 @@ pub trait Float: Real + sealed::Sealed {
     fn cos(self) -> Self;
     /// `self^e`.
     fn powf(self, e: Self) -> Self;
+    /// The natural logarithm.
+    fn ln(self) -> Self;
+    /// The error function `erf(x) = 2/√π ∫₀ˣ exp(−t²) dt`.
+    fn erf(self) -> Self;
+    /// `1 − erf(x)`, accurate where `erf(x)` is close to `1`.
+    fn erfc(self) -> Self;
 }
 
 mod sealed {
@@ -60,6 +67,15 @@ impl Float for f32 {
     fn powf(self, e: Self) -> Self {
         libm::powf(self, e)
     }
+    fn ln(self) -> Self {
+        libm::logf(self)
+    }
+    fn erf(self) -> Self {
+        libm::erff(self)
+    }
+    fn erfc(self) -> Self {
+        libm::erfcf(self)
+    }
 }
 
 impl Float for f64 {
@@ -68,6 +84,15 @@ impl Float for f64 {
     }
     fn powf(self, e: Self) -> Self {
         libm::pow(self, e)
+    }
+    fn ln(self) -> Self {
+        libm::log(self)
+    }
+    fn erf(self) -> Self {
+        libm::erf(self)
+    }
+    fn erfc(self) -> Self {
+        libm::erfc(self)
     }
 }
 
@@ -494,5 +519,7 @@ impl<'a, F: Float> Fis<'a, F> {
     }
 }
 
+#[cfg(test)]
+mod closed_tests;
 #[cfg(test)]
 mod tests;
