@@ -15,7 +15,7 @@
 //! far tail keeps its relative accuracy.
 
 use super::integrate::Contribution;
-use super::{Float, Shape, TNorm};
+use super::{Float, Shape, TNorm, positive};
 
 /// Most implied sets that are not constant on a piece for which the probabilistic sum is
 /// expanded (its `2ⁿ − 1` products); beyond, the piece is integrated by quadrature.
@@ -66,13 +66,18 @@ impl<F: Float> Bump<F> {
     /// The product of two bumps (see the [module documentation](self)).
     pub(crate) fn times(self, o: Self) -> Self {
         let p = self.p + o.p;
-        if !(p > F::zero()) {
+        if !positive(p) {
             return Self::constant(self.k * o.k);
         }
         let d = self.m - o.m;
-        let e = self.p * o.p / p * d * d * F::of(0.5);
+        // Powers of one Gaussian (and a constant times a bump) keep their height.
+        let scale = if d == F::zero() || self.p == F::zero() || o.p == F::zero() {
+            F::one()
+        } else {
+            (-(self.p * o.p / p * d * d * F::of(0.5))).exp()
+        };
         Self {
-            k: self.k * o.k * (-e).exp(),
+            k: self.k * o.k * scale,
             p,
             m: (self.p * self.m + o.p * o.m) / p,
         }
@@ -80,6 +85,11 @@ impl<F: Float> Bump<F> {
 
     /// Area and moment about `c` over `[a, b]` (see the [module documentation](self)).
     pub(crate) fn integrals(self, a: F, b: F, c: F) -> (F, F) {
+        self.integrals_with_ends(a, b, c, self.at(a), self.at(b))
+    }
+
+    /// [`Bump::integrals`] given the values `at_a`, `at_b` at the ends.
+    fn integrals_with_ends(self, a: F, b: F, c: F, at_a: F, at_b: F) -> (F, F) {
         let (k, p, m) = (self.k, self.p, self.m);
         if k == F::zero() {
             return (F::zero(), F::zero());
@@ -98,8 +108,8 @@ impl<F: Float> Bump<F> {
             ub.erf() - ua.erf()
         };
         let area = k * d * F::of(0.886_226_925_452_758) / r;
-        let tails = (-(ua * ua)).exp() - (-(ub * ub)).exp();
-        (area, (m - c) * area + k * tails / p)
+        // `k·exp(−u²)` at the ends are the values there.
+        (area, (m - c) * area + (at_a - at_b) / p)
     }
 }
 
@@ -150,34 +160,134 @@ pub(crate) fn bump<F: Float>(
     }
 }
 
-/// Area and moment about `c` over `[a, b]` of `1 − R·∏ₖ(1 − bₖ)` (the probabilistic sum of
-/// the bumps `bumps` and of constants whose `∏(1 − αⱼ)` is `rest`), expanded as
-/// `(1 − R) + R·Σ_{S ≠ ∅} (−1)^{|S|+1} ∏_{k∈S} bₖ`: `2ⁿ − 1` products, each built from a
-/// smaller one by one multiplication.
-pub(crate) fn probabilistic_sum<F: Float>(bumps: &[Bump<F>], rest: F, a: F, b: F, c: F) -> (F, F) {
-    let (mut area, mut moment) = Bump::constant(F::one() - rest).integrals(a, b, c);
-    let n = bumps.len().min(CAP);
-    let mut products = [Bump::constant(rest); 1 << CAP];
-    for mask in 1..(1usize << n) {
-        let lowest = mask.trailing_zeros() as usize;
-        let (Some(&smaller), Some(&factor)) = (products.get(mask & (mask - 1)), bumps.get(lowest))
-        else {
-            continue;
+/// Area and moment about `c` over `[a, b]` of `q + (1 − q)(1 − ∏ₖ(1 − bₖ))`: the
+/// probabilistic sum of the bumps `bumps` and of constants whose probabilistic sum is `q`.
+///
+/// Bumps of one term (equal `p` and `m`) are grouped: a group of `j` bumps `κᵢG`, `G` of
+/// height 1, gives the polynomial `∏ᵢ(1 − κᵢG) = Σₑ cₑGᵉ`, and `Gᵉ` is a bump. The
+/// product over the groups is expanded into `∏(jₜ + 1) ≤ 2ⁿ` products of powers, each built
+/// from its parent in the expansion by one multiplication, its values at the ends carried
+/// along (the tails of its moment need no `exp`).
+pub(crate) fn probabilistic_sum<F: Float>(bumps: &[Bump<F>], q: F, a: F, b: F, c: F) -> (F, F) {
+    let mut groups = [Group::default(); CAP];
+    let mut n = 0usize;
+    for u in bumps.iter().take(CAP) {
+        let unit = Bump { k: F::one(), ..*u };
+        let found = groups
+            .get_mut(..n)
+            .unwrap_or(&mut [])
+            .iter_mut()
+            .find(|g| g.unit == unit);
+        let g = match found {
+            Some(g) => g,
+            None => {
+                let Some(g) = groups.get_mut(n) else { break };
+                *g = Group {
+                    unit,
+                    at_a: unit.at(a),
+                    at_b: unit.at(b),
+                    ..Group::default()
+                };
+                n += 1;
+                g
+            }
         };
-        let product = smaller.times(factor);
-        if let Some(slot) = products.get_mut(mask) {
-            *slot = product;
+        // Multiply the group's polynomial by (1 − κG).
+        let mut previous = F::zero();
+        for slot in g.coefficients.iter_mut().take(g.degree + 2) {
+            let here = *slot;
+            *slot = here - u.k * previous;
+            previous = here;
         }
-        let (pa, pm) = product.integrals(a, b, c);
-        if mask.count_ones() % 2 == 1 {
-            area = area + pa;
-            moment = moment + pm;
-        } else {
-            area = area - pa;
-            moment = moment - pm;
+        g.degree += 1;
+    }
+    let (mut area, mut moment) = Bump::constant(q).integrals(a, b, c);
+    let groups = groups.get(..n).unwrap_or(&[]);
+    let start = End {
+        bump: Bump::constant(q - F::one()),
+        at_a: q - F::one(),
+        at_b: q - F::one(),
+    };
+    expand(groups, start, false, a, b, c, &mut area, &mut moment);
+    (area, moment)
+}
+
+/// The bumps of one term in [`probabilistic_sum`]: `Σₑ cₑGᵉ`, `e ≤ degree`.
+#[derive(Debug, Clone, Copy)]
+struct Group<F> {
+    unit: Bump<F>,
+    at_a: F,
+    at_b: F,
+    coefficients: [F; CAP + 1],
+    degree: usize,
+}
+
+impl<F: Float> Default for Group<F> {
+    fn default() -> Self {
+        let mut coefficients = [F::zero(); CAP + 1];
+        coefficients[0] = F::one();
+        Self {
+            unit: Bump::constant(F::one()),
+            at_a: F::one(),
+            at_b: F::one(),
+            coefficients,
+            degree: 0,
         }
     }
-    (area, moment)
+}
+
+/// A product of the expansion with its values at the ends of the piece.
+#[derive(Debug, Clone, Copy)]
+struct End<F> {
+    bump: Bump<F>,
+    at_a: F,
+    at_b: F,
+}
+
+/// Adds `∫ t` and `∫ (y − c) t` of every product `t = cur·Πₜ c_{t,eₜ}G_tᵉᵗ` over the
+/// groups, but for the one with every `eₜ = 0` (the constant, integrated by the caller).
+#[allow(clippy::too_many_arguments)]
+fn expand<F: Float>(
+    groups: &[Group<F>],
+    cur: End<F>,
+    nonempty: bool,
+    a: F,
+    b: F,
+    c: F,
+    area: &mut F,
+    moment: &mut F,
+) {
+    let Some((g, rest)) = groups.split_first() else {
+        if nonempty {
+            let (pa, pm) = cur.bump.integrals_with_ends(a, b, c, cur.at_a, cur.at_b);
+            *area = *area + pa;
+            *moment = *moment + pm;
+        }
+        return;
+    };
+    expand(rest, cur, nonempty, a, b, c, area, moment);
+    let mut power = End {
+        bump: Bump::constant(F::one()),
+        at_a: F::one(),
+        at_b: F::one(),
+    };
+    for &coefficient in g.coefficients.iter().take(g.degree + 1).skip(1) {
+        power = End {
+            bump: power.bump.times(g.unit),
+            at_a: power.at_a * g.at_a,
+            at_b: power.at_b * g.at_b,
+        };
+        let next = End {
+            bump: Bump {
+                k: cur.bump.k * coefficient,
+                ..cur.bump
+            }
+            .times(power.bump),
+            at_a: cur.at_a * coefficient * power.at_a,
+            at_b: cur.at_b * coefficient * power.at_b,
+        };
+        expand(rest, next, true, a, b, c, area, moment);
+    }
 }
 
 /// Area and moment about `c` over `[a, b]` of `maxₖ bₖ`: the envelope changes only where two

@@ -329,7 +329,7 @@ impl<F: Float> Walker<'_, '_, F> {
         }
         let mut bumps = [Bump::constant(F::zero()); closed::CAP];
         let (mut n, mut ok) = (0usize, true);
-        let (mut rest, mut area, mut moment) = (F::one(), F::zero(), F::zero());
+        let (mut rest, mut area, mut moment) = (F::zero(), F::zero(), F::zero());
         self.each(|k| {
             let Some(b) = closed::bump(&k, ya, yb, whole).filter(|_| ok) else {
                 ok = false;
@@ -340,7 +340,8 @@ impl<F: Float> Walker<'_, '_, F> {
                 area = area + a;
                 moment = moment + m;
             } else if agg == SNorm::ProbabilisticSum && b.is_constant() {
-                rest = rest * (F::one() - b.k);
+                // Their probabilistic sum, accumulated without cancellation.
+                rest = rest + b.k - rest * b.k;
             } else if let Some(slot) = bumps.get_mut(n) {
                 *slot = b;
                 n += 1;
