@@ -5,7 +5,7 @@
 //!   on the fixed path it qualifies for (`to_mamdani2`), beside `fuzzy/paper2/exact_f64`;
 //! * `fuzzy/imported/paper2_general`: the same file on the general engine (`fis`);
 //! * `fuzzy/imported/gauss`: Gaussian and bell terms, product implication, probabilistic
-//!   sum (adaptive quadrature);
+//!   sum (closed forms in `erf`, the adaptive quadrature before them: goal ≤ 1.5 µs);
 //! * `fuzzy/imported/sugeno`: a first-order Takagi–Sugeno system.
 
 use criterion::{Criterion, criterion_group};

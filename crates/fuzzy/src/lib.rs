@@ -41,7 +41,8 @@
 //! What the usual file formats describe (OR/NOT/hedges, any t-/s-norm, product implication,
 //! several outputs, Takagi–Sugeno outputs, bisector and maxima, smooth membership shapes) is
 //! the separate [`fis`] engine: a size-erased system over borrowed tables, exact on
-//! piecewise-linear sets and adaptive-quadrature accurate on smooth ones, equally
+//! piecewise-linear sets, closed forms in `erf` on sets of Gaussians and adaptive-quadrature
+//! accurate on other smooth ones, equally
 //! allocation-free. The `twinworm-fuzzy-io` crate reads and writes the files.
 //!
 //! ## Names

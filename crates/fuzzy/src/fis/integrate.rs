@@ -2,8 +2,8 @@
 //!
 //! The universe `[lo, hi]` is cut at every kink of every term that some rule concludes with a
 //! positive degree, and, for minimum implication, at every clip point `μ_k(y) = α` (solved in
-//! closed form on a straight piece, by bisection on a smooth one, which is monotone between
-//! kinks). On each resulting piece every implied set is one smooth function. The clip points
+//! closed form on a straight piece and on a Gaussian, `y = m ± σ√(2 ln(h/α))`, by bisection on
+//! another smooth one, which is monotone between kinks). On each resulting piece every implied set is one smooth function. The clip points
 //! of a kink interval are computed from its ends, a fixed set of numbers, so the walk visits
 //! every piece and ends; it has no cap and never drops part of the set.
 //!
@@ -18,11 +18,26 @@
 //!   `(y₂, f₂)` adds, exactly, `h(f₁ + f₂)/2` to the area and
 //!   `h((y₁ − c)(2f₁ + f₂) + (y₂ − c)(f₁ + 2f₂))/6` to the moment about the centre `c` of the
 //!   universe (`h = y₂ − y₁`).
+//! * If every implied set is a Gaussian bump on the piece ([`closed`](super::closed)): the
+//!   term is a Gaussian or a two-sided Gaussian (`1` between its means, a half Gaussian or a
+//!   product of two beyond), not complemented, under product implication (`α·h·G`) or
+//!   minimum implication (`h·G` below the clip point, the constant `α` above it), and the
+//!   aggregation is the unbounded sum, the probabilistic sum of at most six bumps that are
+//!   not constant (`1 − ∏(1 − bₖ)` expanded into products of Gaussians, each a Gaussian) or
+//!   the maximum of at most six (cut where two bumps cross, a quadratic in `y` for their
+//!   logarithms): the area and moment are closed forms in `erf`. For the centroid, a set
+//!   whose bumps hold on the whole universe (plain Gaussians, product implication or a
+//!   degree at least the term's height) is integrated in one piece, not cut at the means.
 //! * Otherwise the piece is integrated by adaptive Gauss–Kronrod quadrature (7/15 points,
 //!   bisected until the Kronrod–Gauss difference is below `10⁻¹³` of the universe's width
 //!   times the largest degree, the tolerance halving with each bisection): exact for the
 //!   polynomial pieces of the probabilistic sum, and for smooth shapes far better than the
-//!   `10⁻⁹` of the universe the centroid is promised to.
+//!   `10⁻⁹` of the universe the centroid is promised to. This is the path of the bell, the
+//!   sigmoids (their moments have no elementary antiderivative: a hypergeometric function,
+//!   a dilogarithm), the S, Z, Pi, cosine, spike, concave, semi-ellipse and arc shapes, of
+//!   complemented Gaussians, of every other t-norm and s-norm (the bounded sum, for one,
+//!   needs the points where the sum reaches `1`), and of probabilistic sums or maxima of
+//!   more than six Gaussians.
 //!
 //! The bisector solves `∫_lo^y μ = A/2` on the piece where the running area crosses half
 //! (closed form on a straight piece, bisection of the quadrature on a smooth one). The maxima

@@ -114,7 +114,8 @@ pub struct Input<F> {
 /// How an output's set becomes a number.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Method {
-    /// `∫ y μ dy / ∫ μ dy` (exact on piecewise-linear sets, adaptive quadrature otherwise).
+    /// `∫ y μ dy / ∫ μ dy` (exact on piecewise-linear sets, closed forms on sets of
+    /// Gaussians, adaptive quadrature otherwise).
     #[default]
     Centroid,
     /// The `y` that splits the area in two halves.
