@@ -18,7 +18,7 @@
 //!   `(y₂, f₂)` adds, exactly, `h(f₁ + f₂)/2` to the area and
 //!   `h((y₁ − c)(2f₁ + f₂) + (y₂ − c)(f₁ + 2f₂))/6` to the moment about the centre `c` of the
 //!   universe (`h = y₂ − y₁`).
-//! * If every implied set is a Gaussian bump on the piece ([`closed`](super::closed)): the
+//! * If every implied set is a Gaussian bump on the piece (the `closed` module): the
 //!   term is a Gaussian or a two-sided Gaussian (`1` between its means, a half Gaussian or a
 //!   product of two beyond), not complemented, under product implication (`α·h·G`) or
 //!   minimum implication (`h·G` below the clip point, the constant `α` above it), and the
