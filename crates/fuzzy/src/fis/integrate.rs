@@ -2,8 +2,8 @@
 //!
 //! The universe `[lo, hi]` is cut at every kink of every term that some rule concludes with a
 //! positive degree, and, for minimum implication, at every clip point `μ_k(y) = α` (solved in
-//! closed form on a straight piece, by bisection on a smooth one, which is monotone between
-//! kinks). On each resulting piece every implied set is one smooth function. The clip points
+//! closed form on a straight piece and on a Gaussian, `y = m ± σ√(2 ln(h/α))`, by bisection on
+//! another smooth one, which is monotone between kinks). On each resulting piece every implied set is one smooth function. The clip points
 //! of a kink interval are computed from its ends, a fixed set of numbers, so the walk visits
 //! every piece and ends; it has no cap and never drops part of the set.
 //!
@@ -18,13 +18,28 @@
 //!   `(y₂, f₂)` adds, exactly, `h(f₁ + f₂)/2` to the area and
 //!   `h((y₁ − c)(2f₁ + f₂) + (y₂ − c)(f₁ + 2f₂))/6` to the moment about the centre `c` of the
 //!   universe (`h = y₂ − y₁`).
+//! * If every implied set is a Gaussian bump on the piece (the `closed` module): the
+//!   term is a Gaussian or a two-sided Gaussian (`1` between its means, a half Gaussian or a
+//!   product of two beyond), not complemented, under product implication (`α·h·G`) or
+//!   minimum implication (`h·G` below the clip point, the constant `α` above it), and the
+//!   aggregation is the unbounded sum, the probabilistic sum of at most six bumps that are
+//!   not constant (`1 − ∏(1 − bₖ)` expanded into products of Gaussians, each a Gaussian) or
+//!   the maximum of at most six (cut where two bumps cross, a quadratic in `y` for their
+//!   logarithms): the area and moment are closed forms in `erf`. For the centroid, a set
+//!   whose bumps hold on the whole universe (plain Gaussians, product implication or a
+//!   degree at least the term's height) is integrated in one piece, not cut at the means.
 //! * Otherwise the piece is integrated by adaptive Gauss–Kronrod quadrature (7/15 points,
 //!   bisected until the Kronrod–Gauss difference is below `10⁻¹³` of the universe's width
 //!   times the largest degree, the tolerance halving with each bisection, or below the
 //!   rounding floor `50ε` of the piece's result, which bisection cannot lower: in `f32` that
 //!   floor is what ends it): exact for the
 //!   polynomial pieces of the probabilistic sum, and for smooth shapes far better than the
-//!   `10⁻⁹` of the universe the centroid is promised to.
+//!   `10⁻⁹` of the universe the centroid is promised to. This is the path of the bell, the
+//!   sigmoids (their moments have no elementary antiderivative: a hypergeometric function,
+//!   a dilogarithm), the S, Z, Pi, cosine, spike, concave, semi-ellipse and arc shapes, of
+//!   complemented Gaussians, of every other t-norm and s-norm (the bounded sum, for one,
+//!   needs the points where the sum reaches `1`), and of probabilistic sums or maxima of
+//!   more than six Gaussians.
 //!
 //! The bisector solves `∫_lo^y μ = A/2` on the piece where the running area crosses half
 //! (closed form on a straight piece, bisection of the quadrature on a smooth one). The maxima
@@ -37,7 +52,8 @@
 //! inside the universe as its value; an output set with no area and no singleton inside the
 //! universe (every concluded term lies outside it) reports "no rule fired".
 
-use super::shape::FisTerm;
+use super::closed::{self, Bump};
+use super::shape::{FisTerm, Shape};
 use super::{Fis, Float, Method, SNorm, TNorm, positive};
 use crate::real::{max, min};
 
@@ -161,6 +177,12 @@ impl<F: Float> Walker<'_, '_, F> {
             }
             let root = if c.term.is_linear() {
                 a + (b - a) * ((d - v0) / (v1 - v0))
+            } else if let Shape::Gaussian(m, sd) = c.term.shape {
+                // `h·exp(−(y − m)²/(2σ²)) = α` on the side of the mean (a kink) the
+                // interval lies on.
+                let dy = sd * (F::of(2.0) * (c.term.height / d).ln()).sqrt();
+                let y = if at < m { m - dy } else { m + dy };
+                max(a, min(b, y))
             } else {
                 let (mut l, mut r) = (a, b);
                 for _ in 0..200 {
@@ -311,8 +333,54 @@ impl<F: Float> Walker<'_, '_, F> {
     fn integrate(&self, p: Piece<F>, c: F, tol: F) -> (F, F) {
         match p {
             Piece::Line { ya, fa, yb, fb } => line_integrals(ya, fa, yb, fb, c),
-            Piece::Smooth { ya, yb } => self.quad(ya, yb, c, tol, MAX_DEPTH),
+            Piece::Smooth { ya, yb } => self
+                .closed(ya, yb, c, false)
+                .unwrap_or_else(|| self.quad(ya, yb, c, tol, MAX_DEPTH)),
         }
+    }
+
+    /// Area and moment about `c` of the set on `[ya, yb]` in closed form, if every implied
+    /// set is one bump there ([`closed::bump`]; with `whole`, on the whole universe) and the
+    /// aggregation is the unbounded sum, the probabilistic sum of at most [`closed::CAP`]
+    /// bumps that are not constant, or the maximum of at most [`closed::CAP`] bumps.
+    fn closed(&self, ya: F, yb: F, c: F, whole: bool) -> Option<(F, F)> {
+        let agg = self.aggregation;
+        if !matches!(
+            agg,
+            SNorm::UnboundedSum | SNorm::ProbabilisticSum | SNorm::Maximum
+        ) {
+            return None;
+        }
+        let mut bumps = [Bump::constant(F::zero()); closed::CAP];
+        let (mut n, mut ok) = (0usize, true);
+        let (mut rest, mut area, mut moment) = (F::zero(), F::zero(), F::zero());
+        self.each(|k| {
+            let Some(b) = closed::bump(&k, ya, yb, whole).filter(|_| ok) else {
+                ok = false;
+                return;
+            };
+            if agg == SNorm::UnboundedSum {
+                let (a, m) = b.integrals(ya, yb, c);
+                area = area + a;
+                moment = moment + m;
+            } else if agg == SNorm::ProbabilisticSum && b.is_constant() {
+                // Their probabilistic sum, accumulated without cancellation.
+                rest = rest + b.k - rest * b.k;
+            } else if let Some(slot) = bumps.get_mut(n) {
+                *slot = b;
+                n += 1;
+            } else {
+                ok = false;
+            }
+        });
+        let bumps = bumps.get(..n)?;
+        let (area, moment) = match agg {
+            _ if !ok => return None,
+            SNorm::ProbabilisticSum => closed::probabilistic_sum(bumps, rest, ya, yb, c),
+            SNorm::Maximum => closed::maximum(bumps, ya, yb, c),
+            _ => (area, moment),
+        };
+        (area.is_finite() && moment.is_finite()).then_some((area, moment))
     }
 }
 
@@ -445,11 +513,15 @@ pub(crate) fn defuzzify<F: Float>(
     let within = |y: F| max(out.lo, min(out.hi, y));
     let y = match out.method {
         Method::Centroid | Method::WeightedAverage | Method::WeightedSum => {
-            let (mut area, mut moment) = (F::zero(), F::zero());
-            w.walk(|p| {
-                let (a, m) = w.integrate(p, c, tol);
-                area = area + a;
-                moment = moment + m;
+            // A set of Gaussians that needs no cut is integrated in one piece.
+            let (area, moment) = w.closed(out.lo, out.hi, c, true).unwrap_or_else(|| {
+                let (mut area, mut moment) = (F::zero(), F::zero());
+                w.walk(|p| {
+                    let (a, m) = w.integrate(p, c, tol);
+                    area = area + a;
+                    moment = moment + m;
+                });
+                (area, moment)
             });
             (area > F::zero()).then(|| within(c + moment / area))
         }
