@@ -1,5 +1,5 @@
 //! `no_std` Rust code for a board: a system as `static` tables of `twinworm-fuzzy`'s
-//! [`Fis`](twinworm_fuzzy::fis::Fis) and an `evaluate` function, with no parsing and no
+//! [`Fis`] and an `evaluate` function, with no parsing and no
 //! allocation on the target.
 //!
 //! The module uses only `twinworm_fuzzy::fis`; numbers are written with Rust's shortest
