@@ -168,7 +168,7 @@ fn f32_modules_evaluate_to_the_host_f32_bits_near_the_f64_system() {
     ];
     let mut checked = 0;
     for ((_, system, _), (module, n)) in s.iter().zip(modules) {
-        let tables = codegen::TablesF32::of(system);
+        let tables = system.tables().to_f32();
         let fis = tables.fis();
         let mut scratch = vec![0.0f32; fis.scratch_len()];
         let range = system.model().outputs[0].range;

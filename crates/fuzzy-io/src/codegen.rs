@@ -8,14 +8,12 @@
 //!
 //! [`rust`] writes the tables in `f64`, [`rust_in`] in either precision: in `f32` each number
 //! is the system's `f64` rounded to the nearest `f32` (`x as f32`), and the module then
-//! evaluates exactly as [`System::fis`]'s tables converted with the types' `map` methods and
-//! run by `Fis::<f32>::evaluate` on the host.
+//! evaluates exactly as [`System::tables`] converted by [`Tables::to_f32`](crate::Tables::to_f32)
+//! and run by `Fis::<f32>::evaluate` on the host.
 
 use std::fmt::{Debug, Write as _};
 
-use twinworm_fuzzy::fis::{
-    Block, Conclusion, Fis, FisTerm, Float, Hedges, Input, Op, Output, Rule,
-};
+use twinworm_fuzzy::fis::{Block, Conclusion, Fis, FisTerm, Float, Hedges, Op, Output};
 
 use crate::System;
 
@@ -35,63 +33,6 @@ impl Precision {
         match self {
             Self::F64 => "f64",
             Self::F32 => "f32",
-        }
-    }
-}
-
-/// A system's tables in `f32`: every number of [`System::fis`] rounded with `x as f32`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TablesF32 {
-    inputs: Vec<Input<f32>>,
-    outputs: Vec<Output<f32>>,
-    terms: Vec<FisTerm<f32>>,
-    points: Vec<[f32; 2]>,
-    params: Vec<f32>,
-    rules: Vec<Rule<f32>>,
-    blocks: Vec<Block>,
-    program: Vec<Op>,
-    conclusions: Vec<Conclusion>,
-}
-
-// A float's conversion to the module's type; `as` rounds to nearest (even).
-#[allow(clippy::cast_possible_truncation)]
-fn to_f32(x: f64) -> f32 {
-    x as f32
-}
-
-impl TablesF32 {
-    /// The tables of `system` in `f32`.
-    pub fn of(system: &System) -> Self {
-        let f = system.fis();
-        Self {
-            inputs: f.inputs.iter().map(|v| v.map(to_f32)).collect(),
-            outputs: f.outputs.iter().map(|v| v.map(to_f32)).collect(),
-            terms: f.terms.iter().map(|t| t.map(to_f32)).collect(),
-            points: f
-                .points
-                .iter()
-                .map(|p| [to_f32(p[0]), to_f32(p[1])])
-                .collect(),
-            params: f.params.iter().copied().map(to_f32).collect(),
-            rules: f.rules.iter().map(|r| r.map(to_f32)).collect(),
-            blocks: f.blocks.to_vec(),
-            program: f.program.to_vec(),
-            conclusions: f.conclusions.to_vec(),
-        }
-    }
-
-    /// The system over these tables, evaluated by `twinworm_fuzzy` in `f32`.
-    pub fn fis(&self) -> Fis<'_, f32> {
-        Fis {
-            inputs: &self.inputs,
-            outputs: &self.outputs,
-            terms: &self.terms,
-            points: &self.points,
-            params: &self.params,
-            blocks: &self.blocks,
-            rules: &self.rules,
-            program: &self.program,
-            conclusions: &self.conclusions,
         }
     }
 }
@@ -174,7 +115,7 @@ pub fn rust(system: &System, about: &str) -> String {
 pub fn rust_in(system: &System, about: &str, precision: Precision) -> String {
     match precision {
         Precision::F64 => module(system, &system.fis(), about, "f64"),
-        Precision::F32 => module(system, &TablesF32::of(system).fis(), about, "f32"),
+        Precision::F32 => module(system, &system.tables().to_f32().fis(), about, "f32"),
     }
 }
 

@@ -44,6 +44,7 @@ pub mod fixed;
 pub mod fll;
 pub mod matlab;
 mod model;
+mod tables;
 mod text;
 
 pub use check::{MAX_POINTS, MAX_RULES, MAX_TERMS, MAX_VARIABLES, NAME, is_name, model as check};
@@ -51,6 +52,7 @@ pub use model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, System,
     SystemError, TermDef,
 };
+pub use tables::Tables;
 pub use text::{ParseError, number};
 pub use twinworm_fuzzy::fis::{Fis, Hedge, Method, SNorm, Shape, TNorm};
 

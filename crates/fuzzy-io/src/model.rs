@@ -7,6 +7,8 @@ use twinworm_fuzzy::fis::{
     Shape, TNorm,
 };
 
+use crate::tables::Tables;
+
 /// A term's shape; the ones with tables carry them.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ShapeDef {
@@ -148,15 +150,7 @@ impl std::error::Error for SystemError {}
 #[derive(Debug, Clone, PartialEq)]
 pub struct System {
     model: Model,
-    inputs: Vec<Input<f64>>,
-    outputs: Vec<Output<f64>>,
-    terms: Vec<FisTerm<f64>>,
-    points: Vec<[f64; 2]>,
-    params: Vec<f64>,
-    blocks: Vec<Block>,
-    rules: Vec<Rule<f64>>,
-    program: Vec<Op>,
-    conclusions: Vec<Conclusion>,
+    tables: Tables<f64>,
 }
 
 fn u32_of(n: usize, what: &str) -> Result<u32, SystemError> {
@@ -188,22 +182,14 @@ impl System {
                 outputs: vec![],
                 blocks: vec![],
             },
-            inputs: vec![],
-            outputs: vec![],
-            terms: vec![],
-            points: vec![],
-            params: vec![],
-            blocks: vec![],
-            rules: vec![],
-            program: vec![],
-            conclusions: vec![],
+            tables: Tables::default(),
         };
         for v in &model.inputs {
-            let first_term = u32_of(s.terms.len(), "terms")?;
+            let first_term = u32_of(s.tables.terms.len(), "terms")?;
             for t in &v.terms {
                 s.push_term(t)?;
             }
-            s.inputs.push(Input {
+            s.tables.inputs.push(Input {
                 lo: v.range.0,
                 hi: v.range.1,
                 first_term,
@@ -212,11 +198,11 @@ impl System {
             });
         }
         for v in &model.outputs {
-            let first_term = u32_of(s.terms.len(), "terms")?;
+            let first_term = u32_of(s.tables.terms.len(), "terms")?;
             for t in &v.terms {
                 s.push_term(t)?;
             }
-            s.outputs.push(Output {
+            s.tables.outputs.push(Output {
                 lo: v.range.0,
                 hi: v.range.1,
                 first_term,
@@ -228,28 +214,28 @@ impl System {
             });
         }
         for b in &model.blocks {
-            let first_rule = u32_of(s.rules.len(), "rules")?;
+            let first_rule = u32_of(s.tables.rules.len(), "rules")?;
             for r in &b.rules {
-                let first_op = u32_of(s.program.len(), "propositions")?;
+                let first_op = u32_of(s.tables.program.len(), "propositions")?;
                 s.compile(&r.antecedent)?;
-                let first_conclusion = u32_of(s.conclusions.len(), "conclusions")?;
+                let first_conclusion = u32_of(s.tables.conclusions.len(), "conclusions")?;
                 for c in &r.conclusions {
-                    s.conclusions.push(Conclusion {
+                    s.tables.conclusions.push(Conclusion {
                         output: u32_of(c.output, "outputs")?,
                         term: u32_of(c.term, "terms")?,
                         hedges: hedges_of(&c.hedges)?,
                         complement: c.complement,
                     });
                 }
-                s.rules.push(Rule {
+                s.tables.rules.push(Rule {
                     first_op,
-                    ops: u32_of(s.program.len(), "propositions")? - first_op,
+                    ops: u32_of(s.tables.program.len(), "propositions")? - first_op,
                     first_conclusion,
                     conclusions: u32_of(r.conclusions.len(), "conclusions")?,
                     weight: r.weight,
                 });
             }
-            s.blocks.push(Block {
+            s.tables.blocks.push(Block {
                 and: b.and,
                 or: b.or,
                 implication: b.implication,
@@ -266,23 +252,23 @@ impl System {
         let shape = match &t.shape {
             ShapeDef::Fixed(sh) => *sh,
             ShapeDef::Points(p) => {
-                let first = u32_of(self.points.len(), "points")?;
-                self.points.extend_from_slice(p);
+                let first = u32_of(self.tables.points.len(), "points")?;
+                self.tables.points.extend_from_slice(p);
                 Shape::Points {
                     first,
                     len: u32_of(p.len(), "points")?,
                 }
             }
             ShapeDef::Linear(c) => {
-                let first = u32_of(self.params.len(), "coefficients")?;
-                self.params.extend_from_slice(c);
+                let first = u32_of(self.tables.params.len(), "coefficients")?;
+                self.tables.params.extend_from_slice(c);
                 Shape::Linear {
                     first,
                     len: u32_of(c.len(), "coefficients")?,
                 }
             }
         };
-        self.terms.push(FisTerm {
+        self.tables.terms.push(FisTerm {
             shape,
             height: t.height,
         });
@@ -299,12 +285,12 @@ impl System {
         let mut work = vec![Work::Visit(e)];
         while let Some(w) = work.pop() {
             match w {
-                Work::Emit(op) => self.program.push(op),
+                Work::Emit(op) => self.tables.program.push(op),
                 Work::Visit(Expr::Is {
                     input,
                     term,
                     hedges,
-                }) => self.program.push(Op::Is {
+                }) => self.tables.program.push(Op::Is {
                     input: u32_of(*input, "inputs")?,
                     term: u32_of(*term, "terms")?,
                     hedges: hedges_of(hedges)?,
@@ -375,17 +361,12 @@ impl System {
 
     /// The engine's view of the tables.
     pub fn fis(&self) -> Fis<'_, f64> {
-        Fis {
-            inputs: &self.inputs,
-            outputs: &self.outputs,
-            terms: &self.terms,
-            points: &self.points,
-            params: &self.params,
-            blocks: &self.blocks,
-            rules: &self.rules,
-            program: &self.program,
-            conclusions: &self.conclusions,
-        }
+        self.tables.fis()
+    }
+
+    /// The engine's tables, owned (for example to convert them: [`Tables::to_f32`]).
+    pub fn tables(&self) -> &Tables<f64> {
+        &self.tables
     }
 
     /// Evaluates at `x` (one value per input, in order); one result per output (`None`: no
@@ -393,7 +374,7 @@ impl System {
     pub fn evaluate(&self, x: &[f64]) -> Vec<Option<f64>> {
         let f = self.fis();
         let mut scratch = vec![0.0; f.scratch_len()];
-        let mut out = vec![None; self.outputs.len()];
+        let mut out = vec![None; self.tables.outputs.len()];
         if f.evaluate(x, &mut scratch, &mut out).is_err() {
             out.iter_mut().for_each(|o| *o = None);
         }
