@@ -159,11 +159,10 @@ fn outputs_are_replaced_when_complete() {
     remove(&[&fll]);
 }
 
-#[test]
-fn a_killed_reproduce_leaves_its_log_and_table_as_they_were() {
-    let (log, old_log) = existing("killed.mcap");
-    let (json, old_json) = existing("killed.json");
-    let mut child = start(&[
+/// A `reproduce` of 50 × 10 moves per class on the rigid plant, writing `log` and `json`: long
+/// enough to be stopped while it writes.
+fn long_reproduce<'a>(log: &'a Path, json: &'a Path) -> [&'a str; 13] {
+    [
         "reproduce",
         "--plant",
         "rigid",
@@ -174,10 +173,17 @@ fn a_killed_reproduce_leaves_its_log_and_table_as_they_were() {
         "--repeats",
         "10",
         "--mcap",
-        text(&log),
+        text(log),
         "--json",
-        text(&json),
-    ]);
+        text(json),
+    ]
+}
+
+#[test]
+fn a_killed_reproduce_leaves_its_log_and_table_as_they_were() {
+    let (log, old_log) = existing("killed.mcap");
+    let (json, old_json) = existing("killed.json");
+    let mut child = start(&long_reproduce(&log, &json));
     let partial = wait_for_partial(&log, 200_000, &mut child);
     child.kill().unwrap();
     child.wait().unwrap();
@@ -235,21 +241,7 @@ fn a_killed_sweep_leaves_its_csv_as_it_was() {
 fn an_interrupted_reproduce_replaces_its_log_and_leaves_its_table() {
     let (log, _) = existing("interrupted.mcap");
     let (json, old_json) = existing("interrupted.json");
-    let mut child = start(&[
-        "reproduce",
-        "--plant",
-        "rigid",
-        "--true-model",
-        "--quiet",
-        "--targets",
-        "50",
-        "--repeats",
-        "10",
-        "--mcap",
-        text(&log),
-        "--json",
-        text(&json),
-    ]);
+    let mut child = start(&long_reproduce(&log, &json));
     wait_for_partial(&log, 200_000, &mut child);
     super::interrupts::signal(&child, "INT");
     let out = child.wait_with_output().unwrap();
