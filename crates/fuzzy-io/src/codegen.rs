@@ -114,8 +114,13 @@ pub fn rust(system: &System, about: &str) -> String {
 /// The Rust module for `system` with its numbers in `precision`.
 pub fn rust_in(system: &System, about: &str, precision: Precision) -> String {
     match precision {
-        Precision::F64 => module(system, &system.fis(), about, "f64"),
-        Precision::F32 => module(system, &system.tables().to_f32().fis(), about, "f32"),
+        Precision::F64 => module(system, &system.fis(), about, precision.name()),
+        Precision::F32 => module(
+            system,
+            &system.tables().to_f32().fis(),
+            about,
+            precision.name(),
+        ),
     }
 }
 
