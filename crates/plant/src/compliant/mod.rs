@@ -41,8 +41,12 @@
 //! T_in = clamp(N·K·V(u), ±T_max) + T_off + T_c·sin(P·N·θ_r)
 //! ```
 //!
-//! `J_r + J_k + J_w` is the rigid `J`. The control worm is the sign of `T₁` (worm A for
-//! positive, as the rigid plant's sign of `T_in`), kept while the clutch is in the gap.
+//! `J_r + J_k + J_w` is the rigid `J`. The control worm is the one whose one-way clutch is
+//! engaged: A on the side `Δ = θ_r − θ_k ≥ b` (positive torque, as the rigid plant's sign of
+//! `T_in`), B on `Δ ≤ −b`, kept while the clutch is in the gap (without a dead band, the sign
+//! of `Δ`). It is not the sign of `T₁`: as the deflection shrinks back to `b` before a release,
+//! the damper term `c₁(ω_r − ω_k)` pulls, and a rule by that sign would hand the drive to the
+//! other worm just before every release.
 //!
 //! Friction, each a Karnopp law of its body's own velocity (stuck while the net non-friction
 //! torque stays within `±T_s`, else Coulomb `T_d·sgn(ω)`), all scaled by the move factor `s`:
@@ -61,8 +65,8 @@
 //!
 //! With `ρ_r = ρ_w = 0`, no dead band and stiff springs the chain becomes the rigid plant
 //! (a test checks closed-loop stops within one count, with both worms given the same profiles:
-//! the rigid plant picks the control worm by the sign of `T_in`, this one by the sign of `T₁`,
-//! which differs while the rotor brakes). The rigid Karnopp band
+//! the rigid plant picks the control worm by the sign of `T_in`, this one by the sign of the
+//! shaft's deflection, which differs while the rotor brakes). The rigid Karnopp band
 //! `DV` is not used: velocity zeros are located exactly, so no band is needed.
 //!
 //! # Integration

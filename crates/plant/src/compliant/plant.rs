@@ -413,7 +413,8 @@ impl Plant {
         self.coeffs.mesh(&self.x)
     }
 
-    /// The control worm: the sign of `T₁` while engaged (A for positive), kept in the gap.
+    /// The control worm: the engaged clutch's (A on the side `θ_r − θ_k ≥ b`), kept in the
+    /// gap; without a dead band, the sign of `θ_r − θ_k`.
     pub const fn worm(&self) -> Worm {
         self.worm
     }

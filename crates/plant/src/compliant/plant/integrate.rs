@@ -11,6 +11,11 @@ use crate::worm::Worm;
 /// Most events handled inside one sub-step; the rest of it then runs without event checks.
 const MAX_EVENTS: usize = 32;
 
+/// Half-width of the band around a dead-band edge, relative to the half band `b`, within which
+/// the deflection counts as on the edge (4.7e-14 rad with the defaults; a located edge lands
+/// within rounding of it, about 1e-20 rad, on either side).
+const EDGE: f64 = 1e-9;
+
 /// An event that ends a linear phase.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Event {
@@ -76,10 +81,22 @@ impl Plant {
         (0..3).all(|i| libm::fabs(n[i]) <= self.static_level(i))
     }
 
-    /// The control worm follows the sign of the shaft torque while engaged.
+    /// The control worm is the one whose clutch the shaft deflection `Δ = θ_r − θ_k` has
+    /// engaged: A once `Δ ≥ b`, B once `Δ ≤ −b`, kept in the gap. With a dead band it changes
+    /// only where the clutch engages, an event, so no segment runs with a stale worm; with
+    /// none it follows the sign of `Δ` at the start of each segment.
     pub(super) fn update_worm(&mut self) {
-        if self.side != 0.0 {
-            self.worm = Worm::carrying(self.shaft_torque(), self.worm);
+        // With a dead band `side` is that engagement, switched by the clutch events; without
+        // one the coupling never opens and only the deflection's sign tells the sides apart.
+        let side = if self.half_band > 0.0 {
+            self.side
+        } else {
+            self.x[ROTOR] - self.x[WORMS]
+        };
+        if side > 0.0 {
+            self.worm = Worm::A;
+        } else if side < 0.0 {
+            self.worm = Worm::B;
         }
     }
 
@@ -243,11 +260,25 @@ impl Plant {
             if self.half_band > 0.0 {
                 let (b, sd) = (self.half_band, self.side);
                 let (d0, e0) = (x0[0] - x0[1], f0[0] - f0[1]);
+                // An edge is due when the deflection is past it, or on it and moving on. The
+                // state at a located edge is on it, within rounding on either side; there the
+                // edge just applied must not be undone by the reverse edge (a release as the
+                // clutch engages deeper, an engagement as it opens), which would repeat at
+                // the same instant until the sub-step gave up on events.
+                let tol = EDGE * b;
+                macro_rules! edge {
+                    ($e:expr, $g0:expr, $s0:expr) => {{
+                        let (g0, s0) = ($g0, $s0);
+                        if g0 < -tol || (g0 <= tol && s0 < 0.0) {
+                            due!($e, -1.0, 0.0);
+                        }
+                    }};
+                }
                 if sd != 0.0 {
-                    due!(Event::Release, sd * d0 - b, sd * e0);
+                    edge!(Event::Release, sd * d0 - b, sd * e0);
                 } else {
-                    due!(Event::Engage(1.0), b - d0, -e0);
-                    due!(Event::Engage(-1.0), b + d0, e0);
+                    edge!(Event::Engage(1.0), b - d0, -e0);
+                    edge!(Event::Engage(-1.0), b + d0, e0);
                 }
             }
             if let Some(e) = due {

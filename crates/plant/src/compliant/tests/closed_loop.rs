@@ -35,8 +35,8 @@ fn pd_moves<S: Simulator>(sim: &mut S, mut after: impl FnMut(&S)) -> Vec<i64> {
 /// rigid wheel: a PD loop stops within one count of where it stops on the rigid plant.
 ///
 /// Two differences remain by design and are removed here. The rigid plant picks the control
-/// worm by the sign of `T_in`, the compliant one by the sign of `T₁` (which lags while the
-/// rotor brakes), so both worms get the same profiles. And a compliant chain breaks away
+/// worm by the sign of `T_in`, the compliant one by the sign of the shaft's deflection (which
+/// lags while the rotor brakes), so both worms get the same profiles. And a compliant chain breaks away
 /// `√(2J_r·T_s/(k₁T_in))` late (the shaft must wind up first), so the friction impulse of each
 /// start differs by ~1e-5 N·m·s; the PD's count-quantised derivative amplifies such sub-count
 /// differences into count flips, which is why the stiffness is 1e10 (3 µs) and not 1e8.
@@ -101,7 +101,7 @@ fn invalid_parameters_are_refused_by_name() {
 }
 
 #[test]
-fn the_sign_of_the_shaft_torque_picks_the_worm() {
+fn the_engaged_clutch_picks_the_worm() {
     let mut plant = Plant::new(Params::DEFAULT, 0).unwrap();
     // The rotor needs about 1.1 ms to cross half the dead band.
     plant.step(-60.0);
@@ -110,10 +110,80 @@ fn the_sign_of_the_shaft_torque_picks_the_worm() {
     assert_eq!(plant.worm(), Worm::B);
     assert_eq!(plant.clutch(), Clutch::Engaged(Worm::B));
     assert!(plant.shaft_torque() < 0.0);
-    for _ in 0..3 {
-        plant.step(60.0);
-    }
+    plant.step(60.0);
+    plant.step(60.0);
+    assert_eq!(plant.clutch(), Clutch::Engaged(Worm::A));
     assert_eq!(plant.worm(), Worm::A);
+    // The rotor rebounds into the gap: the worm that last drove stays in charge.
+    plant.step(60.0);
+    assert_eq!(plant.clutch(), Clutch::Gap);
+    assert_eq!(plant.worm(), Worm::A);
+}
+
+/// Through the rattle of PD moves, sampled every 10 µs so that no engagement falls between
+/// two looks:
+/// - the clutch state agrees with the shaft deflection `Δ`: in the gap `|Δ| ≤ b`, engaged on
+///   a side `±Δ ≥ b` (an edge located mid-step once chattered between engagement and release
+///   at one instant and ended the step in the gap while the rotor drove on into the clutch);
+/// - the control worm is always the engaged clutch's, and in the gap the one that drove last,
+///   also after the looks where the shaft's damper pulls (`T₁` against the engaged side as
+///   the deflection shrinks back towards the gap), where a rule by the sign of `T₁` hands the
+///   drive to the other worm before every release.
+#[test]
+fn the_clutch_follows_the_deflection_and_picks_the_worm_while_the_damper_pulls() {
+    let mut p = Params::DEFAULT;
+    p.rigid.period = 1e-5;
+    let mut plant = Plant::new(p, 3).unwrap();
+    let b = 0.5 * p.drive.dead_band;
+    let j = 1.62;
+    let (kp, kd) = (j * 100.0 * 100.0, 2.0 * 1.62 * 100.0);
+    let (mut engaged, mut gap, mut pulling) = (0, 0, 0);
+    for mv in 0..4 {
+        let start = 0.37 * f64::from(mv);
+        let target = start + if mv % 2 == 0 { 1.0 } else { -1.0 } * 1f64.to_radians();
+        plant.reset_to(start);
+        plant.begin_move();
+        let mut last = None;
+        // Velocity from the wheel angle: at 10 µs a count difference would be all noise.
+        let mut before = plant.wheel_angle();
+        for _ in 0..40_000 {
+            let theta = plant.wheel_angle();
+            plant.step(kp * (target - theta) - kd * (theta - before) / 1e-5);
+            before = theta;
+            let delta = plant.rotor_angle() - plant.worm_angle();
+            let slack = 1e-6 * b;
+            match plant.clutch() {
+                Clutch::Engaged(w) => {
+                    let toward = if w == Worm::A { 1.0 } else { -1.0 };
+                    assert!(
+                        toward * delta >= b - slack,
+                        "move {mv}: engaged {w:?} at Δ = {delta:e}"
+                    );
+                    assert_eq!(plant.worm(), w);
+                    engaged += 1;
+                    if toward * plant.shaft_torque() < 0.0 {
+                        pulling += 1;
+                    }
+                    last = Some(w);
+                }
+                Clutch::Gap => {
+                    assert!(
+                        delta.abs() <= b + slack,
+                        "move {mv}: in the gap at Δ = {delta:e}"
+                    );
+                    if let Some(w) = last {
+                        assert_eq!(plant.worm(), w, "move {mv}, after {engaged} engaged looks");
+                        gap += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        engaged > 1000 && gap > 100,
+        "{engaged} engaged, {gap} in the gap"
+    );
+    assert!(pulling > 0, "no look with the damper pulling in {engaged}");
 }
 
 #[test]
