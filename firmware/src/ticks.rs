@@ -272,6 +272,17 @@ impl Probe for UpdateProbe<'_> {
 /// Prints the two budget lines `scripts/firmware` reads: the SysTick calibration and the
 /// instructions per controller tick (mean, min, max) with the probe's own overhead.
 pub fn print_budget(calibration: &Calibration, stats: &Stats, probe_overhead: u64) {
+    print_calibration(calibration);
+    print_stats(
+        crate::console::Line::new().str("budget tick"),
+        calibration,
+        stats,
+        probe_overhead,
+    );
+}
+
+/// Prints the `budget systick` line: the calibration loop, its ticks and the factor.
+pub fn print_calibration(calibration: &Calibration) {
     use crate::console::Line;
     Line::new()
         .str("budget systick loop_instructions=")
@@ -281,8 +292,18 @@ pub fn print_budget(calibration: &Calibration, stats: &Stats, probe_overhead: u6
         .str(" instructions_per_tick_x1000=")
         .uint(calibration.per_tick_x1000())
         .print();
-    Line::new()
-        .str("budget tick updates=")
+}
+
+/// Ends `line` (its label) with ` updates=... mean=... min=... max=... probe_overhead=...` and
+/// prints it: the measured pieces of code in instructions, the probe's own overhead included
+/// (and printed).
+pub fn print_stats(
+    line: &mut crate::console::Line,
+    calibration: &Calibration,
+    stats: &Stats,
+    probe_overhead: u64,
+) {
+    line.str(" updates=")
         .uint(stats.updates)
         .str(" mean=")
         .uint(div(

@@ -39,6 +39,8 @@
 
 #![cfg_attr(not(test), no_std)]
 
+pub mod sweep;
+
 use core::convert::Infallible;
 use twinworm_control::{
     ConfigError, Controller, Output, fuzzy2,

@@ -312,7 +312,7 @@ pub(crate) fn maximum<F: Float>(bumps: &[Bump<F>], a: F, b: F, c: F) -> (F, F) {
         }
     }
     let cuts = cuts.get_mut(..n).unwrap_or(&mut []);
-    cuts.sort_unstable_by(|x, y| x.partial_cmp(y).unwrap_or(core::cmp::Ordering::Equal));
+    sort_ascending(cuts);
     let (mut area, mut moment) = (F::zero(), F::zero());
     let mut y0 = a;
     for &y1 in cuts.iter().chain(core::iter::once(&b)) {
@@ -333,6 +333,22 @@ pub(crate) fn maximum<F: Float>(bumps: &[Bump<F>], a: F, b: F, c: F) -> (F, F) {
         }
     }
     (area, moment)
+}
+
+/// Sorts `v` ascending by insertion (a dozen numbers at most, none NaN: every cut lies
+/// strictly inside `(a, b)`). Not `sort_unstable_by`: core's sort keeps bounds checks and an
+/// order-violation panic, and a board image must link no panic path.
+fn sort_ascending<F: Float>(v: &mut [F]) {
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 {
+            match v.get_mut(j - 1..=j) {
+                Some([x, y]) if *x > *y => core::mem::swap(x, y),
+                _ => break,
+            }
+            j -= 1;
+        }
+    }
 }
 
 /// Calls `f` with the points where bumps `u` and `v` are equal: the roots of

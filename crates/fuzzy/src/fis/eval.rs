@@ -16,8 +16,14 @@ impl<F: Float> Fis<'_, F> {
         {
             return Err(Error::Buffers);
         }
-        let (values, rest) = scratch.split_at_mut(self.inputs.len());
-        let (degrees, levels) = rest.split_at_mut(self.conclusions.len());
+        // Checked splits, though the lengths were checked above: the optimiser cannot always
+        // prove it, and a board image must link no panic path.
+        let Some((values, rest)) = scratch.split_at_mut_checked(self.inputs.len()) else {
+            return Err(Error::Buffers);
+        };
+        let Some((degrees, levels)) = rest.split_at_mut_checked(self.conclusions.len()) else {
+            return Err(Error::Buffers);
+        };
         self.fire(x, values, degrees);
         for (o, slot) in out.iter_mut().enumerate() {
             *slot = self.output_value(o, values, degrees, levels);
@@ -31,8 +37,12 @@ impl<F: Float> Fis<'_, F> {
         if x.len() != self.inputs.len() || scratch.len() != self.scratch_len() {
             return Err(Error::Buffers);
         }
-        let (values, rest) = scratch.split_at_mut(self.inputs.len());
-        let (degrees, _) = rest.split_at_mut(self.conclusions.len());
+        let Some((values, rest)) = scratch.split_at_mut_checked(self.inputs.len()) else {
+            return Err(Error::Buffers);
+        };
+        let Some((degrees, _)) = rest.split_at_mut_checked(self.conclusions.len()) else {
+            return Err(Error::Buffers);
+        };
         self.fire(x, values, degrees);
         Ok(degrees)
     }
