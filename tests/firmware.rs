@@ -14,6 +14,11 @@
 //!    fresh QEMU run (same command line as `scripts/firmware`), whose output is kept there;
 //! 3. without QEMU the comparison is skipped with a message on stderr (`scripts/firmware`
 //!    installs QEMU, and the README's test command runs it first); the host half still runs.
+//!
+//! The same holds for the generated rule bases' image (`twinworm-codegen`): the `f32` modules
+//! of `twinworm fuzzy codegen` and `paper::Fixed2` over the points of `twinworm_hil::sweep`,
+//! whose `sweep` lines must equal the host's `f32` engine on the same points
+//! (`TWINWORM_CODEGEN_OUTPUT`, else `firmware/target/qemu-codegen.out`, else a fresh run).
 
 use std::{
     fs,
@@ -102,7 +107,7 @@ fn the_host_scenario_runs_without_faults_and_reaches_the_targets() {
 
 #[test]
 fn firmware_output_is_bit_identical_to_the_host() {
-    let Some(console) = firmware_console() else {
+    let Some(console) = firmware_console(&HIL) else {
         eprintln!(
             "firmware comparison skipped: qemu-system-arm is not installed \
              (scripts/firmware installs it; the README's test command runs scripts/firmware)"
@@ -121,13 +126,85 @@ fn firmware_output_is_bit_identical_to_the_host() {
     }
 }
 
+/// The `sweep` lines the host computes for the codegen image: the three systems of
+/// `fuzzy_files` with their tables rounded to `f32` and run by the engine in `f32` (what the
+/// generated `f32` modules hold and run), and `Fixed2` on the paper's ranges.
+fn host_sweep_lines() -> Vec<String> {
+    use twinworm_fuzzy::{fis::Fis, paper::Fixed2};
+    use twinworm_hil::{NoProbe, sweep};
+    let ranges = |fis: &Fis<'_, f32>| [0, 1].map(|i| (fis.inputs[i].lo, fis.inputs[i].hi));
+    let systems = crate::fuzzy_files::systems();
+    let paper = systems[0].1.tables().to_f32();
+    let mut lines = vec![
+        sweep::sweep("fixed2", &ranges(&paper.fis()), &mut NoProbe, |x| {
+            Fixed2.evaluate(x[0], x[1])
+        })
+        .to_string(),
+    ];
+    let names = ["paper_f32", "tipper_fis_f32", "gauss_fll_f32"];
+    for ((file, system, _), name) in systems.iter().zip(names) {
+        assert_eq!(file.replace(".rs", "_f32"), name, "the image's module names");
+        let tables = system.tables().to_f32();
+        let fis = tables.fis();
+        let mut scratch = vec![0.0f32; fis.scratch_len()];
+        let report = sweep::sweep(name, &ranges(&fis), &mut NoProbe, |x| {
+            let mut out = [None];
+            fis.evaluate(x, &mut scratch, &mut out).ok()?;
+            out[0]
+        });
+        lines.push(report.to_string());
+    }
+    lines
+}
+
+#[test]
+fn generated_rule_bases_on_the_board_give_the_host_f32_bits() {
+    let Some(console) = firmware_console(&CODEGEN) else {
+        eprintln!("codegen image comparison skipped: qemu-system-arm is not installed");
+        return;
+    };
+    assert!(
+        console.lines().any(|l| l == "ok"),
+        "the codegen image did not finish cleanly:\n{console}"
+    );
+    let board: Vec<&str> = console.lines().filter(|l| l.starts_with("sweep ")).collect();
+    let host = host_sweep_lines();
+    assert_eq!(board.len(), host.len(), "codegen console:\n{console}");
+    for (b, h) in board.iter().zip(&host) {
+        assert_eq!(b, h, "board first, host second");
+    }
+}
+
 fn firmware_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("firmware")
 }
 
-/// The firmware's console output (see the module docs), or `None` without QEMU.
-fn firmware_console() -> Option<String> {
-    if let Some(path) = std::env::var_os("TWINWORM_FIRMWARE_OUTPUT") {
+/// A QEMU image of `firmware/` and where its console is kept.
+struct Image {
+    /// The binary's name.
+    bin: &'static str,
+    /// Its console's file in `firmware/target/` (`scripts/firmware` writes it, and its exit
+    /// status beside it as `.status`).
+    out: &'static str,
+    /// The variable that names a console file to read instead.
+    env: &'static str,
+}
+
+const HIL: Image = Image {
+    bin: "twinworm-firmware",
+    out: "qemu.out",
+    env: "TWINWORM_FIRMWARE_OUTPUT",
+};
+
+const CODEGEN: Image = Image {
+    bin: "twinworm-codegen",
+    out: "qemu-codegen.out",
+    env: "TWINWORM_CODEGEN_OUTPUT",
+};
+
+/// The console output of `image` (see the module docs), or `None` without QEMU.
+fn firmware_console(image: &Image) -> Option<String> {
+    if let Some(path) = std::env::var_os(image.env) {
         let text = fs::read_to_string(&path)
             .unwrap_or_else(|e| panic!("reading {}: {e}", path.to_string_lossy()));
         return Some(text);
@@ -156,19 +233,21 @@ fn firmware_console() -> Option<String> {
     let status = build.status().expect("running cargo for the firmware");
     assert!(status.success(), "building the firmware failed: {status}");
 
-    let elf = dir.join("target/thumbv7em-none-eabihf/release/twinworm-firmware");
-    let out = dir.join("target/qemu.out");
-    let status_file = dir.join("target/qemu.status");
+    let elf = dir
+        .join("target/thumbv7em-none-eabihf/release")
+        .join(image.bin);
+    let out = dir.join("target").join(image.out);
+    let status_file = out.with_extension("status");
     let built = modified(&elf).expect("the firmware ELF exists after the build");
     let fresh = |p: &Path| modified(p).is_some_and(|t| t >= built);
     if fresh(&out)
         && fresh(&status_file)
         && fs::read_to_string(&status_file).is_ok_and(|s| s.trim() == "0")
     {
-        return Some(fs::read_to_string(&out).expect("reading qemu.out"));
+        return Some(fs::read_to_string(&out).expect("reading the console file"));
     }
 
-    let console = fs::File::create(&out).expect("creating qemu.out");
+    let console = fs::File::create(&out).expect("creating the console file");
     let status = Command::new("timeout")
         .arg("240")
         .args([
@@ -188,13 +267,13 @@ fn firmware_console() -> Option<String> {
         ])
         .arg(&elf)
         .stdin(Stdio::null())
-        .stdout(console.try_clone().expect("dup qemu.out"))
+        .stdout(console.try_clone().expect("dup the console file"))
         .stderr(console)
         .status()
         .expect("running qemu-system-arm");
     let code = status.code().unwrap_or(-1);
-    fs::write(&status_file, format!("{code}\n")).expect("writing qemu.status");
-    let text = fs::read_to_string(&out).expect("reading qemu.out");
+    fs::write(&status_file, format!("{code}\n")).expect("writing the status file");
+    let text = fs::read_to_string(&out).expect("reading the console file");
     assert_eq!(
         code, 0,
         "QEMU exited with status {code} (124: timed out); console:\n{text}"

@@ -36,7 +36,8 @@ fn dir() -> PathBuf {
 }
 
 /// The three systems: the generated module's name, how to build it and its codegen title.
-fn systems() -> Vec<(&'static str, System, String)> {
+/// (`firmware.rs` evaluates them as the board's codegen image does.)
+pub(crate) fn systems() -> Vec<(&'static str, System, String)> {
     let load = |f: &str| twinworm_fuzzy_io::load(&dir().join(f)).unwrap();
     vec![
         (
