@@ -282,8 +282,6 @@ pub fn print_budget(calibration: &Calibration, stats: &Stats, probe_overhead: u6
 }
 
 /// Prints the `budget systick` line: the calibration loop, its ticks and the factor.
-// Inlined: as a call it would cost the controller image's flash budget 24 bytes.
-#[inline(always)]
 pub fn print_calibration(calibration: &Calibration) {
     use crate::console::Line;
     Line::new()
@@ -299,7 +297,6 @@ pub fn print_calibration(calibration: &Calibration) {
 /// Ends `line` (its label) with ` updates=... mean=... min=... max=... probe_overhead=...` and
 /// prints it: the measured pieces of code in instructions, the probe's own overhead included
 /// (and printed).
-#[inline(always)]
 pub fn print_stats(
     line: &mut crate::console::Line,
     calibration: &Calibration,
