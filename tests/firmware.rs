@@ -143,7 +143,11 @@ fn host_sweep_lines() -> Vec<String> {
     ];
     let names = ["paper_f32", "tipper_fis_f32", "gauss_fll_f32"];
     for ((file, system, _), name) in systems.iter().zip(names) {
-        assert_eq!(file.replace(".rs", "_f32"), name, "the image's module names");
+        assert_eq!(
+            file.replace(".rs", "_f32"),
+            name,
+            "the image's module names"
+        );
         let tables = system.tables().to_f32();
         let fis = tables.fis();
         let mut scratch = vec![0.0f32; fis.scratch_len()];
@@ -167,7 +171,10 @@ fn generated_rule_bases_on_the_board_give_the_host_f32_bits() {
         console.lines().any(|l| l == "ok"),
         "the codegen image did not finish cleanly:\n{console}"
     );
-    let board: Vec<&str> = console.lines().filter(|l| l.starts_with("sweep ")).collect();
+    let board: Vec<&str> = console
+        .lines()
+        .filter(|l| l.starts_with("sweep "))
+        .collect();
     let host = host_sweep_lines();
     assert_eq!(board.len(), host.len(), "codegen console:\n{console}");
     for (b, h) in board.iter().zip(&host) {

@@ -132,7 +132,10 @@ mod tests {
         let points: Vec<_> = unit_points().collect();
         assert_eq!(points.len(), POINTS as usize);
         for edge in [-0.05, 0.0, 1.0, 1.05] {
-            assert!(points.iter().any(|p| p[0] == edge && p[1] == edge), "{edge}");
+            assert!(
+                points.iter().any(|p| p[0] == edge && p[1] == edge),
+                "{edge}"
+            );
         }
         let seeded = &points[GRID_POINTS as usize..];
         assert!(seeded.iter().flatten().all(|&u| (-0.05..1.05).contains(&u)));
@@ -159,6 +162,9 @@ mod tests {
         });
         assert!(some.fired < POINTS && some.fired > 0);
         assert_ne!(some.hash, all.hash);
-        assert!(all.to_string().starts_with("sweep sum points=1001 fired=1001 hash=0x"));
+        assert!(
+            all.to_string()
+                .starts_with("sweep sum points=1001 fired=1001 hash=0x")
+        );
     }
 }
