@@ -8,7 +8,9 @@
 //! hardware-in-the-loop scenario with the simulated plant) and `twinworm-controller`
 //! (`src/bin/controller.rs`, the controller alone on a 1 kHz interrupt, linked with no panic
 //! path; built a second time with the feature `monitor`, the fault monitor in its
-//! supervisor). Nothing here can panic reachably: the controller images would not link.
+//! supervisor) and `twinworm-codegen` (`src/bin/codegen.rs`, the generated `f32` rule bases
+//! timed beside `paper::Fixed2`, no panic path either). Nothing here can panic reachably: those
+//! images would not link.
 #![no_std]
 
 pub mod console;
