@@ -7,9 +7,14 @@
 //!
 //! # Format
 //!
-//! An [MCAP](https://mcap.dev) file with JSON messages (`message_encoding = "json"`) whose
-//! channels carry JSON schemas (`encoding = "jsonschema"`), so Foxglove lists and plots every
-//! field and Python's `mcap` package reads it with nothing but `json.loads`. Channels:
+//! An [MCAP](https://mcap.dev) file. The samples, one per control tick and nearly all of a
+//! log, are protobuf (`message_encoding = "protobuf"`, [`proto`]) whose schema is the
+//! serialized `FileDescriptorSet` of `twinworm.Sample` (`encoding = "protobuf"`), as Foxglove
+//! documents it; Python reads them with `mcap-protobuf-support`. Every other channel is JSON
+//! (`message_encoding = "json"`) with a JSON schema (`encoding = "jsonschema"`), read with
+//! nothing but `json.loads`. Foxglove lists and plots every field of both.
+//! [`SampleEncoding::Json`] writes the samples as JSON too, as every log was written before;
+//! the reader reads both. Channels:
 //!
 //! | topic | schema | one message per |
 //! |---|---|---|
@@ -65,6 +70,7 @@
 
 pub mod linear;
 pub mod output;
+pub mod proto;
 pub mod read;
 pub mod schema;
 
@@ -94,7 +100,9 @@ pub trait RunRecord {
     fn period(&self) -> f64;
     /// Encoder resolution, rad per count.
     fn rad_per_count(&self) -> f64;
-    /// The configuration message (`/twinworm/config`).
+    /// The configuration message (`/twinworm/config`). [`McapSink`] sets its
+    /// `rad_per_count` to [`RunRecord::rad_per_count`]: the reader restores the samples'
+    /// positions from it.
     fn to_json(&self) -> serde_json::Value;
     /// The plant's friction profiles, for the samples' `friction_level` (N·m, the control
     /// worm's `T_s(θ)` plus the preload drag at the read position); `None` (the default)
@@ -163,13 +171,27 @@ impl From<serde_json::Error> for TelemetryError {
     }
 }
 
-/// Chunking and compression of a log.
+/// Chunking, compression and sample encoding of a log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Options {
     /// Uncompressed size at which a chunk is closed, bytes. Default 1 MiB.
     pub chunk_size: u64,
     /// Compress chunks with zstd (default) or store them uncompressed.
     pub compression: Compression,
+    /// How [`McapSink`] writes `/twinworm/sample`: protobuf (default) or JSON.
+    pub samples: SampleEncoding,
+}
+
+/// The encoding of the samples (`/twinworm/sample`); every other channel is JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SampleEncoding {
+    /// Protobuf `twinworm.Sample` ([`proto`]), its `FileDescriptorSet` in the schema: about
+    /// a third of the JSON's size on disk and much cheaper to write.
+    #[default]
+    Protobuf,
+    /// One JSON object per sample ([`SampleMessage`]) with a JSON schema, as logs were written
+    /// before the protobuf samples.
+    Json,
 }
 
 /// Chunk compression.
@@ -187,6 +209,7 @@ impl Default for Options {
         Self {
             chunk_size: 1 << 20,
             compression: Compression::Zstd,
+            samples: SampleEncoding::Protobuf,
         }
     }
 }
@@ -257,12 +280,34 @@ impl<W: Write + Seek> Log<W> {
         schema: &serde_json::Value,
     ) -> Result<ChannelId, TelemetryError> {
         let schema_bytes = serde_json::to_vec(schema)?;
+        self.channel_encoded(topic, schema_name, "jsonschema", &schema_bytes, "json")
+    }
+
+    /// Adds a channel `topic` of protobuf messages of type `schema_name` (the message's full
+    /// name), its schema the serialized `FileDescriptorSet` `descriptor_set` that declares it.
+    pub fn protobuf_channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        descriptor_set: &[u8],
+    ) -> Result<ChannelId, TelemetryError> {
+        self.channel_encoded(topic, schema_name, "protobuf", descriptor_set, "protobuf")
+    }
+
+    fn channel_encoded(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema_encoding: &str,
+        schema: &[u8],
+        message_encoding: &str,
+    ) -> Result<ChannelId, TelemetryError> {
         let schema_id = self
             .writer
-            .add_schema(schema_name, "jsonschema", &schema_bytes)?;
+            .add_schema(schema_name, schema_encoding, schema)?;
         let id = self
             .writer
-            .add_channel(schema_id, topic, "json", &BTreeMap::new())?;
+            .add_channel(schema_id, topic, message_encoding, &BTreeMap::new())?;
         Ok(ChannelId(id))
     }
 
@@ -275,6 +320,27 @@ impl<W: Write + Seek> Log<W> {
     ) -> Result<(), TelemetryError> {
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, message)?;
+        self.write_buf(channel, log_time_ns)
+    }
+
+    /// Writes `message` as protobuf on `channel` (a [`Log::protobuf_channel`]) at
+    /// `log_time_ns`.
+    pub fn write_protobuf<M: prost::Message>(
+        &mut self,
+        channel: ChannelId,
+        log_time_ns: u64,
+        message: &M,
+    ) -> Result<(), TelemetryError> {
+        self.buf.clear();
+        // Encoding into a Vec cannot run out of room; the error is kept rather than unwrapped.
+        message
+            .encode(&mut self.buf)
+            .map_err(std::io::Error::other)?;
+        self.write_buf(channel, log_time_ns)
+    }
+
+    /// Writes the encoded message in `self.buf`.
+    fn write_buf(&mut self, channel: ChannelId, log_time_ns: u64) -> Result<(), TelemetryError> {
         let header = ::mcap::records::MessageHeader {
             channel_id: channel.0,
             sequence: self.sequence,
@@ -338,6 +404,8 @@ impl MoveLabel {
 pub struct McapSink<W: Write + Seek> {
     log: Log<W>,
     sample: ChannelId,
+    /// How `sample` is encoded.
+    encoding: SampleEncoding,
     summary: ChannelId,
     /// `/twinworm/log` (`foxglove.Log`).
     text: ChannelId,
@@ -374,7 +442,16 @@ impl McapSink<Output> {
     /// [`Output::persist`] of what [`McapSink::finish`] returns renames over `path`), with
     /// `config` written at once.
     pub fn create(path: &Path, config: &dyn RunRecord) -> Result<Self, TelemetryError> {
-        Self::with_options(Output::create(path)?, config, &Options::default())
+        Self::create_with_options(path, config, &Options::default())
+    }
+
+    /// [`McapSink::create`] with `options`.
+    pub fn create_with_options(
+        path: &Path,
+        config: &dyn RunRecord,
+        options: &Options,
+    ) -> Result<Self, TelemetryError> {
+        Self::with_options(Output::create(path)?, config, options)
     }
 }
 
@@ -393,7 +470,8 @@ impl<W: Write + Seek> McapSink<W> {
         Self::with_options(w, config, &Options::default())
     }
 
-    /// A sink writing into `w` with `options`; writes `config` in a chunk of its own.
+    /// A sink writing into `w` with `options`; writes `config` in a chunk of its own, and
+    /// the samples in `options.samples`' encoding.
     ///
     /// The period and encoder resolution of `config` turn ticks into log times and counts
     /// into radians.
@@ -408,18 +486,32 @@ impl<W: Write + Seek> McapSink<W> {
             schema::CONFIG_SCHEMA,
             &schema::config_schema(),
         )?;
-        let sample = log.channel(
-            SAMPLE_TOPIC,
-            schema::SAMPLE_SCHEMA,
-            &schema::sample_schema(),
-        )?;
+        let sample = match options.samples {
+            SampleEncoding::Protobuf => log.protobuf_channel(
+                SAMPLE_TOPIC,
+                schema::SAMPLE_SCHEMA,
+                &proto::file_descriptor_set(),
+            )?,
+            SampleEncoding::Json => log.channel(
+                SAMPLE_TOPIC,
+                schema::SAMPLE_SCHEMA,
+                &schema::sample_schema(),
+            )?,
+        };
         let summary = log.channel(MOVE_TOPIC, schema::MOVE_SCHEMA, &schema::move_schema())?;
         let text = log.channel(LOG_TOPIC, schema::LOG_SCHEMA, &schema::log_schema())?;
-        log.write(cfg, 0, &config.to_json())?;
+        let mut record = config.to_json();
+        if let Some(object) = record.as_object_mut() {
+            // The scale the samples' positions are restored with (protobuf samples carry
+            // counts only) is the one this sink uses, whatever `to_json` said.
+            object.insert("rad_per_count".into(), config.rad_per_count().into());
+        }
+        log.write(cfg, 0, &record)?;
         log.flush()?;
         Ok(Self {
             log,
             sample,
+            encoding: options.samples,
             summary,
             text,
             period_ns: nanos(config.period()).max(1),
@@ -585,34 +677,63 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
         }
         .filter(|x| x.is_finite());
         let kp_ratio = Some(o.kp / self.kp0).filter(|x| x.is_finite());
-        let message = SampleRef {
-            move_index: self.move_index,
-            tick: s.tick,
-            time: time_ns as f64 * 1e-9,
-            target: s.target,
-            counts: s.counts,
-            position,
-            error_counts: s.target.saturating_sub(s.counts),
-            error: o.error,
-            velocity: o.velocity,
-            torque: o.torque,
-            p: o.p,
-            d: o.d,
-            i: o.i,
-            kp: o.kp,
-            kd: o.kd,
-            delta_kp: o.delta_kp,
-            kp_ratio,
-            friction_level,
-            saturation: o.saturation,
-            worm: self.worm,
-            fault: s.fault.map(FaultText),
-        };
         if self.failed.is_some() {
             // Keep the log a clean prefix: nothing after the first failure.
             return self.check();
         }
-        let mut written = self.log.write(self.sample, time_ns, &message);
+        let error_counts = s.target.saturating_sub(s.counts);
+        let mut written = match self.encoding {
+            SampleEncoding::Protobuf => {
+                let message = proto::Sample {
+                    move_index: self.move_index,
+                    tick: s.tick,
+                    counts: s.counts,
+                    error_counts,
+                    error: o.error,
+                    velocity: o.velocity,
+                    torque: o.torque,
+                    p: o.p,
+                    d: o.d,
+                    i: o.i,
+                    kp: o.kp,
+                    kd: o.kd,
+                    delta_kp: o.delta_kp,
+                    kp_ratio,
+                    friction_level,
+                    saturation: proto::SaturationCode::from(o.saturation) as i32,
+                    worm: proto::worm_code(self.worm) as i32,
+                    fault: s.fault.map(|f| f.to_string()).unwrap_or_default(),
+                    target: proto::target_field(s.target, s.counts, error_counts),
+                };
+                self.log.write_protobuf(self.sample, time_ns, &message)
+            }
+            SampleEncoding::Json => {
+                let message = SampleRef {
+                    move_index: self.move_index,
+                    tick: s.tick,
+                    time: time_ns as f64 * 1e-9,
+                    target: s.target,
+                    counts: s.counts,
+                    position,
+                    error_counts,
+                    error: o.error,
+                    velocity: o.velocity,
+                    torque: o.torque,
+                    p: o.p,
+                    d: o.d,
+                    i: o.i,
+                    kp: o.kp,
+                    kd: o.kd,
+                    delta_kp: o.delta_kp,
+                    kp_ratio,
+                    friction_level,
+                    saturation: o.saturation,
+                    worm: self.worm,
+                    fault: s.fault.map(FaultText),
+                };
+                self.log.write(self.sample, time_ns, &message)
+            }
+        };
         if let (Some(cause), false, Ok(())) = (s.fault, self.fault_logged, &written) {
             self.fault_logged = true;
             let text = format!(
@@ -626,7 +747,7 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
     }
 }
 
-/// [`SampleMessage`] as written: no allocation per tick.
+/// [`SampleMessage`] as written in JSON: no allocation per tick.
 #[derive(Serialize)]
 struct SampleRef {
     #[serde(rename = "move")]

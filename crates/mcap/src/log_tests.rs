@@ -64,13 +64,30 @@ fn result(
     }
 }
 
-/// Every message of `topic` in `bytes`, decoded.
+/// Every message of the JSON channel `topic` in `bytes`, decoded.
 fn messages<T: serde::de::DeserializeOwned>(bytes: &[u8], topic: &str) -> Vec<(u64, T)> {
     ::mcap::MessageStream::new(bytes)
         .unwrap()
         .map(|m| m.unwrap())
         .filter(|m| m.channel.topic == topic)
         .map(|m| (m.log_time, serde_json::from_slice(&m.data).unwrap()))
+        .collect()
+}
+
+/// Every sample in `bytes` (protobuf), decoded by `prost` alone, with its log time.
+fn proto_samples(bytes: &[u8]) -> Vec<(u64, crate::proto::Sample)> {
+    use prost::Message as _;
+    ::mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == SAMPLE_TOPIC)
+        .inspect(|m| assert_eq!(m.channel.message_encoding, "protobuf"))
+        .map(|m| {
+            (
+                m.log_time,
+                crate::proto::Sample::decode(&m.data[..]).unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -135,9 +152,9 @@ fn moves_and_faults_reach_foxglove_log_lines_with_their_levels() {
     );
     assert!(lines[2].1.message.contains("never settled") && lines[2].1.message.contains("fault"));
 
-    let samples: Vec<(u64, SampleMessage)> = messages(&bytes, SAMPLE_TOPIC);
+    let samples: Vec<SampleMessage> = crate::read::Recording::from_bytes(&bytes).unwrap().samples;
     // PD: Kp0 = Kp; fuzzy2: Kp0 = tick 0's Kp less its change = 110 − 10.
-    for (_, s) in &samples {
+    for s in &samples {
         let expected = if s.move_index == 0 {
             1.0
         } else {
@@ -147,8 +164,8 @@ fn moves_and_faults_reach_foxglove_log_lines_with_their_levels() {
     }
     // Friction: worm A for positive torque, B for negative, each its profile at the read
     // angle plus the preload drag, computed here from the documented default profile.
-    let (_, a) = &samples[0];
-    let (_, b) = &samples[4];
+    let a = &samples[0];
+    let b = &samples[4];
     let ts = |theta: f64, phase_1: f64| {
         9.0 * (1.0
             + 0.15 * (theta - phase_1).cos()
@@ -183,10 +200,21 @@ fn without_a_plant_the_friction_level_is_null() {
             serde_json::json!({})
         }
     }
-    let mut sink = McapSink::new(Cursor::new(Vec::new()), &Bare).unwrap();
-    sink.record(&sample(0, 100.0, 0.0, 1.0, None)).unwrap();
-    let bytes = sink.finish().unwrap().into_inner();
-    let samples: Vec<(u64, serde_json::Value)> = messages(&bytes, SAMPLE_TOPIC);
+    let write = |options: &crate::Options| {
+        let mut sink = McapSink::with_options(Cursor::new(Vec::new()), &Bare, options).unwrap();
+        sink.record(&sample(0, 100.0, 0.0, 1.0, None)).unwrap();
+        sink.finish().unwrap().into_inner()
+    };
+    // Protobuf: the optional field is absent.
+    let samples = proto_samples(&write(&crate::Options::default()));
+    assert_eq!(samples[0].1.friction_level, None);
+    assert_eq!(samples[0].1.kp_ratio, Some(1.0));
+    // JSON: it is null.
+    let json = crate::Options {
+        samples: crate::SampleEncoding::Json,
+        ..crate::Options::default()
+    };
+    let samples: Vec<(u64, serde_json::Value)> = messages(&write(&json), SAMPLE_TOPIC);
     assert_eq!(samples[0].1["friction_level"], serde_json::Value::Null);
     assert_eq!(samples[0].1["kp_ratio"], 1.0);
 }

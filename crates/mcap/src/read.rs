@@ -131,9 +131,9 @@ pub struct ChannelSummary {
     pub topic: String,
     /// Schema name (empty if none).
     pub schema: String,
-    /// Schema encoding (`jsonschema` for twinworm logs).
+    /// Schema encoding (`jsonschema`, or `protobuf` for twinworm's samples).
     pub schema_encoding: String,
-    /// Message encoding (`json` for twinworm logs).
+    /// Message encoding (`json`, or `protobuf` for twinworm's samples).
     pub message_encoding: String,
     /// Messages read.
     pub messages: u64,
@@ -150,7 +150,9 @@ pub struct RawMessage<'a> {
     pub sequence: u32,
     /// Log time, ns.
     pub log_time: u64,
-    /// The JSON payload.
+    /// Its channel's message encoding (`json`, or `protobuf` for twinworm's samples).
+    pub encoding: &'a str,
+    /// The payload.
     pub data: &'a [u8],
 }
 
@@ -227,6 +229,7 @@ pub fn scan(
             topic: &channel.topic,
             sequence: message.sequence,
             log_time: message.log_time,
+            encoding: &channel.message_encoding,
             data: message.data,
         })
     })?;
@@ -249,6 +252,34 @@ pub fn decode<T: serde::de::DeserializeOwned>(m: &RawMessage<'_>) -> Result<T, R
         sequence: m.sequence,
         error: e.to_string(),
     })
+}
+
+/// Decodes a sample, protobuf ([`crate::proto`]) or JSON by its channel's encoding, naming
+/// its topic and sequence on failure.
+///
+/// A protobuf sample leaves out what the log holds elsewhere: its `time` is the log time,
+/// its `position` is `counts · rad_per_count` (the configuration's [`rad_per_count`]; NaN
+/// when the log has none).
+pub fn decode_sample(m: &RawMessage<'_>, rad_per_count: f64) -> Result<SampleMessage, ReadError> {
+    use prost::Message as _;
+    if m.encoding != "protobuf" {
+        return decode(m);
+    }
+    let error = |error: String| ReadError::Decode {
+        topic: m.topic.to_string(),
+        sequence: m.sequence,
+        error,
+    };
+    crate::proto::Sample::decode(m.data)
+        .map_err(|e| error(e.to_string()))?
+        .into_message(m.log_time, rad_per_count)
+        .map_err(error)
+}
+
+/// The encoder resolution of a log's configuration message (`rad_per_count`, rad/count),
+/// NaN when it states none.
+pub fn rad_per_count(config: &serde_json::Value) -> f64 {
+    config["rad_per_count"].as_f64().unwrap_or(f64::NAN)
 }
 
 /// A twinworm log read back.
@@ -286,13 +317,18 @@ impl Recording {
     /// Reads a log; with `keep_samples = false` the samples are counted but not decoded.
     pub fn parse(bytes: &[u8], keep_samples: bool) -> Result<Self, ReadError> {
         let mut config = None;
+        let mut resolution = f64::NAN;
         let mut samples = Vec::new();
         let mut moves = Vec::new();
         let scan = scan(bytes, |m| {
             match m.topic {
-                SAMPLE_TOPIC if keep_samples => samples.push(decode(&m)?),
+                SAMPLE_TOPIC if keep_samples => samples.push(decode_sample(&m, resolution)?),
                 MOVE_TOPIC => moves.push(decode(&m)?),
-                CONFIG_TOPIC => config = Some(decode(&m)?),
+                CONFIG_TOPIC => {
+                    let value = decode(&m)?;
+                    resolution = rad_per_count(&value);
+                    config = Some(value);
+                }
                 _ => {}
             }
             Ok(())

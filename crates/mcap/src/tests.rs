@@ -74,9 +74,39 @@ fn write_log(moves: usize, options: &Options) -> (Vec<u8>, Vec<Sample<f64>>, Vec
     (sink.finish().unwrap().into_inner(), samples, results)
 }
 
+/// The default options with JSON samples, as logs were written before protobuf.
+fn json_samples() -> Options {
+    Options {
+        samples: SampleEncoding::Json,
+        ..Options::default()
+    }
+}
+
 #[test]
 fn every_sample_reads_back_in_order_with_its_values() {
-    let (bytes, samples, results) = write_log(3, &Options::default());
+    for (options, encodings) in [
+        (Options::default(), ("protobuf", "protobuf")),
+        (json_samples(), ("jsonschema", "json")),
+    ] {
+        every_sample_reads_back(&options, encodings);
+    }
+}
+
+#[test]
+fn protobuf_and_json_logs_read_back_the_same_samples() {
+    let (proto, _, _) = write_log(3, &Options::default());
+    let (json, _, _) = write_log(3, &json_samples());
+    let proto = Recording::from_bytes(&proto).unwrap();
+    let json = Recording::from_bytes(&json).unwrap();
+    assert_eq!(proto.samples.len(), 3 * TICKS as usize);
+    // Bit for bit, the fields the protobuf leaves out (time, position, target) included.
+    assert_eq!(proto.samples, json.samples);
+    assert_eq!(proto.moves, json.moves);
+    assert!(proto.samples.iter().any(|s| s.kp_ratio.is_some()));
+}
+
+fn every_sample_reads_back(options: &Options, (schema_encoding, message_encoding): (&str, &str)) {
+    let (bytes, samples, results) = write_log(3, options);
     let log = Recording::from_bytes(&bytes).unwrap();
     assert_eq!(log.truncated, None);
     log.require_run_channels().unwrap();
@@ -108,8 +138,8 @@ fn every_sample_reads_back_in_order_with_its_values() {
     // Channel summary: counts and span.
     let s = log.scan.require(SAMPLE_TOPIC).unwrap();
     assert_eq!(s.messages, 3 * u64::from(TICKS));
-    assert_eq!(s.schema_encoding, "jsonschema");
-    assert_eq!(s.message_encoding, "json");
+    assert_eq!(s.schema_encoding, schema_encoding);
+    assert_eq!(s.message_encoding, message_encoding);
     assert_eq!(s.span_ns, Some((0, (3 * u64::from(TICKS) - 1) * 1_000_000)));
 }
 
@@ -312,6 +342,35 @@ fn a_message_that_does_not_match_its_schema_is_an_error() {
         matches!(err, ReadError::Decode { ref topic, .. } if topic == SAMPLE_TOPIC),
         "{err}"
     );
+    // A protobuf sample that is not a `twinworm.Sample` (a truncated varint), and one with a
+    // saturation code the schema does not have.
+    for data in [&[0x08, 0x80][..], &[0x80, 0x01, 0x07]] {
+        let mut log = Log::new(Cursor::new(Vec::new())).unwrap();
+        let ch = log
+            .protobuf_channel(
+                SAMPLE_TOPIC,
+                "twinworm.Sample",
+                &proto::file_descriptor_set(),
+            )
+            .unwrap();
+        log.writer
+            .write_to_known_channel(
+                &::mcap::records::MessageHeader {
+                    channel_id: ch.0,
+                    sequence: 4,
+                    log_time: 0,
+                    publish_time: 0,
+                },
+                data,
+            )
+            .unwrap();
+        let bytes = log.finish().unwrap().into_inner();
+        let err = Recording::from_bytes(&bytes).unwrap_err();
+        assert!(
+            matches!(err, ReadError::Decode { ref topic, sequence: 4, .. } if topic == SAMPLE_TOPIC),
+            "{err}"
+        );
+    }
 }
 
 #[test]

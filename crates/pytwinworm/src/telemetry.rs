@@ -54,11 +54,18 @@ pub struct Decoded {
 /// Reads and decodes a log.
 pub fn decode_log(bytes: &[u8]) -> Result<Decoded, ReadError> {
     let mut d = Decoded::default();
+    // The configuration comes first; protobuf samples take their positions from its scale.
+    let mut rad_per_count = f64::NAN;
     let scan = read::scan(bytes, |m| {
         match m.topic {
-            SAMPLE_TOPIC => d.samples.push(read::decode(&m)?),
+            SAMPLE_TOPIC => d.samples.push(read::decode_sample(&m, rad_per_count)?),
             MOVE_TOPIC => d.moves.push(read::decode(&m)?),
-            CONFIG_TOPIC => d.config = Some(String::from_utf8_lossy(m.data).into_owned()),
+            CONFIG_TOPIC => {
+                // Malformed JSON is handed to Python as it is, which reports it there.
+                rad_per_count = read::decode::<serde_json::Value>(&m)
+                    .map_or(f64::NAN, |config| read::rad_per_count(&config));
+                d.config = Some(String::from_utf8_lossy(m.data).into_owned());
+            }
             other => d.other.push((
                 other.to_string(),
                 m.log_time,
