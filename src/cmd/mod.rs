@@ -37,6 +37,31 @@ fn cannot(flag: &str, path: &std::path::Path, e: &std::io::Error) -> String {
     format!("{flag} {}: cannot {what} the file: {e}", path.display())
 }
 
+/// The `--mcap-encoding` choices: how the samples of an MCAP log are written (every other
+/// channel is JSON).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum McapEncoding {
+    /// Protobuf `twinworm.Sample`, its descriptor in the log (Foxglove and
+    /// `mcap-protobuf-support` decode it).
+    #[default]
+    Protobuf,
+    /// One JSON object per sample, as logs were written before (about three times larger).
+    Json,
+}
+
+impl McapEncoding {
+    /// The log options of this encoding (the default chunking and compression).
+    pub fn options(self) -> twinworm::mcap::Options {
+        twinworm::mcap::Options {
+            samples: match self {
+                Self::Protobuf => twinworm::mcap::SampleEncoding::Protobuf,
+                Self::Json => twinworm::mcap::SampleEncoding::Json,
+            },
+            ..twinworm::mcap::Options::default()
+        }
+    }
+}
+
 /// A command-line parser of a whole number within `limit` (the range shared with Python,
 /// `twinworm::lab::limits`): the error names the range.
 pub fn count_in(

@@ -68,6 +68,9 @@ pub struct Args {
     /// SIGTERM then stops the run after the moves in progress and closes the log properly.
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
+    /// Encoding of the MCAP log's samples: protobuf, or JSON as logs were written before.
+    #[arg(long, value_enum, default_value = "protobuf", requires = "mcap")]
+    mcap_encoding: super::McapEncoding,
     /// Design the controllers and pick the positions from this model file (written by
     /// `identify`) instead of identifying the simulated table first.
     #[arg(long, value_name = "FILE", conflicts_with = "true_model")]
@@ -175,7 +178,8 @@ pub fn run(args: Args) -> super::Result {
                 .with_protocol(&protocol);
             config.extra = Some(serde_json::json!({ "plants": models }));
             sink = Some(
-                McapSink::create(path, &config).map_err(|e| format!("{}: {e}", path.display()))?,
+                McapSink::create_with_options(path, &config, &args.mcap_encoding.options())
+                    .map_err(|e| format!("{}: {e}", path.display()))?,
             );
         }
         let bar = progress_bar(experiment::move_count(&protocol), "moves", args.quiet);

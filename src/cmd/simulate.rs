@@ -41,6 +41,9 @@ pub struct Args {
     /// Also write the move (every tick, its summary, the configuration) to this MCAP log.
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
+    /// Encoding of the MCAP log's samples: protobuf, or JSON as logs were written before.
+    #[arg(long, value_enum, default_value = "protobuf", requires = "mcap")]
+    mcap_encoding: super::McapEncoding,
     /// The simulated table: the rigid wheel, or the compliant drive (with its motor encoder,
     /// which the supervisor cross-checks the wheel encoder against).
     #[arg(long, value_enum, default_value = "rigid")]
@@ -66,6 +69,7 @@ pub fn run(args: Args) -> super::Result {
         friction,
         pdf_pole,
         mcap,
+        mcap_encoding,
         plant,
         fault,
         fault_at,
@@ -116,8 +120,8 @@ pub fn run(args: Args) -> super::Result {
                 .with_protocol(&protocol);
             // A signal during the move lets it end and the log close: a valid file.
             let interrupt = super::interrupt::Interrupt::install()?;
-            let mut sink =
-                McapSink::create(path, &config).map_err(|e| format!("{}: {e}", path.display()))?;
+            let mut sink = McapSink::create_with_options(path, &config, &mcap_encoding.options())
+                .map_err(|e| format!("{}: {e}", path.display()))?;
             sink.begin_move(&MoveLabel {
                 seed: Some(seed),
                 ..MoveLabel::new(controller.name())

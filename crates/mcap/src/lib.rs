@@ -134,7 +134,17 @@ impl core::fmt::Display for TelemetryError {
             Self::Io(e) => write!(f, "cannot write the MCAP log: {e}"),
             Self::Mcap(e) => match &**e {
                 ::mcap::McapError::Io(io) => write!(f, "cannot write the MCAP log: {io}"),
-                e => write!(f, "cannot write the MCAP log: {e}"),
+                e => {
+                    // A record the writer could not write wraps the I/O error that stopped it
+                    // (binrw's): name every cause, down to that one.
+                    write!(f, "cannot write the MCAP log: {e}")?;
+                    let mut cause = std::error::Error::source(e);
+                    while let Some(c) = cause {
+                        write!(f, ": {c}")?;
+                        cause = c.source();
+                    }
+                    Ok(())
+                }
             },
             Self::Json(e) => write!(f, "cannot encode a log message as JSON: {e}"),
             Self::Earlier(e) => write!(f, "{e} (the log is cut short there)"),
@@ -684,16 +694,20 @@ impl<W: Write + Seek> Sink<f64> for McapSink<W> {
         let error_counts = s.target.saturating_sub(s.counts);
         let mut written = match self.encoding {
             SampleEncoding::Protobuf => {
+                use proto::Derived;
                 let message = proto::Sample {
                     move_index: self.move_index,
                     tick: s.tick,
                     counts: s.counts,
                     error_counts,
-                    error: o.error,
+                    error: Derived::unless(
+                        o.error,
+                        Derived::error(error_counts, self.rad_per_count),
+                    ),
                     velocity: o.velocity,
                     torque: o.torque,
-                    p: o.p,
-                    d: o.d,
+                    p: Derived::unless(o.p, Derived::p(o.kp, o.error)),
+                    d: Derived::unless(o.d, Derived::d(o.kd, o.velocity)),
                     i: o.i,
                     kp: o.kp,
                     kd: o.kd,

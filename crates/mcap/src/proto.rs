@@ -15,7 +15,13 @@
 //! * `time` is the message's log time (ns of simulated time, exactly `time · 10⁹`);
 //! * `position` is `counts · rad_per_count`, the encoder resolution of `/twinworm/config`;
 //! * `target` is `counts + error_counts`; it is written only in the rare sample where that
-//!   sum does not give it back (`error_counts` saturated at the `i64` range).
+//!   sum does not give it back (`error_counts` saturated at the `i64` range);
+//! * `error`, `p` and `d` are written only when they differ, bit for bit, from what the
+//!   other fields give ([`Derived`]: `error_counts · rad_per_count`, `kp · error`,
+//!   `−(kd · velocity)`, the PD law's own arithmetic), which for the PD family is never.
+//!
+//! The Foxglove layout plots none of the fields left out; what it plots (`error_counts`,
+//! `torque`, `velocity`, `kp_ratio`, `friction_level`) is always in the message.
 //!
 //! Defaults cost nothing in proto3: a zero integral term, no saturation, no fault are not on
 //! the wire. Counts are `sint64` (zig-zag), so a negative count is as short as a positive one.
@@ -48,21 +54,21 @@ pub struct Sample {
     /// `target − counts` (saturating), counts.
     #[prost(sint64, tag = "4")]
     pub error_counts: i64,
-    /// Position error, rad.
-    #[prost(double, tag = "5")]
-    pub error: f64,
+    /// Position error, rad: only when not [`Derived::error`].
+    #[prost(double, optional, tag = "5")]
+    pub error: Option<f64>,
     /// Velocity estimate, rad/s.
     #[prost(double, tag = "6")]
     pub velocity: f64,
     /// Torque command after saturation, N·m.
     #[prost(double, tag = "7")]
     pub torque: f64,
-    /// Proportional term, N·m.
-    #[prost(double, tag = "8")]
-    pub p: f64,
-    /// Derivative term, N·m.
-    #[prost(double, tag = "9")]
-    pub d: f64,
+    /// Proportional term, N·m: only when not [`Derived::p`].
+    #[prost(double, optional, tag = "8")]
+    pub p: Option<f64>,
+    /// Derivative term, N·m: only when not [`Derived::d`].
+    #[prost(double, optional, tag = "9")]
+    pub d: Option<f64>,
     /// Integral term, N·m.
     #[prost(double, tag = "10")]
     pub i: f64,
@@ -137,11 +143,11 @@ pub const FIELDS: &[(&str, i32, Kind)] = &[
     ("tick", 2, Kind::Plain(Type::Uint32)),
     ("counts", 3, Kind::Plain(Type::Sint64)),
     ("error_counts", 4, Kind::Plain(Type::Sint64)),
-    ("error", 5, Kind::Plain(Type::Double)),
+    ("error", 5, Kind::Optional(Type::Double)),
     ("velocity", 6, Kind::Plain(Type::Double)),
     ("torque", 7, Kind::Plain(Type::Double)),
-    ("p", 8, Kind::Plain(Type::Double)),
-    ("d", 9, Kind::Plain(Type::Double)),
+    ("p", 8, Kind::Optional(Type::Double)),
+    ("d", 9, Kind::Optional(Type::Double)),
     ("i", 10, Kind::Plain(Type::Double)),
     ("kp", 11, Kind::Plain(Type::Double)),
     ("kd", 12, Kind::Plain(Type::Double)),
@@ -283,6 +289,11 @@ impl Sample {
         let target = self
             .target
             .unwrap_or_else(|| self.counts.saturating_add(self.error_counts));
+        let error = self
+            .error
+            .unwrap_or_else(|| Derived::error(self.error_counts, rad_per_count));
+        let p = self.p.unwrap_or_else(|| Derived::p(self.kp, error));
+        let d = self.d.unwrap_or_else(|| Derived::d(self.kd, self.velocity));
         Ok(SampleMessage {
             move_index: self.move_index,
             tick: self.tick,
@@ -291,11 +302,11 @@ impl Sample {
             counts: self.counts,
             position: self.counts as f64 * rad_per_count,
             error_counts: self.error_counts,
-            error: self.error,
+            error,
             velocity: self.velocity,
             torque: self.torque,
-            p: self.p,
-            d: self.d,
+            p,
+            d,
             i: self.i,
             kp: self.kp,
             kd: self.kd,
@@ -306,6 +317,29 @@ impl Sample {
             worm: worm_of(self.worm),
             fault: (!self.fault.is_empty()).then_some(self.fault),
         })
+    }
+}
+
+/// The values a sample's left-out fields are restored to: the PD law's arithmetic.
+#[derive(Debug, Clone, Copy)]
+pub struct Derived;
+
+impl Derived {
+    /// Position error from the count error, rad: `error_counts · rad_per_count`.
+    pub fn error(error_counts: i64, rad_per_count: f64) -> f64 {
+        error_counts as f64 * rad_per_count
+    }
+    /// Proportional term, N·m: `kp · error`.
+    pub fn p(kp: f64, error: f64) -> f64 {
+        kp * error
+    }
+    /// Derivative term (on the measurement), N·m: `−(kd · velocity)`.
+    pub fn d(kd: f64, velocity: f64) -> f64 {
+        -(kd * velocity)
+    }
+    /// `value` as written: `None` when it is `derived` bit for bit.
+    pub fn unless(value: f64, derived: f64) -> Option<f64> {
+        (value.to_bits() != derived.to_bits()).then_some(value)
     }
 }
 

@@ -13,11 +13,11 @@ fn full() -> Sample {
         tick: 1234,
         counts: -55_555,
         error_counts: 321,
-        error: 1.5e-3,
+        error: Some(1.5e-3),
         velocity: -0.25,
         torque: 3.75,
-        p: 1.125,
-        d: -0.0625,
+        p: Some(1.125),
+        d: Some(-0.0625),
         i: 0.5,
         kp: 2_000.0,
         kd: 40.0,
@@ -38,11 +38,11 @@ fn expected(s: &Sample, name: &str) -> Value {
         "tick" => Value::U32(s.tick),
         "counts" => Value::I64(s.counts),
         "error_counts" => Value::I64(s.error_counts),
-        "error" => Value::F64(s.error),
+        "error" => Value::F64(s.error.unwrap_or(f64::NAN)),
         "velocity" => Value::F64(s.velocity),
         "torque" => Value::F64(s.torque),
-        "p" => Value::F64(s.p),
-        "d" => Value::F64(s.d),
+        "p" => Value::F64(s.p.unwrap_or(f64::NAN)),
+        "d" => Value::F64(s.d.unwrap_or(f64::NAN)),
         "i" => Value::F64(s.i),
         "kp" => Value::F64(s.kp),
         "kd" => Value::F64(s.kd),
@@ -93,7 +93,7 @@ fn defaults_and_absent_optionals_are_not_on_the_wire() {
     assert!(empty.encode_to_vec().is_empty());
     let desc = descriptor();
     let dynamic = DynamicMessage::decode(desc.clone(), &[][..]).unwrap();
-    for name in ["kp_ratio", "friction_level", "target"] {
+    for name in ["error", "p", "d", "kp_ratio", "friction_level", "target"] {
         let field = desc.get_field_by_name(name).unwrap();
         assert!(field.supports_presence(), "{name} is proto3 optional");
         assert!(!dynamic.has_field(&field), "{name}");
@@ -134,7 +134,7 @@ fn enum_values_name_the_codes() {
 }
 
 #[test]
-fn the_reader_restores_time_position_and_target() {
+fn the_reader_restores_what_is_left_out() {
     let mut s = full();
     s.target = None;
     let rad_per_count = core::f64::consts::TAU / 200_000.0;
@@ -145,6 +145,19 @@ fn the_reader_restores_time_position_and_target() {
     assert_eq!(m.time, 1_234_000_000_f64 * 1e-9);
     assert_eq!(m.position, s.counts as f64 * rad_per_count);
     assert_eq!(m.target, s.counts + s.error_counts);
+    // Written: read as written.
+    assert_eq!((m.error, m.p, m.d), (1.5e-3, 1.125, -0.0625));
+    // Left out: the PD law's arithmetic on the other fields.
+    (s.error, s.p, s.d) = (None, None, None);
+    let m = s.clone().into_message(0, rad_per_count).unwrap();
+    assert_eq!(m.error, 321.0 * rad_per_count);
+    assert_eq!(m.p, 2_000.0 * m.error);
+    assert_eq!(m.d, -(40.0 * -0.25));
+    assert_eq!(Derived::unless(m.p, Derived::p(s.kp, m.error)), None);
+    assert_eq!(Derived::unless(1.0, Derived::p(s.kp, m.error)), Some(1.0));
+    // NaN is compared by its bits, so a NaN term is restored as the same NaN.
+    assert_eq!(Derived::unless(f64::NAN, f64::NAN), None);
+    assert!(Derived::unless(f64::NAN, 0.0).is_some_and(f64::is_nan));
     assert_eq!(m.saturation, Saturation::Lower);
     assert_eq!(m.worm, Some(Worm::B));
     assert_eq!(m.fault.as_deref(), Some("torque limit"));
