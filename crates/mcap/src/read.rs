@@ -433,38 +433,62 @@ impl Recording {
                 );
             }
         }
-        if !self.moves.is_empty() {
-            let _ = writeln!(
-                out,
-                "{:<8} {:<18} {:>6} {:>9} {:>9} {:>7} {:>7}",
-                "ctrl", "class", "moves", "average", "mean|e|", "max|e|", "<=1 %"
-            );
-            let mut groups: Vec<(&str, &str, Vec<i64>)> = Vec::new();
-            for m in &self.moves {
-                let class = m.class.as_deref().unwrap_or("-");
-                match groups
-                    .iter_mut()
-                    .find(|(c, k, _)| *c == m.controller && *k == class)
-                {
-                    Some(g) => g.2.push(m.final_error),
-                    None => groups.push((&m.controller, class, vec![m.final_error])),
-                }
-            }
-            for (controller, class, errors) in groups {
-                let n = errors.len() as f64;
-                let _ = writeln!(
-                    out,
-                    "{:<8} {:<18} {:>6} {:>9.2} {:>9.2} {:>7} {:>7.1}",
-                    controller,
-                    class,
-                    errors.len(),
-                    errors.iter().map(|&e| e as f64).sum::<f64>() / n,
-                    errors.iter().map(|e| e.unsigned_abs() as f64).sum::<f64>() / n,
-                    errors.iter().map(|e| e.unsigned_abs()).max().unwrap_or(0),
-                    100.0 * errors.iter().filter(|e| e.unsigned_abs() <= 1).count() as f64 / n
-                );
+        // One block per plant when the log holds moves of several (`reproduce` runs both
+        // plants into one log): the compliant drive's moves are never summed with the rigid
+        // wheel's.
+        let mut plants: Vec<Option<&str>> = Vec::new();
+        for m in &self.moves {
+            if !plants.contains(&m.plant.as_deref()) {
+                plants.push(m.plant.as_deref());
             }
         }
+        for plant in &plants {
+            if plants.len() > 1 {
+                // The writer labels only the moves that did not run on the rigid wheel.
+                let _ = writeln!(out, "plant: {}", plant.unwrap_or(RIGID_PLANT));
+            }
+            let moves = self.moves.iter().filter(|m| m.plant.as_deref() == *plant);
+            render_groups(&mut out, moves);
+        }
         out
+    }
+}
+
+/// How [`Recording::render`] names the plant of moves without a `plant` label.
+pub const RIGID_PLANT: &str = "rigid";
+
+/// The summary rows of `moves` grouped by controller and position class: count, average,
+/// mean and largest |final error| (counts), share within one count.
+fn render_groups<'a>(out: &mut String, moves: impl Iterator<Item = &'a MoveMessage>) {
+    use core::fmt::Write as _;
+    let _ = writeln!(
+        out,
+        "{:<8} {:<18} {:>6} {:>9} {:>9} {:>7} {:>7}",
+        "ctrl", "class", "moves", "average", "mean|e|", "max|e|", "<=1 %"
+    );
+    let mut groups: Vec<(&str, &str, Vec<i64>)> = Vec::new();
+    for m in moves {
+        let class = m.class.as_deref().unwrap_or("-");
+        match groups
+            .iter_mut()
+            .find(|(c, k, _)| *c == m.controller && *k == class)
+        {
+            Some(g) => g.2.push(m.final_error),
+            None => groups.push((&m.controller, class, vec![m.final_error])),
+        }
+    }
+    for (controller, class, errors) in groups {
+        let n = errors.len() as f64;
+        let _ = writeln!(
+            out,
+            "{:<8} {:<18} {:>6} {:>9.2} {:>9.2} {:>7} {:>7.1}",
+            controller,
+            class,
+            errors.len(),
+            errors.iter().map(|&e| e as f64).sum::<f64>() / n,
+            errors.iter().map(|e| e.unsigned_abs() as f64).sum::<f64>() / n,
+            errors.iter().map(|e| e.unsigned_abs()).max().unwrap_or(0),
+            100.0 * errors.iter().filter(|e| e.unsigned_abs() <= 1).count() as f64 / n
+        );
     }
 }

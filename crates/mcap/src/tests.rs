@@ -474,3 +474,64 @@ fn the_control_worm_is_none_until_a_torque_with_a_sign() {
     assert_eq!(control_worm(f64::NAN, Some(Worm::A)), Some(Worm::A));
     assert_eq!(control_worm(-0.5, Some(Worm::A)), Some(Worm::B));
 }
+
+/// A log of both plants (as `reproduce` writes) is summarised in one block per plant, so the
+/// compliant drive's errors are never averaged with the rigid wheel's.
+#[test]
+fn render_summarises_each_plant_in_its_own_block() {
+    let summary = |plant: Option<&str>, final_error: i64| MoveMessage {
+        move_index: 0,
+        controller: "pd".into(),
+        class: Some("friction-increase".into()),
+        target_index: Some(0),
+        repeat: Some(0),
+        seed: None,
+        plant: plant.map(str::to_string),
+        start_time: 0.0,
+        target: 100,
+        final_counts: 100 - final_error,
+        final_error,
+        settling_tick: None,
+        settling_time: None,
+        overshoot: 0,
+        limit_cycle: false,
+        final_kp: 1.0,
+        fault: None,
+        fault_tick: None,
+        ticks: 10,
+    };
+    let rec = Recording {
+        moves: vec![
+            summary(None, 1),
+            summary(None, -1),
+            summary(Some("compliant"), 6),
+        ],
+        ..Recording::default()
+    };
+    let text = rec.render(0);
+    let rigid = text.find("plant: rigid\n").expect(&text);
+    let compliant = text.find("plant: compliant\n").expect(&text);
+    assert!(rigid < compliant, "{text}");
+    let row = |moves: usize, average: f64, mean: f64, max: u64, within: f64| {
+        format!(
+            "{:<8} {:<18} {:>6} {:>9.2} {:>9.2} {:>7} {:>7.1}",
+            "pd", "friction-increase", moves, average, mean, max, within
+        )
+    };
+    let rigid_row = text.find(&row(2, 0.0, 1.0, 1, 100.0)).expect(&text);
+    let compliant_row = text.find(&row(1, 6.0, 6.0, 6, 0.0)).expect(&text);
+    assert!(rigid < rigid_row && rigid_row < compliant && compliant < compliant_row);
+    // The sum of both plants is not a row.
+    assert!(
+        !text.contains(&row(3, 2.0, 8.0 / 3.0, 6, 200.0 / 3.0)),
+        "{text}"
+    );
+    // One plant: one block, no heading.
+    let rec = Recording {
+        moves: vec![summary(None, 1)],
+        ..Recording::default()
+    };
+    let text = rec.render(0);
+    assert!(!text.contains("plant:"), "{text}");
+    assert!(text.contains(&row(1, 1.0, 1.0, 1, 100.0)), "{text}");
+}
