@@ -1,7 +1,9 @@
 """The Foxglove layout in docs/foxglove opens any ``reproduce --mcap`` log: every topic and
 field path it references exists in such a log (plots: a number in some message), its panel
 tree names only configured panels, and the log's ``/twinworm/log`` channel is Foxglove's
-``foxglove.Log``: one line per move summary, levels as Foxglove numbers them."""
+``foxglove.Log``: one line per move summary, levels as Foxglove numbers them. The messages
+are decoded as Foxglove decodes them: JSON, and the protobuf samples from the
+FileDescriptorSet in their schema (``_mcap``)."""
 
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ import pytest
 from mcap.reader import make_reader
 
 import _cli
+import _mcap
 
 LAYOUT = _cli.REPO / "docs" / "foxglove" / "twinworm-layout.json"
 #: foxglove.Log levels: UNKNOWN, DEBUG, INFO, WARNING, ERROR, FATAL.
@@ -23,17 +26,20 @@ LEVELS = range(0, 6)
 
 @pytest.fixture(scope="module")
 def log(tmp_path_factory: pytest.TempPathFactory) -> Dict[str, Any]:
-    """Channels (topic → schema name, schema) and messages (topic → decoded JSON) of a
-    small default ``reproduce --mcap`` log (both plants, an identified design)."""
+    """Channels (topic → schema name, its top-level fields, its encoding) and messages
+    (topic → decoded bodies) of a small default ``reproduce --mcap`` log (both plants, an
+    identified design)."""
     path = tmp_path_factory.mktemp("foxglove") / "reproduce.mcap"
     _cli.run("reproduce", "--quiet", "--targets", "1", "--repeats", "1", "--mcap", str(path))
-    channels: Dict[str, Tuple[str, Dict[str, Any]]] = {}
+    channels: Dict[str, Tuple[str, set, str]] = {}
     messages: Dict[str, List[Dict[str, Any]]] = {}
     with open(path, "rb") as f:
         reader = make_reader(f)
-        for schema, channel, message in reader.iter_messages(log_time_order=False):
-            channels[channel.topic] = (schema.name, json.loads(schema.data))
-            messages.setdefault(channel.topic, []).append(json.loads(message.data))
+        for schema, channel, _, body in _mcap.decoded(reader.iter_messages(log_time_order=False)):
+            if channel.topic not in channels:
+                channels[channel.topic] = (schema.name, _mcap.schema_fields(schema),
+                                           schema.encoding)
+            messages.setdefault(channel.topic, []).append(body)
     return {"channels": channels, "messages": messages}
 
 
@@ -83,8 +89,8 @@ def test_every_topic_and_field_of_the_layout_is_in_a_reproduce_log(log):
         assert not re.search(r"[{}\[\]@]", field), f"{panel}: {field} (filters are not checked)"
         if not field:
             continue
-        _, schema = log["channels"][topic]
-        assert field.split(".")[0] in schema["properties"], f"{panel}: {topic} schema lacks {field}"
+        _, fields, _ = log["channels"][topic]
+        assert field.split(".")[0] in fields, f"{panel}: {topic} schema lacks {field}"
         values = [lookup(m, field) for m in log["messages"][topic]]
         if panel.startswith("Plot"):
             numbers = [v for v in values if isinstance(v, (int, float)) and not isinstance(v, bool)]
@@ -101,9 +107,9 @@ def test_one_plot_per_panel_covering_the_loop(log):
 
 
 def test_the_log_channel_is_foxglove_log_with_a_line_per_move(log):
-    name, schema = log["channels"]["/twinworm/log"]
-    assert name == "foxglove.Log"
-    assert set(schema["properties"]) == {"timestamp", "level", "message", "name", "file", "line"}
+    name, fields, encoding = log["channels"]["/twinworm/log"]
+    assert (name, encoding) == ("foxglove.Log", "jsonschema")
+    assert fields == {"timestamp", "level", "message", "name", "file", "line"}
     lines = log["messages"]["/twinworm/log"]
     moves = log["messages"]["/twinworm/move"]
     # No fault in a default run: one line per move summary, in the same order.
@@ -123,6 +129,8 @@ def test_the_log_channel_is_foxglove_log_with_a_line_per_move(log):
 def test_kp_ratio_and_friction_level_follow_their_definitions(log):
     samples = log["messages"]["/twinworm/sample"]
     config = log["messages"]["/twinworm/config"][0]
+    # The sample's angle: its counts at the configuration's encoder resolution.
+    rad_per_count = config["rad_per_count"]
     first = {}
     for s in samples:
         start = first.setdefault(s["move"], s)
@@ -133,11 +141,11 @@ def test_kp_ratio_and_friction_level_follow_their_definitions(log):
     friction = config["plant"]["friction"]
     checked = 0
     for s in samples[:: 97]:
-        if s["worm"] is None:
+        if s["worm"] == "NO_WORM":
             assert s["friction_level"] is None
             continue
         profile = friction["worm_a" if s["worm"] == "A" else "worm_b"]["static_friction"]
-        theta = s["position"]
+        theta = s["counts"] * rad_per_count
         value = profile["mean"] + sum(h["amplitude"] * math.cos(h["order"] * theta - h["phase"])
                                       for h in profile["harmonics"])
         assert s["friction_level"] == pytest.approx(value + friction["preload_drag"], rel=1e-9)

@@ -1,9 +1,9 @@
 """MCAP logs: :func:`read_mcap` returns a :class:`Log` of numpy arrays.
 
 The logs are the ones ``twinworm`` writes (``simulate(..., mcap=path)``,
-``run_table(..., mcap=path)``, ``identify(..., mcap=path)``, the CLI's ``--mcap``): JSON
-messages with JSON-schema schemas, log time = simulated time. The format is documented in
-``twinworm_mcap``.
+``run_table(..., mcap=path)``, ``identify(..., mcap=path)``, the CLI's ``--mcap``): protobuf
+samples (or JSON ones, ``--mcap-encoding json``) and JSON messages with JSON-schema schemas for
+the rest, log time = simulated time. The format is documented in ``twinworm_mcap``.
 """
 
 from __future__ import annotations
