@@ -10,7 +10,8 @@ use twinworm_control::{
 use twinworm_mcap::{McapSink, TelemetryError};
 use twinworm_plant::Params;
 
-/// Moves simulated in parallel before their samples are written in order.
+/// Moves simulated in parallel before their samples are written in order (the next batch is
+/// simulated while one is written).
 const BATCH: usize = 64;
 
 /// Why a Table 1 log failed.
@@ -74,12 +75,10 @@ pub fn log_table_until<W: Write + Seek>(
     progress: &(dyn Fn() + Sync),
     stop: &dyn Fn() -> bool,
 ) -> Result<Vec<MoveResult<f64>>, TableLogError> {
-    let mut results = Vec::with_capacity(plan.jobs.len());
-    for batch in plan.jobs.chunks(BATCH) {
-        if stop() {
-            break;
-        }
-        let moves: Vec<(Vec<Sample<f64>>, MoveResult<f64>)> = batch
+    type Job = (experiment::ControllerKind, experiment::MoveSpec);
+    type Batch = Vec<(Vec<Sample<f64>>, MoveResult<f64>)>;
+    let simulate = |batch: &[Job]| -> Result<Batch, TableLogError> {
+        batch
             .par_iter()
             .map(|(kind, spec)| {
                 let mut samples = Vec::new();
@@ -94,16 +93,40 @@ pub fn log_table_until<W: Write + Seek>(
                 .map(|r| (samples, r))
             })
             .collect::<Result<_, _>>()
-            .map_err(TableLogError::Experiment)?;
-        for ((kind, spec), (samples, result)) in batch.iter().zip(moves) {
-            sink.begin_move(&super::move_label(*kind, spec, &protocol.plant));
-            for s in &samples {
-                sink.record(s).map_err(TableLogError::Telemetry)?;
-            }
-            sink.end_move(&result).map_err(TableLogError::Telemetry)?;
-            results.push(result);
-            progress();
+            .map_err(TableLogError::Experiment)
+    };
+    let mut results = Vec::with_capacity(plan.jobs.len());
+    let mut batches = plan.jobs.chunks(BATCH);
+    let mut current = batches.next().map(|b| (b, simulate(b)));
+    while let Some((batch, moves)) = current.take() {
+        if stop() {
+            break;
         }
+        let moves = moves?;
+        // The next batch is simulated while this one is written: writing (zstd above all)
+        // takes longer than simulating, and would otherwise leave the other cores idle.
+        let next = batches.next();
+        let (written, simulated) = std::thread::scope(|scope| {
+            let handle = next.map(|b| scope.spawn(move || simulate(b)));
+            let mut written = Ok(());
+            for ((kind, spec), (samples, result)) in batch.iter().zip(moves) {
+                sink.begin_move(&super::move_label(*kind, spec, &protocol.plant));
+                written = samples
+                    .iter()
+                    .try_for_each(|s| sink.record(s))
+                    .and_then(|()| sink.end_move(&result));
+                if written.is_err() {
+                    break;
+                }
+                results.push(result);
+                progress();
+            }
+            let simulated =
+                handle.map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+            (written, simulated)
+        });
+        written.map_err(TableLogError::Telemetry)?;
+        current = next.zip(simulated);
     }
     Ok(results)
 }
