@@ -74,9 +74,39 @@ fn write_log(moves: usize, options: &Options) -> (Vec<u8>, Vec<Sample<f64>>, Vec
     (sink.finish().unwrap().into_inner(), samples, results)
 }
 
+/// The default options with JSON samples, as logs were written before protobuf.
+fn json_samples() -> Options {
+    Options {
+        samples: SampleEncoding::Json,
+        ..Options::default()
+    }
+}
+
 #[test]
 fn every_sample_reads_back_in_order_with_its_values() {
-    let (bytes, samples, results) = write_log(3, &Options::default());
+    for (options, encodings) in [
+        (Options::default(), ("protobuf", "protobuf")),
+        (json_samples(), ("jsonschema", "json")),
+    ] {
+        every_sample_reads_back(&options, encodings);
+    }
+}
+
+#[test]
+fn protobuf_and_json_logs_read_back_the_same_samples() {
+    let (proto, _, _) = write_log(3, &Options::default());
+    let (json, _, _) = write_log(3, &json_samples());
+    let proto = Recording::from_bytes(&proto).unwrap();
+    let json = Recording::from_bytes(&json).unwrap();
+    assert_eq!(proto.samples.len(), 3 * TICKS as usize);
+    // Bit for bit, the fields the protobuf leaves out (time, position, target) included.
+    assert_eq!(proto.samples, json.samples);
+    assert_eq!(proto.moves, json.moves);
+    assert!(proto.samples.iter().any(|s| s.kp_ratio.is_some()));
+}
+
+fn every_sample_reads_back(options: &Options, (schema_encoding, message_encoding): (&str, &str)) {
+    let (bytes, samples, results) = write_log(3, options);
     let log = Recording::from_bytes(&bytes).unwrap();
     assert_eq!(log.truncated, None);
     log.require_run_channels().unwrap();
@@ -108,8 +138,8 @@ fn every_sample_reads_back_in_order_with_its_values() {
     // Channel summary: counts and span.
     let s = log.scan.require(SAMPLE_TOPIC).unwrap();
     assert_eq!(s.messages, 3 * u64::from(TICKS));
-    assert_eq!(s.schema_encoding, "jsonschema");
-    assert_eq!(s.message_encoding, "json");
+    assert_eq!(s.schema_encoding, schema_encoding);
+    assert_eq!(s.message_encoding, message_encoding);
     assert_eq!(s.span_ns, Some((0, (3 * u64::from(TICKS) - 1) * 1_000_000)));
 }
 
@@ -312,6 +342,35 @@ fn a_message_that_does_not_match_its_schema_is_an_error() {
         matches!(err, ReadError::Decode { ref topic, .. } if topic == SAMPLE_TOPIC),
         "{err}"
     );
+    // A protobuf sample that is not a `twinworm.Sample` (a truncated varint), and one with a
+    // saturation code the schema does not have.
+    for data in [&[0x08, 0x80][..], &[0x80, 0x01, 0x07]] {
+        let mut log = Log::new(Cursor::new(Vec::new())).unwrap();
+        let ch = log
+            .protobuf_channel(
+                SAMPLE_TOPIC,
+                "twinworm.Sample",
+                &proto::file_descriptor_set(),
+            )
+            .unwrap();
+        log.writer
+            .write_to_known_channel(
+                &::mcap::records::MessageHeader {
+                    channel_id: ch.0,
+                    sequence: 4,
+                    log_time: 0,
+                    publish_time: 0,
+                },
+                data,
+            )
+            .unwrap();
+        let bytes = log.finish().unwrap().into_inner();
+        let err = Recording::from_bytes(&bytes).unwrap_err();
+        assert!(
+            matches!(err, ReadError::Decode { ref topic, sequence: 4, .. } if topic == SAMPLE_TOPIC),
+            "{err}"
+        );
+    }
 }
 
 #[test]
@@ -414,4 +473,65 @@ fn the_control_worm_is_none_until_a_torque_with_a_sign() {
     assert_eq!(control_worm(0.0, Some(Worm::B)), Some(Worm::B));
     assert_eq!(control_worm(f64::NAN, Some(Worm::A)), Some(Worm::A));
     assert_eq!(control_worm(-0.5, Some(Worm::A)), Some(Worm::B));
+}
+
+/// A log of both plants (as `reproduce` writes) is summarised in one block per plant, so the
+/// compliant drive's errors are never averaged with the rigid wheel's.
+#[test]
+fn render_summarises_each_plant_in_its_own_block() {
+    let summary = |plant: Option<&str>, final_error: i64| MoveMessage {
+        move_index: 0,
+        controller: "pd".into(),
+        class: Some("friction-increase".into()),
+        target_index: Some(0),
+        repeat: Some(0),
+        seed: None,
+        plant: plant.map(str::to_string),
+        start_time: 0.0,
+        target: 100,
+        final_counts: 100 - final_error,
+        final_error,
+        settling_tick: None,
+        settling_time: None,
+        overshoot: 0,
+        limit_cycle: false,
+        final_kp: 1.0,
+        fault: None,
+        fault_tick: None,
+        ticks: 10,
+    };
+    let rec = Recording {
+        moves: vec![
+            summary(None, 1),
+            summary(None, -1),
+            summary(Some("compliant"), 6),
+        ],
+        ..Recording::default()
+    };
+    let text = rec.render(0);
+    let rigid = text.find("plant: rigid\n").expect(&text);
+    let compliant = text.find("plant: compliant\n").expect(&text);
+    assert!(rigid < compliant, "{text}");
+    let row = |moves: usize, average: f64, mean: f64, max: u64, within: f64| {
+        format!(
+            "{:<8} {:<18} {:>6} {:>9.2} {:>9.2} {:>7} {:>7.1}",
+            "pd", "friction-increase", moves, average, mean, max, within
+        )
+    };
+    let rigid_row = text.find(&row(2, 0.0, 1.0, 1, 100.0)).expect(&text);
+    let compliant_row = text.find(&row(1, 6.0, 6.0, 6, 0.0)).expect(&text);
+    assert!(rigid < rigid_row && rigid_row < compliant && compliant < compliant_row);
+    // The sum of both plants is not a row.
+    assert!(
+        !text.contains(&row(3, 2.0, 8.0 / 3.0, 6, 200.0 / 3.0)),
+        "{text}"
+    );
+    // One plant: one block, no heading.
+    let rec = Recording {
+        moves: vec![summary(None, 1)],
+        ..Recording::default()
+    };
+    let text = rec.render(0);
+    assert!(!text.contains("plant:"), "{text}");
+    assert!(text.contains(&row(1, 1.0, 1.0, 1, 100.0)), "{text}");
 }
