@@ -468,9 +468,9 @@ fn the_rust_examples_of_the_readmes_are_the_crates_doctests() {
 /// other place to change with it.
 const QUOTED_FIGURES: &[(&str, &[&str])] = &[
     // The firmware images (`scripts/firmware`, gated in firmware/budgets.toml).
-    ("7,928", &["firmware/README.md", "docs/design.md"]),
-    ("28,264", &["firmware/README.md", "docs/design.md"]),
-    ("29,388", &["firmware/README.md", "docs/design.md"]),
+    ("7,952", &["firmware/README.md", "docs/design.md"]),
+    ("28,288", &["firmware/README.md", "docs/design.md"]),
+    ("29,404", &["firmware/README.md", "docs/design.md"]),
     ("3,912", &["firmware/README.md", "docs/design.md"]),
     ("1,644", &["firmware/README.md", "docs/design.md"]),
     ("746", &["firmware/README.md", "docs/design.md"]),
