@@ -3,7 +3,8 @@
 //!
 //! * `fuzzy/imported/paper2`: the paper's system written to a `.fis` file and read back,
 //!   on the fixed path it qualifies for (`to_mamdani2`), beside `fuzzy/paper2/exact_f64`;
-//! * `fuzzy/imported/paper2_general`: the same file on the general engine (`fis`);
+//! * `fuzzy/imported/paper2_general`: the same file on the general engine (`fis`, with the
+//!   plan compiled at load: `fis::plan`);
 //! * `fuzzy/imported/gauss`: Gaussian and bell terms, product implication, probabilistic
 //!   sum (closed forms in `erf`, the adaptive quadrature before them: goal ≤ 1.5 µs);
 //! * `fuzzy/imported/sugeno`: a first-order Takagi–Sugeno system.
@@ -31,9 +32,10 @@ fn points(ranges: &[(f64, f64)]) -> Vec<Vec<f64>> {
 fn general(c: &mut Criterion, id: &str, system: &System) {
     let ranges: Vec<_> = system.model().inputs.iter().map(|v| v.range).collect();
     let xs = points(&ranges);
-    let fis = system.fis();
+    // What `System::evaluate` runs: the engine with the plan compiled at load.
+    let fis = system.planned();
     let mut scratch = vec![0.0; fis.scratch_len()];
-    let mut out = vec![None; fis.outputs.len()];
+    let mut out = vec![None; fis.fis.outputs.len()];
     let mut i = 0;
     c.bench_function(id, |b| {
         b.iter(|| {

@@ -231,6 +231,8 @@ pub fn reads_back_everywhere(model: &Model) -> Result<(), String> {
 }
 
 #[cfg(test)]
+mod plan_tests;
+#[cfg(test)]
 mod roundtrip_tests;
 #[cfg(test)]
 mod tests;

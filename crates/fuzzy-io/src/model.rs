@@ -3,8 +3,8 @@
 use std::fmt;
 
 use twinworm_fuzzy::fis::{
-    self, Block, Conclusion, Fis, FisTerm, Hedge, Hedges, Input, Method, Op, Output, Rule, SNorm,
-    Shape, TNorm,
+    self, Block, Conclusion, Fis, FisTerm, Hedge, Hedges, Input, Method, Op, Output, Planned, Rule,
+    SNorm, Shape, TNorm,
 };
 
 use crate::tables::Tables;
@@ -245,6 +245,7 @@ impl System {
         }
         s.model = model;
         s.fis().validate().map_err(|e| s.explain(e))?;
+        s.tables.plan();
         Ok(s)
     }
 
@@ -364,6 +365,12 @@ impl System {
         self.tables.fis()
     }
 
+    /// The engine's view of the tables with their plan: what [`System::evaluate`] runs (the
+    /// same bits as [`System::fis`], faster).
+    pub fn planned(&self) -> Planned<'_, f64> {
+        self.tables.planned()
+    }
+
     /// The engine's tables, owned (for example to convert them: [`Tables::to_f32`]).
     pub fn tables(&self) -> &Tables<f64> {
         &self.tables
@@ -372,7 +379,7 @@ impl System {
     /// Evaluates at `x` (one value per input, in order); one result per output (`None`: no
     /// rule fired and no default). A wrong number of inputs gives `None` everywhere.
     pub fn evaluate(&self, x: &[f64]) -> Vec<Option<f64>> {
-        let f = self.fis();
+        let f = self.planned();
         let mut scratch = vec![0.0; f.scratch_len()];
         let mut out = vec![None; self.tables.outputs.len()];
         if f.evaluate(x, &mut scratch, &mut out).is_err() {
@@ -393,7 +400,7 @@ impl System {
 
     /// Evaluates with a scratch buffer the caller keeps (no allocation per call).
     pub fn evaluate_into(&self, x: &[f64], scratch: &mut Vec<f64>, out: &mut [Option<f64>]) {
-        let f = self.fis();
+        let f = self.planned();
         scratch.resize(f.scratch_len(), 0.0);
         if f.evaluate(x, scratch, out).is_err() {
             out.iter_mut().for_each(|o| *o = None);

@@ -185,7 +185,7 @@ fn expr(inputs: Vec<usize>, depth: u32) -> BoxedStrategy<Expr> {
     .boxed()
 }
 
-fn model() -> impl Strategy<Value = Model> {
+pub(crate) fn model() -> impl Strategy<Value = Model> {
     (1usize..=2, 1usize..=2)
         .prop_flat_map(|(n_in, n_out)| {
             (

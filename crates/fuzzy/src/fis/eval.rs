@@ -149,12 +149,29 @@ impl<F: Float> Fis<'_, F> {
     }
 
     fn output_value(&self, o: usize, values: &[F], degrees: &[F], levels: &mut [F]) -> Option<F> {
+        self.finish(o, self.output_y(o, values, degrees, levels))
+    }
+
+    /// The value of output `o` before [`Fis::finish`].
+    pub(crate) fn output_y(
+        &self,
+        o: usize,
+        values: &[F],
+        degrees: &[F],
+        levels: &mut [F],
+    ) -> Option<F> {
         let out = self.outputs.get(o)?;
-        let y = if out.method.is_sugeno() {
+        if out.method.is_sugeno() {
             self.sugeno(o, values, degrees, levels)
         } else {
             integrate::defuzzify(self, o, degrees, levels)
-        };
+        }
+    }
+
+    /// Output `o`'s result from its value `y`: the default if there is none (or it is not
+    /// finite), clamped if the output says so.
+    pub(crate) fn finish(&self, o: usize, y: Option<F>) -> Option<F> {
+        let out = self.outputs.get(o)?;
         let y = y.filter(|v| v.is_finite()).or(out.default)?;
         Some(if out.clamp {
             clamp(y, out.lo, out.hi)

@@ -384,7 +384,7 @@ impl<F: Float> Walker<'_, '_, F> {
     }
 }
 
-fn line_integrals<F: Float>(ya: F, fa: F, yb: F, fb: F, c: F) -> (F, F) {
+pub(crate) fn line_integrals<F: Float>(ya: F, fa: F, yb: F, fb: F, c: F) -> (F, F) {
     let h = yb - ya;
     let two = F::of(2.0);
     let area = h * (fa + fb) * F::of(0.5);

@@ -30,11 +30,14 @@ pub mod cost;
 mod eval;
 pub mod integrate;
 pub mod norm;
+pub mod plan;
 pub mod shape;
+mod straight;
 
 use core::fmt;
 
 pub use norm::{Hedge, Hedges, SNorm, TNorm};
+pub use plan::{Kink, OutputPlan, Plan, PlanSizes, Planned};
 pub use shape::{FisTerm, Shape};
 
 use crate::real::Real;

@@ -232,9 +232,27 @@ impl<F: Float> FisTerm<F> {
         }
     }
 
-    fn base(&self, x: F, at: F, points: &[[F; 2]], params: &[F], inputs: &[F]) -> F {
-        let (zero, one, half) = (F::zero(), F::one(), F::of(0.5));
-        match self.shape {
+    /// [`FisTerm::branch`] for a piecewise-linear shape (the straight walk's hot path, inlined
+    /// there); the same numbers, as it is the same formula.
+    #[inline]
+    pub(crate) fn branch_linear(&self, x: F, at: F, points: &[[F; 2]]) -> F {
+        let mu = match self.linear_base(x, at, points) {
+            Some(mu) => mu,
+            None => self.base(x, at, points, &[], &[]),
+        };
+        if mu.is_nan() {
+            F::zero()
+        } else {
+            self.height * mu
+        }
+    }
+
+    /// The formula of a piecewise-linear shape's piece that contains `at`, at `x`; `None` for
+    /// the other shapes.
+    #[inline(always)]
+    fn linear_base(&self, x: F, at: F, points: &[[F; 2]]) -> Option<F> {
+        let (zero, one) = (F::zero(), F::one());
+        Some(match self.shape {
             Shape::Triangle(a, b, c) => {
                 if at < a || at > c {
                     zero
@@ -299,6 +317,31 @@ impl<F: Float> FisTerm<F> {
                     zero
                 }
             }
+            Shape::Binary { start, rising } => {
+                if (rising && at >= start) || (!rising && at <= start) {
+                    one
+                } else {
+                    zero
+                }
+            }
+            _ => return None,
+        })
+    }
+
+    fn base(&self, x: F, at: F, points: &[[F; 2]], params: &[F], inputs: &[F]) -> F {
+        let (zero, one, half) = (F::zero(), F::one(), F::of(0.5));
+        if let Some(mu) = self.linear_base(x, at, points) {
+            return mu;
+        }
+        match self.shape {
+            // Handled by `linear_base` above.
+            Shape::Triangle(..)
+            | Shape::Trapezoid(..)
+            | Shape::Rectangle(..)
+            | Shape::Ramp(..)
+            | Shape::Points { .. }
+            | Shape::Singleton(_)
+            | Shape::Binary { .. } => zero,
             Shape::Gaussian(m, sd) => gaussian(x, m, sd),
             Shape::Gaussian2(m1, s1, m2, s2) => {
                 let a = if x < m1 { gaussian(x, m1, s1) } else { one };
@@ -328,13 +371,6 @@ impl<F: Float> FisTerm<F> {
                     (i - e) / (i - F::of(2.0) * e + x)
                 } else {
                     one
-                }
-            }
-            Shape::Binary { start, rising } => {
-                if (rising && at >= start) || (!rising && at <= start) {
-                    one
-                } else {
-                    zero
                 }
             }
             Shape::SemiEllipse(s, e) => {
