@@ -108,7 +108,8 @@ impl<F: Float> Fis<'_, F> {
         if out.method != Method::Centroid || out.aggregation != SNorm::Maximum {
             return None;
         }
-        if !self.output_terms(o).iter().all(|t| t.is_linear()) {
+        let terms = self.output_terms(o);
+        if terms.len() > super::straight::TERMS || !terms.iter().all(|t| t.is_linear()) {
             return None;
         }
         let mut implication = None;
@@ -239,11 +240,10 @@ impl<F: Float> Fis<'_, F> {
 }
 
 impl<F: Float> Planned<'_, F> {
-    /// The scratch [`Planned::evaluate`] needs: [`Fis::scratch_len`], one number per term of
-    /// the system (memberships) and two per term of the largest output (lines of a piece).
+    /// The scratch [`Planned::evaluate`] needs: [`Fis::scratch_len`] and one number per term
+    /// of the system (memberships).
     pub fn scratch_len(&self) -> usize {
-        let widest = self.fis.outputs.iter().map(|o| o.terms as usize).max();
-        self.fis.scratch_len() + self.fis.terms.len() + 2 * widest.unwrap_or(0)
+        self.fis.scratch_len() + self.fis.terms.len()
     }
 
     /// Evaluates as [`Fis::evaluate`] does (the same results, to the bit), with
@@ -262,7 +262,7 @@ impl<F: Float> Planned<'_, F> {
         let (degrees, rest) = rest.split_at_mut(fis.conclusions.len());
         let out_terms: usize = fis.outputs.iter().map(|o| o.terms as usize).sum();
         let (levels, rest) = rest.split_at_mut(out_terms);
-        let (mu, lines) = rest.split_at_mut(fis.terms.len());
+        let mu = rest;
         if self.plan.chains {
             self.fire(x, values, degrees, mu);
         } else {
@@ -273,7 +273,7 @@ impl<F: Float> Planned<'_, F> {
             let levels = levels.get_mut(p.first_level as usize..).unwrap_or(&mut []);
             let y = if p.straight {
                 let kinks = range(self.plan.kinks, p.first_kink, p.kinks).unwrap_or(&[]);
-                fis.straight_centroid(o, p.implication, levels, kinks, lines)
+                fis.straight_centroid(o, p.implication, levels, kinks)
                     .unwrap_or_else(|| fis.output_y(o, values, degrees, levels))
             } else {
                 fis.output_y(o, values, degrees, levels)

@@ -182,15 +182,6 @@ fn gaussian<F: Float>(x: F, m: F, sd: F) -> F {
     (-(d * d) / (F::of(2.0) * sd * sd)).exp()
 }
 
-/// The line through `(x0, y0)`, `(x1, y1)` at `x` (`y0` for a vertical pair).
-fn lerp<F: Real>(x: F, x0: F, y0: F, x1: F, y1: F) -> F {
-    if x1 > x0 {
-        y0 + (y1 - y0) * ((x - x0) / (x1 - x0))
-    } else {
-        y0
-    }
-}
-
 impl<F: Float> FisTerm<F> {
     /// Whether the shape is piecewise linear (exactly integrable in closed form).
     pub fn is_linear(&self) -> bool {
@@ -232,14 +223,19 @@ impl<F: Float> FisTerm<F> {
         }
     }
 
-    /// [`FisTerm::branch`] for a piecewise-linear shape (the straight walk's hot path, inlined
-    /// there); the same numbers, as it is the same formula.
+    /// [`FisTerm::branch`] for a piecewise-linear shape, from its [`Line`]; the same numbers,
+    /// as it is the same formula (smooth shapes go through [`FisTerm::branch`]).
     #[inline]
     pub(crate) fn branch_linear(&self, x: F, at: F, points: &[[F; 2]]) -> F {
-        let mu = match self.linear_base(x, at, points) {
-            Some(mu) => mu,
-            None => self.base(x, at, points, &[], &[]),
-        };
+        match self.line_at(at, points) {
+            Some(line) => self.height_of(line.at(x)),
+            None => self.branch(x, at, points, &[]),
+        }
+    }
+
+    /// `height · μ`, `0` for a NaN `μ`.
+    #[inline(always)]
+    pub(crate) fn height_of(&self, mu: F) -> F {
         if mu.is_nan() {
             F::zero()
         } else {
@@ -247,11 +243,11 @@ impl<F: Float> FisTerm<F> {
         }
     }
 
-    /// The formula of a piecewise-linear shape's piece that contains `at`, at `x`; `None` for
-    /// the other shapes.
-    #[inline(always)]
-    fn linear_base(&self, x: F, at: F, points: &[[F; 2]]) -> Option<F> {
-        let (zero, one) = (F::zero(), F::one());
+    /// The piece of a piecewise-linear shape that contains `at`, as a [`Line`]; `None` for the
+    /// other shapes. Which piece depends only on how `at` compares with the shape's kinks.
+    #[inline]
+    pub(crate) fn line_at(&self, at: F, points: &[[F; 2]]) -> Option<Line<F>> {
+        let (zero, one) = (Line::Constant(F::zero()), Line::Constant(F::one()));
         Some(match self.shape {
             Shape::Triangle(a, b, c) => {
                 if at < a || at > c {
@@ -259,9 +255,15 @@ impl<F: Float> FisTerm<F> {
                 } else if at == b {
                     one
                 } else if at < b {
-                    (x - a) / (b - a)
+                    Line::Rise {
+                        from: a,
+                        width: b - a,
+                    }
                 } else {
-                    (c - x) / (c - b)
+                    Line::Fall {
+                        to: c,
+                        width: c - b,
+                    }
                 }
             }
             Shape::Trapezoid(a, b, c, d) => {
@@ -270,9 +272,15 @@ impl<F: Float> FisTerm<F> {
                 } else if at >= b && at <= c {
                     one
                 } else if at < b {
-                    (x - a) / (b - a)
+                    Line::Rise {
+                        from: a,
+                        width: b - a,
+                    }
                 } else {
-                    (d - x) / (d - c)
+                    Line::Fall {
+                        to: d,
+                        width: d - c,
+                    }
                 }
             }
             Shape::Rectangle(s, e) => {
@@ -289,7 +297,10 @@ impl<F: Float> FisTerm<F> {
                     } else if at >= e {
                         one
                     } else {
-                        (x - s) / (e - s)
+                        Line::Rise {
+                            from: s,
+                            width: e - s,
+                        }
                     }
                 } else if e < s {
                     if at >= s {
@@ -297,7 +308,10 @@ impl<F: Float> FisTerm<F> {
                     } else if at <= e {
                         one
                     } else {
-                        (s - x) / (s - e)
+                        Line::Fall {
+                            to: s,
+                            width: s - e,
+                        }
                     }
                 } else {
                     zero
@@ -308,7 +322,7 @@ impl<F: Float> FisTerm<F> {
                 let pts = points
                     .get(start..start.saturating_add(len as usize))
                     .unwrap_or(&[]);
-                points_value(pts, x, at)
+                points_line(pts, at)
             }
             Shape::Singleton(x0) => {
                 if at == x0 {
@@ -330,11 +344,11 @@ impl<F: Float> FisTerm<F> {
 
     fn base(&self, x: F, at: F, points: &[[F; 2]], params: &[F], inputs: &[F]) -> F {
         let (zero, one, half) = (F::zero(), F::one(), F::of(0.5));
-        if let Some(mu) = self.linear_base(x, at, points) {
-            return mu;
+        if let Some(line) = self.line_at(at, points) {
+            return line.at(x);
         }
         match self.shape {
-            // Handled by `linear_base` above.
+            // Handled by `line_at` above.
             Shape::Triangle(..)
             | Shape::Trapezoid(..)
             | Shape::Rectangle(..)
@@ -533,24 +547,56 @@ impl<F: Float> FisTerm<F> {
     }
 }
 
-/// Linear interpolation through `pts` (ascending `x`), on the piece that contains `at`; the
-/// first/last `y` outside.
-fn points_value<F: Real>(pts: &[[F; 2]], x: F, at: F) -> F {
+/// The straight line of a piecewise-linear shape's piece (before the height).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Line<F> {
+    /// `k`.
+    Constant(F),
+    /// `(x − from)/width`.
+    Rise { from: F, width: F },
+    /// `(to − x)/width`.
+    Fall { to: F, width: F },
+    /// `clamp01(y0 + dy·((x − x0)/dx))`, the segment of a point list.
+    Segment { x0: F, y0: F, dy: F, dx: F },
+}
+
+impl<F: Real> Line<F> {
+    /// The line at `x`.
+    #[inline(always)]
+    pub(crate) fn at(self, x: F) -> F {
+        match self {
+            Self::Constant(k) => k,
+            Self::Rise { from, width } => (x - from) / width,
+            Self::Fall { to, width } => (to - x) / width,
+            Self::Segment { x0, y0, dy, dx } => clamp01(y0 + dy * ((x - x0) / dx)),
+        }
+    }
+}
+
+/// The segment of `pts` (ascending `x`) that contains `at`, as a line through its two points
+/// (`y0` for a vertical pair), clamped into `[0, 1]`; the first/last `y` outside.
+fn points_line<F: Real>(pts: &[[F; 2]], at: F) -> Line<F> {
     let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
-        return F::zero();
+        return Line::Constant(F::zero());
     };
     if at <= first[0] {
-        return clamp01(first[1]);
+        return Line::Constant(clamp01(first[1]));
     }
     if at >= last[0] {
-        return clamp01(last[1]);
+        return Line::Constant(clamp01(last[1]));
     }
     // The segment whose x range contains `at` (the first one when `at` is a vertex), found by
     // bisection: `j` is the first point at or after `at`, so the segment is `j − 1 .. j`.
     let j = pts.partition_point(|p| p[0] < at);
     match (j.checked_sub(1).and_then(|i| pts.get(i)), pts.get(j)) {
-        (Some(p), Some(q)) => clamp01(lerp(x, p[0], p[1], q[0], q[1])),
-        _ => F::zero(),
+        (Some(p), Some(q)) if q[0] > p[0] => Line::Segment {
+            x0: p[0],
+            y0: p[1],
+            dy: q[1] - p[1],
+            dx: q[0] - p[0],
+        },
+        (Some(p), Some(_)) => Line::Constant(clamp01(p[1])),
+        _ => Line::Constant(F::zero()),
     }
 }
 

@@ -8,63 +8,103 @@
 
 use super::integrate::line_integrals;
 use super::plan::Kink;
-use super::shape::FisTerm;
+use super::shape::{FisTerm, Line};
 use super::{Fis, Float, TNorm, positive};
 use crate::real::{max, min};
 
-/// One straight output's walk: its terms with their clip levels.
+/// Most terms an output may have to take the straight path: its lines live on the stack.
+pub const TERMS: usize = 16;
+
+/// One straight output's walk: its active terms (positive level, in order) and, on the
+/// current kink interval `[a, b]`, each one's line and its values at the ends.
 struct Walk<'s, 'a, F> {
     fis: &'s Fis<'a, F>,
-    terms: &'a [FisTerm<F>],
-    levels: &'s [F],
     implication: TNorm,
+    terms: [&'a FisTerm<F>; TERMS],
+    levels: [F; TERMS],
+    n: usize,
+    a: F,
+    b: F,
+    /// The midpoint of `[a, b]`, where the general walk takes each term's piece.
+    at: F,
+    lines: [Line<F>; TERMS],
+    va: [F; TERMS],
+    vb: [F; TERMS],
 }
 
 impl<F: Float> Walk<'_, '_, F> {
-    fn shape_at(&self, t: &FisTerm<F>, y: F, at: F) -> F {
-        t.branch_linear(y, at, self.fis.points)
+    /// Moves to the kink interval `[a, b]`; `None` if a term is not piecewise linear.
+    fn interval(&mut self, a: F, b: F) -> Option<()> {
+        (self.a, self.b) = (a, b);
+        self.at = a + (b - a) * F::of(0.5);
+        for k in 0..self.n {
+            let t = self.terms.get(k)?;
+            let line = t.line_at(self.at, self.fis.points)?;
+            *self.lines.get_mut(k)? = line;
+            *self.va.get_mut(k)? = t.height_of(line.at(a));
+            *self.vb.get_mut(k)? = t.height_of(line.at(b));
+        }
+        Some(())
     }
 
-    /// The active terms (positive level), in order.
-    fn active(&self) -> impl Iterator<Item = (&FisTerm<F>, F)> {
-        self.terms
-            .iter()
-            .zip(self.levels.iter().copied())
-            .filter(|&(_, d)| positive(d))
+    /// Term `k` at `y` on the piece of the current interval (`shape_at(y, at)` of the general
+    /// walk with `at` the interval's midpoint).
+    #[inline(always)]
+    fn value(&self, k: usize, y: F) -> F {
+        match (self.terms.get(k), self.lines.get(k)) {
+            (Some(t), Some(line)) => t.height_of(line.at(y)),
+            _ => F::zero(),
+        }
     }
 
-    /// `Walker::next_clip` of the general walk.
-    fn next_clip(&self, a: F, b: F, y: F) -> F {
+    /// `Walker::next_clip` of the general walk from `y` (`first`: `y` is `a`).
+    fn next_clip(&self, y: F, first: bool) -> F {
+        let (a, b) = (self.a, self.b);
         let mut next = b;
         if self.implication != TNorm::Minimum {
             return next;
         }
-        let at = a + (b - a) * F::of(0.5);
-        for (t, d) in self.active() {
+        let mut at_b = true;
+        for k in 0..self.n {
+            let (d, v0, v1) = (
+                self.levels.get(k).copied().unwrap_or(F::zero()),
+                self.va.get(k).copied().unwrap_or(F::zero()),
+                self.vb.get(k).copied().unwrap_or(F::zero()),
+            );
             let crosses = |u: F, v: F| (u < d && v > d) || (u > d && v < d);
-            if !crosses(self.shape_at(t, y, at), self.shape_at(t, next, at)) {
-                continue;
-            }
-            let (v0, v1) = (self.shape_at(t, a, at), self.shape_at(t, b, at));
-            if !crosses(v0, v1) {
+            let u = if first { v0 } else { self.value(k, y) };
+            let v = if at_b { v1 } else { self.value(k, next) };
+            if !crosses(u, v) || !crosses(v0, v1) {
                 continue;
             }
             let root = a + (b - a) * ((d - v0) / (v1 - v0));
             if root > y && root < next {
                 next = root;
+                at_b = false;
             }
         }
         next
     }
 
-    /// `Walker::line` of the general walk.
-    fn line(&self, t: &FisTerm<F>, d: F, ya: F, yb: F) -> (F, F) {
-        let at = ya + (yb - ya) * F::of(0.5);
-        let (v0, v1) = (self.shape_at(t, ya, at), self.shape_at(t, yb, at));
+    /// `Walker::line` of the general walk for term `k` on `[ya, yb]` inside the interval;
+    /// `fast`: the piece's midpoint `at` picks the same piece of every term as the interval's.
+    #[inline(always)]
+    fn line(&self, k: usize, ya: F, yb: F, at: F, fast: bool) -> (F, F) {
+        let d = self.levels.get(k).copied().unwrap_or(F::zero());
+        let shape = |y: F| {
+            if fast {
+                self.value(k, y)
+            } else {
+                self.terms
+                    .get(k)
+                    .map_or(F::zero(), |t| t.branch_linear(y, at, self.fis.points))
+            }
+        };
+        let (v0, v1) = (shape(ya), shape(yb));
         match self.implication {
             TNorm::Product => (d * v0, d * v1),
             _ => {
-                if self.shape_at(t, at, at) >= d {
+                if shape(at) >= d {
                     (d, d)
                 } else {
                     (min(v0, d), min(v1, d))
@@ -74,31 +114,30 @@ impl<F: Float> Walk<'_, '_, F> {
     }
 
     /// `Walker::lines` of the general walk under maximum aggregation (the upper envelope),
-    /// each line computed once into `cache`; `visit` gets each straight piece.
-    fn lines(&self, ya: F, yb: F, cache: &mut [F], visit: &mut impl FnMut(F, F, F, F)) {
-        let mut n = 0usize;
-        for (t, d) in self.active() {
-            let (p, q) = self.line(t, d, ya, yb);
-            if let Some(s) = cache.get_mut(2 * n..2 * n + 2) {
-                s.copy_from_slice(&[p, q]);
-                n += 1;
-            }
+    /// each implied line computed once; `visit` gets each straight piece.
+    fn lines(&self, ya: F, yb: F, visit: &mut impl FnMut(F, F, F, F)) {
+        let at = ya + (yb - ya) * F::of(0.5);
+        // Every comparison that picks a term's piece is with one of its kinks, and no active
+        // term has a kink inside `(a, b)`: two midpoints inside it pick the same piece.
+        let inside = |y: F| self.a < y && y < self.b;
+        let fast = inside(at) && inside(self.at);
+        let mut cache = [(F::zero(), F::zero()); TERMS];
+        for (k, slot) in cache.iter_mut().enumerate().take(self.n) {
+            *slot = self.line(k, ya, yb, at, fast);
         }
-        let cache = cache.get(..2 * n).unwrap_or(&[]);
+        let cache = cache.get(..self.n).unwrap_or(&[]);
         let (mut a, mut b) = (F::zero(), F::zero());
-        for pq in cache.chunks_exact(2) {
-            let (p, q) = (pq[0], pq[1]);
+        for &(p, q) in cache {
             if p > a || (p == a && q - p > b - a) {
                 (a, b) = (p, q);
             }
         }
         let w = yb - ya;
         let mut t = F::zero();
-        for _ in 0..n + 1 {
+        for _ in 0..self.n + 1 {
             let slope = b - a;
             let (mut tc, mut na, mut nb) = (F::one(), a, b);
-            for pq in cache.chunks_exact(2) {
-                let (p, q) = (pq[0], pq[1]);
+            for &(p, q) in cache {
                 let s = q - p;
                 if s > slope {
                     let tx = (p - a) / (slope - s);
@@ -124,26 +163,41 @@ impl<F: Float> Walk<'_, '_, F> {
 }
 
 impl<F: Float> Fis<'_, F> {
-    /// The centroid of straight output `o` with clip levels `levels` (one per term), its
-    /// sorted kinks `kinks` and `cache` of two numbers per term: `Some(None)` if no rule
-    /// fired, `None` if the set has no area (the general path then looks for singletons).
+    /// The centroid of straight output `o` with clip levels `levels` (one per term) and its
+    /// sorted kinks `kinks`: `Some(None)` if no rule fired, `None` if the set has no area
+    /// (the general path then looks for singletons) or the output does not fit the path.
     pub(crate) fn straight_centroid(
         &self,
         o: usize,
         implication: TNorm,
         levels: &[F],
         kinks: &[Kink<F>],
-        cache: &mut [F],
     ) -> Option<Option<F>> {
         let out = self.outputs.get(o)?;
         let terms = self.output_terms(o);
-        let w = Walk {
+        let levels = levels.get(..terms.len())?;
+        let first = terms.first()?;
+        let mut w = Walk {
             fis: self,
-            terms,
-            levels: levels.get(..terms.len())?,
             implication,
+            terms: [first; TERMS],
+            levels: [F::zero(); TERMS],
+            n: 0,
+            a: out.lo,
+            b: out.hi,
+            at: out.lo,
+            lines: [Line::Constant(F::zero()); TERMS],
+            va: [F::zero(); TERMS],
+            vb: [F::zero(); TERMS],
         };
-        if w.active().next().is_none() {
+        for (t, &d) in terms.iter().zip(levels) {
+            if positive(d) {
+                *w.terms.get_mut(w.n)? = t;
+                *w.levels.get_mut(w.n)? = d;
+                w.n += 1;
+            }
+        }
+        if w.n == 0 {
             return Some(None);
         }
         let (lo, hi) = (out.lo, out.hi);
@@ -163,7 +217,7 @@ impl<F: Float> Fis<'_, F> {
                 cursor += 1;
             }
             let mut kink = hi;
-            let live = |k: &&Kink<F>| w.levels.get(k.term as usize).is_some_and(|&d| positive(d));
+            let live = |k: &&Kink<F>| levels.get(k.term as usize).is_some_and(|&d| positive(d));
             if let Some(k) = kinks.get(cursor..).unwrap_or(&[]).iter().find(live)
                 && k.at < kink
             {
@@ -173,11 +227,14 @@ impl<F: Float> Fis<'_, F> {
             if !positive(b - a) {
                 break;
             }
+            w.interval(a, b)?;
             let mut y = a;
+            let mut first = true;
             while positive(b - y) {
-                let next = w.next_clip(a, b, y);
-                w.lines(y, next, cache, &mut visit);
+                let next = w.next_clip(y, first);
+                w.lines(y, next, &mut visit);
                 y = next;
+                first = false;
             }
             a = b;
         }
