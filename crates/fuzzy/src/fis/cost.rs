@@ -15,7 +15,9 @@
 //! product: adaptive quadrature and bisected clip points) else 1, and `w` = 2 for the bisector and the maxima (two walks) else 1. With
 //! maximum aggregation, one implication and no complement the rules concluding one term make
 //! one implied set, so `sets` is at most the output's terms. Takagi–Sugeno outputs cost one
-//! step per conclusion and term and are not bounded here.
+//! step per conclusion and term and are not bounded here. A [plan](super::plan) walks the same
+//! pieces with less work per piece (each of its sorted kinks is passed once per evaluation,
+//! fewer than the pieces), so the bound holds for it too.
 
 use core::fmt;
 

@@ -6,12 +6,12 @@
 //!   or an OR: what every reader writes for a flat rule), the membership of each input term
 //!   the rules name is computed once per evaluation ([`Plan::input_terms`]) and each rule
 //!   folds its propositions left to right, as the postfix program would, with no stack.
-//! * **Outputs.** A Mamdani output with the centroid, maximum aggregation, every term
-//!   piecewise linear, one implication (minimum or product) for all its conclusions and no
-//!   complement ([`OutputPlan::straight`]) keeps the kinks of its terms sorted once
-//!   ([`Plan::kinks`]): its set is walked from the sorted list, each piece's implied lines
-//!   computed once (see `straight`), instead of searching every term's kinks and
-//!   re-evaluating every line at each step.
+//! * **Outputs.** A Mamdani output with the centroid, maximum aggregation, at most 16 terms,
+//!   every one piecewise linear, one implication (minimum or product) for all its
+//!   conclusions and no complement ([`OutputPlan::straight`]) keeps the kinks of its terms
+//!   sorted once ([`Plan::kinks`]): its set is walked from the sorted list, each term's
+//!   straight piece taken once per kink interval and each implied line once per piece,
+//!   instead of searching every term's kinks and re-evaluating every shape at each step.
 //!
 //! Everything else (other programs, smooth terms, other aggregations and methods, an output
 //! set of no area) runs the general path of [`Fis::evaluate`]. A plan owns no memory: its
