@@ -212,8 +212,8 @@ impl<F: Float> Fis<'_, F> {
         let mut a = lo;
         while positive(hi - a) {
             // The first kink after `a` of an active term: kinks at or before `a` are passed
-            // for good (`a` only grows), ties are in the general walk's order.
-            while kinks.get(cursor).is_some_and(|k| !(k.at > a)) {
+            // for good (`a` only grows; both are finite), ties are in the general walk's order.
+            while kinks.get(cursor).is_some_and(|k| k.at <= a) {
                 cursor += 1;
             }
             let mut kink = hi;
