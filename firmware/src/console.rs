@@ -7,7 +7,7 @@
 //! host in one semihosting write. Nothing here can panic (no indexing that the compiler
 //! cannot prove in bounds): the controller image links with no panic path.
 
-use cortex_m_semihosting::hio;
+use cortex_m_semihosting::{debug, hio};
 
 /// Longest line: the longest move line with a fault is about 130 bytes.
 const CAPACITY: usize = 160;
@@ -106,5 +106,15 @@ impl Line {
             let _ = out.write_all(self.buf.get(..self.len).unwrap_or(&[]));
         }
         self.len = 0;
+    }
+}
+
+/// Prints `FAILED: why` and ends the QEMU run with failure (semihosting exit; on a board
+/// without a debugger attached it waits for interrupts forever).
+pub fn fail(why: &str) -> ! {
+    Line::new().str("FAILED: ").str(why).print();
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
     }
 }

@@ -21,3 +21,31 @@ pub mod stack;
 pub mod stimulus;
 pub mod ticks;
 pub mod vectors;
+
+/// Defines the panic handler of an image that must link no panic path: it calls a symbol
+/// defined nowhere, so an image in which a panic stays reachable fails to link, and one that
+/// links contains no call to it.
+#[macro_export]
+macro_rules! no_panic_path {
+    () => {
+        // Declaring the symbol is `unsafe` only because calling it is; it is never called at
+        // run time.
+        #[allow(unsafe_code)]
+        unsafe extern "C" {
+            /// Defined nowhere, on purpose.
+            fn twinworm_panic_is_reachable() -> !;
+        }
+
+        /// Makes a reachable panic a link error.
+        #[panic_handler]
+        fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+            // SAFETY: never executed. The symbol has no definition, so an image in which this
+            // handler survives dead-code elimination does not link; an image that links
+            // contains no call to it.
+            #[allow(unsafe_code)]
+            unsafe {
+                twinworm_panic_is_reachable()
+            }
+        }
+    };
+}

@@ -31,7 +31,10 @@ use cortex_m_semihosting::debug;
 #[cfg(feature = "profile")]
 use cortex_m_semihosting::hprintln;
 use twinworm_control::fuzzy2::{self, Fixed2};
-use twinworm_firmware::{console::Line, stack, ticks};
+use twinworm_firmware::{
+    console::{Line, fail},
+    stack, ticks,
+};
 use twinworm_hil as hil;
 
 #[entry]
@@ -154,15 +157,6 @@ fn profile(clock: &ticks::Clock, calibration: &ticks::Calibration, summary: &hil
 #[inline(never)]
 fn evaluate_out_of_line(e: f32, v: f32) -> Option<f32> {
     Fixed2.evaluate(e, v)
-}
-
-/// Prints `why` and ends the run with failure.
-fn fail(why: &str) -> ! {
-    Line::new().str("FAILED: ").str(why).print();
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
 }
 
 /// A HardFault (bad memory access, undefined instruction, ...) ends the run with failure instead

@@ -22,9 +22,11 @@
 use core::cell::Cell;
 use cortex_m::interrupt::{self as irq, Mutex};
 use cortex_m_rt::{ExceptionFrame, entry, exception};
-use cortex_m_semihosting::debug;
 use twinworm_board_sim::uart::{self, Uart};
-use twinworm_firmware::{console::Line, ticks};
+use twinworm_firmware::{
+    console::{Line, fail},
+    ticks,
+};
 use twinworm_link::{
     board::{
         Control, Link, Queues, Shared, Table,
@@ -200,15 +202,6 @@ unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
         .hex(u64::from(frame.pc()), 8)
         .print();
     fail("hard fault");
-}
-
-/// Prints `why` and ends the run with failure.
-fn fail(why: &str) -> ! {
-    Line::new().str("FAILED: ").str(why).print();
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
 }
 
 #[panic_handler]

@@ -27,7 +27,10 @@
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
-use twinworm_firmware::{console::Line, stack, ticks};
+use twinworm_firmware::{
+    console::{Line, fail},
+    stack, ticks,
+};
 use twinworm_fuzzy::{fis::Fis, paper::Fixed2};
 use twinworm_hil::sweep::{self, SweepReport};
 
@@ -143,29 +146,4 @@ fn sweep_line(report: &SweepReport) {
         .print();
 }
 
-/// Prints `why` and ends the run with failure.
-fn fail(why: &str) -> ! {
-    Line::new().str("FAILED: ").str(why).print();
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
-}
-
-// Declaring the symbol is `unsafe` only because calling it is; it is never called at run time.
-#[allow(unsafe_code)]
-unsafe extern "C" {
-    /// Defined nowhere, on purpose: see the crate docs ("No panic path").
-    fn twinworm_panic_is_reachable() -> !;
-}
-
-/// Makes a reachable panic a link error.
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
-    // SAFETY: never executed. The symbol has no definition, so an image in which this handler
-    // survives dead-code elimination does not link; an image that links contains no call to it.
-    #[allow(unsafe_code)]
-    unsafe {
-        twinworm_panic_is_reachable()
-    }
-}
+twinworm_firmware::no_panic_path!();

@@ -53,7 +53,7 @@ use twinworm_control::{
     supervisor::{Limits, Supervisor},
 };
 use twinworm_firmware::{
-    console::Line,
+    console::{Line, fail},
     mmio, moves, stack, stimulus,
     ticks::{self, Stats},
 };
@@ -255,29 +255,4 @@ fn SysTick() {
     });
 }
 
-/// Prints `why` and ends the run with failure.
-fn fail(why: &str) -> ! {
-    Line::new().str("FAILED: ").str(why).print();
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
-}
-
-// Declaring the symbol is `unsafe` only because calling it is; it is never called at run time.
-#[allow(unsafe_code)]
-unsafe extern "C" {
-    /// Defined nowhere, on purpose: see the crate docs ("No panic path").
-    fn twinworm_panic_is_reachable() -> !;
-}
-
-/// Makes a reachable panic a link error.
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
-    // SAFETY: never executed. The symbol has no definition, so an image in which this handler
-    // survives dead-code elimination does not link; an image that links contains no call to it.
-    #[allow(unsafe_code)]
-    unsafe {
-        twinworm_panic_is_reachable()
-    }
-}
+twinworm_firmware::no_panic_path!();

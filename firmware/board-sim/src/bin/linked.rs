@@ -43,7 +43,7 @@ use cortex_m_semihosting::debug;
 use twinworm_board_sim::uart::{self, Uart};
 use twinworm_control::hw::{ErrorKind, ErrorType, Hardware};
 use twinworm_firmware::{
-    console::Line,
+    console::{Line, fail},
     div::div,
     mmio, moves, stack, stimulus,
     ticks::{self, Stats},
@@ -518,15 +518,6 @@ unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
         .hex(u64::from(frame.pc()), 8)
         .print();
     fail("hard fault");
-}
-
-/// Prints `why` and ends the run with failure.
-fn fail(why: &str) -> ! {
-    Line::new().str("FAILED: ").str(why).print();
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
 }
 
 /// A panic ends the run with failure. Its location is not printed: the image keeps panic
