@@ -472,7 +472,7 @@ const QUOTED_FIGURES: &[(&str, &[&str])] = &[
     ("28,288", &["firmware/README.md", "docs/design.md"]),
     ("29,404", &["firmware/README.md", "docs/design.md"]),
     ("3,912", &["firmware/README.md", "docs/design.md"]),
-    ("1,644", &["firmware/README.md", "docs/design.md"]),
+    ("1,645", &["firmware/README.md", "docs/design.md"]),
     ("746", &["firmware/README.md", "docs/design.md"]),
     (
         "950",
