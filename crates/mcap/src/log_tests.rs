@@ -3,7 +3,12 @@
 
 use super::*;
 use std::io::Cursor;
-use twinworm_control::{Output, supervisor::FaultCause, telemetry::Sample};
+use twinworm_control::{
+    Output,
+    run::MoveResult,
+    supervisor::FaultCause,
+    telemetry::{Sample, Sink},
+};
 use twinworm_plant::{FrictionParams, Params};
 
 /// A run record with the default plant's friction profiles.

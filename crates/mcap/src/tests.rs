@@ -1,7 +1,12 @@
 use super::read::{ReadError, Recording};
 use super::*;
 use std::io::{BufWriter, Cursor};
-use twinworm_control::{pd, run::Runner, sim::Sim, telemetry::Sample};
+use twinworm_control::{
+    pd,
+    run::{MoveResult, Runner},
+    sim::Sim,
+    telemetry::{Sample, Sink},
+};
 use twinworm_plant::{Params, Plant};
 
 const TICKS: u32 = 300;
