@@ -30,17 +30,7 @@ impl<F: Float> Tables<F> {
     /// Compiles the plan of the tables ([`Fis::plan`]); tables that do not validate get a plan
     /// that keeps every output on the general path.
     pub(crate) fn plan(&mut self) {
-        let fis = Fis {
-            inputs: &self.inputs,
-            outputs: &self.outputs,
-            terms: &self.terms,
-            points: &self.points,
-            params: &self.params,
-            blocks: &self.blocks,
-            rules: &self.rules,
-            program: &self.program,
-            conclusions: &self.conclusions,
-        };
+        let fis = self.fis();
         let sizes = fis.plan_sizes();
         let mut input_terms = vec![[0, 0]; sizes.input_terms];
         let mut outputs = vec![OutputPlan::GENERAL; sizes.outputs];
