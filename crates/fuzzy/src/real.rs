@@ -43,6 +43,12 @@ pub trait Real: FloatCore + Default + Debug + Send + Sync + 'static {
     fn within(self, lo: Self, hi: Self) -> Self {
         self.at_least(lo).at_most(hi)
     }
+    /// `self` truncated towards zero, if that is within `i32` (`None` beyond it and for NaN):
+    /// one conversion instruction on an FPU, inlined where `ToPrimitive::to_i32` is a call.
+    #[inline(always)]
+    fn truncated_i32(self) -> Option<i32> {
+        self.to_i32()
+    }
     /// `+1`, `-1` or `0` (for `0` and NaN): the sign used to orient velocities.
     #[inline(always)]
     fn sign_or_zero(self) -> Self {
@@ -57,6 +63,11 @@ pub trait Real: FloatCore + Default + Debug + Send + Sync + 'static {
 }
 
 impl Real for f32 {
+    #[inline(always)]
+    fn truncated_i32(self) -> Option<i32> {
+        // The open interval of the values whose truncation fits (NaN compares false).
+        (self > -2_147_483_904.0 && self < 2_147_483_648.0).then_some(self as i32)
+    }
     #[inline(always)]
     fn of(x: f64) -> Self {
         x as f32
@@ -79,6 +90,11 @@ impl Real for f32 {
 }
 
 impl Real for f64 {
+    #[inline(always)]
+    fn truncated_i32(self) -> Option<i32> {
+        // The open interval of the values whose truncation fits (NaN compares false).
+        (self > -2_147_483_649.0 && self < 2_147_483_648.0).then_some(self as i32)
+    }
     #[inline(always)]
     fn of(x: f64) -> Self {
         x

@@ -38,15 +38,18 @@
 //! # Its cost
 //!
 //! No allocation, no panic, on any reading and any finite command. Per tick: a few dozen
-//! integer operations and the jump check's dozen `F` operations; for each fast window that one
-//! command sign held through, its least command (8 or 16 compares) and a dozen `F` operations
-//! that pass most windows, and only for the rest about a dozen `f64` operations and the
-//! window's span (9 or 17 compares); every 16 ticks the slow window's eight blocks in `f64`.
+//! integer operations and the jump check's dozen `F` operations (its constants and the last
+//! command's torque range kept from before, its rounding to whole counts through `i32`); for
+//! each fast window that one command sign held through, its least command (two or three
+//! compares: sliding minima by blocks of 8) and a dozen `F` operations that pass most windows,
+//! and only for the rest about a dozen `f64` operations and the window's span (9 or 17
+//! compares); every 16 ticks the slow window's eight blocks in `f64`.
 //! The friction profile is evaluated (one `cos` per harmonic in use) only for a window whose
 //! readings could fail against the least bound any window can have, and not again while a
-//! fast window's span and sign stay the same. The state is 600 bytes in `f32`: readings,
+//! fast window's span and sign stay the same. The state is 656 bytes in `f32`: readings,
 //! commands, blocks, thresholds and both worms' profiles.
 
+mod least;
 mod model;
 #[cfg(test)]
 mod tests;

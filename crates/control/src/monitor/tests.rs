@@ -348,7 +348,7 @@ fn the_state_is_small() {
 }
 
 /// `size_of::<Monitor<f32>>()`, bytes.
-const STATE_BYTES: usize = 600;
+const STATE_BYTES: usize = 656;
 
 #[test]
 fn an_off_monitor_checks_nothing() {

@@ -41,6 +41,11 @@ pub(super) struct Thresholds<F> {
     /// No window's bound is below this, N·m: commands whose drive stays below need no check.
     /// Rounded down to `F`.
     pub(super) floor: F,
+    /// `T²/(Jq)` and the jump check's rounding guard, in `F`: the same operations as
+    /// [`per_torque`](Self::per_torque) and [`jump_guard`](Self::jump_guard), done once here
+    /// instead of at every tick (the same bits).
+    tick_per_torque: F,
+    tick_jump_guard: F,
     local: Option<Local<F>>,
 }
 
@@ -86,9 +91,13 @@ impl<F: Real> Thresholds<F> {
             period: m.period,
             rad_per_count: m.rad_per_count,
             floor: round_down(floor),
+            tick_per_torque: F::zero(),
+            tick_jump_guard: F::zero(),
             local,
         };
         t.levels = t.levels_with(global);
+        t.tick_per_torque = t.per_torque();
+        t.tick_jump_guard = t.jump_guard(t.tick_per_torque, t.slack);
         t
     }
 
@@ -101,7 +110,7 @@ impl<F: Real> Thresholds<F> {
     /// `[T⁻, T⁺]`: the torque into the table while the command `u` is applied, N·m:
     /// `[κ⁻u − δ, κ⁺u + δ]` for `u ≥ 0` (`[κ⁺u − δ, κ⁻u + δ]` for `u < 0`) within `±T_max`;
     /// `±T_max` for a command not known (NaN: before the first after a reset).
-    fn torque_range(&self, u: F) -> (F, F) {
+    pub(super) fn torque_range(&self, u: F) -> (F, F) {
         let t_max = self.max_torque;
         if !u.is_finite() {
             return (-t_max, t_max);
@@ -132,15 +141,22 @@ impl<F: Real> Thresholds<F> {
     /// them, and one at or beyond either is implausible. Computed in `F` (on the board, in the
     /// FPU's single precision), since the guard covers its rounding.
     pub(super) fn jump_limits(&self, applied: [F; 2]) -> (i64, i64) {
-        let (first_low, first_high) = self.torque_range(applied[0]);
-        let (second_low, second_high) = self.torque_range(applied[1]);
-        let (per_torque, slack, half) = (self.per_torque(), self.slack, F::of(0.5));
-        let guard = self.jump_guard(per_torque, slack);
+        self.jump_limits_of(applied.map(|u| self.torque_range(u)))
+    }
+
+    /// [`jump_limits`](Self::jump_limits) from the two commands' [`torque_range`]s
+    /// (the monitor keeps each command's range for the next tick's check).
+    ///
+    /// [`torque_range`]: Self::torque_range
+    pub(super) fn jump_limits_of(&self, ranges: [(F, F); 2]) -> (i64, i64) {
+        let [(first_low, first_high), (second_low, second_high)] = ranges;
+        let (per_torque, slack, half) = (self.tick_per_torque, self.slack, F::of(0.5));
+        let guard = self.tick_jump_guard;
         let low = per_torque * (half * (first_low + second_low) - self.breakaway) - slack;
         let high = per_torque * (half * (first_high + second_high) + self.breakaway) + slack;
         (
-            saturating_i64((low - guard).floor(), i64::MIN),
-            saturating_i64((high + guard).ceil(), i64::MAX),
+            floor_i64(low - guard, i64::MIN),
+            ceil_i64(high + guard, i64::MAX),
         )
     }
 
@@ -217,10 +233,11 @@ impl<F: Real> Thresholds<F> {
             return false;
         }
         // `G ≤ (excess + guard)·T²/(Jq)·W²/4`, and the bound is `G(1 − γ) − (2 + 4ε) ≤ G − slack`.
-        let quarter_square = F::of((w * w) as f64 / 4.0);
-        let most = (excess + excess_guard) * self.per_torque() * quarter_square;
+        // `W²/4` is a whole number below 2¹⁶, so its conversion is exact and needs no `f64`.
+        let quarter_square = of_small::<F>((w * w / 4) as i32);
+        let most = (excess + excess_guard) * self.tick_per_torque * quarter_square;
         let slack = self.slack;
-        let d = F::of_counts(d);
+        let d = counts_in::<F>(d);
         d > most - slack + epsilon * (most.abs() + slack + d.abs())
     }
 
@@ -291,6 +308,40 @@ fn round_down<F: Real>(x: f64) -> F {
         y - y.abs() * F::epsilon()
     } else {
         y
+    }
+}
+
+/// `n` in `F`, rounded to nearest: the same value as [`Real::of_counts`], through `i32` where
+/// `n` fits (one FPU conversion on a board, where an `i64` conversion is a library call).
+fn counts_in<F: Real>(n: i64) -> F {
+    match i32::try_from(n) {
+        Ok(small) => of_small(small),
+        Err(_) => F::of_counts(n),
+    }
+}
+
+/// `n` in `F`, rounded to nearest (exact below `2²⁴` in `f32`).
+fn of_small<F: Real>(n: i32) -> F {
+    <F as num_traits::NumCast>::from(n).unwrap_or_else(|| F::of(f64::from(n)))
+}
+
+/// `⌊x⌋` as `i64`, saturating at `±2⁶³`; NaN gives `nan`. Within `±2³¹` through the
+/// truncating conversion to `i32` and one compare, the same value as `x.floor()` converted:
+/// `FloatCore::floor` is a call to `fmodf` on a board, a few hundred instructions per tick.
+fn floor_i64<F: Real>(x: F, nan: i64) -> i64 {
+    match x.truncated_i32() {
+        // `t` is `x` truncated towards 0 and exact in `F` (an `F` beyond `2²⁴` in `f32` is
+        // whole already), so `x < t` only for a negative `x` with a fraction.
+        Some(t) => i64::from(t) - i64::from(x < of_small(t)),
+        None => saturating_i64(x.floor(), nan),
+    }
+}
+
+/// `⌈x⌉` as `i64`, saturating at `±2⁶³`; NaN gives `nan` (as [`floor_i64`]).
+fn ceil_i64<F: Real>(x: F, nan: i64) -> i64 {
+    match x.truncated_i32() {
+        Some(t) => i64::from(t) + i64::from(x > of_small(t)),
+        None => saturating_i64(x.ceil(), nan),
     }
 }
 

@@ -1,15 +1,15 @@
 //! The window state machine: the last readings and commands, the run of one command sign, the
 //! 16-tick blocks of the slow window, and the checks of one tick ([`Monitor::check`]).
 
+use super::least::{BLOCK, Least};
 use super::{Implausibility, model::Bounds, thresholds::Thresholds};
 use crate::{ConfigError, Real};
 
-/// Fast windows, periods (even; the middle reading is `W/2` back).
-const FAST: [usize; 2] = [8, 16];
+/// Fast windows, periods (even; the middle reading is `W/2` back): one and two blocks of the
+/// least command's.
+const FAST: [usize; 2] = [BLOCK, 2 * BLOCK];
 /// Readings kept for the fast windows: the longest window and its start.
 const FAST_LEN: usize = 17;
-/// Commands kept for the fast windows' least magnitude.
-const COMMANDS_LEN: usize = FAST_LEN - 1;
 /// The slow window is sampled every `SLOW_STRIDE` ticks.
 const SLOW_STRIDE: u16 = 16;
 /// Slow samples kept: a window of `8·SLOW_STRIDE` periods.
@@ -28,7 +28,7 @@ pub struct Monitor<F> {
     /// Last readings (low 32 bits; window differences are far below 2³¹).
     fast: [i32; FAST_LEN],
     /// Magnitudes of the last applied commands.
-    commands: [F; COMMANDS_LEN],
+    commands: Least<F>,
     slow: [i32; SLOW_LEN],
     /// Per slow block: least and largest reading (low bits), least command magnitude.
     block_low: [i32; BLOCKS],
@@ -37,16 +37,16 @@ pub struct Monitor<F> {
     /// The block being filled.
     current: (i32, i32, F),
     head: u8,
-    command_head: u8,
     slow_head: u8,
     block_head: u8,
     readings: u16,
     slow_readings: u8,
     slow_phase: u16,
     last: [i64; 2],
-    /// `u_{k−2}` and `u_{k−1}` when the reading `n_k` arrives: the commands applied over the
-    /// two periods of the jump check (NaN: not known).
-    before_previous_command: F,
+    /// The torque ranges of `u_{k−2}` and `u_{k−1}` when the reading `n_k` arrives: the
+    /// commands applied over the two periods of the jump check (`±T_max`: not known).
+    ranges: [(F, F); 2],
+    /// `u_{k−1}`, the command applied up to the reading.
     previous_command: Option<F>,
     run_sign: i8,
     /// Consecutive applied commands of sign `run_sign` (≠ 0).
@@ -83,21 +83,20 @@ impl<F: Real> Monitor<F> {
         Self {
             thresholds,
             fast: [0; FAST_LEN],
-            commands: [F::zero(); COMMANDS_LEN],
+            commands: Least::new(),
             slow: [0; SLOW_LEN],
             block_low: [0; BLOCKS],
             block_high: [0; BLOCKS],
             block_command: [F::zero(); BLOCKS],
             current: (0, 0, F::infinity()),
             head: 0,
-            command_head: 0,
             slow_head: 0,
             block_head: 0,
             readings: 0,
             slow_readings: 0,
             slow_phase: 0,
             last: [0; 2],
-            before_previous_command: F::nan(),
+            ranges: [thresholds.torque_range(F::nan()); 2],
             previous_command: None,
             run_sign: 0,
             run: 0,
@@ -140,14 +139,6 @@ impl<F: Real> Monitor<F> {
         self.slow.get(i).copied().unwrap_or(0)
     }
 
-    /// The least magnitude of the last `w ≤ COMMANDS_LEN` applied commands.
-    fn least_command(&self, w: usize) -> F {
-        (0..w).fold(F::infinity(), |least, back| {
-            let i = (usize::from(self.command_head) + COMMANDS_LEN * 2 - 1 - back) % COMMANDS_LEN;
-            least.at_most(self.commands.get(i).copied().unwrap_or(F::zero()))
-        })
-    }
-
     /// `T_s⁺(window)` over the last `w + 1` readings (the newest is `newest`), cached per
     /// window (`slot`) while their span and the sign stay the same.
     fn fast_breakaway(&mut self, slot: usize, w: usize, newest: i64) -> f64 {
@@ -183,10 +174,7 @@ impl<F: Real> Monitor<F> {
             let d2 = counts
                 .saturating_sub(self.last[0])
                 .saturating_sub(self.last[0].saturating_sub(self.last[1]));
-            let (low, high) = self.thresholds.jump_limits([
-                self.before_previous_command,
-                self.previous_command.unwrap_or(F::nan()),
-            ]);
+            let (low, high) = self.thresholds.jump_limits_of(self.ranges);
             if d2 <= low || d2 >= high {
                 // Three equal readings under a torque that forces motion: no motion at all.
                 let still = counts == self.last[0] && self.last[0] == self.last[1];
@@ -221,13 +209,10 @@ impl<F: Real> Monitor<F> {
                 (self.run + 1).min(RUN_CAP)
             };
             let magnitude = applied.abs();
-            if let Some(slot) = self.commands.get_mut(usize::from(self.command_head)) {
-                *slot = magnitude;
-            }
-            self.command_head = ((usize::from(self.command_head) + 1) % COMMANDS_LEN) as u8;
+            self.commands.push(magnitude);
             self.current.2 = self.current.2.at_most(magnitude);
         }
-        self.before_previous_command = self.previous_command.unwrap_or(F::nan());
+        self.ranges = [self.ranges[1], self.thresholds.torque_range(torque)];
         self.previous_command = Some(torque);
         if let Some(slot) = self.fast.get_mut(usize::from(self.head)) {
             *slot = low;
@@ -254,12 +239,18 @@ impl<F: Real> Monitor<F> {
         };
         // Each fast window that one sign held through: the curvature test against the least
         // bound any window can have first, and the window's own bound only if that fails.
-        let floor = self.thresholds.floor.to_f64();
+        // The least command of the shorter window, once known.
+        let mut last_block = None;
         for (slot, &w) in FAST.iter().enumerate() {
             if usize::from(self.readings) <= w || usize::from(self.run) < w {
                 continue;
             }
-            let least = self.least_command(w);
+            let block = *last_block.get_or_insert_with(|| self.commands.last_block());
+            let least = if w == BLOCK {
+                block
+            } else {
+                self.commands.last_two_blocks(block)
+            };
             let (newest, middle, oldest) =
                 (self.fast_back(0), self.fast_back(w / 2), self.fast_back(w));
             let curved = curvature(newest, middle, oldest);
@@ -267,6 +258,7 @@ impl<F: Real> Monitor<F> {
                 continue;
             }
             let drive = self.thresholds.drive(least);
+            let floor = self.thresholds.floor.to_f64();
             let Some(possible) = self.thresholds.alarm_bound(w, drive, floor) else {
                 continue;
             };
