@@ -520,6 +520,28 @@ proptest! {
     }
 
     /// A healthy rigid table under any constant command never alarms.
+    /// The jump check's rounding to whole counts gives what `floor`/`ceil` and the saturating
+    /// conversion give, in `f32` and `f64`, across the `i32` edge, beyond `2⁶³`, at NaN and ∞.
+    #[test]
+    fn whole_counts_are_those_of_floor_and_ceil(
+        bits in any::<u32>(),
+        wide in any::<u64>(),
+        near in -3.0e9f64..3.0e9,
+    ) {
+        use super::thresholds::{ceil_i64, floor_i64, saturating_i64};
+        let single = f32::from_bits(bits);
+        prop_assert_eq!(floor_i64(single, 7), saturating_i64(single.floor(), 7), "{}", single);
+        prop_assert_eq!(ceil_i64(single, 7), saturating_i64(single.ceil(), 7), "{}", single);
+        for x in [f64::from_bits(wide), near, near.round(), near as f32 as f64] {
+            prop_assert_eq!(floor_i64(x, 7), saturating_i64(x.floor(), 7), "{}", x);
+            prop_assert_eq!(ceil_i64(x, 7), saturating_i64(x.ceil(), 7), "{}", x);
+        }
+        for x in [f32::NAN, f32::INFINITY, -f32::INFINITY, -0.0, 2_147_483_648.0, -2_147_483_648.0, -2_147_483_904.0, -0.5, 0.5] {
+            prop_assert_eq!(floor_i64(x, 7), saturating_i64(x.floor(), 7), "{}", x);
+            prop_assert_eq!(ceil_i64(x, 7), saturating_i64(x.ceil(), 7), "{}", x);
+        }
+    }
+
     #[test]
     fn a_healthy_parabola_never_alarms(u in -180.0f64..180.0, start in -1_000_000i64..1_000_000) {
         let mut m = Monitor::<f64>::default();

@@ -328,25 +328,27 @@ fn of_small<F: Real>(n: i32) -> F {
 /// `⌊x⌋` as `i64`, saturating at `±2⁶³`; NaN gives `nan`. Within `±2³¹` through the
 /// truncating conversion to `i32` and one compare, the same value as `x.floor()` converted:
 /// `FloatCore::floor` is a call to `fmodf` on a board, a few hundred instructions per tick.
-fn floor_i64<F: Real>(x: F, nan: i64) -> i64 {
+pub(super) fn floor_i64<F: Real>(x: F, nan: i64) -> i64 {
     match x.truncated_i32() {
         // `t` is `x` truncated towards 0 and exact in `F` (an `F` beyond `2²⁴` in `f32` is
         // whole already), so `x < t` only for a negative `x` with a fraction.
         Some(t) => i64::from(t) - i64::from(x < of_small(t)),
-        None => saturating_i64(x.floor(), nan),
+        // Beyond `±2³¹` (or NaN), in `f64`: exact from `f32`, and `libm::floor` is a few bit
+        // operations where `FloatCore::floor` of an `f32` is `fmodf`.
+        None => saturating_i64(libm::floor(x.to_f64()), nan),
     }
 }
 
 /// `⌈x⌉` as `i64`, saturating at `±2⁶³`; NaN gives `nan` (as [`floor_i64`]).
-fn ceil_i64<F: Real>(x: F, nan: i64) -> i64 {
+pub(super) fn ceil_i64<F: Real>(x: F, nan: i64) -> i64 {
     match x.truncated_i32() {
         Some(t) => i64::from(t) + i64::from(x > of_small(t)),
-        None => saturating_i64(x.ceil(), nan),
+        None => saturating_i64(libm::ceil(x.to_f64()), nan),
     }
 }
 
 /// The whole number `x` as `i64`, saturating at `±2⁶³`; NaN gives `nan` (the bound that never alarms).
-fn saturating_i64<F: Real>(x: F, nan: i64) -> i64 {
+pub(super) fn saturating_i64<F: Real>(x: F, nan: i64) -> i64 {
     if x.is_nan() {
         nan
     } else if x >= F::of(9.223_372_036_854_776e18) {

@@ -42,7 +42,9 @@ pub struct Monitor<F> {
     readings: u16,
     slow_readings: u8,
     slow_phase: u16,
-    last: [i64; 2],
+    /// The last reading `n_{k−1}` and the step `n_{k−1} − n_{k−2}` to it (saturating).
+    last: i64,
+    last_step: i64,
     /// The torque ranges of `u_{k−2}` and `u_{k−1}` when the reading `n_k` arrives: the
     /// commands applied over the two periods of the jump check (`±T_max`: not known).
     ranges: [(F, F); 2],
@@ -95,7 +97,8 @@ impl<F: Real> Monitor<F> {
             readings: 0,
             slow_readings: 0,
             slow_phase: 0,
-            last: [0; 2],
+            last: 0,
+            last_step: 0,
             ranges: [thresholds.torque_range(F::nan()); 2],
             previous_command: None,
             run_sign: 0,
@@ -170,14 +173,13 @@ impl<F: Real> Monitor<F> {
         if !self.enabled {
             return None;
         }
+        let step = counts.saturating_sub(self.last);
         if self.readings >= 2 {
-            let d2 = counts
-                .saturating_sub(self.last[0])
-                .saturating_sub(self.last[0].saturating_sub(self.last[1]));
+            let d2 = step.saturating_sub(self.last_step);
             let (low, high) = self.thresholds.jump_limits_of(self.ranges);
             if d2 <= low || d2 >= high {
                 // Three equal readings under a torque that forces motion: no motion at all.
-                let still = counts == self.last[0] && self.last[0] == self.last[1];
+                let still = step == 0 && self.last_step == 0;
                 return Some(if still {
                     Implausibility::NoMotion
                 } else {
@@ -185,7 +187,7 @@ impl<F: Real> Monitor<F> {
                 });
             }
         }
-        self.last = [counts, self.last[0]];
+        (self.last, self.last_step) = (counts, step);
         let low = counts as i32;
         if self.readings == 0 {
             self.current = (low, low, F::infinity());
