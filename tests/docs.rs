@@ -469,20 +469,20 @@ fn the_rust_examples_of_the_readmes_are_the_crates_doctests() {
 const QUOTED_FIGURES: &[(&str, &[&str])] = &[
     // The firmware images (`scripts/firmware`, gated in firmware/budgets.toml).
     ("7,952", &["firmware/README.md", "docs/design.md"]),
-    ("28,288", &["firmware/README.md", "docs/design.md"]),
+    ("28,160", &["firmware/README.md", "docs/design.md"]),
     ("29,404", &["firmware/README.md", "docs/design.md"]),
     ("3,912", &["firmware/README.md", "docs/design.md"]),
-    ("1,645", &["firmware/README.md", "docs/design.md"]),
+    ("1,105", &["firmware/README.md", "docs/design.md"]),
     ("746", &["firmware/README.md", "docs/design.md"]),
     (
-        "950",
+        "405",
         &[
             "firmware/README.md",
             "docs/design.md",
             "docs/reliability.md",
         ],
     ),
-    ("5.7 µs", &["firmware/README.md", "docs/design.md"]),
+    ("2.4 µs", &["firmware/README.md", "docs/design.md"]),
     // The gain bounds of the sampled loop (`twinworm_lab::stability`).
     (
         "49.2·Kp0",
