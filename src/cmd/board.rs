@@ -594,7 +594,7 @@ fn reproduce(board: &mut Board, args: &ReproduceArgs, quiet: bool) -> super::Res
             if !tables.is_empty() {
                 println!();
             }
-            print!("{}", run.table.render());
+            print!("{}", run.table.render_on_board());
             eprintln!(
                 "{} moves on the board in {:.1} s{}",
                 run.moves,

@@ -59,6 +59,7 @@ fn board_moves_are_bit_identical_to_this_process_on_both_plants() {
         ],
     );
     assert!(out.contains("Friction increase"), "{out}");
+    assert!(out.starts_with("Table 1, on the board:"), "{out}");
     let counts = checked(&err);
     assert!(
         counts.len() == 1 && counts[0].0 == counts[0].1 && counts[0].1 > 0,

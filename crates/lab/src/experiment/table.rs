@@ -154,11 +154,23 @@ impl Table {
 
     /// Renders the table as fixed-precision text, the paper's numbers beside the simulated.
     pub fn render(&self) -> String {
+        self.render_from("simulated")
+    }
+
+    /// [`render`](Self::render) for moves that ran on a board (`Table 1, on the board: …`):
+    /// the protocol's plant and friction are then those of the table the moves were checked
+    /// against.
+    pub fn render_on_board(&self) -> String {
+        self.render_from("on the board")
+    }
+
+    /// The table with `source` (where the moves ran) in its title.
+    fn render_from(&self, source: &str) -> String {
         let mut out = String::new();
         let p = &self.protocol;
         let _ = writeln!(
             out,
-            "Table 1, simulated: final position error in counts (1 count = 6.48\"), {} targets x {} moves per class, \
+            "Table 1, {source}: final position error in counts (1 count = 6.48\"), {} targets x {} moves per class, \
              seed {}, {}{} friction, PDF pole {:.0} rad/s (tuned at one friction-increase position)",
             p.targets_per_class,
             p.repeats,
