@@ -55,6 +55,9 @@
 //! * `serde`: `Serialize`/`Deserialize` for [`Config`], [`And`], [`Defuzzifier`] and the
 //!   membership terms ([`Term`], [`Triangle`], [`Trapezoid`] as their parameter tuples,
 //!   validated when read). `no_std`, like the rest of the crate.
+//! * `simd-dispatch`: [`paper::Fixed2::evaluate_batch`] (and so
+//!   [`paper::TwoInput::evaluate_batch`]) also built for x86-64 with AVX2, that build chosen at
+//!   run time where the CPU has it; the same bits. Links `std` for the CPU check.
 //!
 //! ## Cost and accuracy
 //!
@@ -93,6 +96,10 @@
 //! The paper's systems are one call away: [`paper::two_input`] and [`paper::one_input`].
 #![cfg_attr(not(test), no_std)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
+
+// The run-time CPU check of `simd-dispatch` (multiversion's generated code names `std`).
+#[cfg(all(feature = "simd-dispatch", not(test)))]
+extern crate std;
 
 mod centroid;
 pub mod defuzz;

@@ -338,32 +338,46 @@ impl Fixed2 {
     /// assert!(out[1].is_nan()); // at the target and still: no rule fires
     /// ```
     pub fn evaluate_batch<F: Fixed>(self, error: &[F], velocity: &[F], out: &mut [F]) -> usize {
-        const LANES: usize = 8;
-        let n = out.len().min(error.len()).min(velocity.len());
-        let (error, velocity, out) = (&error[..n], &velocity[..n], &mut out[..n]);
-        let mut outs = out.chunks_exact_mut(LANES);
-        let mut errors = error.chunks_exact(LANES);
-        let mut velocities = velocity.chunks_exact(LANES);
-        for ((o, e), v) in (&mut outs).zip(&mut errors).zip(&mut velocities) {
-            for ((o, &e), &v) in o.iter_mut().zip(e).zip(v) {
-                *o = fixed_point(e, v);
-            }
-        }
-        let rest = outs.into_remainder();
-        for ((o, &e), &v) in rest
-            .iter_mut()
-            .zip(errors.remainder())
-            .zip(velocities.remainder())
-        {
-            *o = fixed_point(e, v);
-        }
-        n
+        fixed_batch(error, velocity, out)
     }
 
     /// The system it evaluates.
     pub fn system<F: Fixed>(self) -> &'static TwoInput<F> {
         F::paper_two_input()
     }
+}
+
+/// The loop of [`Fixed2::evaluate_batch`]: lanes of 8 points (one AVX2 register of `f32`).
+///
+/// With the `simd-dispatch` feature it is also built for x86-64 with AVX2, and that build runs
+/// where the CPU has it (checked at run time): 8 `f32` or 4 `f64` per instruction instead of
+/// SSE2's 4 or 2. Only AVX2 (and the SSE/AVX levels it implies) is enabled, not FMA, so that
+/// every product is rounded before it is added, as in the single call.
+#[cfg_attr(
+    feature = "simd-dispatch",
+    multiversion::multiversion(targets("x86_64+avx2"))
+)]
+fn fixed_batch<F: Fixed>(error: &[F], velocity: &[F], out: &mut [F]) -> usize {
+    const LANES: usize = 8;
+    let n = out.len().min(error.len()).min(velocity.len());
+    let (error, velocity, out) = (&error[..n], &velocity[..n], &mut out[..n]);
+    let mut outs = out.chunks_exact_mut(LANES);
+    let mut errors = error.chunks_exact(LANES);
+    let mut velocities = velocity.chunks_exact(LANES);
+    for ((o, e), v) in (&mut outs).zip(&mut errors).zip(&mut velocities) {
+        for ((o, &e), &v) in o.iter_mut().zip(e).zip(v) {
+            *o = fixed_point(e, v);
+        }
+    }
+    let rest = outs.into_remainder();
+    for ((o, &e), &v) in rest
+        .iter_mut()
+        .zip(errors.remainder())
+        .zip(velocities.remainder())
+    {
+        *o = fixed_point(e, v);
+    }
+    n
 }
 
 /// [`Fixed2::evaluate`] of one point without branches, NaN for `None`.
