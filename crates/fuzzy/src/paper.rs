@@ -241,6 +241,14 @@ impl<F: Real> TwoInput<F> {
                     .map(|y| F::of(f64::from(y)));
             }
         }
+        self.general(error, velocity)
+    }
+
+    /// [`Mamdani2::evaluate`], kept out of line: inlined, its loops and tables would share
+    /// [`TwoInput::evaluate`]'s registers and stack frame with the fixed path, which then
+    /// saves and spills more on every call.
+    #[inline(never)]
+    fn general(&self, error: F, velocity: F) -> Option<F> {
         self.0.evaluate(error, velocity)
     }
 
