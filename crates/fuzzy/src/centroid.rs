@@ -235,21 +235,27 @@ impl<F: Real, const M: usize> Segments<F, M> {
         sums
     }
 
-    /// [`Segments::integrate`] of a system known to have exactly two segments, unrolled: the
-    /// same operations in the same order, so the same bits. For a system in a `static` the
-    /// compiler then folds each segment's kind and constants into straight-line code (a loop
-    /// over the segments keeps loading them, and keeps the general walk).
+    /// [`Segments::integrate`] of the paper's δKp output, unrolled and written for its two
+    /// segments: a unit `Cross` on `[0, x1]` (term `k1` falls from 1 to 0, term `k2` rises from 0
+    /// to 1) and then a unit `One` (term `k1` falls from 1 to 0). With the segments in a
+    /// constant the compiler folds their kinds and constants into straight-line code.
+    ///
+    /// The same value, bit for bit, for levels in `[0, 1]` that are never NaN or `-0.0` (every
+    /// clip level of a min-AND system is one: see `paper::fixed_levels`): the operations left
+    /// out are identities on such values. `paper_kernels_equal_the_general_ones` checks it.
     #[inline(always)]
-    pub(crate) fn integrate_two(&self, terms: &[Term<F>; M], levels: &[F; M]) -> (F, F) {
+    pub(crate) fn integrate_paper(&self, levels: &[F; M]) -> (F, F) {
         let segs = self.segs.as_flattened();
-        let mut sums = (F::zero(), F::zero());
-        if let Some(s) = segs.first() {
-            sums = add(s, terms, levels, sums);
-        }
-        if let Some(s) = segs.get(1) {
-            sums = add(s, terms, levels, sums);
-        }
-        sums
+        let level = |k: usize| levels.get(k).copied().unwrap_or(F::zero());
+        let (Some(c), Some(o)) = (segs.first(), segs.get(1)) else {
+            return (F::zero(), F::zero());
+        };
+        let (a2, t6) = cross_unit(c, level(c.k1), level(c.k2));
+        // `add` from zero with `x0 = 0`: `0 + w·a2` and `0 + (0·a2 + w²·t6)`. For a finite
+        // `a2`, `0·a2` is a zero, and adding it before the `0 +` changes nothing.
+        let (area2, moment6) = (F::zero() + c.w * a2, F::zero() + c.ww * t6);
+        let (a2, t6) = one_unit(level(o.k1));
+        (area2 + o.w * a2, moment6 + (o.x0w3 * a2 + o.ww * t6))
     }
 }
 
@@ -319,6 +325,54 @@ fn cross<F: Real>(s: &Segment<F>, h1: F, h2: F) -> (F, F) {
     let m2 = d2 * ((ts + b) * s2 + (ts * f2 + b * fb));
     let three = F::of(3.0);
     let moment6 = (three * h1a * a + m1) + (m2 + three * h2r * (one + b));
+    (area2, moment6)
+}
+
+/// [`cross`] of a unit cross (`p0 = 1`, `dp = ip = −1`, `q0 = 0`, `dq = iq = q1 = 1`) for
+/// levels in `[0, 1]`, never NaN or `-0.0`: the same bits with the identities left out. There
+/// `c1 = −(h1 − 1) ≥ −0` and `c2 = h2 ≤ 1`, so `max(c1, 0) = c1` and `min(c2, 1) = c2`; the
+/// meeting point before its clamp is already in `[0, 1]` (`min` of `h1` or 1 and of a value in
+/// `[tx, 1]`) and never `-0.0`, so `clamp01` keeps it and `0 + ts·1 = ts`; and
+/// `min(h1, 1) = h1`, `min(h2, 1) = h2`.
+#[inline(always)]
+fn cross_unit<F: Real>(s: &Segment<F>, h1: F, h2: F) -> (F, F) {
+    let one = F::one();
+    let c1 = (h1 - s.p0) * s.ip;
+    let c2 = (h2 - s.q0) * s.iq;
+    let t_l1_h2 = (h2 - s.p0) * s.ip;
+    let t_l2_h1 = (h1 - s.q0) * s.iq;
+    let bound = if h1 >= h2 { one } else { t_l2_h1 };
+    let ts = min(bound, max(s.tx, t_l1_h2));
+    let a = min(c1, ts);
+    let b = max(c2, ts);
+    let (fa, fb) = (h1, h2);
+    let f1 = s.p0 + ts * s.dp;
+    let f2 = ts;
+    let (d1, s1) = (ts - a, fa + f1);
+    let (d2, s2) = (b - ts, f2 + fb);
+    let rest = one - b;
+    let (h1a, h2r) = (h1 * a, h2 * rest);
+    let area2 = (h1a + h1a + d1 * s1) + (d2 * s2 + (h2r + h2r));
+    let m1 = d1 * ((a + ts) * s1 + (a * fa + ts * f1));
+    let m2 = d2 * ((ts + b) * s2 + (ts * f2 + b * fb));
+    let three = F::of(3.0);
+    let moment6 = (three * h1a * a + m1) + (m2 + three * h2r * (one + b));
+    (area2, moment6)
+}
+
+/// [`one`] of a unit falling term (`p0 = pmax = 1`, `dp = ip = −1`, `p1 = 0`) for a level `h`
+/// in `[0, 1]`, never NaN or `-0.0`: the same bits with the identities left out. The clip point
+/// `clamp01(−(h − 1))` is `1 − h` (round to nearest is symmetric, and the clamp turns the one
+/// `-0.0`, at `h = 1`, into `+0.0`); `min(h, 1) = h`, `min(h, 0) = +0`, and `x + 0 = x` for the
+/// sums here, which are never `-0.0`.
+#[inline(always)]
+fn one_unit<F: Real>(h: F) -> (F, F) {
+    let one = F::one();
+    let c = one - h;
+    let rest = one - c;
+    let hh = h + h;
+    let area2 = c * hh + rest * h;
+    let moment6 = c * c * (hh + h) + rest * (c * hh + h);
     (area2, moment6)
 }
 
@@ -538,6 +592,42 @@ pub(crate) mod tests {
         let h = [0.3, 0.7, 0.0];
         let (a, b) = (s.integrate(&t, &h), full.integrate(&t, &h));
         assert!((a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-15);
+    }
+
+    /// The paper's kernels give the general ones' bits on the paper's output (its two
+    /// segments, unit `Cross` and unit `One`), at every pair of levels from an edge grid and
+    /// at random levels, in `f64` and `f32`.
+    #[test]
+    fn paper_kernels_equal_the_general_ones() {
+        fn check<F: Real + core::fmt::Debug>(levels: &[(f64, f64)]) {
+            let t = [0.0, 0.5, 1.0].map(|p: f64| {
+                let (a, c) = ((p - 0.5).max(0.0), (p + 0.5).min(1.0));
+                Term::triangle(F::of(a), F::of(p), F::of(c)).unwrap()
+            });
+            let s = Segments::new(F::zero(), F::one(), &t, &[true, true, false], true);
+            let [c, o] = [s.segs[0][0], s.segs[0][1]];
+            assert_eq!((s.len, c.kind, o.kind), (2, Kind::Cross, Kind::One));
+            let unit = [c.p0, c.dp, c.ip, c.q0, c.dq, c.iq, c.q1, c.x0, c.x0w3];
+            let want = [1.0, -1.0, -1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0].map(F::of);
+            assert_eq!(unit, want);
+            assert_eq!([o.p0, o.pmax, o.dp, o.ip, o.p1], [1.0, 1.0, -1.0, -1.0, 0.0].map(F::of));
+            for &(h0, h1) in levels {
+                let h = [F::of(h0), F::of(h1), F::zero()];
+                let (got, want) = (s.integrate_paper(&h), s.integrate(&t, &h));
+                assert_eq!(
+                    (got.0.to_f64().to_bits(), got.1.to_f64().to_bits()),
+                    (want.0.to_f64().to_bits(), want.1.to_f64().to_bits()),
+                    "{h:?}"
+                );
+            }
+        }
+        let grid = [0.0, 1e-300, 1e-30, 0.1, 0.25, 0.3, 0.5, 0.7, 0.75, 0.9, 1.0 - 1e-9, 1.0];
+        let mut levels: Vec<(f64, f64)> =
+            grid.iter().flat_map(|&a| grid.map(|b| (a, b))).collect();
+        let mut rng = crate::testing::Rng::new(3);
+        levels.extend((0..20_000).map(|_| (rng.unit(), rng.unit())));
+        check::<f64>(&levels);
+        check::<f32>(&levels);
     }
 
     #[test]

@@ -192,7 +192,7 @@ impl<F: Real> Output<F, 3> {
     /// and with the output in a `static` every constant folds ([`crate::paper::Fixed2`]).
     #[inline(always)]
     pub(crate) fn paper_centroid(&self, levels: &[F; 3]) -> Option<F> {
-        let (area2, moment6) = self.segments.integrate_two(self.variable.terms(), levels);
+        let (area2, moment6) = self.segments.integrate_paper(levels);
         if area2 > F::zero() {
             Some(self.within(moment6 / (F::of(3.0) * area2)))
         } else {
@@ -206,7 +206,7 @@ impl<F: Real> Output<F, 3> {
     /// vectorises. The same operations on the same values, so the same bits.
     #[inline(always)]
     pub(crate) fn paper_centroid_or_nan(&self, levels: &[F; 3]) -> F {
-        let (area2, moment6) = self.segments.integrate_two(self.variable.terms(), levels);
+        let (area2, moment6) = self.segments.integrate_paper(levels);
         let (sum, moment) = self.paper_weighted(levels);
         let exact = area2 > F::zero();
         let numerator = if exact { moment6 } else { moment };

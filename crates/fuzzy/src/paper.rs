@@ -396,9 +396,9 @@ fn fixed_point<F: Fixed>(error: F, velocity: F) -> F {
         .paper_centroid_or_nan(&fixed_levels(sys, error, velocity))
 }
 
-/// `Mamdani2::levels` of the paper's system, written out: the same operations on the same
-/// values in the same order (min-AND; each clip level the running `max` over the rules that
-/// conclude it, in the order of the grouped cells; weights 1), only the 8 cells that hold a rule.
+/// `Mamdani2::levels` of the paper's system, written out: the same values, bit for bit
+/// (min-AND; each clip level the `max` over the rules that conclude it, as a tree; weights 1),
+/// only the 8 cells that hold a rule.
 /// Straight-line code with constant indices, so that every load from the `static` folds (a
 /// loop over terms or cells, which `opt-level = "z"` does not unroll, keeps loading them).
 /// `fixed_equals_built` checks the bits against the generic path.
@@ -420,19 +420,19 @@ fn fixed_levels<F: Real>(sys: &Mamdani2<F, 3, 5, 3>, e: F, v: F) -> [F; 3] {
     let s = |i: usize, j: usize| min(de[i], dv[j]) * w;
     // Small <- (small, NL), (small, PL), (large, S), (large, PL);
     // medium <- (small, NM), (medium, S), (medium, PM), (medium, PL); large <- none.
+    //
+    // The engine's running max, `max(max(max(max(0, s1), s2), s3), s4)`, as a tree of depth 2:
+    // the same value, bit for bit. Every strength is in `[0, 1]` and never NaN or `-0.0` (a
+    // membership is `clamp01` of an edge `t·slope + offset` with `offset ∈ {0, 1}`, which is
+    // `+0.0` where it is zero, and NaN clamps to `+0.0`), and on such values `max` is
+    // associative and commutative and `max(0, s) = s`. Half the sequential selects.
     let small = max(
-        max(
-            max(max(F::zero(), s(0, NL as usize)), s(0, PL as usize)),
-            s(2, S as usize),
-        ),
-        s(2, PL as usize),
+        max(s(0, NL as usize), s(0, PL as usize)),
+        max(s(2, S as usize), s(2, PL as usize)),
     );
     let medium = max(
-        max(
-            max(max(F::zero(), s(0, NM as usize)), s(1, S as usize)),
-            s(1, PM as usize),
-        ),
-        s(1, PL as usize),
+        max(s(0, NM as usize), s(1, S as usize)),
+        max(s(1, PM as usize), s(1, PL as usize)),
     );
     [small, medium, F::zero()]
 }
