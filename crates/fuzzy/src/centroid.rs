@@ -610,7 +610,10 @@ pub(crate) mod tests {
             let unit = [c.p0, c.dp, c.ip, c.q0, c.dq, c.iq, c.q1, c.x0, c.x0w3];
             let want = [1.0, -1.0, -1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0].map(F::of);
             assert_eq!(unit, want);
-            assert_eq!([o.p0, o.pmax, o.dp, o.ip, o.p1], [1.0, 1.0, -1.0, -1.0, 0.0].map(F::of));
+            assert_eq!(
+                [o.p0, o.pmax, o.dp, o.ip, o.p1],
+                [1.0, 1.0, -1.0, -1.0, 0.0].map(F::of)
+            );
             for &(h0, h1) in levels {
                 let h = [F::of(h0), F::of(h1), F::zero()];
                 let (got, want) = (s.integrate_paper(&h), s.integrate(&t, &h));
@@ -621,9 +624,21 @@ pub(crate) mod tests {
                 );
             }
         }
-        let grid = [0.0, 1e-300, 1e-30, 0.1, 0.25, 0.3, 0.5, 0.7, 0.75, 0.9, 1.0 - 1e-9, 1.0];
-        let mut levels: Vec<(f64, f64)> =
-            grid.iter().flat_map(|&a| grid.map(|b| (a, b))).collect();
+        let grid = [
+            0.0,
+            1e-300,
+            1e-30,
+            0.1,
+            0.25,
+            0.3,
+            0.5,
+            0.7,
+            0.75,
+            0.9,
+            1.0 - 1e-9,
+            1.0,
+        ];
+        let mut levels: Vec<(f64, f64)> = grid.iter().flat_map(|&a| grid.map(|b| (a, b))).collect();
         let mut rng = crate::testing::Rng::new(3);
         levels.extend((0..20_000).map(|_| (rng.unit(), rng.unit())));
         check::<f64>(&levels);

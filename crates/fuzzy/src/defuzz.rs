@@ -188,8 +188,9 @@ impl<F: Real, const M: usize> Output<F, M> {
 
 impl<F: Real> Output<F, 3> {
     /// [`Output::centroid_valid`] of the paper's δKp output (three terms, two segments since
-    /// "large" is unused), unrolled: the same operations in the same order, so the same bits,
-    /// and with the output in a `static` every constant folds ([`crate::paper::Fixed2`]).
+    /// "large" is unused), unrolled: the same bits (the integral leaves out only operations
+    /// that are identities on clip levels, see `Segments::integrate_paper`), and with the
+    /// output in a constant every value folds ([`crate::paper::Fixed2`]).
     #[inline(always)]
     pub(crate) fn paper_centroid(&self, levels: &[F; 3]) -> Option<F> {
         let (area2, moment6) = self.segments.integrate_paper(levels);
