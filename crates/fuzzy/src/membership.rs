@@ -421,6 +421,22 @@ impl<F: Real> Term<F> {
         clamp01(min(self.rise(x), self.fall(x)))
     }
 
+    /// [`Term::membership`] of a term whose rising edge is a step (`a == b`: slope the largest
+    /// float, offset 1), at an `x >= a` or NaN. The rising edge is then at least 1 (or NaN
+    /// with the falling one), so the `min` always yields what the clamp turns into the same
+    /// value as the falling edge alone: the same bits, one `min` and one edge fewer.
+    #[inline(always)]
+    pub(crate) fn membership_after_step_rise(&self, x: F) -> F {
+        clamp01(self.fall(x))
+    }
+
+    /// [`Term::membership`] of a term whose falling edge is a step (`c == d`), at an `x <= d`
+    /// or NaN: the mirror image of [`Term::membership_after_step_rise`].
+    #[inline(always)]
+    pub(crate) fn membership_before_step_fall(&self, x: F) -> F {
+        clamp01(self.rise(x))
+    }
+
     /// The rising edge at `x` (`>= 1` from `b` on).
     #[inline(always)]
     fn rise(&self, x: F) -> F {

@@ -408,13 +408,19 @@ fn fixed_levels<F: Real>(sys: &Mamdani2<F, 3, 5, 3>, e: F, v: F) -> [F; 3] {
     let (x, y) = (sys.a.clamp(e), sys.b.clamp(v));
     let [e0, e1, e2] = &sys.a.terms;
     let [v0, v1, v2, v3, v4] = &sys.b.terms;
-    let de = [e0.membership(x), e1.membership(x), e2.membership(x)];
+    // The shoulders at the ends of each universe have a step edge there, and the clamped
+    // input never lies beyond it: `fixed_equals_built` checks these against `membership`.
+    let de = [
+        e0.membership_after_step_rise(x),
+        e1.membership(x),
+        e2.membership_before_step_fall(x),
+    ];
     let dv = [
-        v0.membership(y),
+        v0.membership_after_step_rise(y),
         v1.membership(y),
         v2.membership(y),
         v3.membership(y),
-        v4.membership(y),
+        v4.membership_before_step_fall(y),
     ];
     let w = F::one();
     let s = |i: usize, j: usize| min(de[i], dv[j]) * w;
