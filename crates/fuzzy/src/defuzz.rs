@@ -188,11 +188,12 @@ impl<F: Real, const M: usize> Output<F, M> {
 
 impl<F: Real> Output<F, 3> {
     /// [`Output::centroid_valid`] of the paper's δKp output (three terms, two segments since
-    /// "large" is unused), unrolled: the same operations in the same order, so the same bits,
-    /// and with the output in a `static` every constant folds ([`crate::paper::Fixed2`]).
+    /// "large" is unused), unrolled: the same bits (the integral leaves out only operations
+    /// that are identities on clip levels, see `Segments::integrate_paper`), and with the
+    /// output in a constant every value folds ([`crate::paper::Fixed2`]).
     #[inline(always)]
     pub(crate) fn paper_centroid(&self, levels: &[F; 3]) -> Option<F> {
-        let (area2, moment6) = self.segments.integrate_two(self.variable.terms(), levels);
+        let (area2, moment6) = self.segments.integrate_paper(levels);
         if area2 > F::zero() {
             Some(self.within(moment6 / (F::of(3.0) * area2)))
         } else {
@@ -206,7 +207,7 @@ impl<F: Real> Output<F, 3> {
     /// vectorises. The same operations on the same values, so the same bits.
     #[inline(always)]
     pub(crate) fn paper_centroid_or_nan(&self, levels: &[F; 3]) -> F {
-        let (area2, moment6) = self.segments.integrate_two(self.variable.terms(), levels);
+        let (area2, moment6) = self.segments.integrate_paper(levels);
         let (sum, moment) = self.paper_weighted(levels);
         let exact = area2 > F::zero();
         let numerator = if exact { moment6 } else { moment };

@@ -241,6 +241,14 @@ impl<F: Real> TwoInput<F> {
                     .map(|y| F::of(f64::from(y)));
             }
         }
+        self.general(error, velocity)
+    }
+
+    /// [`Mamdani2::evaluate`], kept out of line: inlined, its loops and tables would share
+    /// [`TwoInput::evaluate`]'s registers and stack frame with the fixed path, which then
+    /// saves and spills more on every call.
+    #[inline(never)]
+    fn general(&self, error: F, velocity: F) -> Option<F> {
         self.0.evaluate(error, velocity)
     }
 
@@ -338,32 +346,46 @@ impl Fixed2 {
     /// assert!(out[1].is_nan()); // at the target and still: no rule fires
     /// ```
     pub fn evaluate_batch<F: Fixed>(self, error: &[F], velocity: &[F], out: &mut [F]) -> usize {
-        const LANES: usize = 8;
-        let n = out.len().min(error.len()).min(velocity.len());
-        let (error, velocity, out) = (&error[..n], &velocity[..n], &mut out[..n]);
-        let mut outs = out.chunks_exact_mut(LANES);
-        let mut errors = error.chunks_exact(LANES);
-        let mut velocities = velocity.chunks_exact(LANES);
-        for ((o, e), v) in (&mut outs).zip(&mut errors).zip(&mut velocities) {
-            for ((o, &e), &v) in o.iter_mut().zip(e).zip(v) {
-                *o = fixed_point(e, v);
-            }
-        }
-        let rest = outs.into_remainder();
-        for ((o, &e), &v) in rest
-            .iter_mut()
-            .zip(errors.remainder())
-            .zip(velocities.remainder())
-        {
-            *o = fixed_point(e, v);
-        }
-        n
+        fixed_batch(error, velocity, out)
     }
 
     /// The system it evaluates.
     pub fn system<F: Fixed>(self) -> &'static TwoInput<F> {
         F::paper_two_input()
     }
+}
+
+/// The loop of [`Fixed2::evaluate_batch`]: lanes of 8 points (one AVX2 register of `f32`).
+///
+/// With the `simd-dispatch` feature it is also built for x86-64 with AVX2, and that build runs
+/// where the CPU has it (checked at run time): 8 `f32` or 4 `f64` per instruction instead of
+/// SSE2's 4 or 2. Only AVX2 (and the SSE/AVX levels it implies) is enabled, not FMA, so that
+/// every product is rounded before it is added, as in the single call.
+#[cfg_attr(
+    feature = "simd-dispatch",
+    multiversion::multiversion(targets("x86_64+avx2"))
+)]
+fn fixed_batch<F: Fixed>(error: &[F], velocity: &[F], out: &mut [F]) -> usize {
+    const LANES: usize = 8;
+    let n = out.len().min(error.len()).min(velocity.len());
+    let (error, velocity, out) = (&error[..n], &velocity[..n], &mut out[..n]);
+    let mut outs = out.chunks_exact_mut(LANES);
+    let mut errors = error.chunks_exact(LANES);
+    let mut velocities = velocity.chunks_exact(LANES);
+    for ((o, e), v) in (&mut outs).zip(&mut errors).zip(&mut velocities) {
+        for ((o, &e), &v) in o.iter_mut().zip(e).zip(v) {
+            *o = fixed_point(e, v);
+        }
+    }
+    let rest = outs.into_remainder();
+    for ((o, &e), &v) in rest
+        .iter_mut()
+        .zip(errors.remainder())
+        .zip(velocities.remainder())
+    {
+        *o = fixed_point(e, v);
+    }
+    n
 }
 
 /// [`Fixed2::evaluate`] of one point without branches, NaN for `None`.
@@ -374,9 +396,9 @@ fn fixed_point<F: Fixed>(error: F, velocity: F) -> F {
         .paper_centroid_or_nan(&fixed_levels(sys, error, velocity))
 }
 
-/// `Mamdani2::levels` of the paper's system, written out: the same operations on the same
-/// values in the same order (min-AND; each clip level the running `max` over the rules that
-/// conclude it, in the order of the grouped cells; weights 1), only the 8 cells that hold a rule.
+/// `Mamdani2::levels` of the paper's system, written out: the same values, bit for bit
+/// (min-AND; each clip level the `max` over the rules that conclude it, as a tree; weights 1),
+/// only the 8 cells that hold a rule.
 /// Straight-line code with constant indices, so that every load from the `static` folds (a
 /// loop over terms or cells, which `opt-level = "z"` does not unroll, keeps loading them).
 /// `fixed_equals_built` checks the bits against the generic path.
@@ -386,31 +408,37 @@ fn fixed_levels<F: Real>(sys: &Mamdani2<F, 3, 5, 3>, e: F, v: F) -> [F; 3] {
     let (x, y) = (sys.a.clamp(e), sys.b.clamp(v));
     let [e0, e1, e2] = &sys.a.terms;
     let [v0, v1, v2, v3, v4] = &sys.b.terms;
-    let de = [e0.membership(x), e1.membership(x), e2.membership(x)];
+    // The shoulders at the ends of each universe have a step edge there, and the clamped
+    // input never lies beyond it: `fixed_equals_built` checks these against `membership`.
+    let de = [
+        e0.membership_after_step_rise(x),
+        e1.membership(x),
+        e2.membership_before_step_fall(x),
+    ];
     let dv = [
-        v0.membership(y),
+        v0.membership_after_step_rise(y),
         v1.membership(y),
         v2.membership(y),
         v3.membership(y),
-        v4.membership(y),
+        v4.membership_before_step_fall(y),
     ];
     let w = F::one();
     let s = |i: usize, j: usize| min(de[i], dv[j]) * w;
     // Small <- (small, NL), (small, PL), (large, S), (large, PL);
     // medium <- (small, NM), (medium, S), (medium, PM), (medium, PL); large <- none.
+    //
+    // The engine's running max, `max(max(max(max(0, s1), s2), s3), s4)`, as a tree of depth 2:
+    // the same value, bit for bit. Every strength is in `[0, 1]` and never NaN or `-0.0` (a
+    // membership is `clamp01` of an edge `t·slope + offset` with `offset ∈ {0, 1}`, which is
+    // `+0.0` where it is zero, and NaN clamps to `+0.0`), and on such values `max` is
+    // associative and commutative and `max(0, s) = s`. Half the sequential selects.
     let small = max(
-        max(
-            max(max(F::zero(), s(0, NL as usize)), s(0, PL as usize)),
-            s(2, S as usize),
-        ),
-        s(2, PL as usize),
+        max(s(0, NL as usize), s(0, PL as usize)),
+        max(s(2, S as usize), s(2, PL as usize)),
     );
     let medium = max(
-        max(
-            max(max(F::zero(), s(0, NM as usize)), s(1, S as usize)),
-            s(1, PM as usize),
-        ),
-        s(1, PL as usize),
+        max(s(0, NM as usize), s(1, S as usize)),
+        max(s(1, PM as usize), s(1, PL as usize)),
     );
     [small, medium, F::zero()]
 }
