@@ -468,14 +468,14 @@ fn the_rust_examples_of_the_readmes_are_the_crates_doctests() {
 /// other place to change with it.
 const QUOTED_FIGURES: &[(&str, &[&str])] = &[
     // The firmware images (`scripts/firmware`, gated in firmware/budgets.toml).
-    ("7,952", &["firmware/README.md", "docs/design.md"]),
-    ("28,160", &["firmware/README.md", "docs/design.md"]),
-    ("29,404", &["firmware/README.md", "docs/design.md"]),
+    ("7,656", &["firmware/README.md", "docs/design.md"]),
+    ("27,864", &["firmware/README.md", "docs/design.md"]),
+    ("29,116", &["firmware/README.md", "docs/design.md"]),
     ("3,912", &["firmware/README.md", "docs/design.md"]),
-    ("1,105", &["firmware/README.md", "docs/design.md"]),
-    ("746", &["firmware/README.md", "docs/design.md"]),
+    ("1,035", &["firmware/README.md", "docs/design.md"]),
+    ("672", &["firmware/README.md", "docs/design.md"]),
     (
-        "405",
+        "409",
         &[
             "firmware/README.md",
             "docs/design.md",
