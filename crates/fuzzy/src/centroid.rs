@@ -316,6 +316,17 @@ fn cross<F: Real>(s: &Segment<F>, h1: F, h2: F) -> (F, F) {
     let fb = min(h2, s.q1);
     let f1 = s.p0 + ts * s.dp;
     let f2 = s.q0 + ts * s.dq;
+    cross_sums([h1, h2], [a, ts, b], [fa, f1, f2, fb])
+}
+
+/// The doubled area and six times the moment of a cross segment, from its levels `[h1, h2]`,
+/// the clip points and the meeting point `[a, ts, b]` (unit coordinates) and the two lines'
+/// values `[fa, f1, f2, fb]` at `a`, `ts` (line 1), `ts` (line 2) and `b`: flat at `h1` up to
+/// `a`, trapezoids from `a` to `ts` and from `ts` to `b`, flat at `h2` after `b`. [`cross`] and
+/// [`cross_unit`] share it, so both do the same operations in the same order.
+#[inline(always)]
+fn cross_sums<F: Real>([h1, h2]: [F; 2], [a, ts, b]: [F; 3], [fa, f1, f2, fb]: [F; 4]) -> (F, F) {
+    let one = F::one();
     let (d1, s1) = (ts - a, fa + f1);
     let (d2, s2) = (b - ts, f2 + fb);
     let rest = one - b;
@@ -345,19 +356,8 @@ fn cross_unit<F: Real>(s: &Segment<F>, h1: F, h2: F) -> (F, F) {
     let ts = min(bound, max(s.tx, t_l1_h2));
     let a = min(c1, ts);
     let b = max(c2, ts);
-    let (fa, fb) = (h1, h2);
     let f1 = s.p0 + ts * s.dp;
-    let f2 = ts;
-    let (d1, s1) = (ts - a, fa + f1);
-    let (d2, s2) = (b - ts, f2 + fb);
-    let rest = one - b;
-    let (h1a, h2r) = (h1 * a, h2 * rest);
-    let area2 = (h1a + h1a + d1 * s1) + (d2 * s2 + (h2r + h2r));
-    let m1 = d1 * ((a + ts) * s1 + (a * fa + ts * f1));
-    let m2 = d2 * ((ts + b) * s2 + (ts * f2 + b * fb));
-    let three = F::of(3.0);
-    let moment6 = (three * h1a * a + m1) + (m2 + three * h2r * (one + b));
-    (area2, moment6)
+    cross_sums([h1, h2], [a, ts, b], [h1, f1, ts, h2])
 }
 
 /// [`one`] of a unit falling term (`p0 = pmax = 1`, `dp = ip = −1`, `p1 = 0`) for a level `h`
