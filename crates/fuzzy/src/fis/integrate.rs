@@ -314,7 +314,10 @@ impl<F: Float> Walker<'_, '_, F> {
         let floor = F::of(50.0) * F::epsilon();
         let area_ok = ea <= max(tol, floor * ka.abs());
         let moment_ok = em <= max(tol * scale, floor * km.abs());
-        if depth == 0 || (area_ok && moment_ok) || !(m > a && m < b) {
+        // A non-finite estimate (a shape that overflows inside the piece) cannot improve by
+        // bisecting either: without this every half would fail again, to the full depth.
+        let finite = ea.is_finite() && em.is_finite();
+        if depth == 0 || (area_ok && moment_ok) || !finite || !(m > a && m < b) {
             return (ka, km);
         }
         let half = tol * F::of(0.5);
