@@ -272,3 +272,27 @@ proptest! {
         }
     }
 }
+
+/// An output universe finite in `f64` but not in `f32` (`−10³⁰⁰`): the tables rounded to `f32`
+/// evaluate and end. Their quadrature once bisected its NaN estimates on the piece from `−∞`
+/// towards 2⁴⁸ pieces.
+#[test]
+fn tables_whose_universe_overflows_f32_end() {
+    let low = format!("-1{}", "0".repeat(300));
+    let text = format!(
+        "Engine: wide\nInputVariable: x\n  range: 0.000 1.000\n  term: up Sigmoid 0.500 10.000\n\
+         OutputVariable: y\n  range: {low} 0.000\n  aggregation: Maximum\n  defuzzifier: Bisector\n\
+         default: nan\n  term: dip SigmoidDifference -1.750 2.000 2.000 6.350\n\
+         RuleBlock: rules\n  conjunction: Minimum\n  disjunction: Maximum\n  implication: Minimum\n\
+         rule: if x is up then y is dip\n"
+    );
+    let system = System::new(crate::fll::parse("wide.fll", &text).unwrap()).unwrap();
+    let (done, result) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = done.send(same_bits(&system, &[0.7]));
+    });
+    let same = result
+        .recv_timeout(std::time::Duration::from_secs(120))
+        .expect("the f32 tables' evaluation did not end");
+    assert!(same.is_ok(), "{same:?}");
+}
