@@ -134,7 +134,10 @@ fn host_sweep_lines() -> Vec<String> {
     use twinworm_hil::{NoProbe, sweep};
     let ranges = |fis: &Fis<'_, f32>| [0, 1].map(|i| (fis.inputs[i].lo, fis.inputs[i].hi));
     let systems = crate::fuzzy_files::systems();
-    let paper = systems[0].1.tables().to_f32();
+    let paper = systems[0]
+        .1
+        .tables_f32()
+        .expect("the paper's system fits in f32");
     let mut lines = vec![
         sweep::sweep("fixed2", &ranges(&paper.fis()), &mut NoProbe, |x| {
             Fixed2.evaluate(x[0], x[1])
@@ -148,7 +151,7 @@ fn host_sweep_lines() -> Vec<String> {
             name,
             "the image's module names"
         );
-        let tables = system.tables().to_f32();
+        let tables = system.tables_f32().expect("the fixtures fit in f32");
         let fis = tables.fis();
         let mut scratch = vec![0.0f32; fis.scratch_len()];
         let report = sweep::sweep(name, &ranges(&fis), &mut NoProbe, |x| {

@@ -85,7 +85,7 @@ fn squeeze(s: &str) -> String {
 #[test]
 fn generated_modules_are_current() {
     for (file, system, title, precision) in modules() {
-        let want = codegen::rust_in(&system, &title, precision);
+        let want = codegen::rust_in(&system, &title, precision).expect("the fixtures fit in f32");
         let have = std::fs::read_to_string(dir().join(&file)).unwrap();
         // Layout aside (rustfmt may touch the files), the text is what codegen writes.
         assert_eq!(
@@ -169,7 +169,7 @@ fn f32_modules_evaluate_to_the_host_f32_bits_near_the_f64_system() {
     ];
     let mut checked = 0;
     for ((_, system, _), (module, n)) in s.iter().zip(modules) {
-        let tables = system.tables().to_f32();
+        let tables = system.tables_f32().expect("the fixtures fit in f32");
         let fis = tables.fis();
         let mut scratch = vec![0.0f32; fis.scratch_len()];
         let range = system.model().outputs[0].range;

@@ -259,3 +259,46 @@ fn an_input_value_that_is_not_a_finite_number_is_refused() {
     assert!(out.status.success(), "{}", crate::reliability::stderr(&out));
     assert_eq!(String::from_utf8_lossy(&out.stdout), "dkp = 0.5\n");
 }
+
+#[test]
+fn codegen_in_f32_refuses_numbers_beyond_f32_naming_them() {
+    // Each is a valid system in f64; in f32 the first holds a number that would become
+    // infinite and the second a range whose ends would become one number.
+    let wide = file(
+        "wide.fll",
+        &FLL.replace(
+            "term: large Triangle 0 1 1",
+            "term: large Triangle 0 1 1e39",
+        ),
+    );
+    let out = bounded(&["fuzzy", "codegen", "--float", "f32", &wide]);
+    assert_refused(
+        &out,
+        &[
+            &wide,
+            "term `large` of output `y`",
+            "1e39",
+            "beyond the range of f32",
+        ],
+    );
+    assert!(out.stdout.is_empty(), "a module was written");
+    let narrow = file(
+        "narrow.fll",
+        &FLL.replace(
+            "range: 0 1\n  term: low",
+            "range: 1 1.000000000001\n  term: low",
+        )
+        .replace(
+            "Triangle 0 0 1\n  term: high Triangle 0 1 1",
+            "Triangle 1 1 1.000000000001\n  term: high Triangle 1 1.000000000001 1.000000000001",
+        ),
+    );
+    let out = bounded(&["fuzzy", "codegen", "--float", "f32", &narrow]);
+    assert_refused(&out, &[&narrow, "in f32", "input `x`", "lo < hi"]);
+    assert!(out.stdout.is_empty(), "a module was written");
+    // The same files in f64 are fine.
+    for path in [&wide, &narrow] {
+        let out = bounded(&["fuzzy", "codegen", path]);
+        assert!(out.status.success(), "{}", crate::reliability::stderr(&out));
+    }
+}

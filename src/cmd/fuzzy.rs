@@ -194,17 +194,16 @@ pub fn run(args: Args) -> super::Result {
             } else {
                 s.model().name.clone()
             };
-            print!(
-                "{}",
-                twinworm_fuzzy_io::codegen::rust_in(
-                    &s,
-                    &format!("The fuzzy system `{name}`."),
-                    match float {
-                        Float::F64 => Precision::F64,
-                        Float::F32 => Precision::F32,
-                    }
-                )
-            );
+            let module = twinworm_fuzzy_io::codegen::rust_in(
+                &s,
+                &format!("The fuzzy system `{name}`."),
+                match float {
+                    Float::F64 => Precision::F64,
+                    Float::F32 => Precision::F32,
+                },
+            )
+            .map_err(|e| format!("{file}: {e}"))?;
+            print!("{module}");
         }
     }
     Ok(())

@@ -8,14 +8,14 @@
 //!
 //! [`rust`] writes the tables in `f64`, [`rust_in`] in either precision: in `f32` each number
 //! is the system's `f64` rounded to the nearest `f32` (`x as f32`), and the module then
-//! evaluates exactly as [`System::tables`] converted by [`Tables::to_f32`](crate::Tables::to_f32)
-//! and run by `Fis::<f32>::evaluate` on the host.
+//! evaluates exactly as [`System::tables_f32`] run by `Fis::<f32>::evaluate` on the host; a
+//! system whose numbers do not fit in `f32` is refused, not written.
 
 use std::fmt::{Debug, Write as _};
 
 use twinworm_fuzzy::fis::{Block, Conclusion, Fis, FisTerm, Float, Hedges, Op, Output};
 
-use crate::System;
+use crate::{System, SystemError};
 
 /// The number type of a generated module.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -108,20 +108,18 @@ fn names<'a>(it: impl Iterator<Item = (&'a str, (f64, f64))>) -> String {
 
 /// The Rust module for `system` in `f64`. `about` becomes the first line of its documentation.
 pub fn rust(system: &System, about: &str) -> String {
-    rust_in(system, about, Precision::F64)
+    module(system, &system.fis(), about, Precision::F64.name())
 }
 
-/// The Rust module for `system` with its numbers in `precision`.
-pub fn rust_in(system: &System, about: &str, precision: Precision) -> String {
-    match precision {
+/// The Rust module for `system` with its numbers in `precision`; in `f32`, an error naming
+/// the field if a number does not fit or the rounded system is not valid
+/// ([`System::tables_f32`]): a module that evaluates to something else, or to nothing, on the
+/// board is never written.
+pub fn rust_in(system: &System, about: &str, precision: Precision) -> Result<String, SystemError> {
+    Ok(match precision {
         Precision::F64 => module(system, &system.fis(), about, precision.name()),
-        Precision::F32 => module(
-            system,
-            &system.tables().to_f32().fis(),
-            about,
-            precision.name(),
-        ),
-    }
+        Precision::F32 => module(system, &system.tables_f32()?.fis(), about, precision.name()),
+    })
 }
 
 fn module<F: Float + Debug>(system: &System, f: &Fis<'_, F>, about: &str, ty: &str) -> String {

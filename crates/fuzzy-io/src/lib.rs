@@ -52,7 +52,7 @@ pub use model::{
     BlockDef, ConclusionDef, Expr, InputDef, Model, OutputDef, RuleDef, ShapeDef, System,
     SystemError, TermDef,
 };
-pub use tables::Tables;
+pub use tables::{Narrowing, Place, Tables};
 pub use text::{ParseError, number};
 pub use twinworm_fuzzy::fis::{Fis, Hedge, Method, SNorm, Shape, TNorm};
 

@@ -7,7 +7,7 @@ use twinworm_fuzzy::fis::{
     SNorm, Shape, TNorm,
 };
 
-use crate::tables::Tables;
+use crate::tables::{Narrowing, Place, Tables};
 
 /// A term's shape; the ones with tables carry them.
 #[derive(Debug, Clone, PartialEq)]
@@ -310,24 +310,81 @@ impl System {
         Ok(())
     }
 
+    /// The name of term `index` of the tables, as the model spells it.
+    fn term_name(&self, index: usize) -> String {
+        let mut k = index;
+        for v in &self.model.inputs {
+            if let Some(t) = v.terms.get(k) {
+                return format!("term `{}` of input `{}`", t.name, v.name);
+            }
+            k -= v.terms.len();
+        }
+        for v in &self.model.outputs {
+            if let Some(t) = v.terms.get(k) {
+                return format!("term `{}` of output `{}`", t.name, v.name);
+            }
+            k -= v.terms.len();
+        }
+        format!("term {index}")
+    }
+
+    /// The term whose points (`linear: false`) or coefficients (`true`) hold entry `k`.
+    fn term_holding(&self, k: usize, linear: bool) -> String {
+        let holds =
+            |first: u32, len: u32| (first as usize..first as usize + len as usize).contains(&k);
+        let found = self.tables.terms.iter().position(|t| match t.shape {
+            Shape::Points { first, len } => !linear && holds(first, len),
+            Shape::Linear { first, len } => linear && holds(first, len),
+            _ => false,
+        });
+        found.map_or_else(|| format!("entry {k}"), |t| self.term_name(t))
+    }
+
+    /// Rule `r` of the tables (the rules of all blocks in order), as the model numbers it.
+    fn rule_name(&self, r: usize) -> String {
+        let mut k = r;
+        for b in &self.model.blocks {
+            if k < b.rules.len() {
+                return format!("the weight of rule {} of block `{}`", k + 1, b.name);
+            }
+            k -= b.rules.len();
+        }
+        format!("the weight of rule {}", r + 1)
+    }
+
+    /// The tables in `f32` ([`Tables::to_f32`]), or why they cannot be, with the names of the
+    /// model: a number beyond `f32`'s range, or a system that rounding makes invalid.
+    pub fn tables_f32(&self) -> Result<Tables<f32>, SystemError> {
+        let name = |list: &[String], i: usize| list.get(i).map_or("?".into(), |n| format!("`{n}`"));
+        let inputs: Vec<String> = self.model.inputs.iter().map(|v| v.name.clone()).collect();
+        let outputs: Vec<String> = self.model.outputs.iter().map(|v| v.name.clone()).collect();
+        self.tables.to_f32().map_err(|e| match e {
+            Narrowing::Invalid(e) => {
+                let SystemError(why) = self.explain(e);
+                SystemError(format!("in f32: {why}"))
+            }
+            Narrowing::Overflow { place, value } => {
+                let owner = match place {
+                    Place::Input(i) => format!("input {}", name(&inputs, i)),
+                    Place::Output(i) => {
+                        format!("output {} (its range or default)", name(&outputs, i))
+                    }
+                    Place::Term(t) => self.term_name(t),
+                    Place::Point(k) => format!("a point of {}", self.term_holding(k, false)),
+                    Place::Param(k) => format!("a coefficient of {}", self.term_holding(k, true)),
+                    Place::Rule(r) => self.rule_name(r),
+                };
+                SystemError(format!(
+                    "{owner}: {value:e} is beyond the range of f32 (±{:e})",
+                    f32::MAX
+                ))
+            }
+        })
+    }
+
     /// The engine's error, with the names of the model.
     fn explain(&self, e: fis::Error) -> SystemError {
-        let term_name = |index: usize| {
-            let mut k = index;
-            for v in &self.model.inputs {
-                if let Some(t) = v.terms.get(k) {
-                    return format!("term `{}` of input `{}`", t.name, v.name);
-                }
-                k -= v.terms.len();
-            }
-            for v in &self.model.outputs {
-                if let Some(t) = v.terms.get(k) {
-                    return format!("term `{}` of output `{}`", t.name, v.name);
-                }
-                k -= v.terms.len();
-            }
-            format!("term {index}")
-        };
+        let term_name = |index: usize| self.term_name(index);
         SystemError(match e {
             fis::Error::Term { index, reason } => format!("{}: {reason}", term_name(index)),
             fis::Error::Range { input: true, index } => format!(

@@ -34,7 +34,11 @@ fn same_bits(s: &System, x: &[f64]) -> Result<(), String> {
     }
     #[allow(clippy::cast_possible_truncation)]
     let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
-    let (g, p) = both(&s.tables().to_f32(), &x32);
+    // Unchecked, so that the engine also meets the tables `to_f32` refuses (a `no_std` user
+    // can build them), with their plan compiled as `to_f32` would.
+    let mut t32 = s.tables().rounded().0;
+    t32.plan();
+    let (g, p) = both(&t32, &x32);
     if g != p {
         return Err(format!("f32 at {x32:?}: general {g:?}, plan {p:?}"));
     }
