@@ -258,11 +258,18 @@ impl<F: Float> Planned<'_, F> {
         {
             return Err(Error::Buffers);
         }
-        let (values, rest) = scratch.split_at_mut(fis.inputs.len());
-        let (degrees, rest) = rest.split_at_mut(fis.conclusions.len());
+        // Checked splits, though the lengths were checked above: the optimiser cannot see
+        // that, and a board build links no panic.
         let out_terms: usize = fis.outputs.iter().map(|o| o.terms as usize).sum();
-        let (levels, rest) = rest.split_at_mut(out_terms);
-        let mu = rest;
+        let Some((values, rest)) = scratch.split_at_mut_checked(fis.inputs.len()) else {
+            return Err(Error::Buffers);
+        };
+        let Some((degrees, rest)) = rest.split_at_mut_checked(fis.conclusions.len()) else {
+            return Err(Error::Buffers);
+        };
+        let Some((levels, mu)) = rest.split_at_mut_checked(out_terms) else {
+            return Err(Error::Buffers);
+        };
         if self.plan.chains {
             self.fire(x, values, degrees, mu);
         } else {
