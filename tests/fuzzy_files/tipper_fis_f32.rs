@@ -6,7 +6,7 @@
 #![allow(unused_imports, clippy::approx_constant, clippy::excessive_precision)]
 
 use twinworm_fuzzy::fis::{
-    Block, Conclusion, Fis, FisTerm, Hedge, Hedges, Input, Method, Op, Output, Rule, SNorm, Shape, TNorm,
+    Block, Conclusion, Fis, FisTerm, Hedge, Hedges, Input, Kink, Method, Op, Output, OutputPlan, Plan, Planned, Rule, SNorm, Shape, TNorm,
 };
 
 static INPUTS: [Input<f32>; 2] = [
@@ -50,6 +50,23 @@ static CONCLUSIONS: [Conclusion; 3] = [
     Conclusion { output: 0, term: 1, hedges: Hedges { list: [Hedge::None, Hedge::None, Hedge::None, Hedge::None, Hedge::None, Hedge::None], len: 0 }, complement: false },
     Conclusion { output: 0, term: 1, hedges: Hedges { list: [Hedge::None, Hedge::None, Hedge::None, Hedge::None, Hedge::None, Hedge::None], len: 0 }, complement: false },
 ];
+static PLAN_INPUT_TERMS: [[u32; 2]; 4] = [
+    [0, 0],
+    [0, 1],
+    [1, 2],
+    [1, 3],
+];
+static PLAN_OUTPUTS: [OutputPlan; 1] = [
+    OutputPlan { straight: true, implication: TNorm::Minimum, first_kink: 0, kinks: 6, first_level: 0 },
+];
+static PLAN_KINKS: [Kink<f32>; 6] = [
+    Kink { at: 0.0, term: 0, order: 0 },
+    Kink { at: 5.0, term: 0, order: 1 },
+    Kink { at: 10.0, term: 0, order: 2 },
+    Kink { at: 20.0, term: 1, order: 3 },
+    Kink { at: 25.0, term: 1, order: 4 },
+    Kink { at: 30.0, term: 1, order: 5 },
+];
 
 /// The system.
 pub static SYSTEM: Fis<'static, f32> = Fis {
@@ -64,17 +81,29 @@ pub static SYSTEM: Fis<'static, f32> = Fis {
     conclusions: &CONCLUSIONS,
 };
 
+/// The system with its plan, compiled where the module was generated: what `evaluate`
+/// runs (the same bits as `SYSTEM.evaluate`, with less work).
+pub static PLANNED: Planned<'static, f32> = Planned {
+    fis: SYSTEM,
+    plan: Plan {
+        chains: true,
+        input_terms: &PLAN_INPUT_TERMS,
+        outputs: &PLAN_OUTPUTS,
+        kinks: &PLAN_KINKS,
+    },
+};
+
 /// Number of inputs.
 pub const INPUT_COUNT: usize = 2;
 /// Number of outputs.
 pub const OUTPUT_COUNT: usize = 1;
 /// Scratch the evaluation needs (on the stack).
-pub const SCRATCH: usize = 7;
+pub const SCRATCH: usize = 13;
 
 /// The outputs for the inputs `x` (`None`: no rule fired and no default).
 pub fn evaluate(x: &[f32; INPUT_COUNT]) -> [Option<f32>; OUTPUT_COUNT] {
     let mut scratch = [0.0; SCRATCH];
     let mut out = [None; OUTPUT_COUNT];
-    let _ = SYSTEM.evaluate(x, &mut scratch, &mut out);
+    let _ = PLANNED.evaluate(x, &mut scratch, &mut out);
     out
 }

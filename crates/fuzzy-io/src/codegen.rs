@@ -1,10 +1,12 @@
 //! `no_std` Rust code for a board: a system as `static` tables of `twinworm-fuzzy`'s
-//! [`Fis`] and an `evaluate` function, with no parsing and no
-//! allocation on the target.
+//! [`Fis`](twinworm_fuzzy::fis::Fis), its [`Plan`](twinworm_fuzzy::fis::Plan) compiled here
+//! rather than on the board, and an `evaluate` function that runs the two
+//! ([`Planned::evaluate`]), with no parsing and no allocation on the target.
 //!
 //! The module uses only `twinworm_fuzzy::fis`; numbers are written with Rust's shortest
 //! round-trip formatting, so the tables hold exactly the bits of the host's system and both
-//! evaluate to the same bits (the engine's `libm` functions are the same code on both).
+//! evaluate to the same bits (the engine's `libm` functions are the same code on both, and a
+//! plan gives the bits of the general evaluation).
 //!
 //! [`rust`] writes the tables in `f64`, [`rust_in`] in either precision: in `f32` each number
 //! is the system's `f64` rounded to the nearest `f32` (`x as f32`), and the module then
@@ -13,7 +15,9 @@
 
 use std::fmt::{Debug, Write as _};
 
-use twinworm_fuzzy::fis::{Block, Conclusion, Fis, FisTerm, Float, Hedges, Op, Output};
+use twinworm_fuzzy::fis::{
+    Block, Conclusion, FisTerm, Float, Hedges, Op, Output, OutputPlan, Planned,
+};
 
 use crate::{System, SystemError};
 
@@ -108,7 +112,7 @@ fn names<'a>(it: impl Iterator<Item = (&'a str, (f64, f64))>) -> String {
 
 /// The Rust module for `system` in `f64`. `about` becomes the first line of its documentation.
 pub fn rust(system: &System, about: &str) -> String {
-    module(system, &system.fis(), about, Precision::F64.name())
+    module(system, &system.planned(), about, Precision::F64.name())
 }
 
 /// The Rust module for `system` with its numbers in `precision`; in `f32`, an error naming
@@ -117,12 +121,31 @@ pub fn rust(system: &System, about: &str) -> String {
 /// board is never written.
 pub fn rust_in(system: &System, about: &str, precision: Precision) -> Result<String, SystemError> {
     Ok(match precision {
-        Precision::F64 => module(system, &system.fis(), about, precision.name()),
-        Precision::F32 => module(system, &system.tables_f32()?.fis(), about, precision.name()),
+        Precision::F64 => module(system, &system.planned(), about, precision.name()),
+        Precision::F32 => module(
+            system,
+            &system.tables_f32()?.planned(),
+            about,
+            precision.name(),
+        ),
     })
 }
 
-fn module<F: Float + Debug>(system: &System, f: &Fis<'_, F>, about: &str, ty: &str) -> String {
+fn output_plan(p: &OutputPlan) -> String {
+    format!(
+        "OutputPlan {{ straight: {}, implication: TNorm::{:?}, first_kink: {}, kinks: {}, \
+         first_level: {} }}",
+        p.straight, p.implication, p.first_kink, p.kinks, p.first_level
+    )
+}
+
+fn module<F: Float + Debug>(
+    system: &System,
+    planned: &Planned<'_, F>,
+    about: &str,
+    ty: &str,
+) -> String {
+    let (f, plan) = (&planned.fis, &planned.plan);
     let m = system.model();
     let mut o = String::new();
     let _ = writeln!(o, "//! {about}");
@@ -145,8 +168,8 @@ fn module<F: Float + Debug>(system: &System, f: &Fis<'_, F>, about: &str, ty: &s
         "#![allow(unused_imports, clippy::approx_constant, clippy::excessive_precision)]\n\n",
     );
     o.push_str(
-        "use twinworm_fuzzy::fis::{\n    Block, Conclusion, Fis, FisTerm, Hedge, Hedges, Input, Method, Op, Output, Rule, \
-         SNorm, Shape, TNorm,\n};\n\n",
+        "use twinworm_fuzzy::fis::{\n    Block, Conclusion, Fis, FisTerm, Hedge, Hedges, Input, Kink, Method, Op, Output, \
+         OutputPlan, Plan, Planned, Rule, SNorm, Shape, TNorm,\n};\n\n",
     );
     table(&mut o, "INPUTS", &format!("Input<{ty}>"), f.inputs, |v| {
         format!("{v:?}")
@@ -175,6 +198,27 @@ fn module<F: Float + Debug>(system: &System, f: &Fis<'_, F>, about: &str, ty: &s
         f.conclusions,
         conclusion,
     );
+    table(
+        &mut o,
+        "PLAN_INPUT_TERMS",
+        "[u32; 2]",
+        plan.input_terms,
+        |p| format!("[{}, {}]", p[0], p[1]),
+    );
+    table(
+        &mut o,
+        "PLAN_OUTPUTS",
+        "OutputPlan",
+        plan.outputs,
+        output_plan,
+    );
+    table(
+        &mut o,
+        "PLAN_KINKS",
+        &format!("Kink<{ty}>"),
+        plan.kinks,
+        |k| format!("{k:?}"),
+    );
     let _ = write!(
         o,
         "\n/// The system.\npub static SYSTEM: Fis<'static, {ty}> = "
@@ -185,7 +229,16 @@ fn module<F: Float + Debug>(system: &System, f: &Fis<'_, F>, about: &str, ty: &s
          blocks: &BLOCKS,\n    rules: &RULES,\n    program: &PROGRAM,\n    conclusions: \
          &CONCLUSIONS,\n};\n\n",
     );
-    let (ni, no, ns) = (f.inputs.len(), f.outputs.len(), f.scratch_len());
+    let _ = write!(
+        o,
+        "/// The system with its plan, compiled where the module was generated: what `evaluate`\n\
+         /// runs (the same bits as `SYSTEM.evaluate`, with less work).\n\
+         pub static PLANNED: Planned<'static, {ty}> = Planned {{\n    fis: SYSTEM,\n    \
+         plan: Plan {{\n        chains: {},\n        input_terms: &PLAN_INPUT_TERMS,\n        \
+         outputs: &PLAN_OUTPUTS,\n        kinks: &PLAN_KINKS,\n    }},\n}};\n\n",
+        plan.chains
+    );
+    let (ni, no, ns) = (f.inputs.len(), f.outputs.len(), planned.scratch_len());
     let _ = writeln!(
         o,
         "/// Number of inputs.\npub const INPUT_COUNT: usize = {ni};"
@@ -202,7 +255,7 @@ fn module<F: Float + Debug>(system: &System, f: &Fis<'_, F>, about: &str, ty: &s
         o,
         "/// The outputs for the inputs `x` (`None`: no rule fired and no default).\npub fn \
          evaluate(x: &[{ty}; INPUT_COUNT]) -> [Option<{ty}>; OUTPUT_COUNT] {{\n    let mut scratch = \
-         [0.0; SCRATCH];\n    let mut out = [None; OUTPUT_COUNT];\n    let _ = SYSTEM.evaluate(x, \
+         [0.0; SCRATCH];\n    let mut out = [None; OUTPUT_COUNT];\n    let _ = PLANNED.evaluate(x, \
          &mut scratch, &mut out);\n    out\n}}\n",
     );
     o
