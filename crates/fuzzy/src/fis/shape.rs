@@ -177,6 +177,32 @@ fn s_shape<F: Float>(x: F, s: F, e: F) -> F {
     }
 }
 
+/// `u^e` for `u ≥ 0` or NaN: by squaring when `e` is a whole number from 1 to 16, else
+/// `powf`. A bell's exponent `2s` is whole for every whole or half slope `s` up to 8 (MATLAB's
+/// default is `s = 2`), and `powf` was the slowest step of its membership. By squaring takes
+/// at most 7 products, each rounded once; a chain of products for `uⁿ` has a relative error
+/// within `(n − 1)·2⁻⁵³` in `f64` (`2⁻²⁴` in `f32`), so at most 15 units of rounding, where
+/// `powf` is within one unit in the last place. The bell's `1/(1 + uⁿ)` has at most that
+/// relative error too. `0`, `1`, `∞` and NaN give what `powf` gives.
+fn power<F: Float>(u: F, e: F) -> F {
+    match e.truncated_i32() {
+        Some(n @ 1..=16) if F::of(f64::from(n)) == e => {
+            let (mut base, mut n, mut acc) = (u, n, F::one());
+            loop {
+                if n & 1 == 1 {
+                    acc = acc * base;
+                }
+                n >>= 1;
+                if n == 0 {
+                    break acc;
+                }
+                base = base * base;
+            }
+        }
+        _ => u.powf(e),
+    }
+}
+
 fn gaussian<F: Float>(x: F, m: F, sd: F) -> F {
     let d = x - m;
     (-(d * d) / (F::of(2.0) * sd * sd)).exp()
@@ -362,7 +388,7 @@ impl<F: Float> FisTerm<F> {
                 let b = if x > m2 { gaussian(x, m2, s2) } else { one };
                 a * b
             }
-            Shape::Bell(c, w, s) => one / (one + ((x - c) / w).abs().powf(F::of(2.0) * s)),
+            Shape::Bell(c, w, s) => one / (one + power(((x - c) / w).abs(), F::of(2.0) * s)),
             Shape::Sigmoid(i, s) => sigmoid(x, i, s),
             Shape::SigmoidDifference(l, r1, r2, r) => (sigmoid(x, l, r1) - sigmoid(x, r, r2)).abs(),
             Shape::SigmoidProduct(l, r1, r2, r) => sigmoid(x, l, r1) * sigmoid(x, r, r2),
@@ -628,6 +654,49 @@ mod tests {
         assert_eq!(r.branch(1.0, 1.5, &[], &[]), 1.0);
     }
 
+    proptest::proptest! {
+        /// By squaring is `powf` within its rounding bound (`(n − 1)` units, and one of
+        /// `powf`'s own), for whole exponents from 1 to 16 over twelve decades of bases, in
+        /// both precisions.
+        #[test]
+        fn whole_powers_are_powf_within_their_rounding(
+            u in 1e-6f64..1e6, n in 1i32..=16,
+        ) {
+            let e = f64::from(n);
+            let (want, have) = (libm::pow(u, e), power(u, e));
+            if want.is_finite() && want > 1e-290 {
+                proptest::prop_assert!(((have - want) / want).abs() <= e * f64::EPSILON, "{u}^{n}: {have} against {want}");
+            } else {
+                proptest::prop_assert_eq!(have.is_finite(), want.is_finite());
+            }
+            #[allow(clippy::cast_possible_truncation)]
+            let u32_ = u as f32;
+            let (want, have) = (libm::powf(u32_, e as f32), power(u32_, e as f32));
+            if want.is_finite() && want > 1e-35 {
+                proptest::prop_assert!(((have - want) / want).abs() <= e as f32 * f32::EPSILON, "{u32_}^{n}: {have} against {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn whole_powers_at_the_edges_are_those_of_powf() {
+        for u in [0.0f64, 1.0, f64::INFINITY, f64::NAN, 2.0] {
+            for e in [1.0, 2.0, 4.0, 16.0, 17.0, 0.5, 3.5, -2.0, 0.0] {
+                let (want, have) = (libm::pow(u, e), power(u, e));
+                assert!(
+                    want == have || (want.is_nan() && have.is_nan()),
+                    "{u}^{e}: {have} against {want}"
+                );
+            }
+        }
+        // Beyond 64, or not whole: powf itself.
+        assert_eq!(
+            power(1.1f64, 65.0).to_bits(),
+            libm::pow(1.1, 65.0).to_bits()
+        );
+        assert_eq!(power(1.1f64, 2.5).to_bits(), libm::pow(1.1, 2.5).to_bits());
+    }
+
     #[test]
     fn smooth_values_by_formula() {
         let g = t(Shape::Gaussian(1.0, 0.5));
@@ -635,6 +704,12 @@ mod tests {
         assert!((g.membership(1.5, &[], &[], &[]) - (-0.5f64).exp()).abs() < 1e-16);
         let b = t(Shape::Bell(0.0, 2.0, 1.0));
         assert!((b.membership(2.0, &[], &[], &[]) - 0.5).abs() < 1e-16);
+        // 1/(1 + (3/2)⁴) = 16/97, and a half slope (exponent 3): 1/(1 + (3/2)³) = 8/35.
+        assert!((b.membership(3.0, &[], &[], &[]) - 1.0 / (1.0 + 2.25)).abs() < 1e-16);
+        let b4 = t(Shape::Bell(0.0, 2.0, 2.0));
+        assert!((b4.membership(3.0, &[], &[], &[]) - 16.0 / 97.0).abs() < 1e-16);
+        let b3 = t(Shape::Bell(0.0, 2.0, 1.5));
+        assert!((b3.membership(-3.0, &[], &[], &[]) - 8.0 / 35.0).abs() < 1e-16);
         let s = t(Shape::SShape(0.0, 1.0));
         assert_eq!(s.membership(0.25, &[], &[], &[]), 0.125);
         assert_eq!(s.membership(0.75, &[], &[], &[]), 0.875);
