@@ -6,7 +6,9 @@
 //! argument) raise `TypeError`, as any Python function does.
 
 use numpy::ndarray::ArrayD;
-use numpy::{AllowTypeChange, IntoPyArray, PyArrayDyn, PyArrayLikeDyn, PyUntypedArrayMethods};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArrayDyn, PyArrayLikeDyn, PyUntypedArray, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -24,12 +26,22 @@ pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
-/// A real number (int or float, numpy scalars included; not bool, not str).
+/// A real number (int or float, numpy scalars and 0-d arrays included; not bool, not str,
+/// and not an array of one or more dimensions, even of one element: numpy deprecates reading
+/// those as a number, and a future numpy refuses it).
 pub fn number(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
     if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyString>() {
         return Err(value_error(format!(
             "{what}: expected a number, got {}",
             type_name(obj)
+        )));
+    }
+    if let Ok(a) = obj.cast::<PyUntypedArray>()
+        && a.ndim() > 0
+    {
+        return Err(value_error(format!(
+            "{what}: expected a number, got an array of shape {:?}",
+            a.shape()
         )));
     }
     if let Ok(f) = obj.cast::<PyFloat>() {

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -128,6 +129,19 @@ def test_evaluate_many_keeps_shapes_and_accepts_array_likes(paper2):
 def test_numpy_scalars_and_ints_are_numbers(paper2):
     assert paper2.evaluate(np.float64(0.3), np.float32(0.5)) == paper2.evaluate(0.3, float(np.float32(0.5)))
     assert paper2.evaluate(1, 1) == paper2.evaluate(1.0, 1.0)
+    assert paper2.evaluate(np.array(0.3), 0.6) == paper2.evaluate(0.3, 0.6)
+
+
+def test_an_array_is_not_a_number_even_of_one_element(paper2):
+    # numpy deprecates reading a 1-element array as a scalar; the bindings refuse it, naming
+    # the argument, where a number is expected (evaluate_many takes arrays).
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for bad in (np.array([0.3]), np.array([[0.3]])):
+            with pytest.raises(ValueError, match=r"^evaluate: input 0 \(error\): expected a number, got an array of shape \[1"):
+                paper2.evaluate(bad, 0.6)
+            with pytest.raises(ValueError, match="no_rule"):
+                tw.fuzzy.paper_two_input(no_rule=bad)
 
 
 def test_no_rule_fallback(paper2):
