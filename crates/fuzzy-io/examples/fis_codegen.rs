@@ -4,8 +4,8 @@
 //! velocity → normalised gain change `dkp`) as MATLAB's Fuzzy Logic Toolbox stores it. The
 //! example loads it (`twinworm_fuzzy_io::load` checks and compiles it for the general engine
 //! `twinworm_fuzzy::fis`), evaluates it at a point, and generates the `no_std` Rust module a
-//! board would compile (`codegen::rust`: `static` tables and an `evaluate` function, no
-//! parsing and no allocation on the target), printing its head.
+//! board would compile (`codegen::rust`: `static` tables, their plan and an `evaluate`
+//! function, no parsing and no allocation on the target), printing its head.
 //!
 //! Run: `cargo run -p twinworm-fuzzy-io --example fis_codegen`
 
