@@ -483,6 +483,15 @@ const QUOTED_FIGURES: &[(&str, &[&str])] = &[
         ],
     ),
     ("2.4 µs", &["firmware/README.md", "docs/design.md"]),
+    // The generated rule bases on the board (`[codegen]` of firmware/budgets.toml).
+    (
+        "7,335",
+        &["firmware/README.md", "docs/design.md", "docs/benchmarks.md"],
+    ),
+    (
+        "13,584",
+        &["firmware/README.md", "docs/design.md", "docs/benchmarks.md"],
+    ),
     // The gain bounds of the sampled loop (`twinworm_lab::stability`).
     (
         "49.2·Kp0",

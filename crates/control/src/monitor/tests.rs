@@ -519,7 +519,6 @@ proptest! {
         }
     }
 
-    /// A healthy rigid table under any constant command never alarms.
     /// The jump check's rounding to whole counts gives what `floor`/`ceil` and the saturating
     /// conversion give, in `f32` and `f64`, across the `i32` edge, beyond `2⁶³`, at NaN and ∞.
     #[test]
@@ -542,6 +541,7 @@ proptest! {
         }
     }
 
+    /// A healthy rigid table under any constant command never alarms.
     #[test]
     fn a_healthy_parabola_never_alarms(u in -180.0f64..180.0, start in -1_000_000i64..1_000_000) {
         let mut m = Monitor::<f64>::default();
